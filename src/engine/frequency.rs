@@ -1,0 +1,305 @@
+//! The frequency function in flexibility form, and the independent mode count.
+//!
+//! The boundary conditions (Eq. 19), the continuity at the towers and the cable equations
+//! (Eqs. 6-9) are written with the tower moments `M_j` (continuous girder) and the additional
+//! cable tensions `H_p` as unknowns `X`. Each span is solved as a simply supported span loaded by
+//! its end moments and by the uniform load of `H_p` (the particular solution of Table 1), which
+//! gives its end slopes and `(w_i / H_w) int eta dx`. The compatibility conditions then read
+//! `Phi(omega) X = 0` with the dynamic flexibility matrix
+//!
+//! `Phi = F' + C A^-1 C^T`,
+//!
+//! where `F'` holds the cable flexibility of Eqs. (6)-(9). `det Phi = 0` is equivalent to the
+//! paper's Eq. (24) away from the simply supported span frequencies, where `Phi` has its poles.
+//! The matrix is small (`n - 1` moments plus 1 or `n` cable forces) and basis-independent, so it
+//! neither overflows nor spans hundreds of decades.
+//!
+//! The count: for the self-adjoint (exact) model, Sylvester's law of inertia applied to the mixed
+//! (Lagrangian) form of the energy gives the Wittrick-Williams-type identity
+//!
+//! `N(omega) = J(omega) - neg(Phi(omega))`,
+//!
+//! with `N` the number of natural frequencies below `omega`, `J` the number of frequencies of the
+//! spans, each simply supported and without cable, below `omega` (closed form), and `neg` the number
+//! of negative eigenvalues of `Phi` (Williams & Anderson 1983 for the force-type unknowns: a
+//! moment that enforces slope continuity and a cable force with its flexibility each add one
+//! negative eigenvalue to the mixed form, which the Schur complement removes again). For the paper's
+//! model, whose `Phi` is slightly nonsymmetric, `neg` counts eigenvalues with negative real part;
+//! its sign agrees with `det Phi` and so with every root, and the count is checked against an
+//! independent collocation of the paper model's own equations in the tests.
+
+use super::span::SpanBasis;
+use crate::model::{Bridge, Girder, GirderModel, Theory};
+use nalgebra::{DMatrix, Matrix4, Matrix4x3};
+
+/// The symmetry family a frequency function or mode belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Symmetry {
+    /// Mirror-symmetric deflection (bridge symmetric).
+    Symmetric,
+    /// Mirror-antisymmetric deflection (bridge symmetric).
+    Antisymmetric,
+    /// The bridge is not mirror-symmetric.
+    None,
+}
+
+/// Responses of one span to unit actions: rows `Theta(0)`, `Theta(L)`, `(w/H_w) int V dx`;
+/// columns left moment `M_l = -E I Theta'(0)`, right moment `M_r = -E I Theta'(L)`, cable force `H`.
+pub type SpanFlexibility = [[f64; 3]; 3];
+
+/// Solves span `i` as a simply supported span under its three unit actions.
+///
+/// Returns `None` exactly at a frequency of the simply supported span (a pole).
+pub fn span_flexibility(
+    bridge: &Bridge,
+    i: usize,
+    theory: &Theory,
+    omega: f64,
+) -> Option<SpanFlexibility> {
+    let span = &bridge.spans()[i];
+    let basis = SpanBasis::of_span(bridge, i, theory, omega);
+    let (v0, v1) = (basis.values(0.0), basis.values(1.0));
+    let mut b = Matrix4::<f64>::zeros();
+    for k in 0..4 {
+        b[(0, k)] = v0.v.0[k];
+        b[(1, k)] = v1.v.0[k];
+        b[(2, k)] = v0.moment.0[k];
+        b[(3, k)] = v1.moment.0[k];
+    }
+    let ei = span.bending_stiffness();
+    let l = span.length;
+    let hw = bridge.cable_tension();
+    let gamma = if hw > 0.0 {
+        bridge.gravity() / (omega * omega * hw)
+    } else {
+        0.0
+    };
+    // Right-hand sides: moment rows carry L^2 Theta' = -M L^2 / (E I); V rows carry -gamma H.
+    let mut rhs = Matrix4x3::<f64>::zeros();
+    rhs[(2, 0)] = -l * l / ei;
+    rhs[(3, 1)] = -l * l / ei;
+    rhs[(0, 2)] = -gamma;
+    rhs[(1, 2)] = -gamma;
+    // Row equilibration keeps the LU meaningful when moment rows are much larger than V rows.
+    for r in 0..4 {
+        let s = (0..4).map(|k| b[(r, k)].abs()).fold(0.0, f64::max);
+        if s > 0.0 {
+            for k in 0..4 {
+                b[(r, k)] /= s;
+            }
+            for c in 0..3 {
+                rhs[(r, c)] /= s;
+            }
+        }
+    }
+    let lu = b.lu();
+    let a = lu.solve(&rhs)?;
+    if !a.iter().all(|x| x.is_finite()) {
+        return None;
+    }
+    let integral = basis.integral();
+    let w_over_hw = if hw > 0.0 { span.dead_load / hw } else { 0.0 };
+    let mut out = [[0.0; 3]; 3];
+    for c in 0..3 {
+        let col = [a[(0, c)], a[(1, c)], a[(2, c)], a[(3, c)]];
+        out[0][c] = v0.theta.dot(&col) / l;
+        out[1][c] = v1.theta.dot(&col) / l;
+        let particular = if c == 2 { gamma } else { 0.0 };
+        out[2][c] = w_over_hw * l * (integral.dot(&col) + particular);
+    }
+    Some(out)
+}
+
+/// The force-type unknowns of the flexibility formulation.
+#[derive(Debug, Clone)]
+pub struct Unknowns {
+    /// Number of tower moments (continuous girder: `n - 1`).
+    pub moments: usize,
+    /// Number of cable forces (0, 1 or `n`).
+    pub cables: usize,
+}
+
+impl Unknowns {
+    /// The unknowns of a bridge.
+    pub fn of(bridge: &Bridge) -> Self {
+        let n = bridge.spans().len();
+        Unknowns {
+            moments: match bridge.girder() {
+                Girder::Continuous => n - 1,
+                Girder::Hinged => 0,
+            },
+            cables: bridge.cable_unknowns(),
+        }
+    }
+    /// Total count.
+    pub fn len(&self) -> usize {
+        self.moments + self.cables
+    }
+    /// Whether there is none (hinged girder, no cable).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// The mirror image of unknown `k` (tower `j` <-> `n - 2 - j`, cable `i` <-> `n - 1 - i`).
+    pub fn mirror(&self, k: usize) -> usize {
+        if k < self.moments {
+            self.moments - 1 - k
+        } else {
+            let c = k - self.moments;
+            self.moments + (self.cables - 1 - c)
+        }
+    }
+}
+
+/// The dynamic flexibility matrix `Phi(omega)` of the whole bridge (`X` = moments, then cable forces).
+///
+/// Returns `None` exactly at a pole.
+pub fn flexibility_matrix(bridge: &Bridge, theory: &Theory, omega: f64) -> Option<DMatrix<f64>> {
+    let unknowns = Unknowns::of(bridge);
+    let nx = unknowns.len();
+    let n = bridge.spans().len();
+    let mut phi = DMatrix::<f64>::zeros(nx, nx);
+    if nx == 0 {
+        return Some(phi);
+    }
+    let f = bridge.cable_flexibility();
+    let nh = unknowns.cables;
+    for r in 0..nh {
+        for c in 0..nh {
+            phi[(unknowns.moments + r, unknowns.moments + c)] = f[r * nh + c];
+        }
+    }
+    let continuous = bridge.girder() == Girder::Continuous;
+    for i in 0..n {
+        // Global indices of the span's three actions (None: absent).
+        let left = (continuous && i > 0).then(|| i - 1);
+        let right = (continuous && i + 1 < n).then_some(i);
+        let cable = bridge.cable_unknown_of_span(i).map(|k| unknowns.moments + k);
+        if left.is_none() && right.is_none() && cable.is_none() {
+            continue;
+        }
+        let r = span_flexibility(bridge, i, theory, omega)?;
+        let actions = [left, right, cable];
+        for (c, col) in actions.iter().enumerate() {
+            let Some(col) = *col else { continue };
+            // Row of the tower left of span i: +Theta_i(0); right tower: -Theta_i(L); cable: -(w/H_w) int V.
+            if let Some(row) = left {
+                phi[(row, col)] += r[0][c];
+            }
+            if let Some(row) = right {
+                phi[(row, col)] -= r[1][c];
+            }
+            if let Some(row) = cable {
+                phi[(row, col)] -= r[2][c];
+            }
+        }
+    }
+    Some(phi)
+}
+
+/// Frequencies of span `i` simply supported at both ends and without cable coupling (`H_p = 0`),
+/// under tension `H_w`, in the given model, below `omega_max`: `(omega, half-wave number n)`.
+///
+/// With `lambda^2 = -(n pi)^2` the characteristic equation becomes a quadratic in `B = b^2`:
+/// `r^2 s^2 B^2 - ((n pi)^2 (s^2 + r^2 a) + 1) B + a (n pi)^4 + c^2 (n pi)^2 = 0`, with `a = 1`
+/// (paper, Eq. 16) or `a = 1 + c^2 s^2` (exact).
+pub fn simply_supported_frequencies(
+    bridge: &Bridge,
+    i: usize,
+    theory: &Theory,
+    omega_max: f64,
+) -> Vec<(f64, usize)> {
+    let span = &bridge.spans()[i];
+    let ei = span.bending_stiffness();
+    let l2 = span.length * span.length;
+    // omega^2 = B g E I / (w L^4)
+    let to_omega2 = bridge.gravity() * ei / (span.dead_load * l2 * l2);
+    let w = super::span::WaveParameters::new(span, bridge.gravity(), bridge.cable_tension(), theory, 0.0);
+    let (r2, s2, c2) = (w.r2, w.s2, w.c2);
+    let a = match theory.model {
+        GirderModel::Paper => 1.0,
+        GirderModel::Exact => 1.0 + c2 * s2,
+    };
+    let mut out = Vec::new();
+    let mut n = 1usize;
+    loop {
+        let k2 = (n as f64 * std::f64::consts::PI).powi(2);
+        let beta = k2 * (s2 + r2 * a) + 1.0;
+        let gam = a * k2 * k2 + c2 * k2;
+        let rs = r2 * s2;
+        let (low, high) = if rs == 0.0 {
+            (gam / beta, f64::INFINITY)
+        } else {
+            let d = (beta * beta - 4.0 * rs * gam).max(0.0).sqrt();
+            (2.0 * gam / (beta + d), (beta + d) / (2.0 * rs))
+        };
+        let (wl, wh) = ((low * to_omega2).sqrt(), (high * to_omega2).sqrt());
+        // Both branches rise with n, and the upper one lies above the lower one.
+        if wl >= omega_max {
+            break;
+        }
+        out.push((wl, n));
+        if wh < omega_max {
+            out.push((wh, n));
+        }
+        n += 1;
+        if n > 10_000_000 {
+            break;
+        }
+    }
+    out.sort_by(|x, y| x.0.total_cmp(&y.0));
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::examples::innoshima;
+    use crate::model::*;
+
+    #[test]
+    fn exact_flexibility_is_symmetric_and_static_positive() {
+        let th = Theory {
+            model: GirderModel::Exact,
+            ..Theory::default()
+        };
+        for (g, c) in [
+            (Girder::Continuous, Connection::Hinged),
+            (Girder::Hinged, Connection::Roller),
+            (Girder::Continuous, Connection::Roller),
+        ] {
+            let b = innoshima(g, c, 10455.6);
+            for omega in [0.05, 1.3, 7.7, 31.0] {
+                let phi = flexibility_matrix(&b, &th, omega).unwrap();
+                let scale = phi.amax();
+                let asym = (&phi - phi.transpose()).amax();
+                assert!(asym < 1e-9 * scale, "{g:?} {c:?} {omega}: {asym} vs {scale}");
+            }
+            let phi = flexibility_matrix(&b, &th, 0.05).unwrap();
+            let eig = phi.symmetric_eigenvalues();
+            assert!(eig.iter().all(|&e| e > 0.0), "{eig:?}");
+        }
+    }
+
+    #[test]
+    fn simply_supported_frequencies_match_the_physical_two_by_two_problem() {
+        // Exact model: V = sin(k x), Theta = theta cos(k x): K = [[(kAG + H) k^2, -kAG k],
+        // [-kAG k, EI k^2 + kAG]], M = diag(rho, J).
+        let b = innoshima(Girder::Hinged, Connection::Roller, 0.0);
+        let th = Theory {
+            model: GirderModel::Exact,
+            ..Theory::default()
+        };
+        let s = &b.spans()[1];
+        let rho = s.dead_load / 9.81;
+        let j = s.dead_load * s.moment_of_inertia / (9.81 * s.area);
+        let (kag, ei, h) = (s.shear_stiffness(), s.bending_stiffness(), 19806.0);
+        let freqs = simply_supported_frequencies(&b, 1, &th, 400.0);
+        for (omega, n) in freqs {
+            let k = n as f64 * std::f64::consts::PI / s.length;
+            let w2 = omega * omega;
+            let det = ((kag + h) * k * k - w2 * rho) * (ei * k * k + kag - w2 * j) - (kag * k).powi(2);
+            let scale = ((kag + h) * k * k) * (ei * k * k + kag);
+            assert!(det.abs() < 1e-9 * scale, "n={n} omega={omega} det={det}");
+        }
+    }
+}

@@ -1,0 +1,252 @@
+//! The whole boundary-value problem as one homogeneous linear system (the analogue of Eq. 23,
+//! in the scaled basis of [`super::span`]), used to recover mode shapes at a known frequency:
+//! its null space, of the dimension the count says, holds the modes.
+//!
+//! Unknowns: the four basis coefficients of every span, then the cable forces `H_p`. Rows: `V = 0`
+//! at both ends of every span; zero moment at hinged ends; slope and moment continuity at the
+//! towers of a continuous girder; the cable equations (6)-(9).
+
+use super::quadrature;
+use super::span::{ShapeTerm, SpanBasis};
+use crate::model::{Bridge, Girder, Theory};
+use nalgebra::DMatrix;
+
+/// One span's part of a mode: the basis at the mode's frequency and its coefficients.
+#[derive(Debug, Clone)]
+pub struct SpanShape {
+    /// The basis at the mode's frequency.
+    pub basis: SpanBasis,
+    /// Coefficients of the four basis functions.
+    pub coefficients: [f64; 4],
+    /// The particular solution `g H_p / (omega^2 H_w)`.
+    pub particular: f64,
+    /// `E I` of the span (for moments).
+    pub bending_stiffness: f64,
+}
+
+impl SpanShape {
+    /// Deflection `V` at `xi = x / L`.
+    pub fn deflection(&self, xi: f64) -> f64 {
+        self.basis.values(xi).v.dot(&self.coefficients) + self.particular
+    }
+    /// Bending slope `Theta` at `xi`.
+    pub fn slope(&self, xi: f64) -> f64 {
+        self.basis.values(xi).theta.dot(&self.coefficients) / self.basis.length
+    }
+    /// Bending moment `E I Theta'` at `xi` (the paper's sign: positive with `V'' > 0`).
+    pub fn moment(&self, xi: f64) -> f64 {
+        let l = self.basis.length;
+        self.basis.values(xi).moment.dot(&self.coefficients) * self.bending_stiffness / (l * l)
+    }
+    /// All three at once.
+    pub fn fields(&self, xi: f64) -> (f64, f64, f64) {
+        let b = self.basis.values(xi);
+        let l = self.basis.length;
+        (
+            b.v.dot(&self.coefficients) + self.particular,
+            b.theta.dot(&self.coefficients) / l,
+            b.moment.dot(&self.coefficients) * self.bending_stiffness / (l * l),
+        )
+    }
+    /// The deflection as a sum of simple terms (for closed-form integrals).
+    pub fn deflection_terms(&self) -> Vec<ShapeTerm> {
+        self.basis.deflection_terms(&self.coefficients, self.particular)
+    }
+    /// Quadrature panels that resolve this shape.
+    pub fn panels(&self) -> usize {
+        let k = self.basis.wave.kappa[0].abs().max(self.basis.wave.kappa[1].abs());
+        (k.sqrt() / 2.0).ceil() as usize + 1
+    }
+    /// Multiplies the shape by `f`.
+    pub fn scale(&mut self, f: f64) {
+        for c in &mut self.coefficients {
+            *c *= f;
+        }
+        self.particular *= f;
+    }
+}
+
+/// The global system at one frequency.
+pub struct GlobalSystem {
+    bases: Vec<SpanBasis>,
+    gammas: Vec<f64>,
+    matrix: DMatrix<f64>,
+    nh: usize,
+}
+
+impl GlobalSystem {
+    /// Assembles the system at `omega`.
+    pub fn new(bridge: &Bridge, theory: &Theory, omega: f64) -> Self {
+        let n = bridge.spans().len();
+        let nh = bridge.cable_unknowns();
+        let size = 4 * n + nh;
+        let hw = bridge.cable_tension();
+        let bases: Vec<SpanBasis> = (0..n)
+            .map(|i| SpanBasis::of_span(bridge, i, theory, omega))
+            .collect();
+        let gammas: Vec<f64> = (0..n)
+            .map(|_| if hw > 0.0 { bridge.gravity() / (omega * omega * hw) } else { 0.0 })
+            .collect();
+        let mut m = DMatrix::<f64>::zeros(size, size);
+        let mut row = 0;
+        let ends: Vec<_> = bases.iter().map(|b| (b.values(0.0), b.values(1.0))).collect();
+        // V = 0 at both ends of every span.
+        for i in 0..n {
+            for (e, vals) in [&ends[i].0, &ends[i].1].into_iter().enumerate() {
+                let _ = e;
+                for k in 0..4 {
+                    m[(row, 4 * i + k)] = vals.v.0[k];
+                }
+                if let Some(c) = bridge.cable_unknown_of_span(i) {
+                    m[(row, 4 * n + c)] = gammas[i];
+                }
+                row += 1;
+            }
+        }
+        let spans = bridge.spans();
+        match bridge.girder() {
+            Girder::Hinged => {
+                for i in 0..n {
+                    for vals in [&ends[i].0, &ends[i].1] {
+                        for k in 0..4 {
+                            m[(row, 4 * i + k)] = vals.moment.0[k];
+                        }
+                        row += 1;
+                    }
+                }
+            }
+            Girder::Continuous => {
+                for k in 0..4 {
+                    m[(row, k)] = ends[0].0.moment.0[k];
+                    m[(row + 1, 4 * (n - 1) + k)] = ends[n - 1].1.moment.0[k];
+                }
+                row += 2;
+                for j in 0..n.saturating_sub(1) {
+                    let (l, r) = (&spans[j], &spans[j + 1]);
+                    for k in 0..4 {
+                        m[(row, 4 * j + k)] = ends[j].1.theta.0[k] / l.length;
+                        m[(row, 4 * (j + 1) + k)] = -ends[j + 1].0.theta.0[k] / r.length;
+                        m[(row + 1, 4 * j + k)] =
+                            ends[j].1.moment.0[k] * l.bending_stiffness() / (l.length * l.length);
+                        m[(row + 1, 4 * (j + 1) + k)] =
+                            -ends[j + 1].0.moment.0[k] * r.bending_stiffness() / (r.length * r.length);
+                    }
+                    row += 2;
+                }
+            }
+        }
+        // Cable equations: F h - sum (w_i / H_w) int V_i dx = 0.
+        if nh > 0 {
+            let f = bridge.cable_flexibility();
+            for c in 0..nh {
+                for d in 0..nh {
+                    m[(row + c, 4 * n + d)] += f[c * nh + d];
+                }
+            }
+            for (i, basis) in bases.iter().enumerate() {
+                let c = bridge.cable_unknown_of_span(i).expect("cable present");
+                let s = &spans[i];
+                let factor = s.dead_load / hw * s.length;
+                let integral = basis.integral();
+                for k in 0..4 {
+                    m[(row + c, 4 * i + k)] -= factor * integral.0[k];
+                }
+                m[(row + c, 4 * n + c)] -= factor * gammas[i];
+            }
+            row += nh;
+        }
+        debug_assert_eq!(row, size);
+        // Row equilibration.
+        for r in 0..size {
+            let s = m.row(r).amax();
+            if s > 0.0 {
+                m.row_mut(r).scale_mut(1.0 / s);
+            }
+        }
+        GlobalSystem {
+            bases,
+            gammas,
+            matrix: m,
+            nh,
+        }
+    }
+
+    /// The `dim` right singular vectors of the smallest singular values, as shapes and cable
+    /// forces, with the ratio of the largest of those singular values to the largest overall.
+    pub fn null_space(&self, bridge: &Bridge, dim: usize) -> (Vec<(Vec<SpanShape>, Vec<f64>)>, f64) {
+        let n = self.bases.len();
+        let svd = self.matrix.clone().svd(false, true);
+        let v_t = svd.v_t.expect("requested");
+        let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
+        order.sort_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]));
+        let smax = svd.singular_values.max();
+        let residual = if dim > 0 {
+            svd.singular_values[order[dim - 1]] / smax
+        } else {
+            0.0
+        };
+        let mut out = Vec::with_capacity(dim);
+        for &idx in order.iter().take(dim) {
+            let x = v_t.row(idx);
+            let h: Vec<f64> = (0..self.nh).map(|c| x[4 * n + c]).collect();
+            let shapes = (0..n)
+                .map(|i| SpanShape {
+                    basis: self.bases[i],
+                    coefficients: [x[4 * i], x[4 * i + 1], x[4 * i + 2], x[4 * i + 3]],
+                    particular: bridge
+                        .cable_unknown_of_span(i)
+                        .map_or(0.0, |c| self.gammas[i] * h[c]),
+                    bending_stiffness: bridge.spans()[i].bending_stiffness(),
+                })
+                .collect();
+            out.push((shapes, h));
+        }
+        (out, residual)
+    }
+}
+
+/// The mass inner product of Eq. (18) weighted as the paper notes say:
+/// `sum_i (w_i / g) int (V_a V_b + (I_i / A_i) Theta_a Theta_b) dx` (rotary term only when on).
+pub fn mass_product(bridge: &Bridge, theory: &Theory, a: &[SpanShape], b: &[SpanShape]) -> f64 {
+    weighted_product(bridge, theory, a, b, false)
+}
+
+/// `<a, mirror(b)>` in the mass inner product: span `i` against span `n-1-i` read backwards,
+/// with the slope changing sign under the mirror.
+pub fn mirror_product(bridge: &Bridge, theory: &Theory, a: &[SpanShape], b: &[SpanShape]) -> f64 {
+    weighted_product(bridge, theory, a, b, true)
+}
+
+fn weighted_product(
+    bridge: &Bridge,
+    theory: &Theory,
+    a: &[SpanShape],
+    b: &[SpanShape],
+    mirrored: bool,
+) -> f64 {
+    let n = a.len();
+    let mut total = 0.0;
+    for i in 0..n {
+        let s = &bridge.spans()[i];
+        let j = if mirrored { n - 1 - i } else { i };
+        let rot = if theory.rotary_inertia {
+            s.moment_of_inertia / s.area
+        } else {
+            0.0
+        };
+        let panels = a[i].panels().max(b[j].panels());
+        let integral = quadrature::integrate(panels, |xi| {
+            let (va, ta, _) = a[i].fields(xi);
+            let (vb, tb) = if mirrored {
+                let (v, t, _) = b[j].fields(1.0 - xi);
+                (v, -t)
+            } else {
+                let (v, t, _) = b[j].fields(xi);
+                (v, t)
+            };
+            va * vb + rot * ta * tb
+        });
+        total += bridge.mass_per_length(i) * s.length * integral;
+    }
+    total
+}

@@ -1,0 +1,15 @@
+//! The numerical engines: numbers only, no HTTP, no JSON, no async.
+//!
+//! * [`span`]: per-span wave parameters and the scaled basis of Table 1 (Eqs. 13-17);
+//! * [`frequency`]: the dynamic flexibility form of the frequency equation and its mode count;
+//! * [`global`]: the whole boundary system (Eq. 23), mode shapes and the mass inner product;
+//! * [`modes`]: root finding, completeness, shapes, symmetry, groups.
+
+pub mod frequency;
+pub mod global;
+pub mod modes;
+pub mod quadrature;
+pub mod span;
+
+pub use frequency::Symmetry;
+pub use modes::{Mode, ModeLimit, ModesError, Spectrum, natural_modes};

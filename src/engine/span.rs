@@ -1,0 +1,424 @@
+//! Per-span wave parameters (Eq. 17) and a scaled basis of the span's homogeneous solutions
+//! (Table 1), valid in all three regimes of Table 1 and across their edges.
+//!
+//! With `xi = x / L` and `kappa = lambda^2`, the homogeneous deflection of a span is a combination
+//! of `exp(+-sqrt(kappa) xi)` for the two roots `kappa_1 > kappa_2` of the characteristic equation
+//! (Eq. 16 for the paper's model, its exact counterpart otherwise). Instead of Table 1's
+//! `cos, sin, cosh, sinh` with ratios `R_p`, `R_s` that become infinite at `mu = 0` or `nu = 0`,
+//! each root contributes two functions that are entire in `kappa`:
+//!
+//! * `kappa <= 1`: `V = C(kappa, xi)`, `Theta = g S(kappa, xi) / L` and `V = kappa S(kappa, xi)`,
+//!   `Theta = g C(kappa, xi) / L`, with `C = cosh(sqrt(kappa) xi)`, `S = sinh(sqrt(kappa) xi) /
+//!   sqrt(kappa)` (cos and sin for `kappa < 0`, `1` and `xi` at 0);
+//! * `kappa > 1`: the decaying exponentials `exp(-sqrt(kappa) xi)` and `exp(-sqrt(kappa) (1 - xi))`,
+//!   bounded by 1 on the span, so high modes of long spans never overflow.
+//!
+//! Here `g(kappa) = (1 + c^2 s^2) kappa + b^2 s^2` comes from the slope relation of Table 1,
+//! `Theta' = (1 + c^2 s^2) V_h'' + (b^2 s^2 / L^2) V_h` (Eq. 12). The particular solution is
+//! Table 1's constant `g H_p / (omega^2 H_w)` with `Theta = 0`.
+
+use crate::model::{Bridge, GirderModel, Span, Theory};
+
+/// `kappa` above which the exponential (scaled) pair is used.
+const KAPPA_EXPONENTIAL: f64 = 1.0;
+
+/// Dimensionless parameters of one span at one circular frequency (Eq. 17).
+#[derive(Debug, Clone, Copy)]
+pub struct WaveParameters {
+    /// `b^2 = w L^4 omega^2 / (g E I)` (Eq. 17a, with the printed typo corrected).
+    pub b2: f64,
+    /// `c^2 = H_w L^2 / (E I)` (Eq. 17b).
+    pub c2: f64,
+    /// `r^2 = I / (A L^2)` (Eq. 17c), 0 without rotary inertia.
+    pub r2: f64,
+    /// `s^2 = E I / (k A G L^2)` (Eq. 17d), 0 without shear deformation.
+    pub s2: f64,
+    /// The two roots `kappa_1 >= kappa_2` of the characteristic equation in `kappa = lambda^2`.
+    pub kappa: [f64; 2],
+}
+
+impl WaveParameters {
+    /// Eq. (17) and the roots of Eq. (16) (paper) or of the exact elimination.
+    pub fn new(span: &Span, gravity: f64, cable_tension: f64, theory: &Theory, omega: f64) -> Self {
+        let ei = span.bending_stiffness();
+        let l2 = span.length * span.length;
+        let b2 = span.dead_load * l2 * l2 * omega * omega / (gravity * ei);
+        let c2 = cable_tension * l2 / ei;
+        let r2 = if theory.rotary_inertia {
+            span.moment_of_inertia / (span.area * l2)
+        } else {
+            0.0
+        };
+        let s2 = if theory.shear_deformation {
+            ei / (span.shear_stiffness() * l2)
+        } else {
+            0.0
+        };
+        let cs = c2 * s2;
+        // a kappa^2 + p kappa - q = 0
+        let (a, p) = match theory.model {
+            GirderModel::Paper => (1.0, b2 * (r2 + s2) - c2),
+            GirderModel::Exact => (1.0 + cs, b2 * s2 - c2 + b2 * r2 * (1.0 + cs)),
+        };
+        let q = b2 * (1.0 - b2 * r2 * s2);
+        let disc = (p * p + 4.0 * a * q).max(0.0).sqrt();
+        // Cancellation-free roots (validation guarantees a real pair).
+        let (k1, k2) = if p >= 0.0 {
+            let k2 = -(p + disc) / (2.0 * a);
+            (2.0 * q / (p + disc), k2)
+        } else {
+            let k1 = (disc - p) / (2.0 * a);
+            (k1, -2.0 * q / (disc - p))
+        };
+        WaveParameters {
+            b2,
+            c2,
+            r2,
+            s2,
+            kappa: [k1, k2],
+        }
+    }
+
+    /// `g(kappa) = (1 + c^2 s^2) kappa + b^2 s^2`: the slope factor of Table 1 (`R L` times `mu` or `nu`).
+    pub fn slope_factor(&self, kappa: f64) -> f64 {
+        (1.0 + self.c2 * self.s2) * kappa + self.b2 * self.s2
+    }
+}
+
+/// `C(kappa, t) = cosh(sqrt(kappa) t)` (cos for negative kappa), entire in kappa.
+pub fn c_fn(kappa: f64, t: f64) -> f64 {
+    if kappa >= 0.0 {
+        (kappa.sqrt() * t).cosh()
+    } else {
+        ((-kappa).sqrt() * t).cos()
+    }
+}
+
+/// `S(kappa, t) = sinh(sqrt(kappa) t) / sqrt(kappa)` (sin/sqrt(-kappa) for negative kappa; t at 0).
+pub fn s_fn(kappa: f64, t: f64) -> f64 {
+    let z = kappa.abs().sqrt() * t;
+    if z < 1e-4 {
+        // sinh(z)/z = 1 + z^2/6 + ...; sign of the z^2 term follows kappa.
+        return t * (1.0 + kappa * t * t / 6.0);
+    }
+    if kappa >= 0.0 {
+        z.sinh() / kappa.sqrt()
+    } else {
+        z.sin() / (-kappa).sqrt()
+    }
+}
+
+/// `(C(kappa, t) - 1) / kappa`, computed without cancellation (`t^2 / 2` at 0).
+pub fn c_minus_one_over_kappa(kappa: f64, t: f64) -> f64 {
+    let z = kappa.abs().sqrt() * t;
+    if z < 1e-4 {
+        return t * t * 0.5 * (1.0 + kappa * t * t / 12.0);
+    }
+    let h = if kappa >= 0.0 { (0.5 * z).sinh() } else { (0.5 * z).sin() };
+    2.0 * h * h / kappa.abs()
+}
+
+/// The kind of one pair of basis functions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PairKind {
+    /// `C(kappa, xi)` and `kappa S(kappa, xi)`.
+    Entire,
+    /// `exp(-lambda xi)` and `exp(-lambda (1 - xi))`, `lambda = sqrt(kappa) > 1`.
+    Exponential,
+}
+
+/// Value of a field of the span solution at one point, per unit coefficient of each of the four
+/// basis functions (order: root 1 pair, root 2 pair).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct BasisRow(pub [f64; 4]);
+
+impl BasisRow {
+    /// Dot product with coefficients.
+    pub fn dot(&self, a: &[f64]) -> f64 {
+        self.0.iter().zip(a).map(|(x, y)| x * y).sum()
+    }
+}
+
+/// The four basis functions of one span at one frequency.
+#[derive(Debug, Clone, Copy)]
+pub struct SpanBasis {
+    /// Wave parameters.
+    pub wave: WaveParameters,
+    /// Span length.
+    pub length: f64,
+    /// Kinds of the two pairs.
+    pub kinds: [PairKind; 2],
+    /// Slope factors `g(kappa_j)`.
+    pub slope: [f64; 2],
+}
+
+/// Values of the basis at one point: deflection `V`, slope `Theta L`, and moment `E I Theta' L^2 / E I`.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct BasisValues {
+    /// `V`.
+    pub v: BasisRow,
+    /// `L Theta` (dimensionless slope).
+    pub theta: BasisRow,
+    /// `L^2 Theta'` (dimensionless bending moment `M L^2 / (E I)`).
+    pub moment: BasisRow,
+}
+
+impl SpanBasis {
+    /// The basis of span `span` at `omega`.
+    pub fn new(span: &Span, gravity: f64, cable_tension: f64, theory: &Theory, omega: f64) -> Self {
+        let wave = WaveParameters::new(span, gravity, cable_tension, theory, omega);
+        let kind = |k: f64| {
+            if k > KAPPA_EXPONENTIAL {
+                PairKind::Exponential
+            } else {
+                PairKind::Entire
+            }
+        };
+        SpanBasis {
+            wave,
+            length: span.length,
+            kinds: [kind(wave.kappa[0]), kind(wave.kappa[1])],
+            slope: [wave.slope_factor(wave.kappa[0]), wave.slope_factor(wave.kappa[1])],
+        }
+    }
+
+    /// The basis of span `i` of a bridge.
+    pub fn of_span(bridge: &Bridge, i: usize, theory: &Theory, omega: f64) -> Self {
+        Self::new(
+            &bridge.spans()[i],
+            bridge.gravity(),
+            bridge.cable_tension(),
+            theory,
+            omega,
+        )
+    }
+
+    /// Values at `xi` in [0, 1].
+    pub fn values(&self, xi: f64) -> BasisValues {
+        let mut out = BasisValues::default();
+        for j in 0..2 {
+            let k = self.wave.kappa[j];
+            let g = self.slope[j];
+            let (c0, c1) = (2 * j, 2 * j + 1);
+            match self.kinds[j] {
+                PairKind::Entire => {
+                    let c = c_fn(k, xi);
+                    let s = s_fn(k, xi);
+                    out.v.0[c0] = c;
+                    out.theta.0[c0] = g * s;
+                    out.moment.0[c0] = g * c;
+                    out.v.0[c1] = k * s;
+                    out.theta.0[c1] = g * c;
+                    out.moment.0[c1] = g * k * s;
+                }
+                PairKind::Exponential => {
+                    let lam = k.sqrt();
+                    let e0 = (-lam * xi).exp();
+                    let e1 = (-lam * (1.0 - xi)).exp();
+                    out.v.0[c0] = e0;
+                    out.theta.0[c0] = -g / lam * e0;
+                    out.moment.0[c0] = g * e0;
+                    out.v.0[c1] = e1;
+                    out.theta.0[c1] = g / lam * e1;
+                    out.moment.0[c1] = g * e1;
+                }
+            }
+        }
+        out
+    }
+
+    /// `int_0^1 V dxi` per unit coefficient.
+    pub fn integral(&self) -> BasisRow {
+        let mut out = BasisRow::default();
+        for j in 0..2 {
+            let k = self.wave.kappa[j];
+            match self.kinds[j] {
+                PairKind::Entire => {
+                    out.0[2 * j] = s_fn(k, 1.0);
+                    out.0[2 * j + 1] = k * c_minus_one_over_kappa(k, 1.0);
+                }
+                PairKind::Exponential => {
+                    let lam = k.sqrt();
+                    let e = -(-lam).exp_m1() / lam;
+                    out.0[2 * j] = e;
+                    out.0[2 * j + 1] = e;
+                }
+            }
+        }
+        out
+    }
+
+    /// Terms of `V(xi)` for the closed-form Duhamel integrals: the deflection of this basis with
+    /// coefficients `a` plus a constant, as a sum of simple functions.
+    pub fn deflection_terms(&self, a: &[f64; 4], constant: f64) -> Vec<ShapeTerm> {
+        let mut terms = vec![ShapeTerm::Constant(constant)];
+        for j in 0..2 {
+            let k = self.wave.kappa[j];
+            let (p, q) = (a[2 * j], a[2 * j + 1]);
+            match self.kinds[j] {
+                PairKind::Entire => terms.push(ShapeTerm::Entire {
+                    kappa: k,
+                    c: p,
+                    s: q * k,
+                }),
+                PairKind::Exponential => terms.push(ShapeTerm::Exponential {
+                    lambda: k.sqrt(),
+                    left: p,
+                    right: q,
+                }),
+            }
+        }
+        terms
+    }
+}
+
+/// One term of a mode's deflection on a span, `xi = x / L` in [0, 1].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ShapeTerm {
+    /// A constant (the particular solution `g H_p / (omega^2 H_w)`).
+    Constant(f64),
+    /// `c C(kappa, xi) + s S(kappa, xi)` (cosh/sinh, or cos/sin for negative kappa).
+    Entire {
+        /// `kappa = lambda^2`.
+        kappa: f64,
+        /// Coefficient of `C`.
+        c: f64,
+        /// Coefficient of `S`.
+        s: f64,
+    },
+    /// `left exp(-lambda xi) + right exp(-lambda (1 - xi))`.
+    Exponential {
+        /// `lambda > 1`.
+        lambda: f64,
+        /// Coefficient of the term decaying from the left end.
+        left: f64,
+        /// Coefficient of the term decaying from the right end.
+        right: f64,
+    },
+}
+
+impl ShapeTerm {
+    /// Value at `xi`.
+    pub fn value(&self, xi: f64) -> f64 {
+        match *self {
+            ShapeTerm::Constant(c) => c,
+            ShapeTerm::Entire { kappa, c, s } => c * c_fn(kappa, xi) + s * s_fn(kappa, xi),
+            ShapeTerm::Exponential {
+                lambda,
+                left,
+                right,
+            } => left * (-lambda * xi).exp() + right * (-lambda * (1.0 - xi)).exp(),
+        }
+    }
+
+    /// Second derivative with respect to `xi`.
+    pub fn second_derivative(&self, xi: f64) -> f64 {
+        match *self {
+            ShapeTerm::Constant(_) => 0.0,
+            ShapeTerm::Entire { kappa, c, s } => kappa * (c * c_fn(kappa, xi) + s * s_fn(kappa, xi)),
+            ShapeTerm::Exponential { lambda, .. } => lambda * lambda * self.value(xi),
+        }
+    }
+
+    /// Scales the term.
+    pub fn scaled(&self, f: f64) -> ShapeTerm {
+        match *self {
+            ShapeTerm::Constant(c) => ShapeTerm::Constant(c * f),
+            ShapeTerm::Entire { kappa, c, s } => ShapeTerm::Entire {
+                kappa,
+                c: c * f,
+                s: s * f,
+            },
+            ShapeTerm::Exponential {
+                lambda,
+                left,
+                right,
+            } => ShapeTerm::Exponential {
+                lambda,
+                left: left * f,
+                right: right * f,
+            },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn span() -> Span {
+        Span {
+            length: 770.0,
+            dead_load: 20.31,
+            youngs_modulus: 2.1e7,
+            shear_modulus: 8.1e6,
+            moment_of_inertia: 4.904,
+            area: 0.0827121,
+            shear_coefficient: 0.518519,
+        }
+    }
+
+    #[test]
+    fn roots_satisfy_their_characteristic_equations() {
+        for model in [GirderModel::Paper, GirderModel::Exact] {
+            let th = Theory {
+                shear_deformation: true,
+                rotary_inertia: true,
+                model,
+            };
+            for omega in [0.1, 1.0, 10.0, 52.0, 53.0, 54.0, 200.0] {
+                let w = WaveParameters::new(&span(), 9.81, 19806.0, &th, omega);
+                let cs = w.c2 * w.s2;
+                for k in w.kappa {
+                    let res = match model {
+                        GirderModel::Paper => {
+                            k * k + (w.b2 * (w.r2 + w.s2) - w.c2) * k - w.b2 * (1.0 - w.b2 * w.r2 * w.s2)
+                        }
+                        GirderModel::Exact => {
+                            (1.0 + cs) * k * k + (w.b2 * w.s2 - w.c2 + w.b2 * w.r2 * (1.0 + cs)) * k
+                                - w.b2 * (1.0 - w.b2 * w.r2 * w.s2)
+                        }
+                    };
+                    let scale = (k * k).max(w.b2).max(w.c2 * k.abs()).max(1.0);
+                    assert!(res.abs() < 1e-12 * scale, "{model:?} {omega} {k} {res}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn basis_satisfies_the_slope_relation() {
+        // Theta' = (1 + c^2 s^2) V'' + (b^2 s^2 / L^2) V, checked by finite differences in xi.
+        let th = Theory::default();
+        for omega in [0.5, 5.0, 53.1, 80.0] {
+            let b = SpanBasis::new(&span(), 9.81, 19806.0, &th, omega);
+            let h = 1e-4;
+            for xi in [0.2, 0.5, 0.8] {
+                let v0 = b.values(xi);
+                let vp = b.values(xi + h);
+                let vm = b.values(xi - h);
+                for k in 0..4 {
+                    let vpp = (vp.v.0[k] - 2.0 * v0.v.0[k] + vm.v.0[k]) / (h * h);
+                    let rhs = (1.0 + b.wave.c2 * b.wave.s2) * vpp + b.wave.b2 * b.wave.s2 * v0.v.0[k];
+                    let dtheta = (vp.theta.0[k] - vm.theta.0[k]) / (2.0 * h);
+                    let scale = rhs.abs().max(dtheta.abs()).max(1e-6 * b.wave.b2);
+                    assert!((dtheta - rhs).abs() < 1e-4 * scale, "{omega} {xi} {k}");
+                    assert!((v0.moment.0[k] - dtheta).abs() < 1e-4 * scale);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn entire_functions_are_continuous_through_zero() {
+        for t in [0.3, 1.0] {
+            let a = s_fn(1e-12, t);
+            let b = s_fn(-1e-12, t);
+            assert!((a - t).abs() < 1e-12 && (b - t).abs() < 1e-12);
+            let k = 1e-7;
+            assert!((s_fn(k, t) - (k.sqrt() * t).sinh() / k.sqrt()).abs() < 1e-14);
+            assert!((c_minus_one_over_kappa(0.5, t) - ((0.5f64.sqrt() * t).cosh() - 1.0) / 0.5).abs() < 1e-14);
+            assert!((c_minus_one_over_kappa(-2.0, t) - ((2f64.sqrt() * t).cos() - 1.0) / -2.0).abs() < 1e-14);
+        }
+    }
+}

@@ -1,0 +1,57 @@
+//! The paper's example bridge (Innoshima, Table 3) as a ready model, in tonne-force, metre, second.
+//!
+//! The readings of the paper notes: girder area `A = I_2 / (r^2 L_2^2)` in every span with
+//! `r = 0.01`, `k = pi E / G` with `pi = 0.2`, side-span cable chords inclined at 0.32398, tower
+//! height 135.9491 m, `N = (w_1 L_1 + w_2 L_2) / 2 = 10455.6 t`.
+
+use crate::model::*;
+
+/// Axial force of the towers in Table 3's `N != 0` column.
+pub const INNOSHIMA_TOWER_FORCE: f64 = 10455.6;
+
+/// The Innoshima bridge with the given girder, cable connection and tower axial force.
+pub fn innoshima(girder: Girder, connection: Connection, axial: f64) -> Bridge {
+    let side = Span {
+        length: 250.0,
+        dead_load: 21.09,
+        youngs_modulus: 2.1e7,
+        shear_modulus: 8.1e6,
+        moment_of_inertia: 4.216,
+        area: 0.0827121,
+        shear_coefficient: 0.518519,
+    };
+    let main = Span {
+        length: 770.0,
+        dead_load: 20.31,
+        moment_of_inertia: 4.904,
+        ..side
+    };
+    let tower = Tower {
+        height: 135.9491,
+        youngs_modulus: 2.1e7,
+        moment_of_inertia: 6.640,
+        axial_force: axial,
+    };
+    let seg = |sag, chord_slope| CableSegmentInput {
+        sag: Some(sag),
+        chord_slope: Some(chord_slope),
+        virtual_length: None,
+    };
+    Bridge::new(BridgeInput {
+        name: None,
+        units: None,
+        force_unit: None,
+        gravity: 9.81,
+        girder,
+        spans: vec![side, main, side],
+        cable: Some(CableInput {
+            horizontal_tension: 19806.0,
+            youngs_modulus: 2.0e7,
+            area: 0.4562,
+            connection,
+            segments: Some(vec![seg(8.319, 0.32398), seg(76.0, 0.0), seg(8.319, -0.32398)]),
+        }),
+        towers: Some(vec![tower, tower]),
+    })
+    .unwrap()
+}

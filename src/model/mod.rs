@@ -1,0 +1,458 @@
+//! The bridge as data: the stiffening girder, its spans, the cable and the towers, validated once.
+//!
+//! A [`Bridge`] can only be built through [`Bridge::new`], which checks every rule of
+//! [`validate`] and resolves the derived quantities the engines need (cable virtual lengths of
+//! Eq. (5), tower flexibilities of Eqs. (8)-(9), mirror symmetry). Engines therefore never see an
+//! invalid bridge.
+
+pub mod validate;
+
+pub use validate::{FieldError, ValidationErrors};
+
+/// How the stiffening girder is supported at the towers (paper, assumption (2), Fig. 1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Girder {
+    /// Hinged-span (two-hinged) girder: simply supported at every tower, spans bend independently.
+    Hinged,
+    /// Continuous over the towers: deflection zero there, slope and bending moment continuous.
+    Continuous,
+}
+
+/// How the cable saddles are connected to the towers (paper, assumption (3), Fig. 2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Connection {
+    /// Saddles on rollers: one additional horizontal tension `H_p` in the whole cable (Eq. 6).
+    Roller,
+    /// Saddles hinged to flexible towers: one `H_p,i` per span (Eqs. 7-9).
+    Hinged,
+}
+
+/// Which girder model the frequency equation uses (see the paper notes).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum GirderModel {
+    /// Eq. (16) as printed: reproduces Table 3. Not self-adjoint when shear is on and a cable exists.
+    #[default]
+    Paper,
+    /// Theta eliminated exactly from Eqs. (11)-(12): self-adjoint, mass-orthogonal modes.
+    Exact,
+}
+
+/// The girder theory: Timoshenko effects, each switchable; both off is Bernoulli-Euler.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Theory {
+    /// Shear deformation (the `s_i` terms of Eq. 17d).
+    pub shear_deformation: bool,
+    /// Rotary inertia (the `r_i` terms of Eq. 17c, `J_i = w_i I_i / (g A_i)`).
+    pub rotary_inertia: bool,
+    /// Paper (Eq. 16) or exact elimination.
+    pub model: GirderModel,
+}
+
+impl Default for Theory {
+    fn default() -> Self {
+        Theory {
+            shear_deformation: true,
+            rotary_inertia: true,
+            model: GirderModel::Paper,
+        }
+    }
+}
+
+impl Theory {
+    /// The Bernoulli-Euler girder (both effects off).
+    pub fn bernoulli_euler() -> Self {
+        Theory {
+            shear_deformation: false,
+            rotary_inertia: false,
+            model: GirderModel::Paper,
+        }
+    }
+}
+
+/// One span of the stiffening girder, `x` from its left end.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Span {
+    /// `L_i`, span length.
+    pub length: f64,
+    /// `w_i`, dead load (girder + cable) per unit length, a weight: mass per length is `w_i / g`.
+    pub dead_load: f64,
+    /// `E_i`, Young's modulus of the girder.
+    pub youngs_modulus: f64,
+    /// `G_i`, shear modulus of the girder.
+    pub shear_modulus: f64,
+    /// `I_i`, moment of inertia of the girder section.
+    pub moment_of_inertia: f64,
+    /// `A_i`, (reduced) girder area: rotary inertia `J_i = w_i I_i / (g A_i)`, shear stiffness `k_i A_i G_i`.
+    pub area: f64,
+    /// `k_i`, shear coefficient.
+    pub shear_coefficient: f64,
+}
+
+impl Span {
+    /// `E_i I_i`, bending stiffness.
+    pub fn bending_stiffness(&self) -> f64 {
+        self.youngs_modulus * self.moment_of_inertia
+    }
+    /// `k_i A_i G_i`, shear stiffness.
+    pub fn shear_stiffness(&self) -> f64 {
+        self.shear_coefficient * self.area * self.shear_modulus
+    }
+}
+
+/// Geometry of the cable in one span: `y(x) = chord_slope x - 4 sag x (L - x) / L^2` (y up).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CableSegment {
+    /// Sag below the chord at mid-span.
+    pub sag: f64,
+    /// Rise of the chord per unit length, left to right.
+    pub chord_slope: f64,
+    /// `L_c,i` of Eq. (5), either given or integrated from the geometry.
+    pub virtual_length: f64,
+}
+
+/// The cable: its dead-load tension, its section and how it sits on the towers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cable {
+    /// `H_w`, horizontal tension under dead load.
+    pub horizontal_tension: f64,
+    /// `E_c`.
+    pub youngs_modulus: f64,
+    /// `A_c`.
+    pub area: f64,
+    /// Roller saddles or saddles hinged to the towers.
+    pub connection: Connection,
+    /// One segment per span, with its resolved virtual length.
+    pub segments: Vec<CableSegment>,
+}
+
+/// A tower between two spans (tower `i` stands between spans `i` and `i+1`, 0-based here).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tower {
+    /// `L_t,i`, effective height.
+    pub height: f64,
+    /// `E_t`.
+    pub youngs_modulus: f64,
+    /// `I_t,i`.
+    pub moment_of_inertia: f64,
+    /// `N_i >= 0`, axial compression at the tower top (0 is Fig. 2b, > 0 Fig. 2c).
+    pub axial_force: f64,
+}
+
+impl Tower {
+    /// Horizontal flexibility of the tower top (displacement per unit horizontal force).
+    ///
+    /// Eq. (8): `L^3 / (3 E_t I_t)` without axial force; Eq. (9): `(L/N) (tan(KL)/(KL) - 1)` with
+    /// `K = sqrt(N / (E_t I_t))` (the printed `E_t L_t` is a typo). Requires `K L < pi/2`.
+    pub fn flexibility(&self) -> f64 {
+        let ei = self.youngs_modulus * self.moment_of_inertia;
+        let l = self.height;
+        let cantilever = l * l * l / (3.0 * ei);
+        if self.axial_force == 0.0 {
+            return cantilever;
+        }
+        let u = (self.axial_force / ei).sqrt() * l;
+        if u < 1e-3 {
+            // tan(u)/u - 1 = u^2/3 + 2u^4/15 + 17u^6/315 + ...; (L/N) u^2 = L^3/(EI).
+            let u2 = u * u;
+            cantilever * (1.0 + 0.4 * u2 + (17.0 / 105.0) * u2 * u2)
+        } else {
+            (l / self.axial_force) * (u.tan() / u - 1.0)
+        }
+    }
+
+    /// `K_i L_t,i` of Eq. (9): the tower buckles at `pi/2`.
+    pub fn buckling_parameter(&self) -> f64 {
+        (self.axial_force / (self.youngs_modulus * self.moment_of_inertia)).sqrt() * self.height
+    }
+}
+
+/// What a caller describes: a bridge before validation (plain numbers, optional parts).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BridgeInput {
+    /// Optional label.
+    pub name: Option<String>,
+    /// Optional statement of units, e.g. "tonne-force, metre, second".
+    pub units: Option<String>,
+    /// Force unit, when stated (needed to combine with built-in data in kN).
+    pub force_unit: Option<String>,
+    /// `g`, in the model's length unit per s^2.
+    pub gravity: f64,
+    /// Girder support type.
+    pub girder: Girder,
+    /// Spans, left to right.
+    pub spans: Vec<Span>,
+    /// The cable, if any.
+    pub cable: Option<CableInput>,
+    /// Towers, `n - 1` of them, when given.
+    pub towers: Option<Vec<Tower>>,
+}
+
+/// A cable as described, before its geometry is resolved.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CableInput {
+    /// `H_w`.
+    pub horizontal_tension: f64,
+    /// `E_c`.
+    pub youngs_modulus: f64,
+    /// `A_c`.
+    pub area: f64,
+    /// Saddle connection.
+    pub connection: Connection,
+    /// Optional per-span geometry.
+    pub segments: Option<Vec<CableSegmentInput>>,
+}
+
+/// A cable segment as described: every field optional.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct CableSegmentInput {
+    /// Default `w_i L_i^2 / (8 H_w)`.
+    pub sag: Option<f64>,
+    /// Default 0.
+    pub chord_slope: Option<f64>,
+    /// Override of Eq. (5).
+    pub virtual_length: Option<f64>,
+}
+
+/// A validated bridge.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bridge {
+    name: Option<String>,
+    units: Option<String>,
+    force_unit: Option<String>,
+    gravity: f64,
+    girder: Girder,
+    spans: Vec<Span>,
+    cable: Option<Cable>,
+    towers: Vec<Tower>,
+    warnings: Vec<String>,
+    symmetric: bool,
+}
+
+impl Bridge {
+    /// Validates a description and resolves its derived quantities.
+    pub fn new(input: BridgeInput) -> Result<Bridge, ValidationErrors> {
+        validate::build(input)
+    }
+
+    /// Optional label.
+    pub fn name(&self) -> Option<&str> {
+        self.name.as_deref()
+    }
+    /// Optional statement of units.
+    pub fn units(&self) -> Option<&str> {
+        self.units.as_deref()
+    }
+    /// Stated force unit, if any.
+    pub fn force_unit(&self) -> Option<&str> {
+        self.force_unit.as_deref()
+    }
+    /// `g`.
+    pub fn gravity(&self) -> f64 {
+        self.gravity
+    }
+    /// Girder support type.
+    pub fn girder(&self) -> Girder {
+        self.girder
+    }
+    /// The spans, left to right.
+    pub fn spans(&self) -> &[Span] {
+        &self.spans
+    }
+    /// The cable, if any.
+    pub fn cable(&self) -> Option<&Cable> {
+        self.cable.as_ref()
+    }
+    /// The towers that enter the model: `n - 1` for a hinged connection, none otherwise.
+    pub fn towers(&self) -> &[Tower] {
+        &self.towers
+    }
+    /// Things accepted but ignored (towers with a roller connection, ...).
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+    /// Whether every property equals its mirror image's to a relative 1e-9.
+    pub fn is_symmetric(&self) -> bool {
+        self.symmetric
+    }
+    /// Total length of the bridge.
+    pub fn total_length(&self) -> f64 {
+        self.spans.iter().map(|s| s.length).sum()
+    }
+    /// `H_w`, or 0 without a cable.
+    pub fn cable_tension(&self) -> f64 {
+        self.cable.as_ref().map_or(0.0, |c| c.horizontal_tension)
+    }
+    /// Number of unknown cable forces: 0 without a cable, 1 for rollers, n for hinged saddles.
+    pub fn cable_unknowns(&self) -> usize {
+        match &self.cable {
+            None => 0,
+            Some(c) => match c.connection {
+                Connection::Roller => 1,
+                Connection::Hinged => self.spans.len(),
+            },
+        }
+    }
+    /// Which cable unknown acts on span `i`.
+    pub fn cable_unknown_of_span(&self, i: usize) -> Option<usize> {
+        self.cable.as_ref().map(|c| match c.connection {
+            Connection::Roller => 0,
+            Connection::Hinged => i,
+        })
+    }
+    /// The mass per unit length of span `i`, `w_i / g`.
+    pub fn mass_per_length(&self, i: usize) -> f64 {
+        self.spans[i].dead_load / self.gravity
+    }
+
+    /// Eq. (6)-(9): the cable flexibility matrix `F` (nH x nH, row-major) such that the cable
+    /// equations read `F h = (w_i / H_w) int eta_i dx` summed over the spans each unknown acts on.
+    pub fn cable_flexibility(&self) -> Vec<f64> {
+        let Some(cable) = &self.cable else {
+            return Vec::new();
+        };
+        let eca = cable.youngs_modulus * cable.area;
+        match cable.connection {
+            Connection::Roller => {
+                let lc: f64 = cable.segments.iter().map(|s| s.virtual_length).sum();
+                vec![lc / eca]
+            }
+            Connection::Hinged => {
+                let n = self.spans.len();
+                let mut f = vec![0.0; n * n];
+                for i in 0..n {
+                    f[i * n + i] = cable.segments[i].virtual_length / eca;
+                }
+                for (j, tower) in self.towers.iter().enumerate() {
+                    // Tower j sits between spans j and j+1: energy f_t (H_j - H_{j+1})^2 / 2.
+                    let ft = tower.flexibility();
+                    f[j * n + j] += ft;
+                    f[(j + 1) * n + j + 1] += ft;
+                    f[j * n + j + 1] -= ft;
+                    f[(j + 1) * n + j] -= ft;
+                }
+                f
+            }
+        }
+    }
+
+    /// The same bridge with another girder type.
+    pub fn with_girder(&self, girder: Girder) -> Bridge {
+        Bridge {
+            girder,
+            ..self.clone()
+        }
+    }
+
+    /// The same bridge with spans replaced (used by section studies); re-derives symmetry.
+    pub fn with_spans(&self, spans: Vec<Span>) -> Result<Bridge, ValidationErrors> {
+        validate::build(BridgeInput {
+            name: self.name.clone(),
+            units: self.units.clone(),
+            force_unit: self.force_unit.clone(),
+            gravity: self.gravity,
+            girder: self.girder,
+            spans,
+            cable: self.cable.as_ref().map(|c| CableInput {
+                horizontal_tension: c.horizontal_tension,
+                youngs_modulus: c.youngs_modulus,
+                area: c.area,
+                connection: c.connection,
+                segments: Some(
+                    c.segments
+                        .iter()
+                        .map(|s| CableSegmentInput {
+                            sag: Some(s.sag),
+                            chord_slope: Some(s.chord_slope),
+                            virtual_length: Some(s.virtual_length),
+                        })
+                        .collect(),
+                ),
+            }),
+            towers: if self.towers.is_empty() {
+                None
+            } else {
+                Some(self.towers.clone())
+            },
+        })
+    }
+}
+
+/// Eq. (5): `L_c = int_0^L (1 + y'^2)^(3/2) dx` for `y = h x - 4 f x (L - x) / L^2`.
+///
+/// `y' = u(x) = h - 4 f / L + 8 f x / L^2` is linear, so the integral is closed form:
+/// `int (1 + u^2)^(3/2) du = [u (2 u^2 + 5) sqrt(1 + u^2) + 3 asinh(u)] / 8`.
+pub fn virtual_length(length: f64, sag: f64, chord_slope: f64) -> f64 {
+    let antiderivative = |u: f64| (u * (2.0 * u * u + 5.0) * (1.0 + u * u).sqrt() + 3.0 * u.asinh()) / 8.0;
+    let du = 8.0 * sag / length; // total change of u over the span
+    let u0 = chord_slope - 4.0 * sag / length;
+    let u1 = u0 + du;
+    if du.abs() < 1e-6 {
+        // Nearly straight: midpoint rule is exact to O(du^2) relative; use Simpson for safety.
+        let g = |u: f64| (1.0 + u * u).powf(1.5);
+        return length * (g(u0) + 4.0 * g(0.5 * (u0 + u1)) + g(u1)) / 6.0;
+    }
+    (antiderivative(u1) - antiderivative(u0)) * length / du
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn virtual_lengths_of_the_example() {
+        // Paper notes: main span 831.3886 m, side spans 292.93 m.
+        let main = virtual_length(770.0, 76.0, 0.0);
+        assert!((main - 831.3886).abs() < 1e-3, "{main}");
+        let side = virtual_length(250.0, 8.319, 0.32398);
+        assert!((side - 292.93).abs() < 5e-3, "{side}");
+        let side_mirror = virtual_length(250.0, 8.319, -0.32398);
+        assert!((side - side_mirror).abs() < 1e-9);
+    }
+
+    #[test]
+    fn virtual_length_matches_quadrature() {
+        let (l, f, h) = (300.0, 20.0, 0.1);
+        let n = 20000;
+        let mut s = 0.0;
+        for k in 0..n {
+            let x = (k as f64 + 0.5) * l / n as f64;
+            let yp = h - 4.0 * f * (l - 2.0 * x) / (l * l);
+            s += (1.0 + yp * yp).powf(1.5) * l / n as f64;
+        }
+        assert!((virtual_length(l, f, h) - s).abs() < 1e-6 * s);
+    }
+
+    #[test]
+    fn tower_flexibility_limits() {
+        let t0 = Tower {
+            height: 135.9491,
+            youngs_modulus: 2.1e7,
+            moment_of_inertia: 6.640,
+            axial_force: 0.0,
+        };
+        // Paper notes: L^3 / (3 E I) = 6.0065e-3 m/t.
+        assert!((t0.flexibility() - 6.0065e-3).abs() < 1e-7);
+        let tiny = Tower {
+            axial_force: 1e-6,
+            ..t0
+        };
+        assert!((tiny.flexibility() / t0.flexibility() - 1.0).abs() < 1e-9);
+        let n = Tower {
+            axial_force: 10455.6,
+            ..t0
+        };
+        assert!(n.flexibility() > t0.flexibility());
+        // Just below and above the series switch the two formulas agree.
+        let ei = 2.1e7 * 6.640;
+        let n_switch = (1e-3 / 135.9491_f64).powi(2) * ei;
+        let a = Tower {
+            axial_force: n_switch * 0.999,
+            ..t0
+        };
+        let b = Tower {
+            axial_force: n_switch * 1.001,
+            ..t0
+        };
+        assert!((a.flexibility() / b.flexibility() - 1.0).abs() < 1e-8);
+    }
+}
