@@ -49,7 +49,11 @@ pub fn innoshima(girder: Girder, connection: Connection, axial: f64) -> Bridge {
             youngs_modulus: 2.0e7,
             area: 0.4562,
             connection,
-            segments: Some(vec![seg(8.319, 0.32398), seg(76.0, 0.0), seg(8.319, -0.32398)]),
+            segments: Some(vec![
+                seg(8.319, 0.32398),
+                seg(76.0, 0.0),
+                seg(8.319, -0.32398),
+            ]),
         }),
         towers: Some(vec![tower, tower]),
     })

@@ -6,4 +6,5 @@
 
 pub mod engine;
 pub mod examples;
+pub mod http;
 pub mod model;

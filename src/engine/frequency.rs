@@ -173,7 +173,9 @@ pub fn flexibility_matrix(bridge: &Bridge, theory: &Theory, omega: f64) -> Optio
         // Global indices of the span's three actions (None: absent).
         let left = (continuous && i > 0).then(|| i - 1);
         let right = (continuous && i + 1 < n).then_some(i);
-        let cable = bridge.cable_unknown_of_span(i).map(|k| unknowns.moments + k);
+        let cable = bridge
+            .cable_unknown_of_span(i)
+            .map(|k| unknowns.moments + k);
         if left.is_none() && right.is_none() && cable.is_none() {
             continue;
         }
@@ -213,7 +215,13 @@ pub fn simply_supported_frequencies(
     let l2 = span.length * span.length;
     // omega^2 = B g E I / (w L^4)
     let to_omega2 = bridge.gravity() * ei / (span.dead_load * l2 * l2);
-    let w = super::span::WaveParameters::new(span, bridge.gravity(), bridge.cable_tension(), theory, 0.0);
+    let w = super::span::WaveParameters::new(
+        span,
+        bridge.gravity(),
+        bridge.cable_tension(),
+        theory,
+        0.0,
+    );
     let (r2, s2, c2) = (w.r2, w.s2, w.c2);
     let a = match theory.model {
         GirderModel::Paper => 1.0,
@@ -272,7 +280,10 @@ mod tests {
                 let phi = flexibility_matrix(&b, &th, omega).unwrap();
                 let scale = phi.amax();
                 let asym = (&phi - phi.transpose()).amax();
-                assert!(asym < 1e-9 * scale, "{g:?} {c:?} {omega}: {asym} vs {scale}");
+                assert!(
+                    asym < 1e-9 * scale,
+                    "{g:?} {c:?} {omega}: {asym} vs {scale}"
+                );
             }
             let phi = flexibility_matrix(&b, &th, 0.05).unwrap();
             let eig = phi.symmetric_eigenvalues();
@@ -297,7 +308,8 @@ mod tests {
         for (omega, n) in freqs {
             let k = n as f64 * std::f64::consts::PI / s.length;
             let w2 = omega * omega;
-            let det = ((kag + h) * k * k - w2 * rho) * (ei * k * k + kag - w2 * j) - (kag * k).powi(2);
+            let det =
+                ((kag + h) * k * k - w2 * rho) * (ei * k * k + kag - w2 * j) - (kag * k).powi(2);
             let scale = ((kag + h) * k * k) * (ei * k * k + kag);
             assert!(det.abs() < 1e-9 * scale, "n={n} omega={omega} det={det}");
         }

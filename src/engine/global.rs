@@ -50,13 +50,58 @@ impl SpanShape {
     }
     /// The deflection as a sum of simple terms (for closed-form integrals).
     pub fn deflection_terms(&self) -> Vec<ShapeTerm> {
-        self.basis.deflection_terms(&self.coefficients, self.particular)
+        self.basis
+            .deflection_terms(&self.coefficients, self.particular)
     }
     /// Quadrature panels that resolve this shape.
     pub fn panels(&self) -> usize {
-        let k = self.basis.wave.kappa[0].abs().max(self.basis.wave.kappa[1].abs());
+        let k = self.basis.wave.kappa[0]
+            .abs()
+            .max(self.basis.wave.kappa[1].abs());
         (k.sqrt() / 2.0).ceil() as usize + 1
     }
+    /// Whether two shapes share the same basis (same span, same frequency).
+    pub fn same_basis(&self, other: &SpanShape) -> bool {
+        self.basis.length == other.basis.length
+            && self.basis.wave.kappa == other.basis.wave.kappa
+            && self.basis.slope == other.basis.slope
+    }
+
+    /// `(int_0^L V_a V_b dx, int_0^L Theta_a Theta_b dx)` in closed form; both shapes must share
+    /// their basis.
+    pub fn products(&self, other: &SpanShape) -> (f64, f64) {
+        let (vb, tb) = other.basis.primitive_coefficients(&other.coefficients);
+        self.products_with(vb, tb, other.particular)
+    }
+
+    /// As [`Self::products`] with `other` read backwards (`xi -> 1 - xi`, slope negated): the
+    /// mirror image of a shape on the mirror span, which shares this span's basis.
+    pub fn mirror_products(&self, other: &SpanShape) -> (f64, f64) {
+        let (v, t) = other.basis.primitive_coefficients(&other.coefficients);
+        let (vm, tm) = (
+            self.basis.mirror_primitives(v),
+            self.basis.mirror_primitives(t),
+        );
+        self.products_with(vm, tm.map(|x| -x), other.particular)
+    }
+
+    fn products_with(&self, vb: [f64; 4], tb: [f64; 4], cb: f64) -> (f64, f64) {
+        let gram = self.basis.primitive_gram();
+        let ints = self.basis.primitive_integrals();
+        let (va, ta) = self.basis.primitive_coefficients(&self.coefficients);
+        let (mut vv, mut tt) = (0.0, 0.0);
+        for i in 0..4 {
+            for k in 0..4 {
+                vv += va[i] * gram[i][k] * vb[k];
+                tt += ta[i] * gram[i][k] * tb[k];
+            }
+            vv += self.particular * ints[i] * vb[i] + cb * ints[i] * va[i];
+        }
+        vv += self.particular * cb;
+        let l = self.basis.length;
+        (vv * l, tt / l)
+    }
+
     /// Multiplies the shape by `f`.
     pub fn scale(&mut self, f: f64) {
         for c in &mut self.coefficients {
@@ -85,11 +130,20 @@ impl GlobalSystem {
             .map(|i| SpanBasis::of_span(bridge, i, theory, omega))
             .collect();
         let gammas: Vec<f64> = (0..n)
-            .map(|_| if hw > 0.0 { bridge.gravity() / (omega * omega * hw) } else { 0.0 })
+            .map(|_| {
+                if hw > 0.0 {
+                    bridge.gravity() / (omega * omega * hw)
+                } else {
+                    0.0
+                }
+            })
             .collect();
         let mut m = DMatrix::<f64>::zeros(size, size);
         let mut row = 0;
-        let ends: Vec<_> = bases.iter().map(|b| (b.values(0.0), b.values(1.0))).collect();
+        let ends: Vec<_> = bases
+            .iter()
+            .map(|b| (b.values(0.0), b.values(1.0)))
+            .collect();
         // V = 0 at both ends of every span.
         for i in 0..n {
             for (e, vals) in [&ends[i].0, &ends[i].1].into_iter().enumerate() {
@@ -128,8 +182,9 @@ impl GlobalSystem {
                         m[(row, 4 * (j + 1) + k)] = -ends[j + 1].0.theta.0[k] / r.length;
                         m[(row + 1, 4 * j + k)] =
                             ends[j].1.moment.0[k] * l.bending_stiffness() / (l.length * l.length);
-                        m[(row + 1, 4 * (j + 1) + k)] =
-                            -ends[j + 1].0.moment.0[k] * r.bending_stiffness() / (r.length * r.length);
+                        m[(row + 1, 4 * (j + 1) + k)] = -ends[j + 1].0.moment.0[k]
+                            * r.bending_stiffness()
+                            / (r.length * r.length);
                     }
                     row += 2;
                 }
@@ -173,7 +228,11 @@ impl GlobalSystem {
 
     /// The `dim` right singular vectors of the smallest singular values, as shapes and cable
     /// forces, with the ratio of the largest of those singular values to the largest overall.
-    pub fn null_space(&self, bridge: &Bridge, dim: usize) -> (Vec<(Vec<SpanShape>, Vec<f64>)>, f64) {
+    pub fn null_space(
+        &self,
+        bridge: &Bridge,
+        dim: usize,
+    ) -> (Vec<(Vec<SpanShape>, Vec<f64>)>, f64) {
         let n = self.bases.len();
         let svd = self.matrix.clone().svd(false, true);
         let v_t = svd.v_t.expect("requested");
@@ -211,13 +270,75 @@ pub fn mass_product(bridge: &Bridge, theory: &Theory, a: &[SpanShape], b: &[Span
     weighted_product(bridge, theory, a, b, false)
 }
 
+/// The mass inner product by quadrature (an independent check of the closed form).
+pub fn mass_product_quadrature(
+    bridge: &Bridge,
+    theory: &Theory,
+    a: &[SpanShape],
+    b: &[SpanShape],
+) -> f64 {
+    weighted_product_quadrature(bridge, theory, a, b, false)
+}
+
 /// `<a, mirror(b)>` in the mass inner product: span `i` against span `n-1-i` read backwards,
 /// with the slope changing sign under the mirror.
 pub fn mirror_product(bridge: &Bridge, theory: &Theory, a: &[SpanShape], b: &[SpanShape]) -> f64 {
     weighted_product(bridge, theory, a, b, true)
 }
 
+fn weighted_product_closed(
+    bridge: &Bridge,
+    theory: &Theory,
+    a: &[SpanShape],
+    b: &[SpanShape],
+    mirrored: bool,
+) -> f64 {
+    let n = a.len();
+    a.iter()
+        .enumerate()
+        .map(|(i, sa)| {
+            let s = &bridge.spans()[i];
+            let (vv, tt) = if mirrored {
+                sa.mirror_products(&b[n - 1 - i])
+            } else {
+                sa.products(&b[i])
+            };
+            let rot = if theory.rotary_inertia {
+                s.moment_of_inertia / s.area
+            } else {
+                0.0
+            };
+            bridge.mass_per_length(i) * (vv + rot * tt)
+        })
+        .sum()
+}
+
 fn weighted_product(
+    bridge: &Bridge,
+    theory: &Theory,
+    a: &[SpanShape],
+    b: &[SpanShape],
+    mirrored: bool,
+) -> f64 {
+    let n = a.len();
+    let partner = |i: usize| if mirrored { n - 1 - i } else { i };
+    if (0..n).all(|i| a[i].same_basis(&b[partner(i)])) {
+        return weighted_product_closed(bridge, theory, a, b, mirrored);
+    }
+    weighted_product_quadrature(bridge, theory, a, b, mirrored)
+}
+
+/// `<a, mirror(b)>` by quadrature (an independent check of the closed form).
+pub fn mirror_product_quadrature(
+    bridge: &Bridge,
+    theory: &Theory,
+    a: &[SpanShape],
+    b: &[SpanShape],
+) -> f64 {
+    weighted_product_quadrature(bridge, theory, a, b, true)
+}
+
+fn weighted_product_quadrature(
     bridge: &Bridge,
     theory: &Theory,
     a: &[SpanShape],
@@ -249,4 +370,62 @@ fn weighted_product(
         total += bridge.mass_per_length(i) * s.length * integral;
     }
     total
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::{ModeLimit, natural_modes};
+    use crate::examples::innoshima;
+    use crate::model::{Connection, GirderModel};
+
+    #[test]
+    fn closed_form_products_match_quadrature() {
+        for (girder, model) in [
+            (Girder::Hinged, GirderModel::Paper),
+            (Girder::Continuous, GirderModel::Exact),
+        ] {
+            let b = innoshima(girder, Connection::Hinged, 0.0);
+            let th = Theory {
+                model,
+                ..Theory::default()
+            };
+            let s = natural_modes(
+                &b,
+                th,
+                ModeLimit {
+                    max_modes: Some(120),
+                    max_omega: None,
+                },
+            )
+            .unwrap();
+            for m in &s.modes {
+                let closed = mass_product(&b, &th, &m.spans, &m.spans);
+                let quad = mass_product_quadrature(&b, &th, &m.spans, &m.spans);
+                assert!(
+                    (closed - 1.0).abs() < 1e-10,
+                    "mode {} norm {closed}",
+                    m.order
+                );
+                assert!(
+                    (quad - closed).abs() < 1e-10,
+                    "mode {}: {closed} vs {quad}",
+                    m.order
+                );
+                let mc = mirror_product(&b, &th, &m.spans, &m.spans);
+                let mq = mirror_product_quadrature(&b, &th, &m.spans, &m.spans);
+                assert!(
+                    (mc - mq).abs() < 1e-10,
+                    "mode {} mirror: {mc} vs {mq}",
+                    m.order
+                );
+                // A mode of a symmetric bridge is its own mirror image, up to sign.
+                assert!(
+                    (mc.abs() - 1.0).abs() < 1e-8,
+                    "mode {} mirror {mc}",
+                    m.order
+                );
+            }
+        }
+    }
 }

@@ -9,7 +9,11 @@ pub mod frequency;
 pub mod global;
 pub mod modes;
 pub mod quadrature;
+pub mod response;
 pub mod span;
+pub mod statics;
+pub mod sweep;
+pub mod trains;
 
 pub use frequency::Symmetry;
 pub use modes::{Mode, ModeLimit, ModesError, Spectrum, natural_modes};

@@ -38,7 +38,9 @@ pub enum ModesError {
     #[error("give max_modes or max_frequency")]
     NoLimit,
     /// The range holds more span frequencies than the engine will scan.
-    #[error("the range holds more than {limit} span frequencies (about {estimate}); lower the limit")]
+    #[error(
+        "the range holds more than {limit} span frequencies (about {estimate}); lower the limit"
+    )]
     TooLarge {
         /// The engine's limit.
         limit: usize,
@@ -151,9 +153,8 @@ impl<'a> Solver<'a> {
                     anti.push(v);
                 }
             }
-            let to_matrix = |cols: Vec<Vec<f64>>| {
-                DMatrix::from_fn(nx, cols.len(), |r, c| cols[c][r])
-            };
+            let to_matrix =
+                |cols: Vec<Vec<f64>>| DMatrix::from_fn(nx, cols.len(), |r, c| cols[c][r]);
             vec![
                 Family {
                     symmetry: Symmetry::Symmetric,
@@ -241,9 +242,16 @@ impl<'a> Solver<'a> {
         Some(match self.theory.model {
             GirderModel::Exact => {
                 let s = (&m + m.transpose()) * 0.5;
-                s.symmetric_eigenvalues().iter().filter(|&&e| e < 0.0).count()
+                s.symmetric_eigenvalues()
+                    .iter()
+                    .filter(|&&e| e < 0.0)
+                    .count()
             }
-            GirderModel::Paper => m.complex_eigenvalues().iter().filter(|e| e.re < 0.0).count(),
+            GirderModel::Paper => m
+                .complex_eigenvalues()
+                .iter()
+                .filter(|e| e.re < 0.0)
+                .count(),
         })
     }
 
@@ -313,7 +321,9 @@ impl<'a> Solver<'a> {
             if n_above < n_below || n_above > n_below + mult {
                 return Err(ModesError::Inconsistent {
                     omega: p,
-                    detail: format!("count jumps from {n_below} to {n_above} across a pole of multiplicity {mult}"),
+                    detail: format!(
+                        "count jumps from {n_below} to {n_above} across a pole of multiplicity {mult}"
+                    ),
                 });
             }
             roots.extend(std::iter::repeat_n(p, n_above - n_below));
@@ -390,8 +400,44 @@ impl<'a> Solver<'a> {
         Ok(0.5 * (lo + hi))
     }
 
-    /// Solves for the modes within `limit`.
+    /// Solves for the modes within `limit`: frequencies, then shapes.
     pub fn solve(&self, limit: ModeLimit) -> Result<Spectrum, ModesError> {
+        let (roots, counts) = self.root_list(limit)?;
+        let modes = self.shapes(&roots)?;
+        Ok(Spectrum {
+            modes,
+            counts,
+            count_method: self.count_method(),
+        })
+    }
+
+    /// The natural circular frequencies within `limit` (ascending, with their symmetry), without
+    /// shapes: what parameter studies need.
+    pub fn frequencies(&self, limit: ModeLimit) -> Result<Vec<(f64, Symmetry)>, ModesError> {
+        let (roots, _) = self.root_list(limit)?;
+        Ok(roots
+            .into_iter()
+            .map(|(w, f)| (w, self.families[f].symmetry))
+            .collect())
+    }
+
+    fn count_method(&self) -> &'static str {
+        match self.theory.model {
+            GirderModel::Exact => {
+                "Wittrick-Williams: N = J - neg(Phi), J the simply supported span frequencies below, Phi the dynamic flexibility of the tower moments and cable forces"
+            }
+            GirderModel::Paper => {
+                "Wittrick-Williams form on the paper model: N = J - #{eigenvalues of Phi with negative real part}"
+            }
+        }
+    }
+
+    /// Roots within the limit, with family index, and the family counts.
+    #[allow(clippy::type_complexity)]
+    fn root_list(
+        &self,
+        limit: ModeLimit,
+    ) -> Result<(Vec<(f64, usize)>, Vec<FamilyCount>), ModesError> {
         let omega_hi = match (limit.max_modes, limit.max_omega) {
             (None, None) => return Err(ModesError::NoLimit),
             (None, Some(w)) => w * (1.0 + 2.0 * GROUP_TOLERANCE),
@@ -429,19 +475,7 @@ impl<'a> Solver<'a> {
             }
         }
         roots.truncate(keep);
-        let modes = self.shapes(&roots)?;
-        Ok(Spectrum {
-            modes,
-            counts,
-            count_method: match self.theory.model {
-                GirderModel::Exact => {
-                    "Wittrick-Williams: N = J - neg(Phi), J the simply supported span frequencies below, Phi the dynamic flexibility of the tower moments and cable forces"
-                }
-                GirderModel::Paper => {
-                    "Wittrick-Williams form on the paper model: N = J - #{eigenvalues of Phi with negative real part}"
-                }
-            },
-        })
+        Ok((roots, counts))
     }
 
     /// A circular frequency with at least `k` modes below it.
@@ -482,7 +516,10 @@ impl<'a> Solver<'a> {
     }
 
     /// Roots of every family below `omega_hi`, merged and sorted, with the family counts.
-    fn roots_below(&self, omega_hi: f64) -> Result<(Vec<(f64, usize)>, Vec<FamilyCount>), ModesError> {
+    fn roots_below(
+        &self,
+        omega_hi: f64,
+    ) -> Result<(Vec<(f64, usize)>, Vec<FamilyCount>), ModesError> {
         let mut roots = Vec::new();
         let mut counts = Vec::new();
         for f in 0..self.families.len() {
@@ -512,7 +549,9 @@ impl<'a> Solver<'a> {
         let mut start = 0;
         while start < roots.len() {
             let mut end = start + 1;
-            while end < roots.len() && roots[end].0 - roots[end - 1].0 <= GROUP_TOLERANCE * roots[end - 1].0 {
+            while end < roots.len()
+                && roots[end].0 - roots[end - 1].0 <= GROUP_TOLERANCE * roots[end - 1].0
+            {
                 end += 1;
             }
             let members = &roots[start..end];
@@ -526,16 +565,22 @@ impl<'a> Solver<'a> {
                 None
             };
             // Assign each vector to a member's family.
-            let labels: Vec<Symmetry> = if self.families.len() == 2 {
+            let labels: Vec<Symmetry> = if self.families.len() == 2 && members.len() > 1 {
                 self.symmetry_adapt(&mut vectors)
             } else {
-                vec![Symmetry::None; vectors.len()]
+                members
+                    .iter()
+                    .map(|m| self.families[m.1].symmetry)
+                    .collect()
             };
             let mut wanted: Vec<(f64, usize)> = members.to_vec();
             let mut assigned: Vec<(f64, usize, usize)> = Vec::new(); // (omega, family, vector)
             let mut used = vec![false; vectors.len()];
             for (vi, lab) in labels.iter().enumerate() {
-                if let Some(pos) = wanted.iter().position(|m| self.families[m.1].symmetry == *lab) {
+                if let Some(pos) = wanted
+                    .iter()
+                    .position(|m| self.families[m.1].symmetry == *lab)
+                {
                     let m = wanted.remove(pos);
                     assigned.push((m.0, m.1, vi));
                     used[vi] = true;
@@ -576,7 +621,9 @@ impl<'a> Solver<'a> {
         let b = self.bridge;
         let th = &self.theory;
         // Mass Gram matrix and mirror matrix.
-        let gram = DMatrix::from_fn(m, m, |i, j| mass_product(b, th, &vectors[i].0, &vectors[j].0));
+        let gram = DMatrix::from_fn(m, m, |i, j| {
+            mass_product(b, th, &vectors[i].0, &vectors[j].0)
+        });
         let mirror = DMatrix::from_fn(m, m, |i, j| {
             0.5 * (mirror_product(b, th, &vectors[i].0, &vectors[j].0)
                 + mirror_product(b, th, &vectors[j].0, &vectors[i].0))
@@ -585,7 +632,10 @@ impl<'a> Solver<'a> {
         let Some(chol) = gram.clone().cholesky() else {
             return vec![Symmetry::None; m];
         };
-        let l_inv = chol.l().try_inverse().unwrap_or_else(|| DMatrix::identity(m, m));
+        let l_inv = chol
+            .l()
+            .try_inverse()
+            .unwrap_or_else(|| DMatrix::identity(m, m));
         let reduced = &l_inv * mirror * l_inv.transpose();
         let eig = reduced.symmetric_eigen();
         let coeffs = l_inv.transpose() * &eig.eigenvectors;
@@ -604,7 +654,11 @@ impl<'a> Solver<'a> {
 
     /// Mass-orthonormalises the vectors of each family in a group, and fixes their sign so the
     /// largest deflection is positive.
-    fn orthonormalise(&self, vectors: &mut [(Vec<SpanShape>, Vec<f64>)], assigned: &[(f64, usize, usize)]) {
+    fn orthonormalise(
+        &self,
+        vectors: &mut [(Vec<SpanShape>, Vec<f64>)],
+        assigned: &[(f64, usize, usize)],
+    ) {
         let b = self.bridge;
         let th = &self.theory;
         for f in 0..self.families.len() {
@@ -659,7 +713,9 @@ fn combine(old: &[(Vec<SpanShape>, Vec<f64>)], c: &[f64], out: &mut (Vec<SpanSha
 fn largest_deflection_sign(spans: &[SpanShape]) -> f64 {
     let mut best = 0.0f64;
     for s in spans {
-        let samples = 8 * s.panels() + 16;
+        // About two samples per radian of the shortest wave.
+        let k = s.basis.wave.kappa[0].abs().max(s.basis.wave.kappa[1].abs());
+        let samples = (2.0 * k.sqrt()).ceil() as usize + 8;
         for q in 0..=samples {
             let v = s.deflection(q as f64 / samples as f64);
             // Ties (exact symmetric shapes) resolve to the first point, left to right.
@@ -743,6 +799,10 @@ pub fn brent(
 }
 
 /// Convenience: the modes of a bridge.
-pub fn natural_modes(bridge: &Bridge, theory: Theory, limit: ModeLimit) -> Result<Spectrum, ModesError> {
+pub fn natural_modes(
+    bridge: &Bridge,
+    theory: Theory,
+    limit: ModeLimit,
+) -> Result<Spectrum, ModesError> {
     Solver::new(bridge, theory).solve(limit)
 }

@@ -114,7 +114,11 @@ pub fn c_minus_one_over_kappa(kappa: f64, t: f64) -> f64 {
     if z < 1e-4 {
         return t * t * 0.5 * (1.0 + kappa * t * t / 12.0);
     }
-    let h = if kappa >= 0.0 { (0.5 * z).sinh() } else { (0.5 * z).sin() };
+    let h = if kappa >= 0.0 {
+        (0.5 * z).sinh()
+    } else {
+        (0.5 * z).sin()
+    };
     2.0 * h * h / kappa.abs()
 }
 
@@ -178,7 +182,10 @@ impl SpanBasis {
             wave,
             length: span.length,
             kinds: [kind(wave.kappa[0]), kind(wave.kappa[1])],
-            slope: [wave.slope_factor(wave.kappa[0]), wave.slope_factor(wave.kappa[1])],
+            slope: [
+                wave.slope_factor(wave.kappa[0]),
+                wave.slope_factor(wave.kappa[1]),
+            ],
         }
     }
 
@@ -272,6 +279,145 @@ impl SpanBasis {
     }
 }
 
+/// `(S(kappa, 1) - 1) / kappa`, computed without cancellation (`1/6` at 0).
+fn s_minus_one_over_kappa(kappa: f64) -> f64 {
+    if kappa.abs() < 0.05 {
+        // sinh(z)/z - 1 = z^2/6 + z^4/120 + z^6/5040 + z^8/362880
+        let k = kappa;
+        return 1.0 / 6.0 + k / 120.0 + k * k / 5040.0 + k * k * k / 362_880.0;
+    }
+    (s_fn(kappa, 1.0) - 1.0) / kappa
+}
+
+impl SpanBasis {
+    /// Coefficients on the four primitive functions (per pair: `C, S` or `E_l, E_r`) of the
+    /// deflection `V` and of the dimensionless slope `L Theta` of a combination `a` of the basis.
+    pub fn primitive_coefficients(&self, a: &[f64; 4]) -> ([f64; 4], [f64; 4]) {
+        let (mut v, mut t) = ([0.0; 4], [0.0; 4]);
+        for j in 0..2 {
+            let (p, q) = (2 * j, 2 * j + 1);
+            let (k, g) = (self.wave.kappa[j], self.slope[j]);
+            match self.kinds[j] {
+                PairKind::Entire => {
+                    v[p] = a[p];
+                    v[q] = k * a[q];
+                    t[q] = g * a[p];
+                    t[p] = g * a[q];
+                }
+                PairKind::Exponential => {
+                    let lam = k.sqrt();
+                    v[p] = a[p];
+                    v[q] = a[q];
+                    t[p] = -g / lam * a[p];
+                    t[q] = g / lam * a[q];
+                }
+            }
+        }
+        (v, t)
+    }
+
+    /// Values and `xi`-derivatives of the primitives at `xi = 0` and `1`: `[(f(0), f'(0), f(1), f'(1))]`.
+    fn primitive_ends(&self) -> [[f64; 4]; 4] {
+        let mut out = [[0.0; 4]; 4];
+        for j in 0..2 {
+            let k = self.wave.kappa[j];
+            match self.kinds[j] {
+                PairKind::Entire => {
+                    let (c1, s1) = (c_fn(k, 1.0), s_fn(k, 1.0));
+                    out[2 * j] = [1.0, 0.0, c1, k * s1];
+                    out[2 * j + 1] = [0.0, 1.0, s1, c1];
+                }
+                PairKind::Exponential => {
+                    let lam = k.sqrt();
+                    let e = (-lam).exp();
+                    out[2 * j] = [1.0, -lam, e, -lam * e];
+                    out[2 * j + 1] = [e, lam * e, 1.0, lam];
+                }
+            }
+        }
+        out
+    }
+
+    /// `int_0^1 p_i p_k dxi` of the primitives, in closed form: within a pair by the explicit
+    /// integrals, across the pairs by the Wronskian identity
+    /// `(kappa_f - kappa_g) int f g = [f' g - f g']_0^1`.
+    pub fn primitive_gram(&self) -> [[f64; 4]; 4] {
+        let mut g = [[0.0; 4]; 4];
+        for j in 0..2 {
+            let k = self.wave.kappa[j];
+            let (p, q) = (2 * j, 2 * j + 1);
+            match self.kinds[j] {
+                PairKind::Entire => {
+                    g[p][p] = 0.5 * (1.0 + s_fn(4.0 * k, 1.0));
+                    g[p][q] = c_minus_one_over_kappa(4.0 * k, 1.0);
+                    g[q][q] = 2.0 * s_minus_one_over_kappa(4.0 * k);
+                }
+                PairKind::Exponential => {
+                    let lam = k.sqrt();
+                    g[p][p] = -(-2.0 * lam).exp_m1() / (2.0 * lam);
+                    g[q][q] = g[p][p];
+                    g[p][q] = (-lam).exp();
+                }
+            }
+            g[q][p] = g[p][q];
+        }
+        let ends = self.primitive_ends();
+        let dk = self.wave.kappa[0] - self.wave.kappa[1];
+        for f in 0..2 {
+            for h in 2..4 {
+                let (a, b) = (ends[f], ends[h]);
+                let w = (a[3] * b[2] - a[2] * b[3]) - (a[1] * b[0] - a[0] * b[1]);
+                g[f][h] = w / dk;
+                g[h][f] = g[f][h];
+            }
+        }
+        g
+    }
+
+    /// Primitive coefficients of `f(1 - xi)` given those of `f(xi)`: `C(1 - xi) = C(1) C(xi) -
+    /// kappa S(1) S(xi)`, `S(1 - xi) = S(1) C(xi) - C(1) S(xi)`, and the exponentials swap.
+    pub fn mirror_primitives(&self, f: [f64; 4]) -> [f64; 4] {
+        let mut out = [0.0; 4];
+        for j in 0..2 {
+            let (p, q) = (2 * j, 2 * j + 1);
+            let k = self.wave.kappa[j];
+            match self.kinds[j] {
+                PairKind::Entire => {
+                    let (c1, s1) = (c_fn(k, 1.0), s_fn(k, 1.0));
+                    out[p] = f[p] * c1 + f[q] * s1;
+                    out[q] = -f[p] * k * s1 - f[q] * c1;
+                }
+                PairKind::Exponential => {
+                    out[p] = f[q];
+                    out[q] = f[p];
+                }
+            }
+        }
+        out
+    }
+
+    /// `int_0^1 p_i dxi` of the primitives.
+    pub fn primitive_integrals(&self) -> [f64; 4] {
+        let mut out = [0.0; 4];
+        for j in 0..2 {
+            let k = self.wave.kappa[j];
+            match self.kinds[j] {
+                PairKind::Entire => {
+                    out[2 * j] = s_fn(k, 1.0);
+                    out[2 * j + 1] = c_minus_one_over_kappa(k, 1.0);
+                }
+                PairKind::Exponential => {
+                    let lam = k.sqrt();
+                    let e = -(-lam).exp_m1() / lam;
+                    out[2 * j] = e;
+                    out[2 * j + 1] = e;
+                }
+            }
+        }
+        out
+    }
+}
+
 /// One term of a mode's deflection on a span, `xi = x / L` in [0, 1].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ShapeTerm {
@@ -315,7 +461,9 @@ impl ShapeTerm {
     pub fn second_derivative(&self, xi: f64) -> f64 {
         match *self {
             ShapeTerm::Constant(_) => 0.0,
-            ShapeTerm::Entire { kappa, c, s } => kappa * (c * c_fn(kappa, xi) + s * s_fn(kappa, xi)),
+            ShapeTerm::Entire { kappa, c, s } => {
+                kappa * (c * c_fn(kappa, xi) + s * s_fn(kappa, xi))
+            }
             ShapeTerm::Exponential { lambda, .. } => lambda * lambda * self.value(xi),
         }
     }
@@ -372,7 +520,8 @@ mod tests {
                 for k in w.kappa {
                     let res = match model {
                         GirderModel::Paper => {
-                            k * k + (w.b2 * (w.r2 + w.s2) - w.c2) * k - w.b2 * (1.0 - w.b2 * w.r2 * w.s2)
+                            k * k + (w.b2 * (w.r2 + w.s2) - w.c2) * k
+                                - w.b2 * (1.0 - w.b2 * w.r2 * w.s2)
                         }
                         GirderModel::Exact => {
                             (1.0 + cs) * k * k + (w.b2 * w.s2 - w.c2 + w.b2 * w.r2 * (1.0 + cs)) * k
@@ -399,9 +548,14 @@ mod tests {
                 let vm = b.values(xi - h);
                 for k in 0..4 {
                     let vpp = (vp.v.0[k] - 2.0 * v0.v.0[k] + vm.v.0[k]) / (h * h);
-                    let rhs = (1.0 + b.wave.c2 * b.wave.s2) * vpp + b.wave.b2 * b.wave.s2 * v0.v.0[k];
+                    let rhs =
+                        (1.0 + b.wave.c2 * b.wave.s2) * vpp + b.wave.b2 * b.wave.s2 * v0.v.0[k];
                     let dtheta = (vp.theta.0[k] - vm.theta.0[k]) / (2.0 * h);
-                    let scale = rhs.abs().max(dtheta.abs()).max(1e-6 * b.wave.b2);
+                    // The two terms of the relation nearly cancel in the third regime: scale by each.
+                    let scale = vpp
+                        .abs()
+                        .max(b.wave.b2 * b.wave.s2 * v0.v.0[k].abs())
+                        .max(1e-12);
                     assert!((dtheta - rhs).abs() < 1e-4 * scale, "{omega} {xi} {k}");
                     assert!((v0.moment.0[k] - dtheta).abs() < 1e-4 * scale);
                 }
@@ -417,8 +571,14 @@ mod tests {
             assert!((a - t).abs() < 1e-12 && (b - t).abs() < 1e-12);
             let k = 1e-7;
             assert!((s_fn(k, t) - (k.sqrt() * t).sinh() / k.sqrt()).abs() < 1e-14);
-            assert!((c_minus_one_over_kappa(0.5, t) - ((0.5f64.sqrt() * t).cosh() - 1.0) / 0.5).abs() < 1e-14);
-            assert!((c_minus_one_over_kappa(-2.0, t) - ((2f64.sqrt() * t).cos() - 1.0) / -2.0).abs() < 1e-14);
+            assert!(
+                (c_minus_one_over_kappa(0.5, t) - ((0.5f64.sqrt() * t).cosh() - 1.0) / 0.5).abs()
+                    < 1e-14
+            );
+            assert!(
+                (c_minus_one_over_kappa(-2.0, t) - ((2f64.sqrt() * t).cos() - 1.0) / -2.0).abs()
+                    < 1e-14
+            );
         }
     }
 }

@@ -382,7 +382,8 @@ impl Bridge {
 /// `y' = u(x) = h - 4 f / L + 8 f x / L^2` is linear, so the integral is closed form:
 /// `int (1 + u^2)^(3/2) du = [u (2 u^2 + 5) sqrt(1 + u^2) + 3 asinh(u)] / 8`.
 pub fn virtual_length(length: f64, sag: f64, chord_slope: f64) -> f64 {
-    let antiderivative = |u: f64| (u * (2.0 * u * u + 5.0) * (1.0 + u * u).sqrt() + 3.0 * u.asinh()) / 8.0;
+    let antiderivative =
+        |u: f64| (u * (2.0 * u * u + 5.0) * (1.0 + u * u).sqrt() + 3.0 * u.asinh()) / 8.0;
     let du = 8.0 * sag / length; // total change of u over the span
     let u0 = chord_slope - 4.0 * sag / length;
     let u1 = u0 + du;

@@ -106,7 +106,10 @@ pub(super) fn build(input: BridgeInput) -> Result<Bridge, ValidationErrors> {
         match &ci.segments {
             Some(segs) if segs.len() != n => c.push(
                 "/cable/segments".into(),
-                format!("must hold exactly one segment per span ({n}), got {}", segs.len()),
+                format!(
+                    "must hold exactly one segment per span ({n}), got {}",
+                    segs.len()
+                ),
             ),
             _ => {}
         }
@@ -197,7 +200,8 @@ pub(super) fn build(input: BridgeInput) -> Result<Bridge, ValidationErrors> {
                     validate_tower(&mut c, j, t);
                 }
                 warnings.push(
-                    "towers are ignored with the roller connection (saddles move freely)".to_string(),
+                    "towers are ignored with the roller connection (saddles move freely)"
+                        .to_string(),
                 );
             }
             _ => {}
@@ -241,7 +245,10 @@ fn validate_tower(c: &mut Collector, j: usize, t: &Tower) -> bool {
     ok &= c.positive(p("youngs_modulus"), t.youngs_modulus);
     ok &= c.positive(p("moment_of_inertia"), t.moment_of_inertia);
     if !t.axial_force.is_finite() {
-        c.push(p("axial_force"), format!("must be a finite number, got {}", t.axial_force));
+        c.push(
+            p("axial_force"),
+            format!("must be a finite number, got {}", t.axial_force),
+        );
         ok = false;
     } else if t.axial_force < 0.0 {
         c.push(
@@ -297,7 +304,8 @@ fn is_mirror_symmetric(b: &Bridge) -> bool {
         close(t.height, m.height)
             && close(t.youngs_modulus, m.youngs_modulus)
             && close(t.moment_of_inertia, m.moment_of_inertia)
-            && (close(t.axial_force, m.axial_force) || (t.axial_force == 0.0 && m.axial_force == 0.0))
+            && (close(t.axial_force, m.axial_force)
+                || (t.axial_force == 0.0 && m.axial_force == 0.0))
     });
     spans_ok && cable_ok && towers_ok
 }
