@@ -58,7 +58,7 @@ pub fn span_flexibility(
 ) -> Option<SpanFlexibility> {
     let span = &bridge.spans()[i];
     let basis = SpanBasis::of_span(bridge, i, theory, omega);
-    let (v0, v1) = (basis.values(0.0), basis.values(1.0));
+    let (v0, v1) = basis.end_values();
     let mut b = Matrix4::<f64>::zeros();
     for k in 0..4 {
         b[(0, k)] = v0.v.0[k];

@@ -27,7 +27,7 @@ pub struct SpanShape {
 impl SpanShape {
     /// Deflection `V` at `xi = x / L`.
     pub fn deflection(&self, xi: f64) -> f64 {
-        self.basis.values(xi).v.dot(&self.coefficients) + self.particular
+        self.basis.deflection_row(xi).dot(&self.coefficients) + self.particular
     }
     /// Bending slope `Theta` at `xi`.
     pub fn slope(&self, xi: f64) -> f64 {
@@ -226,14 +226,29 @@ impl GlobalSystem {
         }
     }
 
-    /// The `dim` right singular vectors of the smallest singular values, as shapes and cable
-    /// forces, with the ratio of the largest of those singular values to the largest overall.
-    pub fn null_space(
-        &self,
-        bridge: &Bridge,
-        dim: usize,
-    ) -> (Vec<(Vec<SpanShape>, Vec<f64>)>, f64) {
-        let n = self.bases.len();
+    /// Null vector of a simple root by inverse iteration on the LU factors (the matrix is singular
+    /// to rounding, so two solves converge); falls back to the SVD if the factors break down.
+    fn inverse_iteration(&self) -> (Vec<Vec<f64>>, f64) {
+        let size = self.matrix.nrows();
+        let lu = self.matrix.clone().lu();
+        let mut x = nalgebra::DVector::from_fn(size, |i, _| 1.0 + 0.1 * (i as f64).sin());
+        for _ in 0..3 {
+            match lu.solve(&x) {
+                Some(y) if y.iter().all(|v| v.is_finite()) && y.norm() > 0.0 => x = &y / y.norm(),
+                _ => return self.smallest_singular_vectors(1),
+            }
+        }
+        let residual = (&self.matrix * &x).amax();
+        // A nearby second singular value slows the iteration: then take the SVD's vector.
+        if residual > 1e-11 {
+            return self.smallest_singular_vectors(1);
+        }
+        (vec![x.iter().copied().collect()], residual)
+    }
+
+    /// The `dim` right singular vectors of the smallest singular values, and the ratio of the
+    /// largest of those singular values to the largest overall.
+    fn smallest_singular_vectors(&self, dim: usize) -> (Vec<Vec<f64>>, f64) {
         let svd = self.matrix.clone().svd(false, true);
         let v_t = svd.v_t.expect("requested");
         let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
@@ -244,9 +259,29 @@ impl GlobalSystem {
         } else {
             0.0
         };
+        let vectors = order
+            .iter()
+            .take(dim)
+            .map(|&i| v_t.row(i).iter().copied().collect())
+            .collect();
+        (vectors, residual)
+    }
+
+    /// The `dim` right singular vectors of the smallest singular values, as shapes and cable
+    /// forces, with the ratio of the largest of those singular values to the largest overall.
+    pub fn null_space(
+        &self,
+        bridge: &Bridge,
+        dim: usize,
+    ) -> (Vec<(Vec<SpanShape>, Vec<f64>)>, f64) {
+        let n = self.bases.len();
+        let (vectors, residual) = if dim == 1 {
+            self.inverse_iteration()
+        } else {
+            self.smallest_singular_vectors(dim)
+        };
         let mut out = Vec::with_capacity(dim);
-        for &idx in order.iter().take(dim) {
-            let x = v_t.row(idx);
+        for x in vectors {
             let h: Vec<f64> = (0..self.nh).map(|c| x[4 * n + c]).collect();
             let shapes = (0..n)
                 .map(|i| SpanShape {

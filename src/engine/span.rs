@@ -122,6 +122,22 @@ pub fn c_minus_one_over_kappa(kappa: f64, t: f64) -> f64 {
     2.0 * h * h / kappa.abs()
 }
 
+/// `(C(kappa, 1), S(kappa, 1))` with one transcendental call.
+fn c_and_s(kappa: f64) -> (f64, f64) {
+    let z = kappa.abs().sqrt();
+    if z < 1e-4 {
+        return (c_fn(kappa, 1.0), s_fn(kappa, 1.0));
+    }
+    if kappa >= 0.0 {
+        let e = z.exp();
+        let (c, sh) = (0.5 * (e + 1.0 / e), 0.5 * (e - 1.0 / e));
+        (c, sh / z)
+    } else {
+        let (sn, cs) = z.sin_cos();
+        (cs, sn / z)
+    }
+}
+
 /// The kind of one pair of basis functions.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PairKind {
@@ -228,6 +244,63 @@ impl SpanBasis {
                     out.v.0[c1] = e1;
                     out.theta.0[c1] = g / lam * e1;
                     out.moment.0[c1] = g * e1;
+                }
+            }
+        }
+        out
+    }
+
+    /// Values at both ends, `(values(0), values(1))`, with one transcendental call per pair.
+    pub fn end_values(&self) -> (BasisValues, BasisValues) {
+        let (mut a, mut b) = (BasisValues::default(), BasisValues::default());
+        for j in 0..2 {
+            let k = self.wave.kappa[j];
+            let g = self.slope[j];
+            let (p, q) = (2 * j, 2 * j + 1);
+            match self.kinds[j] {
+                PairKind::Entire => {
+                    let (c, s) = c_and_s(k);
+                    a.v.0[p] = 1.0;
+                    a.theta.0[q] = g;
+                    a.moment.0[p] = g;
+                    b.v.0[p] = c;
+                    b.theta.0[p] = g * s;
+                    b.moment.0[p] = g * c;
+                    b.v.0[q] = k * s;
+                    b.theta.0[q] = g * c;
+                    b.moment.0[q] = g * k * s;
+                }
+                PairKind::Exponential => {
+                    let lam = k.sqrt();
+                    let e = (-lam).exp();
+                    for (vals, e0, e1) in [(&mut a, 1.0, e), (&mut b, e, 1.0)] {
+                        vals.v.0[p] = e0;
+                        vals.theta.0[p] = -g / lam * e0;
+                        vals.moment.0[p] = g * e0;
+                        vals.v.0[q] = e1;
+                        vals.theta.0[q] = g / lam * e1;
+                        vals.moment.0[q] = g * e1;
+                    }
+                }
+            }
+        }
+        (a, b)
+    }
+
+    /// Only the deflection row at `xi` (cheaper than [`Self::values`]).
+    pub fn deflection_row(&self, xi: f64) -> BasisRow {
+        let mut out = BasisRow::default();
+        for j in 0..2 {
+            let k = self.wave.kappa[j];
+            match self.kinds[j] {
+                PairKind::Entire => {
+                    out.0[2 * j] = c_fn(k, xi);
+                    out.0[2 * j + 1] = k * s_fn(k, xi);
+                }
+                PairKind::Exponential => {
+                    let lam = k.sqrt();
+                    out.0[2 * j] = (-lam * xi).exp();
+                    out.0[2 * j + 1] = (-lam * (1.0 - xi)).exp();
                 }
             }
         }
@@ -558,6 +631,28 @@ mod tests {
                         .max(1e-12);
                     assert!((dtheta - rhs).abs() < 1e-4 * scale, "{omega} {xi} {k}");
                     assert!((v0.moment.0[k] - dtheta).abs() < 1e-4 * scale);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn end_values_match_values() {
+        for omega in [0.3, 5.0, 53.1, 80.0] {
+            let b = SpanBasis::new(&span(), 9.81, 19806.0, &Theory::default(), omega);
+            let (a, e) = b.end_values();
+            for (fast, slow) in [(a, b.values(0.0)), (e, b.values(1.0))] {
+                for k in 0..4 {
+                    for (x, y) in [
+                        (fast.v, slow.v),
+                        (fast.theta, slow.theta),
+                        (fast.moment, slow.moment),
+                    ] {
+                        assert!(
+                            (x.0[k] - y.0[k]).abs() <= 1e-13 * y.0[k].abs().max(1.0),
+                            "{omega} {k}"
+                        );
+                    }
                 }
             }
         }
