@@ -11,6 +11,7 @@ pub mod modes;
 pub mod quadrature;
 pub mod response;
 pub mod span;
+pub mod study;
 pub mod statics;
 pub mod sweep;
 pub mod trains;

@@ -47,6 +47,14 @@ pub enum ModesError {
         /// What the range would need.
         estimate: usize,
     },
+    /// A span's section puts the model outside its validity (see [`super::span::check_regimes`]).
+    #[error("span {} (index {span}): {detail}", span + 1)]
+    Unphysical {
+        /// 0-based span index.
+        span: usize,
+        /// Why.
+        detail: String,
+    },
     /// The count contradicted itself (a numerical failure the engine will not hide).
     #[error("the mode count is inconsistent near omega = {omega} rad/s ({detail})")]
     Inconsistent {
@@ -135,7 +143,7 @@ impl<'a> Solver<'a> {
     pub fn new(bridge: &'a Bridge, theory: Theory) -> Self {
         let unknowns = Unknowns::of(bridge);
         let nx = unknowns.len();
-        let families = if bridge.is_symmetric() && bridge.spans().len() > 1 {
+        let families = if bridge.is_symmetric() {
             let mut sym = Vec::new();
             let mut anti = Vec::new();
             for k in 0..nx {
@@ -176,6 +184,15 @@ impl<'a> Solver<'a> {
             theory,
             families,
         }
+    }
+
+    /// Every span's section within the model's validity.
+    pub fn check_regimes(&self) -> Result<(), ModesError> {
+        for (i, span) in self.bridge.spans().iter().enumerate() {
+            super::span::check_regimes(span, self.bridge.cable_tension(), &self.theory)
+                .map_err(|detail| ModesError::Unphysical { span: i, detail })?;
+        }
+        Ok(())
     }
 
     /// The span frequencies (poles and uncoupled modes) of family `f` below `omega_max`,

@@ -85,6 +85,42 @@ impl WaveParameters {
     }
 }
 
+/// Checks that the characteristic equation of a span has a real pair of roots `kappa` at every
+/// frequency, and (paper model) never four hyperbolic ones, which the paper notes call unphysical.
+///
+/// In `B = b^2` the discriminant `p^2 + 4 a q` of the quadratic in `kappa` is itself a quadratic
+/// `D(B) = d2 B^2 + d1 B + d0` with `d0 = c^4 >= 0`; it stays positive for `B > 0` unless `d1 < 0`
+/// and its minimum `d0 - d1^2 / (4 d2)` is not positive. Four hyperbolic roots need `q < 0` (above
+/// `b^2 r^2 s^2 = 1`) with `p < 0`, possible only in the paper model when `c^2 > 1/r^2 + 1/s^2`.
+pub fn check_regimes(span: &Span, cable_tension: f64, theory: &Theory) -> Result<(), String> {
+    let w = WaveParameters::new(span, 1.0, cable_tension, theory, 0.0);
+    let (r2, s2, c2) = (w.r2, w.s2, w.c2);
+    if r2 == 0.0 || s2 == 0.0 {
+        return Ok(());
+    }
+    let cs = c2 * s2;
+    // p = B p1 - c2 (over a), q = B - B^2 r2 s2; a kappa^2 + p kappa - q = 0.
+    let (a, p1) = match theory.model {
+        GirderModel::Paper => (1.0, r2 + s2),
+        GirderModel::Exact => (1.0 + cs, s2 + r2 * (1.0 + cs)),
+    };
+    let d2 = p1 * p1 - 4.0 * a * r2 * s2;
+    let d1 = -2.0 * p1 * c2 + 4.0 * a;
+    let d0 = c2 * c2;
+    if d1 < 0.0 && (d2 <= 0.0 || d0 - d1 * d1 / (4.0 * d2) <= 0.0) {
+        return Err(format!(
+            "the section has complex wave numbers at some frequency (H_w / (k A G) = {cs:.4}, r^2 = {r2:.3e}, s^2 = {s2:.3e}): outside the model"
+        ));
+    }
+    if theory.model == GirderModel::Paper && c2 * r2 * s2 > r2 + s2 {
+        return Err(format!(
+            "Eq. (16) has four hyperbolic roots above the second spectrum for this section (c^2 = {c2:.4e} > 1/r^2 + 1/s^2 = {:.4e}): unphysical (use the exact model, or a stiffer section)",
+            1.0 / r2 + 1.0 / s2
+        ));
+    }
+    Ok(())
+}
+
 /// `C(kappa, t) = cosh(sqrt(kappa) t)` (cos for negative kappa), entire in kappa.
 pub fn c_fn(kappa: f64, t: f64) -> f64 {
     if kappa >= 0.0 {

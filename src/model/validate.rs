@@ -83,23 +83,22 @@ pub(super) fn build(input: BridgeInput) -> Result<Bridge, ValidationErrors> {
     if n == 0 {
         c.push("/spans".into(), "must hold at least one span".into());
     }
-    let mut spans_ok = true;
     for (i, s) in input.spans.iter().enumerate() {
         let p = |f: &str| format!("/spans/{i}/{f}");
-        spans_ok &= c.positive(p("length"), s.length);
-        spans_ok &= c.positive(p("dead_load"), s.dead_load);
-        spans_ok &= c.positive(p("youngs_modulus"), s.youngs_modulus);
-        spans_ok &= c.positive(p("shear_modulus"), s.shear_modulus);
-        spans_ok &= c.positive(p("moment_of_inertia"), s.moment_of_inertia);
-        spans_ok &= c.positive(p("area"), s.area);
-        spans_ok &= c.positive(p("shear_coefficient"), s.shear_coefficient);
+        c.positive(p("length"), s.length);
+        c.positive(p("dead_load"), s.dead_load);
+        c.positive(p("youngs_modulus"), s.youngs_modulus);
+        c.positive(p("shear_modulus"), s.shear_modulus);
+        c.positive(p("moment_of_inertia"), s.moment_of_inertia);
+        c.positive(p("area"), s.area);
+        c.positive(p("shear_coefficient"), s.shear_coefficient);
     }
 
     let mut warnings = Vec::new();
     let mut cable = None;
     let mut towers = Vec::new();
     if let Some(ci) = &input.cable {
-        let hw_ok = c.positive("/cable/horizontal_tension".into(), ci.horizontal_tension);
+        c.positive("/cable/horizontal_tension".into(), ci.horizontal_tension);
         c.positive("/cable/youngs_modulus".into(), ci.youngs_modulus);
         c.positive("/cable/area".into(), ci.area);
         let mut segments = Vec::with_capacity(n);
@@ -142,33 +141,6 @@ pub(super) fn build(input: BridgeInput) -> Result<Bridge, ValidationErrors> {
                 chord_slope,
                 virtual_length: lc,
             });
-        }
-        // The model's limits: H_w below the girder's shear and axial stiffness (c^2 s^2 < 1 and
-        // c^2 r^2 < 1). Beyond them Eq. (16) has four hyperbolic roots (unphysical, paper notes).
-        if hw_ok && spans_ok {
-            for (i, s) in input.spans.iter().enumerate() {
-                let kag = s.shear_stiffness();
-                let ea = s.youngs_modulus * s.area;
-                if ci.horizontal_tension >= kag {
-                    c.push(
-                        "/cable/horizontal_tension".into(),
-                        format!(
-                            "must be below the shear stiffness k A G = {kag} of span {} (index {i}), got {}",
-                            i + 1,
-                            ci.horizontal_tension
-                        ),
-                    );
-                } else if ci.horizontal_tension >= ea {
-                    c.push(
-                        "/cable/horizontal_tension".into(),
-                        format!(
-                            "must be below the axial stiffness E A = {ea} of span {} (index {i}), got {}",
-                            i + 1,
-                            ci.horizontal_tension
-                        ),
-                    );
-                }
-            }
         }
         match (ci.connection, &input.towers) {
             (Connection::Hinged, Some(ts)) => {
