@@ -21,8 +21,10 @@
 //! continuous at each tower of a continuous girder; the cable equations (6)-(9) read
 //! `F h = sum_i (w_i / H_w) int eta_i dx` with `F = bridge.cable_flexibility()`.
 
+use super::quadrature;
 use super::response::MeasuringPoint;
-use crate::model::{Bridge, Theory};
+use crate::model::{Bridge, Girder, GirderModel, Theory};
+use nalgebra::{DMatrix, DVector};
 
 /// Why a static solution failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -56,12 +58,321 @@ pub struct StaticSolution {
 impl StaticSolution {
     /// Static deflection (positive downward) at `x` of span `span`.
     pub fn deflection(&self, bridge: &Bridge, theory: &Theory, span: usize, x: f64) -> f64 {
-        let _ = (bridge, theory, span, x);
-        0.0
+        let st = SpanStatic::new(bridge, theory, span);
+        loads_on_span(
+            bridge,
+            span,
+            &self.load,
+            self.force,
+            &self.tower_moments,
+            &self.cable_forces,
+        )
+        .iter()
+        .map(|(piece, c)| c * st.deflection(*piece, x))
+        .sum()
     }
 }
 
-/// The exact static deflection under a force `force` at `x` of span `span` (0-based).
+/// The static parameters of one span (see the module documentation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct SpanStatic {
+    l: f64,
+    ei: f64,
+    eps: f64,
+    phi: f64,
+    k: f64,
+}
+
+/// A unit loading of a simply supported span.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Piece {
+    /// Unit point load at `a`.
+    Point(f64),
+    /// Unit end moment at the left end.
+    Left,
+    /// Unit end moment at the right end.
+    Right,
+    /// Unit uniform load (downward).
+    Uniform,
+}
+
+/// `sum_j K^(2j) u^(p+2j) / (p+2j)!`: the entire functions behind `sinh`, `cosh` at small `K u`.
+fn series(k: f64, u: f64, p: usize) -> f64 {
+    let k2u2 = k * k * u * u;
+    let mut fact = 1.0;
+    for i in 1..=p {
+        fact *= i as f64;
+    }
+    let mut term = u.powi(p as i32) / fact;
+    let mut sum = term;
+    let mut n = p;
+    for _ in 0..40 {
+        term *= k2u2 / (((n + 1) * (n + 2)) as f64);
+        n += 2;
+        sum += term;
+        if term.abs() <= 1e-18 * sum.abs() {
+            break;
+        }
+    }
+    sum
+}
+
+/// `sinh(K a) / sinh(K b)` for `0 <= a <= b`, without overflow.
+fn sinh_ratio(k: f64, a: f64, b: f64) -> f64 {
+    if k * b < 30.0 {
+        (k * a).sinh() / (k * b).sinh()
+    } else {
+        (k * (a - b)).exp() * (-(-2.0 * k * a).exp_m1()) / (-(-2.0 * k * b).exp_m1())
+    }
+}
+
+impl SpanStatic {
+    fn new(bridge: &Bridge, theory: &Theory, i: usize) -> Self {
+        let s = &bridge.spans()[i];
+        let hw = bridge.cable_tension();
+        let ei = s.bending_stiffness();
+        let shear = if theory.shear_deformation {
+            1.0 / s.shear_stiffness()
+        } else {
+            0.0
+        };
+        // Paper model with a cable: Eq. (13) at omega = 0, Bernoulli-Euler with tension.
+        let phi = match theory.model {
+            GirderModel::Exact => shear,
+            GirderModel::Paper => {
+                if hw > 0.0 {
+                    0.0
+                } else {
+                    shear
+                }
+            }
+        };
+        let eps = 1.0 + hw * phi;
+        SpanStatic {
+            l: s.length,
+            ei,
+            eps,
+            phi,
+            k: (hw / (ei * eps)).sqrt(),
+        }
+    }
+
+    fn small(&self) -> bool {
+        self.k * self.l <= 1.0
+    }
+    fn sh(&self, u: f64) -> f64 {
+        series(self.k, u, 1)
+    }
+    fn shm(&self, u: f64) -> f64 {
+        series(self.k, u, 3)
+    }
+    fn chm(&self, u: f64) -> f64 {
+        series(self.k, u, 2)
+    }
+    fn chmm(&self, u: f64) -> f64 {
+        series(self.k, u, 4)
+    }
+
+    /// `K / sinh(K L)` and `K / tanh(K L)` (both `1 / L` at `K = 0`).
+    fn end_factors(&self) -> (f64, f64) {
+        let (k, l) = (self.k, self.l);
+        if self.small() {
+            let s = self.sh(l);
+            (1.0 / s, (1.0 + k * k * self.chm(l)) / s)
+        } else {
+            (k / (k * l).sinh(), k / (k * l).tanh())
+        }
+    }
+
+    /// `D(x, a) = (g0 - gK) / K^2`: the bending deflection (times `eps^2 E I`) of a unit point load.
+    fn d_point(&self, x: f64, a: f64) -> f64 {
+        let (k, l) = (self.k, self.l);
+        let (xl, beta) = if x <= a { (x, l - a) } else { (a, l - x) };
+        if self.small() {
+            (xl * beta * self.shm(l)
+                - l * xl * self.shm(beta)
+                - l * beta * self.shm(xl)
+                - l * k * k * self.shm(xl) * self.shm(beta))
+                / (l * self.sh(l))
+        } else {
+            let g0 = xl * beta / l;
+            let gk = if k * l < 30.0 {
+                (k * xl).sinh() * (k * beta).sinh() / (k * (k * l).sinh())
+            } else {
+                (k * (xl + beta - l)).exp()
+                    * (-(-2.0 * k * xl).exp_m1())
+                    * (-(-2.0 * k * beta).exp_m1())
+                    / (2.0 * k * (-(-2.0 * k * l).exp_m1()))
+            };
+            (g0 - gk) / (k * k)
+        }
+    }
+
+    /// `D'(0, a)`.
+    fn d_point_slope0(&self, a: f64) -> f64 {
+        let (k, l) = (self.k, self.l);
+        if self.small() {
+            ((l - a) * self.shm(l) - l * self.shm(l - a)) / (l * self.sh(l))
+        } else {
+            ((l - a) / l - sinh_ratio(k, l - a, l)) / (k * k)
+        }
+    }
+
+    /// `E(x)`: bending deflection (times `eps E I`) of a unit right end moment.
+    fn e_moment(&self, x: f64) -> f64 {
+        let (k, l) = (self.k, self.l);
+        if self.small() {
+            (l * self.shm(x) - x * self.shm(l)) / (l * self.sh(l))
+        } else {
+            (sinh_ratio(k, x, l) - x / l) / (k * k)
+        }
+    }
+
+    /// `E'(0)`, `E'(L)`.
+    fn e_slopes(&self) -> (f64, f64) {
+        let (k, l) = (self.k, self.l);
+        if self.small() {
+            let s = self.sh(l);
+            (
+                -self.shm(l) / (l * s),
+                (l * self.chm(l) - self.shm(l)) / (l * s),
+            )
+        } else {
+            let (f1, f2) = self.end_factors();
+            ((f1 - 1.0 / l) / (k * k), (f2 - 1.0 / l) / (k * k))
+        }
+    }
+
+    /// `W(x)`: bending deflection (times `eps^2 E I`) of a unit uniform load.
+    fn w_uniform(&self, x: f64) -> f64 {
+        let k = self.k;
+        let h = 0.5 * self.l;
+        let y = x - h;
+        if self.small() {
+            (self.chmm(y) - self.chmm(h) + (h * h - y * y) * self.chm(h) / 2.0)
+                / (1.0 + k * k * self.chm(h))
+        } else {
+            let ya = y.abs();
+            let cr =
+                (k * (ya - h)).exp() * (1.0 + (-2.0 * k * ya).exp()) / (1.0 + (-2.0 * k * h).exp());
+            let k2 = k * k;
+            (cr - 1.0 + k2 * (h * h - y * y) / 2.0) / (k2 * k2)
+        }
+    }
+
+    /// `W'(0)`.
+    fn w_slope0(&self) -> f64 {
+        let k = self.k;
+        let h = 0.5 * self.l;
+        if self.small() {
+            (h * self.chm(h) - self.shm(h)) / (1.0 + k * k * self.chm(h))
+        } else {
+            (h - (k * h).tanh() / k) / (k * k)
+        }
+    }
+
+    fn deflection(&self, piece: Piece, x: f64) -> f64 {
+        let (l, ei, eps, phi) = (self.l, self.ei, self.eps, self.phi);
+        let x = x.clamp(0.0, l);
+        match piece {
+            Piece::Point(a) => {
+                let g0 = if x <= a {
+                    x * (l - a) / l
+                } else {
+                    a * (l - x) / l
+                };
+                self.d_point(x, a) / (eps * eps * ei) + phi * g0 / eps
+            }
+            Piece::Right => self.e_moment(x) / (ei * eps),
+            Piece::Left => self.e_moment(l - x) / (ei * eps),
+            Piece::Uniform => {
+                self.w_uniform(x) / (ei * eps * eps) + phi * x * (l - x) / (2.0 * eps)
+            }
+        }
+    }
+
+    /// Bending slopes `Theta = eta' + phi M'` at both ends.
+    fn theta_ends(&self, piece: Piece) -> (f64, f64) {
+        let (l, ei, eps, phi) = (self.l, self.ei, self.eps, self.phi);
+        match piece {
+            // For a point load and a uniform load the shear part of eta' and phi M' combine:
+            // (L - a)/L - sinh(K (L - a))/sinh(K L) = K^2 D'(0), so Theta = D' / (eps E I).
+            Piece::Point(a) => (
+                self.d_point_slope0(a) / (eps * ei),
+                -self.d_point_slope0(l - a) / (eps * ei),
+            ),
+            Piece::Right => {
+                let (e0, el) = self.e_slopes();
+                let (f1, f2) = self.end_factors();
+                (e0 / (ei * eps) + phi * f1, el / (ei * eps) + phi * f2)
+            }
+            Piece::Left => {
+                let (e0, el) = self.e_slopes();
+                let (f1, f2) = self.end_factors();
+                (-el / (ei * eps) - phi * f2, -e0 / (ei * eps) - phi * f1)
+            }
+            Piece::Uniform => {
+                let t = self.w_slope0() / (eps * ei);
+                (t, -t)
+            }
+        }
+    }
+
+    /// `int_0^L eta dx` of a piece (Gauss-Legendre, split at a point load's kink).
+    fn integral(&self, piece: Piece) -> f64 {
+        let l = self.l;
+        let panels = (self.k * l / 4.0).ceil() as usize + 1;
+        match piece {
+            Piece::Point(a) => {
+                let left = if a > 0.0 {
+                    a * quadrature::integrate(panels, |t| self.deflection(piece, a * t))
+                } else {
+                    0.0
+                };
+                let right = if a < l {
+                    (l - a)
+                        * quadrature::integrate(panels, |t| self.deflection(piece, a + (l - a) * t))
+                } else {
+                    0.0
+                };
+                left + right
+            }
+            _ => l * quadrature::integrate(panels, |t| self.deflection(piece, l * t)),
+        }
+    }
+}
+
+/// The pieces and their factors on span `i`, for a load and given unknowns.
+fn loads_on_span(
+    bridge: &Bridge,
+    i: usize,
+    load: &MeasuringPoint,
+    force: f64,
+    tower_moments: &[f64],
+    cable_forces: &[f64],
+) -> Vec<(Piece, f64)> {
+    let mut out = Vec::with_capacity(4);
+    if load.span == i && force != 0.0 {
+        out.push((Piece::Point(load.x), force));
+    }
+    if !tower_moments.is_empty() {
+        if i > 0 {
+            out.push((Piece::Left, tower_moments[i - 1]));
+        }
+        if i + 1 < bridge.spans().len() {
+            out.push((Piece::Right, tower_moments[i]));
+        }
+    }
+    if let Some(c) = bridge.cable_unknown_of_span(i) {
+        let q = -bridge.spans()[i].dead_load / bridge.cable_tension() * cable_forces[c];
+        out.push((Piece::Uniform, q));
+    }
+    out
+}
+
+/// The exact static deflection under a force `force` at `x` of span `span` (0-based): solves
+/// the compatibility equations (bending slope continuity at the towers of a continuous girder,
+/// cable equations 6-9) for the tower moments and cable forces.
 pub fn point_load(
     bridge: &Bridge,
     theory: &Theory,
@@ -69,8 +380,91 @@ pub fn point_load(
     x: f64,
     force: f64,
 ) -> Result<StaticSolution, StaticsError> {
-    let _ = (bridge, theory);
-    Err(StaticsError::OffBridge { span, x: x * force })
+    let n = bridge.spans().len();
+    if span >= n || !(x.is_finite() && x >= 0.0 && x <= bridge.spans()[span].length) {
+        return Err(StaticsError::OffBridge { span, x });
+    }
+    let load = MeasuringPoint { span, x };
+    let nx = if bridge.girder() == Girder::Continuous {
+        n - 1
+    } else {
+        0
+    };
+    let nh = bridge.cable_unknowns();
+    let nu = nx + nh;
+    if nu == 0 {
+        return Ok(StaticSolution {
+            load,
+            force,
+            tower_moments: Vec::new(),
+            cable_forces: Vec::new(),
+        });
+    }
+    let statics: Vec<SpanStatic> = (0..n).map(|i| SpanStatic::new(bridge, theory, i)).collect();
+    let f = bridge.cable_flexibility();
+    let hw = bridge.cable_tension();
+    // Residuals of the compatibility equations for a load factor and the unknowns.
+    let residual = |lf: f64, u: &[f64]| -> Vec<f64> {
+        let (xm, hc) = (&u[..nx], &u[nx..]);
+        let pieces: Vec<Vec<(Piece, f64)>> = (0..n)
+            .map(|i| loads_on_span(bridge, i, &load, lf, xm, hc))
+            .collect();
+        let mut r = vec![0.0; nu];
+        for j in 0..nx {
+            let tl: f64 = pieces[j]
+                .iter()
+                .map(|(p, c)| c * statics[j].theta_ends(*p).1)
+                .sum();
+            let tr: f64 = pieces[j + 1]
+                .iter()
+                .map(|(p, c)| c * statics[j + 1].theta_ends(*p).0)
+                .sum();
+            r[j] = tl - tr;
+        }
+        for c in 0..nh {
+            let mut v: f64 = (0..nh).map(|d| f[c * nh + d] * hc[d]).sum();
+            for i in 0..n {
+                if bridge.cable_unknown_of_span(i) == Some(c) {
+                    let w = bridge.spans()[i].dead_load / hw;
+                    v -= w * pieces[i]
+                        .iter()
+                        .map(|(p, k)| k * statics[i].integral(*p))
+                        .sum::<f64>();
+                }
+            }
+            r[nx + c] = v;
+        }
+        r
+    };
+    let zero = vec![0.0; nu];
+    let b = residual(force, &zero);
+    let mut a = DMatrix::<f64>::zeros(nu, nu);
+    for k in 0..nu {
+        let mut e = zero.clone();
+        e[k] = 1.0;
+        let col = residual(0.0, &e);
+        for (r, v) in col.iter().enumerate() {
+            a[(r, k)] = *v;
+        }
+    }
+    let mut rhs = DVector::from_iterator(nu, b.iter().map(|v| -v));
+    for r in 0..nu {
+        let s = a.row(r).amax();
+        if s > 0.0 {
+            a.row_mut(r).scale_mut(1.0 / s);
+            rhs[r] /= s;
+        }
+    }
+    let u = a.lu().solve(&rhs).ok_or(StaticsError::Singular)?;
+    if !u.iter().all(|v| v.is_finite()) {
+        return Err(StaticsError::Singular);
+    }
+    Ok(StaticSolution {
+        load,
+        force,
+        tower_moments: u.iter().take(nx).copied().collect(),
+        cable_forces: u.iter().skip(nx).copied().collect(),
+    })
 }
 
 /// The influence line of deflection at a measuring point: by Maxwell's reciprocity, the
