@@ -1,0 +1,542 @@
+//! Request and response types of the HTTP API (serde + utoipa), and their conversion to and from
+//! the model and engine types. An engine never sees one of these.
+//!
+//! Every request type denies unknown fields: a typo must not silently fall back to a default.
+//! Units are the caller's (any consistent system); see `gravity`.
+
+use crate::engine::{self, Symmetry};
+use crate::model;
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+// ---------------------------------------------------------------------------------------------
+// The bridge
+// ---------------------------------------------------------------------------------------------
+
+/// How the stiffening girder is supported at the towers (paper, assumption (2), Fig. 1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum GirderType {
+    /// Hinged-span (two-hinged) girder: simply supported at every tower.
+    Hinged,
+    /// Continuous over the towers: deflection 0 there, slope and bending moment continuous.
+    Continuous,
+}
+
+/// How the cable saddles sit on the towers (paper, assumption (3), Fig. 2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ConnectionType {
+    /// Saddles on rollers (Fig. 2a): one additional horizontal tension `H_p` in the whole cable.
+    Roller,
+    /// Saddles hinged to elastic towers (Figs. 2b, 2c): one `H_p,i` per span.
+    Hinged,
+}
+
+/// One span of the stiffening girder (x from its left end). Every number finite and > 0.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"length": 770.0, "dead_load": 20.31, "youngs_modulus": 2.1e7,
+    "shear_modulus": 8.1e6, "moment_of_inertia": 4.904, "area": 0.0827121,
+    "shear_coefficient": 0.518519}))]
+pub struct SpanDto {
+    /// `L_i`, span length [length], > 0.
+    #[schema(exclusive_minimum = 0.0, example = 770.0)]
+    pub length: f64,
+    /// `w_i`, dead load (girder + cable) per unit length [force/length], > 0. A weight: the mass
+    /// per length is `dead_load / gravity`.
+    #[schema(exclusive_minimum = 0.0, example = 20.31)]
+    pub dead_load: f64,
+    /// `E_i`, Young's modulus of the girder [force/length^2], > 0.
+    #[schema(exclusive_minimum = 0.0, example = 2.1e7)]
+    pub youngs_modulus: f64,
+    /// `G_i`, shear modulus of the girder [force/length^2], > 0.
+    #[schema(exclusive_minimum = 0.0, example = 8.1e6)]
+    pub shear_modulus: f64,
+    /// `I_i`, moment of inertia of the girder section [length^4], > 0.
+    #[schema(exclusive_minimum = 0.0, example = 4.904)]
+    pub moment_of_inertia: f64,
+    /// `A_i`, girder area [length^2], > 0: rotary inertia `J_i = w_i I_i / (g A_i)`, shear
+    /// stiffness `k_i A_i G_i`.
+    #[schema(exclusive_minimum = 0.0, example = 0.0827121)]
+    pub area: f64,
+    /// `k_i`, shear coefficient [-], > 0.
+    #[schema(exclusive_minimum = 0.0, example = 0.518519)]
+    pub shear_coefficient: f64,
+}
+
+/// Cable geometry in one span: `y(x) = chord_slope x - 4 sag x (L - x) / L^2` (y up, x from the
+/// span's left end). It only changes the virtual length `L_c,i` of Eq. (5).
+#[derive(Debug, Clone, Default, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct CableSegmentDto {
+    /// Sag below the chord at mid-span [length], > 0. Default `w_i L_i^2 / (8 H_w)`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, example = 76.0)]
+    pub sag: Option<f64>,
+    /// Rise of the chord per unit length, left to right [-], any sign. Default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 0.32398)]
+    pub chord_slope: Option<f64>,
+    /// Override of the virtual length `L_c,i` of Eq. (5) [length], > 0; null or absent: integrate
+    /// `(1 + y'^2)^(3/2)` over the span.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, example = 831.3886)]
+    pub virtual_length: Option<f64>,
+}
+
+/// The cable. Without it the bridge is a plain (multi-span) girder.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct CableDto {
+    /// `H_w`, horizontal cable tension under dead load [force], > 0 and below every span's shear
+    /// stiffness `k A G` and axial stiffness `E A`.
+    #[schema(exclusive_minimum = 0.0, example = 19806.0)]
+    pub horizontal_tension: f64,
+    /// `E_c`, Young's modulus of the cable [force/length^2], > 0.
+    #[schema(exclusive_minimum = 0.0, example = 2.0e7)]
+    pub youngs_modulus: f64,
+    /// `A_c`, cable area [length^2], > 0.
+    #[schema(exclusive_minimum = 0.0, example = 0.4562)]
+    pub area: f64,
+    /// Saddle connection: `roller` (Fig. 2a) or `hinged` to the towers (Figs. 2b, 2c).
+    pub connection: ConnectionType,
+    /// Optional: exactly one segment per span, left to right.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub segments: Option<Vec<CableSegmentDto>>,
+}
+
+/// A tower; tower `i` (0-based in JSON) stands between spans `i+1` and `i+2` (1-based).
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TowerDto {
+    /// `L_t,i`, effective height [length], > 0.
+    #[schema(exclusive_minimum = 0.0, example = 135.9491)]
+    pub height: f64,
+    /// `E_t`, Young's modulus [force/length^2], > 0.
+    #[schema(exclusive_minimum = 0.0, example = 2.1e7)]
+    pub youngs_modulus: f64,
+    /// `I_t,i`, moment of inertia [length^4], > 0.
+    #[schema(exclusive_minimum = 0.0, example = 6.64)]
+    pub moment_of_inertia: f64,
+    /// `N_i`, axial compression at the tower top [force], >= 0 (0 is Fig. 2b, > 0 Fig. 2c). Must
+    /// stay below buckling: `sqrt(N / (E_t I_t)) L_t < pi/2`.
+    #[schema(minimum = 0.0, example = 10455.6)]
+    pub axial_force: f64,
+}
+
+/// A multi-span suspension bridge (or, without `cable`, a multi-span girder). Spans are numbered
+/// 1..n from the left in the API's own fields; JSON Pointers in errors use 0-based indices.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct BridgeDto {
+    /// Optional label, echoed back.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = "Innoshima bridge")]
+    pub name: Option<String>,
+    /// Optional statement of the unit system, e.g. "tonne-force, metre, second".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = "tonne-force, metre, second")]
+    pub units: Option<String>,
+    /// Optional force unit of the model, e.g. "kN" or "tf", with lengths in m. Required only to
+    /// combine the bridge with built-in data that carry units (HSLM trains, EN 1991-2 tables).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = "tf")]
+    pub force_unit: Option<String>,
+    /// `g` in the model's length unit per s^2, > 0. Default 9.81.
+    #[serde(default = "default_gravity")]
+    #[schema(exclusive_minimum = 0.0, default = 9.81, example = 9.81)]
+    pub gravity: f64,
+    /// `hinged` (hinged-span girder) or `continuous` (continuous over the towers).
+    pub girder: GirderType,
+    /// The spans, left to right, at least one.
+    #[schema(min_items = 1)]
+    pub spans: Vec<SpanDto>,
+    /// The cable, optional.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cable: Option<CableDto>,
+    /// Exactly n - 1 towers, required with a hinged cable connection; accepted and ignored (with
+    /// a warning) for a roller connection or without a cable.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub towers: Option<Vec<TowerDto>>,
+}
+
+fn default_gravity() -> f64 {
+    9.81
+}
+fn default_true() -> bool {
+    true
+}
+
+/// Which girder equations the engine uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ModelKind {
+    /// The paper's characteristic equation (16) as printed: reproduces Table 3 (default).
+    #[default]
+    Paper,
+    /// Theta eliminated exactly from Eqs. (11)-(12): self-adjoint, mass-orthogonal modes.
+    Exact,
+}
+
+/// The girder theory. Both effects off is the Bernoulli-Euler girder.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TheoryDto {
+    /// Shear deformation of the girder. Default true.
+    #[serde(default = "default_true")]
+    #[schema(default = true)]
+    pub shear_deformation: bool,
+    /// Rotary inertia of the girder. Default true.
+    #[serde(default = "default_true")]
+    #[schema(default = true)]
+    pub rotary_inertia: bool,
+    /// `paper` (Eq. 16 as printed, default) or `exact`.
+    #[serde(default)]
+    #[schema(default = "paper")]
+    pub model: ModelKind,
+}
+
+impl Default for TheoryDto {
+    fn default() -> Self {
+        TheoryDto {
+            shear_deformation: true,
+            rotary_inertia: true,
+            model: ModelKind::Paper,
+        }
+    }
+}
+
+impl From<TheoryDto> for model::Theory {
+    fn from(t: TheoryDto) -> Self {
+        model::Theory {
+            shear_deformation: t.shear_deformation,
+            rotary_inertia: t.rotary_inertia,
+            model: match t.model {
+                ModelKind::Paper => model::GirderModel::Paper,
+                ModelKind::Exact => model::GirderModel::Exact,
+            },
+        }
+    }
+}
+
+impl From<&BridgeDto> for model::BridgeInput {
+    fn from(b: &BridgeDto) -> Self {
+        model::BridgeInput {
+            name: b.name.clone(),
+            units: b.units.clone(),
+            force_unit: b.force_unit.clone(),
+            gravity: b.gravity,
+            girder: match b.girder {
+                GirderType::Hinged => model::Girder::Hinged,
+                GirderType::Continuous => model::Girder::Continuous,
+            },
+            spans: b
+                .spans
+                .iter()
+                .map(|s| model::Span {
+                    length: s.length,
+                    dead_load: s.dead_load,
+                    youngs_modulus: s.youngs_modulus,
+                    shear_modulus: s.shear_modulus,
+                    moment_of_inertia: s.moment_of_inertia,
+                    area: s.area,
+                    shear_coefficient: s.shear_coefficient,
+                })
+                .collect(),
+            cable: b.cable.as_ref().map(|c| model::CableInput {
+                horizontal_tension: c.horizontal_tension,
+                youngs_modulus: c.youngs_modulus,
+                area: c.area,
+                connection: match c.connection {
+                    ConnectionType::Roller => model::Connection::Roller,
+                    ConnectionType::Hinged => model::Connection::Hinged,
+                },
+                segments: c.segments.as_ref().map(|segs| {
+                    segs.iter()
+                        .map(|s| model::CableSegmentInput {
+                            sag: s.sag,
+                            chord_slope: s.chord_slope,
+                            virtual_length: s.virtual_length,
+                        })
+                        .collect()
+                }),
+            }),
+            towers: b.towers.as_ref().map(|ts| {
+                ts.iter()
+                    .map(|t| model::Tower {
+                        height: t.height,
+                        youngs_modulus: t.youngs_modulus,
+                        moment_of_inertia: t.moment_of_inertia,
+                        axial_force: t.axial_force,
+                    })
+                    .collect()
+            }),
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// POST /modes
+// ---------------------------------------------------------------------------------------------
+
+/// How the returned mode shapes are scaled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Normalization {
+    /// Modal mass 1: `M_m = sum_i (w_i/g) int (V^2 + (I_i/A_i) Theta^2) dx = 1` (the rotary term
+    /// only with rotary inertia on). Default.
+    #[default]
+    Mass,
+    /// Largest |V| over the bridge (sampled densely) equal to 1, positive (downward) there;
+    /// `modal_mass` is then the M_m of that shape.
+    MaxDeflection,
+}
+
+/// A point on the bridge.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PointDto {
+    /// Span number, 1-based (1..=n).
+    #[schema(minimum = 1, example = 2)]
+    pub span: usize,
+    /// Distance from the span's left end [length], `0 <= x <= L`.
+    #[schema(minimum = 0.0, example = 385.0)]
+    pub x: f64,
+}
+
+/// Natural modes of a bridge. Give `max_modes` and/or `max_frequency`; with both, the stricter
+/// wins. A limit never splits a group of equal frequencies (relative 1e-8).
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!(crate::http::examples::default_request()))]
+pub struct ModesRequest {
+    /// The bridge.
+    pub bridge: BridgeDto,
+    /// The girder theory; default `{shear_deformation: true, rotary_inertia: true, model: paper}`.
+    #[serde(default)]
+    pub theory: TheoryDto,
+    /// At most this many modes, counted with multiplicity (1..=server limit, default limit 2000).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 1, example = 24)]
+    pub max_modes: Option<usize>,
+    /// Only modes with frequency up to this [Hz], > 0. The implied mode count must stay within
+    /// the server's mode limit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, example = 1.0)]
+    pub max_frequency: Option<f64>,
+    /// Scaling of the returned shapes; default `mass`.
+    #[serde(default)]
+    pub normalization: Normalization,
+    /// Shape samples per span, evenly spaced including both ends (0 = no shapes; default 11;
+    /// at most 1001). Ignored when `points` is given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0, maximum = 1001, default = 11)]
+    pub points_per_span: Option<usize>,
+    /// Explicit sample points for the shapes, in this order (overrides `points_per_span`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub points: Option<Vec<PointDto>>,
+}
+
+/// Where the shapes are sampled: parallel arrays, one entry per sample.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct Samples {
+    /// Span number of each sample, 1-based.
+    pub span: Vec<usize>,
+    /// Distance of each sample from its span's left end [length].
+    pub x: Vec<f64>,
+}
+
+/// One mode's shape at the samples.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct ShapeDto {
+    /// Deflection `V`, positive downward, scaled as `normalization` says.
+    pub v: Vec<f64>,
+    /// Bending slope `Theta` [1/length times the unit of V]: with shear deformation it differs
+    /// from `dV/dx` by the shear angle.
+    pub theta: Vec<f64>,
+    /// Bending moment `E I Theta'` of this shape [force length, per unit of the shape's scale].
+    pub moment: Vec<f64>,
+}
+
+/// Symmetry family of a mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum SymmetryDto {
+    /// Mirror-symmetric deflection.
+    Symmetric,
+    /// Mirror-antisymmetric deflection (Table 3's "asymmetric").
+    Antisymmetric,
+    /// The bridge is not mirror-symmetric.
+    None,
+}
+
+impl From<Symmetry> for SymmetryDto {
+    fn from(s: Symmetry) -> Self {
+        match s {
+            Symmetry::Symmetric => SymmetryDto::Symmetric,
+            Symmetry::Antisymmetric => SymmetryDto::Antisymmetric,
+            Symmetry::None => SymmetryDto::None,
+        }
+    }
+}
+
+/// One natural mode.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct ModeDto {
+    /// 1-based order over all modes, ascending frequency.
+    #[schema(example = 1)]
+    pub order: usize,
+    /// Circular frequency [rad/s].
+    #[schema(example = 0.91537)]
+    pub omega: f64,
+    /// Frequency [Hz].
+    #[schema(example = 0.14569)]
+    pub frequency: f64,
+    /// Period [s].
+    #[schema(example = 6.864)]
+    pub period: f64,
+    /// `symmetric`, `antisymmetric`, or `none` (bridge not mirror-symmetric).
+    pub symmetry: SymmetryDto,
+    /// 1-based order within its symmetry family.
+    #[schema(example = 1)]
+    pub family_order: usize,
+    /// Modes of equal frequency (relative 1e-8) share a group id (1-based); null when single.
+    #[schema(example = json!(null))]
+    pub group: Option<usize>,
+    /// Additional horizontal cable tension `H_p` per cable segment for the returned shape
+    /// [force]: 1 entry for a roller connection, n for hinged, none without a cable.
+    pub cable_force: Vec<f64>,
+    /// `M_m = sum_i (w_i/g) int (V^2 + (I_i/A_i) Theta^2) dx` of the returned shape (rotary term
+    /// only with rotary inertia on) [mass times shape unit squared]. 1 with `mass` normalisation.
+    #[schema(example = 1.0)]
+    pub modal_mass: f64,
+    /// Relative smallest singular value of the boundary system at this frequency (diagnostic).
+    pub residual: f64,
+    /// The shape at `samples` (absent when no samples were asked for).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shape: Option<ShapeDto>,
+}
+
+/// The independent count behind the completeness of one family.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct FamilyCountDto {
+    /// The family.
+    pub symmetry: SymmetryDto,
+    /// Circular frequency up to which it was counted [rad/s].
+    pub omega: f64,
+    /// Modes below `omega` by the independent count.
+    pub count: usize,
+}
+
+/// How the shapes are scaled, stated.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct NormalizationDto {
+    /// The kind requested.
+    pub kind: Normalization,
+    /// The definition, in words.
+    pub description: String,
+}
+
+/// The natural modes, ascending in frequency, complete in the range (proved by `counts`).
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct ModesResponse {
+    /// The bridge's label, if given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// The theory used (defaults filled in).
+    pub theory: TheoryDto,
+    /// Whether the bridge is mirror-symmetric (relative 1e-9); if not, every symmetry is `none`.
+    pub symmetric: bool,
+    /// How the shapes are scaled.
+    pub normalization: NormalizationDto,
+    /// Where the shapes are sampled.
+    pub samples: Samples,
+    /// The modes.
+    pub modes: Vec<ModeDto>,
+    /// Per family, the independent count at the top of the searched range.
+    pub counts: Vec<FamilyCountDto>,
+    /// The counting method, for the record.
+    pub count_method: String,
+    /// Things accepted but ignored (towers with a roller connection, ...).
+    pub warnings: Vec<String>,
+}
+
+// ---------------------------------------------------------------------------------------------
+// Small shared responses
+// ---------------------------------------------------------------------------------------------
+
+/// Liveness / readiness.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct Health {
+    /// `ok`, or why not ready (`shutting_down`, `saturated`).
+    pub status: String,
+}
+
+/// One built-in example.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct ExampleSummary {
+    /// Name, for `GET /examples/{name}`.
+    pub name: String,
+    /// What it is.
+    pub description: String,
+    /// The route its body is for.
+    pub route: String,
+}
+
+/// The built-in examples.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct ExampleList {
+    /// The examples.
+    pub examples: Vec<ExampleSummary>,
+}
+
+/// One offending field.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct FieldProblem {
+    /// JSON Pointer (RFC 6901) into the request body; array indices 0-based.
+    #[schema(example = "/bridge/spans/0/length")]
+    pub pointer: String,
+    /// What is wrong, with the offending value.
+    #[schema(example = "must be > 0, got -250")]
+    pub detail: String,
+}
+
+/// An RFC 9457 problem (media type `application/problem+json`).
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct ProblemDto {
+    /// URI reference naming the problem type.
+    #[serde(rename = "type")]
+    #[schema(example = "https://bridge-dynamics.example/problems/validation")]
+    pub type_: String,
+    /// Short summary of the problem type.
+    #[schema(example = "The request is not valid")]
+    pub title: String,
+    /// The HTTP status code.
+    #[schema(example = 422)]
+    pub status: u16,
+    /// Explanation specific to this occurrence.
+    pub detail: String,
+    /// For validation problems: every offending field.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub errors: Option<Vec<FieldProblem>>,
+    /// For limit problems: the limit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limit: Option<f64>,
+    /// For limit problems: the value the request would need.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub value: Option<f64>,
+}
+
+/// The family counts of a spectrum.
+pub(crate) fn counts_of(spectrum: &engine::Spectrum) -> Vec<FamilyCountDto> {
+    spectrum
+        .counts
+        .iter()
+        .map(|c| FamilyCountDto {
+            symmetry: c.symmetry.into(),
+            omega: c.omega,
+            count: c.count,
+        })
+        .collect()
+}

@@ -1,0 +1,124 @@
+//! Built-in example requests: the Innoshima bridge of the paper in Table 3's six variants, each a
+//! ready `POST /modes` body. The base is `examples/innoshima.json` (a copy of the shared
+//! reference: hinged-span girder, hinged connection, N != 0).
+
+use serde_json::{Value, json};
+use std::sync::OnceLock;
+
+/// The reference file, as committed.
+pub const INNOSHIMA_JSON: &str = include_str!("examples/innoshima.json");
+
+/// One example.
+#[derive(Debug, Clone)]
+pub struct Example {
+    /// Its name in `/examples/{name}`.
+    pub name: &'static str,
+    /// What it is.
+    pub description: &'static str,
+    /// The route the body is for.
+    pub route: &'static str,
+    /// The body.
+    pub body: Value,
+}
+
+fn base() -> Value {
+    let v: Value = serde_json::from_str(INNOSHIMA_JSON).expect("the committed example is JSON");
+    v["request"].clone()
+}
+
+/// The default `/modes` request (hinged-span girder, hinged connection, N != 0).
+pub fn default_request() -> Value {
+    base()
+}
+
+fn variant(girder: &str, connection: &str, axial: Option<f64>, label: &str) -> Value {
+    let mut r = base();
+    let b = &mut r["bridge"];
+    b["name"] = json!(format!(
+        "Innoshima bridge, Table 3 of Hayashikawa (1983): r = 0.01, pi = 0.2, {label}"
+    ));
+    b["girder"] = json!(girder);
+    b["cable"]["connection"] = json!(connection);
+    match axial {
+        Some(n) => {
+            for t in b["towers"].as_array_mut().into_iter().flatten() {
+                t["axial_force"] = json!(n);
+            }
+        }
+        None => {
+            if let Some(o) = b.as_object_mut() {
+                o.remove("towers");
+            }
+        }
+    }
+    r
+}
+
+/// All examples, in a stable order.
+pub fn all() -> &'static [Example] {
+    static ALL: OnceLock<Vec<Example>> = OnceLock::new();
+    ALL.get_or_init(|| {
+        let n = crate::examples::INNOSHIMA_TOWER_FORCE;
+        let mk = |name, description, girder, conn, axial, label| Example {
+            name,
+            description,
+            route: "/modes",
+            body: variant(girder, conn, axial, label),
+        };
+        vec![
+            mk(
+                "innoshima-hinged-roller",
+                "Hinged-span girder, roller connection (Table 3, hinged-span column 1; no towers)",
+                "hinged",
+                "roller",
+                None,
+                "hinged-span girder, roller connection",
+            ),
+            mk(
+                "innoshima-hinged-hinged-n0",
+                "Hinged-span girder, hinged connection, N = 0 (Table 3, hinged-span column 2)",
+                "hinged",
+                "hinged",
+                Some(0.0),
+                "hinged-span girder, hinged connection, N = 0",
+            ),
+            mk(
+                "innoshima-hinged-hinged-n",
+                "Hinged-span girder, hinged connection, N = 10455.6 t (Table 3, hinged-span column 3)",
+                "hinged",
+                "hinged",
+                Some(n),
+                "hinged-span girder, hinged connection, N != 0",
+            ),
+            mk(
+                "innoshima-continuous-roller",
+                "Continuous girder, roller connection (Table 3, continuous column 1; no towers)",
+                "continuous",
+                "roller",
+                None,
+                "continuous girder, roller connection",
+            ),
+            mk(
+                "innoshima-continuous-hinged-n0",
+                "Continuous girder, hinged connection, N = 0 (Table 3, continuous column 2)",
+                "continuous",
+                "hinged",
+                Some(0.0),
+                "continuous girder, hinged connection, N = 0",
+            ),
+            mk(
+                "innoshima-continuous-hinged-n",
+                "Continuous girder, hinged connection, N = 10455.6 t (Table 3, continuous column 3)",
+                "continuous",
+                "hinged",
+                Some(n),
+                "continuous girder, hinged connection, N != 0",
+            ),
+        ]
+    })
+}
+
+/// One example by name.
+pub fn get(name: &str) -> Option<&'static Example> {
+    all().iter().find(|e| e.name == name)
+}

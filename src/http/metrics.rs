@@ -1,0 +1,158 @@
+//! Prometheus text exposition, hand-rolled: request counts by route and status, request latency
+//! histograms by route, job durations by route, shed and timed-out requests, pool gauges.
+
+use std::collections::BTreeMap;
+use std::fmt::Write;
+use std::sync::Mutex;
+
+/// Histogram bucket bounds in seconds.
+const BUCKETS: [f64; 14] = [
+    0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5, 5.0, 10.0, 30.0,
+];
+
+#[derive(Debug, Default, Clone)]
+struct Histogram {
+    counts: [u64; BUCKETS.len()],
+    sum: f64,
+    count: u64,
+}
+
+impl Histogram {
+    fn observe(&mut self, v: f64) {
+        for (i, b) in BUCKETS.iter().enumerate() {
+            if v <= *b {
+                self.counts[i] += 1;
+            }
+        }
+        self.sum += v;
+        self.count += 1;
+    }
+    fn render(&self, out: &mut String, name: &str, labels: &str) {
+        for (i, b) in BUCKETS.iter().enumerate() {
+            let _ = writeln!(
+                out,
+                "{name}_bucket{{{labels},le=\"{b}\"}} {}",
+                self.counts[i]
+            );
+        }
+        let _ = writeln!(out, "{name}_bucket{{{labels},le=\"+Inf\"}} {}", self.count);
+        let _ = writeln!(out, "{name}_sum{{{labels}}} {}", self.sum);
+        let _ = writeln!(out, "{name}_count{{{labels}}} {}", self.count);
+    }
+}
+
+#[derive(Debug, Default)]
+struct Inner {
+    requests: BTreeMap<(String, String, u16), u64>,
+    latency: BTreeMap<String, Histogram>,
+    jobs: BTreeMap<String, Histogram>,
+    shed: BTreeMap<String, u64>,
+    deadline: BTreeMap<String, u64>,
+}
+
+/// The service's metrics.
+#[derive(Debug, Default)]
+pub struct Metrics {
+    inner: Mutex<Inner>,
+}
+
+impl Metrics {
+    fn with<R>(&self, f: impl FnOnce(&mut Inner) -> R) -> R {
+        let mut g = self.inner.lock().unwrap_or_else(|e| e.into_inner());
+        f(&mut g)
+    }
+    /// One answered request.
+    pub fn request(&self, method: &str, route: &str, status: u16, seconds: f64) {
+        self.with(|m| {
+            *m.requests
+                .entry((method.to_string(), route.to_string(), status))
+                .or_default() += 1;
+            m.latency
+                .entry(route.to_string())
+                .or_default()
+                .observe(seconds);
+        });
+    }
+    /// One finished engine job.
+    pub fn job_done(&self, route: &str, seconds: f64) {
+        self.with(|m| {
+            m.jobs
+                .entry(route.to_string())
+                .or_default()
+                .observe(seconds)
+        });
+    }
+    /// One request refused because the pool was full (or shutting down).
+    pub fn shed(&self, route: &str) {
+        self.with(|m| *m.shed.entry(route.to_string()).or_default() += 1);
+    }
+    /// One request past its deadline.
+    pub fn deadline(&self, route: &str) {
+        self.with(|m| *m.deadline.entry(route.to_string()).or_default() += 1);
+    }
+
+    /// The exposition text, with the pool gauges given.
+    pub fn render(
+        &self,
+        workers: usize,
+        running: usize,
+        waiting: usize,
+        queue_limit: usize,
+        ready: bool,
+    ) -> String {
+        let mut out = String::new();
+        self.with(|m| {
+            out.push_str("# HELP bridge_http_requests_total Requests answered, by method, route and status.\n");
+            out.push_str("# TYPE bridge_http_requests_total counter\n");
+            for ((method, route, status), n) in &m.requests {
+                let _ = writeln!(
+                    out,
+                    "bridge_http_requests_total{{method=\"{method}\",route=\"{route}\",status=\"{status}\"}} {n}"
+                );
+            }
+            out.push_str("# HELP bridge_http_request_duration_seconds Request latency, by route.\n");
+            out.push_str("# TYPE bridge_http_request_duration_seconds histogram\n");
+            for (route, h) in &m.latency {
+                h.render(&mut out, "bridge_http_request_duration_seconds", &format!("route=\"{route}\""));
+            }
+            out.push_str("# HELP bridge_job_duration_seconds Engine job duration on the pool, by route.\n");
+            out.push_str("# TYPE bridge_job_duration_seconds histogram\n");
+            for (route, h) in &m.jobs {
+                h.render(&mut out, "bridge_job_duration_seconds", &format!("route=\"{route}\""));
+            }
+            out.push_str("# HELP bridge_shed_requests_total Requests refused with 503 because the pool was full.\n");
+            out.push_str("# TYPE bridge_shed_requests_total counter\n");
+            for (route, n) in &m.shed {
+                let _ = writeln!(out, "bridge_shed_requests_total{{route=\"{route}\"}} {n}");
+            }
+            out.push_str("# HELP bridge_deadline_exceeded_total Requests answered 504 past their deadline.\n");
+            out.push_str("# TYPE bridge_deadline_exceeded_total counter\n");
+            for (route, n) in &m.deadline {
+                let _ = writeln!(out, "bridge_deadline_exceeded_total{{route=\"{route}\"}} {n}");
+            }
+        });
+        let gauges = [
+            ("bridge_pool_workers", "Size of the compute pool.", workers),
+            ("bridge_pool_running", "Jobs computing now.", running),
+            (
+                "bridge_pool_queue_depth",
+                "Jobs waiting for a worker.",
+                waiting,
+            ),
+            (
+                "bridge_pool_queue_limit",
+                "Bound of the wait queue.",
+                queue_limit,
+            ),
+            (
+                "bridge_ready",
+                "1 when ready to take work.",
+                usize::from(ready),
+            ),
+        ];
+        for (name, help, v) in gauges {
+            let _ = writeln!(out, "# HELP {name} {help}\n# TYPE {name} gauge\n{name} {v}");
+        }
+        out
+    }
+}

@@ -1,0 +1,215 @@
+//! The HTTP layer (axum): thin. Parse, validate, run on the bounded pool, render.
+//!
+//! * [`api`]: request/response types (serde + utoipa) and their conversion to the model;
+//! * [`validate`]: field-level checks of a body against the generated schema (every field);
+//! * [`handlers`]: one function per route; [`jobs`]: the bounded blocking pool;
+//! * [`problem`]: RFC 9457 errors; [`metrics`]: Prometheus text; [`render`]: SVG and CSV;
+//! * [`examples`]: the built-in requests; [`openapi`]: the generated and committed spec.
+
+pub mod api;
+pub mod examples;
+pub mod handlers;
+pub mod jobs;
+pub mod metrics;
+pub mod openapi;
+pub mod problem;
+pub mod render;
+pub mod validate;
+
+use axum::Router;
+use axum::extract::{DefaultBodyLimit, MatchedPath, Request, State};
+use axum::http::{HeaderValue, StatusCode, header};
+use axum::middleware::{self, Next};
+use axum::response::{IntoResponse, Response};
+use axum::routing::{get, post};
+use problem::Problem;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+use tower_http::compression::CompressionLayer;
+use tower_http::trace::TraceLayer;
+
+/// Server limits and pool configuration.
+#[derive(Debug, Clone)]
+pub struct Config {
+    /// Compute workers (concurrent engine jobs).
+    pub workers: usize,
+    /// Jobs that may wait for a worker; beyond, 503 at once.
+    pub queue: usize,
+    /// Per-request deadline of a job (waiting included).
+    pub deadline: Duration,
+    /// Largest accepted request body in bytes.
+    pub body_limit: usize,
+    /// Largest number of modes one request may ask for (directly or through max_frequency).
+    pub max_modes: usize,
+    /// Largest number of shape values (modes x samples) one /modes response may carry.
+    pub max_shape_values: usize,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        let cores = std::thread::available_parallelism().map_or(2, |n| n.get());
+        Config {
+            workers: cores,
+            queue: 2 * cores,
+            deadline: Duration::from_secs(30),
+            body_limit: 1 << 20,
+            max_modes: 2000,
+            max_shape_values: 200_000,
+        }
+    }
+}
+
+/// Shared state of the service.
+#[derive(Debug)]
+pub struct AppState {
+    /// The limits.
+    pub config: Config,
+    /// The compute pool.
+    pub jobs: jobs::Jobs,
+    /// The metrics.
+    pub metrics: Arc<metrics::Metrics>,
+}
+
+impl AppState {
+    /// State for a configuration.
+    pub fn new(config: Config) -> Arc<Self> {
+        let metrics = Arc::new(metrics::Metrics::default());
+        let jobs = jobs::Jobs::new(
+            config.workers,
+            config.queue,
+            config.deadline,
+            metrics.clone(),
+        );
+        Arc::new(AppState {
+            config,
+            jobs,
+            metrics,
+        })
+    }
+}
+
+/// The router with every route and layer, for a state.
+pub fn router(state: Arc<AppState>) -> Router {
+    let body_limit = state.config.body_limit;
+    // Slow clients: the whole exchange gets the job deadline plus a margin for reading the body.
+    let request_timeout = state.config.deadline + Duration::from_secs(10);
+    let swagger = utoipa_swagger_ui::SwaggerUi::new("/docs")
+        .config(utoipa_swagger_ui::Config::new(["/openapi.json"]));
+    Router::new()
+        .route("/modes", post(handlers::modes))
+        .route("/examples", get(handlers::examples_list))
+        .route("/examples/{name}", get(handlers::example_get))
+        .route("/openapi.json", get(handlers::openapi_json))
+        .route("/healthz", get(handlers::healthz))
+        .route("/readyz", get(handlers::readyz))
+        .route("/metrics", get(handlers::metrics))
+        .merge(swagger)
+        .fallback(fallback)
+        .method_not_allowed_fallback(method_not_allowed)
+        .layer(DefaultBodyLimit::max(body_limit))
+        .layer(middleware::map_response(problemify))
+        .layer(CompressionLayer::new().gzip(true))
+        .layer(tower_http::timeout::TimeoutLayer::with_status_code(
+            StatusCode::REQUEST_TIMEOUT,
+            request_timeout,
+        ))
+        .layer(middleware::from_fn_with_state(state.clone(), observe))
+        .layer(tower_http::catch_panic::CatchPanicLayer::custom(
+            panic_response,
+        ))
+        .layer(TraceLayer::new_for_http())
+        .with_state(state)
+}
+
+async fn fallback(req: Request) -> Problem {
+    Problem::not_found(format!(
+        "no route {} {}; see GET /openapi.json or /docs",
+        req.method(),
+        req.uri().path()
+    ))
+}
+
+async fn method_not_allowed(req: Request) -> Problem {
+    Problem::method_not_allowed(format!(
+        "{} is not allowed on {}",
+        req.method(),
+        req.uri().path()
+    ))
+}
+
+fn panic_response(_: Box<dyn std::any::Any + Send + 'static>) -> Response {
+    tracing::error!("a handler panicked");
+    Problem::internal("the request failed unexpectedly").into_response()
+}
+
+/// Last resort: any error response that is not a problem yet (from a layer or the framework)
+/// becomes one, with the same status.
+async fn problemify(resp: Response) -> Response {
+    let status = resp.status();
+    if !(status.is_client_error() || status.is_server_error()) {
+        return resp;
+    }
+    let is_problem = resp
+        .headers()
+        .get(header::CONTENT_TYPE)
+        .is_some_and(|v| v.as_bytes().starts_with(problem::PROBLEM_JSON.as_bytes()));
+    if is_problem {
+        return resp;
+    }
+    let allow = resp.headers().get(header::ALLOW).cloned();
+    let detail = status.canonical_reason().unwrap_or("error").to_string();
+    let mut p = Problem::new(status, "http", "HTTP error", detail);
+    if status == StatusCode::SERVICE_UNAVAILABLE {
+        p.retry_after = Some(1);
+    }
+    let mut out = p.into_response();
+    if let Some(a) = allow {
+        out.headers_mut().insert(header::ALLOW, a);
+    }
+    out
+}
+
+/// Records metrics for every request.
+async fn observe(State(st): State<Arc<AppState>>, req: Request, next: Next) -> Response {
+    let start = Instant::now();
+    let method = req.method().to_string();
+    let route = req
+        .extensions()
+        .get::<MatchedPath>()
+        .map(|m| m.as_str().to_string())
+        .unwrap_or_else(|| {
+            if req.uri().path().starts_with("/docs") {
+                "/docs".to_string()
+            } else {
+                "unmatched".to_string()
+            }
+        });
+    let mut resp = next.run(req).await;
+    st.metrics.request(
+        &method,
+        &route,
+        resp.status().as_u16(),
+        start.elapsed().as_secs_f64(),
+    );
+    resp.headers_mut()
+        .entry(header::CACHE_CONTROL)
+        .or_insert(HeaderValue::from_static("no-store"));
+    resp
+}
+
+/// Serves until `shutdown` resolves; then refuses new jobs and lets in-flight ones finish.
+pub async fn serve(
+    listener: tokio::net::TcpListener,
+    state: Arc<AppState>,
+    shutdown: impl std::future::Future<Output = ()> + Send + 'static,
+) -> std::io::Result<()> {
+    let app = router(state.clone());
+    let st = state.clone();
+    axum::serve(listener, app)
+        .with_graceful_shutdown(async move {
+            shutdown.await;
+            st.jobs.begin_shutdown();
+            tracing::info!("shutting down: refusing new jobs, finishing in-flight ones");
+        })
+        .await
+}

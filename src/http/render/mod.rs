@@ -1,0 +1,4 @@
+//! Non-JSON representations: a small SVG plot writer and CSV.
+
+pub mod csv;
+pub mod svg;

@@ -1,0 +1,265 @@
+//! A small hand-written SVG plot writer: small multiples of line charts with axes, ticks, vertical
+//! marker lines (towers) and a legend. Generic font families only (no network fonts).
+
+use std::fmt::Write;
+
+/// One curve.
+#[derive(Debug, Clone)]
+pub struct Series {
+    /// Legend label.
+    pub label: String,
+    /// Abscissae.
+    pub x: Vec<f64>,
+    /// Ordinates.
+    pub y: Vec<f64>,
+    /// Dashed stroke (e.g. a static line).
+    pub dashed: bool,
+}
+
+/// One chart.
+#[derive(Debug, Clone, Default)]
+pub struct Panel {
+    /// Title above the chart.
+    pub title: String,
+    /// The curves.
+    pub series: Vec<Series>,
+    /// Vertical marker lines at these abscissae (e.g. towers).
+    pub vlines: Vec<f64>,
+    /// Plot positive values downward (deflection positive downward, as in the paper's figures).
+    pub y_down: bool,
+    /// Axis labels.
+    pub x_label: String,
+    /// Axis labels.
+    pub y_label: String,
+}
+
+const COLORS: [&str; 6] = [
+    "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf",
+];
+const PANEL_W: f64 = 560.0;
+const PANEL_H: f64 = 220.0;
+const MARGIN_L: f64 = 70.0;
+const MARGIN_R: f64 = 20.0;
+const MARGIN_T: f64 = 30.0;
+const MARGIN_B: f64 = 45.0;
+
+/// Escapes text for XML.
+pub fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+fn nice_step(range: f64, target: usize) -> f64 {
+    let raw = range / target.max(1) as f64;
+    if !(raw.is_finite() && raw > 0.0) {
+        return 1.0;
+    }
+    let mag = 10f64.powf(raw.log10().floor());
+    let f = raw / mag;
+    let n = if f < 1.5 {
+        1.0
+    } else if f < 3.0 {
+        2.0
+    } else if f < 7.0 {
+        5.0
+    } else {
+        10.0
+    };
+    n * mag
+}
+
+fn fmt_tick(v: f64, step: f64) -> String {
+    if v.abs() < step * 1e-9 {
+        return "0".to_string();
+    }
+    if step >= 1.0 && v.abs() < 1e6 {
+        format!("{v:.0}")
+    } else if v.abs() >= 1e-3 && v.abs() < 1e6 {
+        let digits = (-step.log10().floor()).max(0.0) as usize;
+        format!("{v:.digits$}")
+    } else {
+        format!("{v:.2e}")
+    }
+}
+
+fn bounds(panel: &Panel) -> (f64, f64, f64, f64) {
+    let mut x0 = f64::INFINITY;
+    let mut x1 = f64::NEG_INFINITY;
+    let mut y0 = f64::INFINITY;
+    let mut y1 = f64::NEG_INFINITY;
+    for s in &panel.series {
+        for (&x, &y) in s.x.iter().zip(&s.y) {
+            if x.is_finite() && y.is_finite() {
+                x0 = x0.min(x);
+                x1 = x1.max(x);
+                y0 = y0.min(y);
+                y1 = y1.max(y);
+            }
+        }
+    }
+    if !x0.is_finite() {
+        return (0.0, 1.0, -1.0, 1.0);
+    }
+    if x1 - x0 <= 0.0 {
+        x1 = x0 + 1.0;
+    }
+    if y1 - y0 <= 1e-300 {
+        let d = y0.abs().max(1.0) * 0.5;
+        y0 -= d;
+        y1 += d;
+    }
+    let pad = 0.06 * (y1 - y0);
+    (x0, x1, y0 - pad, y1 + pad)
+}
+
+fn draw_panel(out: &mut String, p: &Panel, ox: f64, oy: f64) {
+    let (x0, x1, y0, y1) = bounds(p);
+    let w = PANEL_W - MARGIN_L - MARGIN_R;
+    let h = PANEL_H - MARGIN_T - MARGIN_B;
+    let px = |x: f64| ox + MARGIN_L + (x - x0) / (x1 - x0) * w;
+    let py = |y: f64| {
+        let t = (y - y0) / (y1 - y0);
+        if p.y_down {
+            oy + MARGIN_T + t * h
+        } else {
+            oy + MARGIN_T + (1.0 - t) * h
+        }
+    };
+    let _ = writeln!(
+        out,
+        r#"<text x="{:.1}" y="{:.1}" font-size="13" font-weight="bold">{}</text>"#,
+        ox + MARGIN_L,
+        oy + 18.0,
+        escape(&p.title)
+    );
+    let _ = writeln!(
+        out,
+        "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"{w:.1}\" height=\"{h:.1}\" fill=\"none\" stroke=\"#444\"/>",
+        ox + MARGIN_L,
+        oy + MARGIN_T
+    );
+    // Ticks.
+    let xs = nice_step(x1 - x0, 6);
+    let mut t = (x0 / xs).ceil() * xs;
+    while t <= x1 + 1e-9 * xs {
+        let _ = writeln!(
+            out,
+            "<line x1=\"{0:.1}\" y1=\"{1:.1}\" x2=\"{0:.1}\" y2=\"{2:.1}\" stroke=\"#ddd\"/>\
+             <text x=\"{0:.1}\" y=\"{3:.1}\" font-size=\"10\" text-anchor=\"middle\">{4}</text>",
+            px(t),
+            oy + MARGIN_T,
+            oy + MARGIN_T + h,
+            oy + MARGIN_T + h + 13.0,
+            fmt_tick(t, xs)
+        );
+        t += xs;
+    }
+    let ys = nice_step(y1 - y0, 5);
+    let mut t = (y0 / ys).ceil() * ys;
+    while t <= y1 + 1e-9 * ys {
+        let _ = writeln!(
+            out,
+            "<line x1=\"{0:.1}\" y1=\"{1:.1}\" x2=\"{2:.1}\" y2=\"{1:.1}\" stroke=\"#ddd\"/>\
+             <text x=\"{3:.1}\" y=\"{4:.1}\" font-size=\"10\" text-anchor=\"end\">{5}</text>",
+            ox + MARGIN_L,
+            py(t),
+            ox + MARGIN_L + w,
+            ox + MARGIN_L - 4.0,
+            py(t) + 3.0,
+            fmt_tick(t, ys)
+        );
+        t += ys;
+    }
+    if y0 < 0.0 && y1 > 0.0 {
+        let _ = writeln!(
+            out,
+            "<line x1=\"{:.1}\" y1=\"{2:.1}\" x2=\"{:.1}\" y2=\"{2:.1}\" stroke=\"#888\"/>",
+            ox + MARGIN_L,
+            ox + MARGIN_L + w,
+            py(0.0)
+        );
+    }
+    for &v in &p.vlines {
+        if v >= x0 && v <= x1 {
+            let _ = writeln!(
+                out,
+                "<line x1=\"{0:.1}\" y1=\"{1:.1}\" x2=\"{0:.1}\" y2=\"{2:.1}\" stroke=\"#999\" stroke-dasharray=\"2,3\"/>",
+                px(v),
+                oy + MARGIN_T,
+                oy + MARGIN_T + h
+            );
+        }
+    }
+    for (k, s) in p.series.iter().enumerate() {
+        let mut pts = String::new();
+        for (&x, &y) in s.x.iter().zip(&s.y) {
+            if x.is_finite() && y.is_finite() {
+                let _ = write!(pts, "{:.2},{:.2} ", px(x), py(y));
+            }
+        }
+        let dash = if s.dashed {
+            r#" stroke-dasharray="6,4""#
+        } else {
+            ""
+        };
+        let color = COLORS[k % COLORS.len()];
+        let _ = writeln!(
+            out,
+            r#"<polyline fill="none" stroke="{color}" stroke-width="1.5"{dash} points="{}"/>"#,
+            pts.trim_end()
+        );
+        if !s.label.is_empty() {
+            let lx = ox + MARGIN_L + w - 150.0;
+            let ly = oy + MARGIN_T + 14.0 + 14.0 * k as f64;
+            let _ = writeln!(
+                out,
+                r#"<line x1="{lx:.1}" y1="{ly:.1}" x2="{:.1}" y2="{ly:.1}" stroke="{color}" stroke-width="1.5"{dash}/><text x="{:.1}" y="{:.1}" font-size="10">{}</text>"#,
+                lx + 20.0,
+                lx + 24.0,
+                ly + 3.0,
+                escape(&s.label)
+            );
+        }
+    }
+    let _ = writeln!(
+        out,
+        r#"<text x="{:.1}" y="{:.1}" font-size="11" text-anchor="middle">{}</text>"#,
+        ox + MARGIN_L + w / 2.0,
+        oy + PANEL_H - 8.0,
+        escape(&p.x_label)
+    );
+    let _ = writeln!(
+        out,
+        r#"<text transform="translate({:.1},{:.1}) rotate(-90)" font-size="11" text-anchor="middle">{}</text>"#,
+        ox + 14.0,
+        oy + MARGIN_T + h / 2.0,
+        escape(&p.y_label)
+    );
+}
+
+/// A figure of panels in `cols` columns, with a title.
+pub fn figure(title: &str, panels: &[Panel], cols: usize) -> String {
+    let cols = cols.max(1).min(panels.len().max(1));
+    let rows = panels.len().div_ceil(cols).max(1);
+    let width = PANEL_W * cols as f64;
+    let height = 40.0 + PANEL_H * rows as f64;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        r#"<?xml version="1.0" encoding="UTF-8"?>
+<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}" font-family="sans-serif">
+<rect width="100%" height="100%" fill="white"/>
+<text x="{:.1}" y="26" font-size="16" font-weight="bold" text-anchor="middle">{}</text>"#,
+        width / 2.0,
+        escape(title)
+    );
+    for (i, p) in panels.iter().enumerate() {
+        let ox = PANEL_W * (i % cols) as f64;
+        let oy = 40.0 + PANEL_H * (i / cols) as f64;
+        draw_panel(&mut out, p, ox, oy);
+    }
+    out.push_str("</svg>\n");
+    out
+}
