@@ -1,0 +1,559 @@
+//! An independent finite-element model of a bridge in the EXACT (self-adjoint) girder model.
+//!
+//! * Girder elements: two nodes, DOFs `eta` (deflection) and `theta` (bending slope) per node.
+//!   - Shear on: the interdependent-interpolation Timoshenko element (Reddy 1997; the "exact
+//!     static shape" element): `eta` cubic, `theta` quadratic, tied by the homogeneous static
+//!     equations `E I theta'' + k A G (eta' - theta) = 0`, `(eta' - theta)' = 0`. Its stiffness is
+//!     the exact Timoshenko stiffness, so it does not lock for any `phi = 12 E I / (k A G h^2)`.
+//!   - Shear off: the Hermite-cubic Bernoulli-Euler element (`theta = eta'`, no shear energy); the
+//!     same construction with `phi = 0` gives exactly the Hermite functions.
+//!   Consistent mass: translational `w / g` and rotary `J = w I / (g A)` (rotary off: `J = 0`).
+//!   Geometric stiffness of the cable tension: `(1/2) int H_w eta'^2 dx`.
+//! * Supports: `eta = 0` at every tower and at both anchorages; hinged girder: separate slope DOFs
+//!   either side of a tower; continuous girder: one shared slope DOF.
+//! * Cable: energy `(1/2) h^T F h` with `F h = B q`, `(B q)_c = sum over the spans of unknown c of
+//!   (w_i / H_w) int eta_i dx` (consistent element load vectors), i.e. `K_cable = B^T F^-1 B`.
+//!   `F` is built here from Eqs. (6)-(9) independently of the engine.
+//!
+//! Every element integral is done by 5-point Gauss-Legendre quadrature, exact for the degree-6
+//! polynomials involved. Eigenvalues (`lambda = omega^2`) come either from a dense symmetric
+//! eigen-solution (Cholesky of `M`, `L^-1 K L^-T`, nalgebra) or, for fine meshes, from Sylvester
+//! inertia counts of `K - lambda M` (banded `L D L^T` plus the cable as a bordered block) and
+//! bisection. Conforming Rayleigh-Ritz: every FE eigenvalue is an upper bound of the exact one.
+
+use bridge_dynamics::model::{Bridge, Connection, Girder, Theory};
+use nalgebra::{DMatrix, DVector};
+
+/// Half bandwidth of the girder matrices with the node-by-node DOF numbering below.
+const BW: usize = 3;
+
+/// Gauss-Legendre points and weights on [0, 1], 5 points (exact to degree 9).
+fn gauss5() -> [(f64, f64); 5] {
+    let a = (5.0 - 2.0 * (10.0f64 / 7.0).sqrt()).sqrt() / 3.0;
+    let b = (5.0 + 2.0 * (10.0f64 / 7.0).sqrt()).sqrt() / 3.0;
+    let wa = (322.0 + 13.0 * 70.0f64.sqrt()) / 900.0;
+    let wb = (322.0 - 13.0 * 70.0f64.sqrt()) / 900.0;
+    let w0 = 128.0 / 225.0;
+    let to01 = |t: f64, w: f64| (0.5 * (t + 1.0), 0.5 * w);
+    [
+        to01(-b, wb),
+        to01(-a, wa),
+        to01(0.0, w0),
+        to01(a, wa),
+        to01(b, wb),
+    ]
+}
+
+/// Shape functions of one element of length `h`, DOF order `[eta_0, theta_0, eta_1, theta_1]`.
+#[derive(Debug, Clone)]
+pub struct ElementShape {
+    h: f64,
+    /// Coefficients of `eta = sum_k a_k x^k` per unit DOF (columns = DOFs).
+    t_inv: nalgebra::Matrix4<f64>,
+    /// `6 E I / (k A G)` (0 for shear off): `theta = eta' + c6 * eta'''`.
+    c6: f64,
+}
+
+/// Values of the shape functions at one point: `eta`, `eta'`, `theta`, `theta'`.
+pub struct ShapeValues {
+    pub eta: [f64; 4],
+    pub deta: [f64; 4],
+    pub theta: [f64; 4],
+    pub dtheta: [f64; 4],
+}
+
+impl ElementShape {
+    /// `shear_flex = E I / (k A G)` or 0 for Bernoulli-Euler.
+    pub fn new(h: f64, shear_flex: f64) -> Self {
+        // eta = a0 + a1 x + a2 x^2 + a3 x^3; shear strain gamma = eta' - theta = -6 (EI/kAG) a3,
+        // theta = a1 + 6 (EI/kAG) a3 + 2 a2 x + 3 a3 x^2.
+        let c6 = 6.0 * shear_flex;
+        let t = nalgebra::Matrix4::new(
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            1.0,
+            0.0,
+            c6,
+            1.0,
+            h,
+            h * h,
+            h * h * h,
+            0.0,
+            1.0,
+            2.0 * h,
+            3.0 * h * h + c6,
+        );
+        let t_inv = t
+            .try_inverse()
+            .expect("element interpolation is invertible");
+        ElementShape { h, t_inv, c6 }
+    }
+
+    /// Values at `x` in `[0, h]`.
+    pub fn values(&self, x: f64) -> ShapeValues {
+        let p = [1.0, x, x * x, x * x * x];
+        let dp = [0.0, 1.0, 2.0 * x, 3.0 * x * x];
+        let ddp = [0.0, 0.0, 2.0, 6.0 * x];
+        let mut out = ShapeValues {
+            eta: [0.0; 4],
+            deta: [0.0; 4],
+            theta: [0.0; 4],
+            dtheta: [0.0; 4],
+        };
+        for d in 0..4 {
+            let a: [f64; 4] = std::array::from_fn(|k| self.t_inv[(k, d)]);
+            out.eta[d] = (0..4).map(|k| a[k] * p[k]).sum();
+            out.deta[d] = (0..4).map(|k| a[k] * dp[k]).sum();
+            out.theta[d] = out.deta[d] + self.c6 * a[3];
+            out.dtheta[d] = (0..4).map(|k| a[k] * ddp[k]).sum();
+        }
+        out
+    }
+
+    /// Element length.
+    pub fn length(&self) -> f64 {
+        self.h
+    }
+}
+
+/// Element matrices of one span's (identical) elements.
+#[derive(Debug, Clone)]
+pub struct ElementMatrices {
+    pub k: [[f64; 4]; 4],
+    pub m: [[f64; 4]; 4],
+    /// `int eta dx` per unit DOF.
+    pub load: [f64; 4],
+}
+
+/// Physical properties of a span as the FE model uses them.
+#[derive(Debug, Clone, Copy)]
+pub struct Section {
+    pub ei: f64,
+    /// `k A G`, or `None` with shear deformation off.
+    pub kag: Option<f64>,
+    pub rho: f64,
+    /// Rotary inertia per length (0 with rotary inertia off).
+    pub j: f64,
+    /// Tension `H_w` (0 without a cable).
+    pub tension: f64,
+}
+
+impl Section {
+    pub fn of(bridge: &Bridge, i: usize, theory: &Theory) -> Self {
+        let s = &bridge.spans()[i];
+        let g = bridge.gravity();
+        Section {
+            ei: s.bending_stiffness(),
+            kag: theory.shear_deformation.then(|| s.shear_stiffness()),
+            rho: s.dead_load / g,
+            j: if theory.rotary_inertia {
+                s.dead_load * s.moment_of_inertia / (g * s.area)
+            } else {
+                0.0
+            },
+            tension: bridge.cable_tension(),
+        }
+    }
+}
+
+/// Stiffness, mass and load vector of an element of length `h`.
+pub fn element_matrices(sec: &Section, h: f64) -> ElementMatrices {
+    let shape = ElementShape::new(h, sec.kag.map_or(0.0, |kag| sec.ei / kag));
+    let mut k = [[0.0; 4]; 4];
+    let mut m = [[0.0; 4]; 4];
+    let mut load = [0.0; 4];
+    for (t, wt) in gauss5() {
+        let v = shape.values(t * h);
+        let w = wt * h;
+        for a in 0..4 {
+            load[a] += w * v.eta[a];
+            for b in 0..4 {
+                let mut kk =
+                    sec.ei * v.dtheta[a] * v.dtheta[b] + sec.tension * v.deta[a] * v.deta[b];
+                if let Some(kag) = sec.kag {
+                    kk += kag * (v.deta[a] - v.theta[a]) * (v.deta[b] - v.theta[b]);
+                }
+                k[a][b] += w * kk;
+                m[a][b] += w * (sec.rho * v.eta[a] * v.eta[b] + sec.j * v.theta[a] * v.theta[b]);
+            }
+        }
+    }
+    ElementMatrices { k, m, load }
+}
+
+/// Where the DOFs of one span's nodes are.
+#[derive(Debug, Clone)]
+pub struct SpanMesh {
+    pub length: f64,
+    pub elements: usize,
+    /// `eta` DOF per node (`None` at the supports).
+    pub eta: Vec<Option<usize>>,
+    /// `theta` DOF per node.
+    pub theta: Vec<usize>,
+}
+
+/// The assembled FE model.
+#[derive(Debug, Clone)]
+pub struct FeModel {
+    pub ndof: usize,
+    /// Lower band of `K` (girder + geometric): `k[i][d] = K[i][i - d]`, `d = 0..=BW`.
+    k: Vec<[f64; BW + 1]>,
+    m: Vec<[f64; BW + 1]>,
+    /// Cable: `B` (`nH x ndof`) and `F` (`nH x nH`).
+    pub b: DMatrix<f64>,
+    pub f: DMatrix<f64>,
+    pub spans: Vec<SpanMesh>,
+}
+
+/// The cable flexibility matrix of Eqs. (6)-(9), built from the bridge's data (not from the
+/// engine's `cable_flexibility`).
+pub fn cable_flexibility(bridge: &Bridge) -> DMatrix<f64> {
+    let Some(cable) = bridge.cable() else {
+        return DMatrix::zeros(0, 0);
+    };
+    let eca = cable.youngs_modulus * cable.area;
+    let n = bridge.spans().len();
+    match cable.connection {
+        Connection::Roller => {
+            let lc: f64 = cable.segments.iter().map(|s| s.virtual_length).sum();
+            DMatrix::from_element(1, 1, lc / eca)
+        }
+        Connection::Hinged => {
+            let mut f = DMatrix::zeros(n, n);
+            for i in 0..n {
+                f[(i, i)] = cable.segments[i].virtual_length / eca;
+            }
+            for (j, t) in bridge.towers().iter().enumerate() {
+                let ei = t.youngs_modulus * t.moment_of_inertia;
+                let l = t.height;
+                // Eq. (8) for N = 0, Eq. (9) with K = sqrt(N / (E_t I_t)) otherwise.
+                let ft = if t.axial_force == 0.0 {
+                    l.powi(3) / (3.0 * ei)
+                } else {
+                    let kl = (t.axial_force / ei).sqrt() * l;
+                    if kl < 1e-2 {
+                        // Series of (L/N)(tan(u)/u - 1), u = KL: L^3/(3EI) (1 + 2u^2/5 + 17u^4/105).
+                        l.powi(3) / (3.0 * ei) * (1.0 + 0.4 * kl * kl + 17.0 / 105.0 * kl.powi(4))
+                    } else {
+                        l / t.axial_force * (kl.tan() / kl - 1.0)
+                    }
+                };
+                // Tower j between spans j and j+1: delta = f_t (H_j - H_{j+1}) enters Eq. (7) of both.
+                f[(j, j)] += ft;
+                f[(j + 1, j + 1)] += ft;
+                f[(j, j + 1)] -= ft;
+                f[(j + 1, j)] -= ft;
+            }
+            f
+        }
+    }
+}
+
+impl FeModel {
+    /// Assembles the model with `elements[i]` elements in span `i` (theory: shear and rotary
+    /// switches are used; the girder model is always the exact, self-adjoint one).
+    pub fn new(bridge: &Bridge, theory: &Theory, elements: &[usize]) -> Self {
+        let n = bridge.spans().len();
+        assert_eq!(elements.len(), n);
+        let continuous = bridge.girder() == Girder::Continuous;
+        // DOF numbering node by node, left to right.
+        let mut next = 0usize;
+        let mut spans = Vec::with_capacity(n);
+        let mut shared_theta: Option<usize> = None;
+        for (i, &ne) in elements.iter().enumerate() {
+            assert!(ne >= 1);
+            let mut eta = Vec::with_capacity(ne + 1);
+            let mut theta = Vec::with_capacity(ne + 1);
+            for node in 0..=ne {
+                let support = node == 0 || node == ne;
+                eta.push(if support {
+                    None
+                } else {
+                    next += 1;
+                    Some(next - 1)
+                });
+                if node == 0 && continuous && i > 0 {
+                    theta.push(shared_theta.expect("previous span's end slope"));
+                } else {
+                    theta.push(next);
+                    next += 1;
+                }
+            }
+            shared_theta = theta.last().copied();
+            spans.push(SpanMesh {
+                length: bridge.spans()[i].length,
+                elements: ne,
+                eta,
+                theta,
+            });
+        }
+        let ndof = next;
+        let mut k = vec![[0.0; BW + 1]; ndof];
+        let mut m = vec![[0.0; BW + 1]; ndof];
+        let nh = bridge.cable_unknowns();
+        let mut b = DMatrix::zeros(nh, ndof);
+        let hw = bridge.cable_tension();
+        for (i, mesh) in spans.iter().enumerate() {
+            let sec = Section::of(bridge, i, theory);
+            let h = mesh.length / mesh.elements as f64;
+            let em = element_matrices(&sec, h);
+            let cable = bridge.cable_unknown_of_span(i);
+            let w_over_hw = if hw > 0.0 {
+                bridge.spans()[i].dead_load / hw
+            } else {
+                0.0
+            };
+            for e in 0..mesh.elements {
+                let dofs = [
+                    mesh.eta[e],
+                    Some(mesh.theta[e]),
+                    mesh.eta[e + 1],
+                    Some(mesh.theta[e + 1]),
+                ];
+                for a in 0..4 {
+                    let Some(ga) = dofs[a] else { continue };
+                    if let Some(c) = cable {
+                        b[(c, ga)] += w_over_hw * em.load[a];
+                    }
+                    for bb in 0..4 {
+                        let Some(gb) = dofs[bb] else { continue };
+                        if gb <= ga {
+                            let d = ga - gb;
+                            assert!(d <= BW, "bandwidth");
+                            k[ga][d] += em.k[a][bb];
+                            m[ga][d] += em.m[a][bb];
+                        }
+                    }
+                }
+            }
+        }
+        FeModel {
+            ndof,
+            k,
+            m,
+            b,
+            f: cable_flexibility(bridge),
+            spans,
+        }
+    }
+
+    /// Round-off floor of the eigenvalue `lambda`, relative: the first-order perturbation
+    /// `eps |phi|^T |K| |phi| / lambda` of an `M`-normalised smooth mode is dominated by the
+    /// deflection DOFs, bounded by `eps max_i (K_ii / M_ii) / lambda` over them.
+    pub fn roundoff_floor(&self, lambda: f64) -> f64 {
+        let ratio = self
+            .spans
+            .iter()
+            .flat_map(|s| s.eta.iter().flatten())
+            .map(|&i| self.k[i][0] / self.m[i][0])
+            .fold(0.0, f64::max);
+        f64::EPSILON * ratio / lambda
+    }
+
+    /// Number of cable unknowns.
+    pub fn nh(&self) -> usize {
+        self.f.nrows()
+    }
+
+    /// Dense `K` (girder + geometric + cable) and `M`.
+    pub fn dense(&self) -> (DMatrix<f64>, DMatrix<f64>) {
+        let n = self.ndof;
+        let mut kd = DMatrix::zeros(n, n);
+        let mut md = DMatrix::zeros(n, n);
+        for i in 0..n {
+            for d in 0..=BW.min(i) {
+                kd[(i, i - d)] = self.k[i][d];
+                kd[(i - d, i)] = self.k[i][d];
+                md[(i, i - d)] = self.m[i][d];
+                md[(i - d, i)] = self.m[i][d];
+            }
+        }
+        if self.nh() > 0 {
+            let finv = self
+                .f
+                .clone()
+                .try_inverse()
+                .expect("F is positive definite");
+            kd += self.b.transpose() * finv * &self.b;
+        }
+        (kd, md)
+    }
+
+    /// All eigenvalues `omega^2` (ascending) and `M`-orthonormal eigenvectors (columns), dense.
+    pub fn dense_eigen(&self) -> (Vec<f64>, DMatrix<f64>) {
+        let (kd, md) = self.dense();
+        let chol = md.cholesky().expect("M is positive definite");
+        let l = chol.l();
+        // C = L^-1 K L^-T
+        let x = l.solve_lower_triangular(&kd).expect("L invertible");
+        let c = l
+            .solve_lower_triangular(&x.transpose())
+            .expect("L invertible");
+        let c = (&c + c.transpose()) * 0.5;
+        let eig = c.symmetric_eigen();
+        let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
+        order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+        let lt = l.transpose();
+        let mut vecs = DMatrix::zeros(self.ndof, self.ndof);
+        for (col, &idx) in order.iter().enumerate() {
+            let y = eig.eigenvectors.column(idx).into_owned();
+            let phi = lt.solve_upper_triangular(&y).expect("L^T invertible");
+            vecs.set_column(col, &phi);
+        }
+        (order.iter().map(|&i| eig.eigenvalues[i]).collect(), vecs)
+    }
+
+    /// Number of FE eigenvalues `omega^2 < lambda` (Sylvester's law of inertia).
+    ///
+    /// `K_tot - lambda M = A + B^T F^-1 B` with `A` banded; the bordered matrix
+    /// `[[A, B^T], [B, -F]]` has inertia `In(-F) + In(A + B^T F^-1 B)`, and eliminating `A` first
+    /// gives `In(A) + In(-F - B A^-1 B^T)`. Hence `neg = neg(D_A) + neg(S) - nH`.
+    pub fn count_below(&self, lambda: f64) -> usize {
+        let n = self.ndof;
+        // Band LDL^T of A = K - lambda M (lower band, l[i][d] = L[i][i-d]).
+        let mut l = vec![[0.0; BW + 1]; n];
+        let mut dvec = vec![0.0; n];
+        let mut neg = 0usize;
+        for i in 0..n {
+            for d in (1..=BW.min(i)).rev() {
+                let j = i - d;
+                // L[i][j] = (A[i][j] - sum_{k<j, k>=i-BW} L[i][k] L[j][k] D[k]) / D[j]
+                let mut s = self.k[i][d] - lambda * self.m[i][d];
+                for kk in i.saturating_sub(BW)..j {
+                    if j - kk <= BW {
+                        s -= l[i][i - kk] * l[j][j - kk] * dvec[kk];
+                    }
+                }
+                l[i][d] = s / dvec[j];
+            }
+            let mut s = self.k[i][0] - lambda * self.m[i][0];
+            for kk in i.saturating_sub(BW)..i {
+                s -= l[i][i - kk] * l[i][i - kk] * dvec[kk];
+            }
+            dvec[i] = s;
+            if s < 0.0 {
+                neg += 1;
+            }
+        }
+        let nh = self.nh();
+        if nh == 0 {
+            return neg;
+        }
+        // S = -F - B A^-1 B^T, A^-1 = L^-T D^-1 L^-1.
+        let mut s = -self.f.clone();
+        let mut ys: Vec<DVector<f64>> = Vec::with_capacity(nh);
+        for c in 0..nh {
+            // y = L^-1 b_c
+            let mut y = DVector::from_iterator(n, self.b.row(c).iter().copied());
+            for i in 0..n {
+                let mut v = y[i];
+                for d in 1..=BW.min(i) {
+                    v -= l[i][d] * y[i - d];
+                }
+                y[i] = v;
+            }
+            ys.push(y);
+        }
+        for a in 0..nh {
+            for bb in 0..=a {
+                let v: f64 = (0..n).map(|i| ys[a][i] * ys[bb][i] / dvec[i]).sum();
+                s[(a, bb)] -= v;
+                if a != bb {
+                    s[(bb, a)] -= v;
+                }
+            }
+        }
+        let neg_s = s
+            .symmetric_eigenvalues()
+            .iter()
+            .filter(|&&e| e < 0.0)
+            .count();
+        neg + neg_s - nh
+    }
+
+    /// The `k`-th eigenvalue `omega^2` (1-based) by bisection on the inertia count.
+    pub fn eigenvalue(&self, k: usize) -> f64 {
+        let mut hi = 1.0;
+        while self.count_below(hi) < k {
+            hi *= 2.0;
+            assert!(hi < 1e300, "no upper bound");
+        }
+        let mut lo = 0.0;
+        while hi - lo > 1e-15 * hi {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if self.count_below(mid) >= k {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
+    /// The first `count` circular frequencies by bisection.
+    pub fn omegas(&self, count: usize) -> Vec<f64> {
+        (1..=count).map(|k| self.eigenvalue(k).sqrt()).collect()
+    }
+
+    /// Number of FE circular frequencies below `omega`.
+    pub fn count_below_omega(&self, omega: f64) -> usize {
+        self.count_below(omega * omega)
+    }
+
+    /// Interpolates a field given by `(eta(span, xi), theta(span, xi))` at the nodes.
+    pub fn nodal_vector(&self, mut field: impl FnMut(usize, f64) -> (f64, f64)) -> DVector<f64> {
+        let mut v = DVector::zeros(self.ndof);
+        for (i, mesh) in self.spans.iter().enumerate() {
+            for node in 0..=mesh.elements {
+                let xi = node as f64 / mesh.elements as f64;
+                let (eta, theta) = field(i, xi);
+                if let Some(d) = mesh.eta[node] {
+                    v[d] = eta;
+                }
+                v[mesh.theta[node]] = theta;
+            }
+        }
+        v
+    }
+
+    /// `M` times a vector.
+    pub fn mass_times(&self, x: &DVector<f64>) -> DVector<f64> {
+        let n = self.ndof;
+        let mut y = DVector::zeros(n);
+        for i in 0..n {
+            for d in 0..=BW.min(i) {
+                let j = i - d;
+                y[i] += self.m[i][d] * x[j];
+                if d > 0 {
+                    y[j] += self.m[i][d] * x[i];
+                }
+            }
+        }
+        y
+    }
+}
+
+/// Elements per span so that the highest wavenumber at `omega_max` is resolved with at least
+/// `per_half_wave` elements per half wave (and at least `min` elements).
+pub fn mesh_for(
+    bridge: &Bridge,
+    theory: &Theory,
+    omega_max: f64,
+    per_half_wave: f64,
+    min: usize,
+) -> Vec<usize> {
+    (0..bridge.spans().len())
+        .map(|i| {
+            let sec = Section::of(bridge, i, theory);
+            let k = super::max_wavenumber(&sec, omega_max);
+            let half_waves = k * bridge.spans()[i].length / std::f64::consts::PI;
+            ((half_waves * per_half_wave).ceil() as usize).max(min)
+        })
+        .collect()
+}
