@@ -26,9 +26,9 @@ use super::modes::Mode;
 use super::statics::InfluenceLine;
 use crate::model::{Bridge, Theory};
 
-/// Largest work a single call accepts, in units of [`response_cost`] (mode x axle x sample
-/// evaluations): about one to two seconds on one core.
-pub const DEFAULT_COST_LIMIT: u64 = 200_000_000;
+/// Largest work a single call (response, sweep or envelope) accepts, in units of
+/// [`response_cost`] (mode x axle x sample evaluations, ~10-30 ns each): several seconds.
+pub const DEFAULT_COST_LIMIT: u64 = 1_000_000_000;
 
 /// Default number of history samples over the forced phase (load on the bridge).
 pub const DEFAULT_SAMPLES: usize = 401;

@@ -8,8 +8,12 @@
 //! `alpha = pi v / (L omega_1)`. `alpha = 0` is the static case: `delta = 0` by definition.
 
 use super::modes::Mode;
-use super::response::{MeasuringPoint, MovingLoad, ResponseError, ResponseOptions};
+use super::response::{
+    MeasuringPoint, MovingLoad, Prepared, Response, ResponseError, ResponseOptions, check_axles,
+    maxima_at_speed, response_cost,
+};
 use crate::model::{Bridge, Theory};
+use rayon::prelude::*;
 
 /// The speeds of a sweep.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -100,20 +104,77 @@ pub fn alpha_per_speed(bridge: &Bridge, theory: &Theory, omega1: f64, span: usiz
     mu / (s.length * omega1)
 }
 
-/// The speeds of a grid (`alpha` converted with [`alpha_per_speed`] when needed), with the
-/// alpha of each; errors on an empty or invalid grid.
+/// The speeds of a grid (`alpha` converted with [`alpha_per_speed`] when needed): returns
+/// `(speeds, alphas, alpha_span, alpha_per_speed)`; errors on an empty or invalid grid.
 pub fn grid_speeds(
     bridge: &Bridge,
     theory: &Theory,
     modes: &[Mode],
     grid: &SpeedGrid,
 ) -> Result<(Vec<f64>, Vec<f64>, usize, f64), ResponseError> {
-    let _ = (bridge, theory, modes, grid);
-    Err(ResponseError::InvalidOptions("not implemented yet".into()))
+    let omega1 = modes.iter().map(|m| m.omega).fold(f64::INFINITY, f64::min);
+    if modes.is_empty() {
+        return Err(ResponseError::NoModes);
+    }
+    let (from, to, step, span) = match *grid {
+        SpeedGrid::Speeds { from, to, step } => (from, to, step, 0),
+        SpeedGrid::Alpha {
+            from,
+            to,
+            step,
+            span,
+        } => (from, to, step, span),
+    };
+    if span >= bridge.spans().len() {
+        return Err(ResponseError::InvalidOptions(format!(
+            "alpha span {} does not exist",
+            span + 1
+        )));
+    }
+    if !(from.is_finite()
+        && to.is_finite()
+        && step.is_finite()
+        && step > 0.0
+        && from <= to
+        && from >= 0.0)
+    {
+        return Err(ResponseError::InvalidOptions(format!(
+            "need 0 <= from <= to and step > 0, got from {from}, to {to}, step {step}"
+        )));
+    }
+    if matches!(grid, SpeedGrid::Speeds { .. }) && from <= 0.0 {
+        return Err(ResponseError::InvalidSpeed(from));
+    }
+    // Both ends included: count with a relative slack of 1e-9 steps.
+    let count = ((to - from) / step + 1e-9).floor() as usize + 1;
+    if count > 1_000_000 {
+        return Err(ResponseError::InvalidOptions(format!(
+            "{count} speeds is too many"
+        )));
+    }
+    let values: Vec<f64> = (0..count).map(|k| from + k as f64 * step).collect();
+    let aps = alpha_per_speed(bridge, theory, omega1, span);
+    if !(aps.is_finite() && aps > 0.0) {
+        return Err(ResponseError::InvalidOptions(
+            "alpha is undefined in this span (mu = 0)".into(),
+        ));
+    }
+    Ok(match grid {
+        SpeedGrid::Speeds { .. } => {
+            let alphas = values.iter().map(|v| v * aps).collect();
+            (values, alphas, span, aps)
+        }
+        SpeedGrid::Alpha { .. } => {
+            let speeds = values.iter().map(|a| a / aps).collect();
+            (speeds, values, span, aps)
+        }
+    })
 }
 
 /// Eq. (33) against speed or alpha at several points, in parallel over the speeds. `load` gives
-/// the axles (its speed is ignored). Histories are never returned here.
+/// the axles (its speed is ignored). Histories are never returned here. The static maxima are
+/// computed once; at speed 0 (alpha = 0) the amplification is 0 by definition and the dynamic
+/// maximum is the static one.
 pub fn sweep(
     bridge: &Bridge,
     theory: &Theory,
@@ -123,6 +184,69 @@ pub fn sweep(
     points: &[MeasuringPoint],
     options: &ResponseOptions,
 ) -> Result<Sweep, ResponseError> {
-    let _ = (bridge, theory, modes, grid, load, points, options);
-    Err(ResponseError::InvalidOptions("not implemented yet".into()))
+    check_axles(&load.axles)?;
+    let (speeds, alphas, alpha_span, aps) = grid_speeds(bridge, theory, modes, grid)?;
+    let cost = response_cost(
+        modes.len(),
+        load.axles.len(),
+        speeds.len(),
+        points.len(),
+        options.samples,
+    );
+    if cost > options.cost_limit {
+        return Err(ResponseError::TooExpensive {
+            cost,
+            limit: options.cost_limit,
+        });
+    }
+    let prep = Prepared::new(bridge, theory, modes, points, &options.damping)?;
+    let statics = prep.static_maxima(&load.axles, prep.static_samples().max(options.samples));
+    let results: Vec<Result<Option<Response>, ResponseError>> = speeds
+        .par_iter()
+        .map(|&v| {
+            if v == 0.0 {
+                Ok(None)
+            } else {
+                maxima_at_speed(&prep, &load.at_speed(v), options, &statics).map(Some)
+            }
+        })
+        .collect();
+    let mut out: Vec<SweepPoint> = points
+        .iter()
+        .zip(&statics)
+        .map(|(p, ((_, sm), (_, se)))| SweepPoint {
+            point: *p,
+            amplification: Vec::with_capacity(speeds.len()),
+            dynamic_max: Vec::with_capacity(speeds.len()),
+            free_max: Vec::with_capacity(speeds.len()),
+            static_max: *sm,
+            static_exact_max: *se,
+        })
+        .collect();
+    for r in results {
+        match r? {
+            None => {
+                for sp in &mut out {
+                    sp.amplification.push(0.0);
+                    sp.dynamic_max.push(sp.static_max);
+                    sp.free_max.push(0.0);
+                }
+            }
+            Some(resp) => {
+                for (sp, pr) in out.iter_mut().zip(&resp.points) {
+                    sp.amplification.push(pr.amplification);
+                    sp.dynamic_max.push(pr.dynamic_max.value);
+                    sp.free_max.push(pr.free_max.value);
+                }
+            }
+        }
+    }
+    Ok(Sweep {
+        speed: speeds,
+        alpha: alphas,
+        alpha_span,
+        alpha_per_speed: aps,
+        alpha_definition: ALPHA_DEFINITION,
+        points: out,
+    })
 }

@@ -6,8 +6,13 @@
 //! units are never mixed silently). Lengths of such a bridge are taken in metres.
 
 use super::modes::Mode;
-use super::response::{Axle, MeasuringPoint, ResponseError, ResponseOptions};
+use super::response::{
+    Axle, MeasuringPoint, MovingLoad, Prepared, Response, ResponseError, ResponseOptions,
+    check_axles, maxima_at_speed, response_cost,
+};
 use crate::model::{Bridge, Theory};
+use rayon::prelude::*;
+use std::sync::OnceLock;
 
 /// A force unit a bridge can state (`force_unit`), for combining it with built-in data in kN.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -79,10 +84,44 @@ pub fn builtin_names() -> Vec<String> {
     (1..=10).map(|k| format!("HSLM-A{k}")).collect()
 }
 
+/// The HSLM-A table (EN 1991-2 Annex E, Table E.1), copied from the project's reference data.
+const HSLM_CSV: &str = include_str!("data/hslm-a.csv");
+
+fn hslm_table() -> &'static Vec<Train> {
+    static TABLE: OnceLock<Vec<Train>> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        let mut trains: Vec<Train> = Vec::new();
+        for line in HSLM_CSV.lines() {
+            let line = line.trim();
+            if line.is_empty() || line.starts_with('#') || line.starts_with("train") {
+                continue;
+            }
+            let f: Vec<&str> = line.split(',').collect();
+            let (name, pos, load) = (f[0], f[2].parse::<f64>(), f[3].parse::<f64>());
+            let (Ok(pos), Ok(load)) = (pos, load) else {
+                continue;
+            };
+            if trains.last().is_none_or(|t| t.name != name) {
+                trains.push(Train {
+                    name: name.to_string(),
+                    axles: Vec::new(),
+                });
+            }
+            trains.last_mut().expect("pushed").axles.push(Axle {
+                offset: pos,
+                force: load,
+            });
+        }
+        trains
+    })
+}
+
 /// A built-in train by name, in kN and m (as in EN 1991-2 Table E.1).
 pub fn builtin_kn(name: &str) -> Option<Train> {
-    let _ = name;
-    None
+    hslm_table()
+        .iter()
+        .find(|t| t.name.eq_ignore_ascii_case(name.trim()))
+        .cloned()
 }
 
 /// A built-in train by name, its forces converted to the bridge's stated force unit; refused
@@ -141,7 +180,9 @@ pub struct Envelope {
     pub points: Vec<EnvelopePoint>,
 }
 
-/// The envelope of the response over trains and speeds (parallel over trains x speeds).
+/// The envelope of the response over trains and speeds (parallel over trains x speeds): for
+/// every point the largest dynamic deflection (forced phase or free window), amplification and
+/// acceleration (when `options.accelerations`), with the critical train and speed.
 pub fn envelope(
     bridge: &Bridge,
     theory: &Theory,
@@ -151,6 +192,96 @@ pub fn envelope(
     points: &[MeasuringPoint],
     options: &ResponseOptions,
 ) -> Result<Envelope, ResponseError> {
-    let _ = (bridge, theory, modes, trains, speeds, points, options);
-    Err(ResponseError::InvalidOptions("not implemented yet".into()))
+    if trains.is_empty() || speeds.is_empty() {
+        return Err(ResponseError::InvalidLoad(
+            "give at least one train and one speed".into(),
+        ));
+    }
+    for t in trains {
+        check_axles(&t.axles)?;
+    }
+    if let Some(v) = speeds.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+        return Err(ResponseError::InvalidSpeed(*v));
+    }
+    let axles: usize = trains.iter().map(|t| t.axles.len()).max().unwrap_or(1);
+    let cost = response_cost(
+        modes.len(),
+        axles,
+        speeds.len() * trains.len(),
+        points.len(),
+        options.samples,
+    );
+    if cost > options.cost_limit {
+        return Err(ResponseError::TooExpensive {
+            cost,
+            limit: options.cost_limit,
+        });
+    }
+    let prep = Prepared::new(bridge, theory, modes, points, &options.damping)?;
+    let statics: Vec<_> = trains
+        .iter()
+        .map(|t| prep.static_maxima(&t.axles, prep.static_samples().max(options.samples)))
+        .collect();
+    let jobs: Vec<(usize, usize)> = (0..trains.len())
+        .flat_map(|t| (0..speeds.len()).map(move |k| (t, k)))
+        .collect();
+    let results: Vec<Result<Response, ResponseError>> = jobs
+        .par_iter()
+        .map(|&(t, k)| {
+            let load = MovingLoad {
+                axles: trains[t].axles.clone(),
+                speed: speeds[k],
+            };
+            maxima_at_speed(&prep, &load, options, &statics[t])
+        })
+        .collect();
+    let np = points.len();
+    let mut deflection = vec![vec![vec![0.0; np]; speeds.len()]; trains.len()];
+    let mut acceleration = vec![vec![vec![0.0; np]; speeds.len()]; trains.len()];
+    let mut amplification = vec![vec![vec![0.0; np]; speeds.len()]; trains.len()];
+    for (&(t, k), r) in jobs.iter().zip(results) {
+        let r = r?;
+        for (p, pr) in r.points.iter().enumerate() {
+            deflection[t][k][p] = pr.dynamic_max.value.max(pr.free_max.value);
+            amplification[t][k][p] = pr.amplification;
+            acceleration[t][k][p] = pr.acceleration.map_or(0.0, |a| a.peak);
+        }
+    }
+    let arg = |data: &Vec<Vec<Vec<f64>>>, p: usize| -> (f64, String, f64) {
+        let mut best = (f64::NEG_INFINITY, 0, 0);
+        for (t, row) in data.iter().enumerate() {
+            for (k, v) in row.iter().enumerate() {
+                if v[p] > best.0 {
+                    best = (v[p], t, k);
+                }
+            }
+        }
+        (best.0, trains[best.1].name.clone(), speeds[best.2])
+    };
+    let pts = (0..np)
+        .map(|p| {
+            let (d, dt, ds) = arg(&deflection, p);
+            let (a, at, as_) = arg(&amplification, p);
+            let (c, ct, cs) = arg(&acceleration, p);
+            EnvelopePoint {
+                point: points[p],
+                max_deflection: d,
+                deflection_train: dt,
+                deflection_speed: ds,
+                max_amplification: a,
+                amplification_train: at,
+                amplification_speed: as_,
+                max_acceleration: c,
+                acceleration_train: ct,
+                acceleration_speed: cs,
+            }
+        })
+        .collect();
+    Ok(Envelope {
+        speeds: speeds.to_vec(),
+        trains: trains.iter().map(|t| t.name.clone()).collect(),
+        deflection,
+        acceleration,
+        points: pts,
+    })
 }
