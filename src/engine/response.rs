@@ -1181,7 +1181,7 @@ impl Prepared {
 
     /// Maxima of the static modal and exact curves over the leading axle's position, each
     /// `(position, value)`, on `n` samples refined by Brent.
-    pub(crate) fn static_maxima(&self, axles: &[Axle], n: usize) -> Vec<((f64, f64), (f64, f64))> {
+    pub(crate) fn static_maxima(&self, axles: &[Axle], n: usize) -> Vec<StaticMaxima> {
         let len = axles.iter().map(|a| a.offset).fold(0.0, f64::max);
         let xmax = self.sys.total + len;
         let n = n.max(8 * self.sys.span_length.len() + 2);
@@ -1329,7 +1329,7 @@ fn respond(
     prep: &Prepared,
     load: &MovingLoad,
     options: &ResponseOptions,
-    statics: &[((f64, f64), (f64, f64))],
+    statics: &[StaticMaxima],
     histories: bool,
 ) -> Result<Response, ResponseError> {
     let v = load.speed;
@@ -1596,7 +1596,7 @@ pub(crate) fn maxima_at_speed(
     prep: &Prepared,
     load: &MovingLoad,
     options: &ResponseOptions,
-    statics: &[((f64, f64), (f64, f64))],
+    statics: &[StaticMaxima],
 ) -> Result<Response, ResponseError> {
     let r = respond(prep, load, options, statics, false)?;
     if !all_finite(&r) {
@@ -1623,3 +1623,6 @@ pub fn modal_static_deflection(
         })
         .sum()
 }
+
+/// Per point: `(position, value)` of the static modal maximum and of the exact static maximum.
+pub(crate) type StaticMaxima = ((f64, f64), (f64, f64));
