@@ -114,8 +114,50 @@ pub fn all() -> &'static [Example] {
                 Some(n),
                 "continuous girder, hinged connection, N != 0",
             ),
+            Example {
+                name: "innoshima-response",
+                description: "A unit load crossing at 20 m/s; deflection at mid main span (12 modes; as Fig. 8)",
+                route: "/response",
+                body: motion_body(json!({
+                    "max_modes": 12,
+                    "load": {"force": 1.0, "speed": 20.0},
+                    "points": [{"span": 2, "x": 385.0}, {"span": 1, "x": 125.0}]
+                })),
+            },
+            Example {
+                name: "innoshima-sweep-alpha",
+                description: "Amplification against alpha, 0 to 0.4 in steps of 0.0025 (as Figs. 9-12)",
+                route: "/sweep",
+                body: motion_body(json!({
+                    "max_modes": 12,
+                    "load": {"force": 1.0},
+                    "points": [{"span": 2, "x": 385.0}],
+                    "alpha": {"from": 0.0, "to": 0.4, "step": 0.0025}
+                })),
+            },
+            Example {
+                name: "innoshima-section-study",
+                description: "omega*/omega against r for pi = 0.2 on the main span (as Figs. 5-7)",
+                route: "/sweep",
+                body: motion_body(json!({
+                    "study": {"r_values": [0.002, 0.005, 0.01, 0.02, 0.03, 0.04, 0.05], "pi": 0.2,
+                              "reference_span": 2, "modes_per_family": 5}
+                })),
+            },
         ]
     })
+}
+
+/// The Table 3 bridge (hinged-span, hinged, N != 0) with the given members added.
+fn motion_body(extra: Value) -> Value {
+    let base = base();
+    let mut out = json!({"bridge": base["bridge"].clone(), "theory": base["theory"].clone()});
+    if let (Some(o), Some(e)) = (out.as_object_mut(), extra.as_object()) {
+        for (k, v) in e {
+            o.insert(k.clone(), v.clone());
+        }
+    }
+    out
 }
 
 /// One example by name.

@@ -200,7 +200,7 @@ pub fn parse_body<T: DeserializeOwned>(
 }
 
 /// Builds and validates the bridge at `/bridge` of a request (merging with earlier problems).
-fn bridge_of(
+pub fn bridge_of(
     value: &Value,
     typed: Option<&BridgeDto>,
     errs: &mut Vec<FieldProblem>,
@@ -539,6 +539,45 @@ fn deflection_at(mode: &engine::Mode, span: usize, x: f64) -> f64 {
     s.deflection((x / s.basis.length).clamp(0.0, 1.0))
 }
 
+/// The number of modes a request will get, checked against the server's mode limit before
+/// anything expensive runs (`max_modes` is assumed already checked against it).
+pub fn expected_modes(
+    bridge: &Bridge,
+    solver: &engine::modes::Solver<'_>,
+    max_modes: Option<usize>,
+    max_frequency: Option<f64>,
+    limit: usize,
+) -> Result<usize, Problem> {
+    let expected = max_modes.unwrap_or(usize::MAX);
+    let (Some(hz), None) = (max_frequency, max_modes) else {
+        return Ok(expected);
+    };
+    let w = omega_of(hz);
+    let bound = mode_count_lower_bound(bridge, w).min(1e18);
+    let n = if bound > limit as f64 {
+        bound
+    } else {
+        solver.count_below(w).map_err(modes_error)? as f64
+    };
+    if n > limit as f64 {
+        return Err(Problem::over_limit(
+            format!(
+                "max_frequency = {hz:e} Hz holds {}{n:.0} modes, over the server's limit of {limit} modes; \
+                 lower max_frequency or give max_modes",
+                if bound > limit as f64 {
+                    "at least "
+                } else {
+                    ""
+                }
+            ),
+            Some("/max_frequency"),
+            limit as f64,
+            n,
+        ));
+    }
+    Ok(n as usize)
+}
+
 /// The whole /modes computation, on the pool.
 fn modes_job(
     req: &ModesRequest,
@@ -549,40 +588,14 @@ fn modes_job(
     let theory: Theory = req.theory.into();
     let solver = engine::modes::Solver::new(bridge, theory);
     let samples = samples_of(bridge, req);
-    // Cost estimate before the solve.
     let max_omega = req.max_frequency.map(omega_of);
-    let mut expected = req.max_modes.unwrap_or(usize::MAX);
-    if let (Some(w), None) = (max_omega, req.max_modes) {
-        let bound = mode_count_lower_bound(bridge, w).min(1e18);
-        if bound > limits.max_modes as f64 {
-            return Err(Problem::over_limit(
-                format!(
-                    "max_frequency = {:e} Hz holds at least {bound:.3e} modes, over the server's limit of {} \
-                     modes; lower max_frequency or give max_modes",
-                    req.max_frequency.unwrap_or(0.0),
-                    limits.max_modes
-                ),
-                Some("/max_frequency"),
-                limits.max_modes as f64,
-                bound,
-            ));
-        }
-        let n = solver.count_below(w).map_err(modes_error)?;
-        if n > limits.max_modes {
-            return Err(Problem::over_limit(
-                format!(
-                    "max_frequency = {} Hz holds {n} modes, over the server's limit of {} modes; lower \
-                     max_frequency or give max_modes",
-                    req.max_frequency.unwrap_or(0.0),
-                    limits.max_modes
-                ),
-                Some("/max_frequency"),
-                limits.max_modes as f64,
-                n as f64,
-            ));
-        }
-        expected = expected.min(n);
-    }
+    let expected = expected_modes(
+        bridge,
+        &solver,
+        req.max_modes,
+        req.max_frequency,
+        limits.max_modes,
+    )?;
     let values = expected.saturating_mul(samples.len());
     if values > limits.max_shape_values {
         return Err(Problem::over_limit(

@@ -7,10 +7,12 @@
 //! * [`examples`]: the built-in requests; [`openapi`]: the generated and committed spec.
 
 pub mod api;
+pub mod api_motion;
 pub mod examples;
 pub mod handlers;
 pub mod jobs;
 pub mod metrics;
+pub mod motion;
 pub mod openapi;
 pub mod problem;
 pub mod render;
@@ -43,6 +45,12 @@ pub struct Config {
     pub max_modes: usize,
     /// Largest number of shape values (modes x samples) one /modes response may carry.
     pub max_shape_values: usize,
+    /// Largest number of modes in a moving-load superposition (/response, /sweep).
+    pub max_response_modes: usize,
+    /// Largest number of speeds in one sweep.
+    pub max_speeds: usize,
+    /// Largest moving-load work estimate (modes x axles x speeds x samples) one request may need.
+    pub cost_limit: u64,
 }
 
 impl Default for Config {
@@ -55,6 +63,9 @@ impl Default for Config {
             body_limit: 1 << 20,
             max_modes: 2000,
             max_shape_values: 200_000,
+            max_response_modes: 500,
+            max_speeds: 2001,
+            cost_limit: crate::engine::response::DEFAULT_COST_LIMIT,
         }
     }
 }
@@ -97,6 +108,8 @@ pub fn router(state: Arc<AppState>) -> Router {
         .config(utoipa_swagger_ui::Config::new(["/openapi.json"]));
     Router::new()
         .route("/modes", post(handlers::modes))
+        .route("/response", post(motion::response))
+        .route("/sweep", post(motion::sweep))
         .route("/examples", get(handlers::examples_list))
         .route("/examples/{name}", get(handlers::example_get))
         .route("/openapi.json", get(handlers::openapi_json))

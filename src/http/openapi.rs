@@ -4,7 +4,8 @@
 //! `UPDATE_OPENAPI=1 cargo test --test spec_drift`).
 
 use super::api::*;
-use super::handlers;
+use super::api_motion::*;
+use super::{handlers, motion};
 use utoipa::OpenApi;
 
 /// The committed document, served as is.
@@ -23,6 +24,8 @@ Deflections and loads are positive downward. Every error is application/problem+
     ),
     paths(
         handlers::modes,
+        motion::response,
+        motion::sweep,
         handlers::examples_list,
         handlers::example_get,
         handlers::openapi_json,
@@ -30,7 +33,10 @@ Deflections and loads are positive downward. Every error is application/problem+
         handlers::readyz,
         handlers::metrics,
     ),
-    components(schemas(ModesRequest, ModesResponse, ProblemDto, FieldProblem)),
+    components(schemas(
+        ModesRequest, ModesResponse, ResponseRequest, ResponseResponse, SweepRequest, SweepResponse,
+        ProblemDto, FieldProblem
+    )),
     tags(
         (name = "analysis", description = "Free vibration and moving loads"),
         (name = "examples", description = "The paper's example bridge as ready requests"),

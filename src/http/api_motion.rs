@@ -1,0 +1,453 @@
+//! Request and response types of `POST /response` and `POST /sweep` (moving loads), and their
+//! conversion to the engine's types.
+
+use super::api::{BridgeDto, PointDto, TheoryDto};
+use crate::engine::response as resp;
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+/// One axle of a train: its distance behind the leading axle and its force.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct AxleDto {
+    /// Distance behind the leading axle [length], >= 0 (the leading axle has 0).
+    #[schema(minimum = 0.0, example = 0.0)]
+    pub offset: f64,
+    /// Force, positive downward [force], finite.
+    #[schema(example = 1.0)]
+    pub force: f64,
+}
+
+/// The moving load: exactly one of `force` (the paper's single load), `axles` or `train`.
+/// It enters span 1 at t = 0 with the bridge at rest and moves left to right.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"force": 1.0, "speed": 20.0}))]
+pub struct LoadDto {
+    /// A single force `P`, positive downward [force].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 1.0)]
+    pub force: Option<f64>,
+    /// Axles of a train [length, force].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(max_items = 1000)]
+    pub axles: Option<Vec<AxleDto>>,
+    /// A built-in train, `HSLM-A1` .. `HSLM-A10` (EN 1991-2 Annex E, kN and m): the bridge must
+    /// state its `force_unit` with lengths in m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = "HSLM-A1")]
+    pub train: Option<String>,
+    /// Speed `v` [length/s], > 0. Required by `/response`; not allowed in `/sweep` (use
+    /// `speeds` or `alpha` there).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, example = 20.0)]
+    pub speed: Option<f64>,
+}
+
+/// EN 1991-2 Table 6.6 bridge types.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum BridgeTypeDto {
+    /// Steel and composite.
+    SteelComposite,
+    /// Prestressed concrete.
+    PrestressedConcrete,
+    /// Filler beam and reinforced concrete.
+    FillerBeamReinforcedConcrete,
+}
+
+/// EN 1991-2 damping by span length (needs a bridge with lengths in m and a stated force unit).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct En1991Dto {
+    /// The bridge type of Table 6.6.
+    pub bridge_type: BridgeTypeDto,
+    /// Span length `L` [m]; default the longest span.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0)]
+    pub span_length: Option<f64>,
+}
+
+/// Viscous modal damping: at most one of the fields (none: undamped, as in the paper).
+#[derive(Debug, Clone, Default, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DampingDto {
+    /// One ratio of critical damping for every mode [-], `0 <= ratio < 1`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0.0, exclusive_maximum = 1.0, example = 0.01)]
+    pub ratio: Option<f64>,
+    /// One ratio per mode, in mode order (as many as modes used) [-].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub per_mode: Option<Vec<f64>>,
+    /// EN 1991-2 Table 6.6 lower bound.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub en1991: Option<En1991Dto>,
+}
+
+/// The free-vibration window after the last axle has left: at most one field (default 3
+/// fundamental periods).
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct FreeWindowDto {
+    /// Number of fundamental periods `2 pi / omega_1` [-], > 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, maximum = 1000.0, example = 3.0)]
+    pub periods: Option<f64>,
+    /// Duration [s], > 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, maximum = 100000.0)]
+    pub seconds: Option<f64>,
+}
+
+/// The response to one moving load at the given points (Eqs. 29-33).
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ResponseRequest {
+    /// The bridge.
+    pub bridge: BridgeDto,
+    /// The girder theory (defaults as in `/modes`).
+    #[serde(default)]
+    pub theory: TheoryDto,
+    /// Modes in the superposition (default 12 when neither limit is given).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 1, example = 12)]
+    pub max_modes: Option<usize>,
+    /// Only modes up to this frequency [Hz], > 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0)]
+    pub max_frequency: Option<f64>,
+    /// The moving load (with its speed).
+    pub load: LoadDto,
+    /// Measuring points, at least one.
+    #[schema(min_items = 1, max_items = 100)]
+    pub points: Vec<PointDto>,
+    /// Damping (default none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping: Option<DampingDto>,
+    /// History samples over the forced phase, both ends included (default 401, 2..=20001).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 2, maximum = 20001, default = 401)]
+    pub samples: Option<usize>,
+    /// History samples over the free window (default 101, 2..=20001).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 2, maximum = 20001, default = 101)]
+    pub free_samples: Option<usize>,
+    /// The free-vibration window (default 3 fundamental periods).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub free_window: Option<FreeWindowDto>,
+    /// Return the histories (default true).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(default = true)]
+    pub histories: Option<bool>,
+    /// Bending moments `E I Theta'` at the points (default false).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(default = false)]
+    pub moments: Option<bool>,
+    /// Vertical accelerations at the points (default false).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(default = false)]
+    pub accelerations: Option<bool>,
+}
+
+/// Where an extreme value occurs.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+pub struct AtDto {
+    /// Time since the first axle entered span 1 [s].
+    pub time: f64,
+    /// Position of the leading axle from the bridge's left end [length], `v t`.
+    pub position: f64,
+}
+
+impl From<resp::Extremum> for AtDto {
+    fn from(e: resp::Extremum) -> Self {
+        AtDto {
+            time: e.time,
+            position: e.position,
+        }
+    }
+}
+
+/// A signed extreme value and where it occurs.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+pub struct ExtremumDto {
+    /// The value.
+    pub value: f64,
+    /// Time [s].
+    pub time: f64,
+    /// Leading-axle position [length].
+    pub position: f64,
+}
+
+impl From<resp::Extremum> for ExtremumDto {
+    fn from(e: resp::Extremum) -> Self {
+        ExtremumDto {
+            value: e.value,
+            time: e.time,
+            position: e.position,
+        }
+    }
+}
+
+/// Bending-moment extrema at a point.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+pub struct MomentDto {
+    /// Largest moment [force length].
+    pub max: ExtremumDto,
+    /// Smallest moment [force length].
+    pub min: ExtremumDto,
+    /// Largest magnitude of the static modal moment, signed [force length].
+    pub static_extreme: f64,
+}
+
+/// Acceleration extrema at a point.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+pub struct AccelerationDto {
+    /// Largest downward acceleration [length/s^2].
+    pub max: ExtremumDto,
+    /// Largest upward acceleration (most negative) [length/s^2].
+    pub min: ExtremumDto,
+    /// Largest magnitude [length/s^2].
+    pub peak: f64,
+}
+
+/// Histories at one point, on the response's `time`.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct HistoryDto {
+    /// Dynamic deflection, positive downward [length] (Eq. 29).
+    pub dynamic: Vec<f64>,
+    /// Static deflection with the same modes (v -> 0), the paper's broken line [length].
+    #[serde(rename = "static")]
+    pub static_: Vec<f64>,
+    /// Exact static deflection (influence line, no modal truncation) [length].
+    pub static_exact: Vec<f64>,
+    /// Bending moment, when asked for [force length].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub moment: Option<Vec<f64>>,
+    /// Acceleration, when asked for [length/s^2].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub acceleration: Option<Vec<f64>>,
+}
+
+/// The response at one point.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct PointResponseDto {
+    /// Span number, 1-based.
+    pub span: usize,
+    /// Distance from the span's left end [length].
+    pub x: f64,
+    /// Maximum deflection while the load is on the bridge (forced phase), signed, positive in
+    /// the load's direction [length].
+    pub dynamic_max: f64,
+    /// Where `dynamic_max` occurs.
+    pub dynamic_max_at: AtDto,
+    /// Maximum of the static (v -> 0) response with the same modes [length].
+    pub static_max: f64,
+    /// Where `static_max` occurs.
+    pub static_max_at: AtDto,
+    /// Exact static maximum (influence line, no modal truncation) [length].
+    pub static_exact_max: f64,
+    /// Where `static_exact_max` occurs.
+    pub static_exact_max_at: AtDto,
+    /// Eq. (33): `100 (dynamic_max - static_max) / static_max` [percent] (0 when static_max is 0).
+    pub amplification: f64,
+    /// Maximum after the load has left, over the free window `free_window` [length].
+    pub free_max: f64,
+    /// Where `free_max` occurs.
+    pub free_max_at: AtDto,
+    /// Bending-moment extrema, when asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub moment: Option<MomentDto>,
+    /// Acceleration extrema, when asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub acceleration: Option<AccelerationDto>,
+    /// Histories, when asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub history: Option<HistoryDto>,
+}
+
+/// The response of the bridge to one moving load.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct ResponseResponse {
+    /// Modes used in the superposition.
+    pub modes_used: usize,
+    /// Lowest circular frequency of the modes used [rad/s].
+    pub omega_1: f64,
+    /// The speed [length/s].
+    pub speed: f64,
+    /// Duration of the forced phase, (bridge length + train length) / v [s].
+    pub forced_duration: f64,
+    /// Duration of the free window after it [s].
+    pub free_window: f64,
+    /// Samples of `time` that belong to the forced phase.
+    pub forced_samples: usize,
+    /// Damping ratio used per mode [-].
+    pub damping_ratios: Vec<f64>,
+    /// Relative time tolerance of the refined maxima.
+    pub maximum_time_tolerance: f64,
+    /// Sample times [s] (empty without histories).
+    pub time: Vec<f64>,
+    /// Leading-axle position at each sample time [length].
+    pub position: Vec<f64>,
+    /// One entry per requested point, in order.
+    pub points: Vec<PointResponseDto>,
+    /// Things accepted but ignored.
+    pub warnings: Vec<String>,
+}
+
+/// A closed range `from, from + step, ..., to` (both included).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RangeDto {
+    /// First value, >= 0 (speeds: > 0).
+    #[schema(minimum = 0.0, example = 0.0)]
+    pub from: f64,
+    /// Last value, >= from.
+    #[schema(minimum = 0.0, example = 0.4)]
+    pub to: f64,
+    /// Step, > 0.
+    #[schema(exclusive_minimum = 0.0, example = 0.0025)]
+    pub step: f64,
+}
+
+/// The section study of Figs. 5-7: `omega* / omega` (Timoshenko over Bernoulli-Euler) against
+/// `r` for a given `pi`, with the girder area and shear coefficient of every span derived from
+/// `r = sqrt(I_ref / (A L_ref^2))` and `pi = k G / E` on the reference span.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct StudyDto {
+    /// Values of `r` [-], each > 0 (the paper: 0.002 to 0.05).
+    #[schema(min_items = 1, max_items = 200)]
+    pub r_values: Vec<f64>,
+    /// `pi = k G / E` [-], > 0 (the paper: 0.1, 0.2, 0.4).
+    #[schema(exclusive_minimum = 0.0, example = 0.2)]
+    pub pi: f64,
+    /// Span on which `r` is defined, 1-based (default: the longest span).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 1)]
+    pub reference_span: Option<usize>,
+    /// Modes per symmetry family (default 5, at most 50).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 1, maximum = 50, default = 5)]
+    pub modes_per_family: Option<usize>,
+}
+
+/// A sweep: Eq. (33) against speed or alpha (give `load`, `points` and exactly one of `speeds`
+/// and `alpha`), or the section study of Figs. 5-7 (give `study` alone).
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SweepRequest {
+    /// The bridge.
+    pub bridge: BridgeDto,
+    /// The girder theory (defaults as in `/modes`; the study uses its `model` only).
+    #[serde(default)]
+    pub theory: TheoryDto,
+    /// Modes in the superposition (default 12 when neither limit is given).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 1, example = 12)]
+    pub max_modes: Option<usize>,
+    /// Only modes up to this frequency [Hz], > 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0)]
+    pub max_frequency: Option<f64>,
+    /// The moving load, without `speed`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub load: Option<LoadDto>,
+    /// Measuring points.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(min_items = 1, max_items = 100)]
+    pub points: Option<Vec<PointDto>>,
+    /// Speeds [length/s], every speed > 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speeds: Option<RangeDto>,
+    /// Speed parameters alpha of Eq. (34) [-] (from may be 0: delta = 0 there).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alpha: Option<RangeDto>,
+    /// Span in which alpha is defined, 1-based (default the first point's span).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 1)]
+    pub alpha_span: Option<usize>,
+    /// Damping (default none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping: Option<DampingDto>,
+    /// The section study instead of a speed sweep.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub study: Option<StudyDto>,
+}
+
+/// One point along a speed sweep.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct SweepPointDto {
+    /// Span number, 1-based.
+    pub span: usize,
+    /// Distance from the span's left end [length].
+    pub x: f64,
+    /// The speeds [length/s].
+    pub speed: Vec<f64>,
+    /// The alphas of Eq. (34) [-].
+    pub alpha: Vec<f64>,
+    /// Eq. (33) per speed [percent].
+    pub amplification: Vec<f64>,
+    /// Forced-phase maximum deflection per speed [length].
+    pub dynamic_max: Vec<f64>,
+    /// Free-window maximum per speed [length].
+    pub free_max: Vec<f64>,
+    /// Static maximum with the same modes [length].
+    pub static_max: f64,
+    /// Exact static maximum (influence line) [length].
+    pub static_exact_max: f64,
+}
+
+/// One curve of the section study.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct StudyCurveDto {
+    /// The family.
+    pub symmetry: super::api::SymmetryDto,
+    /// 1-based order within the family.
+    pub family_order: usize,
+    /// Bernoulli-Euler circular frequency omega [rad/s] (independent of r).
+    pub omega_bernoulli_euler: f64,
+    /// Timoshenko circular frequency omega* per r [rad/s].
+    pub omega_timoshenko: Vec<f64>,
+    /// omega* / omega per r [-].
+    pub ratio: Vec<f64>,
+}
+
+/// The section study's result.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct StudyResultDto {
+    /// The r values [-].
+    pub r_values: Vec<f64>,
+    /// pi [-].
+    pub pi: f64,
+    /// Reference span, 1-based.
+    pub reference_span: usize,
+    /// One curve per mode and family.
+    pub curves: Vec<StudyCurveDto>,
+}
+
+/// A sweep's result: `points` for a speed sweep, `study` for the section study.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct SweepResponse {
+    /// Modes used (speed sweeps).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub modes_used: Option<usize>,
+    /// Lowest circular frequency of the modes used [rad/s] (speed sweeps).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub omega_1: Option<f64>,
+    /// Span in which alpha is defined, 1-based (speed sweeps).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alpha_span: Option<usize>,
+    /// alpha per unit speed, `mu_r(omega_1) / (L_r omega_1)` [s/length] (speed sweeps).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alpha_per_speed: Option<f64>,
+    /// The definition of alpha, stated (speed sweeps).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alpha_definition: Option<String>,
+    /// Per point (speed sweeps).
+    pub points: Vec<SweepPointDto>,
+    /// The section study, when asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub study: Option<StudyResultDto>,
+    /// Things accepted but ignored.
+    pub warnings: Vec<String>,
+}

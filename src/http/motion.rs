@@ -1,0 +1,929 @@
+//! `POST /response` and `POST /sweep`: moving loads. Parse -> validate -> modes and response on
+//! the pool -> JSON, CSV or SVG.
+
+use super::AppState;
+use super::api::{FieldProblem, PointDto, SymmetryDto};
+use super::api_motion::*;
+use super::handlers::{Format, check_points, expected_modes, modes_error, negotiate, parse_body};
+use super::problem::Problem;
+use super::render::csv::Csv;
+use super::render::svg;
+use crate::engine::response::{
+    self as resp, MeasuringPoint, MovingLoad, ResponseError, ResponseOptions,
+};
+use crate::engine::{self, ModeLimit, study, sweep, trains};
+use crate::model::{Bridge, Theory};
+use axum::body::Bytes;
+use axum::extract::rejection::BytesRejection;
+use axum::extract::{RawQuery, State};
+use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use std::sync::Arc;
+
+/// Default number of modes in a superposition when no limit is given.
+pub const DEFAULT_RESPONSE_MODES: usize = 12;
+
+fn fp(pointer: impl Into<String>, detail: impl Into<String>) -> FieldProblem {
+    FieldProblem {
+        pointer: pointer.into(),
+        detail: detail.into(),
+    }
+}
+
+fn respond(format: Format, body: Vec<u8>) -> Response {
+    let media = match format {
+        Format::Json => "application/json",
+        Format::Svg => "image/svg+xml",
+        Format::Csv => "text/csv; charset=utf-8",
+    };
+    let mut r = (StatusCode::OK, body).into_response();
+    r.headers_mut()
+        .insert(header::CONTENT_TYPE, HeaderValue::from_static(media));
+    r
+}
+
+/// Checks a load: exactly one of force / axles / train; speed required or forbidden.
+fn check_load(load: &LoadDto, at: &str, speed_required: bool, errs: &mut Vec<FieldProblem>) {
+    let given = [
+        load.force.is_some(),
+        load.axles.is_some(),
+        load.train.is_some(),
+    ]
+    .iter()
+    .filter(|b| **b)
+    .count();
+    if given != 1 {
+        errs.push(fp(
+            at,
+            format!("give exactly one of `force`, `axles` and `train`, got {given}"),
+        ));
+    }
+    if let Some(f) = load.force
+        && !f.is_finite()
+    {
+        errs.push(fp(format!("{at}/force"), "must be a finite number"));
+    }
+    if let Some(axles) = &load.axles {
+        if axles.is_empty() {
+            errs.push(fp(format!("{at}/axles"), "must hold at least one axle"));
+        }
+        for (i, a) in axles.iter().enumerate() {
+            if !(a.offset.is_finite() && a.offset >= 0.0) {
+                errs.push(fp(
+                    format!("{at}/axles/{i}/offset"),
+                    format!("must be >= 0, got {}", a.offset),
+                ));
+            }
+        }
+    }
+    if let Some(t) = &load.train
+        && trains::builtin_kn(t).is_none()
+    {
+        errs.push(fp(
+            format!("{at}/train"),
+            format!(
+                "unknown train `{t}`; built in: {}",
+                trains::builtin_names().join(", ")
+            ),
+        ));
+    }
+    match (speed_required, load.speed) {
+        (true, None) => errs.push(fp(format!("{at}/speed"), "is required")),
+        (false, Some(_)) => errs.push(fp(
+            format!("{at}/speed"),
+            "not allowed in a sweep: give `speeds` or `alpha` at the top level",
+        )),
+        _ => {}
+    }
+}
+
+fn check_damping(d: &Option<DampingDto>, errs: &mut Vec<FieldProblem>) {
+    let Some(d) = d else { return };
+    let given = [d.ratio.is_some(), d.per_mode.is_some(), d.en1991.is_some()]
+        .iter()
+        .filter(|b| **b)
+        .count();
+    if given > 1 {
+        errs.push(fp(
+            "/damping",
+            "give at most one of `ratio`, `per_mode` and `en1991`",
+        ));
+    }
+    if let Some(v) = &d.per_mode {
+        for (i, z) in v.iter().enumerate() {
+            if !(z.is_finite() && (0.0..1.0).contains(z)) {
+                errs.push(fp(
+                    format!("/damping/per_mode/{i}"),
+                    format!("must be in [0, 1), got {z}"),
+                ));
+            }
+        }
+    }
+}
+
+fn damping_of(d: &Option<DampingDto>) -> resp::Damping {
+    match d {
+        None => resp::Damping::None,
+        Some(d) => {
+            if let Some(z) = d.ratio {
+                resp::Damping::Ratio(z)
+            } else if let Some(v) = &d.per_mode {
+                resp::Damping::PerMode(v.clone())
+            } else if let Some(e) = d.en1991 {
+                resp::Damping::En1991 {
+                    bridge_type: match e.bridge_type {
+                        BridgeTypeDto::SteelComposite => resp::BridgeType::SteelComposite,
+                        BridgeTypeDto::PrestressedConcrete => resp::BridgeType::PrestressedConcrete,
+                        BridgeTypeDto::FillerBeamReinforcedConcrete => {
+                            resp::BridgeType::FillerBeamReinforcedConcrete
+                        }
+                    },
+                    span_length: e.span_length,
+                }
+            } else {
+                resp::Damping::None
+            }
+        }
+    }
+}
+
+/// Maps an engine error of a moving-load computation to a problem.
+pub fn response_error(e: ResponseError) -> Problem {
+    let v = |p: &str, d: String| Problem::validation(vec![fp(p, d)]);
+    match e {
+        ResponseError::TooExpensive { cost, limit } => Problem::over_limit(
+            format!(
+                "the request's estimated cost of {cost} (modes x axles x speeds x samples) exceeds the \
+                 server's limit of {limit}; use fewer modes, speeds, axles or samples"
+            ),
+            None,
+            limit as f64,
+            cost as f64,
+        ),
+        ResponseError::InvalidSpeed(s) => v(
+            "/load/speed",
+            format!("speed must be finite and > 0, got {s}"),
+        ),
+        ResponseError::InvalidPoint { index, detail } => v(&format!("/points/{index}"), detail),
+        ResponseError::InvalidLoad(d) => v("/load", d),
+        ResponseError::InvalidDamping(d) => v("/damping", d),
+        ResponseError::Units(d) => v("/bridge/force_unit", d),
+        ResponseError::InvalidOptions(d) => Problem::unsolvable(d),
+        ResponseError::NoModes => Problem::unsolvable(e.to_string()),
+        ResponseError::Statics(d) => Problem::unsolvable(format!("static solution: {d}")),
+    }
+}
+
+/// The modes of a moving-load request.
+fn modes_for(
+    bridge: &Bridge,
+    theory: Theory,
+    max_modes: Option<usize>,
+    max_frequency: Option<f64>,
+    limit: usize,
+) -> Result<Vec<engine::Mode>, Problem> {
+    let solver = engine::modes::Solver::new(bridge, theory);
+    let max_modes = match (max_modes, max_frequency) {
+        (None, None) => Some(DEFAULT_RESPONSE_MODES),
+        (m, _) => m,
+    };
+    expected_modes(bridge, &solver, max_modes, max_frequency, limit)?;
+    let spectrum = solver
+        .solve(ModeLimit {
+            max_modes,
+            max_omega: max_frequency.map(|f| 2.0 * std::f64::consts::PI * f),
+        })
+        .map_err(modes_error)?;
+    if spectrum.modes.is_empty() {
+        return Err(Problem::validation(vec![fp(
+            "/max_frequency",
+            "no mode lies below max_frequency: the superposition needs at least one",
+        )]));
+    }
+    Ok(spectrum.modes)
+}
+
+fn load_of(bridge: &Bridge, load: &LoadDto, speed: f64) -> Result<MovingLoad, Problem> {
+    if let Some(f) = load.force {
+        return Ok(MovingLoad::single(f, speed));
+    }
+    if let Some(axles) = &load.axles {
+        return Ok(MovingLoad {
+            axles: axles
+                .iter()
+                .map(|a| resp::Axle {
+                    offset: a.offset,
+                    force: a.force,
+                })
+                .collect(),
+            speed,
+        });
+    }
+    let name = load.train.as_deref().unwrap_or("");
+    let t = trains::builtin_for(bridge, name).map_err(|e| match e {
+        ResponseError::Units(d) => Problem::validation(vec![
+            fp("/bridge/force_unit", d.clone()),
+            fp(
+                "/load/train",
+                format!("the built-in train is in kN and m: {d}"),
+            ),
+        ]),
+        other => response_error(other),
+    })?;
+    Ok(MovingLoad {
+        axles: t.axles,
+        speed,
+    })
+}
+
+fn points_of(points: &[PointDto]) -> Vec<MeasuringPoint> {
+    points
+        .iter()
+        .map(|p| MeasuringPoint {
+            span: p.span - 1,
+            x: p.x,
+        })
+        .collect()
+}
+
+fn non_finite() -> Problem {
+    Problem::unsolvable(
+        "the engine produced a non-finite value for this input; the bridge or load is probably \
+         outside the range the method handles",
+    )
+}
+
+// ---------------------------------------------------------------------------------------------
+// POST /response
+// ---------------------------------------------------------------------------------------------
+
+/// The response to one moving load (Eqs. 29-33): maxima, amplification, free vibration,
+/// histories; trains, damping, moments and accelerations optional.
+#[utoipa::path(post, path = "/response", tag = "analysis",
+    params(("format" = Option<String>, Query,
+        description = "`json` (default), `csv` (histories) or `svg` (history curves with the static line, as Fig. 8); overrides Accept")),
+    request_body(content = ResponseRequest, content_type = "application/json",
+        description = "The bridge, the load, the points"),
+    responses(
+        (status = 200, description = "The response", content(
+            (ResponseResponse = "application/json"),
+            (String = "text/csv"),
+            (String = "image/svg+xml"))),
+        (status = 400, description = "Not JSON, or a bad query", body = super::api::ProblemDto, content_type = "application/problem+json"),
+        (status = 406, description = "No acceptable representation", body = super::api::ProblemDto, content_type = "application/problem+json"),
+        (status = 413, description = "Body over the size limit", body = super::api::ProblemDto, content_type = "application/problem+json"),
+        (status = 415, description = "Not application/json", body = super::api::ProblemDto, content_type = "application/problem+json"),
+        (status = 422, description = "Invalid fields (all listed) or over a server limit", body = super::api::ProblemDto, content_type = "application/problem+json"),
+        (status = 503, description = "Busy: retry after `Retry-After` seconds", body = super::api::ProblemDto, content_type = "application/problem+json"),
+        (status = 504, description = "Past the deadline", body = super::api::ProblemDto, content_type = "application/problem+json")))]
+pub async fn response(
+    State(st): State<Arc<AppState>>,
+    RawQuery(query): RawQuery,
+    headers: HeaderMap,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Response, Problem> {
+    let format = negotiate(
+        query.as_deref(),
+        &headers,
+        &[Format::Json, Format::Csv, Format::Svg],
+    )?;
+    let (typed, value, mut errs) =
+        parse_body::<ResponseRequest>("ResponseRequest", &headers, body, st.config.body_limit)?;
+    let bridge = super::handlers::bridge_of(&value, typed.as_ref().map(|r| &r.bridge), &mut errs);
+    let limits = st.config.clone();
+    if let Some(req) = &typed {
+        check_common(req.max_modes, limits.max_response_modes, &mut errs);
+        check_load(&req.load, "/load", true, &mut errs);
+        check_damping(&req.damping, &mut errs);
+        if let Some(w) = &req.free_window
+            && w.periods.is_some() == w.seconds.is_some()
+        {
+            errs.push(fp(
+                "/free_window",
+                "give exactly one of `periods` and `seconds`",
+            ));
+        }
+        if let Some(b) = &bridge {
+            errs.extend(check_points(b, &req.points, "/points"));
+        }
+    }
+    if !errs.is_empty() {
+        return Err(Problem::validation(errs));
+    }
+    let (Some(req), Some(bridge)) = (typed, bridge) else {
+        return Err(Problem::internal("validation passed without a request"));
+    };
+    let body = st
+        .jobs
+        .run("/response", move || {
+            response_job(&req, &bridge, &limits, format)
+        })
+        .await?;
+    Ok(respond(format, body))
+}
+
+fn check_common(max_modes: Option<usize>, limit: usize, errs: &mut Vec<FieldProblem>) {
+    if let Some(k) = max_modes
+        && k > limit
+    {
+        errs.push(fp(
+            "/max_modes",
+            format!("must be <= {limit} (server limit for moving loads), got {k}"),
+        ));
+    }
+}
+
+fn response_job(
+    req: &ResponseRequest,
+    bridge: &Bridge,
+    limits: &super::Config,
+    format: Format,
+) -> Result<Vec<u8>, Problem> {
+    let theory: Theory = req.theory.into();
+    let modes = modes_for(
+        bridge,
+        theory,
+        req.max_modes,
+        req.max_frequency,
+        limits.max_response_modes,
+    )?;
+    let load = load_of(bridge, &req.load, req.load.speed.unwrap_or(0.0))?;
+    let points = points_of(&req.points);
+    let options = ResponseOptions {
+        damping: damping_of(&req.damping),
+        samples: req.samples.unwrap_or(resp::DEFAULT_SAMPLES),
+        free_samples: req.free_samples.unwrap_or(resp::DEFAULT_FREE_SAMPLES),
+        free_window: match req.free_window {
+            Some(FreeWindowDto {
+                seconds: Some(s), ..
+            }) => resp::FreeWindow::Seconds(s),
+            Some(FreeWindowDto {
+                periods: Some(p), ..
+            }) => resp::FreeWindow::Periods(p),
+            _ => resp::FreeWindow::default(),
+        },
+        histories: req.histories.unwrap_or(true) || format != Format::Json,
+        moments: req.moments.unwrap_or(false),
+        accelerations: req.accelerations.unwrap_or(false),
+        cost_limit: limits.cost_limit,
+    };
+    let r = resp::moving_load_response(bridge, &theory, &modes, &load, &points, &options)
+        .map_err(response_error)?;
+    let omega_1 = modes.iter().map(|m| m.omega).fold(f64::INFINITY, f64::min);
+    let dto = ResponseResponse {
+        modes_used: modes.len(),
+        omega_1,
+        speed: load.speed,
+        forced_duration: r.forced_duration,
+        free_window: r.free_window,
+        forced_samples: r.forced_samples,
+        damping_ratios: r.damping_ratios.clone(),
+        maximum_time_tolerance: r.maximum_time_tolerance,
+        time: r.time.clone(),
+        position: r.position.clone(),
+        points: r
+            .points
+            .iter()
+            .map(|p| PointResponseDto {
+                span: p.point.span + 1,
+                x: p.point.x,
+                dynamic_max: p.dynamic_max.value,
+                dynamic_max_at: p.dynamic_max.into(),
+                static_max: p.static_max.value,
+                static_max_at: p.static_max.into(),
+                static_exact_max: p.static_exact_max.value,
+                static_exact_max_at: p.static_exact_max.into(),
+                amplification: p.amplification,
+                free_max: p.free_max.value,
+                free_max_at: p.free_max.into(),
+                moment: p.moment.map(|m| MomentDto {
+                    max: m.max.into(),
+                    min: m.min.into(),
+                    static_extreme: m.static_extreme,
+                }),
+                acceleration: p.acceleration.map(|a| AccelerationDto {
+                    max: a.max.into(),
+                    min: a.min.into(),
+                    peak: a.peak,
+                }),
+                history: p.history.as_ref().map(|h| HistoryDto {
+                    dynamic: h.dynamic.clone(),
+                    static_: h.static_modal.clone(),
+                    static_exact: h.static_exact.clone(),
+                    moment: h.moment.clone(),
+                    acceleration: h.acceleration.clone(),
+                }),
+            })
+            .collect(),
+        warnings: bridge.warnings().to_vec(),
+    };
+    // Never a NaN: serde_json would write null.
+    let json = serde_json::to_value(&dto).map_err(|e| Problem::internal(e.to_string()))?;
+    if !value_finite(&json) || !omega_1.is_finite() {
+        return Err(non_finite());
+    }
+    match format {
+        Format::Json => serde_json::to_vec(&json).map_err(|e| Problem::internal(e.to_string())),
+        Format::Csv => Ok(response_csv(&dto).into_bytes()),
+        Format::Svg => Ok(response_svg(bridge, &dto).into_bytes()),
+    }
+}
+
+/// Whether a serialised value holds no null where a number was (serde_json writes NaN as null).
+pub fn value_finite(v: &serde_json::Value) -> bool {
+    match v {
+        serde_json::Value::Null => false,
+        serde_json::Value::Array(a) => a.iter().all(value_finite),
+        serde_json::Value::Object(o) => o.values().all(value_finite),
+        serde_json::Value::Number(n) => n.as_f64().is_some_and(f64::is_finite),
+        _ => true,
+    }
+}
+
+fn response_csv(r: &ResponseResponse) -> String {
+    let mut cols = vec![
+        "time_s".to_string(),
+        "position".to_string(),
+        "phase".to_string(),
+    ];
+    for (k, p) in r.points.iter().enumerate() {
+        let tag = format!("p{}_span{}_x{}", k + 1, p.span, p.x);
+        cols.push(format!("{tag}_dynamic"));
+        cols.push(format!("{tag}_static"));
+        cols.push(format!("{tag}_static_exact"));
+        if let Some(h) = &p.history {
+            if h.moment.is_some() {
+                cols.push(format!("{tag}_moment"));
+            }
+            if h.acceleration.is_some() {
+                cols.push(format!("{tag}_acceleration"));
+            }
+        }
+    }
+    let refs: Vec<&str> = cols.iter().map(String::as_str).collect();
+    let mut c = Csv::with_header(&refs);
+    for i in 0..r.time.len() {
+        let mut row = vec![
+            r.time[i].to_string(),
+            r.position.get(i).copied().unwrap_or(0.0).to_string(),
+            if i < r.forced_samples {
+                "forced"
+            } else {
+                "free"
+            }
+            .to_string(),
+        ];
+        for p in &r.points {
+            if let Some(h) = &p.history {
+                let at = |v: &Vec<f64>| v.get(i).copied().unwrap_or(0.0).to_string();
+                row.push(at(&h.dynamic));
+                row.push(at(&h.static_));
+                row.push(at(&h.static_exact));
+                if let Some(m) = &h.moment {
+                    row.push(at(m));
+                }
+                if let Some(a) = &h.acceleration {
+                    row.push(at(a));
+                }
+            }
+        }
+        c.row(row);
+    }
+    c.finish()
+}
+
+fn response_svg(bridge: &Bridge, r: &ResponseResponse) -> String {
+    let panels: Vec<svg::Panel> = r
+        .points
+        .iter()
+        .filter_map(|p| {
+            let h = p.history.as_ref()?;
+            Some(svg::Panel {
+                title: format!(
+                    "Span {}, x = {}: dynamic max {:.4e}, static max {:.4e}, delta = {:.2} %",
+                    p.span, p.x, p.dynamic_max, p.static_max, p.amplification
+                ),
+                series: vec![
+                    svg::Series {
+                        label: "dynamic".into(),
+                        x: r.time.clone(),
+                        y: h.dynamic.clone(),
+                        dashed: false,
+                    },
+                    svg::Series {
+                        label: "static (same modes)".into(),
+                        x: r.time.clone(),
+                        y: h.static_.clone(),
+                        dashed: true,
+                    },
+                ],
+                vlines: vec![r.forced_duration],
+                y_down: true,
+                x_label: "time t [s] (dotted: load leaves the bridge)".into(),
+                y_label: "deflection (down)".into(),
+            })
+        })
+        .collect();
+    svg::figure(
+        &format!(
+            "{}: moving load at v = {} ({} modes)",
+            bridge.name().unwrap_or("Deflection histories"),
+            r.speed,
+            r.modes_used
+        ),
+        &panels,
+        1,
+    )
+}
+
+// ---------------------------------------------------------------------------------------------
+// POST /sweep
+// ---------------------------------------------------------------------------------------------
+
+/// Eq. (33) against speed or alpha (Figs. 9-12), or the section study of Figs. 5-7.
+#[utoipa::path(post, path = "/sweep", tag = "analysis",
+    params(("format" = Option<String>, Query,
+        description = "`json` (default), `csv` (the delta-alpha table) or `svg` (the delta-alpha diagram); overrides Accept")),
+    request_body(content = SweepRequest, content_type = "application/json",
+        description = "The bridge, the load, the points and the speed grid; or the study"),
+    responses(
+        (status = 200, description = "The sweep", content(
+            (SweepResponse = "application/json"),
+            (String = "text/csv"),
+            (String = "image/svg+xml"))),
+        (status = 400, description = "Not JSON, or a bad query", body = super::api::ProblemDto, content_type = "application/problem+json"),
+        (status = 406, description = "No acceptable representation", body = super::api::ProblemDto, content_type = "application/problem+json"),
+        (status = 413, description = "Body over the size limit", body = super::api::ProblemDto, content_type = "application/problem+json"),
+        (status = 415, description = "Not application/json", body = super::api::ProblemDto, content_type = "application/problem+json"),
+        (status = 422, description = "Invalid fields (all listed) or over a server limit", body = super::api::ProblemDto, content_type = "application/problem+json"),
+        (status = 503, description = "Busy: retry after `Retry-After` seconds", body = super::api::ProblemDto, content_type = "application/problem+json"),
+        (status = 504, description = "Past the deadline", body = super::api::ProblemDto, content_type = "application/problem+json")))]
+pub async fn sweep(
+    State(st): State<Arc<AppState>>,
+    RawQuery(query): RawQuery,
+    headers: HeaderMap,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Response, Problem> {
+    let format = negotiate(
+        query.as_deref(),
+        &headers,
+        &[Format::Json, Format::Csv, Format::Svg],
+    )?;
+    let (typed, value, mut errs) =
+        parse_body::<SweepRequest>("SweepRequest", &headers, body, st.config.body_limit)?;
+    let bridge = super::handlers::bridge_of(&value, typed.as_ref().map(|r| &r.bridge), &mut errs);
+    let limits = st.config.clone();
+    if let Some(req) = &typed {
+        check_common(req.max_modes, limits.max_response_modes, &mut errs);
+        check_damping(&req.damping, &mut errs);
+        match &req.study {
+            Some(s) => {
+                for k in ["load", "points", "speeds", "alpha", "alpha_span"] {
+                    if value.get(k).is_some() {
+                        errs.push(fp(format!("/{k}"), "not allowed together with `study`"));
+                    }
+                }
+                for (i, r) in s.r_values.iter().enumerate() {
+                    if !(r.is_finite() && *r > 0.0) {
+                        errs.push(fp(
+                            format!("/study/r_values/{i}"),
+                            format!("must be > 0, got {r}"),
+                        ));
+                    }
+                }
+                if let (Some(b), Some(rs)) = (&bridge, s.reference_span)
+                    && (rs < 1 || rs > b.spans().len())
+                {
+                    errs.push(fp(
+                        "/study/reference_span",
+                        format!("must be a span number 1..={}, got {rs}", b.spans().len()),
+                    ));
+                }
+            }
+            None => {
+                match &req.load {
+                    Some(l) => check_load(l, "/load", false, &mut errs),
+                    None => errs.push(fp("/load", "is required (or give `study`)")),
+                }
+                match &req.points {
+                    Some(p) => {
+                        if let Some(b) = &bridge {
+                            errs.extend(check_points(b, p, "/points"));
+                        }
+                    }
+                    None => errs.push(fp("/points", "is required (or give `study`)")),
+                }
+                match (&req.speeds, &req.alpha) {
+                    (Some(_), Some(_)) | (None, None) => {
+                        errs.push(fp("/speeds", "give exactly one of `speeds` and `alpha`"))
+                    }
+                    (Some(r), None) => {
+                        check_range(r, "/speeds", true, limits.max_speeds, &mut errs)
+                    }
+                    (None, Some(r)) => {
+                        check_range(r, "/alpha", false, limits.max_speeds, &mut errs)
+                    }
+                }
+                if let (Some(b), Some(s)) = (&bridge, req.alpha_span)
+                    && (s < 1 || s > b.spans().len())
+                {
+                    errs.push(fp(
+                        "/alpha_span",
+                        format!("must be a span number 1..={}, got {s}", b.spans().len()),
+                    ));
+                }
+            }
+        }
+    }
+    if !errs.is_empty() {
+        return Err(Problem::validation(errs));
+    }
+    let (Some(req), Some(bridge)) = (typed, bridge) else {
+        return Err(Problem::internal("validation passed without a request"));
+    };
+    let body = st
+        .jobs
+        .run("/sweep", move || sweep_job(&req, &bridge, &limits, format))
+        .await?;
+    Ok(respond(format, body))
+}
+
+fn check_range(r: &RangeDto, at: &str, speeds: bool, max: usize, errs: &mut Vec<FieldProblem>) {
+    if speeds && r.from <= 0.0 {
+        errs.push(fp(
+            format!("{at}/from"),
+            format!("every speed must be > 0, got {}", r.from),
+        ));
+    }
+    if r.to < r.from {
+        errs.push(fp(
+            format!("{at}/to"),
+            format!("must be >= from = {}, got {}", r.from, r.to),
+        ));
+    }
+    if r.step > 0.0 && r.to >= r.from {
+        let n = ((r.to - r.from) / r.step + 1e-9).floor() + 1.0;
+        if n > max as f64 {
+            errs.push(fp(
+                format!("{at}/step"),
+                format!("gives {n:.0} values, over the server's limit of {max}; use a larger step"),
+            ));
+        }
+    }
+}
+
+fn sweep_job(
+    req: &SweepRequest,
+    bridge: &Bridge,
+    limits: &super::Config,
+    format: Format,
+) -> Result<Vec<u8>, Problem> {
+    let theory: Theory = req.theory.into();
+    if let Some(s) = &req.study {
+        return study_job(s, bridge, theory, format);
+    }
+    let (Some(load), Some(points)) = (&req.load, &req.points) else {
+        return Err(Problem::internal("sweep without load or points"));
+    };
+    let modes = modes_for(
+        bridge,
+        theory,
+        req.max_modes,
+        req.max_frequency,
+        limits.max_response_modes,
+    )?;
+    let moving = load_of(bridge, load, 1.0)?;
+    let mpoints = points_of(points);
+    let alpha_span = req.alpha_span.unwrap_or(points[0].span) - 1;
+    let grid = match (&req.speeds, &req.alpha) {
+        (Some(r), _) => sweep::SpeedGrid::Speeds {
+            from: r.from,
+            to: r.to,
+            step: r.step,
+        },
+        (None, Some(r)) => sweep::SpeedGrid::Alpha {
+            from: r.from,
+            to: r.to,
+            step: r.step,
+            span: alpha_span,
+        },
+        (None, None) => return Err(Problem::internal("sweep without a grid")),
+    };
+    let options = ResponseOptions {
+        damping: damping_of(&req.damping),
+        histories: false,
+        cost_limit: limits.cost_limit,
+        ..ResponseOptions::default()
+    };
+    let s = sweep::sweep(bridge, &theory, &modes, &grid, &moving, &mpoints, &options)
+        .map_err(response_error)?;
+    let omega_1 = modes.iter().map(|m| m.omega).fold(f64::INFINITY, f64::min);
+    let dto = SweepResponse {
+        modes_used: Some(modes.len()),
+        omega_1: Some(omega_1),
+        alpha_span: Some(s.alpha_span + 1),
+        alpha_per_speed: Some(s.alpha_per_speed),
+        alpha_definition: Some(s.alpha_definition.to_string()),
+        points: s
+            .points
+            .iter()
+            .map(|p| SweepPointDto {
+                span: p.point.span + 1,
+                x: p.point.x,
+                speed: s.speed.clone(),
+                alpha: s.alpha.clone(),
+                amplification: p.amplification.clone(),
+                dynamic_max: p.dynamic_max.clone(),
+                free_max: p.free_max.clone(),
+                static_max: p.static_max,
+                static_exact_max: p.static_exact_max,
+            })
+            .collect(),
+        study: None,
+        warnings: bridge.warnings().to_vec(),
+    };
+    finish_sweep(&dto, bridge, format)
+}
+
+fn study_job(
+    s: &StudyDto,
+    bridge: &Bridge,
+    theory: Theory,
+    format: Format,
+) -> Result<Vec<u8>, Problem> {
+    let reference_span = match s.reference_span {
+        Some(r) => r - 1,
+        None => {
+            let mut best = 0;
+            for (i, sp) in bridge.spans().iter().enumerate() {
+                if sp.length > bridge.spans()[best].length {
+                    best = i;
+                }
+            }
+            best
+        }
+    };
+    let spec = study::SectionStudy {
+        r_values: s.r_values.clone(),
+        pi: s.pi,
+        reference_span,
+        modes_per_family: s.modes_per_family.unwrap_or(5),
+        model: theory.model,
+    };
+    let curves = study::frequency_ratio_study(bridge, &spec).map_err(|e| match e {
+        study::StudyError::InvalidSection { r, errors } => Problem::validation(
+            errors
+                .prefixed("/bridge")
+                .0
+                .into_iter()
+                .map(|f| fp(f.pointer, format!("with r = {r}: {}", f.detail)))
+                .chain(std::iter::once(fp(
+                    "/study/r_values",
+                    format!("r = {r} gives a section the model rejects"),
+                )))
+                .collect(),
+        ),
+        study::StudyError::Modes(m) => modes_error(m),
+        study::StudyError::NoSuchSpan(i) => Problem::validation(vec![fp(
+            "/study/reference_span",
+            format!("span {} does not exist", i + 1),
+        )]),
+    })?;
+    let dto = SweepResponse {
+        modes_used: None,
+        omega_1: None,
+        alpha_span: None,
+        alpha_per_speed: None,
+        alpha_definition: None,
+        points: vec![],
+        study: Some(StudyResultDto {
+            r_values: s.r_values.clone(),
+            pi: s.pi,
+            reference_span: reference_span + 1,
+            curves: curves
+                .iter()
+                .map(|c| StudyCurveDto {
+                    symmetry: SymmetryDto::from(c.symmetry),
+                    family_order: c.family_order,
+                    omega_bernoulli_euler: c.omega_bernoulli_euler,
+                    omega_timoshenko: c.omega_timoshenko.clone(),
+                    ratio: c.ratio.clone(),
+                })
+                .collect(),
+        }),
+        warnings: bridge.warnings().to_vec(),
+    };
+    finish_sweep(&dto, bridge, format)
+}
+
+fn finish_sweep(dto: &SweepResponse, bridge: &Bridge, format: Format) -> Result<Vec<u8>, Problem> {
+    let json = serde_json::to_value(dto).map_err(|e| Problem::internal(e.to_string()))?;
+    if !value_finite(&json) {
+        return Err(non_finite());
+    }
+    match format {
+        Format::Json => serde_json::to_vec(&json).map_err(|e| Problem::internal(e.to_string())),
+        Format::Csv => Ok(sweep_csv(dto).into_bytes()),
+        Format::Svg => Ok(sweep_svg(bridge, dto).into_bytes()),
+    }
+}
+
+fn sym_name(s: SymmetryDto) -> &'static str {
+    match s {
+        SymmetryDto::Symmetric => "symmetric",
+        SymmetryDto::Antisymmetric => "antisymmetric",
+        SymmetryDto::None => "none",
+    }
+}
+
+fn sweep_csv(r: &SweepResponse) -> String {
+    if let Some(st) = &r.study {
+        let mut cols = vec!["r".to_string()];
+        for c in &st.curves {
+            cols.push(format!("{}_{}_ratio", sym_name(c.symmetry), c.family_order));
+        }
+        let refs: Vec<&str> = cols.iter().map(String::as_str).collect();
+        let mut csv = Csv::with_header(&refs);
+        for (i, rv) in st.r_values.iter().enumerate() {
+            let mut row = vec![rv.to_string()];
+            row.extend(
+                st.curves
+                    .iter()
+                    .map(|c| c.ratio.get(i).copied().unwrap_or(0.0).to_string()),
+            );
+            csv.row(row);
+        }
+        return csv.finish();
+    }
+    let mut csv = Csv::with_header(&[
+        "point",
+        "span",
+        "x",
+        "speed",
+        "alpha",
+        "amplification_percent",
+        "dynamic_max",
+        "free_max",
+        "static_max",
+        "static_exact_max",
+    ]);
+    for (k, p) in r.points.iter().enumerate() {
+        for i in 0..p.speed.len() {
+            csv.row([
+                (k + 1).to_string(),
+                p.span.to_string(),
+                p.x.to_string(),
+                p.speed[i].to_string(),
+                p.alpha[i].to_string(),
+                p.amplification[i].to_string(),
+                p.dynamic_max[i].to_string(),
+                p.free_max[i].to_string(),
+                p.static_max.to_string(),
+                p.static_exact_max.to_string(),
+            ]);
+        }
+    }
+    csv.finish()
+}
+
+fn sweep_svg(bridge: &Bridge, r: &SweepResponse) -> String {
+    let name = bridge.name().unwrap_or("Sweep");
+    if let Some(st) = &r.study {
+        let panel = svg::Panel {
+            title: format!("omega*/omega against r, pi = {}", st.pi),
+            series: st
+                .curves
+                .iter()
+                .map(|c| svg::Series {
+                    label: format!("{} {}", sym_name(c.symmetry), c.family_order),
+                    x: st.r_values.clone(),
+                    y: c.ratio.clone(),
+                    dashed: c.symmetry == SymmetryDto::Antisymmetric,
+                })
+                .collect(),
+            vlines: vec![],
+            y_down: false,
+            x_label: "r = sqrt(I / (A L^2))".into(),
+            y_label: "omega* / omega".into(),
+        };
+        return svg::figure(&format!("{name}: section study (Figs. 5-7)"), &[panel], 1);
+    }
+    let panel = svg::Panel {
+        title: "Amplification delta (Eq. 33) against alpha (Eq. 34)".into(),
+        series: r
+            .points
+            .iter()
+            .map(|p| svg::Series {
+                label: format!("span {}, x = {}", p.span, p.x),
+                x: p.alpha.clone(),
+                y: p.amplification.clone(),
+                dashed: false,
+            })
+            .collect(),
+        vlines: vec![],
+        y_down: false,
+        x_label: "alpha".into(),
+        y_label: "delta [%]".into(),
+    };
+    svg::figure(&format!("{name}: delta-alpha diagram"), &[panel], 1)
+}
