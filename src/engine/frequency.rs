@@ -199,7 +199,8 @@ pub fn flexibility_matrix(bridge: &Bridge, theory: &Theory, omega: f64) -> Optio
 }
 
 /// Frequencies of span `i` simply supported at both ends and without cable coupling (`H_p = 0`),
-/// under tension `H_w`, in the given model, below `omega_max`: `(omega, half-wave number n)`.
+/// under tension `H_w`, in the given model, below `omega_max`: `(omega, half-wave number n)`,
+/// `n = 0` being the uniform-rotation mode of the second spectrum.
 ///
 /// With `lambda^2 = -(n pi)^2` the characteristic equation becomes a quadratic in `B = b^2`:
 /// `r^2 s^2 B^2 - ((n pi)^2 (s^2 + r^2 a) + 1) B + a (n pi)^4 + c^2 (n pi)^2 = 0`, with `a = 1`
@@ -228,6 +229,14 @@ pub fn simply_supported_frequencies(
         GirderModel::Exact => 1.0 + c2 * s2,
     };
     let mut out = Vec::new();
+    // n = 0, upper branch: V = 0 with a uniform bending slope, the shear-rotation mode at
+    // b^2 r^2 s^2 = 1 (omega^2 = k A G / J), present when both effects are on.
+    if r2 * s2 > 0.0 {
+        let w0 = (to_omega2 / (r2 * s2)).sqrt();
+        if w0 < omega_max {
+            out.push((w0, 0));
+        }
+    }
     let mut n = 1usize;
     loop {
         let k2 = (n as f64 * std::f64::consts::PI).powi(2);

@@ -226,6 +226,24 @@ impl GlobalSystem {
         }
     }
 
+    /// Number of singular values below `tol` times the largest.
+    pub fn nullity(&self, tol: f64) -> usize {
+        let sv = self.matrix.clone().singular_values();
+        let top = sv.max();
+        sv.iter().filter(|&&x| x <= tol * top).count()
+    }
+
+    /// Determinant of the (row-equilibrated) system: no poles, a sign change at every simple root.
+    pub fn determinant(&self) -> f64 {
+        self.matrix.clone().determinant()
+    }
+
+    /// Smallest singular value relative to the largest (how far from singular the system is).
+    pub fn singularity(&self) -> f64 {
+        let sv = self.matrix.clone().singular_values();
+        sv.min() / sv.max()
+    }
+
     /// Null vector of a simple root by inverse iteration on the LU factors (the matrix is singular
     /// to rounding, so two solves converge); falls back to the SVD if the factors break down.
     fn inverse_iteration(&self) -> (Vec<Vec<f64>>, f64) {

@@ -15,8 +15,10 @@ use nalgebra::DMatrix;
 
 /// Two frequencies closer than this (relative) form a group of equal frequencies.
 pub const GROUP_TOLERANCE: f64 = 1e-8;
-/// Relative distance from a pole at which the count is read on either side of it.
-const POLE_OFFSET: f64 = 1e-10;
+/// Relative distance from a pole at which the count is read on either side of it. Closer than
+/// about this, the span solution loses the digits the flexibility matrix needs; roots inside the
+/// window are found on the pole-free boundary system instead.
+const POLE_OFFSET: f64 = 1e-7;
 /// Relative tolerance of the refined roots.
 const ROOT_TOLERANCE: f64 = 1e-14;
 /// The largest number of span frequencies (poles) a request may involve.
@@ -243,11 +245,29 @@ impl<'a> Solver<'a> {
         Ok(merged)
     }
 
-    /// `Phi` restricted to family `f`.
+    /// `Phi` restricted to family `f`, equilibrated by a positive diagonal congruence `D Phi D`
+    /// (`D = |diag|^-1/2`), which keeps the inertia and the sign of the determinant while the
+    /// entries of different unknowns (moments, cable forces, near a pole) differ by many decades.
     fn family_matrix(&self, f: usize, omega: f64) -> Option<DMatrix<f64>> {
         let phi = flexibility_matrix(self.bridge, &self.theory, omega)?;
         let u = &self.families[f].basis;
-        Some(u.transpose() * phi * u)
+        let mut m = u.transpose() * phi * u;
+        let d: Vec<f64> = (0..m.nrows())
+            .map(|i| {
+                let a = m[(i, i)].abs();
+                if a > 0.0 && a.is_finite() {
+                    1.0 / a.sqrt()
+                } else {
+                    1.0
+                }
+            })
+            .collect();
+        for r in 0..m.nrows() {
+            for c in 0..m.ncols() {
+                m[(r, c)] *= d[r] * d[c];
+            }
+        }
+        Some(m)
     }
 
     /// Number of eigenvalues of the family's `Phi` with negative real part.
@@ -328,31 +348,99 @@ impl<'a> Solver<'a> {
                 detail: format!("{n0} modes below the lowest span frequency"),
             });
         }
+        // Poles closer than two windows form one cluster with one window around it.
+        let mut clusters: Vec<(f64, f64, Vec<(f64, usize)>)> = Vec::new();
+        for &(p, mult) in poles
+            .iter()
+            .filter(|p| p.0 * (1.0 - POLE_OFFSET) < omega_hi)
+        {
+            let (lo, hi) = (p * (1.0 - POLE_OFFSET), p * (1.0 + POLE_OFFSET));
+            match clusters.last_mut() {
+                Some(c) if lo <= c.1 => {
+                    c.1 = hi;
+                    c.2.push((p, mult));
+                }
+                _ => clusters.push((lo, hi, vec![(p, mult)])),
+            }
+        }
+        let omega_top = match clusters.last() {
+            Some(c) if c.1 > omega_hi => c.1,
+            _ => omega_hi,
+        };
         let mut left = start;
         let mut n_left = 0;
-        for &(p, mult) in poles.iter().filter(|p| p.0 < omega_hi) {
-            let (below, above) = (p * (1.0 - POLE_OFFSET), p * (1.0 + POLE_OFFSET));
-            let n_below = self.count(f, &poles, below)?;
-            self.isolate(f, &poles, (left, n_left), (below, n_below), &mut roots)?;
-            let n_above = self.count(f, &poles, above)?;
+        for (below, above, members) in &clusters {
+            let mult: usize = members.iter().map(|m| m.1).sum();
+            let n_below = self.count(f, &poles, *below)?;
+            self.isolate(f, &poles, (left, n_left), (*below, n_below), &mut roots)?;
+            let n_above = self.count(f, &poles, *above)?;
             if n_above < n_below || n_above > n_below + mult {
                 return Err(ModesError::Inconsistent {
-                    omega: p,
+                    omega: members[0].0,
                     detail: format!(
-                        "count jumps from {n_below} to {n_above} across a pole of multiplicity {mult}"
+                        "count jumps from {n_below} to {n_above} across poles of multiplicity {mult}"
                     ),
                 });
             }
-            roots.extend(std::iter::repeat_n(p, n_above - n_below));
-            left = above;
+            self.window_roots(*below, *above, members, n_above - n_below, &mut roots);
+            left = *above;
             n_left = n_above;
         }
-        if left < omega_hi {
-            let n_hi = self.count(f, &poles, omega_hi)?;
-            self.isolate(f, &poles, (left, n_left), (omega_hi, n_hi), &mut roots)?;
+        if left < omega_top {
+            let n_hi = self.count(f, &poles, omega_top)?;
+            self.isolate(f, &poles, (left, n_left), (omega_top, n_hi), &mut roots)?;
             n_left = n_hi;
         }
         Ok((roots, n_left))
+    }
+
+    /// The `m` roots inside the window around a cluster of poles, found on the boundary system
+    /// (which has no poles): first the poles at which it is singular (a span vibrating alone,
+    /// with the nullity as multiplicity), then sign changes of its determinant.
+    fn window_roots(
+        &self,
+        lo: f64,
+        hi: f64,
+        members: &[(f64, usize)],
+        m: usize,
+        roots: &mut Vec<f64>,
+    ) {
+        if m == 0 {
+            return;
+        }
+        let mut found: Vec<f64> = Vec::new();
+        for &(p, mult) in members {
+            let nullity = GlobalSystem::new(self.bridge, &self.theory, p).nullity(1e-9);
+            found.extend(std::iter::repeat_n(
+                p,
+                nullity.min(mult).min(m - found.len()),
+            ));
+        }
+        if found.len() < m {
+            let det = |w: f64| GlobalSystem::new(self.bridge, &self.theory, w).determinant();
+            let steps = 32;
+            let mut a = lo;
+            let mut fa = det(a);
+            for k in 1..=steps {
+                let b = lo + (hi - lo) * k as f64 / steps as f64;
+                let fb = det(b);
+                if fa * fb < 0.0 {
+                    if let Some(r) = brent(det, a, b, fa, fb, ROOT_TOLERANCE) {
+                        if found.iter().all(|&x| (x - r).abs() > 1e-12 * r) && found.len() < m {
+                            found.push(r);
+                        }
+                    }
+                }
+                a = b;
+                fa = fb;
+            }
+        }
+        // Whatever is left lies within the window (relative width 2e-7): report the pole.
+        while found.len() < m {
+            found.push(members[found.len() % members.len()].0);
+        }
+        found.sort_by(f64::total_cmp);
+        roots.extend(found);
     }
 
     /// Finds the roots in a pole-free interval whose end counts are known.
