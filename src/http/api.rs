@@ -89,8 +89,8 @@ pub struct CableSegmentDto {
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CableDto {
-    /// `H_w`, horizontal cable tension under dead load [force], > 0 and below every span's shear
-    /// stiffness `k A G` and axial stiffness `E A`.
+    /// `H_w`, horizontal cable tension under dead load [force], > 0. Frequencies in a regime the
+    /// method cannot represent are refused by the engine (422).
     #[schema(exclusive_minimum = 0.0, example = 19806.0)]
     pub horizontal_tension: f64,
     /// `E_c`, Young's modulus of the cable [force/length^2], > 0.
@@ -149,8 +149,8 @@ pub struct BridgeDto {
     pub gravity: f64,
     /// `hinged` (hinged-span girder) or `continuous` (continuous over the towers).
     pub girder: GirderType,
-    /// The spans, left to right, at least one.
-    #[schema(min_items = 1)]
+    /// The spans, left to right, at least one and at most 100 (server limit).
+    #[schema(min_items = 1, max_items = 100)]
     pub spans: Vec<SpanDto>,
     /// The cable, optional.
     #[serde(default, skip_serializing_if = "Option::is_none")]

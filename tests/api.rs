@@ -1,0 +1,698 @@
+//! The HTTP API end to end through the real router (`tower::ServiceExt::oneshot`): every route,
+//! the representations (JSON, gzip, CSV, SVG), the error classes and the overload behaviour.
+//! Model: every physics figure checked here is Table 3's, i.e. the paper model (Eq. 16).
+
+mod http_support;
+
+use axum::body::Body;
+use axum::http::{Request, StatusCode};
+use bridge_dynamics::http::{Config, router};
+use http_support::*;
+use serde_json::{Value, json};
+use std::time::Duration;
+
+// ---------------------------------------------------------------------------------------------
+// Operations and documentation routes
+// ---------------------------------------------------------------------------------------------
+
+#[tokio::test]
+async fn health_ready_metrics() {
+    let app = app();
+    let h = get(&app, "/healthz").await;
+    assert_eq!(h.status, StatusCode::OK);
+    assert_eq!(h.json()["status"], "ok");
+    let r = get(&app, "/readyz").await;
+    assert_eq!(r.status, StatusCode::OK);
+    let _ = get(&app, "/examples").await;
+    let m = get(&app, "/metrics").await;
+    assert_eq!(m.status, StatusCode::OK);
+    assert!(m.content_type().starts_with("text/plain"));
+    let t = m.text();
+    for name in [
+        "bridge_http_requests_total{method=\"GET\",route=\"/healthz\",status=\"200\"} 1",
+        "bridge_http_request_duration_seconds_bucket{route=\"/examples\"",
+        "bridge_pool_queue_depth 0",
+        "bridge_pool_workers",
+        "bridge_ready 1",
+    ] {
+        assert!(t.contains(name), "metrics lack {name}:\n{t}");
+    }
+}
+
+#[tokio::test]
+async fn openapi_json_is_the_committed_file() {
+    let app = app();
+    let a = get(&app, "/openapi.json").await;
+    assert_eq!(a.status, StatusCode::OK);
+    assert!(a.content_type().starts_with("application/json"));
+    let committed =
+        std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/openapi/openapi.json")).unwrap();
+    assert!(
+        a.body == committed,
+        "served spec differs from the committed file"
+    );
+}
+
+#[tokio::test]
+async fn docs_are_served_from_the_binary() {
+    let app = app();
+    let a = get(&app, "/docs/").await;
+    assert_eq!(a.status, StatusCode::OK);
+    assert!(a.text().contains("swagger"), "{}", a.text());
+    let r = get(&app, "/docs").await;
+    assert!(r.status.is_redirection() || r.status == StatusCode::OK);
+    // The UI's own assets come from the binary (vendored), and it points at /openapi.json.
+    let init = get(&app, "/docs/swagger-initializer.js").await;
+    assert_eq!(init.status, StatusCode::OK);
+    assert!(init.text().contains("/openapi.json"));
+}
+
+#[tokio::test]
+async fn examples_list_and_get() {
+    let app = app();
+    let l = get(&app, "/examples").await;
+    assert_eq!(l.status, StatusCode::OK);
+    let names: Vec<String> = l.json()["examples"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["name"].as_str().unwrap().to_string())
+        .collect();
+    for n in [
+        "innoshima-hinged-roller",
+        "innoshima-hinged-hinged-n0",
+        "innoshima-hinged-hinged-n",
+        "innoshima-continuous-roller",
+        "innoshima-continuous-hinged-n0",
+        "innoshima-continuous-hinged-n",
+    ] {
+        assert!(names.contains(&n.to_string()), "{n} missing");
+        let e = get(&app, &format!("/examples/{n}")).await;
+        assert_eq!(e.status, StatusCode::OK);
+        let body = e.json();
+        assert!(body["bridge"]["spans"].as_array().unwrap().len() == 3);
+        if n.ends_with("roller") {
+            assert!(body["bridge"].get("towers").is_none(), "{n} has towers");
+            assert_eq!(body["bridge"]["cable"]["connection"], "roller");
+        }
+    }
+    get(&app, "/examples/nope").await.problem(404);
+}
+
+#[tokio::test]
+async fn every_example_posts_back_with_200() {
+    let app = app();
+    let list = get(&app, "/examples").await.json();
+    for e in list["examples"].as_array().unwrap() {
+        let name = e["name"].as_str().unwrap();
+        let route = e["route"].as_str().unwrap();
+        let body = get(&app, &format!("/examples/{name}")).await.json();
+        let a = post_json(&app, route, &body).await;
+        assert_eq!(a.status, StatusCode::OK, "{name}: {}", a.text());
+        assert!(a.content_type().starts_with("application/json"));
+        assert!(
+            no_null_number(&a.json(), ""),
+            "{name}: a null where a number belongs"
+        );
+    }
+}
+
+/// No null anywhere except where the contract allows it (`group`).
+fn no_null_number(v: &Value, key: &str) -> bool {
+    match v {
+        Value::Null => key == "group",
+        Value::Array(a) => a.iter().all(|x| no_null_number(x, key)),
+        Value::Object(o) => o.iter().all(|(k, x)| no_null_number(x, k)),
+        _ => true,
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// POST /modes
+// ---------------------------------------------------------------------------------------------
+
+fn periods(modes: &Value, family: &str) -> Vec<f64> {
+    modes["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|m| m["symmetry"] == family && m["group"].is_null())
+        .map(|m| m["period"].as_f64().unwrap())
+        .collect()
+}
+
+#[tokio::test]
+async fn table3_hinged_span_hinged_connection_n_nonzero() {
+    // Table 3, hinged-span girder, hinged connection, N != 0 (paper model, Eq. 16).
+    let app = app();
+    let body = example("innoshima-hinged-hinged-n");
+    let a = post_json(&app, "/modes", &body).await;
+    assert_eq!(a.status, StatusCode::OK, "{}", a.text());
+    let r = a.json();
+    let anti = periods(&r, "antisymmetric");
+    let sym = periods(&r, "symmetric");
+    for (got, want) in anti.iter().zip([6.8640, 4.0754, 2.6645]) {
+        assert!((got - want).abs() <= 1e-4, "antisymmetric {got} vs {want}");
+    }
+    for (got, want) in sym.iter().zip([6.0295, 4.0422]) {
+        assert!((got - want).abs() <= 1e-4, "symmetric {got} vs {want}");
+    }
+    // The contract's fields.
+    let m0 = &r["modes"][0];
+    for k in [
+        "order",
+        "omega",
+        "frequency",
+        "period",
+        "symmetry",
+        "family_order",
+        "group",
+        "cable_force",
+        "modal_mass",
+    ] {
+        assert!(m0.get(k).is_some(), "mode lacks {k}");
+    }
+    assert_eq!(m0["order"], 1);
+    assert_eq!(m0["cable_force"].as_array().unwrap().len(), 3);
+    assert!((m0["modal_mass"].as_f64().unwrap() - 1.0).abs() < 1e-9);
+    // The side-span double root (1.4514 s) is returned as a group of two.
+    let group: Vec<&Value> = r["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|m| !m["group"].is_null())
+        .collect();
+    assert!(group.len() >= 2);
+    assert!((group[0]["period"].as_f64().unwrap() - 1.4514).abs() < 1e-4);
+    assert_eq!(r["normalization"]["kind"], "mass");
+    assert!(r["counts"].as_array().unwrap().len() == 2);
+    assert!(r["count_method"].as_str().unwrap().len() > 3);
+    // Default samples: 11 per span.
+    assert_eq!(r["samples"]["x"].as_array().unwrap().len(), 33);
+    assert_eq!(m0["shape"]["v"].as_array().unwrap().len(), 33);
+    // Ascending and sorted orders.
+    let f: Vec<f64> = r["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["frequency"].as_f64().unwrap())
+        .collect();
+    assert!(f.windows(2).all(|w| w[0] <= w[1]));
+}
+
+#[tokio::test]
+async fn roller_examples_warn_about_nothing_and_have_one_cable_force() {
+    let app = app();
+    let r = post_json(&app, "/modes", &example("innoshima-hinged-roller")).await;
+    assert_eq!(r.status, StatusCode::OK);
+    let r = r.json();
+    assert_eq!(r["modes"][0]["cable_force"].as_array().unwrap().len(), 1);
+    // With towers given for a roller connection the model warns.
+    let mut body = example("innoshima-hinged-roller");
+    body["bridge"]["towers"] = example("innoshima-hinged-hinged-n")["bridge"]["towers"].clone();
+    let w = post_json(&app, "/modes", &body).await.json();
+    assert!(!w["warnings"].as_array().unwrap().is_empty());
+}
+
+#[tokio::test]
+async fn max_frequency_points_and_max_deflection_normalisation() {
+    let app = app();
+    let mut body = example("innoshima-hinged-hinged-n");
+    body.as_object_mut().unwrap().remove("max_modes");
+    body["max_frequency"] = json!(0.3);
+    body["normalization"] = json!("max_deflection");
+    body["points"] = json!([{"span": 2, "x": 385.0}, {"span": 1, "x": 0.0}]);
+    let a = post_json(&app, "/modes", &body).await;
+    assert_eq!(a.status, StatusCode::OK, "{}", a.text());
+    let r = a.json();
+    assert_eq!(r["normalization"]["kind"], "max_deflection");
+    assert_eq!(r["samples"]["span"], json!([2, 1]));
+    for m in r["modes"].as_array().unwrap() {
+        assert!(m["frequency"].as_f64().unwrap() <= 0.3);
+        let v = m["shape"]["v"].as_array().unwrap();
+        assert!(v[0].as_f64().unwrap().abs() <= 1.0 + 1e-12);
+        assert!(v[1].as_f64().unwrap().abs() < 1e-9, "V at an anchorage");
+        assert!(m["modal_mass"].as_f64().unwrap() > 0.0);
+    }
+    // points_per_span = 0: no shapes.
+    let mut b2 = example("innoshima-hinged-hinged-n");
+    b2["points_per_span"] = json!(0);
+    let r2 = post_json(&app, "/modes", &b2).await.json();
+    assert!(r2["modes"][0].get("shape").is_none());
+}
+
+#[tokio::test]
+async fn exact_model_and_bernoulli_euler_run() {
+    let app = app();
+    let mut body = example("innoshima-continuous-hinged-n");
+    body["theory"] = json!({"model": "exact"});
+    assert_eq!(
+        post_json(&app, "/modes", &body).await.status,
+        StatusCode::OK
+    );
+    body["theory"] = json!({"shear_deformation": false, "rotary_inertia": false});
+    let r = post_json(&app, "/modes", &body).await;
+    assert_eq!(r.status, StatusCode::OK);
+    assert_eq!(r.json()["theory"]["model"], "paper");
+}
+
+#[tokio::test]
+async fn modes_as_svg_and_csv() {
+    let app = app();
+    let body = example("innoshima-hinged-hinged-n");
+    let s = post_accept(&app, "/modes", "image/svg+xml", &body).await;
+    assert_eq!(s.status, StatusCode::OK);
+    assert!(s.content_type().starts_with("image/svg+xml"));
+    let t = s.text();
+    assert!(t.starts_with("<?xml") && t.contains("<svg") && t.trim_end().ends_with("</svg>"));
+    assert!(t.contains("<polyline") && !t.contains("NaN"));
+    assert!(!t.contains("http://fonts") && !t.contains("@import"));
+    let q = post_json(&app, "/modes?format=svg", &body).await;
+    assert!(q.content_type().starts_with("image/svg+xml"));
+    let c = post_json(&app, "/modes?format=csv", &body).await;
+    assert!(c.content_type().starts_with("text/csv"));
+    let text = c.text();
+    let mut lines = text.lines();
+    assert!(
+        lines
+            .next()
+            .unwrap()
+            .starts_with("order,omega_rad_s,frequency_hz,period_s")
+    );
+    assert!(lines.next().unwrap().starts_with("1,"));
+    // Unknown format and unacceptable Accept.
+    post_json(&app, "/modes?format=pdf", &body)
+        .await
+        .problem(400);
+    post_accept(&app, "/modes", "application/pdf", &body)
+        .await
+        .problem(406);
+}
+
+#[tokio::test]
+async fn gzip_when_asked() {
+    let app = app();
+    let req = Request::post("/modes")
+        .header("content-type", "application/json")
+        .header("accept-encoding", "gzip")
+        .body(Body::from(
+            serde_json::to_vec(&example("innoshima-hinged-hinged-n")).unwrap(),
+        ))
+        .unwrap();
+    let a = send(&app, req).await;
+    assert_eq!(a.status, StatusCode::OK);
+    assert_eq!(a.headers.get("content-encoding").unwrap(), "gzip");
+    assert_eq!(&a.body[..2], &[0x1f, 0x8b]);
+}
+
+// ---------------------------------------------------------------------------------------------
+// POST /response and /sweep
+// ---------------------------------------------------------------------------------------------
+
+#[tokio::test]
+async fn response_json_csv_svg() {
+    let app = app();
+    let body = example("innoshima-response");
+    let a = post_json(&app, "/response", &body).await;
+    assert_eq!(a.status, StatusCode::OK, "{}", a.text());
+    let r = a.json();
+    let p = &r["points"][0];
+    for k in [
+        "span",
+        "x",
+        "dynamic_max",
+        "static_max",
+        "amplification",
+        "free_max",
+        "static_exact_max",
+    ] {
+        assert!(p[k].is_number(), "point lacks {k}");
+    }
+    let (d, s, amp) = (
+        p["dynamic_max"].as_f64().unwrap(),
+        p["static_max"].as_f64().unwrap(),
+        p["amplification"].as_f64().unwrap(),
+    );
+    assert!((amp - 100.0 * (d - s) / s).abs() < 1e-9 * amp.abs().max(1.0));
+    assert_eq!(
+        r["time"].as_array().unwrap().len(),
+        p["history"]["dynamic"].as_array().unwrap().len()
+    );
+    let c = post_accept(&app, "/response", "text/csv", &body).await;
+    assert!(c.content_type().starts_with("text/csv"));
+    let text = c.text();
+    assert!(
+        text.lines()
+            .next()
+            .unwrap()
+            .starts_with("time_s,position,phase,p1_span2_x385_dynamic")
+    );
+    assert_eq!(
+        text.lines().count(),
+        r["time"].as_array().unwrap().len() + 1
+    );
+    let s = post_json(&app, "/response?format=svg", &body).await;
+    assert!(s.content_type().starts_with("image/svg+xml"));
+    assert!(s.text().contains("stroke-dasharray"), "no static line");
+}
+
+#[tokio::test]
+async fn response_options_and_train() {
+    let app = app();
+    let mut body = example("innoshima-response");
+    body["damping"] = json!({"ratio": 0.01});
+    body["moments"] = json!(true);
+    body["accelerations"] = json!(true);
+    body["histories"] = json!(false);
+    body["load"] = json!({"axles": [{"offset": 0.0, "force": 1.0}, {"offset": 10.0, "force": 1.0}], "speed": 30.0});
+    let a = post_json(&app, "/response", &body).await;
+    assert_eq!(a.status, StatusCode::OK, "{}", a.text());
+    let r = a.json();
+    assert!(r["points"][0]["moment"]["max"]["value"].is_number());
+    assert!(r["points"][0]["acceleration"]["peak"].is_number());
+    assert!(r["points"][0].get("history").is_none());
+    // A built-in train needs a bridge that states its units.
+    body["load"] = json!({"train": "HSLM-A1", "speed": 50.0});
+    let p = post_json(&app, "/response", &body).await;
+    p.problem(422);
+    assert!(
+        p.pointers().contains(&"/bridge/force_unit".to_string()),
+        "{}",
+        p.text()
+    );
+    body["bridge"]["force_unit"] = json!("tf");
+    let ok = post_json(&app, "/response", &body).await;
+    assert_eq!(ok.status, StatusCode::OK, "{}", ok.text());
+}
+
+#[tokio::test]
+async fn sweep_alpha_speeds_and_study() {
+    let app = app();
+    let body = example("innoshima-sweep-alpha");
+    let a = post_json(&app, "/sweep", &body).await;
+    assert_eq!(a.status, StatusCode::OK, "{}", a.text());
+    let r = a.json();
+    let p = &r["points"][0];
+    assert_eq!(p["alpha"].as_array().unwrap().len(), 161);
+    assert_eq!(p["amplification"][0], 0.0);
+    assert!(r["alpha_definition"].as_str().unwrap().contains("alpha"));
+    let c = post_json(&app, "/sweep?format=csv", &body).await;
+    assert_eq!(c.text().lines().count(), 162);
+    let s = post_accept(&app, "/sweep", "image/svg+xml", &body).await;
+    assert!(s.text().contains("delta"));
+    let mut sp = example("innoshima-sweep-alpha");
+    sp.as_object_mut().unwrap().remove("alpha");
+    sp["speeds"] = json!({"from": 10.0, "to": 50.0, "step": 10.0});
+    let a = post_json(&app, "/sweep", &sp).await;
+    assert_eq!(a.status, StatusCode::OK, "{}", a.text());
+    assert_eq!(
+        a.json()["points"][0]["speed"],
+        json!([10.0, 20.0, 30.0, 40.0, 50.0])
+    );
+    let st = post_json(&app, "/sweep", &example("innoshima-section-study")).await;
+    assert_eq!(st.status, StatusCode::OK, "{}", st.text());
+    let curves = st.json()["study"]["curves"].as_array().unwrap().clone();
+    assert_eq!(curves.len(), 10);
+    let csv = post_json(
+        &app,
+        "/sweep?format=csv",
+        &example("innoshima-section-study"),
+    )
+    .await;
+    assert!(csv.text().starts_with("r,"));
+}
+
+#[tokio::test]
+async fn sweep_errors() {
+    let app = app();
+    let mut body = example("innoshima-sweep-alpha");
+    body["alpha"] = json!({"from": 0.0, "to": 0.4, "step": 0.0});
+    let p = post_json(&app, "/sweep", &body).await;
+    p.problem(422);
+    assert!(
+        p.pointers().contains(&"/alpha/step".to_string()),
+        "{}",
+        p.text()
+    );
+    body["alpha"] = json!({"from": 0.0, "to": 1000.0, "step": 1e-6});
+    let p = post_json(&app, "/sweep", &body).await;
+    p.problem(422);
+    assert!(p.pointers().contains(&"/alpha/step".to_string()));
+    body["speeds"] = json!({"from": 1.0, "to": 2.0, "step": 1.0});
+    let p = post_json(&app, "/sweep", &body).await;
+    p.problem(422);
+    let mut b = example("innoshima-sweep-alpha");
+    b["load"]["speed"] = json!(10.0);
+    let p = post_json(&app, "/sweep", &b).await;
+    p.problem(422);
+    assert!(p.pointers().contains(&"/load/speed".to_string()));
+    let mut b = example("innoshima-sweep-alpha");
+    b["alpha"] = json!({"from": 0.5, "to": 0.1, "step": 0.1});
+    post_json(&app, "/sweep", &b).await.problem(422);
+    let mut b = example("innoshima-sweep-alpha");
+    b["speeds"] = json!({"from": 0.0, "to": 10.0, "step": 1.0});
+    b.as_object_mut().unwrap().remove("alpha");
+    let p = post_json(&app, "/sweep", &b).await;
+    p.problem(422);
+    assert!(p.pointers().contains(&"/speeds/from".to_string()));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Errors
+// ---------------------------------------------------------------------------------------------
+
+#[tokio::test]
+async fn not_found_and_method_not_allowed_are_problems() {
+    let app = app();
+    get(&app, "/nope").await.problem(404);
+    get(&app, "/modes").await.problem(405);
+    send(
+        &app,
+        Request::delete("/healthz").body(Body::empty()).unwrap(),
+    )
+    .await
+    .problem(405);
+}
+
+#[tokio::test]
+async fn malformed_json_wrong_content_type_and_too_large() {
+    let app = app();
+    post_raw(
+        &app,
+        "/modes",
+        "application/json",
+        b"{\"bridge\": ".to_vec(),
+    )
+    .await
+    .problem(400);
+    post_raw(&app, "/modes", "application/json", b"".to_vec())
+        .await
+        .problem(400);
+    post_raw(&app, "/modes", "text/plain", b"{}".to_vec())
+        .await
+        .problem(415);
+    send(
+        &app,
+        Request::post("/modes").body(Body::from("{}")).unwrap(),
+    )
+    .await
+    .problem(415);
+    // Over the default 1 MiB limit.
+    let big = format!("{{\"pad\": \"{}\"}}", "x".repeat(1 << 21));
+    let p = post_raw(&app, "/modes", "application/json", big.into_bytes())
+        .await
+        .problem(413);
+    assert!(p["detail"].as_str().unwrap().contains("1048576"), "{p}");
+    // A small configured limit.
+    let small = router(state(Config {
+        body_limit: 1000,
+        ..Config::default()
+    }));
+    post_json(&small, "/modes", &example("innoshima-hinged-hinged-n"))
+        .await
+        .problem(413);
+}
+
+#[tokio::test]
+async fn validation_lists_every_offending_field() {
+    let app = app();
+    let mut body = example("innoshima-hinged-hinged-n");
+    body["bridge"]["spans"][0]["length"] = json!(-250.0);
+    body["bridge"]["spans"][1]["dead_load"] = json!("heavy");
+    body["bridge"]["spans"][2]
+        .as_object_mut()
+        .unwrap()
+        .remove("area");
+    body["bridge"]["cable"]["colour"] = json!("red");
+    body["theory"]["model"] = json!("fancy");
+    body["max_modes"] = json!(0);
+    let p = post_json(&app, "/modes", &body).await;
+    p.problem(422);
+    let ptrs = p.pointers();
+    for want in [
+        "/bridge/spans/0/length",
+        "/bridge/spans/1/dead_load",
+        "/bridge/spans/2/area",
+        "/bridge/cable/colour",
+        "/theory/model",
+        "/max_modes",
+    ] {
+        assert!(
+            ptrs.contains(&want.to_string()),
+            "{want} missing from {ptrs:?}"
+        );
+    }
+}
+
+#[tokio::test]
+async fn engine_and_cost_limits_are_422_naming_the_limit() {
+    let app = app();
+    let mut body = example("innoshima-hinged-hinged-n");
+    body["max_modes"] = json!(100_000);
+    let p = post_json(&app, "/modes", &body).await;
+    p.problem(422);
+    assert!(p.text().contains("2000"));
+    let mut body = example("innoshima-hinged-hinged-n");
+    body.as_object_mut().unwrap().remove("max_modes");
+    body["max_frequency"] = json!(1e9);
+    let p = post_json(&app, "/modes", &body).await.problem(422);
+    assert_eq!(p["limit"], 2000.0);
+    assert!(p["value"].as_f64().unwrap() > 2000.0);
+    // Neither limit.
+    let mut body = example("innoshima-hinged-hinged-n");
+    body.as_object_mut().unwrap().remove("max_modes");
+    post_json(&app, "/modes", &body).await.problem(422);
+    // Too many shape values.
+    let mut body = example("innoshima-hinged-hinged-n");
+    body["max_modes"] = json!(2000);
+    body["points_per_span"] = json!(1001);
+    let p = post_json(&app, "/modes", &body).await.problem(422);
+    assert!(p["detail"].as_str().unwrap().contains("shape values"));
+    // Moving-load cost: 500 modes x 2001 speeds is over the work limit.
+    let mut body = example("innoshima-sweep-alpha");
+    body["max_modes"] = json!(500);
+    body["alpha"] = json!({"from": 0.0, "to": 0.4, "step": 0.0002});
+    let p = post_json(&app, "/sweep", &body).await;
+    let p = p.problem(422);
+    assert!(p["limit"].as_f64().unwrap() > 0.0, "{p}");
+    assert!(p["value"].as_f64().unwrap() > p["limit"].as_f64().unwrap());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Overload and deadlines
+// ---------------------------------------------------------------------------------------------
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn saturated_pool_sheds_with_503_and_retry_after() {
+    let st = state(Config {
+        workers: 1,
+        queue: 0,
+        ..Config::default()
+    });
+    let app = router(st.clone());
+    let (tx, rx) = std::sync::mpsc::channel::<()>();
+    let st2 = st.clone();
+    let blocker = tokio::spawn(async move {
+        st2.jobs
+            .run("/test", move || {
+                let _ = rx.recv_timeout(Duration::from_secs(20));
+                Ok(())
+            })
+            .await
+    });
+    for _ in 0..2000 {
+        if st.jobs.running() == 1 {
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
+    assert_eq!(st.jobs.running(), 1);
+    let a = post_json(&app, "/modes", &example("innoshima-hinged-hinged-n")).await;
+    a.problem(503);
+    assert!(a.headers.get("retry-after").is_some());
+    // Liveness and metrics still answer; readiness says saturated.
+    assert_eq!(get(&app, "/healthz").await.status, StatusCode::OK);
+    get(&app, "/readyz").await.problem(503);
+    let m = get(&app, "/metrics").await.text();
+    assert!(
+        m.contains("bridge_shed_requests_total{route=\"/modes\"} 1"),
+        "{m}"
+    );
+    assert!(m.contains("bridge_pool_running 1"));
+    tx.send(()).unwrap();
+    blocker.await.unwrap().unwrap();
+    let ok = post_json(&app, "/modes", &example("innoshima-hinged-hinged-n")).await;
+    assert_eq!(ok.status, StatusCode::OK);
+    assert_eq!(get(&app, "/readyz").await.status, StatusCode::OK);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn queued_jobs_wait_and_a_job_past_its_deadline_is_504() {
+    let st = state(Config {
+        workers: 1,
+        queue: 1,
+        deadline: Duration::from_millis(300),
+        ..Config::default()
+    });
+    let app = router(st.clone());
+    let (tx, rx) = std::sync::mpsc::channel::<()>();
+    let st2 = st.clone();
+    let slow = tokio::spawn(async move {
+        st2.jobs
+            .run("/test", move || {
+                let _ = rx.recv_timeout(Duration::from_secs(20));
+                Ok(())
+            })
+            .await
+    });
+    // The slow job itself passes its deadline: 504 problem (and it keeps its worker).
+    let r = slow.await.unwrap();
+    let p = r.unwrap_err();
+    assert_eq!(p.status, StatusCode::GATEWAY_TIMEOUT);
+    // Queued behind the still-running job, a request waits, then passes its deadline too.
+    let a = post_json(&app, "/modes", &example("innoshima-hinged-hinged-n")).await;
+    a.problem(504);
+    tx.send(()).unwrap();
+    for _ in 0..2000 {
+        if st.jobs.running() == 0 {
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
+    let ok = post_json(&app, "/modes", &example("innoshima-hinged-hinged-n")).await;
+    assert_eq!(ok.status, StatusCode::OK, "{}", ok.text());
+}
+
+#[tokio::test]
+async fn shutting_down_refuses_new_jobs() {
+    let st = state(Config::default());
+    let app = router(st.clone());
+    st.jobs.begin_shutdown();
+    get(&app, "/readyz").await.problem(503);
+    let a = post_json(&app, "/modes", &example("innoshima-hinged-hinged-n")).await;
+    a.problem(503);
+    assert_eq!(get(&app, "/healthz").await.status, StatusCode::OK);
+}
+
+#[tokio::test]
+async fn serves_on_a_random_port_and_shuts_down_gracefully() {
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let addr = listener.local_addr().unwrap();
+    let (tx, rx) = tokio::sync::oneshot::channel::<()>();
+    let st = state(Config::default());
+    let server = tokio::spawn(bridge_dynamics::http::serve(listener, st, async move {
+        let _ = rx.await;
+    }));
+    let mut stream = tokio::net::TcpStream::connect(addr).await.unwrap();
+    use tokio::io::{AsyncReadExt, AsyncWriteExt};
+    stream
+        .write_all(b"GET /healthz HTTP/1.1\r\nhost: x\r\nconnection: close\r\n\r\n")
+        .await
+        .unwrap();
+    let mut buf = Vec::new();
+    stream.read_to_end(&mut buf).await.unwrap();
+    let text = String::from_utf8_lossy(&buf);
+    assert!(text.starts_with("HTTP/1.1 200"), "{text}");
+    tx.send(()).unwrap();
+    server.await.unwrap().unwrap();
+}
