@@ -44,6 +44,9 @@ struct Args {
 
 fn main() -> std::io::Result<()> {
     let args = Args::parse();
+    if let Some(url) = &args.probe {
+        std::process::exit(if probe(url) { 0 } else { 1 });
+    }
     let filter = tracing_subscriber::EnvFilter::try_from_default_env()
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
     let builder = tracing_subscriber::fmt().with_env_filter(filter);
