@@ -40,6 +40,39 @@ struct Args {
         default_value = "text"
     )]
     log_format: LogFormat,
+    /// Probe mode for container health checks: GET this http://host:port/path URL, exit 0 on a
+    /// 2xx answer within 3 s, 1 otherwise (no server is started).
+    #[arg(long, value_name = "URL")]
+    probe: Option<String>,
+}
+
+/// A minimal HTTP/1.1 GET over TCP (the runtime image has no curl).
+fn probe(url: &str) -> bool {
+    use std::io::{Read, Write};
+    let Some(rest) = url.strip_prefix("http://") else {
+        return false;
+    };
+    let (hostport, path) = rest
+        .split_once('/')
+        .map_or((rest, "/".to_string()), |(h, p)| (h, format!("/{p}")));
+    let timeout = Duration::from_secs(3);
+    let Some(addr) = std::net::ToSocketAddrs::to_socket_addrs(hostport)
+        .ok()
+        .and_then(|mut a| a.next())
+    else {
+        return false;
+    };
+    let Ok(mut s) = std::net::TcpStream::connect_timeout(&addr, timeout) else {
+        return false;
+    };
+    let _ = s.set_read_timeout(Some(timeout));
+    let _ = s.set_write_timeout(Some(timeout));
+    let req = format!("GET {path} HTTP/1.1\r\nHost: {hostport}\r\nConnection: close\r\n\r\n");
+    if s.write_all(req.as_bytes()).is_err() {
+        return false;
+    }
+    let mut head = [0u8; 12];
+    s.read_exact(&mut head).is_ok() && head.starts_with(b"HTTP/1.1 2")
 }
 
 fn main() -> std::io::Result<()> {
