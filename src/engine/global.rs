@@ -60,6 +60,11 @@ impl SpanShape {
             .max(self.basis.wave.kappa[1].abs());
         (k.sqrt() / 2.0).ceil() as usize + 1
     }
+    /// `int_0^L V dx`.
+    pub fn integral(&self) -> f64 {
+        self.basis.length * (self.basis.integral().dot(&self.coefficients) + self.particular)
+    }
+
     /// Whether two shapes share the same basis (same span, same frequency).
     pub fn same_basis(&self, other: &SpanShape) -> bool {
         self.basis.length == other.basis.length
