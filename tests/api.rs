@@ -576,6 +576,11 @@ async fn engine_and_cost_limits_are_422_naming_the_limit() {
     let p = p.problem(422);
     assert!(p["limit"].as_f64().unwrap() > 0.0, "{p}");
     assert!(p["value"].as_f64().unwrap() > p["limit"].as_f64().unwrap());
+    // The sweep's total work (60 modes x 161 alphas, about 12 s on 2 cores) is refused up front.
+    let mut body = example("innoshima-sweep-alpha");
+    body["max_modes"] = json!(60);
+    let p = post_json(&app, "/sweep", &body).await.problem(422);
+    assert!(p["detail"].as_str().unwrap().contains("work"), "{p}");
 }
 
 // ---------------------------------------------------------------------------------------------

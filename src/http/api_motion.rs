@@ -315,8 +315,8 @@ pub struct RangeDto {
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct StudyDto {
-    /// Values of `r` [-], each > 0 (the paper: 0.002 to 0.05).
-    #[schema(min_items = 1, max_items = 200)]
+    /// Values of `r` [-], each > 0 (the paper: 0.002 to 0.05); at most 100.
+    #[schema(min_items = 1, max_items = 100)]
     pub r_values: Vec<f64>,
     /// `pi = k G / E` [-], > 0 (the paper: 0.1, 0.2, 0.4).
     #[schema(exclusive_minimum = 0.0, example = 0.2)]

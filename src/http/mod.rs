@@ -51,6 +51,8 @@ pub struct Config {
     pub max_speeds: usize,
     /// Largest moving-load work estimate (modes x axles x speeds x samples) one request may need.
     pub cost_limit: u64,
+    /// Largest total work of one sweep (see `motion::sweep_work`), summed over its speeds.
+    pub sweep_work_limit: u64,
 }
 
 impl Default for Config {
@@ -66,6 +68,7 @@ impl Default for Config {
             max_response_modes: 500,
             max_speeds: 2001,
             cost_limit: crate::engine::response::DEFAULT_COST_LIMIT,
+            sweep_work_limit: 200_000_000,
         }
     }
 }

@@ -709,6 +709,21 @@ fn sweep_job(
         },
         (None, None) => return Err(Problem::internal("sweep without a grid")),
     };
+    let work = sweep_work(bridge, &modes, &moving, points.len(), &grid)?;
+    tracing::debug!(work, "sweep work estimate");
+    if work > limits.sweep_work_limit as f64 {
+        return Err(Problem::over_limit(
+            format!(
+                "the sweep's estimated work of {work:.3e} (modes x time samples x (axles + points), summed \
+                 over the speeds) exceeds the server's limit of {:.3e}; use fewer modes or speeds, or \
+                 higher speeds",
+                limits.sweep_work_limit as f64
+            ),
+            None,
+            limits.sweep_work_limit as f64,
+            work,
+        ));
+    }
     let options = ResponseOptions {
         damping: damping_of(&req.damping),
         histories: false,
@@ -743,6 +758,34 @@ fn sweep_job(
         warnings: bridge.warnings().to_vec(),
     };
     finish_sweep(&dto, bridge, format)
+}
+
+/// Work of a sweep, summed over its speeds: per speed, the time samples the maximum search needs
+/// (12 per period of the highest mode over the forced phase and the default free window of three
+/// fundamental periods, at least the default history samples) times modes times (axles + points).
+/// The engine checks each speed against its cost limit; this bounds the whole request.
+fn sweep_work(
+    bridge: &Bridge,
+    modes: &[engine::Mode],
+    load: &MovingLoad,
+    points: usize,
+    grid: &sweep::SpeedGrid,
+) -> Result<f64, Problem> {
+    let omega_1 = modes.iter().map(|m| m.omega).fold(f64::INFINITY, f64::min);
+    let f_max = modes.iter().map(|m| m.omega).fold(0.0, f64::max) / (2.0 * std::f64::consts::PI);
+    let (speeds, _, _, _) =
+        sweep::grid_speeds(bridge, &crate::model::Theory::default(), modes, grid)
+            .map_err(response_error)?;
+    let length = bridge.total_length() + load.length();
+    let window = 3.0 * 2.0 * std::f64::consts::PI / omega_1;
+    let per_sample = modes.len() as f64 * (load.axles.len() + points) as f64;
+    let mut total = 0.0;
+    for v in speeds.iter().filter(|v| **v > 0.0) {
+        let nf = (length / v * f_max * 12.0).clamp(resp::DEFAULT_SAMPLES as f64, 200_000.0);
+        let nw = (window * f_max * 12.0).clamp(resp::DEFAULT_FREE_SAMPLES as f64, 200_000.0);
+        total += (nf + nw) * per_sample;
+    }
+    Ok(total)
 }
 
 fn study_job(
