@@ -188,6 +188,8 @@ pub fn element_matrices(sec: &Section, h: f64) -> ElementMatrices {
 #[derive(Debug, Clone)]
 pub struct SpanMesh {
     pub length: f64,
+    /// Translational mass per length `w / g`.
+    pub rho: f64,
     pub elements: usize,
     /// `eta` DOF per node (`None` at the supports).
     pub eta: Vec<Option<usize>>,
@@ -285,6 +287,7 @@ impl FeModel {
             shared_theta = theta.last().copied();
             spans.push(SpanMesh {
                 length: bridge.spans()[i].length,
+                rho: bridge.mass_per_length(i),
                 elements: ne,
                 eta,
                 theta,
@@ -342,13 +345,19 @@ impl FeModel {
 
     /// Round-off floor of the eigenvalue `lambda`, relative: the first-order perturbation
     /// `eps |phi|^T |K| |phi| / lambda` of an `M`-normalised smooth mode is dominated by the
-    /// deflection DOFs, bounded by `eps max_i (K_ii / M_ii) / lambda` over them.
+    /// deflection DOFs, whose amplitude the translational mass sets (`phi_i^2 ~ 1 / (rho h)`),
+    /// so it is bounded by `eps max_i (K_ii / (rho h)_i) / lambda` over them.
     pub fn roundoff_floor(&self, lambda: f64) -> f64 {
         let ratio = self
             .spans
             .iter()
-            .flat_map(|s| s.eta.iter().flatten())
-            .map(|&i| self.k[i][0] / self.m[i][0])
+            .flat_map(|s| {
+                s.eta
+                    .iter()
+                    .flatten()
+                    .map(move |&i| (i, s.rho * s.length / s.elements as f64))
+            })
+            .map(|(i, rho_h)| self.k[i][0] / rho_h)
             .fold(0.0, f64::max);
         f64::EPSILON * ratio / lambda
     }
@@ -471,7 +480,8 @@ impl FeModel {
             .iter()
             .filter(|&&e| e < 0.0)
             .count();
-        neg + neg_s - nh
+        // In exact arithmetic neg + neg_s >= nH; rounding next to an eigenvalue of A can break it.
+        (neg + neg_s).saturating_sub(nh)
     }
 
     /// The `k`-th eigenvalue `omega^2` (1-based) by bisection on the inertia count.
