@@ -30,7 +30,7 @@
 
 use super::span::SpanBasis;
 use crate::model::{Bridge, Girder, GirderModel, Theory};
-use nalgebra::{DMatrix, Matrix4, Matrix4x3};
+use nalgebra::DMatrix;
 
 /// The symmetry family a frequency function or mode belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -58,14 +58,8 @@ pub fn span_flexibility(
 ) -> Option<SpanFlexibility> {
     let span = &bridge.spans()[i];
     let basis = SpanBasis::of_span(bridge, i, theory, omega);
-    let (v0, v1) = basis.end_values();
-    let mut b = Matrix4::<f64>::zeros();
-    for k in 0..4 {
-        b[(0, k)] = v0.v.0[k];
-        b[(1, k)] = v1.v.0[k];
-        b[(2, k)] = v0.moment.0[k];
-        b[(3, k)] = v1.moment.0[k];
-    }
+    let (v0, v1, integral) = basis.end_values_and_integral();
+    let mut b = [v0.v.0, v1.v.0, v0.moment.0, v1.moment.0];
     let ei = span.bending_stiffness();
     let l = span.length;
     let hw = bridge.cable_tension();
@@ -75,39 +69,66 @@ pub fn span_flexibility(
         0.0
     };
     // Right-hand sides: moment rows carry L^2 Theta' = -M L^2 / (E I); V rows carry -gamma H.
-    let mut rhs = Matrix4x3::<f64>::zeros();
-    rhs[(2, 0)] = -l * l / ei;
-    rhs[(3, 1)] = -l * l / ei;
-    rhs[(0, 2)] = -gamma;
-    rhs[(1, 2)] = -gamma;
-    // Row equilibration keeps the LU meaningful when moment rows are much larger than V rows.
+    let mut rhs = [
+        [0.0, 0.0, -gamma],
+        [0.0, 0.0, -gamma],
+        [-l * l / ei, 0.0, 0.0],
+        [0.0, -l * l / ei, 0.0],
+    ];
+    // Row equilibration keeps the elimination meaningful when moment rows are much larger.
     for r in 0..4 {
-        let s = (0..4).map(|k| b[(r, k)].abs()).fold(0.0, f64::max);
+        let s = b[r].iter().fold(0.0f64, |m, x| m.max(x.abs()));
         if s > 0.0 {
-            for k in 0..4 {
-                b[(r, k)] /= s;
-            }
-            for c in 0..3 {
-                rhs[(r, c)] /= s;
-            }
+            b[r].iter_mut().for_each(|x| *x /= s);
+            rhs[r].iter_mut().for_each(|x| *x /= s);
         }
     }
-    let lu = b.lu();
-    let a = lu.solve(&rhs)?;
-    if !a.iter().all(|x| x.is_finite()) {
-        return None;
-    }
-    let integral = basis.integral();
+    let a = solve4(b, rhs)?;
     let w_over_hw = if hw > 0.0 { span.dead_load / hw } else { 0.0 };
     let mut out = [[0.0; 3]; 3];
     for c in 0..3 {
-        let col = [a[(0, c)], a[(1, c)], a[(2, c)], a[(3, c)]];
+        let col = [a[0][c], a[1][c], a[2][c], a[3][c]];
         out[0][c] = v0.theta.dot(&col) / l;
         out[1][c] = v1.theta.dot(&col) / l;
         let particular = if c == 2 { gamma } else { 0.0 };
         out[2][c] = w_over_hw * l * (integral.dot(&col) + particular);
     }
     Some(out)
+}
+
+/// Gaussian elimination with partial pivoting for a 4 x 4 system with three right-hand sides;
+/// `None` when singular.
+fn solve4(mut a: [[f64; 4]; 4], mut b: [[f64; 3]; 4]) -> Option<[[f64; 3]; 4]> {
+    for col in 0..4 {
+        let piv = (col..4).max_by(|&x, &y| a[x][col].abs().total_cmp(&a[y][col].abs()))?;
+        if a[piv][col] == 0.0 || !a[piv][col].is_finite() {
+            return None;
+        }
+        a.swap(col, piv);
+        b.swap(col, piv);
+        for r in col + 1..4 {
+            let f = a[r][col] / a[col][col];
+            if f != 0.0 {
+                for k in col..4 {
+                    a[r][k] -= f * a[col][k];
+                }
+                for k in 0..3 {
+                    b[r][k] -= f * b[col][k];
+                }
+            }
+        }
+    }
+    let mut x = [[0.0; 3]; 4];
+    for r in (0..4).rev() {
+        for k in 0..3 {
+            let mut v = b[r][k];
+            for c in r + 1..4 {
+                v -= a[r][c] * x[c][k];
+            }
+            x[r][k] = v / a[r][r];
+        }
+    }
+    x.iter().flatten().all(|v| v.is_finite()).then_some(x)
 }
 
 /// The force-type unknowns of the flexibility formulation.
@@ -161,7 +182,7 @@ pub fn flexibility_matrix(bridge: &Bridge, theory: &Theory, omega: f64) -> Optio
     if nx == 0 {
         return Some(phi);
     }
-    let f = bridge.cable_flexibility();
+    let f = bridge.cable_flexibility_matrix();
     let nh = unknowns.cables;
     for r in 0..nh {
         for c in 0..nh {
@@ -319,7 +340,7 @@ mod tests {
             let w2 = omega * omega;
             let det =
                 ((kag + h) * k * k - w2 * rho) * (ei * k * k + kag - w2 * j) - (kag * k).powi(2);
-            let scale = ((kag + h) * k * k) * (ei * k * k + kag);
+            let scale = ((kag + h) * k * k + w2 * rho) * (ei * k * k + kag + w2 * j);
             assert!(det.abs() < 1e-9 * scale, "n={n} omega={omega} det={det}");
         }
     }

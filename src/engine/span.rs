@@ -288,7 +288,14 @@ impl SpanBasis {
 
     /// Values at both ends, `(values(0), values(1))`, with one transcendental call per pair.
     pub fn end_values(&self) -> (BasisValues, BasisValues) {
+        let (a, b, _) = self.end_values_and_integral();
+        (a, b)
+    }
+
+    /// [`Self::end_values`] and [`Self::integral`] together.
+    pub fn end_values_and_integral(&self) -> (BasisValues, BasisValues, BasisRow) {
         let (mut a, mut b) = (BasisValues::default(), BasisValues::default());
+        let mut integral = BasisRow::default();
         for j in 0..2 {
             let k = self.wave.kappa[j];
             let g = self.slope[j];
@@ -296,6 +303,13 @@ impl SpanBasis {
             match self.kinds[j] {
                 PairKind::Entire => {
                     let (c, s) = c_and_s(k);
+                    integral.0[p] = s;
+                    // C(1) - 1 cancels for small kappa: use the stable form there.
+                    integral.0[q] = if k.abs() < 0.25 {
+                        k * c_minus_one_over_kappa(k, 1.0)
+                    } else {
+                        c - 1.0
+                    };
                     a.v.0[p] = 1.0;
                     a.theta.0[q] = g;
                     a.moment.0[p] = g;
@@ -309,6 +323,9 @@ impl SpanBasis {
                 PairKind::Exponential => {
                     let lam = k.sqrt();
                     let e = (-lam).exp();
+                    let ie = (1.0 - e) / lam;
+                    integral.0[p] = ie;
+                    integral.0[q] = ie;
                     for (vals, e0, e1) in [(&mut a, 1.0, e), (&mut b, e, 1.0)] {
                         vals.v.0[p] = e0;
                         vals.theta.0[p] = -g / lam * e0;
@@ -320,7 +337,7 @@ impl SpanBasis {
                 }
             }
         }
-        (a, b)
+        (a, b, integral)
     }
 
     /// Only the deflection row at `xi` (cheaper than [`Self::values`]).
@@ -677,6 +694,14 @@ mod tests {
         for omega in [0.3, 5.0, 53.1, 80.0] {
             let b = SpanBasis::new(&span(), 9.81, 19806.0, &Theory::default(), omega);
             let (a, e) = b.end_values();
+            let (_, _, integral) = b.end_values_and_integral();
+            for k in 0..4 {
+                let slow = b.integral().0[k];
+                assert!(
+                    (integral.0[k] - slow).abs() <= 1e-13 * slow.abs().max(1.0),
+                    "{omega} integral {k}"
+                );
+            }
             for (fast, slow) in [(a, b.values(0.0)), (e, b.values(1.0))] {
                 for k in 0..4 {
                     for (x, y) in [

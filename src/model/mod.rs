@@ -226,6 +226,8 @@ pub struct Bridge {
     towers: Vec<Tower>,
     warnings: Vec<String>,
     symmetric: bool,
+    /// Cached Eqs. (6)-(9) flexibility, row-major.
+    flexibility: Vec<f64>,
 }
 
 impl Bridge {
@@ -307,6 +309,15 @@ impl Bridge {
     /// Eq. (6)-(9): the cable flexibility matrix `F` (nH x nH, row-major) such that the cable
     /// equations read `F h = (w_i / H_w) int eta_i dx` summed over the spans each unknown acts on.
     pub fn cable_flexibility(&self) -> Vec<f64> {
+        self.flexibility.clone()
+    }
+
+    /// [`Self::cable_flexibility`] without a copy.
+    pub fn cable_flexibility_matrix(&self) -> &[f64] {
+        &self.flexibility
+    }
+
+    pub(super) fn compute_cable_flexibility(&self) -> Vec<f64> {
         let Some(cable) = &self.cable else {
             return Vec::new();
         };
@@ -337,6 +348,7 @@ impl Bridge {
 
     /// The same bridge with another girder type.
     pub fn with_girder(&self, girder: Girder) -> Bridge {
+        // The cable flexibility does not depend on the girder.
         Bridge {
             girder,
             ..self.clone()

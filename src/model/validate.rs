@@ -206,8 +206,10 @@ pub(super) fn build(input: BridgeInput) -> Result<Bridge, ValidationErrors> {
         towers,
         warnings,
         symmetric: false,
+        flexibility: Vec::new(),
     };
     bridge.symmetric = is_mirror_symmetric(&bridge);
+    bridge.flexibility = bridge.compute_cable_flexibility();
     Ok(bridge)
 }
 
