@@ -36,7 +36,8 @@ pub struct Panel {
 const COLORS: [&str; 6] = [
     "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf",
 ];
-const PANEL_W: f64 = 560.0;
+const PANEL_W_GRID: f64 = 560.0;
+const PANEL_W_SINGLE: f64 = 900.0;
 const PANEL_H: f64 = 220.0;
 const MARGIN_L: f64 = 70.0;
 const MARGIN_R: f64 = 20.0;
@@ -74,14 +75,26 @@ fn fmt_tick(v: f64, step: f64) -> String {
     if v.abs() < step * 1e-9 {
         return "0".to_string();
     }
-    if step >= 1.0 && v.abs() < 1e6 {
+    if !(1e-3..1e5).contains(&step) {
+        // One notation for the whole axis.
+        return format!("{v:.1e}");
+    }
+    if step >= 1.0 {
         format!("{v:.0}")
-    } else if v.abs() >= 1e-3 && v.abs() < 1e6 {
+    } else {
         let digits = (-step.log10().floor()).max(0.0) as usize;
         format!("{v:.digits$}")
-    } else {
-        format!("{v:.2e}")
     }
+}
+
+/// Shortens a label to about `chars` characters.
+fn fit(s: &str, chars: usize) -> String {
+    if s.chars().count() <= chars {
+        return s.to_string();
+    }
+    let mut t: String = s.chars().take(chars.saturating_sub(1)).collect();
+    t.push('\u{2026}');
+    t
 }
 
 fn bounds(panel: &Panel) -> (f64, f64, f64, f64) {
@@ -114,9 +127,9 @@ fn bounds(panel: &Panel) -> (f64, f64, f64, f64) {
     (x0, x1, y0 - pad, y1 + pad)
 }
 
-fn draw_panel(out: &mut String, p: &Panel, ox: f64, oy: f64) {
+fn draw_panel(out: &mut String, p: &Panel, ox: f64, oy: f64, panel_w: f64) {
     let (x0, x1, y0, y1) = bounds(p);
-    let w = PANEL_W - MARGIN_L - MARGIN_R;
+    let w = panel_w - MARGIN_L - MARGIN_R;
     let h = PANEL_H - MARGIN_T - MARGIN_B;
     let px = |x: f64| ox + MARGIN_L + (x - x0) / (x1 - x0) * w;
     let py = |y: f64| {
@@ -132,7 +145,7 @@ fn draw_panel(out: &mut String, p: &Panel, ox: f64, oy: f64) {
         r#"<text x="{:.1}" y="{:.1}" font-size="13" font-weight="bold">{}</text>"#,
         ox + MARGIN_L,
         oy + 18.0,
-        escape(&p.title)
+        escape(&fit(&p.title, (w / 7.5) as usize))
     );
     let _ = writeln!(
         out,
@@ -215,6 +228,12 @@ fn draw_panel(out: &mut String, p: &Panel, ox: f64, oy: f64) {
             let ly = oy + MARGIN_T + 14.0 + 14.0 * k as f64;
             let _ = writeln!(
                 out,
+                r#"<rect x="{:.1}" y="{:.1}" width="146" height="14" fill="white" fill-opacity="0.85"/>"#,
+                lx - 3.0,
+                ly - 8.0
+            );
+            let _ = writeln!(
+                out,
                 r#"<line x1="{lx:.1}" y1="{ly:.1}" x2="{:.1}" y2="{ly:.1}" stroke="{color}" stroke-width="1.5"{dash}/><text x="{:.1}" y="{:.1}" font-size="10">{}</text>"#,
                 lx + 20.0,
                 lx + 24.0,
@@ -227,7 +246,7 @@ fn draw_panel(out: &mut String, p: &Panel, ox: f64, oy: f64) {
         out,
         r#"<text x="{:.1}" y="{:.1}" font-size="11" text-anchor="middle">{}</text>"#,
         ox + MARGIN_L + w / 2.0,
-        oy + PANEL_H - 8.0,
+        oy + PANEL_H - 12.0,
         escape(&p.x_label)
     );
     let _ = writeln!(
@@ -243,7 +262,12 @@ fn draw_panel(out: &mut String, p: &Panel, ox: f64, oy: f64) {
 pub fn figure(title: &str, panels: &[Panel], cols: usize) -> String {
     let cols = cols.max(1).min(panels.len().max(1));
     let rows = panels.len().div_ceil(cols).max(1);
-    let width = PANEL_W * cols as f64;
+    let panel_w = if cols == 1 {
+        PANEL_W_SINGLE
+    } else {
+        PANEL_W_GRID
+    };
+    let width = panel_w * cols as f64;
     let height = 40.0 + PANEL_H * rows as f64;
     let mut out = String::new();
     let _ = writeln!(
@@ -253,12 +277,12 @@ pub fn figure(title: &str, panels: &[Panel], cols: usize) -> String {
 <rect width="100%" height="100%" fill="white"/>
 <text x="{:.1}" y="26" font-size="16" font-weight="bold" text-anchor="middle">{}</text>"#,
         width / 2.0,
-        escape(title)
+        escape(&fit(title, (width / 9.5) as usize))
     );
     for (i, p) in panels.iter().enumerate() {
-        let ox = PANEL_W * (i % cols) as f64;
+        let ox = panel_w * (i % cols) as f64;
         let oy = 40.0 + PANEL_H * (i / cols) as f64;
-        draw_panel(&mut out, p, ox, oy);
+        draw_panel(&mut out, p, ox, oy, panel_w);
     }
     out.push_str("</svg>\n");
     out
