@@ -125,9 +125,8 @@ fn bernoulli_euler_simply_supported_spans() {
         span(80.0, 9.0, 2e7, 20.0, 1e5),
     ];
     for theory in [exact(false, false), paper(false, false)] {
-        for k in 0..spans.len() {
-            let one = beam(Girder::Hinged, vec![spans[k]], 9.81);
-            let s = &spans[k];
+        for (k, s) in spans.iter().enumerate() {
+            let one = beam(Girder::Hinged, vec![*s], 9.81);
             let want: Vec<f64> = (1..=12)
                 .map(|n| {
                     (n as f64 * PI / s.length).powi(2)

@@ -326,8 +326,8 @@ proptest! {
         let top = omegas[k - 1];
         // Frequencies: each mode on three nested meshes resolving its own waves (16, 32, 64
         // elements per half wave), so that low modes stay far above the FE round-off floor.
-        for j in 0..k {
-            let m1 = mesh(&bridge, &theory, 1.2 * omegas[j], 16.0);
+        for (j, &omega_j) in omegas.iter().enumerate().take(k) {
+            let m1 = mesh(&bridge, &theory, 1.2 * omega_j, 16.0);
             let w: Vec<f64> = [1, 2, 4]
                 .iter()
                 .map(|f| {
@@ -338,18 +338,18 @@ proptest! {
             let finest: Vec<usize> = m1.iter().map(|e| 4 * e).collect();
             let floor = FeModel::new(&bridge, &theory, &finest).roundoff_floor(w[2] * w[2]);
             // Upper bounds, decreasing under (nested) refinement.
-            prop_assert!(w[2] >= omegas[j] * (1.0 - floor), "mode {}: FE {:?} below engine {} (mesh {:?})", j + 1, w, omegas[j], finest);
+            prop_assert!(w[2] >= omega_j * (1.0 - floor), "mode {}: FE {:?} below engine {} (mesh {:?})", j + 1, w, omega_j, finest);
             prop_assert!(w[0] >= w[1] * (1.0 - floor) && w[1] >= w[2] * (1.0 - floor), "mode {}: FE not monotone {:?}", j + 1, w);
             // Richardson estimate of the finest error with the observed rate (kept within
             // [0.5, 4], the element's asymptotic rates being 2 and 4), times 2 for
             // pre-asymptotic meshes.
             let (d1, d2) = (w[0] - w[1], w[1] - w[2]);
             let p = if d2 > 0.0 && d1 > 0.0 { (d1 / d2).log2().clamp(0.5, 4.0) } else { 0.5 };
-            let est = 2.0 * d2.abs() / (2f64.powf(p) - 1.0) / omegas[j] + floor;
+            let est = 2.0 * d2.abs() / (2f64.powf(p) - 1.0) / omega_j + floor;
             prop_assert!(
-                rel(w[2], omegas[j]) <= est,
+                rel(w[2], omega_j) <= est,
                 "mode {}: engine {} FE {:?} (finest mesh {:?}): error {:.3e} > estimate {:.3e} (rate {:.2})",
-                j + 1, omegas[j], w, finest, rel(w[2], omegas[j]), est, p
+                j + 1, omega_j, w, finest, rel(w[2], omega_j), est, p
             );
         }
         // Counts: one mesh pair for the top mode; FE error estimates of every mode on it.

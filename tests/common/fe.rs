@@ -7,8 +7,8 @@
 //!     the exact Timoshenko stiffness, so it does not lock for any `phi = 12 E I / (k A G h^2)`.
 //!   - Shear off: the Hermite-cubic Bernoulli-Euler element (`theta = eta'`, no shear energy); the
 //!     same construction with `phi = 0` gives exactly the Hermite functions.
-//!   Consistent mass: translational `w / g` and rotary `J = w I / (g A)` (rotary off: `J = 0`).
-//!   Geometric stiffness of the cable tension: `(1/2) int H_w eta'^2 dx`.
+//!     Consistent mass: translational `w / g` and rotary `J = w I / (g A)` (rotary off: `J = 0`).
+//!     Geometric stiffness of the cable tension: `(1/2) int H_w eta'^2 dx`.
 //! * Supports: `eta = 0` at every tower and at both anchorages; hinged girder: separate slope DOFs
 //!   either side of a tower; continuous girder: one shared slope DOF.
 //! * Cable: energy `(1/2) h^T F h` with `F h = B q`, `(B q)_c = sum over the spans of unknown c of
@@ -321,8 +321,8 @@ impl FeModel {
                     if let Some(c) = cable {
                         b[(c, ga)] += w_over_hw * em.load[a];
                     }
-                    for bb in 0..4 {
-                        let Some(gb) = dofs[bb] else { continue };
+                    for (bb, gdof) in dofs.iter().enumerate() {
+                        let Some(gb) = *gdof else { continue };
                         if gb <= ga {
                             let d = ga - gb;
                             assert!(d <= BW, "bandwidth");
