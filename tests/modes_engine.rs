@@ -368,3 +368,76 @@ fn frequency_limit_and_count_limit_agree_and_never_split_groups() {
     let cut = solve(&b, GirderModel::Paper, pair_at + 1);
     assert_eq!(cut.modes.len(), pair_at + 2);
 }
+
+/// A continuous girder whose span 2 has a simply supported frequency (a pole of the flexibility)
+/// close to, but not at, a true root: an earlier root search returned the pole and lost the
+/// root. Reference values from the independent finite-element model of tests/common/fe.rs
+/// (converged to ~1e-7).
+#[test]
+fn regression_root_next_to_a_pole_is_not_the_pole() {
+    use bridge_dynamics::model::{BridgeInput, CableInput, CableSegmentInput, Span};
+    let span = |length, dead_load, moment_of_inertia, area, shear_coefficient| Span {
+        length,
+        dead_load,
+        youngs_modulus: 2.1e7,
+        shear_modulus: 8.1e6,
+        moment_of_inertia,
+        area,
+        shear_coefficient,
+    };
+    let seg = |lc| CableSegmentInput {
+        sag: None,
+        chord_slope: None,
+        virtual_length: Some(lc),
+    };
+    let b = Bridge::new(BridgeInput {
+        name: None,
+        units: None,
+        force_unit: None,
+        gravity: 9.81,
+        girder: Girder::Continuous,
+        spans: vec![
+            span(905.6134, 20.45831, 4.325097, 0.0564893, 0.3981658),
+            span(867.5842, 28.49790, 2.155318, 0.0510538, 0.7045291),
+            span(320.5207, 7.461612, 3.041823, 0.0673579, 0.4024708),
+        ],
+        cable: Some(CableInput {
+            horizontal_tension: 15452.70,
+            youngs_modulus: 2.0e7,
+            area: 1.118937e7 / 2.0e7,
+            connection: Connection::Roller,
+            segments: Some(vec![seg(970.2773), seg(867.5842), seg(345.2067)]),
+        }),
+        towers: None,
+    })
+    .unwrap();
+    let limit = ModeLimit {
+        max_modes: Some(8),
+        max_omega: None,
+    };
+    let be = natural_modes(&b, Theory::bernoulli_euler(), limit).unwrap();
+    assert!(
+        (be.modes[2].omega / 0.7053051 - 1.0).abs() < 1e-6,
+        "{}",
+        be.modes[2].omega
+    );
+    let exact = Theory {
+        model: GirderModel::Exact,
+        ..Theory::default()
+    };
+    let ts = natural_modes(&b, exact, limit).unwrap();
+    // The FE reference is given to 5 digits.
+    assert!(
+        (ts.modes[3].omega / 0.94611 - 1.0).abs() < 1e-5,
+        "{}",
+        ts.modes[3].omega
+    );
+    for m in be.modes.iter().chain(&ts.modes) {
+        assert!(
+            m.residual < 1e-9,
+            "mode {} residual {}",
+            m.order,
+            m.residual
+        );
+    }
+}

@@ -106,14 +106,15 @@ fn solve4(mut a: [[f64; 4]; 4], mut b: [[f64; 3]; 4]) -> Option<[[f64; 3]; 4]> {
         }
         a.swap(col, piv);
         b.swap(col, piv);
+        let (pivot_row, pivot_rhs) = (a[col], b[col]);
         for r in col + 1..4 {
-            let f = a[r][col] / a[col][col];
+            let f = a[r][col] / pivot_row[col];
             if f != 0.0 {
-                for k in col..4 {
-                    a[r][k] -= f * a[col][k];
+                for (x, p) in a[r].iter_mut().zip(pivot_row).skip(col) {
+                    *x -= f * p;
                 }
-                for k in 0..3 {
-                    b[r][k] -= f * b[col][k];
+                for (x, p) in b[r].iter_mut().zip(pivot_rhs) {
+                    *x -= f * p;
                 }
             }
         }

@@ -116,6 +116,9 @@ impl SpanShape {
     }
 }
 
+/// A mode as the null space yields it: its span shapes and its cable forces `H_p`.
+pub type ModeVector = (Vec<SpanShape>, Vec<f64>);
+
 /// The global system at one frequency.
 pub struct GlobalSystem {
     bases: Vec<SpanBasis>,
@@ -197,7 +200,7 @@ impl GlobalSystem {
         }
         // Cable equations: F h - sum (w_i / H_w) int V_i dx = 0.
         if nh > 0 {
-            let f = bridge.cable_flexibility();
+            let f = bridge.cable_flexibility_matrix();
             for c in 0..nh {
                 for d in 0..nh {
                     m[(row + c, 4 * n + d)] += f[c * nh + d];
@@ -292,11 +295,7 @@ impl GlobalSystem {
 
     /// The `dim` right singular vectors of the smallest singular values, as shapes and cable
     /// forces, with the ratio of the largest of those singular values to the largest overall.
-    pub fn null_space(
-        &self,
-        bridge: &Bridge,
-        dim: usize,
-    ) -> (Vec<(Vec<SpanShape>, Vec<f64>)>, f64) {
+    pub fn null_space(&self, bridge: &Bridge, dim: usize) -> (Vec<ModeVector>, f64) {
         let n = self.bases.len();
         let (vectors, residual) = if dim == 1 {
             self.inverse_iteration()
@@ -405,17 +404,16 @@ fn weighted_product_quadrature(
 ) -> f64 {
     let n = a.len();
     let mut total = 0.0;
-    for i in 0..n {
-        let s = &bridge.spans()[i];
+    for (i, (s, shape)) in bridge.spans().iter().zip(a).enumerate() {
         let j = if mirrored { n - 1 - i } else { i };
         let rot = if theory.rotary_inertia {
             s.moment_of_inertia / s.area
         } else {
             0.0
         };
-        let panels = a[i].panels().max(b[j].panels());
+        let panels = shape.panels().max(b[j].panels());
         let integral = quadrature::integrate(panels, |xi| {
-            let (va, ta, _) = a[i].fields(xi);
+            let (va, ta, _) = shape.fields(xi);
             let (vb, tb) = if mirrored {
                 let (v, t, _) = b[j].fields(1.0 - xi);
                 (v, -t)

@@ -9,7 +9,7 @@
 //! jump of the count across the pole and are returned with their multiplicity.
 
 use super::frequency::{Symmetry, Unknowns, flexibility_matrix, simply_supported_frequencies};
-use super::global::{GlobalSystem, SpanShape, mass_product, mirror_product};
+use super::global::{GlobalSystem, ModeVector, SpanShape, mass_product, mirror_product};
 use crate::model::{Bridge, GirderModel, Theory};
 use nalgebra::DMatrix;
 
@@ -126,6 +126,12 @@ pub struct Spectrum {
     /// Counting method, for the record.
     pub count_method: &'static str,
 }
+
+/// A window `(low, high)` around a cluster of poles `(omega, multiplicity)`.
+type PoleWindow = (f64, f64, Vec<(f64, usize)>);
+
+/// Roots with their family index, and the family counts that prove them complete.
+type RootList = (Vec<(f64, usize)>, Vec<FamilyCount>);
 
 struct Family {
     symmetry: Symmetry,
@@ -349,7 +355,7 @@ impl<'a> Solver<'a> {
             });
         }
         // Poles closer than two windows form one cluster with one window around it.
-        let mut clusters: Vec<(f64, f64, Vec<(f64, usize)>)> = Vec::new();
+        let mut clusters: Vec<PoleWindow> = Vec::new();
         for &(p, mult) in poles
             .iter()
             .filter(|p| p.0 * (1.0 - POLE_OFFSET) < omega_hi)
@@ -424,12 +430,12 @@ impl<'a> Solver<'a> {
             for k in 1..=steps {
                 let b = lo + (hi - lo) * k as f64 / steps as f64;
                 let fb = det(b);
-                if fa * fb < 0.0 {
-                    if let Some(r) = brent(det, a, b, fa, fb, ROOT_TOLERANCE) {
-                        if found.iter().all(|&x| (x - r).abs() > 1e-12 * r) && found.len() < m {
-                            found.push(r);
-                        }
-                    }
+                if fa * fb < 0.0
+                    && let Some(r) = brent(det, a, b, fa, fb, ROOT_TOLERANCE)
+                    && found.iter().all(|&x| (x - r).abs() > 1e-12 * r)
+                    && found.len() < m
+                {
+                    found.push(r);
                 }
                 a = b;
                 fa = fb;
@@ -488,10 +494,12 @@ impl<'a> Solver<'a> {
         na: usize,
     ) -> Result<f64, ModesError> {
         let (fa, fb) = (self.det(f, a), self.det(f, b));
-        if fa.is_finite() && fb.is_finite() && fa * fb < 0.0 {
-            if let Some(r) = brent(|w| self.det(f, w), a, b, fa, fb, ROOT_TOLERANCE) {
-                return Ok(r);
-            }
+        if fa.is_finite()
+            && fb.is_finite()
+            && fa * fb < 0.0
+            && let Some(r) = brent(|w| self.det(f, w), a, b, fa, fb, ROOT_TOLERANCE)
+        {
+            return Ok(r);
         }
         let (mut lo, mut hi) = (a, b);
         while hi - lo > 4.0 * ROOT_TOLERANCE * hi {
@@ -538,11 +546,7 @@ impl<'a> Solver<'a> {
     }
 
     /// Roots within the limit, with family index, and the family counts.
-    #[allow(clippy::type_complexity)]
-    fn root_list(
-        &self,
-        limit: ModeLimit,
-    ) -> Result<(Vec<(f64, usize)>, Vec<FamilyCount>), ModesError> {
+    fn root_list(&self, limit: ModeLimit) -> Result<RootList, ModesError> {
         let omega_hi = match (limit.max_modes, limit.max_omega) {
             (None, None) => return Err(ModesError::NoLimit),
             (None, Some(w)) => w * (1.0 + 2.0 * GROUP_TOLERANCE),
@@ -621,10 +625,7 @@ impl<'a> Solver<'a> {
     }
 
     /// Roots of every family below `omega_hi`, merged and sorted, with the family counts.
-    fn roots_below(
-        &self,
-        omega_hi: f64,
-    ) -> Result<(Vec<(f64, usize)>, Vec<FamilyCount>), ModesError> {
+    fn roots_below(&self, omega_hi: f64) -> Result<RootList, ModesError> {
         let mut roots = Vec::new();
         let mut counts = Vec::new();
         for f in 0..self.families.len() {
@@ -703,7 +704,8 @@ impl<'a> Solver<'a> {
             self.orthonormalise(&mut vectors, &assigned);
             for (w, f, vi) in assigned {
                 family_orders[f] += 1;
-                let (spans, h) = vectors[vi].clone();
+                let (spans, mut h) = vectors[vi].clone();
+                self.symmetrise_cable_forces(self.families[f].symmetry, &mut h);
                 modes.push(Mode {
                     order: modes.len() + 1,
                     omega: w,
@@ -720,8 +722,22 @@ impl<'a> Solver<'a> {
         Ok(modes)
     }
 
+    /// Projects the cable forces of a mode of a known family onto that family exactly, so that
+    /// forces zero by symmetry (the single roller force of an antisymmetric mode, ...) read 0.
+    fn symmetrise_cable_forces(&self, symmetry: Symmetry, h: &mut [f64]) {
+        let sign = match symmetry {
+            Symmetry::Symmetric => 1.0,
+            Symmetry::Antisymmetric => -1.0,
+            Symmetry::None => return,
+        };
+        let mirrored: Vec<f64> = h.iter().rev().copied().collect();
+        for (x, m) in h.iter_mut().zip(mirrored) {
+            *x = 0.5 * (*x + sign * m);
+        }
+    }
+
     /// Rotates the null space of a group into mirror eigenvectors; returns their labels.
-    fn symmetry_adapt(&self, vectors: &mut [(Vec<SpanShape>, Vec<f64>)]) -> Vec<Symmetry> {
+    fn symmetry_adapt(&self, vectors: &mut [ModeVector]) -> Vec<Symmetry> {
         let m = vectors.len();
         let b = self.bridge;
         let th = &self.theory;
@@ -759,11 +775,7 @@ impl<'a> Solver<'a> {
 
     /// Mass-orthonormalises the vectors of each family in a group, and fixes their sign so the
     /// largest deflection is positive.
-    fn orthonormalise(
-        &self,
-        vectors: &mut [(Vec<SpanShape>, Vec<f64>)],
-        assigned: &[(f64, usize, usize)],
-    ) {
+    fn orthonormalise(&self, vectors: &mut [ModeVector], assigned: &[(f64, usize, usize)]) {
         let b = self.bridge;
         let th = &self.theory;
         for f in 0..self.families.len() {
@@ -798,7 +810,7 @@ impl<'a> Solver<'a> {
     }
 }
 
-fn combine(old: &[(Vec<SpanShape>, Vec<f64>)], c: &[f64], out: &mut (Vec<SpanShape>, Vec<f64>)) {
+fn combine(old: &[ModeVector], c: &[f64], out: &mut ModeVector) {
     for (i, span) in out.0.iter_mut().enumerate() {
         span.coefficients = [0.0; 4];
         span.particular = 0.0;

@@ -11,7 +11,7 @@ pub fn rule() -> &'static [(f64, f64); POINTS] {
     RULE.get_or_init(|| {
         let n = POINTS;
         let mut out = [(0.0, 0.0); POINTS];
-        for i in 0..n {
+        for (i, slot) in out.iter_mut().enumerate() {
             // Newton on P_n from the Tricomi initial guess.
             let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
             let mut dp = 0.0;
@@ -30,7 +30,7 @@ pub fn rule() -> &'static [(f64, f64); POINTS] {
                 }
             }
             let w = 2.0 / ((1.0 - x * x) * dp * dp);
-            out[i] = (0.5 * (1.0 - x), 0.5 * w);
+            *slot = (0.5 * (1.0 - x), 0.5 * w);
         }
         out.sort_by(|a, b| a.0.total_cmp(&b.0));
         out
