@@ -82,7 +82,12 @@ fn main() {
                 GirderModel::Exact
             },
         };
-        let k = 1 + (rnd() * 60.0) as usize;
+        let k = 1
+            + (rnd()
+                * std::env::var("KMAX")
+                    .ok()
+                    .and_then(|v| v.parse::<f64>().ok())
+                    .unwrap_or(60.0)) as usize;
         match natural_modes(
             &b,
             th,
