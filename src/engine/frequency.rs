@@ -281,7 +281,8 @@ pub fn simply_supported_frequencies(
             out.push((wh, n));
         }
         n += 1;
-        if n > 10_000_000 {
+        // Callers refuse more than this many poles anyway: stop before the list grows unbounded.
+        if out.len() > super::modes::MAX_POLES {
             break;
         }
     }
