@@ -41,27 +41,27 @@ pub enum ConnectionType {
     "shear_coefficient": 0.518519}))]
 pub struct SpanDto {
     /// `L_i`, span length [length], > 0.
-    #[schema(exclusive_minimum = 0.0, example = 770.0)]
+    #[schema(minimum = 1e-30, maximum = 1e30, example = 770.0)]
     pub length: f64,
     /// `w_i`, dead load (girder + cable) per unit length [force/length], > 0. A weight: the mass
     /// per length is `dead_load / gravity`.
-    #[schema(exclusive_minimum = 0.0, example = 20.31)]
+    #[schema(minimum = 1e-30, maximum = 1e30, example = 20.31)]
     pub dead_load: f64,
     /// `E_i`, Young's modulus of the girder [force/length^2], > 0.
-    #[schema(exclusive_minimum = 0.0, example = 2.1e7)]
+    #[schema(minimum = 1e-30, maximum = 1e30, example = 2.1e7)]
     pub youngs_modulus: f64,
     /// `G_i`, shear modulus of the girder [force/length^2], > 0.
-    #[schema(exclusive_minimum = 0.0, example = 8.1e6)]
+    #[schema(minimum = 1e-30, maximum = 1e30, example = 8.1e6)]
     pub shear_modulus: f64,
     /// `I_i`, moment of inertia of the girder section [length^4], > 0.
-    #[schema(exclusive_minimum = 0.0, example = 4.904)]
+    #[schema(minimum = 1e-30, maximum = 1e30, example = 4.904)]
     pub moment_of_inertia: f64,
     /// `A_i`, girder area [length^2], > 0: rotary inertia `J_i = w_i I_i / (g A_i)`, shear
     /// stiffness `k_i A_i G_i`.
-    #[schema(exclusive_minimum = 0.0, example = 0.0827121)]
+    #[schema(minimum = 1e-30, maximum = 1e30, example = 0.0827121)]
     pub area: f64,
     /// `k_i`, shear coefficient [-], > 0.
-    #[schema(exclusive_minimum = 0.0, example = 0.518519)]
+    #[schema(minimum = 1e-30, maximum = 1e30, example = 0.518519)]
     pub shear_coefficient: f64,
 }
 
@@ -70,18 +70,20 @@ pub struct SpanDto {
 #[derive(Debug, Clone, Default, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CableSegmentDto {
-    /// Sag below the chord at mid-span [length], > 0. Default `w_i L_i^2 / (8 H_w)`.
+    /// Sag below the chord at mid-span [length], > 0 and at most the span length. Default
+    /// `w_i L_i^2 / (8 H_w)`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(exclusive_minimum = 0.0, example = 76.0)]
+    #[schema(minimum = 1e-30, maximum = 1e30, example = 76.0)]
     pub sag: Option<f64>,
-    /// Rise of the chord per unit length, left to right [-], any sign. Default 0.
+    /// Rise of the chord per unit length, left to right [-], any sign, |chord_slope| <= 10.
+    /// Default 0.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(example = 0.32398)]
+    #[schema(minimum = -10.0, maximum = 10.0, example = 0.32398)]
     pub chord_slope: Option<f64>,
-    /// Override of the virtual length `L_c,i` of Eq. (5) [length], > 0; null or absent: integrate
-    /// `(1 + y'^2)^(3/2)` over the span.
+    /// Override of the virtual length `L_c,i` of Eq. (5) [length], > 0 and at most 100 span
+    /// lengths; null or absent: integrate `(1 + y'^2)^(3/2)` over the span.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(exclusive_minimum = 0.0, example = 831.3886)]
+    #[schema(minimum = 1e-30, maximum = 1e30, example = 831.3886)]
     pub virtual_length: Option<f64>,
 }
 
@@ -91,13 +93,13 @@ pub struct CableSegmentDto {
 pub struct CableDto {
     /// `H_w`, horizontal cable tension under dead load [force], > 0. Frequencies in a regime the
     /// method cannot represent are refused by the engine (422).
-    #[schema(exclusive_minimum = 0.0, example = 19806.0)]
+    #[schema(minimum = 1e-30, maximum = 1e30, example = 19806.0)]
     pub horizontal_tension: f64,
     /// `E_c`, Young's modulus of the cable [force/length^2], > 0.
-    #[schema(exclusive_minimum = 0.0, example = 2.0e7)]
+    #[schema(minimum = 1e-30, maximum = 1e30, example = 2.0e7)]
     pub youngs_modulus: f64,
     /// `A_c`, cable area [length^2], > 0.
-    #[schema(exclusive_minimum = 0.0, example = 0.4562)]
+    #[schema(minimum = 1e-30, maximum = 1e30, example = 0.4562)]
     pub area: f64,
     /// Saddle connection: `roller` (Fig. 2a) or `hinged` to the towers (Figs. 2b, 2c).
     pub connection: ConnectionType,
@@ -111,22 +113,24 @@ pub struct CableDto {
 #[serde(deny_unknown_fields)]
 pub struct TowerDto {
     /// `L_t,i`, effective height [length], > 0.
-    #[schema(exclusive_minimum = 0.0, example = 135.9491)]
+    #[schema(minimum = 1e-30, maximum = 1e30, example = 135.9491)]
     pub height: f64,
     /// `E_t`, Young's modulus [force/length^2], > 0.
-    #[schema(exclusive_minimum = 0.0, example = 2.1e7)]
+    #[schema(minimum = 1e-30, maximum = 1e30, example = 2.1e7)]
     pub youngs_modulus: f64,
     /// `I_t,i`, moment of inertia [length^4], > 0.
-    #[schema(exclusive_minimum = 0.0, example = 6.64)]
+    #[schema(minimum = 1e-30, maximum = 1e30, example = 6.64)]
     pub moment_of_inertia: f64,
     /// `N_i`, axial compression at the tower top [force], >= 0 (0 is Fig. 2b, > 0 Fig. 2c). Must
     /// stay below buckling: `sqrt(N / (E_t I_t)) L_t < pi/2`.
-    #[schema(minimum = 0.0, example = 10455.6)]
+    #[schema(minimum = 0.0, maximum = 1e30, example = 10455.6)]
     pub axial_force: f64,
 }
 
 /// A multi-span suspension bridge (or, without `cable`, a multi-span girder). Spans are numbered
 /// 1..n from the left in the API's own fields; JSON Pointers in errors use 0-based indices.
+/// Every positive number lies in [1e-30, 1e30] (double precision keeps the method's products
+/// meaningful there), and so do the stiffnesses `E I`, `k A G`, `E A`, `E_c A_c`, `E_t I_t`.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct BridgeDto {
@@ -145,7 +149,7 @@ pub struct BridgeDto {
     pub force_unit: Option<String>,
     /// `g` in the model's length unit per s^2, > 0. Default 9.81.
     #[serde(default = "default_gravity")]
-    #[schema(exclusive_minimum = 0.0, default = 9.81, example = 9.81)]
+    #[schema(minimum = 1e-30, maximum = 1e30, default = 9.81, example = 9.81)]
     pub gravity: f64,
     /// `hinged` (hinged-span girder) or `continuous` (continuous over the towers).
     pub girder: GirderType,
@@ -460,6 +464,18 @@ pub struct ModesResponse {
     pub count_method: String,
     /// Things accepted but ignored (towers with a roller connection, ...).
     pub warnings: Vec<String>,
+}
+
+/// The `format` query parameter: the representation of a result (overrides `Accept`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum FormatParam {
+    /// `application/json` (default).
+    Json,
+    /// `image/svg+xml`: a plot.
+    Svg,
+    /// `text/csv`: a table.
+    Csv,
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -2,7 +2,7 @@
 //! the pool -> JSON, CSV or SVG.
 
 use super::AppState;
-use super::api::{FieldProblem, PointDto, SymmetryDto};
+use super::api::{FieldProblem, FormatParam, PointDto, SymmetryDto};
 use super::api_motion::*;
 use super::handlers::{Format, check_points, expected_modes, modes_error, negotiate, parse_body};
 use super::problem::Problem;
@@ -260,7 +260,7 @@ fn non_finite() -> Problem {
 /// The response to one moving load (Eqs. 29-33): maxima, amplification, free vibration,
 /// histories; trains, damping, moments and accelerations optional.
 #[utoipa::path(post, path = "/response", tag = "analysis",
-    params(("format" = Option<String>, Query,
+    params(("format" = Option<FormatParam>, Query,
         description = "`json` (default), `csv` (histories) or `svg` (history curves with the static line, as Fig. 8); overrides Accept")),
     request_body(content = ResponseRequest, content_type = "application/json",
         description = "The bridge, the load, the points"),
@@ -542,7 +542,7 @@ fn response_svg(bridge: &Bridge, r: &ResponseResponse) -> String {
 
 /// Eq. (33) against speed or alpha (Figs. 9-12), or the section study of Figs. 5-7.
 #[utoipa::path(post, path = "/sweep", tag = "analysis",
-    params(("format" = Option<String>, Query,
+    params(("format" = Option<FormatParam>, Query,
         description = "`json` (default), `csv` (the delta-alpha table) or `svg` (the delta-alpha diagram); overrides Accept")),
     request_body(content = SweepRequest, content_type = "application/json",
         description = "The bridge, the load, the points and the speed grid; or the study"),
