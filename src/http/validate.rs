@@ -62,7 +62,7 @@ fn short(v: &Value) -> String {
         other => {
             let mut s = other.to_string();
             if s.len() > 60 {
-                s.truncate(57);
+                s.truncate((0..=57).rev().find(|&i| s.is_char_boundary(i)).unwrap_or(0));
                 s.push_str("...");
             }
             s
