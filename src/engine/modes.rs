@@ -832,7 +832,7 @@ fn largest_deflection_sign(spans: &[SpanShape]) -> f64 {
     for s in spans {
         // About one sample per radian of the shortest wave: enough to tell the largest lobe.
         let k = s.basis.wave.kappa[0].abs().max(s.basis.wave.kappa[1].abs());
-        let samples = k.sqrt().ceil() as usize + 8;
+        let samples = k.sqrt().ceil().min(4096.0) as usize + 8;
         for q in 0..=samples {
             let v = s.deflection(q as f64 / samples as f64);
             // Ties (exact symmetric shapes) resolve to the first point, left to right.
