@@ -321,7 +321,7 @@ impl SpanStatic {
     /// `int_0^L eta dx` of a piece (Gauss-Legendre, split at a point load's kink).
     fn integral(&self, piece: Piece) -> f64 {
         let l = self.l;
-        let panels = (self.k * l / 4.0).ceil() as usize + 1;
+        let panels = (self.k * l / 4.0).ceil().min(2048.0) as usize + 1;
         match piece {
             Piece::Point(a) => {
                 let left = if a > 0.0 {
