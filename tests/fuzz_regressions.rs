@@ -88,6 +88,23 @@ fn vanishing_bending_stiffness_does_not_hang_modes() {
     assert!(a.status == 200 || a.status == 422, "{}", a.status);
 }
 
+/// http_body (timeout): a side span with E = 2.1e-16 under the cable's tension has
+/// `K = sqrt(H_w / (E I))` near 1e10; the exact static influence line integrated it with
+/// `K L / 4` Gauss panels (about 6e11) and `/sweep` hung. Must answer quickly.
+#[test]
+fn vanishing_bending_stiffness_does_not_hang_the_static_integrals() {
+    let mut b = example("innoshima-sweep-alpha");
+    if let Some(o) = b.as_object_mut() {
+        o.remove("alpha");
+    }
+    b["max_modes"] = json!(4);
+    b["speeds"] = json!({"from": 10.0, "to": 100.0, "step": 30.0});
+    b["bridge"]["spans"][2]["youngs_modulus"] = json!(2.1e-16);
+    b["bridge"]["cable"]["youngs_modulus"] = json!(2.0000000000000002e-21);
+    let a = post(Route::Sweep, &b);
+    assert!(a.status == 200 || a.status == 422, "{}", a.status);
+}
+
 // ---------------------------------------------------------------------------------------------
 // The kept corpus: inputs that reached new code in the fuzzers (minimised), replayed as they are
 // ---------------------------------------------------------------------------------------------
