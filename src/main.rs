@@ -110,7 +110,10 @@ fn main() -> std::io::Result<()> {
         .max_blocking_threads(config.workers + 4)
         .enable_all()
         .build()?;
-    runtime.block_on(async move {
+    // Every in-flight request is answered by its deadline (504 at the latest); engine jobs
+    // abandoned past it cannot be interrupted, so the process does not wait for them after that.
+    let grace = config.deadline + Duration::from_secs(5);
+    let served = runtime.block_on(async move {
         let listener = tokio::net::TcpListener::bind(&args.addr).await?;
         tracing::info!(
             addr = %listener.local_addr()?,
@@ -122,7 +125,10 @@ fn main() -> std::io::Result<()> {
         );
         let state = AppState::new(config);
         http::serve(listener, state, shutdown_signal()).await
-    })
+    });
+    runtime.shutdown_timeout(grace);
+    tracing::info!("stopped");
+    served
 }
 
 async fn shutdown_signal() {
