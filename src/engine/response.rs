@@ -19,8 +19,13 @@
 //!
 //! Trains are sums of such forces with delays (each axle enters at its own time); the engine
 //! propagates the exact modal state from one sample time to the next, so every value it reports
-//! is the closed form evaluated at that time (no time-stepping error), and maxima are refined
-//! between samples by Brent's method on the closed form itself.
+//! is the closed form evaluated at that time (no time-stepping error). On uniform steps the
+//! kernels of a step are computed once per speed and each term's amplitude
+//! `a exp(z (xi - xi_ref))` advances by one complex multiplication (re-evaluated from the closed
+//! form every few hundred steps and whenever an axle crosses a support), so a sample costs no
+//! transcendental function. Maxima are located from the samples and their derivatives (every
+//! + to - sign change of the derivative, the peak estimated by Hermite interpolation) and then
+//! refined by a safeguarded Newton iteration on the closed form itself.
 
 use super::modes::Mode;
 use super::statics::InfluenceLine;
@@ -372,7 +377,7 @@ fn expm1c(z: C64) -> C64 {
 
 /// `phi_1(z) = (exp(z) - 1) / z`, entire (1 at 0).
 fn phi1(z: C64) -> C64 {
-    if z.norm() < 1e-5 {
+    if z.norm_sqr() < 1e-10 {
         C64::new(1.0, 0.0) + z * (0.5 + z / 6.0)
     } else {
         expm1c(z) / z
@@ -474,6 +479,9 @@ impl ExpTerm {
     }
 }
 
+/// Largest length of the polynomial part of a span force (`2 TAYLOR_ORDER + 2`).
+const POLY_MAX: usize = 2 * TAYLOR_ORDER + 2;
+
 /// A mode's deflection on one span as exponentials plus a polynomial in `xi = x / L`.
 #[derive(Debug, Clone, Default)]
 struct SpanForce {
@@ -481,10 +489,32 @@ struct SpanForce {
     poly: Vec<f64>,
 }
 
+/// Value and first two derivatives of a polynomial (coefficients ascending) at `x`.
+fn poly3(c: &[f64], x: f64) -> (f64, f64, f64) {
+    let (mut p, mut d1, mut d2) = (0.0, 0.0, 0.0);
+    for &ck in c.iter().rev() {
+        d2 = d2 * x + 2.0 * d1;
+        d1 = d1 * x + p;
+        p = p * x + ck;
+    }
+    (p, d1, d2)
+}
+
+/// Taylor coefficients at `x0` of the polynomial `c` (ascending), into `out[..c.len()]`.
+fn taylor_shift(c: &[f64], x0: f64, out: &mut [f64; POLY_MAX]) {
+    let n = c.len();
+    out[..n].copy_from_slice(c);
+    for i in 0..n {
+        for j in (i..n - 1).rev() {
+            out[j] += x0 * out[j + 1];
+        }
+    }
+}
+
 impl SpanForce {
     fn from_terms(terms: &[ShapeTerm]) -> SpanForce {
         let mut f = SpanForce::default();
-        let mut poly = [0.0; 2 * TAYLOR_ORDER + 2];
+        let mut poly = [0.0; POLY_MAX];
         let mut used = 0usize;
         for t in terms {
             match *t {
@@ -548,15 +578,24 @@ impl SpanForce {
         f
     }
 
-    fn value(&self, xi: f64) -> f64 {
-        let mut v: f64 = self.exps.iter().map(|e| e.amplitude(xi).re).sum();
-        let mut p = 0.0;
-        for c in self.poly.iter().rev() {
-            p = p * xi + c;
+    /// Value and first two derivatives with respect to `xi`.
+    fn value3(&self, xi: f64) -> (f64, f64, f64) {
+        let (mut f, mut f1, mut f2) = poly3(&self.poly, xi);
+        for e in &self.exps {
+            let a = e.amplitude(xi);
+            let az = a * e.z;
+            f += a.re;
+            f1 += az.re;
+            f2 += (az * e.z).re;
         }
-        v += p;
-        v
+        (f, f1, f2)
     }
+}
+
+/// `Re[a b]`.
+#[inline(always)]
+fn re_mul(a: C64, b: C64) -> f64 {
+    a.re * b.re - a.im * b.im
 }
 
 /// The speed-independent part of the modal model.
@@ -572,6 +611,18 @@ struct ModalSystem {
     span_length: Vec<f64>,
     total: f64,
     poly_len: usize,
+    /// The exponential terms of every span force, flattened span by span and, within a span,
+    /// mode by mode: `block[s * n + m]` is the range of mode `m` on span `s`, `span_terms[s]`
+    /// the range of span `s`.
+    term: Vec<ExpTerm>,
+    block: Vec<(usize, usize)>,
+    span_terms: Vec<(usize, usize)>,
+    max_span_terms: usize,
+    /// `[s * n + m]`: the polynomial part when it is a constant (or nothing: 0), else `None`.
+    poly_const: Vec<Option<f64>>,
+    /// `[s * n + m]`: where the block's real terms start (real amplitude and exponent: one
+    /// real multiplication per step instead of a complex one).
+    real_start: Vec<usize>,
 }
 
 impl ModalSystem {
@@ -603,6 +654,34 @@ impl ModalSystem {
             .zip(zeta)
             .map(|(m, z)| m.omega * (1.0 - z * z).sqrt())
             .collect();
+        let n = modes.len();
+        let mut term = Vec::new();
+        let mut block = vec![(0, 0); n * span_length.len()];
+        let mut span_terms = Vec::with_capacity(span_length.len());
+        let mut real_start = Vec::with_capacity(n * span_length.len());
+        for s in 0..span_length.len() {
+            let s0 = term.len();
+            for m in 0..n {
+                let b0 = term.len();
+                let real = |e: &ExpTerm| e.z.im == 0.0 && e.a.im == 0.0;
+                term.extend(force[m][s].exps.iter().filter(|e| !real(e)));
+                real_start.push(term.len());
+                term.extend(force[m][s].exps.iter().filter(|e| real(e)));
+                block[s * n + m] = (b0, term.len());
+            }
+            span_terms.push((s0, term.len()));
+        }
+        let max_span_terms = span_terms.iter().map(|(a, b)| b - a).max().unwrap_or(0);
+        let mut poly_const = vec![None; n * span_length.len()];
+        for s in 0..span_length.len() {
+            for m in 0..n {
+                poly_const[s * n + m] = match force[m][s].poly.len() {
+                    0 => Some(0.0),
+                    1 => Some(force[m][s].poly[0]),
+                    _ => None,
+                };
+            }
+        }
         ModalSystem {
             omega: modes.iter().map(|m| m.omega).collect(),
             zeta: zeta.to_vec(),
@@ -618,11 +697,21 @@ impl ModalSystem {
             span_length,
             total: acc,
             poly_len,
+            term,
+            block,
+            span_terms,
+            max_span_terms,
+            poly_const,
+            real_start,
         }
     }
 
     fn n(&self) -> usize {
         self.omega.len()
+    }
+
+    fn span_end(&self, s: usize) -> f64 {
+        self.span_start[s] + self.span_length[s]
     }
 
     /// Span index and `xi` of a position `x` on the bridge (`None` off the bridge).
@@ -640,183 +729,436 @@ impl ModalSystem {
             ((x - self.span_start[s]) / self.span_length[s]).clamp(0.0, 1.0),
         ))
     }
-}
-
-/// Cached kernels of one step length at one speed.
-struct StepCache {
-    h: f64,
-    /// Per mode: free transition `[[a, b], [c, d]]`.
-    free: Vec<[f64; 4]>,
-    /// `[mode][span][term]`: `(kq, kv)`.
-    exp: Vec<Vec<Vec<(C64, C64)>>>,
-    /// Per mode: polynomial kernels.
-    poly: Vec<Vec<C64>>,
-}
-
-/// One crossing: the modal system, the axles and the speed.
-struct Crossing<'a> {
-    sys: &'a ModalSystem,
-    v: f64,
-    /// `(delay, force)` per axle.
-    axles: Vec<(f64, f64)>,
-    /// Time when the last axle leaves the bridge.
-    on_duration: f64,
-}
-
-impl<'a> Crossing<'a> {
-    fn new(sys: &'a ModalSystem, load: &MovingLoad) -> Self {
-        let v = load.speed;
-        let axles: Vec<(f64, f64)> = load.axles.iter().map(|a| (a.offset / v, a.force)).collect();
-        Crossing {
-            sys,
-            v,
-            axles,
-            on_duration: (sys.total + load.length()) / v,
-        }
-    }
-
-    fn cache(&self, h: f64) -> StepCache {
-        let sys = self.sys;
-        let mut free = Vec::with_capacity(sys.n());
-        let mut exp = Vec::with_capacity(sys.n());
-        let mut poly = Vec::with_capacity(sys.n());
-        for m in 0..sys.n() {
-            let (w, z, wd, p1) = (sys.omega[m], sys.zeta[m], sys.wd[m], sys.p1[m]);
-            let (a, c) = free_step(w, z, wd, h, 1.0, 0.0);
-            let (b, d) = free_step(w, z, wd, h, 0.0, 1.0);
-            free.push([a, b, c, d]);
-            exp.push(
-                sys.force[m]
-                    .iter()
-                    .enumerate()
-                    .map(|(s, f)| {
-                        let r = self.v / sys.span_length[s];
-                        f.exps
-                            .iter()
-                            .map(|e| {
-                                let rate = e.z * r;
-                                exp_kernel(p1, wd, rate, h, rate.re > 0.0)
-                            })
-                            .collect()
-                    })
-                    .collect(),
-            );
-            poly.push(if sys.poly_len > 0 {
-                poly_kernel(p1, h, sys.poly_len)
-            } else {
-                Vec::new()
-            });
-        }
-        StepCache { h, free, exp, poly }
-    }
 
     /// Zero-state `(q, q')` of mode `m` at the end of an interval of length `delta` during which a
-    /// unit force moves on span `s` from `xi0`.
-    fn zero_state(
-        &self,
-        m: usize,
-        s: usize,
-        xi0: f64,
-        delta: f64,
-        cache: Option<&StepCache>,
-    ) -> (f64, f64) {
-        let sys = self.sys;
-        let f = &sys.force[m][s];
-        let r = self.v / sys.span_length[s];
-        let (p1, wd) = (sys.p1[m], sys.wd[m]);
-        let (mut q, mut v) = (0.0, 0.0);
-        for (k, e) in f.exps.iter().enumerate() {
+    /// unit force moves at speed `v` on span `s` from `xi0` (closed form, any `delta`).
+    fn zero_state(&self, m: usize, s: usize, v: f64, xi0: f64, delta: f64) -> (f64, f64) {
+        let f = &self.force[m][s];
+        let r = v / self.span_length[s];
+        let (p1, wd) = (self.p1[m], self.wd[m]);
+        let (mut q, mut qd) = (0.0, 0.0);
+        for e in &f.exps {
             let rate = e.z * r;
             let end_ref = rate.re > 0.0;
             let amp = e.amplitude(if end_ref { xi0 + r * delta } else { xi0 });
-            let (kq, kv) = match cache {
-                Some(c) => c.exp[m][s][k],
-                None => exp_kernel(p1, wd, rate, delta, end_ref),
-            };
-            q += (amp * kq).re;
-            v += (amp * kv).re;
+            let (kq, kv) = exp_kernel(p1, wd, rate, delta, end_ref);
+            q += re_mul(amp, kq);
+            qd += re_mul(amp, kv);
         }
         if !f.poly.is_empty() {
             // Taylor coefficients at xi0, then in u: b_k = d_k r^k.
-            let mut d = f.poly.clone();
-            let n = d.len();
-            for i in 0..n {
-                for j in (i..n - 1).rev() {
-                    d[j] += xi0 * d[j + 1];
-                }
-            }
-            let owned;
-            let ph: &[C64] = match cache {
-                Some(c) => &c.poly[m],
-                None => {
-                    owned = poly_kernel(p1, delta, n);
-                    &owned
-                }
-            };
+            let mut d = [0.0; POLY_MAX];
+            taylor_shift(&f.poly, xi0, &mut d);
+            let ph = poly_kernel(p1, delta, f.poly.len());
             let mut rk = 1.0;
-            for (k, dk) in d.iter().enumerate() {
-                let b = dk * rk;
-                q += b * ph[k].im / wd;
-                v += b * (p1 * ph[k]).im / wd;
+            for (k, phk) in ph.iter().enumerate() {
+                let b = d[k] * rk;
+                q += b * phk.im / wd;
+                qd += b * (p1 * phk).im / wd;
                 rk *= r;
             }
         }
-        (q, v)
+        (q, qd)
     }
 
-    /// Advances the modal state from `t` to `t + h` exactly.
-    fn advance(&self, state: &mut [[f64; 2]], t: f64, h: f64, cache: Option<&StepCache>) {
-        let sys = self.sys;
-        let cached = cache.filter(|c| c.h == h);
-        for (m, st) in state.iter_mut().enumerate() {
-            let (q, v) = match cached {
-                Some(c) => {
-                    let f = c.free[m];
-                    (f[0] * st[0] + f[1] * st[1], f[2] * st[0] + f[3] * st[1])
-                }
-                None => free_step(sys.omega[m], sys.zeta[m], sys.wd[m], h, st[0], st[1]),
-            };
-            *st = [q, v];
+    /// Adds to `state` (modes `modes`) the zero-state response over `[t, t + h]` of one axle
+    /// (`delay`, `force`) at speed `v`, in closed form, crossing span boundaries as needed.
+    #[allow(clippy::too_many_arguments)]
+    fn axle_exact(
+        &self,
+        modes: &[usize],
+        state: &mut [[f64; 2]],
+        v: f64,
+        t: f64,
+        h: f64,
+        delay: f64,
+        force: f64,
+    ) {
+        let x0 = v * (t - delay);
+        let x1 = v * (t + h - delay);
+        if x1 <= 0.0 || x0 >= self.total {
+            return;
         }
-        let t1 = t + h;
-        for &(delay, force) in &self.axles {
-            let x0 = self.v * (t - delay);
-            let x1 = self.v * (t1 - delay);
-            if x1 <= 0.0 || x0 >= sys.total {
+        for s in 0..self.span_length.len() {
+            let (a, b) = (self.span_start[s], self.span_end(s));
+            let xa = x0.max(a);
+            let xb = x1.min(b);
+            if xb <= xa {
                 continue;
             }
-            for s in 0..sys.span_length.len() {
-                let (a, b) = (sys.span_start[s], sys.span_start[s] + sys.span_length[s]);
-                let xa = x0.max(a);
-                let xb = x1.min(b);
-                if xb <= xa {
-                    continue;
+            let full = xa == x0 && xb == x1;
+            let delta = if full { h } else { (xb - xa) / v };
+            let rest = if full { 0.0 } else { (x1 - xb) / v };
+            let xi0 = (xa - a) / self.span_length[s];
+            for &m in modes {
+                let (mut dq, mut dv) = self.zero_state(m, s, v, xi0, delta);
+                if rest > 0.0 {
+                    (dq, dv) = free_step(self.omega[m], self.zeta[m], self.wd[m], rest, dq, dv);
                 }
-                let full = xa == x0 && xb == x1;
-                let delta = if full { h } else { (xb - xa) / self.v };
-                let rest = if full { 0.0 } else { (x1 - xb) / self.v };
-                let xi0 = (xa - a) / sys.span_length[s];
-                for (m, st) in state.iter_mut().enumerate() {
-                    let (mut dq, mut dv) =
-                        self.zero_state(m, s, xi0, delta, if full { cached } else { None });
-                    if rest > 0.0 {
-                        (dq, dv) = free_step(sys.omega[m], sys.zeta[m], sys.wd[m], rest, dq, dv);
+                state[m][0] += force * dq;
+                state[m][1] += force * dv;
+            }
+        }
+    }
+
+    /// The exact state at `t + h` from the state at `t` (modes `modes`), axles `(delay, force)`.
+    fn advance_exact(
+        &self,
+        modes: &[usize],
+        state: &mut [[f64; 2]],
+        v: f64,
+        axles: &[(f64, f64)],
+        t: f64,
+        h: f64,
+    ) {
+        for &m in modes {
+            let (q, qd) = free_step(
+                self.omega[m],
+                self.zeta[m],
+                self.wd[m],
+                h,
+                state[m][0],
+                state[m][1],
+            );
+            state[m] = [q, qd];
+        }
+        for &(delay, force) in axles {
+            self.axle_exact(modes, state, v, t, h, delay, force);
+        }
+    }
+
+    /// Modal forces and their first two time derivatives at `t` (modes `modes`):
+    /// `F_m(t) = sum_a P_a V_m(v (t - delay_a))`.
+    fn forcing3(
+        &self,
+        modes: &[usize],
+        v: f64,
+        axles: &[(f64, f64)],
+        t: f64,
+        out: &mut [[f64; 3]],
+    ) {
+        for &m in modes {
+            out[m] = [0.0; 3];
+        }
+        for &(delay, force) in axles {
+            if let Some((s, xi)) = self.locate(v * (t - delay)) {
+                let r = v / self.span_length[s];
+                for &m in modes {
+                    let (f, f1, f2) = self.force[m][s].value3(xi);
+                    out[m][0] += force * f;
+                    out[m][1] += force * f1 * r;
+                    out[m][2] += force * f2 * r * r;
+                }
+            }
+        }
+    }
+}
+
+/// Time derivatives `q, q', q'', q''', q''''` of a mode from its state and its force's
+/// derivatives `F, F', F''` (the modal equation and its derivatives).
+#[inline(always)]
+fn derivatives(omega: f64, zeta: f64, st: [f64; 2], f: [f64; 3]) -> [f64; 5] {
+    let (w2, c) = (omega * omega, 2.0 * zeta * omega);
+    let q2 = f[0] - c * st[1] - w2 * st[0];
+    let q3 = f[1] - c * q2 - w2 * st[1];
+    let q4 = f[2] - c * q3 - w2 * q2;
+    [st[0], st[1], q2, q3, q4]
+}
+
+/// One term's kernels for one step length at one speed.
+#[derive(Clone, Copy)]
+struct TermKernel {
+    /// Zero-state `q` per unit amplitude at the step's start.
+    kq: C64,
+    /// Zero-state `q'` per unit amplitude at the step's start.
+    kv: C64,
+    /// `exp(z r h)`: the amplitude's factor over one step.
+    mult: C64,
+    /// `z r`: the time derivative of the exponent.
+    dz: C64,
+}
+
+/// Per-term kernels of one step length at one speed, for modes `active`.
+struct Kernels {
+    /// Per mode: free transition `[[a, b], [c, d]]`.
+    free: Vec<[f64; 4]>,
+    /// Per term (in the order of [`ModalSystem::term`]).
+    term: Vec<TermKernel>,
+    /// `[mode * poly_len + k]`: zero-state factors of `u^k` (times `b_k`).
+    poly_q: Vec<f64>,
+    poly_v: Vec<f64>,
+}
+
+impl Kernels {
+    fn new(sys: &ModalSystem, active: &[usize], v: f64, h: f64, dynamic: bool) -> Kernels {
+        let n = sys.n();
+        let nt = sys.term.len();
+        let zero = C64::new(0.0, 0.0);
+        let mut k = Kernels {
+            free: vec![[0.0; 4]; n],
+            term: vec![
+                TermKernel {
+                    kq: zero,
+                    kv: zero,
+                    mult: zero,
+                    dz: zero
+                };
+                nt
+            ],
+            poly_q: vec![0.0; n * sys.poly_len],
+            poly_v: vec![0.0; n * sys.poly_len],
+        };
+        for s in 0..sys.span_length.len() {
+            let r = v / sys.span_length[s];
+            for &m in active {
+                let (b0, b1) = sys.block[s * n + m];
+                for t in b0..b1 {
+                    let rate = sys.term[t].z * r;
+                    let tk = &mut k.term[t];
+                    tk.dz = rate;
+                    tk.mult = (rate * h).exp();
+                    if dynamic {
+                        let end_ref = rate.re > 0.0;
+                        let (q, qd) = exp_kernel(sys.p1[m], sys.wd[m], rate, h, end_ref);
+                        let f = if end_ref { tk.mult } else { C64::new(1.0, 0.0) };
+                        tk.kq = q * f;
+                        tk.kv = qd * f;
                     }
-                    st[0] += force * dq;
-                    st[1] += force * dv;
+                }
+            }
+        }
+        if dynamic {
+            for &m in active {
+                let (w, z, wd, p1) = (sys.omega[m], sys.zeta[m], sys.wd[m], sys.p1[m]);
+                let (a, c) = free_step(w, z, wd, h, 1.0, 0.0);
+                let (b, d) = free_step(w, z, wd, h, 0.0, 1.0);
+                k.free[m] = [a, b, c, d];
+                if sys.poly_len > 0 {
+                    for (j, ph) in poly_kernel(p1, h, sys.poly_len).iter().enumerate() {
+                        k.poly_q[m * sys.poly_len + j] = ph.im / wd;
+                        k.poly_v[m * sys.poly_len + j] = (p1 * ph).im / wd;
+                    }
+                }
+            }
+        }
+        k
+    }
+}
+
+/// Amplitudes are re-evaluated from the closed form after this many multiplicative steps, so
+/// that their rounding drift stays at the level of 1e-13.
+const REANCHOR_STEPS: u32 = 256;
+const NO_SPAN: usize = usize::MAX;
+
+/// One axle during a march: the current value `a exp(z (xi - xi_ref))` of every term of its
+/// span, advanced by one multiplication per step.
+struct AxleState {
+    delay: f64,
+    force: f64,
+    span: usize,
+    amps: Vec<C64>,
+    age: u32,
+}
+
+/// Marches the exact modal state (or only the modal forces) over uniform steps: per step and
+/// term one complex multiplication, no transcendental function and no allocation, except when
+/// an axle enters, leaves or crosses a support within the step (then the closed form of
+/// [`ModalSystem::axle_exact`]).
+struct March<'a> {
+    sys: &'a ModalSystem,
+    active: &'a [usize],
+    v: f64,
+    axles: Vec<AxleState>,
+}
+
+impl<'a> March<'a> {
+    fn new(sys: &'a ModalSystem, active: &'a [usize], v: f64, axles: &[(f64, f64)]) -> Self {
+        March {
+            sys,
+            active,
+            v,
+            axles: axles
+                .iter()
+                .map(|&(delay, force)| AxleState {
+                    delay,
+                    force,
+                    span: NO_SPAN,
+                    amps: vec![C64::new(0.0, 0.0); sys.max_span_terms],
+                    age: 0,
+                })
+                .collect(),
+        }
+    }
+
+    /// Sets axle `a`'s amplitudes at time `t` from the closed form.
+    fn anchor(&mut self, a: usize, t: f64) {
+        let sys = self.sys;
+        let ax = &mut self.axles[a];
+        ax.age = 0;
+        match sys.locate(self.v * (t - ax.delay)) {
+            None => ax.span = NO_SPAN,
+            Some((s, xi)) => {
+                ax.span = s;
+                let k0 = sys.span_terms[s].0;
+                let n = sys.n();
+                for &m in self.active {
+                    let (b0, b1) = sys.block[s * n + m];
+                    for k in b0..b1 {
+                        ax.amps[k - k0] = sys.term[k].amplitude(xi);
+                    }
                 }
             }
         }
     }
 
-    /// Modal forces `F_m(t) = sum_a P_a V_m(x_a(t))`.
-    fn forcing(&self, t: f64, out: &mut [f64]) {
-        out.iter_mut().for_each(|o| *o = 0.0);
-        for &(delay, force) in &self.axles {
-            if let Some((s, xi)) = self.sys.locate(self.v * (t - delay)) {
-                for (m, o) in out.iter_mut().enumerate() {
-                    *o += force * self.sys.force[m][s].value(xi);
+    fn anchor_all(&mut self, t: f64) {
+        for a in 0..self.axles.len() {
+            self.anchor(a, t);
+        }
+    }
+
+    /// Whether axle `a` stays strictly inside its current span over `[t, t1]` (the fast path).
+    fn inside(&self, a: usize, t: f64, t1: f64) -> bool {
+        let ax = &self.axles[a];
+        ax.span != NO_SPAN && {
+            let x0 = self.v * (t - ax.delay);
+            let x1 = self.v * (t1 - ax.delay);
+            x0 >= self.sys.span_start[ax.span] && x1 < self.sys.span_end(ax.span)
+        }
+    }
+
+    /// Advances the modal state of the active modes from `t` to `t1 = t + h` exactly (`k` made
+    /// for this `h`).
+    fn step(&mut self, k: &Kernels, st: &mut [[f64; 2]], t: f64, t1: f64) {
+        let sys = self.sys;
+        let n = sys.n();
+        for &m in self.active {
+            let f = k.free[m];
+            let [q, qd] = st[m];
+            st[m] = [f[0] * q + f[1] * qd, f[2] * q + f[3] * qd];
+        }
+        for a in 0..self.axles.len() {
+            let (delay, force) = (self.axles[a].delay, self.axles[a].force);
+            let x0 = self.v * (t - delay);
+            if self.v * (t1 - delay) <= 0.0 || x0 >= sys.total {
+                continue;
+            }
+            if !self.inside(a, t, t1) {
+                sys.axle_exact(self.active, st, self.v, t, t1 - t, delay, force);
+                self.anchor(a, t1);
+                continue;
+            }
+            let ax = &mut self.axles[a];
+            let s = ax.span;
+            let k0 = sys.span_terms[s].0;
+            for &m in self.active {
+                let (b0, b1) = sys.block[s * n + m];
+                let bc = sys.real_start[s * n + m];
+                let (mut dq, mut dv) = (0.0, 0.0);
+                for (amp, tk) in ax.amps[b0 - k0..bc - k0].iter_mut().zip(&k.term[b0..bc]) {
+                    dq += re_mul(*amp, tk.kq);
+                    dv += re_mul(*amp, tk.kv);
+                    *amp *= tk.mult;
                 }
+                for (amp, tk) in ax.amps[bc - k0..b1 - k0].iter_mut().zip(&k.term[bc..b1]) {
+                    dq += amp.re * tk.kq.re;
+                    dv += amp.re * tk.kv.re;
+                    amp.re *= tk.mult.re;
+                }
+                let base = m * sys.poly_len;
+                match sys.poly_const[s * n + m] {
+                    Some(c) => {
+                        if c != 0.0 {
+                            dq += c * k.poly_q[base];
+                            dv += c * k.poly_v[base];
+                        }
+                    }
+                    None => {
+                        let l = sys.span_length[s];
+                        let (xi0, r) = ((x0 - sys.span_start[s]) / l, self.v / l);
+                        let poly = &sys.force[m][s].poly;
+                        let mut d = [0.0; POLY_MAX];
+                        taylor_shift(poly, xi0, &mut d);
+                        let mut rk = 1.0;
+                        for (j, dj) in d[..poly.len()].iter().enumerate() {
+                            dq += dj * rk * k.poly_q[base + j];
+                            dv += dj * rk * k.poly_v[base + j];
+                            rk *= r;
+                        }
+                    }
+                }
+                st[m][0] += force * dq;
+                st[m][1] += force * dv;
+            }
+            ax.age += 1;
+            if ax.age >= REANCHOR_STEPS {
+                self.anchor(a, t1);
+            }
+        }
+    }
+
+    /// Advances only the amplitudes from `t` to `t1` (for the static curves).
+    fn step_forces(&mut self, k: &Kernels, t: f64, t1: f64) {
+        let sys = self.sys;
+        let n = sys.n();
+        for a in 0..self.axles.len() {
+            if !self.inside(a, t, t1) {
+                self.anchor(a, t1);
+                continue;
+            }
+            let ax = &mut self.axles[a];
+            let s = ax.span;
+            let k0 = sys.span_terms[s].0;
+            for &m in self.active {
+                let (b0, b1) = sys.block[s * n + m];
+                let bc = sys.real_start[s * n + m];
+                for (amp, tk) in ax.amps[b0 - k0..bc - k0].iter_mut().zip(&k.term[b0..bc]) {
+                    *amp *= tk.mult;
+                }
+                for (amp, tk) in ax.amps[bc - k0..b1 - k0].iter_mut().zip(&k.term[bc..b1]) {
+                    amp.re *= tk.mult.re;
+                }
+            }
+            ax.age += 1;
+            if ax.age >= REANCHOR_STEPS {
+                self.anchor(a, t1);
+            }
+        }
+    }
+
+    /// Modal forces `F_m` and `F_m'` at `t` (the amplitudes being those at `t`).
+    fn forces(&self, k: &Kernels, t: f64, out: &mut [[f64; 3]]) {
+        let sys = self.sys;
+        let n = sys.n();
+        for &m in self.active {
+            out[m] = [0.0; 3];
+        }
+        for ax in &self.axles {
+            if ax.span == NO_SPAN {
+                continue;
+            }
+            let s = ax.span;
+            let k0 = sys.span_terms[s].0;
+            let l = sys.span_length[s];
+            let xi = ((self.v * (t - ax.delay) - sys.span_start[s]) / l).clamp(0.0, 1.0);
+            let r = self.v / l;
+            for &m in self.active {
+                let (b0, b1) = sys.block[s * n + m];
+                let (mut f, mut f1) = (0.0, 0.0);
+                for (amp, tk) in ax.amps[b0 - k0..b1 - k0].iter().zip(&k.term[b0..b1]) {
+                    f += amp.re;
+                    f1 += re_mul(*amp, tk.dz);
+                }
+                match sys.poly_const[s * n + m] {
+                    Some(c) => f += c,
+                    None => {
+                        let (p, p1, _) = poly3(&sys.force[m][s].poly, xi);
+                        f += p;
+                        f1 += p1 * r;
+                    }
+                }
+                out[m][0] += ax.force * f;
+                out[m][1] += ax.force * f1;
             }
         }
     }
@@ -825,6 +1167,195 @@ impl<'a> Crossing<'a> {
 // ---------------------------------------------------------------------------------------------
 // Maxima.
 // ---------------------------------------------------------------------------------------------
+
+/// The peak of the cubic Hermite interpolant of `(y0, d0)`, `(y1, d1)` on `[0, h]`: `(u, value)`
+/// with `u` in `[0, 1]`.
+fn hermite_peak(y0: f64, d0: f64, y1: f64, d1: f64, h: f64) -> (f64, f64) {
+    let dy = y1 - y0;
+    let c1 = d0 * h;
+    let c2 = 3.0 * dy - (2.0 * d0 + d1) * h;
+    let c3 = (d0 + d1) * h - 2.0 * dy;
+    let p = |u: f64| y0 + u * (c1 + u * (c2 + u * c3));
+    let mut best = if y0 >= y1 { (0.0, y0) } else { (1.0, y1) };
+    let mut try_u = |u: f64| {
+        if (0.0..=1.0).contains(&u) {
+            let v = p(u);
+            if v > best.1 {
+                best = (u, v);
+            }
+        }
+    };
+    // p'(u) = c1 + 2 c2 u + 3 c3 u^2.
+    let (a, b, c) = (3.0 * c3, 2.0 * c2, c1);
+    if a.abs() <= 1e-14 * (b.abs() + c.abs()) {
+        if b != 0.0 {
+            try_u(-c / b);
+        }
+    } else {
+        let disc = b * b - 4.0 * a * c;
+        if disc >= 0.0 {
+            let q = -0.5 * (b + disc.sqrt().copysign(b));
+            try_u(q / a);
+            if q != 0.0 {
+                try_u(c / q);
+            }
+        }
+    }
+    best
+}
+
+/// A sampled interval that holds a local maximum (the derivative changes sign from + to -),
+/// with the state at its start for exact evaluations inside it.
+struct Candidate {
+    estimate: f64,
+    t0: f64,
+    t1: f64,
+    guess: f64,
+    state: Vec<[f64; 2]>,
+}
+
+/// The maximum of a sampled curve `sign * y(t)` whose derivative is known at the samples: every
+/// interval where the derivative changes sign from + to - is a candidate, its peak estimated by
+/// cubic Hermite interpolation (error `h^4 max|y''''| / 384`, bounded here by the largest fourth
+/// difference of the samples); the candidates that could beat the best are then located by a
+/// safeguarded Newton iteration on the closed form, to the time tolerance.
+struct Tracker {
+    sign: f64,
+    prev: Option<(f64, f64, f64)>,
+    best: (f64, f64),
+    ring: [f64; 5],
+    nring: usize,
+    margin: f64,
+    candidates: Vec<Candidate>,
+}
+
+impl Tracker {
+    fn new(sign: f64) -> Self {
+        Tracker {
+            sign,
+            prev: None,
+            best: (0.0, f64::NEG_INFINITY),
+            ring: [0.0; 5],
+            nring: 0,
+            margin: 0.0,
+            candidates: Vec::new(),
+        }
+    }
+
+    /// A change of step length: the fourth differences restart.
+    fn new_phase(&mut self) {
+        self.nring = 0;
+    }
+
+    /// The next sample; `state` is the state at the previous sample's time.
+    fn push(&mut self, t: f64, y: f64, dy: f64, state: &[[f64; 2]]) {
+        let (y, dy) = (self.sign * y, self.sign * dy);
+        if y > self.best.1 {
+            self.best = (t, y);
+        }
+        let r = &mut self.ring;
+        (r[0], r[1], r[2], r[3], r[4]) = (r[1], r[2], r[3], r[4], y);
+        self.nring += 1;
+        if self.nring >= 5 {
+            let r = &self.ring;
+            let d4 = r[4] - 4.0 * r[3] + 6.0 * r[2] - 4.0 * r[1] + r[0];
+            self.margin = self.margin.max(d4.abs());
+        }
+        if let Some((t0, y0, d0)) = self.prev
+            && d0 > 0.0
+            && dy <= 0.0
+        {
+            let (u, est) = hermite_peak(y0, d0, y, dy, t - t0);
+            let full = self.candidates.len() >= MAX_CANDIDATES;
+            let worst = self
+                .candidates
+                .iter()
+                .enumerate()
+                .min_by(|a, b| a.1.estimate.total_cmp(&b.1.estimate))
+                .map(|(i, c)| (i, c.estimate));
+            if !full || worst.is_some_and(|(_, w)| est > w) {
+                let c = Candidate {
+                    estimate: est,
+                    t0,
+                    t1: t,
+                    guess: t0 + u * (t - t0),
+                    state: state.to_vec(),
+                };
+                match worst {
+                    Some((i, _)) if full => self.candidates[i] = c,
+                    _ => self.candidates.push(c),
+                }
+            }
+        }
+        self.prev = Some((t, y, dy));
+    }
+
+    /// The maximum `(t, y)` (in the curve's own sign), with `eval(state, t0, t)` returning
+    /// `(y, y', y'')` at `t` from the state at `t0`.
+    fn finish(
+        mut self,
+        eval: &mut dyn FnMut(&[[f64; 2]], f64, f64) -> (f64, f64, f64),
+        tol: f64,
+    ) -> (f64, f64) {
+        let top = self
+            .candidates
+            .iter()
+            .map(|c| c.estimate)
+            .fold(self.best.1, f64::max);
+        // Hermite error bound (16 times the estimate from the fourth differences).
+        let slack = self.margin / 24.0 + 1e-14 * top.abs();
+        self.candidates
+            .sort_by(|a, b| b.estimate.total_cmp(&a.estimate));
+        let mut best = self.best;
+        for c in &self.candidates {
+            if c.estimate < top - slack || c.estimate < best.1 - slack {
+                continue;
+            }
+            let (lo, hi) = (c.t0, c.t1);
+            let r = refine(c, lo, hi, self.sign, eval, tol);
+            if r.1 > best.1 {
+                best = r;
+            }
+        }
+        (best.0, self.sign * best.1)
+    }
+}
+
+/// Safeguarded Newton on `y'` in `[lo, hi]` (`y'(lo) > 0 >= y'(hi)`), from the Hermite guess.
+fn refine(
+    c: &Candidate,
+    mut lo: f64,
+    mut hi: f64,
+    sign: f64,
+    eval: &mut dyn FnMut(&[[f64; 2]], f64, f64) -> (f64, f64, f64),
+    tol: f64,
+) -> (f64, f64) {
+    let mut t = c.guess;
+    let mut best = (t, f64::NEG_INFINITY);
+    for _ in 0..100 {
+        let (y, d1, d2) = eval(&c.state, c.t0, t);
+        let (y, d1, d2) = (sign * y, sign * d1, sign * d2);
+        if y > best.1 {
+            best = (t, y);
+        }
+        if d1 > 0.0 {
+            lo = t;
+        } else {
+            hi = t;
+        }
+        let newton = t - d1 / d2;
+        let next = if d2 < 0.0 && newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        if (next - t).abs() <= tol || hi - lo <= tol {
+            break;
+        }
+        t = next;
+    }
+    best
+}
 
 /// Brent's minimisation of `f` on `[a, b]` to the absolute tolerance `tol` in the abscissa.
 fn brent_min(f: &mut dyn FnMut(f64) -> f64, a: f64, b: f64, tol: f64) -> (f64, f64) {
@@ -1009,6 +1540,11 @@ impl Damping {
     }
 }
 
+/// A mode whose value at every measuring point is below this fraction of its largest value
+/// (the point is at a node of the mode, e.g. an antisymmetric mode at mid-span) contributes
+/// nothing above rounding there and is not marched.
+const NODE: f64 = 1e-13;
+
 /// Per measuring point: modal values and the exact influence line.
 #[derive(Debug, Clone)]
 struct PointData {
@@ -1029,6 +1565,10 @@ pub(crate) struct Prepared {
     search_omega: f64,
     /// Fastest mode.
     max_omega: f64,
+    /// Modes with a deflection at some point ([`NODE`]).
+    active_v: Vec<usize>,
+    /// Modes with a deflection or a moment at some point.
+    active_vm: Vec<usize>,
 }
 
 fn check_points(bridge: &Bridge, points: &[MeasuringPoint]) -> Result<(), ResponseError> {
@@ -1085,8 +1625,24 @@ impl Prepared {
         check_points(bridge, points)?;
         let zeta = damping.ratios(bridge, modes.len())?;
         let sys = ModalSystem::new(bridge, modes, &zeta);
+        // Largest |V| and |M| of every mode (17 samples per span).
+        let sampled_max = |m: &Mode, f: &dyn Fn(&super::global::SpanShape, f64) -> f64| {
+            m.spans
+                .iter()
+                .flat_map(|s| (0..=16).map(move |k| f(s, k as f64 / 16.0).abs()))
+                .fold(0.0, f64::max)
+        };
+        let vmax: Vec<f64> = modes
+            .iter()
+            .map(|m| sampled_max(m, &|s, xi| s.deflection(xi)))
+            .collect();
+        let mmax: Vec<f64> = modes
+            .iter()
+            .map(|m| sampled_max(m, &|s, xi| s.moment(xi)))
+            .collect();
         let mut pts = Vec::with_capacity(points.len());
         let mut search_omega: f64 = 0.0;
+        let (mut on_v, mut on_m) = (vec![false; modes.len()], vec![false; modes.len()]);
         for p in points {
             let l = bridge.spans()[p.span].length;
             let v: Vec<f64> = modes.iter().map(|m| m.deflection(p.span, p.x)).collect();
@@ -1094,18 +1650,16 @@ impl Prepared {
                 .iter()
                 .map(|m| m.spans[p.span].moment(p.x / l))
                 .collect();
+            for i in 0..modes.len() {
+                on_v[i] |= v[i].abs() > NODE * vmax[i];
+                on_m[i] |= mo[i].abs() > NODE * mmax[i];
+            }
             // Static weight of each mode at the point: |V_m(x_r)| max|V_m| / omega_m^2.
             let w: Vec<f64> = modes
                 .iter()
                 .zip(&v)
-                .map(|(m, vr)| {
-                    let vmax = m
-                        .spans
-                        .iter()
-                        .flat_map(|s| (0..=16).map(move |k| s.deflection(k as f64 / 16.0).abs()))
-                        .fold(0.0, f64::max);
-                    vr.abs() * vmax / (m.omega * m.omega)
-                })
+                .zip(&vmax)
+                .map(|((m, vr), vm)| vr.abs() * vm / (m.omega * m.omega))
                 .collect();
             let total: f64 = w.iter().sum();
             for (m, wm) in modes.iter().zip(&w) {
@@ -1127,12 +1681,21 @@ impl Prepared {
         if search_omega == 0.0 {
             search_omega = omega1;
         }
+        let pick = |f: &dyn Fn(usize) -> bool| -> Vec<usize> {
+            let mut a: Vec<usize> = (0..modes.len()).filter(|&i| f(i)).collect();
+            if a.is_empty() {
+                a.push(0);
+            }
+            a
+        };
         Ok(Prepared {
             sys,
             points: pts,
             omega1,
             search_omega,
             max_omega,
+            active_v: pick(&|i| on_v[i]),
+            active_vm: pick(&|i| on_v[i] || on_m[i]),
         })
     }
 
@@ -1150,24 +1713,8 @@ impl Prepared {
         }
     }
 
-    /// Static curves (modal and exact) of point `p` under the axles, as functions of the
-    /// leading axle's position `x`.
-    fn static_modal_at(&self, p: usize, axles: &[Axle], x: f64) -> f64 {
-        let pd = &self.points[p];
-        let mut s = 0.0;
-        for a in axles {
-            if let Some((sp, xi)) = self.sys.locate(x - a.offset) {
-                let mut g = 0.0;
-                for m in 0..self.sys.n() {
-                    g += pd.v[m] * self.sys.force[m][sp].value(xi)
-                        / (self.sys.omega[m] * self.sys.omega[m]);
-                }
-                s += a.force * g;
-            }
-        }
-        s
-    }
-
+    /// The exact static curve of point `p` under the axles, as a function of the leading
+    /// axle's position `x`.
     fn static_exact_at(&self, p: usize, axles: &[Axle], x: f64) -> f64 {
         let pd = &self.points[p];
         let mut s = 0.0;
@@ -1179,26 +1726,79 @@ impl Prepared {
         s
     }
 
+    /// `V_m(x_r) / omega_m^2` of point `p`: the static modal curve is `sum_m c_m F_m`.
+    fn static_weights(&self, p: usize) -> Vec<f64> {
+        let pd = &self.points[p];
+        (0..self.sys.n())
+            .map(|m| pd.v[m] / (self.sys.omega[m] * self.sys.omega[m]))
+            .collect()
+    }
+
     /// Maxima of the static modal and exact curves over the leading axle's position, each
-    /// `(position, value)`, on `n` samples refined by Brent.
+    /// `(position, value)`, on `n` samples, refined on the closed form (the modal curve by
+    /// Newton on its derivative, the exact one by Brent). Independent of the speed.
     pub(crate) fn static_maxima(&self, axles: &[Axle], n: usize) -> Vec<StaticMaxima> {
+        let sys = &self.sys;
+        let active = &self.active_v;
         let len = axles.iter().map(|a| a.offset).fold(0.0, f64::max);
-        let xmax = self.sys.total + len;
-        let n = n.max(8 * self.sys.span_length.len() + 2);
-        let xs: Vec<f64> = (0..n).map(|k| xmax * k as f64 / (n - 1) as f64).collect();
+        let xmax = sys.total + len;
+        let n = n.max(8 * sys.span_length.len() + 2);
+        let dx = xmax / (n - 1) as f64;
+        let xs: Vec<f64> = (0..n)
+            .map(|k| if k + 1 == n { xmax } else { dx * k as f64 })
+            .collect();
         let tol = MAXIMUM_TIME_TOLERANCE * xmax;
-        (0..self.points.len())
-            .map(|p| {
-                let ys: Vec<f64> = xs
-                    .iter()
-                    .map(|&x| self.static_modal_at(p, axles, x))
-                    .collect();
-                let modal = true_max(&xs, &ys, &mut |x| self.static_modal_at(p, axles, x), tol);
-                let ys: Vec<f64> = xs
-                    .iter()
-                    .map(|&x| self.static_exact_at(p, axles, x))
-                    .collect();
-                let exact = true_max(&xs, &ys, &mut |x| self.static_exact_at(p, axles, x), tol);
+        // With unit speed the time of the force march is the leading axle's position.
+        let ax: Vec<(f64, f64)> = axles.iter().map(|a| (a.offset, a.force)).collect();
+        let kern = Kernels::new(sys, active, 1.0, dx, false);
+        let mut march = March::new(sys, active, 1.0, &ax);
+        march.anchor_all(0.0);
+        let weights: Vec<Vec<f64>> = (0..self.points.len())
+            .map(|p| self.static_weights(p))
+            .collect();
+        let mut trackers: Vec<Tracker> = self.points.iter().map(|_| Tracker::new(1.0)).collect();
+        let mut exact: Vec<Vec<f64>> = vec![Vec::with_capacity(n); self.points.len()];
+        let mut f = vec![[0.0; 3]; sys.n()];
+        for (j, &x) in xs.iter().enumerate() {
+            if j > 0 {
+                march.step_forces(&kern, xs[j - 1], x);
+            }
+            march.forces(&kern, x, &mut f);
+            for (p, c) in weights.iter().enumerate() {
+                let (mut g, mut g1) = (0.0, 0.0);
+                for &m in active {
+                    g += c[m] * f[m][0];
+                    g1 += c[m] * f[m][1];
+                }
+                trackers[p].push(x, g, g1, &[]);
+                exact[p].push(self.static_exact_at(p, axles, x));
+            }
+        }
+        trackers
+            .into_iter()
+            .enumerate()
+            .map(|(p, tr)| {
+                let c = &weights[p];
+                let mut f3 = vec![[0.0; 3]; sys.n()];
+                let modal = tr.finish(
+                    &mut |_, _, x| {
+                        sys.forcing3(active, 1.0, &ax, x, &mut f3);
+                        active.iter().fold((0.0, 0.0, 0.0), |acc, &m| {
+                            (
+                                acc.0 + c[m] * f3[m][0],
+                                acc.1 + c[m] * f3[m][1],
+                                acc.2 + c[m] * f3[m][2],
+                            )
+                        })
+                    },
+                    tol,
+                );
+                let exact = true_max(
+                    &xs,
+                    &exact[p],
+                    &mut |x| self.static_exact_at(p, axles, x),
+                    tol,
+                );
                 (modal, exact)
             })
             .collect()
@@ -1211,102 +1811,32 @@ impl Prepared {
     }
 }
 
-/// What one crossing produced.
-struct Run {
-    times: Vec<f64>,
-    /// `[sample][mode]`.
-    states: Vec<Vec<[f64; 2]>>,
-    forced_end: usize,
-}
-
 /// Quantity at a point.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, PartialEq)]
 enum Quantity {
     Deflection,
     Moment,
     Acceleration,
 }
 
-struct Evaluator<'a> {
-    prep: &'a Prepared,
-    cross: Crossing<'a>,
-}
-
-impl<'a> Evaluator<'a> {
-    fn quantity(&self, p: usize, q: Quantity, state: &[[f64; 2]], forcing: &[f64]) -> f64 {
-        let pd = &self.prep.points[p];
-        let sys = &self.prep.sys;
-        match q {
-            Quantity::Deflection => state.iter().zip(&pd.v).map(|(s, v)| s[0] * v).sum(),
-            Quantity::Moment => state.iter().zip(&pd.m).map(|(s, v)| s[0] * v).sum(),
-            Quantity::Acceleration => (0..sys.n())
-                .map(|m| {
-                    let (w, z) = (sys.omega[m], sys.zeta[m]);
-                    pd.v[m] * (forcing[m] - 2.0 * z * w * state[m][1] - w * w * state[m][0])
-                })
-                .sum(),
-        }
+/// `(y, y', y'')` of a quantity with modal weights `w` from the modal state and forces.
+fn quantity3(
+    sys: &ModalSystem,
+    active: &[usize],
+    w: &[f64],
+    q: Quantity,
+    st: &[[f64; 2]],
+    f: &[[f64; 3]],
+) -> (f64, f64, f64) {
+    let o = if q == Quantity::Acceleration { 2 } else { 0 };
+    let mut out = (0.0, 0.0, 0.0);
+    for &m in active {
+        let d = derivatives(sys.omega[m], sys.zeta[m], st[m], f[m]);
+        out.0 += w[m] * d[o];
+        out.1 += w[m] * d[o + 1];
+        out.2 += w[m] * d[o + 2];
     }
-
-    /// The state at any time `t` inside the run, from the sample before it.
-    fn state_at(&self, run: &Run, t: f64) -> Vec<[f64; 2]> {
-        let j = run
-            .times
-            .partition_point(|&s| s <= t)
-            .saturating_sub(1)
-            .min(run.times.len() - 1);
-        let mut st = run.states[j].clone();
-        let dt = t - run.times[j];
-        if dt > 0.0 {
-            self.cross.advance(&mut st, run.times[j], dt, None);
-        }
-        st
-    }
-
-    fn eval(&self, run: &Run, p: usize, q: Quantity, t: f64) -> f64 {
-        let st = self.state_at(run, t);
-        let mut f = vec![0.0; st.len()];
-        if matches!(q, Quantity::Acceleration) {
-            self.cross.forcing(t, &mut f);
-        }
-        self.quantity(p, q, &st, &f)
-    }
-
-    /// March the exact state over the forced phase (`nf` intervals) and the free window
-    /// (`nw` intervals of `window`).
-    fn run(&self, nf: usize, window: f64, nw: usize) -> Run {
-        let sys = &self.prep.sys;
-        let tf = self.cross.on_duration;
-        let hf = tf / nf as f64;
-        let mut times = Vec::with_capacity(nf + nw + 1);
-        let mut states = Vec::with_capacity(nf + nw + 1);
-        let mut st = vec![[0.0; 2]; sys.n()];
-        let cache = self.cross.cache(hf);
-        times.push(0.0);
-        states.push(st.clone());
-        for j in 0..nf {
-            let t = j as f64 * hf;
-            self.cross.advance(&mut st, t, hf, Some(&cache));
-            times.push(if j + 1 == nf { tf } else { t + hf });
-            states.push(st.clone());
-        }
-        if nw > 0 && window > 0.0 {
-            let hw = window / nw as f64;
-            // After the load has left only the free transition acts.
-            let cache = self.cross.cache(hw);
-            for j in 0..nw {
-                let t = tf + j as f64 * hw;
-                self.cross.advance(&mut st, t, hw, Some(&cache));
-                times.push(t + hw);
-                states.push(st.clone());
-            }
-        }
-        Run {
-            times,
-            states,
-            forced_end: nf,
-        }
-    }
+    out
 }
 
 fn extremum(v: f64, t: f64, speed: f64) -> Extremum {
@@ -1324,13 +1854,54 @@ fn intervals_for(duration: f64, omega: f64, minimum: usize) -> usize {
         .max(1)
 }
 
-/// The core of a response at one speed; `static_max` from [`Prepared::static_maxima`].
+/// Exact evaluation of a quantity anywhere in a run from a stored state.
+struct Exact<'a> {
+    sys: &'a ModalSystem,
+    active: &'a [usize],
+    v: f64,
+    axles: &'a [(f64, f64)],
+    state: Vec<[f64; 2]>,
+    forces: Vec<[f64; 3]>,
+}
+
+impl Exact<'_> {
+    /// `(y, y', y'')` at `t` of the quantity with weights `w`, from the state `s0` at `t0`.
+    fn eval(
+        &mut self,
+        w: &[f64],
+        q: Quantity,
+        s0: &[[f64; 2]],
+        t0: f64,
+        t: f64,
+    ) -> (f64, f64, f64) {
+        self.state.copy_from_slice(s0);
+        self.sys
+            .advance_exact(self.active, &mut self.state, self.v, self.axles, t0, t - t0);
+        self.sys
+            .forcing3(self.active, self.v, self.axles, t, &mut self.forces);
+        quantity3(self.sys, self.active, w, q, &self.state, &self.forces)
+    }
+}
+
+/// The trackers of one point.
+struct PointTrackers {
+    forced: Tracker,
+    free: Tracker,
+    moment: Option<[Tracker; 2]>,
+    acceleration: Option<[Tracker; 2]>,
+    static_moment: f64,
+}
+
+/// The core of a response at one speed; `statics` from [`Prepared::static_maxima`]. The exact
+/// exit state of every mode is computed when `exit` (the march carries only the modes that
+/// matter at the points).
 fn respond(
     prep: &Prepared,
     load: &MovingLoad,
     options: &ResponseOptions,
     statics: &[StaticMaxima],
     histories: bool,
+    exit: bool,
 ) -> Result<Response, ResponseError> {
     let v = load.speed;
     if !(v.is_finite() && v > 0.0) {
@@ -1341,8 +1912,10 @@ fn respond(
             "samples and free_samples must be >= 2".into(),
         ));
     }
-    let cross = Crossing::new(&prep.sys, load);
-    let tf = cross.on_duration;
+    let sys = &prep.sys;
+    let n = sys.n();
+    let axles: Vec<(f64, f64)> = load.axles.iter().map(|a| (a.offset / v, a.force)).collect();
+    let tf = (sys.total + load.length()) / v;
     let window = prep.free_window(&options.free_window)?;
     let omega_q = if options.accelerations || options.moments {
         prep.max_omega
@@ -1354,149 +1927,274 @@ fn respond(
     let kf = intervals_for(tf, omega_q, out_f).div_ceil(out_f);
     let kw = intervals_for(window, omega_q, out_w).div_ceil(out_w);
     let (nf, nw) = (out_f * kf, if window > 0.0 { out_w * kw } else { 0 });
-    let work = (nf + nw) as u64
-        * (prep.sys.n() as u64)
-        * (load.axles.len() as u64 + prep.points.len() as u64);
+    let work = (nf + nw) as u64 * (n as u64) * (load.axles.len() as u64 + prep.points.len() as u64);
     if work > options.cost_limit {
         return Err(ResponseError::TooExpensive {
             cost: work,
             limit: options.cost_limit,
         });
     }
-    let ev = Evaluator { prep, cross };
-    let run = ev.run(nf, window, nw);
-    let n = prep.sys.n();
-    let mut forcing = vec![vec![0.0; n]; run.times.len()];
-    let need_forcing = options.accelerations;
-    if need_forcing {
-        for (j, &t) in run.times.iter().enumerate() {
-            ev.cross.forcing(t, &mut forcing[j]);
+    let active: &[usize] = if options.moments {
+        &prep.active_vm
+    } else {
+        &prep.active_v
+    };
+    let need_forces = options.accelerations || options.moments || histories;
+    let np = prep.points.len();
+    let mut tr: Vec<PointTrackers> = (0..np)
+        .map(|_| PointTrackers {
+            forced: Tracker::new(1.0),
+            free: Tracker::new(1.0),
+            moment: options
+                .moments
+                .then(|| [Tracker::new(1.0), Tracker::new(-1.0)]),
+            acceleration: options
+                .accelerations
+                .then(|| [Tracker::new(1.0), Tracker::new(-1.0)]),
+            static_moment: 0.0,
+        })
+        .collect();
+    let static_w: Vec<Vec<f64>> = (0..np).map(|p| prep.static_weights(p)).collect();
+    let static_mw: Vec<Vec<f64>> = (0..np)
+        .map(|p| {
+            (0..n)
+                .map(|m| prep.points[p].m[m] / (sys.omega[m] * sys.omega[m]))
+                .collect()
+        })
+        .collect();
+    // Histories: [point] -> (dynamic, static modal, moment, acceleration).
+    let mut hist: Vec<[Vec<f64>; 4]> = if histories {
+        (0..np)
+            .map(|_| std::array::from_fn(|_| Vec::with_capacity(out_f + out_w + 1)))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let mut times = Vec::new();
+    let mut st = vec![[0.0; 2]; n];
+    let mut prev = st.clone();
+    let mut forces = vec![[0.0; 3]; n];
+    // One sample: feed the trackers, record the histories.
+    let sample = |t: f64,
+                  forced: bool,
+                  record: bool,
+                  st: &[[f64; 2]],
+                  prev: &[[f64; 2]],
+                  forces: &[[f64; 3]],
+                  tr: &mut [PointTrackers],
+                  hist: &mut [[Vec<f64>; 4]]| {
+        for (p, pt) in tr.iter_mut().enumerate() {
+            let pd = &prep.points[p];
+            let (mut y, mut dy) = (0.0, 0.0);
+            for &m in active {
+                y += pd.v[m] * st[m][0];
+                dy += pd.v[m] * st[m][1];
+            }
+            if forced {
+                pt.forced.push(t, y, dy, prev);
+            } else {
+                pt.free.push(t, y, dy, prev);
+            }
+            let mut ym = 0.0;
+            if let Some(mt) = &mut pt.moment {
+                let mut dym = 0.0;
+                for &m in active {
+                    ym += pd.m[m] * st[m][0];
+                    dym += pd.m[m] * st[m][1];
+                }
+                mt[0].push(t, ym, dym, prev);
+                mt[1].push(t, ym, dym, prev);
+                if forced {
+                    let s: f64 = active.iter().map(|&m| static_mw[p][m] * forces[m][0]).sum();
+                    if s.abs() > pt.static_moment.abs() {
+                        pt.static_moment = s;
+                    }
+                }
+            }
+            let mut ya = 0.0;
+            if let Some(at) = &mut pt.acceleration {
+                let mut dya = 0.0;
+                for &m in active {
+                    let d = derivatives(sys.omega[m], sys.zeta[m], st[m], forces[m]);
+                    ya += pd.v[m] * d[2];
+                    dya += pd.v[m] * d[3];
+                }
+                at[0].push(t, ya, dya, prev);
+                at[1].push(t, ya, dya, prev);
+            }
+            if record {
+                let h = &mut hist[p];
+                h[0].push(y);
+                h[1].push(if forced {
+                    active.iter().map(|&m| static_w[p][m] * forces[m][0]).sum()
+                } else {
+                    0.0
+                });
+                h[2].push(ym);
+                h[3].push(ya);
+            }
+        }
+    };
+    // Forced phase.
+    let hf = tf / nf as f64;
+    let kern = Kernels::new(sys, active, v, hf, true);
+    let mut march = March::new(sys, active, v, &axles);
+    march.anchor_all(0.0);
+    if need_forces {
+        march.forces(&kern, 0.0, &mut forces);
+    }
+    sample(
+        0.0, true, histories, &st, &prev, &forces, &mut tr, &mut hist,
+    );
+    if histories {
+        times.push(0.0);
+    }
+    for j in 0..nf {
+        let t = j as f64 * hf;
+        let t1 = if j + 1 == nf { tf } else { t + hf };
+        prev.copy_from_slice(&st);
+        march.step(&kern, &mut st, t, t1);
+        if need_forces {
+            march.forces(&kern, t1, &mut forces);
+        }
+        let record = histories && (j + 1) % kf == 0;
+        sample(t1, true, record, &st, &prev, &forces, &mut tr, &mut hist);
+        if record {
+            times.push(t1);
         }
     }
+    let exit_state = if !exit {
+        Vec::new()
+    } else if active.len() == n {
+        st.clone()
+    } else {
+        let all: Vec<usize> = (0..n).collect();
+        let mut e = vec![[0.0; 2]; n];
+        sys.advance_exact(&all, &mut e, v, &axles, 0.0, tf);
+        e
+    };
+    // Free window: no force.
+    for pt in tr.iter_mut() {
+        for t in pt.moment.iter_mut().chain(pt.acceleration.iter_mut()) {
+            t[0].new_phase();
+            t[1].new_phase();
+        }
+    }
+    forces.iter_mut().for_each(|f| *f = [0.0; 3]);
+    if nw > 0 {
+        let hw = window / nw as f64;
+        let kern = Kernels::new(sys, active, v, hw, true);
+        // The free phase's own first sample (the end of the forced phase), for its maximum only.
+        for (p, pt) in tr.iter_mut().enumerate() {
+            let pd = &prep.points[p];
+            let (mut y, mut dy) = (0.0, 0.0);
+            for &m in active {
+                y += pd.v[m] * st[m][0];
+                dy += pd.v[m] * st[m][1];
+            }
+            pt.free.push(tf, y, dy, &st);
+        }
+        for j in 0..nw {
+            let t = tf + j as f64 * hw;
+            let t1 = t + hw;
+            prev.copy_from_slice(&st);
+            for &m in active {
+                let f = kern.free[m];
+                let [q, qd] = st[m];
+                st[m] = [f[0] * q + f[1] * qd, f[2] * q + f[3] * qd];
+            }
+            let record = histories && (j + 1) % kw == 0;
+            sample(t1, false, record, &st, &prev, &forces, &mut tr, &mut hist);
+            if record {
+                times.push(t1);
+            }
+        }
+    }
+    // Refinement on the closed form.
     let tol_f = MAXIMUM_TIME_TOLERANCE * tf;
     let tol_w = MAXIMUM_TIME_TOLERANCE * window.max(tf);
-    let fe = run.forced_end;
-    let mut points = Vec::with_capacity(prep.points.len());
-    for (p, pd) in prep.points.iter().enumerate() {
-        let series = |q: Quantity| -> Vec<f64> {
-            run.states
-                .iter()
-                .zip(&forcing)
-                .map(|(s, f)| ev.quantity(p, q, s, f))
-                .collect()
-        };
-        let defl = series(Quantity::Deflection);
-        let (td, vd) = true_max(
-            &run.times[..=fe],
-            &defl[..=fe],
-            &mut |t| ev.eval(&run, p, Quantity::Deflection, t),
+    let tol_all = MAXIMUM_TIME_TOLERANCE * (tf + window);
+    let mut ev = Exact {
+        sys,
+        active,
+        v,
+        axles: &axles,
+        state: vec![[0.0; 2]; n],
+        forces: vec![[0.0; 3]; n],
+    };
+    let mut points = Vec::with_capacity(np);
+    for (p, pt) in tr.into_iter().enumerate() {
+        let pd = &prep.points[p];
+        let (td, vd) = pt.forced.finish(
+            &mut |s0, t0, t| ev.eval(&pd.v, Quantity::Deflection, s0, t0, t),
             tol_f,
         );
-        let free_max = if run.times.len() > fe + 1 {
-            let (t, v) = true_max(
-                &run.times[fe..],
-                &defl[fe..],
-                &mut |t| ev.eval(&run, p, Quantity::Deflection, t),
+        let free_max = if nw > 0 {
+            let (t, y) = pt.free.finish(
+                &mut |s0, t0, t| ev.eval(&pd.v, Quantity::Deflection, s0, t0, t),
                 tol_w,
             );
-            extremum(v, t, load.speed)
+            extremum(y, t, v)
         } else {
-            extremum(0.0, tf, load.speed)
+            extremum(0.0, tf, v)
         };
+        let moment = pt.moment.map(|[mx, mn]| {
+            let (t1, y1) = mx.finish(
+                &mut |s0, t0, t| ev.eval(&pd.m, Quantity::Moment, s0, t0, t),
+                tol_all,
+            );
+            let (t2, y2) = mn.finish(
+                &mut |s0, t0, t| ev.eval(&pd.m, Quantity::Moment, s0, t0, t),
+                tol_all,
+            );
+            MomentExtrema {
+                max: extremum(y1, t1, v),
+                min: extremum(y2, t2, v),
+                static_extreme: pt.static_moment,
+            }
+        });
+        let acceleration = pt.acceleration.map(|[mx, mn]| {
+            let (t1, y1) = mx.finish(
+                &mut |s0, t0, t| ev.eval(&pd.v, Quantity::Acceleration, s0, t0, t),
+                tol_all,
+            );
+            let (t2, y2) = mn.finish(
+                &mut |s0, t0, t| ev.eval(&pd.v, Quantity::Acceleration, s0, t0, t),
+                tol_all,
+            );
+            AccelerationExtrema {
+                max: extremum(y1, t1, v),
+                min: extremum(y2, t2, v),
+                peak: y1.abs().max(y2.abs()),
+            }
+        });
         let ((xs, vs), (xe, ve)) = statics[p];
-        let static_max = extremum(vs, xs / v, v);
-        let static_exact_max = extremum(ve, xe / v, v);
         let amplification = if vs > 0.0 {
             100.0 * (vd - vs) / vs
         } else {
             0.0
         };
-        let both = |q: Quantity, ys: &[f64], sign: f64| -> Extremum {
-            let signed: Vec<f64> = ys.iter().map(|y| sign * y).collect();
-            let tol = MAXIMUM_TIME_TOLERANCE * (tf + window);
-            let (t, val) = true_max(
-                &run.times,
-                &signed,
-                &mut |t| sign * ev.eval(&run, p, q, t),
-                tol,
-            );
-            extremum(sign * val, t, load.speed)
-        };
-        let (moment_series, moment) = if options.moments {
-            let ms = series(Quantity::Moment);
-            let mx = both(Quantity::Moment, &ms, 1.0);
-            let mn = both(Quantity::Moment, &ms, -1.0);
-            // Static modal moment: sum_m M_m(x_r) F_m / omega^2 over the forced samples.
-            let mut st_ext: f64 = 0.0;
-            let mut fvec = vec![0.0; n];
-            for &t in &run.times[..=fe] {
-                ev.cross.forcing(t, &mut fvec);
-                let s: f64 = (0..n)
-                    .map(|m| pd.m[m] * fvec[m] / (prep.sys.omega[m] * prep.sys.omega[m]))
-                    .sum();
-                if s.abs() > st_ext.abs() {
-                    st_ext = s;
-                }
-            }
-            (
-                Some(ms),
-                Some(MomentExtrema {
-                    max: mx,
-                    min: mn,
-                    static_extreme: st_ext,
-                }),
-            )
-        } else {
-            (None, None)
-        };
-        let (acc_series, acceleration) = if options.accelerations {
-            let a = series(Quantity::Acceleration);
-            let mx = both(Quantity::Acceleration, &a, 1.0);
-            let mn = both(Quantity::Acceleration, &a, -1.0);
-            let peak = mx.value.abs().max(mn.value.abs());
-            (
-                Some(a),
-                Some(AccelerationExtrema {
-                    max: mx,
-                    min: mn,
-                    peak,
-                }),
-            )
-        } else {
-            (None, None)
-        };
         let history = if histories {
-            let pick = |ys: &[f64]| -> Vec<f64> {
-                let mut out: Vec<f64> = (0..=out_f).map(|k| ys[k * kf]).collect();
-                if nw > 0 {
-                    out.extend((1..=out_w).map(|k| ys[fe + k * kw]));
-                }
-                out
-            };
-            let times_out = pick(&run.times);
-            let static_modal = times_out
-                .iter()
-                .map(|&t| prep.static_modal_at(p, &load.axles, v * t))
-                .collect();
-            let static_exact = times_out
+            let [dynamic, static_modal, ms, acc] = std::mem::take(&mut hist[p]);
+            let static_exact = times
                 .iter()
                 .map(|&t| prep.static_exact_at(p, &load.axles, v * t))
                 .collect();
             Some(PointHistory {
-                dynamic: pick(&defl),
+                dynamic,
                 static_modal,
                 static_exact,
-                moment: moment_series.as_deref().map(pick),
-                acceleration: acc_series.as_deref().map(pick),
+                moment: options.moments.then_some(ms),
+                acceleration: options.accelerations.then_some(acc),
             })
         } else {
             None
         };
         points.push(PointResponse {
             point: pd.point,
-            dynamic_max: extremum(vd, td, load.speed),
-            static_max,
-            static_exact_max,
+            dynamic_max: extremum(vd, td, v),
+            static_max: extremum(vs, xs / v, v),
+            static_exact_max: extremum(ve, xe / v, v),
             amplification,
             free_max,
             moment,
@@ -1504,35 +2202,18 @@ fn respond(
             history,
         });
     }
-    let (time, position) = if histories {
-        let mut t: Vec<f64> = (0..=out_f).map(|k| run.times[k * kf]).collect();
-        if nw > 0 {
-            t.extend((1..=out_w).map(|k| run.times[fe + k * kw]));
-        }
-        let x = t.iter().map(|t| t * v).collect();
-        (t, x)
-    } else {
-        (Vec::new(), Vec::new())
-    };
-    let exit_state = run.states[fe].clone();
-    let resp = Response {
-        time,
-        position,
+    let position = times.iter().map(|t| t * v).collect();
+    Ok(Response {
         forced_samples: if histories { out_f + 1 } else { 0 },
+        time: times,
+        position,
         forced_duration: tf,
         free_window: window,
-        damping_ratios: prep.sys.zeta.clone(),
+        damping_ratios: sys.zeta.clone(),
         exit_state,
         maximum_time_tolerance: MAXIMUM_TIME_TOLERANCE,
         points,
-    };
-    Ok(sanitize(resp))
-}
-
-/// Every number finite: a non-finite value (never expected) becomes an error upstream; here it is
-/// replaced by 0 only in histories of quantities not asked about. Maxima are checked.
-fn sanitize(r: Response) -> Response {
-    r
+    })
 }
 
 fn all_finite(r: &Response) -> bool {
@@ -1582,7 +2263,7 @@ pub fn moving_load_response(
     }
     let prep = Prepared::new(bridge, theory, modes, points, &options.damping)?;
     let statics = prep.static_maxima(&load.axles, prep.static_samples().max(options.samples));
-    let r = respond(&prep, load, options, &statics, options.histories)?;
+    let r = respond(&prep, load, options, &statics, options.histories, true)?;
     if !all_finite(&r) {
         return Err(ResponseError::InvalidOptions(
             "the response is not finite (numerical failure); please report".into(),
@@ -1591,14 +2272,14 @@ pub fn moving_load_response(
     Ok(r)
 }
 
-/// Maxima only (no histories) at one speed, for sweeps and envelopes.
+/// Maxima only (no histories, no exit state) at one speed, for sweeps and envelopes.
 pub(crate) fn maxima_at_speed(
     prep: &Prepared,
     load: &MovingLoad,
     options: &ResponseOptions,
     statics: &[StaticMaxima],
 ) -> Result<Response, ResponseError> {
-    let r = respond(prep, load, options, statics, false)?;
+    let r = respond(prep, load, options, statics, false, false)?;
     if !all_finite(&r) {
         return Err(ResponseError::InvalidOptions(
             "the response is not finite (numerical failure); please report".into(),
