@@ -1,0 +1,393 @@
+//! Sweeps, trains and envelopes, accelerations, bending moments and damping of the moving-load
+//! engine, on a simply supported Bernoulli-Euler beam (no cable) whose modes are known in closed
+//! form: `V_n = sqrt(2 / (m L)) sin(n pi x / L)`, `omega_n = (n pi / L)^2 sqrt(EI / m)`.
+
+use bridge_dynamics::engine::response::{
+    Axle, Damping, FreeWindow, MeasuringPoint, MovingLoad, ResponseError, ResponseOptions,
+    moving_load_response,
+};
+use bridge_dynamics::engine::sweep::{SpeedGrid, sweep};
+use bridge_dynamics::engine::trains::{Train, builtin_for, builtin_kn, envelope};
+use bridge_dynamics::engine::{Mode, ModeLimit, natural_modes};
+use bridge_dynamics::model::{Bridge, BridgeInput, Girder, Span, Theory};
+use std::f64::consts::PI;
+
+const L: f64 = 20.0;
+const EI: f64 = 2.0e6;
+const W: f64 = 98.1; // weight per length; mass 10 per length with g = 9.81
+
+fn beam(force_unit: Option<&str>) -> Bridge {
+    Bridge::new(BridgeInput {
+        name: None,
+        units: None,
+        force_unit: force_unit.map(str::to_string),
+        gravity: 9.81,
+        girder: Girder::Hinged,
+        spans: vec![Span {
+            length: L,
+            dead_load: W,
+            youngs_modulus: 2.0e8,
+            shear_modulus: 8.0e7,
+            moment_of_inertia: EI / 2.0e8,
+            area: 0.5,
+            shear_coefficient: 0.8,
+        }],
+        cable: None,
+        towers: None,
+    })
+    .unwrap()
+}
+
+fn modes(b: &Bridge, n: usize) -> Vec<Mode> {
+    natural_modes(
+        b,
+        Theory::bernoulli_euler(),
+        ModeLimit {
+            max_modes: Some(n),
+            max_omega: None,
+        },
+    )
+    .unwrap()
+    .modes
+}
+
+const MID: MeasuringPoint = MeasuringPoint {
+    span: 0,
+    x: L / 2.0,
+};
+
+/// The delta-alpha curve of a sweep is, point by point, the single-speed amplification at the
+/// speed of that alpha (the same closed form, so to rounding: 1e-9 percent), with
+/// `alpha = pi v / (L omega_1)` for a simply supported span and `delta = 0` at `alpha = 0`.
+/// `delta` is Eq. (33) with the modal static maximum: `100 (dynamic_max / static_max - 1)`.
+#[test]
+fn sweep_matches_single_speed_calls() {
+    let b = beam(None);
+    let th = Theory::bernoulli_euler();
+    let ms = modes(&b, 12);
+    let opts = ResponseOptions {
+        histories: false,
+        ..Default::default()
+    };
+    let grid = SpeedGrid::Alpha {
+        from: 0.0,
+        to: 0.4,
+        step: 0.05,
+        span: 0,
+    };
+    let load = MovingLoad::single(1.0, 1.0);
+    let s = sweep(&b, &th, &ms, &grid, &load, &[MID], &opts).unwrap();
+    assert_eq!(s.alpha.len(), 9);
+    // mu = pi for the simply supported span (to the accuracy of omega_1 and the wave numbers).
+    let want = PI / (L * ms[0].omega);
+    assert!(
+        (s.alpha_per_speed - want).abs() < 1e-10 * want,
+        "{} vs {want}",
+        s.alpha_per_speed
+    );
+    let p = &s.points[0];
+    assert_eq!(s.speed[0], 0.0);
+    assert_eq!(p.amplification[0], 0.0, "alpha = 0 is the static case");
+    for k in 1..s.alpha.len() {
+        let v = s.speed[k];
+        assert!((s.alpha[k] - v * want).abs() < 1e-10 * s.alpha[k]);
+        let r =
+            moving_load_response(&b, &th, &ms, &MovingLoad::single(1.0, v), &[MID], &opts).unwrap();
+        let pr = &r.points[0];
+        assert!(
+            (p.amplification[k] - pr.amplification).abs() < 1e-9,
+            "alpha {}: sweep {} vs single {}",
+            s.alpha[k],
+            p.amplification[k],
+            pr.amplification
+        );
+        let delta = 100.0 * (pr.dynamic_max.value / pr.static_max.value - 1.0);
+        assert!((delta - pr.amplification).abs() < 1e-9);
+        assert!((p.static_max - pr.static_max.value).abs() < 1e-14 * p.static_max);
+        assert!((p.dynamic_max[k] - pr.dynamic_max.value).abs() < 1e-12 * p.static_max);
+    }
+    // The modal static maximum with 12 modes is the exact P L^3 / (48 EI) to the truncation
+    // (tail sum_{odd n > 12} n^-4 / sum_odd n^-4 < 2e-4).
+    let exact = L * L * L / (48.0 * EI);
+    assert!((p.static_max - exact).abs() < 2e-4 * exact);
+    assert!((p.static_exact_max - exact).abs() < 1e-12 * exact);
+}
+
+/// A 2-axle train is the superposition of its axles' single-force responses, the second delayed
+/// by spacing / v. Spacing = L and matching sample steps make the sample times coincide, so the
+/// histories compare sample by sample, to rounding (1e-9 of the peak).
+#[test]
+fn two_axle_train_is_superposition() {
+    let b = beam(None);
+    let th = Theory::bernoulli_euler();
+    let ms = modes(&b, 20);
+    let v = 30.0;
+    let (p1, p2) = (1.0, 0.6);
+    let k = 200; // steps per span crossing
+    let pt = MeasuringPoint { span: 0, x: 7.0 };
+    // Single force: forced [0, L/v] in k steps, then a free window of 2 L / v in 2k steps.
+    let single_opts = ResponseOptions {
+        samples: k + 1,
+        free_samples: 2 * k + 1,
+        free_window: FreeWindow::Seconds(2.0 * L / v),
+        ..Default::default()
+    };
+    let u = moving_load_response(
+        &b,
+        &th,
+        &ms,
+        &MovingLoad::single(1.0, v),
+        &[pt],
+        &single_opts,
+    )
+    .unwrap();
+    let uh = &u.points[0].history.as_ref().unwrap().dynamic;
+    // Train: forced [0, 2 L / v] in 2k steps, free window L / v in k steps.
+    let train = MovingLoad {
+        axles: vec![
+            Axle {
+                offset: 0.0,
+                force: p1,
+            },
+            Axle {
+                offset: L,
+                force: p2,
+            },
+        ],
+        speed: v,
+    };
+    let train_opts = ResponseOptions {
+        samples: 2 * k + 1,
+        free_samples: k + 1,
+        free_window: FreeWindow::Seconds(L / v),
+        ..Default::default()
+    };
+    let r = moving_load_response(&b, &th, &ms, &train, &[pt], &train_opts).unwrap();
+    let th_ = &r.points[0].history.as_ref().unwrap().dynamic;
+    assert_eq!(uh.len(), 3 * k + 1);
+    assert_eq!(th_.len(), 3 * k + 1);
+    for j in 0..=3 * k {
+        assert!((r.time[j] - u.time[j]).abs() < 1e-12 * r.time[3 * k]);
+    }
+    let peak = th_.iter().fold(0.0f64, |a, y| a.max(y.abs()));
+    for j in 0..=3 * k {
+        let want = p1 * uh[j] + if j >= k { p2 * uh[j - k] } else { 0.0 };
+        assert!(
+            (th_[j] - want).abs() < 1e-9 * peak,
+            "sample {j}: {} vs {want}",
+            th_[j]
+        );
+    }
+}
+
+/// HSLM-A1 as parsed from the built-in copy equals the project's reference csv (parsed here
+/// independently): axle count, positions, loads and total length.
+#[test]
+fn hslm_a1_parsed() {
+    let csv = include_str!("../../shared/reference/hslm-a.csv");
+    let rows: Vec<(f64, f64)> = csv
+        .lines()
+        .filter(|l| l.starts_with("HSLM-A1,"))
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[2].parse().unwrap(), f[3].parse().unwrap())
+        })
+        .collect();
+    let t = builtin_kn("HSLM-A1").unwrap();
+    assert_eq!(t.axles.len(), rows.len());
+    assert_eq!(t.axles.len(), 50);
+    for (a, (x, p)) in t.axles.iter().zip(&rows) {
+        assert_eq!((a.offset, a.force), (*x, *p));
+    }
+    let length = t.axles.iter().map(|a| a.offset).fold(0.0, f64::max);
+    assert_eq!(length, rows.last().unwrap().0);
+    assert!((length - 397.525).abs() < 1e-9);
+    assert!(t.axles.iter().all(|a| a.force == 170.0));
+    // Units: kN into a bridge in kN unchanged, into tonne-force divided by 9.80665; a bridge
+    // without a stated force unit is refused.
+    let kn = builtin_for(&beam(Some("kN")), "HSLM-A1").unwrap();
+    assert_eq!(kn.axles[0].force, 170.0);
+    let tf = builtin_for(&beam(Some("tf")), "HSLM-A1").unwrap();
+    assert!((tf.axles[0].force - 170.0 / 9.80665).abs() < 1e-12);
+    assert!(matches!(
+        builtin_for(&beam(None), "HSLM-A1"),
+        Err(ResponseError::Units(_))
+    ));
+}
+
+/// The envelope's critical train and speed are the arg-max of its own table over trains x
+/// speeds, and its maxima equal single-speed calls of the critical train.
+#[test]
+fn envelope_critical_speed_is_the_grid_argmax() {
+    let b = beam(Some("kN"));
+    let th = Theory::bernoulli_euler();
+    let ms = modes(&b, 6);
+    let trains: Vec<Train> = ["HSLM-A1", "HSLM-A4"]
+        .iter()
+        .map(|n| builtin_for(&b, n).unwrap())
+        .collect();
+    let speeds: Vec<f64> = (0..12).map(|k| 40.0 + 6.0 * k as f64).collect();
+    let opts = ResponseOptions {
+        histories: false,
+        accelerations: true,
+        free_window: FreeWindow::Periods(0.0),
+        ..Default::default()
+    };
+    let env = envelope(&b, &th, &ms, &trains, &speeds, &[MID], &opts).unwrap();
+    let ep = &env.points[0];
+    let mut best = (f64::NEG_INFINITY, 0, 0);
+    let mut best_acc = (f64::NEG_INFINITY, 0, 0);
+    for t in 0..trains.len() {
+        for k in 0..speeds.len() {
+            if env.deflection[t][k][0] > best.0 {
+                best = (env.deflection[t][k][0], t, k);
+            }
+            if env.acceleration[t][k][0] > best_acc.0 {
+                best_acc = (env.acceleration[t][k][0], t, k);
+            }
+        }
+    }
+    assert_eq!(ep.max_deflection, best.0);
+    assert_eq!(ep.deflection_train, trains[best.1].name);
+    assert_eq!(ep.deflection_speed, speeds[best.2]);
+    assert_eq!(ep.max_acceleration, best_acc.0);
+    assert_eq!(ep.acceleration_speed, speeds[best_acc.2]);
+    let load = MovingLoad {
+        axles: trains[best.1].axles.clone(),
+        speed: speeds[best.2],
+    };
+    let r = moving_load_response(&b, &th, &ms, &load, &[MID], &opts).unwrap();
+    let pr = &r.points[0];
+    assert!((pr.dynamic_max.value.max(pr.free_max.value) - best.0).abs() < 1e-12 * best.0);
+    assert!(ep.max_deflection > 0.0 && ep.max_acceleration > 0.0);
+    // Built-in trains on a bridge without a stated unit are refused before anything runs.
+    assert!(matches!(
+        builtin_for(&beam(None), "HSLM-A4"),
+        Err(ResponseError::Units(_))
+    ));
+}
+
+/// The acceleration history is the second time derivative of the deflection history: central
+/// differences of the deflection agree to their truncation error `h^2 |eta''''| / 12`. With 4
+/// modes (omega_4 = 16 omega_1) and 8000 steps over the crossing at Frýba's alpha = 0.2,
+/// `omega_4 h = 0.031`, so the error is below `(omega_4 h)^2 / 12 = 8e-5` of the fastest mode's
+/// acceleration; asserted at 1e-3 of the peak, away from the entry and the exit (where the
+/// acceleration has a kink). The reported extrema are those of the closed form, at least the
+/// largest sample and above it by no more than the sampling could hide.
+#[test]
+fn acceleration_is_second_derivative_of_deflection() {
+    let b = beam(None);
+    let th = Theory::bernoulli_euler();
+    let ms = modes(&b, 4);
+    let v = 0.2 * 2.0 * ms[0].frequency() * L;
+    let n = 8000;
+    let opts = ResponseOptions {
+        samples: n + 1,
+        accelerations: true,
+        free_window: FreeWindow::Periods(0.0),
+        ..Default::default()
+    };
+    let r = moving_load_response(&b, &th, &ms, &MovingLoad::single(1.0, v), &[MID], &opts).unwrap();
+    let h = r.forced_duration / n as f64;
+    let hist = r.points[0].history.as_ref().unwrap();
+    let (y, a) = (&hist.dynamic, hist.acceleration.as_ref().unwrap());
+    let peak = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let mut worst: f64 = 0.0;
+    for j in 20..n - 20 {
+        let fd = (y[j + 1] - 2.0 * y[j] + y[j - 1]) / (h * h);
+        worst = worst.max((fd - a[j]).abs());
+    }
+    assert!(worst < 1e-3 * peak, "{worst} vs peak {peak}");
+    let ae = r.points[0].acceleration.unwrap();
+    let smax = a.iter().fold(f64::NEG_INFINITY, |m, &x| m.max(x));
+    let smin = a.iter().fold(f64::INFINITY, |m, &x| m.min(x));
+    assert!(ae.max.value >= smax - 1e-12 * peak && ae.max.value < smax + 1e-3 * peak);
+    assert!(ae.min.value <= smin + 1e-12 * peak && ae.min.value > smin - 1e-3 * peak);
+    assert_eq!(ae.peak, ae.max.value.abs().max(ae.min.value.abs()));
+}
+
+/// The static modal moment at mid-span under the load at mid-span is `-P L / 4` (paper's sign,
+/// `E I Theta'`, negative in sagging) up to the modal truncation: with `M_n V_n / omega_n^2 =
+/// -(2 L / pi^2) / n^2` for odd n, the relative error with N modes is exactly
+/// `1 - (8 / pi^2) sum_{odd n <= N} n^-2 ~ 4 / (pi^2 N)` (1/n^2: slower than the deflection's
+/// 1/n^4). Asserted to 1e-6 of that tail formula, and the deflection's truncation error is
+/// checked to be far smaller.
+#[test]
+fn static_moment_converges_to_pl_over_4() {
+    let b = beam(None);
+    let th = Theory::bernoulli_euler();
+    let all = modes(&b, 40);
+    // Even samples: the load is at mid-span at the middle sample.
+    let opts = ResponseOptions {
+        samples: 401,
+        moments: true,
+        histories: false,
+        ..Default::default()
+    };
+    let mut prev = f64::INFINITY;
+    for n in [5usize, 10, 20, 40] {
+        let ms = &all[..n];
+        let r = moving_load_response(&b, &th, ms, &MovingLoad::single(1.0, 0.5), &[MID], &opts)
+            .unwrap();
+        let m = r.points[0].moment.unwrap().static_extreme;
+        let tail = 1.0
+            - 8.0 / (PI * PI)
+                * (1..=n)
+                    .step_by(2)
+                    .map(|k| 1.0 / (k * k) as f64)
+                    .sum::<f64>();
+        let rel = (m - (-L / 4.0)) / (L / 4.0);
+        assert!(m < 0.0, "sagging moment is negative in the paper's sign");
+        assert!(
+            (rel.abs() - tail).abs() < 1e-6,
+            "{n} modes: relative error {rel:e} vs tail {tail:e}"
+        );
+        assert!(rel.abs() < prev);
+        prev = rel.abs();
+        let st = r.points[0].static_max.value;
+        let exact = L * L * L / (48.0 * EI);
+        assert!(
+            ((st - exact) / exact).abs() < 0.1 * tail,
+            "{n} modes: deflection"
+        );
+    }
+    assert!(prev < 0.011);
+}
+
+/// With zeta > 0 the free vibration of a mode decays as exp(-zeta omega t): over one damped
+/// period `T_d = 2 pi / (omega sqrt(1 - zeta^2))` every free sample shrinks by exactly
+/// `exp(-zeta omega T_d)` (one mode, so the free motion is a single damped sinusoid; closed
+/// form, so to rounding: 1e-10).
+#[test]
+fn damped_free_vibration_decays() {
+    let b = beam(None);
+    let th = Theory::bernoulli_euler();
+    let ms = modes(&b, 1);
+    let zeta: f64 = 0.04;
+    let w = ms[0].omega;
+    let td = 2.0 * PI / (w * (1.0 - zeta * zeta).sqrt());
+    let per = 100;
+    let opts = ResponseOptions {
+        damping: Damping::Ratio(zeta),
+        free_window: FreeWindow::Seconds(4.0 * td),
+        free_samples: 4 * per + 1,
+        ..Default::default()
+    };
+    let v = 0.7 * 2.0 * ms[0].frequency() * L;
+    let r = moving_load_response(&b, &th, &ms, &MovingLoad::single(1.0, v), &[MID], &opts).unwrap();
+    let y = &r.points[0].history.as_ref().unwrap().dynamic;
+    let f0 = r.forced_samples - 1;
+    let decay = (-zeta * w * td).exp();
+    let amp = y[f0..].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    assert!(amp > 0.0);
+    for j in 0..3 * per {
+        let (a, c) = (y[f0 + j], y[f0 + j + per]);
+        assert!(
+            (c - decay * a).abs() < 1e-10 * amp,
+            "sample {j}: {c} vs {}",
+            decay * a
+        );
+    }
+    // The free maximum decays too: over the window it is at most the first period's.
+    assert!(r.points[0].free_max.value <= amp * (1.0 + 1e-12));
+}
