@@ -23,6 +23,10 @@ const POLE_OFFSET: f64 = 1e-7;
 const ROOT_TOLERANCE: f64 = 1e-14;
 /// The largest number of span frequencies (poles) a request may involve.
 pub const MAX_POLES: usize = 200_000;
+/// The work one solve may do, in span solutions (each evaluation of the frequency function costs
+/// one per span, each pole listed one): about 3 s on one core. It bounds every input, however
+/// extreme, without reference to a clock; a 2000-mode request on 100 spans needs a fifth of it.
+pub const WORK_LIMIT: usize = 20_000_000;
 
 /// How many modes to find.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,6 +60,14 @@ pub enum ModesError {
         span: usize,
         /// Why.
         detail: String,
+    },
+    /// The solve would take more work than [`WORK_LIMIT`] (an extreme or degenerate input).
+    #[error(
+        "the computation needs more than {limit} span solutions; the input is too extreme or the range too large"
+    )]
+    WorkLimit {
+        /// The engine's limit.
+        limit: usize,
     },
     /// The count contradicted itself (a numerical failure the engine will not hide).
     #[error("the mode count is inconsistent near omega = {omega} rad/s ({detail})")]
@@ -144,6 +156,7 @@ pub struct Solver<'a> {
     bridge: &'a Bridge,
     theory: Theory,
     families: Vec<Family>,
+    work: std::cell::Cell<usize>,
 }
 
 impl<'a> Solver<'a> {
@@ -191,6 +204,7 @@ impl<'a> Solver<'a> {
             bridge,
             theory,
             families,
+            work: std::cell::Cell::new(0),
         }
     }
 
@@ -207,6 +221,7 @@ impl<'a> Solver<'a> {
     /// merged where equal, with multiplicity.
     fn poles(&self, f: usize, omega_max: f64) -> Result<Vec<(f64, usize)>, ModesError> {
         let n = self.bridge.spans().len();
+        self.charge(n)?;
         let symmetry = self.families[f].symmetry;
         let mut all = Vec::new();
         for i in 0..n {
@@ -215,6 +230,7 @@ impl<'a> Solver<'a> {
                 continue;
             }
             let freqs = simply_supported_frequencies(self.bridge, i, &self.theory, omega_max);
+            self.charge(freqs.len())?;
             if freqs.len() > MAX_POLES {
                 return Err(ModesError::TooLarge {
                     limit: MAX_POLES,
@@ -298,8 +314,19 @@ impl<'a> Solver<'a> {
         })
     }
 
+    /// Books `units` of work against [`WORK_LIMIT`].
+    fn charge(&self, units: usize) -> Result<(), ModesError> {
+        let total = self.work.get().saturating_add(units);
+        self.work.set(total);
+        if total > WORK_LIMIT {
+            return Err(ModesError::WorkLimit { limit: WORK_LIMIT });
+        }
+        Ok(())
+    }
+
     /// `N(omega)` for family `f`: `J(omega) - neg(Phi(omega))`. `poles` must cover `omega`.
     fn count(&self, f: usize, poles: &[(f64, usize)], omega: f64) -> Result<usize, ModesError> {
+        self.charge(self.bridge.spans().len())?;
         let j: usize = poles.iter().take_while(|p| p.0 < omega).map(|p| p.1).sum();
         // Exactly at a pole the matrix does not exist; a relative nudge of 1e-15 avoids it.
         let neg = self

@@ -567,6 +567,9 @@ pub fn modes_error(e: ModesError) -> Problem {
             limit as f64,
             estimate as f64,
         ),
+        ModesError::WorkLimit { .. } => Problem::unsolvable(format!(
+            "{e}; check the bridge's proportions or lower max_modes / max_frequency"
+        )),
         ModesError::Unphysical { span, ref detail } => Problem::validation(vec![FieldProblem {
             pointer: format!("/bridge/spans/{span}"),
             detail: detail.clone(),
