@@ -283,7 +283,7 @@ pub fn conditioning(b: &Bridge) -> Vec<FieldProblem> {
         );
         for (i, seg) in c.segments.iter().enumerate() {
             let l = b.spans()[i].length;
-            if !(seg.sag <= l) {
+            if seg.sag.is_nan() || seg.sag > l {
                 errs.push(FieldProblem {
                     pointer: format!("/bridge/cable/segments/{i}/sag"),
                     detail: format!(
@@ -292,7 +292,7 @@ pub fn conditioning(b: &Bridge) -> Vec<FieldProblem> {
                     ),
                 });
             }
-            if !(seg.virtual_length <= 100.0 * l) {
+            if seg.virtual_length.is_nan() || seg.virtual_length > 100.0 * l {
                 errs.push(FieldProblem {
                     pointer: format!("/bridge/cable/segments/{i}/virtual_length"),
                     detail: format!(
