@@ -44,8 +44,10 @@ fn alpha_sweep(c: &mut Criterion) {
     let b = innoshima(Girder::Hinged, Connection::Roller, 0.0);
     let th = Theory::default();
     let pt = [MeasuringPoint { span: 1, x: 385.0 }];
-    let mut opts = ResponseOptions::default();
-    opts.histories = false;
+    let opts = ResponseOptions {
+        histories: false,
+        ..Default::default()
+    };
     c.bench_function("innoshima_161_alpha_sweep_with_modes", |bch| {
         bch.iter(|| {
             let modes = natural_modes(black_box(&b), th, twelve()).unwrap().modes;
@@ -106,9 +108,11 @@ fn hslm(c: &mut Criterion) {
         .collect();
     let speeds: Vec<f64> = (0..100).map(|k| 40.0 + k as f64 * 0.75).collect();
     let pt = [MeasuringPoint { span: 0, x: 12.5 }];
-    let mut opts = ResponseOptions::default();
-    opts.histories = false;
-    opts.free_window = bridge_dynamics::engine::response::FreeWindow::Periods(0.0);
+    let opts = ResponseOptions {
+        histories: false,
+        free_window: bridge_dynamics::engine::response::FreeWindow::Periods(0.0),
+        ..Default::default()
+    };
     let mut g = c.benchmark_group("hslm");
     g.sample_size(10);
     g.bench_function("hslm_a1_a10_100_speeds", |bch| {

@@ -22,6 +22,7 @@ fn locate(b: &Bridge, x: f64) -> Option<(usize, f64)> {
 
 /// Deflection history at `pt` on the times `k h m` by Newmark (gamma = 1/2, beta = 1/4) with
 /// step `h`, for `steps` steps.
+#[allow(clippy::too_many_arguments)]
 fn newmark(
     b: &Bridge,
     modes: &[Mode],

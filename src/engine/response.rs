@@ -24,8 +24,8 @@
 //! `a exp(z (xi - xi_ref))` advances by one complex multiplication (re-evaluated from the closed
 //! form every few hundred steps and whenever an axle crosses a support), so a sample costs no
 //! transcendental function. Maxima are located from the samples and their derivatives (every
-//! + to - sign change of the derivative, the peak estimated by Hermite interpolation) and then
-//! refined by a safeguarded Newton iteration on the closed form itself.
+//! sign change of the derivative from plus to minus, the peak estimated by Hermite interpolation)
+//! and then refined by a safeguarded Newton iteration on the closed form itself.
 
 use super::modes::Mode;
 use super::statics::InfluenceLine;
@@ -1204,6 +1204,9 @@ fn hermite_peak(y0: f64, d0: f64, y1: f64, d1: f64, h: f64) -> (f64, f64) {
     best
 }
 
+/// `(y, y', y'')` at `t` from the state at `t0`: `eval(state, t0, t)`.
+type ExactEval<'a> = dyn FnMut(&[[f64; 2]], f64, f64) -> (f64, f64, f64) + 'a;
+
 /// A sampled interval that holds a local maximum (the derivative changes sign from + to -),
 /// with the state at its start for exact evaluations inside it.
 struct Candidate {
@@ -1292,11 +1295,7 @@ impl Tracker {
 
     /// The maximum `(t, y)` (in the curve's own sign), with `eval(state, t0, t)` returning
     /// `(y, y', y'')` at `t` from the state at `t0`.
-    fn finish(
-        mut self,
-        eval: &mut dyn FnMut(&[[f64; 2]], f64, f64) -> (f64, f64, f64),
-        tol: f64,
-    ) -> (f64, f64) {
+    fn finish(mut self, eval: &mut ExactEval<'_>, tol: f64) -> (f64, f64) {
         let top = self
             .candidates
             .iter()
@@ -1327,7 +1326,7 @@ fn refine(
     mut lo: f64,
     mut hi: f64,
     sign: f64,
-    eval: &mut dyn FnMut(&[[f64; 2]], f64, f64) -> (f64, f64, f64),
+    eval: &mut ExactEval<'_>,
     tol: f64,
 ) -> (f64, f64) {
     let mut t = c.guess;
