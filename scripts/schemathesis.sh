@@ -89,6 +89,13 @@ fi
 # The server must still be alive and healthy after everything it was sent.
 if ! curl -fs --max-time 2 "$BASE/healthz" >/dev/null; then
   echo "the server is not healthy after the run" >&2
+  if ! kill -0 "$SERVER" 2>/dev/null; then
+    code=0
+    wait "$SERVER" || code=$?
+    echo "the server exited with status $code; the end of its log:" >&2
+  fi
+  tail -n 30 "$LOG" >&2
+  cp "$LOG" "$REPORT_DIR/server.log" 2>/dev/null || true
   status=1
 fi
 if grep -q "panicked" "$LOG"; then

@@ -105,25 +105,497 @@ fn vanishing_bending_stiffness_does_not_hang_the_static_integrals() {
     assert!(a.status == 200 || a.status == 422, "{}", a.status);
 }
 
+// Open findings (not fixed here: each needs more than a one-line change in the engine). Each
+// test states the answer the input must get; run them with `-- --ignored`.
+
+/// http_body (timeout): the Table 3 bridge with a modest chord slope of the main span's cable
+/// (0.0479 instead of 0; a realistic, merely asymmetric bridge) hangs `/modes` for 6 modes past
+/// the deadline (504, the job keeps its worker), in `Solver::family_roots` -> `count` ->
+/// `negative_count` (src/engine/modes.rs). Must answer 200 quickly.
+#[test]
+#[ignore = "open: /modes hangs for an asymmetric cable geometry (see the report of issue 5)"]
+fn asymmetric_chord_slope_does_not_hang_modes() {
+    let mut b = modes_body();
+    b["bridge"]["cable"]["segments"][1]["chord_slope"] = json!(0.047863009232263824);
+    let a = post(Route::Modes, &b);
+    assert_eq!(a.status, 200);
+}
+
+/// http_body (timeout): the section study on the Table 3 bridge whose third span has
+/// G = 80.01 (the study sets k = pi E / G, so k A G is unchanged) hangs `/sweep` past the
+/// deadline, in `study::per_family` -> `Solver::frequencies` -> `count` (src/engine/study.rs,
+/// src/engine/modes.rs); the study has no cost estimate before it starts. Must answer 200 or a
+/// 422 quickly.
+#[test]
+#[ignore = "open: the section study hangs for a span with a tiny G (see the report of issue 5)"]
+fn study_with_a_tiny_shear_modulus_does_not_hang() {
+    let mut b = example("innoshima-section-study");
+    b["bridge"]["spans"][2]["shear_modulus"] = json!(80.01);
+    let a = post(Route::Sweep, &b);
+    assert!(a.status == 200 || a.status == 422, "{}", a.status);
+}
+
 // ---------------------------------------------------------------------------------------------
 // The kept corpus: inputs that reached new code in the fuzzers (minimised), replayed as they are
 // ---------------------------------------------------------------------------------------------
 
-/// `(route, representation, body)`: representation 0 JSON, 1 CSV, 2 SVG, 3 weighted Accept.
-const CORPUS: &[(Route, u8, &str)] = &[
+/// Raw bodies `(route, representation, body)`: representation 0 JSON, 1 CSV, 2 SVG, 3 weighted
+/// Accept.
+const RAW: &[(Route, u8, &str)] = &[
     (Route::Modes, 0, ""),
     (Route::Modes, 0, "{"),
     (Route::Modes, 0, "[]"),
     (Route::Response, 0, "null"),
     (Route::Sweep, 0, "{\"study\":{}}"),
+    (
+        Route::Response,
+        0,
+        "66666666666666666666666666666z66666666666666666",
+    ),
+    (
+        Route::Sweep,
+        3,
+        "[[[[[[[[[[[[[[\"force_unit\"[[[[[[[[[[[[[[[[[[[[[[[[[[[[[o\"rfm\"",
+    ),
+    (
+        Route::Modes,
+        2,
+        "{\"bridge\":{\"name\":\"Inn\n{\"bridge\":{\"name\":\"Innoshima",
+    ),
+    (Route::Sweep, 2, "{\"brifge\":{\"1\\"),
 ];
+
+/// Edits of the fuzzers' base requests that reached new code (`http_body`'s patch mode, taken
+/// from its corpus): `(route, representation, [(JSON pointer, new value as JSON)])`, applied to
+/// [`fuzz_base`].
+type Edits = &'static [(&'static str, &'static str)];
+const EDITS: &[(Route, u8, Edits)] = &[
+    (
+        Route::Response,
+        1,
+        &[
+            ("/load/force", "0.01"),
+            ("/points/1/x", "3.092531890239806e-128"),
+        ],
+    ),
+    (
+        Route::Response,
+        0,
+        &[("/bridge/spans/2/youngs_modulus", "210000.0")],
+    ),
+    (
+        Route::Response,
+        0,
+        &[("/bridge/spans/2/shear_modulus", "4272751")],
+    ),
+    (
+        Route::Response,
+        0,
+        &[
+            ("/bridge/spans/1/moment_of_inertia", "2482451439128899685"),
+            ("/bridge/spans/2/dead_load", "0.999365"),
+        ],
+    ),
+    (
+        Route::Response,
+        1,
+        &[("/bridge/spans/1/shear_modulus", "0.08881473388759799")],
+    ),
+    (
+        Route::Response,
+        0,
+        &[("/bridge/spans/1/shear_coefficient", "5.1851899999999995")],
+    ),
+    (Route::Response, 0, &[("/bridge/cable/segments/2", "0.01")]),
+    (
+        Route::Response,
+        0,
+        &[
+            ("/bridge/spans", "1.5848931924611136"),
+            ("/load", "9.758464234785294e+183"),
+        ],
+    ),
+    (
+        Route::Response,
+        0,
+        &[("/bridge/spans/1/moment_of_inertia", "120321084910954")],
+    ),
+    (
+        Route::Response,
+        1,
+        &[
+            ("/bridge/spans/2/youngs_modulus", "55"),
+            ("/points/1/x", "124.971125"),
+        ],
+    ),
+    (
+        Route::Response,
+        0,
+        &[
+            ("/bridge/spans/1/moment_of_inertia", "\"paper\""),
+            ("/points", "\"paper\""),
+        ],
+    ),
+    (
+        Route::Response,
+        0,
+        &[
+            ("/bridge/spans/1/moment_of_inertia", "2481042943442642286"),
+            ("/points/1/x", "2.8213680088075306e-289"),
+        ],
+    ),
+    (Route::Response, 2, &[("/load/speed", "0.2")]),
+    (
+        Route::Response,
+        0,
+        &[("/bridge/cable/segments/2/chord_slope", "-0.0032398")],
+    ),
+    (
+        Route::Response,
+        1,
+        &[("/load/force", "2.4246302748826e-310")],
+    ),
+    (
+        Route::Response,
+        0,
+        &[("/bridge/spans/1/youngs_modulus", "815.0")],
+    ),
+    (
+        Route::Response,
+        1,
+        &[("/bridge/spans/1/moment_of_inertia", "4.904e-18")],
+    ),
+    (Route::Response, 0, &[("/points/1/x", "\"paper\"")]),
+    (
+        Route::Response,
+        1,
+        &[("/bridge/spans/2/shear_coefficient", "0.005685447777859681")],
+    ),
+    (
+        Route::Modes,
+        2,
+        &[("/bridge", "\"8\""), ("/theory", "\"\"")],
+    ),
+    (
+        Route::Response,
+        1,
+        &[("/load/force", "6805605746313420382")],
+    ),
+    (
+        Route::Response,
+        0,
+        &[
+            ("/accelerations", "\"MN\""),
+            ("/bridge/spans/0/area", "1746.0"),
+        ],
+    ),
+    (
+        Route::Response,
+        0,
+        &[
+            ("/bridge/spans/1/youngs_modulus", "7024042521704362607"),
+            ("/load/speed", "2676586463812199714"),
+        ],
+    ),
+    (
+        Route::Response,
+        0,
+        &[("/bridge/spans/2/length", "250000.0")],
+    ),
+    (
+        Route::Response,
+        0,
+        &[
+            ("/bridge/cable/area", "7310321226143991397"),
+            ("/load/force", "0.01"),
+        ],
+    ),
+    (
+        Route::Response,
+        2,
+        &[("/bridge/spans/1/dead_load", "473.0")],
+    ),
+    (
+        Route::Response,
+        0,
+        &[
+            ("/bridge/spans/1", "\"roller\""),
+            ("/bridge/spans/2/shear_modulus", "-8100000.0"),
+        ],
+    ),
+    (
+        Route::Response,
+        0,
+        &[
+            ("/bridge/spans/1/moment_of_inertia", "9007199254740992.0"),
+            ("/load/speeds", "0.039810717055349734"),
+        ],
+    ),
+    (
+        Route::Response,
+        0,
+        &[("/bridge/cable/segments/2/segments", "9007199254740992.0")],
+    ),
+    (
+        Route::Response,
+        0,
+        &[
+            ("/bridge/spans/1/moment_of_inertia", "1905.0"),
+            ("/points/1/x", "2.8213680088075306e-289"),
+        ],
+    ),
+    (
+        Route::Response,
+        0,
+        &[
+            ("/bridge/cable", "null"),
+            ("/points/0", "0.09120108393559097"),
+        ],
+    ),
+    (
+        Route::Response,
+        0,
+        &[
+            ("/bridge/spans/0/moment_of_inertia", "\"\""),
+            ("/points/1/x", "\"\""),
+        ],
+    ),
+    (
+        Route::Response,
+        0,
+        &[("/bridge/spans/0/moment_of_inertia", "0.04216")],
+    ),
+    (
+        Route::Response,
+        1,
+        &[
+            ("/bridge/spans/2/youngs_modulus", "685.0"),
+            ("/points/1/x", "124.971125"),
+        ],
+    ),
+    (
+        Route::Response,
+        0,
+        &[("/bridge/cable/segments/0/0", "1e-08")],
+    ),
+    (
+        Route::Response,
+        0,
+        &[("/points/1/span", "-1.0"), ("/points/1/x", "\"paper\"")],
+    ),
+    (
+        Route::Response,
+        0,
+        &[("/bridge/cable/segments/2/sag", "0.08319000000000001")],
+    ),
+    (
+        Route::Response,
+        0,
+        &[("/bridge/0", "0.01"), ("/bridge/1", "0.01")],
+    ),
+    (
+        Route::Response,
+        0,
+        &[
+            ("/bridge/spans/0/dead_load", "1.0"),
+            ("/points/1/x", "1.25"),
+        ],
+    ),
+    (
+        Route::Sweep,
+        2,
+        &[
+            ("/alpha", "2462480935396693718"),
+            ("/bridge/towers", "-1.0"),
+        ],
+    ),
+    (
+        Route::Response,
+        3,
+        &[("/bridge/spans/0/shear_modulus", "1854.0")],
+    ),
+    (
+        Route::Sweep,
+        2,
+        &[
+            ("/alpha", "-2965947086361143594"),
+            ("/bridge/cable/segments/0/sag", "-2965947086361143594"),
+        ],
+    ),
+    (
+        Route::Sweep,
+        2,
+        &[("/alpha/from", "0.0"), ("/alpha/to", "0.4")],
+    ),
+    (
+        Route::Response,
+        0,
+        &[("/bridge/spans/2/shear_modulus", "1271.0")],
+    ),
+    (Route::Response, 0, &[("/points/1/x", "0.01")]),
+    (Route::Response, 1, &[("/bridge/spans/0/length", "667.0")]),
+    (
+        Route::Response,
+        0,
+        &[
+            ("/bridge/spans/2/shear_modulus", "111525507449189"),
+            ("/load/force", "1.156055740800165e+247"),
+        ],
+    ),
+    (
+        Route::Response,
+        1,
+        &[
+            ("/bridge/spans/1/moment_of_inertia", "4.904e-13"),
+            ("/bridge/spans/2/length", "1246.0"),
+        ],
+    ),
+    (
+        Route::Response,
+        0,
+        &[
+            (
+                "/bridge/spans/0/moment_of_inertia",
+                "\"\\u001a\\u001a\\u0012\\u0001\\\"\\\"sh\\u0000\\u0000\\u0000\\u0000 \\u05c3l0s\\\"\\u0000Kvity\\\"\"",
+            ),
+            (
+                "/points/1/span",
+                "\"\\u001a\\u0012\\u0001\\\"\\\"sh\\u0000\\u0000\\u0000\\u0000 \\u05c3l\\u001ab\\u001a\"",
+            ),
+        ],
+    ),
+    (
+        Route::Response,
+        0,
+        &[
+            (
+                "/bridge/spans/1/moment_of_inertia",
+                "1.3236179967787435e+219",
+            ),
+            ("/points/1/x", "null"),
+        ],
+    ),
+    (
+        Route::Response,
+        1,
+        &[(
+            "/bridge/spans/2/moment_of_inertia",
+            "4.2160000000000005e-18",
+        )],
+    ),
+    (
+        Route::Response,
+        0,
+        &[("/accelerations", "\"N\""), ("/points/0", "\"kN\"")],
+    ),
+    (
+        Route::Response,
+        2,
+        &[("/points/0/x", "3.8499999999999995e-18")],
+    ),
+    (
+        Route::Response,
+        0,
+        &[("/load/axles", "3.7619882706717227e-191")],
+    ),
+    (
+        Route::Response,
+        0,
+        &[("/bridge/spans/1", "\"paper\""), ("/points/1", "\"\"")],
+    ),
+    (
+        Route::Response,
+        2,
+        &[("/bridge/cable/youngs_modulus", "1.9999999999999998e-13")],
+    ),
+    (
+        Route::Response,
+        0,
+        &[("/bridge/cable/segments/2/chord_slope", "\"continuous\"")],
+    ),
+    (
+        Route::Response,
+        0,
+        &[
+            ("/bridge/gravity", "4.946610171986962e+173"),
+            ("/points/1/x", "\"paper\""),
+        ],
+    ),
+    (
+        Route::Modes,
+        1,
+        &[("/points_per_span", "2459649771287372645")],
+    ),
+    (
+        Route::Response,
+        1,
+        &[
+            ("/bridge/spans/1/shear_modulus", "0.0008100000000000001"),
+            ("/bridge/spans/2/youngs_modulus", "2.1"),
+        ],
+    ),
+    (
+        Route::Response,
+        0,
+        &[("/bridge/spans/2/dead_load", "2.109e-39")],
+    ),
+];
+
+/// The fuzzers' base request of a route (the built-in examples with small limits).
+fn fuzz_base(route: Route) -> Value {
+    match route {
+        Route::Modes => modes_body(),
+        Route::Response => {
+            let mut b = example("innoshima-response");
+            b["max_modes"] = json!(6);
+            b["samples"] = json!(64);
+            b
+        }
+        Route::Sweep => {
+            let mut b = example("innoshima-sweep-alpha");
+            b["max_modes"] = json!(4);
+            b["alpha"] = json!({"from": 0.0, "to": 0.4, "step": 0.1});
+            b
+        }
+    }
+}
+
+/// Sets the member at `pointer` (adding it to its object when missing).
+fn set(b: &mut Value, pointer: &str, v: Value) {
+    let (parent, key) = pointer.rsplit_once('/').expect("a pointer");
+    match b.pointer_mut(parent) {
+        Some(Value::Object(o)) => {
+            o.insert(key.to_string(), v);
+        }
+        Some(Value::Array(a)) => {
+            let i: usize = key.parse().expect("an index");
+            a[i] = v;
+        }
+        _ => panic!("{pointer}: no container in the base"),
+    }
+}
 
 #[test]
 fn kept_corpus_replays_cleanly() {
-    for (route, format, body) in CORPUS {
+    for (route, format, body) in RAW {
         let a = run_case(*route, *format, body.as_bytes());
         assert!(a.status < 500, "{body}");
     }
+    let mut statuses = std::collections::BTreeMap::new();
+    for (route, format, edits) in EDITS {
+        let mut b = fuzz_base(*route);
+        for (pointer, value) in *edits {
+            let v: Value = serde_json::from_str(value).unwrap();
+            set(&mut b, pointer, v);
+        }
+        let a = run_case(*route, *format, &serde_json::to_vec(&b).unwrap());
+        *statuses.entry(a.status).or_insert(0) += 1;
+    }
+    // The corpus exercises both success and refusal paths.
+    assert!(
+        statuses.contains_key(&200) && statuses.contains_key(&422),
+        "{statuses:?}"
+    );
 }
 
 /// Every built-in example, in every representation, passes the oracle with the small limits.
