@@ -363,8 +363,10 @@ const MAX_SEARCH_SAMPLES: usize = 200_000;
 /// Modes whose static weight at a point is below this fraction of the total do not set the
 /// resolution of the maximum search (they still enter every value exactly).
 const SIGNIFICANCE: f64 = 1e-6;
-/// Samples per period of the fastest significant mode in the maximum search.
-const SAMPLES_PER_PERIOD: f64 = 12.0;
+/// Samples per period of the fastest significant mode in the maximum search: the derivative is
+/// known at every sample, so each interval (an eighth of the shortest period) holds at most one
+/// sign change of the fastest component, and each candidate is refined on the exact solution.
+const SAMPLES_PER_PERIOD: f64 = 8.0;
 /// At most this many candidate local maxima are refined per curve.
 const MAX_CANDIDATES: usize = 8;
 
