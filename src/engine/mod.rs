@@ -11,8 +11,8 @@ pub mod modes;
 pub mod quadrature;
 pub mod response;
 pub mod span;
-pub mod study;
 pub mod statics;
+pub mod study;
 pub mod sweep;
 pub mod trains;
 
