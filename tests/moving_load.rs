@@ -57,7 +57,7 @@ fn speed_of_alpha(modes: &[Mode], alpha: f64) -> f64 {
     alpha * 2.0 * modes[0].frequency() * L
 }
 
-const FRYBA: &str = include_str!("../../shared/reference/fryba-moving-force.csv");
+const FRYBA: &str = include_str!("data/fryba-moving-force.csv");
 
 fn fryba_daf(b: &Bridge, th: &Theory, ms: &[Mode], alpha: f64) -> (f64, f64, Vec<[f64; 2]>) {
     let mid = MeasuringPoint {

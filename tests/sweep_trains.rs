@@ -184,7 +184,7 @@ fn two_axle_train_is_superposition() {
 /// independently): axle count, positions, loads and total length.
 #[test]
 fn hslm_a1_parsed() {
-    let csv = include_str!("../../shared/reference/hslm-a.csv");
+    let csv = include_str!("data/hslm-a.csv");
     let rows: Vec<(f64, f64)> = csv
         .lines()
         .filter(|l| l.starts_with("HSLM-A1,"))
