@@ -108,7 +108,7 @@ pub fn send(route: Route, format: u8, body: &[u8]) -> Answer {
         .enable_all()
         .build()
         .expect("a runtime");
-    rt.block_on(async {
+    let answer = rt.block_on(async {
         let resp = router()
             .clone()
             .oneshot(request(route, format, body))
@@ -133,7 +133,10 @@ pub fn send(route: Route, format: u8, body: &[u8]) -> Answer {
             content_type,
             body,
         }
-    })
+    });
+    // A job abandoned at the deadline (504) keeps computing: do not wait for it.
+    rt.shutdown_background();
+    answer
 }
 
 /// Sends and checks one case; panics (a finding) when a rule is broken. Returns the answer.
