@@ -105,15 +105,14 @@ fn vanishing_bending_stiffness_does_not_hang_the_static_integrals() {
     assert!(a.status == 200 || a.status == 422, "{}", a.status);
 }
 
-// Open findings (not fixed here: each needs more than a one-line change in the engine). Each
-// test states the answer the input must get; run them with `-- --ignored`.
+// Findings fixed in the engine: nalgebra's plain Schur and SVD calls iterate without bound, and
+// the nonsymmetric QR stalled on these matrices; the engine now caps the iterations.
 
 /// http_body (timeout): the Table 3 bridge with a modest chord slope of the main span's cable
 /// (0.0479 instead of 0; a realistic, merely asymmetric bridge) hangs `/modes` for 6 modes past
-/// the deadline (504, the job keeps its worker), in `Solver::family_roots` -> `count` ->
-/// `negative_count` (src/engine/modes.rs). Must answer 200 quickly.
+/// the deadline (504, the job kept its worker), in `Solver::family_roots` -> `count` ->
+/// `negative_count` (src/engine/modes.rs): the Schur iteration stalled. Must answer 200 quickly.
 #[test]
-#[ignore = "open: /modes hangs for an asymmetric cable geometry (see the report of issue 5)"]
 fn asymmetric_chord_slope_does_not_hang_modes() {
     let mut b = modes_body();
     b["bridge"]["cable"]["segments"][1]["chord_slope"] = json!(0.047863009232263824);
@@ -127,7 +126,6 @@ fn asymmetric_chord_slope_does_not_hang_modes() {
 /// src/engine/modes.rs); the study has no cost estimate before it starts. Must answer 200 or a
 /// 422 quickly.
 #[test]
-#[ignore = "open: the section study hangs for a span with a tiny G (see the report of issue 5)"]
 fn study_with_a_tiny_shear_modulus_does_not_hang() {
     let mut b = example("innoshima-section-study");
     b["bridge"]["spans"][2]["shear_modulus"] = json!(80.01);

@@ -237,9 +237,31 @@ impl GlobalSystem {
 
     /// Number of singular values below `tol` times the largest.
     pub fn nullity(&self, tol: f64) -> usize {
-        let sv = self.matrix.clone().singular_values();
+        let sv = self.singular_values();
         let top = sv.max();
         sv.iter().filter(|&&x| x <= tol * top).count()
+    }
+
+    /// Singular values, with an iteration cap (nalgebra's plain call iterates without bound);
+    /// on the rare stall, a tiny relative perturbation of the matrix is tried instead.
+    fn svd(&self, vectors: bool) -> nalgebra::SVD<f64, nalgebra::Dyn, nalgebra::Dyn> {
+        let cap = 10_000;
+        if let Some(s) = self
+            .matrix
+            .clone()
+            .try_svd(false, vectors, f64::EPSILON, cap)
+        {
+            return s;
+        }
+        let nudged = self.matrix.map(|x| x * (1.0 + 4.0 * f64::EPSILON));
+        nudged
+            .clone()
+            .try_svd(false, vectors, 1e3 * f64::EPSILON, cap)
+            .unwrap_or_else(|| nudged.svd(false, vectors))
+    }
+
+    fn singular_values(&self) -> nalgebra::DVector<f64> {
+        self.svd(false).singular_values
     }
 
     /// Determinant of the (row-equilibrated) system: no poles, a sign change at every simple root.
@@ -249,7 +271,7 @@ impl GlobalSystem {
 
     /// Smallest singular value relative to the largest (how far from singular the system is).
     pub fn singularity(&self) -> f64 {
-        let sv = self.matrix.clone().singular_values();
+        let sv = self.singular_values();
         sv.min() / sv.max()
     }
 
@@ -276,7 +298,7 @@ impl GlobalSystem {
     /// The `dim` right singular vectors of the smallest singular values, and the ratio of the
     /// largest of those singular values to the largest overall.
     fn smallest_singular_vectors(&self, dim: usize) -> (Vec<Vec<f64>>, f64) {
-        let svd = self.matrix.clone().svd(false, true);
+        let svd = self.svd(true);
         let v_t = svd.v_t.expect("requested");
         let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
         order.sort_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]));

@@ -11,7 +11,7 @@
 use super::frequency::{Symmetry, Unknowns, flexibility_matrix, simply_supported_frequencies};
 use super::global::{GlobalSystem, ModeVector, SpanShape, mass_product, mirror_product};
 use crate::model::{Bridge, GirderModel, Theory};
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, Schur, SymmetricEigen};
 
 /// Two frequencies closer than this (relative) form a group of equal frequencies.
 pub const GROUP_TOLERANCE: f64 = 1e-8;
@@ -298,20 +298,28 @@ impl<'a> Solver<'a> {
         if m.nrows() == 0 {
             return Some(0);
         }
-        Some(match self.theory.model {
-            GirderModel::Exact => {
-                let s = (&m + m.transpose()) * 0.5;
-                s.symmetric_eigenvalues()
-                    .iter()
-                    .filter(|&&e| e < 0.0)
-                    .count()
-            }
-            GirderModel::Paper => m
-                .complex_eigenvalues()
-                .iter()
-                .filter(|e| e.re < 0.0)
-                .count(),
-        })
+        // Iteration caps: nalgebra's plain calls iterate without bound, and a matrix on which the
+        // nonsymmetric QR stalls must not hang the solver.
+        let symmetric_count = |m: &DMatrix<f64>| {
+            let s = (m + m.transpose()) * 0.5;
+            SymmetricEigen::try_new(s, f64::EPSILON, 10_000)
+                .map(|e| e.eigenvalues.iter().filter(|&&x| x < 0.0).count())
+        };
+        match self.theory.model {
+            GirderModel::Exact => symmetric_count(&m),
+            GirderModel::Paper => match Schur::try_new(m.clone(), f64::EPSILON, 10_000) {
+                Some(schur) => Some(
+                    schur
+                        .complex_eigenvalues()
+                        .iter()
+                        .filter(|e| e.re < 0.0)
+                        .count(),
+                ),
+                // Phi is symmetric to O(c^2 s^2): its symmetric part has the same inertia unless
+                // an eigenvalue is within that of zero, which the neighbouring counts reveal.
+                None => symmetric_count(&m),
+            },
+        }
     }
 
     /// Books `units` of work against [`WORK_LIMIT`].
@@ -785,7 +793,9 @@ impl<'a> Solver<'a> {
             .try_inverse()
             .unwrap_or_else(|| DMatrix::identity(m, m));
         let reduced = &l_inv * mirror * l_inv.transpose();
-        let eig = reduced.symmetric_eigen();
+        let Some(eig) = SymmetricEigen::try_new(reduced, f64::EPSILON, 10_000) else {
+            return vec![Symmetry::None; m];
+        };
         let coeffs = l_inv.transpose() * &eig.eigenvectors;
         let old: Vec<_> = vectors.to_vec();
         let mut labels = Vec::with_capacity(m);
