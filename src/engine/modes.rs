@@ -741,6 +741,18 @@ impl<'a> Solver<'a> {
                 family_orders[f] += 1;
                 let (spans, mut h) = vectors[vi].clone();
                 self.symmetrise_cable_forces(self.families[f].symmetry, &mut h);
+                // Never hand out a non-finite number (extreme magnitudes can overflow a shape).
+                let finite = w.is_finite()
+                    && h.iter().all(|x| x.is_finite())
+                    && spans.iter().all(|s| {
+                        s.particular.is_finite() && s.coefficients.iter().all(|c| c.is_finite())
+                    });
+                if !finite {
+                    return Err(ModesError::Inconsistent {
+                        omega: w,
+                        detail: "a mode shape or cable force is not finite (input magnitudes too extreme)".into(),
+                    });
+                }
                 modes.push(Mode {
                     order: modes.len() + 1,
                     omega: w,
