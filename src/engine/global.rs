@@ -366,6 +366,15 @@ pub fn mirror_product(bridge: &Bridge, theory: &Theory, a: &[SpanShape], b: &[Sp
     weighted_product(bridge, theory, a, b, true)
 }
 
+/// `I / A` of a span when rotary inertia is on, else 0: the slope's weight in the mass product.
+fn rotary_weight(span: &crate::model::Span, theory: &Theory) -> f64 {
+    if theory.rotary_inertia {
+        span.moment_of_inertia / span.area
+    } else {
+        0.0
+    }
+}
+
 fn weighted_product_closed(
     bridge: &Bridge,
     theory: &Theory,
@@ -383,12 +392,7 @@ fn weighted_product_closed(
             } else {
                 sa.products(&b[i])
             };
-            let rot = if theory.rotary_inertia {
-                s.moment_of_inertia / s.area
-            } else {
-                0.0
-            };
-            bridge.mass_per_length(i) * (vv + rot * tt)
+            bridge.mass_per_length(i) * (vv + rotary_weight(s, theory) * tt)
         })
         .sum()
 }
@@ -430,11 +434,7 @@ fn weighted_product_quadrature(
     let mut total = 0.0;
     for (i, (s, shape)) in bridge.spans().iter().zip(a).enumerate() {
         let j = if mirrored { n - 1 - i } else { i };
-        let rot = if theory.rotary_inertia {
-            s.moment_of_inertia / s.area
-        } else {
-            0.0
-        };
+        let rot = rotary_weight(s, theory);
         let panels = shape.panels().max(b[j].panels());
         let integral = quadrature::integrate(panels, |xi| {
             let (va, ta, _) = shape.fields(xi);
