@@ -388,7 +388,7 @@ fn phi1(z: C64) -> C64 {
 
 /// `out[k - 1] = phi_k(z) = sum_j z^j / (j + k)!` for `k = 1..=out.len()`.
 fn phis(z: C64, out: &mut [C64]) {
-    if z.norm() <= 2.0 {
+    if z.norm_sqr() <= 4.0 {
         let mut inv_fact = 1.0; // 1 / k!
         for (i, o) in out.iter_mut().enumerate() {
             let k = i + 1;
@@ -398,7 +398,8 @@ fn phis(z: C64, out: &mut [C64]) {
             for j in 1..60 {
                 term = term * z / (j + k) as f64;
                 sum += term;
-                if term.norm() < 1e-18 * sum.norm() {
+                // |term| < 1e-18 |sum|, without square roots.
+                if term.norm_sqr() < 1e-36 * sum.norm_sqr() {
                     break;
                 }
             }
@@ -436,7 +437,9 @@ fn exp_kernel(p1: C64, wd: f64, s: C64, h: f64, end_ref: bool) -> (C64, C64) {
             (p * h).exp() * h * phi1((s - p) * h)
         }
     };
-    let (j1, j2) = (jt(p1), jt(p2));
+    let j1 = jt(p1);
+    // For a real exponent J(conj p) = conj J(p): half the transcendental work.
+    let j2 = if s.im == 0.0 { j1.conj() } else { jt(p2) };
     let d = C64::new(0.0, 2.0 * wd);
     ((j1 - j2) / d, (p1 * j1 - p2 * j2) / d)
 }
@@ -614,17 +617,11 @@ struct ModalSystem {
     total: f64,
     poly_len: usize,
     /// The exponential terms of every span force, flattened span by span and, within a span,
-    /// mode by mode: `block[s * n + m]` is the range of mode `m` on span `s`, `span_terms[s]`
-    /// the range of span `s`.
+    /// mode by mode: `block[s * n + m]` is the range of mode `m` on span `s`.
     term: Vec<ExpTerm>,
     block: Vec<(usize, usize)>,
-    span_terms: Vec<(usize, usize)>,
-    max_span_terms: usize,
     /// `[s * n + m]`: the polynomial part when it is a constant (or nothing: 0), else `None`.
     poly_const: Vec<Option<f64>>,
-    /// `[s * n + m]`: where the block's real terms start (real amplitude and exponent: one
-    /// real multiplication per step instead of a complex one).
-    real_start: Vec<usize>,
 }
 
 impl ModalSystem {
@@ -659,21 +656,13 @@ impl ModalSystem {
         let n = modes.len();
         let mut term = Vec::new();
         let mut block = vec![(0, 0); n * span_length.len()];
-        let mut span_terms = Vec::with_capacity(span_length.len());
-        let mut real_start = Vec::with_capacity(n * span_length.len());
         for s in 0..span_length.len() {
-            let s0 = term.len();
             for m in 0..n {
                 let b0 = term.len();
-                let real = |e: &ExpTerm| e.z.im == 0.0 && e.a.im == 0.0;
-                term.extend(force[m][s].exps.iter().filter(|e| !real(e)));
-                real_start.push(term.len());
-                term.extend(force[m][s].exps.iter().filter(|e| real(e)));
+                term.extend(force[m][s].exps.iter());
                 block[s * n + m] = (b0, term.len());
             }
-            span_terms.push((s0, term.len()));
         }
-        let max_span_terms = span_terms.iter().map(|(a, b)| b - a).max().unwrap_or(0);
         let mut poly_const = vec![None; n * span_length.len()];
         for s in 0..span_length.len() {
             for m in 0..n {
@@ -701,10 +690,7 @@ impl ModalSystem {
             poly_len,
             term,
             block,
-            span_terms,
-            max_span_terms,
             poly_const,
-            real_start,
         }
     }
 
@@ -867,7 +853,75 @@ fn derivatives(omega: f64, zeta: f64, st: [f64; 2], f: [f64; 3]) -> [f64; 5] {
     [st[0], st[1], q2, q3, q4]
 }
 
-/// One term's kernels for one step length at one speed.
+/// One mode's part of a span's packed term list: its complex exponential terms, its real ones
+/// (real amplitude and exponent: one real multiplication per step) and the constant of its
+/// polynomial part.
+#[derive(Debug, Clone, Copy)]
+struct Group {
+    mode: usize,
+    /// Range of the mode's complex terms in [`SpanLayout::complex`].
+    complex: (usize, usize),
+    /// Range of the mode's real terms in [`SpanLayout::real`].
+    real: (usize, usize),
+    /// The constant polynomial part (0 when there is none or it is not constant).
+    constant: f64,
+}
+
+/// The packed term list of one span for a set of active modes, mode by mode, so that a march
+/// step is one pass over flat lists. Modes whose polynomial part is not a constant (`generic`)
+/// add it in closed form at each step.
+#[derive(Debug, Clone)]
+struct SpanLayout {
+    groups: Vec<Group>,
+    /// Indices into [`ModalSystem::term`] of the complex terms.
+    complex: Vec<usize>,
+    /// Indices into [`ModalSystem::term`] of the real terms.
+    real: Vec<usize>,
+    generic: Vec<usize>,
+}
+
+/// The layouts of every span for the modes `active`.
+fn span_layouts(sys: &ModalSystem, active: &[usize]) -> Vec<SpanLayout> {
+    let n = sys.n();
+    (0..sys.span_length.len())
+        .map(|s| {
+            let mut lay = SpanLayout {
+                groups: Vec::new(),
+                complex: Vec::new(),
+                real: Vec::new(),
+                generic: Vec::new(),
+            };
+            for &m in active {
+                let (b0, b1) = sys.block[s * n + m];
+                let (c0, r0) = (lay.complex.len(), lay.real.len());
+                for k in b0..b1 {
+                    let e = &sys.term[k];
+                    if e.z.im == 0.0 && e.a.im == 0.0 {
+                        lay.real.push(k);
+                    } else {
+                        lay.complex.push(k);
+                    }
+                }
+                let constant = match sys.poly_const[s * n + m] {
+                    Some(c) => c,
+                    None => {
+                        lay.generic.push(m);
+                        0.0
+                    }
+                };
+                lay.groups.push(Group {
+                    mode: m,
+                    complex: (c0, lay.complex.len()),
+                    real: (r0, lay.real.len()),
+                    constant,
+                });
+            }
+            lay
+        })
+        .collect()
+}
+
+/// One complex term's kernels for one step length at one speed.
 #[derive(Clone, Copy)]
 struct TermKernel {
     /// Zero-state `q` per unit amplitude at the step's start.
@@ -880,70 +934,144 @@ struct TermKernel {
     dz: C64,
 }
 
-/// Per-term kernels of one step length at one speed, for modes `active`.
+/// One real term's kernels (the real parts of [`TermKernel`]'s, the rest being 0).
+#[derive(Clone, Copy)]
+struct RealKernel {
+    kq: f64,
+    kv: f64,
+    mult: f64,
+    dz: f64,
+}
+
+/// The kernels of one span's layout.
+struct SpanKernels {
+    complex: Vec<TermKernel>,
+    real: Vec<RealKernel>,
+    /// Per group: the constant's zero-state increments `(c kq, c kv)` over one step.
+    constant: Vec<(f64, f64)>,
+}
+
+/// Per-term kernels of one step length at one speed, for the modes of a layout.
 struct Kernels {
     /// Per mode: free transition `[[a, b], [c, d]]`.
     free: Vec<[f64; 4]>,
-    /// Per term (in the order of [`ModalSystem::term`]).
-    term: Vec<TermKernel>,
+    /// Per span, in the order of its [`SpanLayout`].
+    span: Vec<SpanKernels>,
     /// `[mode * poly_len + k]`: zero-state factors of `u^k` (times `b_k`).
     poly_q: Vec<f64>,
     poly_v: Vec<f64>,
 }
 
 impl Kernels {
-    fn new(sys: &ModalSystem, active: &[usize], v: f64, h: f64, dynamic: bool) -> Kernels {
-        let n = sys.n();
-        let nt = sys.term.len();
+    /// The kernels of a march with force (`dynamic`: with the zero-state kernels; otherwise only
+    /// the amplitude factors, for the static curves).
+    fn new(
+        sys: &ModalSystem,
+        active: &[usize],
+        layouts: &[SpanLayout],
+        v: f64,
+        h: f64,
+        dynamic: bool,
+    ) -> Kernels {
+        let mut k = if dynamic {
+            Kernels::free_only(sys, active, h)
+        } else {
+            Kernels {
+                free: vec![[0.0; 4]; sys.n()],
+                span: Vec::new(),
+                poly_q: Vec::new(),
+                poly_v: Vec::new(),
+            }
+        };
         let zero = C64::new(0.0, 0.0);
+        let term_kernel = |m: usize, term: usize, r: f64| {
+            let rate = sys.term[term].z * r;
+            let mult = (rate * h).exp();
+            let (mut kq, mut kv) = (zero, zero);
+            if dynamic {
+                let end_ref = rate.re > 0.0;
+                let (q, qd) = exp_kernel(sys.p1[m], sys.wd[m], rate, h, end_ref);
+                let f = if end_ref { mult } else { C64::new(1.0, 0.0) };
+                (kq, kv) = (q * f, qd * f);
+            }
+            TermKernel {
+                kq,
+                kv,
+                mult,
+                dz: rate,
+            }
+        };
+        let mut spans = Vec::with_capacity(layouts.len());
+        for (s, lay) in layouts.iter().enumerate() {
+            let r = v / sys.span_length[s];
+            let mut sk = SpanKernels {
+                complex: Vec::with_capacity(lay.complex.len()),
+                real: Vec::with_capacity(lay.real.len()),
+                constant: Vec::with_capacity(lay.groups.len()),
+            };
+            for g in &lay.groups {
+                let m = g.mode;
+                for &term in &lay.complex[g.complex.0..g.complex.1] {
+                    sk.complex.push(term_kernel(m, term, r));
+                }
+                for &term in &lay.real[g.real.0..g.real.1] {
+                    let t = term_kernel(m, term, r);
+                    sk.real.push(RealKernel {
+                        kq: t.kq.re,
+                        kv: t.kv.re,
+                        mult: t.mult.re,
+                        dz: t.dz.re,
+                    });
+                }
+                sk.constant.push(if dynamic {
+                    let base = m * sys.poly_len;
+                    if g.constant == 0.0 {
+                        (0.0, 0.0)
+                    } else {
+                        (g.constant * k.poly_q[base], g.constant * k.poly_v[base])
+                    }
+                } else {
+                    (0.0, 0.0)
+                });
+            }
+            spans.push(sk);
+        }
+        k.span = spans;
+        k
+    }
+
+    /// Only the free transitions and the polynomial kernels (a phase without moving terms).
+    fn free_only(sys: &ModalSystem, active: &[usize], h: f64) -> Kernels {
+        let n = sys.n();
         let mut k = Kernels {
             free: vec![[0.0; 4]; n],
-            term: vec![
-                TermKernel {
-                    kq: zero,
-                    kv: zero,
-                    mult: zero,
-                    dz: zero
-                };
-                nt
-            ],
+            span: Vec::new(),
             poly_q: vec![0.0; n * sys.poly_len],
             poly_v: vec![0.0; n * sys.poly_len],
         };
-        for s in 0..sys.span_length.len() {
-            let r = v / sys.span_length[s];
-            for &m in active {
-                let (b0, b1) = sys.block[s * n + m];
-                for t in b0..b1 {
-                    let rate = sys.term[t].z * r;
-                    let tk = &mut k.term[t];
-                    tk.dz = rate;
-                    tk.mult = (rate * h).exp();
-                    if dynamic {
-                        let end_ref = rate.re > 0.0;
-                        let (q, qd) = exp_kernel(sys.p1[m], sys.wd[m], rate, h, end_ref);
-                        let f = if end_ref { tk.mult } else { C64::new(1.0, 0.0) };
-                        tk.kq = q * f;
-                        tk.kv = qd * f;
-                    }
-                }
-            }
-        }
-        if dynamic {
-            for &m in active {
-                let (w, z, wd, p1) = (sys.omega[m], sys.zeta[m], sys.wd[m], sys.p1[m]);
-                let (a, c) = free_step(w, z, wd, h, 1.0, 0.0);
-                let (b, d) = free_step(w, z, wd, h, 0.0, 1.0);
-                k.free[m] = [a, b, c, d];
-                if sys.poly_len > 0 {
-                    for (j, ph) in poly_kernel(p1, h, sys.poly_len).iter().enumerate() {
-                        k.poly_q[m * sys.poly_len + j] = ph.im / wd;
-                        k.poly_v[m * sys.poly_len + j] = (p1 * ph).im / wd;
-                    }
+        for &m in active {
+            let (w, z, wd, p1) = (sys.omega[m], sys.zeta[m], sys.wd[m], sys.p1[m]);
+            let (a, c) = free_step(w, z, wd, h, 1.0, 0.0);
+            let (b, d) = free_step(w, z, wd, h, 0.0, 1.0);
+            k.free[m] = [a, b, c, d];
+            if sys.poly_len > 0 {
+                for (j, ph) in poly_kernel(p1, h, sys.poly_len).iter().enumerate() {
+                    k.poly_q[m * sys.poly_len + j] = ph.im / wd;
+                    k.poly_v[m * sys.poly_len + j] = (p1 * ph).im / wd;
                 }
             }
         }
         k
+    }
+
+    /// One free step of the modes `active`.
+    #[inline]
+    fn free_step(&self, active: &[usize], st: &mut [[f64; 2]]) {
+        for &m in active {
+            let f = self.free[m];
+            let [q, qd] = st[m];
+            st[m] = [f[0] * q + f[1] * qd, f[2] * q + f[3] * qd];
+        }
     }
 }
 
@@ -953,31 +1081,44 @@ const REANCHOR_STEPS: u32 = 256;
 const NO_SPAN: usize = usize::MAX;
 
 /// One axle during a march: the current value `a exp(z (xi - xi_ref))` of every term of its
-/// span, advanced by one multiplication per step.
+/// span's layout, advanced by one multiplication per step.
 struct AxleState {
     delay: f64,
     force: f64,
     span: usize,
+    /// Complex terms, in the order of [`SpanLayout::complex`].
     amps: Vec<C64>,
+    /// Real terms, in the order of [`SpanLayout::real`].
+    real: Vec<f64>,
     age: u32,
 }
 
 /// Marches the exact modal state (or only the modal forces) over uniform steps: per step and
-/// term one complex multiplication, no transcendental function and no allocation, except when
-/// an axle enters, leaves or crosses a support within the step (then the closed form of
+/// term one multiplication, no transcendental function and no allocation, except when an axle
+/// enters, leaves or crosses a support within the step (then the closed form of
 /// [`ModalSystem::axle_exact`]).
 struct March<'a> {
     sys: &'a ModalSystem,
     active: &'a [usize],
+    layouts: &'a [SpanLayout],
     v: f64,
     axles: Vec<AxleState>,
 }
 
 impl<'a> March<'a> {
-    fn new(sys: &'a ModalSystem, active: &'a [usize], v: f64, axles: &[(f64, f64)]) -> Self {
+    fn new(
+        sys: &'a ModalSystem,
+        active: &'a [usize],
+        layouts: &'a [SpanLayout],
+        v: f64,
+        axles: &[(f64, f64)],
+    ) -> Self {
+        let wc = layouts.iter().map(|l| l.complex.len()).max().unwrap_or(0);
+        let wr = layouts.iter().map(|l| l.real.len()).max().unwrap_or(0);
         March {
             sys,
             active,
+            layouts,
             v,
             axles: axles
                 .iter()
@@ -985,7 +1126,8 @@ impl<'a> March<'a> {
                     delay,
                     force,
                     span: NO_SPAN,
-                    amps: vec![C64::new(0.0, 0.0); sys.max_span_terms],
+                    amps: vec![C64::new(0.0, 0.0); wc],
+                    real: vec![0.0; wr],
                     age: 0,
                 })
                 .collect(),
@@ -1001,13 +1143,12 @@ impl<'a> March<'a> {
             None => ax.span = NO_SPAN,
             Some((s, xi)) => {
                 ax.span = s;
-                let k0 = sys.span_terms[s].0;
-                let n = sys.n();
-                for &m in self.active {
-                    let (b0, b1) = sys.block[s * n + m];
-                    for k in b0..b1 {
-                        ax.amps[k - k0] = sys.term[k].amplitude(xi);
-                    }
+                let lay = &self.layouts[s];
+                for (amp, &k) in ax.amps.iter_mut().zip(&lay.complex) {
+                    *amp = sys.term[k].amplitude(xi);
+                }
+                for (amp, &k) in ax.real.iter_mut().zip(&lay.real) {
+                    *amp = sys.term[k].amplitude(xi).re;
                 }
             }
         }
@@ -1033,12 +1174,7 @@ impl<'a> March<'a> {
     /// for this `h`).
     fn step(&mut self, k: &Kernels, st: &mut [[f64; 2]], t: f64, t1: f64) {
         let sys = self.sys;
-        let n = sys.n();
-        for &m in self.active {
-            let f = k.free[m];
-            let [q, qd] = st[m];
-            st[m] = [f[0] * q + f[1] * qd, f[2] * q + f[3] * qd];
-        }
+        k.free_step(self.active, st);
         for a in 0..self.axles.len() {
             let (delay, force) = (self.axles[a].delay, self.axles[a].force);
             let x0 = self.v * (t - delay);
@@ -1052,42 +1188,38 @@ impl<'a> March<'a> {
             }
             let ax = &mut self.axles[a];
             let s = ax.span;
-            let k0 = sys.span_terms[s].0;
-            for &m in self.active {
-                let (b0, b1) = sys.block[s * n + m];
-                let bc = sys.real_start[s * n + m];
-                let (mut dq, mut dv) = (0.0, 0.0);
-                for (amp, tk) in ax.amps[b0 - k0..bc - k0].iter_mut().zip(&k.term[b0..bc]) {
+            let (lay, sk) = (&self.layouts[s], &k.span[s]);
+            // The hot loop: flat passes over the span's terms, summed per mode in registers.
+            for (g, &(cq, cv)) in lay.groups.iter().zip(&sk.constant) {
+                let (mut dq, mut dv) = (cq, cv);
+                let (c0, c1) = g.complex;
+                for (amp, tk) in ax.amps[c0..c1].iter_mut().zip(&sk.complex[c0..c1]) {
                     dq += re_mul(*amp, tk.kq);
                     dv += re_mul(*amp, tk.kv);
                     *amp *= tk.mult;
                 }
-                for (amp, tk) in ax.amps[bc - k0..b1 - k0].iter_mut().zip(&k.term[bc..b1]) {
-                    dq += amp.re * tk.kq.re;
-                    dv += amp.re * tk.kv.re;
-                    amp.re *= tk.mult.re;
+                let (r0, r1) = g.real;
+                for (amp, tk) in ax.real[r0..r1].iter_mut().zip(&sk.real[r0..r1]) {
+                    dq += *amp * tk.kq;
+                    dv += *amp * tk.kv;
+                    *amp *= tk.mult;
                 }
+                let q = &mut st[g.mode];
+                q[0] += force * dq;
+                q[1] += force * dv;
+            }
+            for &m in &lay.generic {
                 let base = m * sys.poly_len;
-                match sys.poly_const[s * n + m] {
-                    Some(c) => {
-                        if c != 0.0 {
-                            dq += c * k.poly_q[base];
-                            dv += c * k.poly_v[base];
-                        }
-                    }
-                    None => {
-                        let l = sys.span_length[s];
-                        let (xi0, r) = ((x0 - sys.span_start[s]) / l, self.v / l);
-                        let poly = &sys.force[m][s].poly;
-                        let mut d = [0.0; POLY_MAX];
-                        taylor_shift(poly, xi0, &mut d);
-                        let mut rk = 1.0;
-                        for (j, dj) in d[..poly.len()].iter().enumerate() {
-                            dq += dj * rk * k.poly_q[base + j];
-                            dv += dj * rk * k.poly_v[base + j];
-                            rk *= r;
-                        }
-                    }
+                let l = sys.span_length[s];
+                let (xi0, r) = ((x0 - sys.span_start[s]) / l, self.v / l);
+                let poly = &sys.force[m][s].poly;
+                let mut d = [0.0; POLY_MAX];
+                taylor_shift(poly, xi0, &mut d);
+                let (mut dq, mut dv, mut rk) = (0.0, 0.0, 1.0);
+                for (j, dj) in d[..poly.len()].iter().enumerate() {
+                    dq += dj * rk * k.poly_q[base + j];
+                    dv += dj * rk * k.poly_v[base + j];
+                    rk *= r;
                 }
                 st[m][0] += force * dq;
                 st[m][1] += force * dv;
@@ -1101,25 +1233,18 @@ impl<'a> March<'a> {
 
     /// Advances only the amplitudes from `t` to `t1` (for the static curves).
     fn step_forces(&mut self, k: &Kernels, t: f64, t1: f64) {
-        let sys = self.sys;
-        let n = sys.n();
         for a in 0..self.axles.len() {
             if !self.inside(a, t, t1) {
                 self.anchor(a, t1);
                 continue;
             }
             let ax = &mut self.axles[a];
-            let s = ax.span;
-            let k0 = sys.span_terms[s].0;
-            for &m in self.active {
-                let (b0, b1) = sys.block[s * n + m];
-                let bc = sys.real_start[s * n + m];
-                for (amp, tk) in ax.amps[b0 - k0..bc - k0].iter_mut().zip(&k.term[b0..bc]) {
-                    *amp *= tk.mult;
-                }
-                for (amp, tk) in ax.amps[bc - k0..b1 - k0].iter_mut().zip(&k.term[bc..b1]) {
-                    amp.re *= tk.mult.re;
-                }
+            let sk = &k.span[ax.span];
+            for (amp, tk) in ax.amps.iter_mut().zip(&sk.complex) {
+                *amp *= tk.mult;
+            }
+            for (amp, tk) in ax.real.iter_mut().zip(&sk.real) {
+                *amp *= tk.mult;
             }
             ax.age += 1;
             if ax.age >= REANCHOR_STEPS {
@@ -1131,7 +1256,6 @@ impl<'a> March<'a> {
     /// Modal forces `F_m` and `F_m'` at `t` (the amplitudes being those at `t`).
     fn forces(&self, k: &Kernels, t: f64, out: &mut [[f64; 3]]) {
         let sys = self.sys;
-        let n = sys.n();
         for &m in self.active {
             out[m] = [0.0; 3];
         }
@@ -1140,27 +1264,29 @@ impl<'a> March<'a> {
                 continue;
             }
             let s = ax.span;
-            let k0 = sys.span_terms[s].0;
-            let l = sys.span_length[s];
-            let xi = ((self.v * (t - ax.delay) - sys.span_start[s]) / l).clamp(0.0, 1.0);
-            let r = self.v / l;
-            for &m in self.active {
-                let (b0, b1) = sys.block[s * n + m];
-                let (mut f, mut f1) = (0.0, 0.0);
-                for (amp, tk) in ax.amps[b0 - k0..b1 - k0].iter().zip(&k.term[b0..b1]) {
+            let (lay, sk) = (&self.layouts[s], &k.span[s]);
+            for g in &lay.groups {
+                let (mut f, mut f1) = (g.constant, 0.0);
+                let (c0, c1) = g.complex;
+                for (amp, tk) in ax.amps[c0..c1].iter().zip(&sk.complex[c0..c1]) {
                     f += amp.re;
                     f1 += re_mul(*amp, tk.dz);
                 }
-                match sys.poly_const[s * n + m] {
-                    Some(c) => f += c,
-                    None => {
-                        let (p, p1, _) = poly3(&sys.force[m][s].poly, xi);
-                        f += p;
-                        f1 += p1 * r;
-                    }
+                let (r0, r1) = g.real;
+                for (amp, tk) in ax.real[r0..r1].iter().zip(&sk.real[r0..r1]) {
+                    f += amp;
+                    f1 += amp * tk.dz;
                 }
-                out[m][0] += ax.force * f;
-                out[m][1] += ax.force * f1;
+                out[g.mode][0] += ax.force * f;
+                out[g.mode][1] += ax.force * f1;
+            }
+            let l = sys.span_length[s];
+            let xi = ((self.v * (t - ax.delay) - sys.span_start[s]) / l).clamp(0.0, 1.0);
+            let r = self.v / l;
+            for &m in &lay.generic {
+                let (p, p1, _) = poly3(&sys.force[m][s].poly, xi);
+                out[m][0] += ax.force * p;
+                out[m][1] += ax.force * p1 * r;
             }
         }
     }
@@ -1279,16 +1405,22 @@ impl Tracker {
                 .min_by(|a, b| a.1.estimate.total_cmp(&b.1.estimate))
                 .map(|(i, c)| (i, c.estimate));
             if !full || worst.is_some_and(|(_, w)| est > w) {
-                let c = Candidate {
-                    estimate: est,
-                    t0,
-                    t1: t,
-                    guess: t0 + u * (t - t0),
-                    state: state.to_vec(),
-                };
+                let guess = t0 + u * (t - t0);
                 match worst {
-                    Some((i, _)) if full => self.candidates[i] = c,
-                    _ => self.candidates.push(c),
+                    Some((i, _)) if full => {
+                        // Reuse the replaced candidate's state buffer: no allocation.
+                        let c = &mut self.candidates[i];
+                        (c.estimate, c.t0, c.t1, c.guess) = (est, t0, t, guess);
+                        c.state.clear();
+                        c.state.extend_from_slice(state);
+                    }
+                    _ => self.candidates.push(Candidate {
+                        estimate: est,
+                        t0,
+                        t1: t,
+                        guess,
+                        state: state.to_vec(),
+                    }),
                 }
             }
         }
@@ -1570,6 +1702,9 @@ pub(crate) struct Prepared {
     active_v: Vec<usize>,
     /// Modes with a deflection or a moment at some point.
     active_vm: Vec<usize>,
+    /// The march layouts of `active_v` and `active_vm`.
+    layout_v: Vec<SpanLayout>,
+    layout_vm: Vec<SpanLayout>,
 }
 
 fn check_points(bridge: &Bridge, points: &[MeasuringPoint]) -> Result<(), ResponseError> {
@@ -1689,14 +1824,18 @@ impl Prepared {
             }
             a
         };
+        let active_v = pick(&|i| on_v[i]);
+        let active_vm = pick(&|i| on_v[i] || on_m[i]);
         Ok(Prepared {
+            layout_v: span_layouts(&sys, &active_v),
+            layout_vm: span_layouts(&sys, &active_vm),
             sys,
             points: pts,
             omega1,
             search_omega,
             max_omega,
-            active_v: pick(&|i| on_v[i]),
-            active_vm: pick(&|i| on_v[i] || on_m[i]),
+            active_v,
+            active_vm,
         })
     }
 
@@ -1751,8 +1890,9 @@ impl Prepared {
         let tol = MAXIMUM_TIME_TOLERANCE * xmax;
         // With unit speed the time of the force march is the leading axle's position.
         let ax: Vec<(f64, f64)> = axles.iter().map(|a| (a.offset, a.force)).collect();
-        let kern = Kernels::new(sys, active, 1.0, dx, false);
-        let mut march = March::new(sys, active, 1.0, &ax);
+        let layouts = &self.layout_v;
+        let kern = Kernels::new(sys, active, layouts, 1.0, dx, false);
+        let mut march = March::new(sys, active, layouts, 1.0, &ax);
         march.anchor_all(0.0);
         let weights: Vec<Vec<f64>> = (0..self.points.len())
             .map(|p| self.static_weights(p))
@@ -1935,10 +2075,10 @@ fn respond(
             limit: options.cost_limit,
         });
     }
-    let active: &[usize] = if options.moments {
-        &prep.active_vm
+    let (active, layouts): (&[usize], &[SpanLayout]) = if options.moments {
+        (&prep.active_vm, &prep.layout_vm)
     } else {
-        &prep.active_v
+        (&prep.active_v, &prep.layout_v)
     };
     let need_forces = options.accelerations || options.moments || histories;
     let np = prep.points.len();
@@ -1975,6 +2115,12 @@ fn respond(
     let mut st = vec![[0.0; 2]; n];
     let mut prev = st.clone();
     let mut forces = vec![[0.0; 3]; n];
+    // Each point's deflection weights over the active modes, aligned with `active`.
+    let weights_v: Vec<Vec<f64>> = prep
+        .points
+        .iter()
+        .map(|pd| active.iter().map(|&m| pd.v[m]).collect())
+        .collect();
     // One sample: feed the trackers, record the histories.
     let sample = |t: f64,
                   forced: bool,
@@ -1987,9 +2133,9 @@ fn respond(
         for (p, pt) in tr.iter_mut().enumerate() {
             let pd = &prep.points[p];
             let (mut y, mut dy) = (0.0, 0.0);
-            for &m in active {
-                y += pd.v[m] * st[m][0];
-                dy += pd.v[m] * st[m][1];
+            for (&m, &w) in active.iter().zip(&weights_v[p]) {
+                y += w * st[m][0];
+                dy += w * st[m][1];
             }
             if forced {
                 pt.forced.push(t, y, dy, prev);
@@ -2038,8 +2184,8 @@ fn respond(
     };
     // Forced phase.
     let hf = tf / nf as f64;
-    let kern = Kernels::new(sys, active, v, hf, true);
-    let mut march = March::new(sys, active, v, &axles);
+    let kern = Kernels::new(sys, active, layouts, v, hf, true);
+    let mut march = March::new(sys, active, layouts, v, &axles);
     march.anchor_all(0.0);
     if need_forces {
         march.forces(&kern, 0.0, &mut forces);
@@ -2053,7 +2199,8 @@ fn respond(
     for j in 0..nf {
         let t = j as f64 * hf;
         let t1 = if j + 1 == nf { tf } else { t + hf };
-        prev.copy_from_slice(&st);
+        // Only the active modes matter (the state at the previous sample, for candidates).
+        active.iter().for_each(|&m| prev[m] = st[m]);
         march.step(&kern, &mut st, t, t1);
         if need_forces {
             march.forces(&kern, t1, &mut forces);
@@ -2084,7 +2231,7 @@ fn respond(
     forces.iter_mut().for_each(|f| *f = [0.0; 3]);
     if nw > 0 {
         let hw = window / nw as f64;
-        let kern = Kernels::new(sys, active, v, hw, true);
+        let kern = Kernels::free_only(sys, active, hw);
         // The free phase's own first sample (the end of the forced phase), for its maximum only.
         for (p, pt) in tr.iter_mut().enumerate() {
             let pd = &prep.points[p];
@@ -2098,12 +2245,8 @@ fn respond(
         for j in 0..nw {
             let t = tf + j as f64 * hw;
             let t1 = t + hw;
-            prev.copy_from_slice(&st);
-            for &m in active {
-                let f = kern.free[m];
-                let [q, qd] = st[m];
-                st[m] = [f[0] * q + f[1] * qd, f[2] * q + f[3] * qd];
-            }
+            active.iter().for_each(|&m| prev[m] = st[m]);
+            kern.free_step(active, &mut st);
             let record = histories && (j + 1) % kw == 0;
             sample(t1, false, record, &st, &prev, &forces, &mut tr, &mut hist);
             if record {
