@@ -133,6 +133,52 @@ fn study_with_a_tiny_shear_modulus_does_not_hang() {
     assert!(a.status == 200 || a.status == 422, "{}", a.status);
 }
 
+/// bridge_struct: 23 crashes and 8 timeouts of one class. Bridges with magnitudes far outside
+/// double precision's comfortable range (a dead load of 1.45e-147, a cable modulus of 2.9e-315,
+/// a cable tension of 1e-300) passed `Bridge::new` (only the HTTP layer refused them) and gave a
+/// non-finite cable force or a near-endless root search. The magnitude rule and the derived
+/// conditioning checks now live in the model, so a library caller gets the same refusal as the
+/// service: each must be a validation error naming the field, and a 422 through `/modes`.
+#[test]
+fn extreme_magnitudes_are_refused_by_the_model() {
+    let cases = [
+        (
+            r#"{"cable":{"area":0.04562,"connection":"roller","horizontal_tension":1980.6,"segments":[{"virtual_length":30.0},{"virtual_length":30.0},{"virtual_length":30.0}],"youngs_modulus":2000000.0},"girder":"hinged","gravity":9.81,"spans":[{"area":0.00827121,"dead_load":1.4503143789917792e-147,"length":61.456101723004934,"moment_of_inertia":0.45,"shear_coefficient":0.0518519,"shear_modulus":810000.0,"youngs_modulus":2100000.0},{"area":0.00827121,"dead_load":2.109,"length":77.0,"moment_of_inertia":0.45,"shear_coefficient":0.0518519,"shear_modulus":810000.0,"youngs_modulus":2100000.0},{"area":0.00827121,"dead_load":1.4503143789917792e-147,"length":61.456101723004934,"moment_of_inertia":0.45,"shear_coefficient":0.0518519,"shear_modulus":810000.0,"youngs_modulus":2100000.0}],"towers":[{"axial_force":1045.56,"height":13.59491,"moment_of_inertia":0.664,"youngs_modulus":2100000.0},{"axial_force":1045.56,"height":13.59491,"moment_of_inertia":0.664,"youngs_modulus":2100000.0}]}"#,
+            "/spans/0/dead_load",
+        ),
+        (
+            r#"{"cable":{"area":0.04562,"connection":"roller","horizontal_tension":19806.0,"youngs_modulus":2.90118978e-315},"girder":"hinged","gravity":9.81,"spans":[{"area":0.0827121,"dead_load":43.308842807981215,"length":250.0,"moment_of_inertia":4.5,"shear_coefficient":0.518519,"shear_modulus":8100000.0,"youngs_modulus":21000000.0},{"area":0.0827121,"dead_load":43.308842807981215,"length":250.0,"moment_of_inertia":4.5,"shear_coefficient":0.518519,"shear_modulus":8100000.0,"youngs_modulus":21000000.0}]}"#,
+            "/cable/youngs_modulus",
+        ),
+        (
+            r#"{"cable":{"area":0.04562,"connection":"roller","horizontal_tension":1e-300,"youngs_modulus":2000000.0},"girder":"hinged","gravity":9.81,"spans":[{"area":0.009551444299583293,"dead_load":2.435435205710067,"length":250.0,"moment_of_inertia":4.5,"shear_coefficient":0.518519,"shear_modulus":3805046.9415322584,"youngs_modulus":21000000.0},{"area":0.009551444299583293,"dead_load":2.435435205710067,"length":250.0,"moment_of_inertia":4.5,"shear_coefficient":0.518519,"shear_modulus":3805046.9415322584,"youngs_modulus":21000000.0}]}"#,
+            "/cable/horizontal_tension",
+        ),
+        // Each input inside the range, but a derived product outside it: E I = 1e40.
+        (
+            r#"{"girder":"hinged","gravity":9.81,"spans":[{"area":1.0,"dead_load":10.0,"length":50.0,"moment_of_inertia":1e20,"shear_coefficient":0.5,"shear_modulus":8.1e6,"youngs_modulus":1e20}]}"#,
+            "/spans/0/moment_of_inertia",
+        ),
+    ];
+    for (json, pointer) in cases {
+        let dto: bridge_dynamics::http::api::BridgeDto = serde_json::from_str(json).unwrap();
+        let input: BridgeInput = (&dto).into();
+        let err = Bridge::new(input).expect_err(pointer);
+        assert!(
+            err.0.iter().any(|e| e.pointer == pointer),
+            "{pointer}: got {err}"
+        );
+        let body = json!({"bridge": serde_json::from_str::<Value>(json).unwrap(), "max_modes": 1});
+        let a = post(Route::Modes, &body);
+        assert_eq!(a.status, 422, "{pointer}");
+        assert!(
+            pointers(&a).contains(&format!("/bridge{pointer}")),
+            "{:?}",
+            pointers(&a)
+        );
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // The kept corpus: inputs that reached new code in the fuzzers (minimised), replayed as they are
 // ---------------------------------------------------------------------------------------------

@@ -212,15 +212,7 @@ pub fn bridge_of(
             .and_then(|b| serde_json::from_value::<BridgeDto>(b.clone()).ok()),
     }?;
     match Bridge::new((&dto).into()) {
-        Ok(b) => {
-            let more = conditioning(&b);
-            if more.is_empty() {
-                Some(b)
-            } else {
-                *errs = validate::merge(std::mem::take(errs), more);
-                None
-            }
-        }
+        Ok(b) => Some(b),
         Err(e) => {
             let more: Vec<FieldProblem> = e
                 .prefixed("/bridge")
@@ -235,97 +227,6 @@ pub fn bridge_of(
             None
         }
     }
-}
-
-/// Magnitudes the method handles in double precision.
-pub const MAGNITUDE: (f64, f64) = (1e-30, 1e30);
-
-/// Derived quantities of a valid bridge that would leave the range the engine can evaluate
-/// (products of stiffnesses, the cable geometry): field problems, pointing at the inputs.
-pub fn conditioning(b: &Bridge) -> Vec<FieldProblem> {
-    let (lo, hi) = MAGNITUDE;
-    let mut errs = Vec::new();
-    let mut check = |pointer: String, what: &str, v: f64| {
-        if !(v.is_finite() && (lo..=hi).contains(&v)) {
-            errs.push(FieldProblem {
-                pointer,
-                detail: format!("gives {what} = {v:e}, outside [{lo:e}, {hi:e}]"),
-            });
-        }
-    };
-    for (i, s) in b.spans().iter().enumerate() {
-        check(
-            format!("/bridge/spans/{i}/moment_of_inertia"),
-            "E I",
-            s.bending_stiffness(),
-        );
-        check(
-            format!("/bridge/spans/{i}/area"),
-            "k A G",
-            s.shear_stiffness(),
-        );
-        check(
-            format!("/bridge/spans/{i}/youngs_modulus"),
-            "E A",
-            s.youngs_modulus * s.area,
-        );
-        check(
-            format!("/bridge/spans/{i}/dead_load"),
-            "the mass per length w / g",
-            b.mass_per_length(i),
-        );
-    }
-    if let Some(c) = b.cable() {
-        check(
-            "/bridge/cable/area".into(),
-            "E_c A_c",
-            c.youngs_modulus * c.area,
-        );
-        for (i, seg) in c.segments.iter().enumerate() {
-            let l = b.spans()[i].length;
-            if seg.sag.is_nan() || seg.sag > l {
-                errs.push(FieldProblem {
-                    pointer: format!("/bridge/cable/segments/{i}/sag"),
-                    detail: format!(
-                        "the sag {:e} (given, or w L^2 / (8 H_w) by default) must not exceed the span length {l}",
-                        seg.sag
-                    ),
-                });
-            }
-            if seg.virtual_length.is_nan() || seg.virtual_length > 100.0 * l {
-                errs.push(FieldProblem {
-                    pointer: format!("/bridge/cable/segments/{i}/virtual_length"),
-                    detail: format!(
-                        "the virtual length {:e} must not exceed 100 span lengths ({})",
-                        seg.virtual_length,
-                        100.0 * l
-                    ),
-                });
-            }
-        }
-        if let Some(f) = b.cable_flexibility().iter().find(|f| !f.is_finite()) {
-            errs.push(FieldProblem {
-                pointer: "/bridge/cable".into(),
-                detail: format!("the cable flexibility is not finite ({f})"),
-            });
-        }
-    }
-    for (j, t) in b.towers().iter().enumerate() {
-        let ei = t.youngs_modulus * t.moment_of_inertia;
-        if !(ei.is_finite() && (lo..=hi).contains(&ei)) {
-            errs.push(FieldProblem {
-                pointer: format!("/bridge/towers/{j}/moment_of_inertia"),
-                detail: format!("gives E_t I_t = {ei:e}, outside [{lo:e}, {hi:e}]"),
-            });
-        }
-        if !t.flexibility().is_finite() {
-            errs.push(FieldProblem {
-                pointer: format!("/bridge/towers/{j}/height"),
-                detail: "the tower flexibility is not finite".into(),
-            });
-        }
-    }
-    errs
 }
 
 fn respond(format: Format, body: Vec<u8>) -> Response {

@@ -7,7 +7,7 @@
 
 pub mod validate;
 
-pub use validate::{FieldError, ValidationErrors};
+pub use validate::{FieldError, MAGNITUDE, ValidationErrors};
 
 /// How the stiffening girder is supported at the towers (paper, assumption (2), Fig. 1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

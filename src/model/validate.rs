@@ -53,13 +53,22 @@ impl Collector {
     fn push(&mut self, pointer: String, detail: String) {
         self.0.push(FieldError { pointer, detail });
     }
-    /// Finite and > 0.
+    /// Finite, > 0 and within [`MAGNITUDE`].
     fn positive(&mut self, pointer: String, v: f64) -> bool {
+        let (lo, hi) = MAGNITUDE;
         if !v.is_finite() {
             self.push(pointer, format!("must be a finite number, got {v}"));
             false
         } else if v <= 0.0 {
             self.push(pointer, format!("must be > 0, got {v}"));
+            false
+        } else if !(lo..=hi).contains(&v) {
+            self.push(
+                pointer,
+                format!(
+                    "must lie in [{lo:e}, {hi:e}] (double-precision range of the method), got {v:e}"
+                ),
+            );
             false
         } else {
             true
@@ -210,7 +219,96 @@ pub(super) fn build(input: BridgeInput) -> Result<Bridge, ValidationErrors> {
     };
     bridge.symmetric = is_mirror_symmetric(&bridge);
     bridge.flexibility = bridge.compute_cable_flexibility();
+    let derived = conditioning(&bridge);
+    if !derived.is_empty() {
+        return Err(ValidationErrors(derived));
+    }
     Ok(bridge)
+}
+
+/// Magnitudes the method handles in double precision: every positive input, and the derived
+/// products of [`conditioning`], lie in `[1e-30, 1e30]` (the method multiplies stiffnesses,
+/// lengths and frequencies; outside this range its products leave `f64`).
+pub const MAGNITUDE: (f64, f64) = (1e-30, 1e30);
+
+/// Derived quantities of a valid bridge that would leave the range the engine can evaluate
+/// (products of stiffnesses, the cable geometry): field problems, pointing at the inputs.
+fn conditioning(b: &Bridge) -> Vec<FieldError> {
+    let (lo, hi) = MAGNITUDE;
+    let mut errs = Vec::new();
+    let mut check = |pointer: String, what: &str, v: f64| {
+        if !(v.is_finite() && (lo..=hi).contains(&v)) {
+            errs.push(FieldError {
+                pointer,
+                detail: format!("gives {what} = {v:e}, outside [{lo:e}, {hi:e}]"),
+            });
+        }
+    };
+    for (i, s) in b.spans().iter().enumerate() {
+        check(
+            format!("/spans/{i}/moment_of_inertia"),
+            "E I",
+            s.bending_stiffness(),
+        );
+        check(format!("/spans/{i}/area"), "k A G", s.shear_stiffness());
+        check(
+            format!("/spans/{i}/youngs_modulus"),
+            "E A",
+            s.youngs_modulus * s.area,
+        );
+        check(
+            format!("/spans/{i}/dead_load"),
+            "the mass per length w / g",
+            b.mass_per_length(i),
+        );
+    }
+    if let Some(c) = b.cable() {
+        check("/cable/area".into(), "E_c A_c", c.youngs_modulus * c.area);
+        for (i, seg) in c.segments.iter().enumerate() {
+            let l = b.spans()[i].length;
+            if seg.sag.is_nan() || seg.sag > l {
+                errs.push(FieldError {
+                    pointer: format!("/cable/segments/{i}/sag"),
+                    detail: format!(
+                        "the sag {:e} (given, or w L^2 / (8 H_w) by default) must not exceed the span length {l}",
+                        seg.sag
+                    ),
+                });
+            }
+            if seg.virtual_length.is_nan() || seg.virtual_length > 100.0 * l {
+                errs.push(FieldError {
+                    pointer: format!("/cable/segments/{i}/virtual_length"),
+                    detail: format!(
+                        "the virtual length {:e} must not exceed 100 span lengths ({})",
+                        seg.virtual_length,
+                        100.0 * l
+                    ),
+                });
+            }
+        }
+        if let Some(f) = b.cable_flexibility().iter().find(|f| !f.is_finite()) {
+            errs.push(FieldError {
+                pointer: "/cable".into(),
+                detail: format!("the cable flexibility is not finite ({f})"),
+            });
+        }
+    }
+    for (j, t) in b.towers().iter().enumerate() {
+        let ei = t.youngs_modulus * t.moment_of_inertia;
+        if !(ei.is_finite() && (lo..=hi).contains(&ei)) {
+            errs.push(FieldError {
+                pointer: format!("/towers/{j}/moment_of_inertia"),
+                detail: format!("gives E_t I_t = {ei:e}, outside [{lo:e}, {hi:e}]"),
+            });
+        }
+        if !t.flexibility().is_finite() {
+            errs.push(FieldError {
+                pointer: format!("/towers/{j}/height"),
+                detail: "the tower flexibility is not finite".into(),
+            });
+        }
+    }
+    errs
 }
 
 fn validate_tower(c: &mut Collector, j: usize, t: &Tower) -> bool {
@@ -222,6 +320,12 @@ fn validate_tower(c: &mut Collector, j: usize, t: &Tower) -> bool {
         c.push(
             p("axial_force"),
             format!("must be a finite number, got {}", t.axial_force),
+        );
+        ok = false;
+    } else if t.axial_force > MAGNITUDE.1 {
+        c.push(
+            p("axial_force"),
+            format!("must be <= {:e}, got {:e}", MAGNITUDE.1, t.axial_force),
         );
         ok = false;
     } else if t.axial_force < 0.0 {
