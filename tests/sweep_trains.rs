@@ -267,6 +267,126 @@ fn envelope_critical_speed_is_the_grid_argmax() {
     ));
 }
 
+/// The refined critical speeds lie between the grid neighbours of the grid's arg-max, are never
+/// below the grid's values, and agree with an independent fine scan of the bracket (201 single
+/// speeds): the refined value is at least the scan's best less a hair, and its speed is within a
+/// few scan steps of the scan's arg-max. The resonance peak of an HSLM train on a 20 m span is
+/// much narrower than a 6 m/s grid, so the grid alone misses it by far.
+#[test]
+fn envelope_refines_the_critical_speed_between_grid_speeds() {
+    let b = beam(Some("kN"));
+    let th = Theory::bernoulli_euler();
+    let ms = modes(&b, 6);
+    let trains: Vec<Train> = ["HSLM-A1", "HSLM-A4"]
+        .iter()
+        .map(|n| builtin_for(&b, n).unwrap())
+        .collect();
+    let speeds: Vec<f64> = (0..12).map(|k| 40.0 + 6.0 * k as f64).collect();
+    let opts = ResponseOptions {
+        histories: false,
+        accelerations: true,
+        free_window: FreeWindow::Periods(0.0),
+        ..Default::default()
+    };
+    let env = envelope(&b, &th, &ms, &trains, &speeds, &[MID], &opts).unwrap();
+    let ep = &env.points[0];
+    for (crit, grid_value, grid_train) in [
+        (
+            &ep.critical_deflection,
+            ep.max_deflection,
+            &ep.deflection_train,
+        ),
+        (
+            &ep.critical_acceleration,
+            ep.max_acceleration,
+            &ep.acceleration_train,
+        ),
+        (
+            &ep.critical_amplification,
+            ep.max_amplification,
+            &ep.amplification_train,
+        ),
+    ] {
+        assert_eq!(&crit.train, grid_train);
+        assert!(
+            crit.value >= grid_value,
+            "{} < grid {}",
+            crit.value,
+            grid_value
+        );
+        let (lo, hi) = crit.bracket;
+        assert!(lo <= crit.speed && crit.speed <= hi);
+        assert!(crit.evaluations > 0 && crit.evaluations < 200);
+        // The independent check: a fine scan of the bracket with the same train.
+        let train = trains.iter().find(|t| t.name == crit.train).unwrap();
+        let n = 200;
+        let step = (hi - lo) / n as f64;
+        let mut scan = (0.0, f64::NEG_INFINITY);
+        for j in 0..=n {
+            let v = lo + step * j as f64;
+            let load = MovingLoad {
+                axles: train.axles.clone(),
+                speed: v,
+            };
+            let r = moving_load_response(&b, &th, &ms, &load, &[MID], &opts).unwrap();
+            let pr = &r.points[0];
+            let val = if std::ptr::eq(crit, &ep.critical_deflection) {
+                pr.dynamic_max.value.max(pr.free_max.value)
+            } else if std::ptr::eq(crit, &ep.critical_acceleration) {
+                pr.acceleration.unwrap().peak
+            } else {
+                pr.amplification
+            };
+            if val > scan.1 {
+                scan = (v, val);
+            }
+        }
+        assert!(
+            crit.value >= scan.1 - 1e-9 * scan.1.abs(),
+            "refined {} below the scan's {} (at {} vs {})",
+            crit.value,
+            scan.1,
+            crit.speed,
+            scan.0
+        );
+        assert!(
+            (crit.speed - scan.0).abs() <= 2.0 * step,
+            "refined speed {} vs the scan's {} (step {step})",
+            crit.speed,
+            scan.0
+        );
+        // And the refined value is what a single call at the refined speed gives.
+        let load = MovingLoad {
+            axles: train.axles.clone(),
+            speed: crit.speed,
+        };
+        let r = moving_load_response(&b, &th, &ms, &load, &[MID], &opts).unwrap();
+        let pr = &r.points[0];
+        let again = if std::ptr::eq(crit, &ep.critical_deflection) {
+            pr.dynamic_max.value.max(pr.free_max.value)
+        } else if std::ptr::eq(crit, &ep.critical_acceleration) {
+            pr.acceleration.unwrap().peak
+        } else {
+            pr.amplification
+        };
+        assert!((again - crit.value).abs() <= 1e-12 * crit.value.abs().max(1e-300));
+    }
+    eprintln!(
+        "deflection: grid {} at {} -> refined {} at {}",
+        ep.max_deflection,
+        ep.deflection_speed,
+        ep.critical_deflection.value,
+        ep.critical_deflection.speed
+    );
+    eprintln!(
+        "acceleration: grid {} at {} -> refined {} at {}",
+        ep.max_acceleration,
+        ep.acceleration_speed,
+        ep.critical_acceleration.value,
+        ep.critical_acceleration.speed
+    );
+}
+
 /// The acceleration history is the second time derivative of the deflection history: central
 /// differences of the deflection agree to their truncation error `h^2 |eta''''| / 12`. With 4
 /// modes (omega_4 = 16 omega_1) and 8000 steps over the crossing at Frýba's alpha = 0.2,

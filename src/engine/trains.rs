@@ -163,6 +163,122 @@ pub struct EnvelopePoint {
     pub acceleration_train: String,
     /// Speed of the largest acceleration.
     pub acceleration_speed: f64,
+    /// The critical deflection with its speed refined between the grid speeds.
+    pub critical_deflection: Critical,
+    /// The critical amplification, refined.
+    pub critical_amplification: Critical,
+    /// The critical acceleration, refined (the grid values when accelerations are not asked
+    /// for: all 0).
+    pub critical_acceleration: Critical,
+}
+
+/// A critical speed of one train: the largest value of a criterion at a point, located between
+/// the grid speeds around the grid's arg-max (never below the grid's value).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Critical {
+    /// The train.
+    pub train: String,
+    /// The critical speed.
+    pub speed: f64,
+    /// The value there.
+    pub value: f64,
+    /// The bracket `[lo, hi]` searched (the grid neighbours of the grid's arg-max).
+    pub bracket: (f64, f64),
+    /// Evaluations spent in the refinement.
+    pub evaluations: usize,
+}
+
+/// What a critical speed maximises at a point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Criterion {
+    /// The dynamic deflection (forced phase and free window).
+    Deflection,
+    /// Eq. (33).
+    Amplification,
+    /// The acceleration peak.
+    Acceleration,
+}
+
+impl Criterion {
+    fn of(self, r: &Response, p: usize) -> f64 {
+        let pr = &r.points[p];
+        match self {
+            Criterion::Deflection => pr.dynamic_max.value.max(pr.free_max.value),
+            Criterion::Amplification => pr.amplification,
+            Criterion::Acceleration => pr.acceleration.map_or(0.0, |a| a.peak),
+        }
+    }
+}
+
+/// Relative speed tolerance of the refinement (of the bracket's width).
+pub const CRITICAL_SPEED_TOLERANCE: f64 = 1e-4;
+
+/// Golden-section search for the maximum of `f` on `[lo, hi]`, knowing `f(mid) = f_mid` for a
+/// grid point `mid` inside: returns the best `(x, f(x), evaluations)` seen, never worse than
+/// the grid point. The bracket first gets 4 interior samples, so a peak narrower than the grid
+/// step is caught even when the curve is not unimodal over the whole bracket.
+fn maximise<E>(
+    mut f: impl FnMut(f64) -> Result<f64, E>,
+    lo: f64,
+    hi: f64,
+    mid: f64,
+    f_mid: f64,
+    tol: f64,
+) -> Result<(f64, f64, usize), E> {
+    let mut evals = 0;
+    let mut best = (mid, f_mid);
+    // Coarse pass: the ends and two points in each half.
+    let mut grid = vec![
+        lo,
+        lo + (mid - lo) / 3.0,
+        lo + 2.0 * (mid - lo) / 3.0,
+        mid + (hi - mid) / 3.0,
+        mid + 2.0 * (hi - mid) / 3.0,
+        hi,
+    ];
+    grid.dedup();
+    let mut xs = vec![(mid, f_mid)];
+    for x in grid.into_iter().filter(|&x| x != mid) {
+        let y = f(x)?;
+        evals += 1;
+        xs.push((x, y));
+        if y > best.1 {
+            best = (x, y);
+        }
+    }
+    xs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // Golden section in the neighbours of the best sample.
+    let i = xs.iter().position(|p| p.0 == best.0).unwrap_or(0);
+    let (mut a, mut b) = (xs[i.saturating_sub(1)].0, xs[(i + 1).min(xs.len() - 1)].0);
+    const R: f64 = 0.618_033_988_749_894_9;
+    let mut c = b - R * (b - a);
+    let mut d = a + R * (b - a);
+    let (mut fc, mut fd) = (f(c)?, f(d)?);
+    evals += 2;
+    while (b - a) > tol && evals < 200 {
+        if fc > best.1 {
+            best = (c, fc);
+        }
+        if fd > best.1 {
+            best = (d, fd);
+        }
+        if fc >= fd {
+            (b, d, fd) = (d, c, fc);
+            c = b - R * (b - a);
+            fc = f(c)?;
+        } else {
+            (a, c, fc) = (c, d, fd);
+            d = a + R * (b - a);
+            fd = f(d)?;
+        }
+        evals += 1;
+    }
+    for (x, y) in [(c, fc), (d, fd)] {
+        if y > best.1 {
+            best = (x, y);
+        }
+    }
+    Ok((best.0, best.1, evals))
 }
 
 /// The envelope over trains and speeds.
@@ -258,8 +374,70 @@ pub fn envelope(
         }
         (best.0, trains[best.1].name.clone(), speeds[best.2])
     };
-    let pts = (0..np)
-        .map(|p| {
+    // Refinement of every point's three critical speeds, in parallel.
+    let argk = |data: &Vec<Vec<Vec<f64>>>, p: usize| -> (usize, usize, f64) {
+        let mut best = (0, 0, f64::NEG_INFINITY);
+        for (t, row) in data.iter().enumerate() {
+            for (k, v) in row.iter().enumerate() {
+                if v[p] > best.2 {
+                    best = (t, k, v[p]);
+                }
+            }
+        }
+        best
+    };
+    let criteria = [
+        (Criterion::Deflection, &deflection),
+        (Criterion::Amplification, &amplification),
+        (Criterion::Acceleration, &acceleration),
+    ];
+    let tasks: Vec<(usize, usize)> = (0..np).flat_map(|p| (0..3).map(move |c| (p, c))).collect();
+    let refined: Vec<Result<Critical, ResponseError>> = tasks
+        .par_iter()
+        .map(|&(p, c)| {
+            let (criterion, data) = criteria[c];
+            let (t, k, grid) = argk(data, p);
+            let lo = speeds[k.saturating_sub(1)];
+            let hi = speeds[(k + 1).min(speeds.len() - 1)];
+            let skip = lo == hi || (criterion == Criterion::Acceleration && !options.accelerations);
+            if skip {
+                return Ok(Critical {
+                    train: trains[t].name.clone(),
+                    speed: speeds[k],
+                    value: grid,
+                    bracket: (lo, hi),
+                    evaluations: 0,
+                });
+            }
+            let eval = |v: f64| -> Result<f64, ResponseError> {
+                let load = MovingLoad {
+                    axles: trains[t].axles.clone(),
+                    speed: v,
+                };
+                let r = maxima_at_speed(&prep, &load, options, &statics[t])?;
+                Ok(criterion.of(&r, p))
+            };
+            let tol = CRITICAL_SPEED_TOLERANCE * (hi - lo);
+            let (speed, value, evaluations) = maximise(eval, lo, hi, speeds[k], grid, tol)?;
+            Ok(Critical {
+                train: trains[t].name.clone(),
+                speed,
+                value,
+                bracket: (lo, hi),
+                evaluations,
+            })
+        })
+        .collect();
+    let mut refined = refined.into_iter();
+    let mut next = || refined.next().expect("three criteria per point");
+    let mut crit = Vec::with_capacity(np);
+    for _ in 0..np {
+        crit.push([next()?, next()?, next()?]);
+    }
+    let pts = crit
+        .into_iter()
+        .enumerate()
+        .map(|(p, [cd, ca, cc])| {
             let (d, dt, ds) = arg(&deflection, p);
             let (a, at, as_) = arg(&amplification, p);
             let (c, ct, cs) = arg(&acceleration, p);
@@ -274,6 +452,9 @@ pub fn envelope(
                 max_acceleration: c,
                 acceleration_train: ct,
                 acceleration_speed: cs,
+                critical_deflection: cd,
+                critical_amplification: ca,
+                critical_acceleration: cc,
             }
         })
         .collect();
@@ -284,4 +465,31 @@ pub fn envelope(
         acceleration,
         points: pts,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::maximise;
+
+    /// A smooth peak off the grid point is located to the tolerance; a narrow peak inside the
+    /// bracket, away from the grid point, is found through the coarse pass; a monotone function
+    /// ends at the bracket's end; the result is never below the grid value.
+    #[test]
+    fn maximise_finds_the_peak_in_the_bracket() {
+        let f = |x: f64| Ok::<f64, ()>(-(x - 0.37) * (x - 0.37));
+        let (x, y, n) = maximise(f, 0.0, 1.0, 0.5, f(0.5).unwrap(), 1e-7).unwrap();
+        assert!((x - 0.37).abs() < 1e-6, "{x}");
+        assert!(y <= 0.0 && y > -1e-12 && n < 60);
+        // Narrow peak near 0.8 (width 0.05), grid point at 0.5 where f is tiny.
+        let g = |x: f64| Ok::<f64, ()>((-((x - 0.8) / 0.05).powi(2)).exp());
+        let (x, y, _) = maximise(g, 0.0, 1.0, 0.5, g(0.5).unwrap(), 1e-7).unwrap();
+        assert!((x - 0.8).abs() < 1e-5 && (y - 1.0).abs() < 1e-9, "{x} {y}");
+        let h = |x: f64| Ok::<f64, ()>(x);
+        let (x, _, _) = maximise(h, 2.0, 3.0, 2.5, 2.5, 1e-9).unwrap();
+        assert_eq!(x, 3.0);
+        // Grid point at the bracket's end, already the best.
+        let k = |x: f64| Ok::<f64, ()>(-x);
+        let (x, y, _) = maximise(k, 2.0, 3.0, 2.0, -2.0, 1e-9).unwrap();
+        assert_eq!((x, y), (2.0, -2.0));
+    }
 }
