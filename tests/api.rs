@@ -422,6 +422,134 @@ async fn sweep_alpha_speeds_and_study() {
     assert!(csv.text().starts_with("r,"));
 }
 
+/// The HSLM envelope through `/sweep`: the service's critical values equal the engine's
+/// `trains::envelope` on the same bridge and grid (an independent path: the library called
+/// directly), the refined values are at least the grid's, the tables have trains x speeds, and
+/// the limit check agrees with the refined acceleration. CSV and SVG render; bad trains, a
+/// missing force unit and `load` with `envelope` are 422s naming the field.
+#[tokio::test]
+async fn sweep_envelope_over_hslm_trains() {
+    use bridge_dynamics::engine::response::{Damping, MeasuringPoint, ResponseOptions};
+    use bridge_dynamics::engine::trains::{builtin_for, builtin_names, envelope};
+    use bridge_dynamics::engine::{ModeLimit, natural_modes};
+    use bridge_dynamics::model::{Bridge, GirderModel, Theory};
+    let app = app();
+    let body = example("railway-span-hslm-envelope");
+    let a = post_json(&app, "/sweep", &body).await;
+    assert_eq!(a.status, StatusCode::OK, "{}", a.text());
+    let r = a.json();
+    let e = &r["envelope"];
+    assert_eq!(e["trains"].as_array().unwrap().len(), 10);
+    let speeds = e["speeds"].as_array().unwrap().len();
+    assert_eq!(speeds, 31);
+    let p = &e["points"][0];
+    assert_eq!(p["deflection_table"].as_array().unwrap().len(), 10);
+    assert_eq!(p["deflection_table"][0].as_array().unwrap().len(), speeds);
+    for k in ["deflection", "amplification", "acceleration"] {
+        let c = &p[k];
+        assert!(
+            c["value"].as_f64().unwrap() >= c["grid_value"].as_f64().unwrap(),
+            "{k}"
+        );
+        let (lo, hi) = (
+            c["bracket"][0].as_f64().unwrap(),
+            c["bracket"][1].as_f64().unwrap(),
+        );
+        let v = c["speed"].as_f64().unwrap();
+        assert!(lo <= v && v <= hi, "{k}: {v} outside [{lo}, {hi}]");
+    }
+    let acc = p["acceleration"]["value"].as_f64().unwrap();
+    assert_eq!(p["acceleration_exceeds_limit"], json!(acc > 3.5));
+    // The same envelope computed by the library.
+    let dto: bridge_dynamics::http::api::BridgeDto =
+        serde_json::from_value(body["bridge"].clone()).unwrap();
+    let bridge = Bridge::new((&dto).into()).unwrap();
+    let theory = Theory {
+        shear_deformation: false,
+        rotary_inertia: false,
+        model: GirderModel::Exact,
+    };
+    let modes = natural_modes(
+        &bridge,
+        theory,
+        ModeLimit {
+            max_modes: Some(3),
+            max_omega: None,
+        },
+    )
+    .unwrap()
+    .modes;
+    let trains: Vec<_> = builtin_names()
+        .iter()
+        .map(|n| builtin_for(&bridge, n).unwrap())
+        .collect();
+    let grid: Vec<f64> = (0..31).map(|k| 40.0 + 2.0 * k as f64).collect();
+    let opts = ResponseOptions {
+        damping: Damping::Ratio(0.02),
+        histories: false,
+        accelerations: true,
+        ..Default::default()
+    };
+    let pt = [MeasuringPoint { span: 0, x: 12.5 }];
+    let lib = envelope(&bridge, &theory, &modes, &trains, &grid, &pt, &opts).unwrap();
+    let lp = &lib.points[0];
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs();
+    assert!(close(
+        p["deflection"]["value"].as_f64().unwrap(),
+        lp.critical_deflection.value
+    ));
+    assert!(close(
+        p["deflection"]["speed"].as_f64().unwrap(),
+        lp.critical_deflection.speed
+    ));
+    assert_eq!(
+        p["deflection"]["train"],
+        json!(lp.critical_deflection.train)
+    );
+    assert!(close(acc, lp.critical_acceleration.value));
+    assert!(close(
+        p["deflection"]["grid_value"].as_f64().unwrap(),
+        lp.max_deflection
+    ));
+    // Representations.
+    let c = post_json(&app, "/sweep?format=csv", &body).await;
+    assert_eq!(c.status, StatusCode::OK);
+    assert_eq!(c.text().lines().count(), 1 + 10 * speeds);
+    let s = post_accept(&app, "/sweep", "image/svg+xml", &body).await;
+    assert!(s.text().contains("envelope over trains"));
+    // Errors.
+    let mut b = body.clone();
+    b["envelope"]["trains"] = json!(["HSLM-A11", "HSLM-A2", "HSLM-A2"]);
+    let p = post_json(&app, "/sweep", &b).await;
+    p.problem(422);
+    let ptrs = p.pointers();
+    assert!(ptrs.contains(&"/envelope/trains/0".to_string()), "{ptrs:?}");
+    assert!(ptrs.contains(&"/envelope/trains/2".to_string()), "{ptrs:?}");
+    let mut b = body.clone();
+    b["bridge"].as_object_mut().unwrap().remove("force_unit");
+    let p = post_json(&app, "/sweep", &b).await;
+    p.problem(422);
+    assert!(p.pointers().contains(&"/bridge/force_unit".to_string()));
+    let mut b = body.clone();
+    b["load"] = json!({"force": 1.0});
+    post_json(&app, "/sweep", &b).await.problem(422);
+    let mut b = body.clone();
+    b["envelope"] =
+        json!({"custom_trains": [{"name": "HSLM-A1", "axles": [{"offset": -1.0, "force": 1.0}]}]});
+    let p = post_json(&app, "/sweep", &b).await;
+    p.problem(422);
+    let ptrs = p.pointers();
+    assert!(
+        ptrs.contains(&"/envelope/custom_trains/0/name".to_string()),
+        "{ptrs:?}"
+    );
+    assert!(
+        ptrs.iter()
+            .any(|x| x.starts_with("/envelope/custom_trains/0/axles/0/offset")),
+        "{ptrs:?}"
+    );
+}
+
 #[tokio::test]
 async fn sweep_errors() {
     let app = app();

@@ -331,8 +331,108 @@ pub struct StudyDto {
     pub modes_per_family: Option<usize>,
 }
 
+/// A user train of an envelope.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct CustomTrainDto {
+    /// Its name in the results (unique, not a built-in name).
+    #[schema(min_length = 1, max_length = 64, example = "my train")]
+    pub name: String,
+    /// Its axles [length, force].
+    #[schema(min_items = 1, max_items = 1000)]
+    pub axles: Vec<AxleDto>,
+}
+
+/// The envelope over trains and speeds (the EN 1991-2 6.4.6 dynamic check): every train at
+/// every speed of the grid, with the critical train and speed of each point refined between the
+/// grid speeds.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"trains": ["HSLM-A1", "HSLM-A2"], "acceleration_limit": 3.5}))]
+pub struct EnvelopeDto {
+    /// Built-in trains by name (`HSLM-A1` .. `HSLM-A10`, kN and m: the bridge must state its
+    /// `force_unit`). Default: all ten, unless `custom_trains` are given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(max_items = 10)]
+    pub trains: Option<Vec<String>>,
+    /// User trains, in the bridge's own units.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(max_items = 20)]
+    pub custom_trains: Option<Vec<CustomTrainDto>>,
+    /// Also the acceleration envelope (default true: the governing criterion for railway
+    /// bridges).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(default = true)]
+    pub accelerations: Option<bool>,
+    /// An acceleration limit to check against [length/s^2], > 0 (EN 1990 A2.4.4.2.1: 3.5 m/s^2
+    /// on ballasted track, 5 m/s^2 on direct fastened track).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, example = 3.5)]
+    pub acceleration_limit: Option<f64>,
+}
+
+/// A critical value of an envelope: on the grid, and refined between the grid speeds.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct CriticalDto {
+    /// The critical train.
+    pub train: String,
+    /// The refined value (never below `grid_value`).
+    pub value: f64,
+    /// The refined critical speed [length/s].
+    pub speed: f64,
+    /// The largest value on the grid.
+    pub grid_value: f64,
+    /// The grid speed where it occurs [length/s].
+    pub grid_speed: f64,
+    /// The speeds searched by the refinement: the grid neighbours of `grid_speed`.
+    pub bracket: [f64; 2],
+    /// Single-speed evaluations spent refining.
+    pub evaluations: usize,
+}
+
+/// The envelope at one point.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct EnvelopePointDto {
+    /// Span number, 1-based.
+    pub span: usize,
+    /// Distance from the span's left end [length].
+    pub x: f64,
+    /// Largest dynamic deflection (forced phase and free window) [length].
+    pub deflection: CriticalDto,
+    /// Largest amplification, Eq. (33) [percent].
+    pub amplification: CriticalDto,
+    /// Largest acceleration magnitude [length/s^2] (when asked for).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub acceleration: Option<CriticalDto>,
+    /// Whether the refined acceleration exceeds `acceleration_limit` (when both are given).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub acceleration_exceeds_limit: Option<bool>,
+    /// `deflection_table[t][k]`: dynamic maximum of train `t` at speed `k` [length].
+    pub deflection_table: Vec<Vec<f64>>,
+    /// `acceleration_table[t][k]`: acceleration peak [length/s^2] (when asked for).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub acceleration_table: Option<Vec<Vec<f64>>>,
+}
+
+/// The envelope's result.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct EnvelopeResultDto {
+    /// The grid speeds [length/s].
+    pub speeds: Vec<f64>,
+    /// The trains, in table order.
+    pub trains: Vec<String>,
+    /// The acceleration limit checked, if any [length/s^2].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub acceleration_limit: Option<f64>,
+    /// Relative tolerance of the refined critical speeds (of the bracket's width).
+    pub speed_tolerance: f64,
+    /// One entry per point.
+    pub points: Vec<EnvelopePointDto>,
+}
+
 /// A sweep: Eq. (33) against speed or alpha (give `load`, `points` and exactly one of `speeds`
-/// and `alpha`), or the section study of Figs. 5-7 (give `study` alone).
+/// and `alpha`), the envelope over trains (give `envelope` instead of `load`), or the section
+/// study of Figs. 5-7 (give `study` alone).
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SweepRequest {
@@ -352,6 +452,9 @@ pub struct SweepRequest {
     /// The moving load, without `speed`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub load: Option<LoadDto>,
+    /// The envelope over trains, instead of `load`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub envelope: Option<EnvelopeDto>,
     /// Measuring points.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(min_items = 1, max_items = 100)]
@@ -448,6 +551,9 @@ pub struct SweepResponse {
     /// The section study, when asked for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub study: Option<StudyResultDto>,
+    /// The envelope over trains, when asked for (`points` is then empty).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub envelope: Option<EnvelopeResultDto>,
     /// Things accepted but ignored.
     pub warnings: Vec<String>,
 }

@@ -136,6 +136,31 @@ pub fn all() -> &'static [Example] {
                 })),
             },
             Example {
+                name: "railway-span-hslm-envelope",
+                description: "A 25 m simply supported railway span (kN, m): all ten HSLM-A trains from 40 to 100 m/s \
+                              (EN 1991-2 6.4.6), 2 % damping, mid-span deflection and acceleration against the 3.5 m/s^2 \
+                              ballasted-track limit",
+                route: "/sweep",
+                body: json!({
+                    "bridge": {
+                        "name": "25 m railway span",
+                        "units": "kN, m, s",
+                        "force_unit": "kN",
+                        "gravity": 9.81,
+                        "girder": "hinged",
+                        "spans": [{"length": 25.0, "dead_load": 150.0, "youngs_modulus": 2.1e8,
+                                   "shear_modulus": 8.1e7, "moment_of_inertia": 0.047619047619047616,
+                                   "area": 1.0, "shear_coefficient": 0.5}]
+                    },
+                    "theory": {"model": "exact", "shear_deformation": false, "rotary_inertia": false},
+                    "max_modes": 3,
+                    "points": [{"span": 1, "x": 12.5}],
+                    "speeds": {"from": 40.0, "to": 100.0, "step": 2.0},
+                    "damping": {"ratio": 0.02},
+                    "envelope": {"acceleration_limit": 3.5}
+                }),
+            },
+            Example {
                 name: "innoshima-section-study",
                 description: "omega*/omega against r for pi = 0.2 on the main span (as Figs. 5-7)",
                 route: "/sweep",

@@ -578,7 +578,14 @@ pub async fn sweep(
         check_damping(&req.damping, &mut errs);
         match &req.study {
             Some(s) => {
-                for k in ["load", "points", "speeds", "alpha", "alpha_span"] {
+                for k in [
+                    "load",
+                    "envelope",
+                    "points",
+                    "speeds",
+                    "alpha",
+                    "alpha_span",
+                ] {
                     if value.get(k).is_some() {
                         errs.push(fp(format!("/{k}"), "not allowed together with `study`"));
                     }
@@ -601,9 +608,16 @@ pub async fn sweep(
                 }
             }
             None => {
-                match &req.load {
-                    Some(l) => check_load(l, "/load", false, &mut errs),
-                    None => errs.push(fp("/load", "is required (or give `study`)")),
+                match (&req.load, &req.envelope) {
+                    (Some(l), None) => check_load(l, "/load", false, &mut errs),
+                    (None, Some(e)) => check_envelope(e, bridge.as_ref(), &req.alpha, &mut errs),
+                    (Some(_), Some(_)) => errs.push(fp(
+                        "/envelope",
+                        "give either `load` or `envelope`, not both",
+                    )),
+                    (None, None) => {
+                        errs.push(fp("/load", "is required (or give `envelope` or `study`)"))
+                    }
                 }
                 match &req.points {
                     Some(p) => {
@@ -648,6 +662,120 @@ pub async fn sweep(
     Ok(respond(format, body))
 }
 
+/// Checks an envelope request: known built-in trains (with a stated force unit), well-formed
+/// and uniquely named user trains, a positive acceleration limit, no zero speed.
+fn check_envelope(
+    e: &EnvelopeDto,
+    bridge: Option<&Bridge>,
+    alpha: &Option<RangeDto>,
+    errs: &mut Vec<FieldProblem>,
+) {
+    let mut names: Vec<String> = Vec::new();
+    if let Some(ts) = &e.trains {
+        if ts.is_empty() && e.custom_trains.as_ref().is_none_or(Vec::is_empty) {
+            errs.push(fp("/envelope/trains", "must name at least one train"));
+        }
+        for (i, t) in ts.iter().enumerate() {
+            if trains::builtin_kn(t).is_none() {
+                errs.push(fp(
+                    format!("/envelope/trains/{i}"),
+                    format!(
+                        "unknown train `{t}`; built in: {}",
+                        trains::builtin_names().join(", ")
+                    ),
+                ));
+            } else if names.contains(t) {
+                errs.push(fp(
+                    format!("/envelope/trains/{i}"),
+                    format!("`{t}` is listed twice"),
+                ));
+            } else {
+                names.push(t.clone());
+            }
+        }
+    }
+    let builtin_used = e
+        .trains
+        .as_ref()
+        .map_or(e.custom_trains.is_none(), |t| !t.is_empty());
+    if builtin_used
+        && let Some(b) = bridge
+        && let Err(ResponseError::Units(d)) = trains::ForceUnit::of_bridge(b)
+    {
+        errs.push(fp(
+            "/bridge/force_unit",
+            format!("the built-in trains are in kN and m: {d}"),
+        ));
+    }
+    for (i, c) in e.custom_trains.iter().flatten().enumerate() {
+        let at = format!("/envelope/custom_trains/{i}");
+        if c.name.trim().is_empty() {
+            errs.push(fp(format!("{at}/name"), "must not be empty"));
+        } else if trains::builtin_kn(&c.name).is_some() || names.contains(&c.name) {
+            errs.push(fp(
+                format!("{at}/name"),
+                format!("`{}` is already a train of this envelope", c.name),
+            ));
+        } else {
+            names.push(c.name.clone());
+        }
+        if c.axles.is_empty() {
+            errs.push(fp(format!("{at}/axles"), "must hold at least one axle"));
+        }
+        for (j, a) in c.axles.iter().enumerate() {
+            if !(a.offset.is_finite() && a.offset >= 0.0) {
+                errs.push(fp(
+                    format!("{at}/axles/{j}/offset"),
+                    format!("must be >= 0, got {}", a.offset),
+                ));
+            }
+            if !a.force.is_finite() {
+                errs.push(fp(
+                    format!("{at}/axles/{j}/force"),
+                    "must be a finite number",
+                ));
+            }
+        }
+    }
+    // `acceleration_limit > 0` is the schema's (exclusive minimum), checked before.
+    if let Some(a) = alpha
+        && a.from <= 0.0
+    {
+        errs.push(fp(
+            "/alpha/from",
+            "must be > 0 for an envelope (alpha = 0 is the static case, no train runs)",
+        ));
+    }
+}
+
+/// The trains of an envelope request: the named built-in ones (all ten by default), then the
+/// user's.
+fn trains_of(bridge: &Bridge, e: &EnvelopeDto) -> Result<Vec<trains::Train>, Problem> {
+    let names = match (&e.trains, &e.custom_trains) {
+        (Some(n), _) => n.clone(),
+        (None, Some(_)) => Vec::new(),
+        (None, None) => trains::builtin_names(),
+    };
+    let mut out = Vec::with_capacity(names.len());
+    for n in &names {
+        out.push(trains::builtin_for(bridge, n).map_err(response_error)?);
+    }
+    for c in e.custom_trains.iter().flatten() {
+        out.push(trains::Train {
+            name: c.name.clone(),
+            axles: c
+                .axles
+                .iter()
+                .map(|a| resp::Axle {
+                    offset: a.offset,
+                    force: a.force,
+                })
+                .collect(),
+        });
+    }
+    Ok(out)
+}
+
 fn check_range(r: &RangeDto, at: &str, speeds: bool, max: usize, errs: &mut Vec<FieldProblem>) {
     if speeds && r.from <= 0.0 {
         errs.push(fp(
@@ -682,8 +810,8 @@ fn sweep_job(
     if let Some(s) = &req.study {
         return study_job(s, bridge, theory, format);
     }
-    let (Some(load), Some(points)) = (&req.load, &req.points) else {
-        return Err(Problem::internal("sweep without load or points"));
+    let Some(points) = &req.points else {
+        return Err(Problem::internal("sweep without points"));
     };
     let modes = modes_for(
         bridge,
@@ -692,38 +820,17 @@ fn sweep_job(
         req.max_frequency,
         limits.max_response_modes,
     )?;
+    let grid = grid_of(req, points)?;
+    if let Some(e) = &req.envelope {
+        return envelope_job(req, e, bridge, &modes, &grid, limits, format);
+    }
+    let Some(load) = &req.load else {
+        return Err(Problem::internal("sweep without load"));
+    };
     let moving = load_of(bridge, load, 1.0)?;
     let mpoints = points_of(points);
-    let alpha_span = req.alpha_span.unwrap_or(points[0].span) - 1;
-    let grid = match (&req.speeds, &req.alpha) {
-        (Some(r), _) => sweep::SpeedGrid::Speeds {
-            from: r.from,
-            to: r.to,
-            step: r.step,
-        },
-        (None, Some(r)) => sweep::SpeedGrid::Alpha {
-            from: r.from,
-            to: r.to,
-            step: r.step,
-            span: alpha_span,
-        },
-        (None, None) => return Err(Problem::internal("sweep without a grid")),
-    };
     let work = sweep_work(bridge, &modes, &moving, points.len(), &grid)?;
-    tracing::debug!(work, "sweep work estimate");
-    if work > limits.sweep_work_limit as f64 {
-        return Err(Problem::over_limit(
-            format!(
-                "the sweep's estimated work of {work:.3e} (modes x time samples x (axles + points), summed \
-                 over the speeds) exceeds the server's limit of {:.3e}; use fewer modes or speeds, or \
-                 higher speeds",
-                limits.sweep_work_limit as f64
-            ),
-            None,
-            limits.sweep_work_limit as f64,
-            work,
-        ));
-    }
+    check_sweep_work(work, limits)?;
     let options = ResponseOptions {
         damping: damping_of(&req.damping),
         histories: false,
@@ -755,6 +862,163 @@ fn sweep_job(
             })
             .collect(),
         study: None,
+        envelope: None,
+        warnings: bridge.warnings().to_vec(),
+    };
+    finish_sweep(&dto, bridge, format)
+}
+
+/// The speed grid of a sweep request (alpha in `alpha_span`, by default the first point's span).
+fn grid_of(req: &SweepRequest, points: &[PointDto]) -> Result<sweep::SpeedGrid, Problem> {
+    let alpha_span = req.alpha_span.unwrap_or(points[0].span) - 1;
+    match (&req.speeds, &req.alpha) {
+        (Some(r), _) => Ok(sweep::SpeedGrid::Speeds {
+            from: r.from,
+            to: r.to,
+            step: r.step,
+        }),
+        (None, Some(r)) => Ok(sweep::SpeedGrid::Alpha {
+            from: r.from,
+            to: r.to,
+            step: r.step,
+            span: alpha_span,
+        }),
+        (None, None) => Err(Problem::internal("sweep without a grid")),
+    }
+}
+
+/// Refuses a sweep whose estimated work exceeds the server's limit.
+fn check_sweep_work(work: f64, limits: &super::Config) -> Result<(), Problem> {
+    tracing::debug!(work, "sweep work estimate");
+    let limit = limits.sweep_work_limit as f64;
+    if work > limit {
+        return Err(Problem::over_limit(
+            format!(
+                "the sweep's estimated work of {work:.3e} (modes x time samples x (axles + points), summed \
+                 over the speeds and trains) exceeds the server's limit of {limit:.3e}; use fewer modes, \
+                 speeds or trains, or higher speeds"
+            ),
+            None,
+            limit,
+            work,
+        ));
+    }
+    Ok(())
+}
+
+/// Single-speed evaluations the envelope's refinement typically spends per point and criterion
+/// (the coarse pass and the golden section to the speed tolerance), for the work estimate.
+const REFINEMENT_EVALUATIONS: f64 = 30.0;
+
+fn envelope_job(
+    req: &SweepRequest,
+    env: &EnvelopeDto,
+    bridge: &Bridge,
+    modes: &[engine::Mode],
+    grid: &sweep::SpeedGrid,
+    limits: &super::Config,
+    format: Format,
+) -> Result<Vec<u8>, Problem> {
+    let theory: Theory = req.theory.into();
+    let points = req.points.as_deref().unwrap_or_default();
+    let mpoints = points_of(points);
+    let trains = trains_of(bridge, env)?;
+    let accelerations = env.accelerations.unwrap_or(true);
+    let (speeds, _, _, _) =
+        sweep::grid_speeds(bridge, &theory, modes, grid).map_err(response_error)?;
+    let speeds: Vec<f64> = speeds.into_iter().filter(|v| *v > 0.0).collect();
+    // The grid for every train, then the refinement (at worst at the lowest speed).
+    let mut work = 0.0;
+    for t in &trains {
+        let load = MovingLoad {
+            axles: t.axles.clone(),
+            speed: 1.0,
+        };
+        work += sweep_work(bridge, modes, &load, points.len(), grid)?;
+        let slowest = sweep::SpeedGrid::Speeds {
+            from: speeds[0],
+            to: speeds[0],
+            step: 1.0,
+        };
+        let criteria = if accelerations { 3.0 } else { 2.0 };
+        work += sweep_work(bridge, modes, &load, points.len(), &slowest)?
+            * criteria
+            * points.len() as f64
+            * REFINEMENT_EVALUATIONS
+            / trains.len() as f64;
+    }
+    check_sweep_work(work, limits)?;
+    let options = ResponseOptions {
+        damping: damping_of(&req.damping),
+        histories: false,
+        accelerations,
+        cost_limit: limits.cost_limit,
+        ..ResponseOptions::default()
+    };
+    let e = trains::envelope(bridge, &theory, modes, &trains, &speeds, &mpoints, &options)
+        .map_err(response_error)?;
+    let critical = |c: &trains::Critical, grid_value: f64, grid_speed: f64| CriticalDto {
+        train: c.train.clone(),
+        value: c.value,
+        speed: c.speed,
+        grid_value,
+        grid_speed,
+        bracket: [c.bracket.0, c.bracket.1],
+        evaluations: c.evaluations,
+    };
+    let limit = env.acceleration_limit;
+    let table = |data: &Vec<Vec<Vec<f64>>>, p: usize| -> Vec<Vec<f64>> {
+        data.iter()
+            .map(|row| row.iter().map(|v| v[p]).collect())
+            .collect()
+    };
+    let result = EnvelopeResultDto {
+        speeds: e.speeds.clone(),
+        trains: e.trains.clone(),
+        acceleration_limit: limit,
+        speed_tolerance: trains::CRITICAL_SPEED_TOLERANCE,
+        points: e
+            .points
+            .iter()
+            .enumerate()
+            .map(|(p, ep)| EnvelopePointDto {
+                span: ep.point.span + 1,
+                x: ep.point.x,
+                deflection: critical(
+                    &ep.critical_deflection,
+                    ep.max_deflection,
+                    ep.deflection_speed,
+                ),
+                amplification: critical(
+                    &ep.critical_amplification,
+                    ep.max_amplification,
+                    ep.amplification_speed,
+                ),
+                acceleration: accelerations.then(|| {
+                    critical(
+                        &ep.critical_acceleration,
+                        ep.max_acceleration,
+                        ep.acceleration_speed,
+                    )
+                }),
+                acceleration_exceeds_limit: limit
+                    .filter(|_| accelerations)
+                    .map(|l| ep.critical_acceleration.value > l),
+                deflection_table: table(&e.deflection, p),
+                acceleration_table: accelerations.then(|| table(&e.acceleration, p)),
+            })
+            .collect(),
+    };
+    let omega_1 = modes.iter().map(|m| m.omega).fold(f64::INFINITY, f64::min);
+    let dto = SweepResponse {
+        modes_used: Some(modes.len()),
+        omega_1: Some(omega_1),
+        alpha_span: None,
+        alpha_per_speed: None,
+        alpha_definition: None,
+        points: Vec::new(),
+        study: None,
+        envelope: Some(result),
         warnings: bridge.warnings().to_vec(),
     };
     finish_sweep(&dto, bridge, format)
@@ -839,6 +1103,7 @@ fn study_job(
         alpha_per_speed: None,
         alpha_definition: None,
         points: vec![],
+        envelope: None,
         study: Some(StudyResultDto {
             r_values: s.r_values.clone(),
             pi: s.pi,
@@ -879,7 +1144,42 @@ fn sym_name(s: SymmetryDto) -> &'static str {
     }
 }
 
+fn envelope_csv(e: &EnvelopeResultDto) -> String {
+    let mut csv = Csv::with_header(&[
+        "point",
+        "span",
+        "x",
+        "train",
+        "speed",
+        "dynamic_max",
+        "acceleration_peak",
+    ]);
+    for (k, p) in e.points.iter().enumerate() {
+        for (t, name) in e.trains.iter().enumerate() {
+            for (i, v) in e.speeds.iter().enumerate() {
+                let acc = p
+                    .acceleration_table
+                    .as_ref()
+                    .map_or(String::new(), |a| a[t][i].to_string());
+                csv.row([
+                    (k + 1).to_string(),
+                    p.span.to_string(),
+                    p.x.to_string(),
+                    name.clone(),
+                    v.to_string(),
+                    p.deflection_table[t][i].to_string(),
+                    acc,
+                ]);
+            }
+        }
+    }
+    csv.finish()
+}
+
 fn sweep_csv(r: &SweepResponse) -> String {
+    if let Some(e) = &r.envelope {
+        return envelope_csv(e);
+    }
     if let Some(st) = &r.study {
         let mut cols = vec!["r".to_string()];
         for c in &st.curves {
@@ -929,8 +1229,60 @@ fn sweep_csv(r: &SweepResponse) -> String {
     csv.finish()
 }
 
+/// The envelope's curves at its first point: deflection and acceleration against speed, one
+/// curve per train, the refined critical speed marked.
+fn envelope_svg(name: &str, e: &EnvelopeResultDto) -> String {
+    let Some(p) = e.points.first() else {
+        return svg::figure(name, &[], 1);
+    };
+    let series = |table: &Vec<Vec<f64>>| -> Vec<svg::Series> {
+        e.trains
+            .iter()
+            .zip(table)
+            .enumerate()
+            .map(|(t, (train, row))| svg::Series {
+                label: train.clone(),
+                x: e.speeds.clone(),
+                y: row.clone(),
+                dashed: t % 2 == 1,
+            })
+            .collect()
+    };
+    let mut panels = vec![svg::Panel {
+        title: format!(
+            "Dynamic deflection at span {}, x = {} (critical: {} at {:.3})",
+            p.span, p.x, p.deflection.train, p.deflection.speed
+        ),
+        series: series(&p.deflection_table),
+        vlines: vec![p.deflection.speed],
+        y_down: false,
+        x_label: "speed".into(),
+        y_label: "max deflection".into(),
+    }];
+    if let (Some(a), Some(table)) = (&p.acceleration, &p.acceleration_table) {
+        panels.push(svg::Panel {
+            title: format!(
+                "Acceleration (critical: {} at {:.3}){}",
+                a.train,
+                a.speed,
+                e.acceleration_limit
+                    .map_or(String::new(), |l| format!(", limit {l}"))
+            ),
+            series: series(table),
+            vlines: vec![a.speed],
+            y_down: false,
+            x_label: "speed".into(),
+            y_label: "peak acceleration".into(),
+        });
+    }
+    svg::figure(&format!("{name}: envelope over trains"), &panels, 1)
+}
+
 fn sweep_svg(bridge: &Bridge, r: &SweepResponse) -> String {
     let name = bridge.name().unwrap_or("Sweep");
+    if let Some(e) = &r.envelope {
+        return envelope_svg(name, e);
+    }
     if let Some(st) = &r.study {
         let panel = svg::Panel {
             title: format!("omega*/omega against r, pi = {}", st.pi),
