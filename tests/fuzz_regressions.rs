@@ -179,6 +179,21 @@ fn extreme_magnitudes_are_refused_by_the_model() {
     }
 }
 
+/// bridge_struct (session 2): a cable tension of 1.98e12 over a girder of area 8.3e-10 (soft in
+/// shear) took 6-19 s for one mode in the fuzz build: every count took `J(omega)` by a linear
+/// scan of up to 200 000 span frequencies. The count is now a binary search on cumulative
+/// multiplicities; the request must answer (200 or 422), its frequency finite.
+#[test]
+fn huge_cable_tension_over_a_tiny_girder_area_is_answered() {
+    let body: Value = serde_json::from_str(r#"{"bridge":{"cable":{"area":0.5868542862802478,"connection":"roller","horizontal_tension":1980600000000.0,"youngs_modulus":2000000.0},"girder":"continuous","gravity":9.81,"spans":[{"area":8.271209999999999e-10,"dead_load":21.09,"length":770.0,"moment_of_inertia":4.5,"shear_coefficient":0.0518519,"shear_modulus":8100000000.0,"youngs_modulus":2701433.5843676464}]},"max_modes":1,"theory":{"model":"paper","rotary_inertia":false,"shear_deformation":true}}"#).unwrap();
+    let a = post(Route::Modes, &body);
+    assert!(a.status == 200 || a.status == 422, "{}", a.status);
+    if a.status == 200 {
+        let r = problem(&a);
+        assert!(r["modes"][0]["omega"].as_f64().unwrap().is_finite());
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // The kept corpus: inputs that reached new code in the fuzzers (minimised), replayed as they are
 // ---------------------------------------------------------------------------------------------

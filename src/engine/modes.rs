@@ -139,6 +139,40 @@ pub struct Spectrum {
     pub count_method: &'static str,
 }
 
+/// The span frequencies (poles of `Phi`) of a family, ascending, merged with their
+/// multiplicity, and their cumulative count, so that `J(omega)` is a binary search (a request
+/// may involve up to [`MAX_POLES`] of them, and the count is taken at every bisection step).
+struct Poles {
+    list: Vec<(f64, usize)>,
+    /// `cumulative[i]`: the multiplicities of `list[..i]` summed.
+    cumulative: Vec<usize>,
+}
+
+impl Poles {
+    fn new(list: Vec<(f64, usize)>) -> Poles {
+        let mut cumulative = Vec::with_capacity(list.len() + 1);
+        let mut acc = 0;
+        cumulative.push(0);
+        for p in &list {
+            acc += p.1;
+            cumulative.push(acc);
+        }
+        Poles { list, cumulative }
+    }
+
+    /// `J(omega)`: the span frequencies strictly below `omega`, with multiplicity.
+    fn below(&self, omega: f64) -> usize {
+        self.cumulative[self.list.partition_point(|p| p.0 < omega)]
+    }
+}
+
+impl std::ops::Deref for Poles {
+    type Target = [(f64, usize)];
+    fn deref(&self) -> &Self::Target {
+        &self.list
+    }
+}
+
 /// A window `(low, high)` around a cluster of poles `(omega, multiplicity)`.
 type PoleWindow = (f64, f64, Vec<(f64, usize)>);
 
@@ -219,7 +253,7 @@ impl<'a> Solver<'a> {
 
     /// The span frequencies (poles and uncoupled modes) of family `f` below `omega_max`,
     /// merged where equal, with multiplicity.
-    fn poles(&self, f: usize, omega_max: f64) -> Result<Vec<(f64, usize)>, ModesError> {
+    fn poles(&self, f: usize, omega_max: f64) -> Result<Poles, ModesError> {
         let n = self.bridge.spans().len();
         self.charge(n)?;
         let symmetry = self.families[f].symmetry;
@@ -264,7 +298,7 @@ impl<'a> Solver<'a> {
                 _ => merged.push((w, 1)),
             }
         }
-        Ok(merged)
+        Ok(Poles::new(merged))
     }
 
     /// `Phi` restricted to family `f`, equilibrated by a positive diagonal congruence `D Phi D`
@@ -333,9 +367,9 @@ impl<'a> Solver<'a> {
     }
 
     /// `N(omega)` for family `f`: `J(omega) - neg(Phi(omega))`. `poles` must cover `omega`.
-    fn count(&self, f: usize, poles: &[(f64, usize)], omega: f64) -> Result<usize, ModesError> {
+    fn count(&self, f: usize, poles: &Poles, omega: f64) -> Result<usize, ModesError> {
         self.charge(self.bridge.spans().len())?;
-        let j: usize = poles.iter().take_while(|p| p.0 < omega).map(|p| p.1).sum();
+        let j = poles.below(omega);
         // Exactly at a pole the matrix does not exist; a relative nudge of 1e-15 avoids it.
         let neg = self
             .negative_count(f, omega)
@@ -488,7 +522,7 @@ impl<'a> Solver<'a> {
     fn isolate(
         &self,
         f: usize,
-        poles: &[(f64, usize)],
+        poles: &Poles,
         (a, na): (f64, usize),
         (b, nb): (f64, usize),
         roots: &mut Vec<f64>,
@@ -523,7 +557,7 @@ impl<'a> Solver<'a> {
     fn refine(
         &self,
         f: usize,
-        poles: &[(f64, usize)],
+        poles: &Poles,
         a: f64,
         b: f64,
         na: usize,
