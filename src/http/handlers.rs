@@ -229,7 +229,70 @@ pub fn bridge_of(
     }
 }
 
-fn respond(format: Format, body: Vec<u8>) -> Response {
+/// A compute route for the common pipeline: where it is, what it accepts and what it runs.
+pub struct Endpoint<R> {
+    /// Its path, for the pool's metrics.
+    pub route: &'static str,
+    /// The OpenAPI schema its body is checked against.
+    pub schema: &'static str,
+    /// The representations it offers, the default first.
+    pub formats: &'static [Format],
+    /// The bridge of a request.
+    pub bridge: fn(&R) -> &BridgeDto,
+    /// Its own cross-field checks.
+    pub checks: Checks<R>,
+    /// Its computation.
+    pub job: Job<R>,
+}
+
+/// The route's own cross-field checks: the typed request, its bridge if valid, the raw body,
+/// the limits; problems are appended.
+pub type Checks<R> = fn(&R, Option<&Bridge>, &Value, &super::Config, &mut Vec<FieldProblem>);
+
+/// The route's computation on the pool: the request, its validated bridge, the limits and the
+/// representation; the body's bytes.
+pub type Job<R> = fn(&R, &Bridge, &super::Config, Format) -> Result<Vec<u8>, Problem>;
+
+/// The one pipeline of every compute route: negotiate the representation, parse the body and
+/// check it against the schema, validate the bridge (every model rule), the route's own checks,
+/// and only then the job on the bounded pool. Every problem of a request is listed at once.
+pub async fn compute<R: DeserializeOwned + Send + 'static>(
+    st: &AppState,
+    ep: Endpoint<R>,
+    query: Option<&str>,
+    headers: &HeaderMap,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Response, Problem> {
+    let Endpoint {
+        route,
+        schema,
+        formats,
+        bridge: bridge_dto,
+        checks,
+        job,
+    } = ep;
+    let format = negotiate(query, headers, formats)?;
+    let (typed, value, mut errs) = parse_body::<R>(schema, headers, body, st.config.body_limit)?;
+    let bridge = bridge_of(&value, typed.as_ref().map(bridge_dto), &mut errs);
+    let limits = st.config.clone();
+    if let Some(req) = &typed {
+        checks(req, bridge.as_ref(), &value, &limits, &mut errs);
+    }
+    if !errs.is_empty() {
+        return Err(Problem::validation(errs));
+    }
+    let (Some(req), Some(bridge)) = (typed, bridge) else {
+        return Err(Problem::internal("validation passed without a request"));
+    };
+    let body = st
+        .jobs
+        .run(route, move || job(&req, &bridge, &limits, format))
+        .await?;
+    Ok(respond(format, body))
+}
+
+/// A 200 in the negotiated representation.
+pub fn respond(format: Format, body: Vec<u8>) -> Response {
     let mut r = (StatusCode::OK, body).into_response();
     r.headers_mut().insert(
         header::CONTENT_TYPE,
@@ -388,45 +451,42 @@ pub async fn modes(
     headers: HeaderMap,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Response, Problem> {
-    let format = negotiate(
-        query.as_deref(),
-        &headers,
-        &[Format::Json, Format::Svg, Format::Csv],
-    )?;
-    let (typed, value, mut errs) =
-        parse_body::<ModesRequest>("ModesRequest", &headers, body, st.config.body_limit)?;
-    let bridge = bridge_of(&value, typed.as_ref().map(|r| &r.bridge), &mut errs);
-    let limits = st.config.clone();
-    if let Some(req) = &typed {
-        if req.max_modes.is_none() && req.max_frequency.is_none() {
-            errs.push(FieldProblem {
-                pointer: "/max_modes".into(),
-                detail: "give max_modes or max_frequency (or both)".into(),
-            });
-        }
-        if let Some(k) = req.max_modes
-            && k > limits.max_modes
-        {
-            errs.push(FieldProblem {
-                pointer: "/max_modes".into(),
-                detail: format!("must be <= {} (server limit), got {k}", limits.max_modes),
-            });
-        }
-        if let (Some(b), Some(points)) = (&bridge, &req.points) {
-            errs.extend(check_points(b, points, "/points"));
-        }
-    }
-    if !errs.is_empty() {
-        return Err(Problem::validation(errs));
-    }
-    let (Some(req), Some(bridge)) = (typed, bridge) else {
-        return Err(Problem::internal("validation passed without a request"));
+    let ep = Endpoint {
+        route: "/modes",
+        schema: "ModesRequest",
+        formats: &[Format::Json, Format::Svg, Format::Csv],
+        bridge: |r: &ModesRequest| &r.bridge,
+        checks: check_modes,
+        job: modes_job,
     };
-    let body = st
-        .jobs
-        .run("/modes", move || modes_job(&req, &bridge, &limits, format))
-        .await?;
-    Ok(respond(format, body))
+    compute(&st, ep, query.as_deref(), &headers, body).await
+}
+
+/// `/modes`'s own checks: a mode limit within the server's, points on the bridge.
+fn check_modes(
+    req: &ModesRequest,
+    bridge: Option<&Bridge>,
+    _: &Value,
+    limits: &super::Config,
+    errs: &mut Vec<FieldProblem>,
+) {
+    if req.max_modes.is_none() && req.max_frequency.is_none() {
+        errs.push(FieldProblem {
+            pointer: "/max_modes".into(),
+            detail: "give max_modes or max_frequency (or both)".into(),
+        });
+    }
+    if let Some(k) = req.max_modes
+        && k > limits.max_modes
+    {
+        errs.push(FieldProblem {
+            pointer: "/max_modes".into(),
+            detail: format!("must be <= {} (server limit), got {k}", limits.max_modes),
+        });
+    }
+    if let (Some(b), Some(points)) = (bridge, &req.points) {
+        errs.extend(check_points(b, points, "/points"));
+    }
 }
 
 /// Field problems of requested points.

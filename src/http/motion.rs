@@ -4,7 +4,7 @@
 use super::AppState;
 use super::api::{FieldProblem, FormatParam, PointDto, SymmetryDto};
 use super::api_motion::*;
-use super::handlers::{Format, check_points, expected_modes, modes_error, negotiate, parse_body};
+use super::handlers::{Endpoint, Format, check_points, compute, expected_modes, modes_error};
 use super::problem::Problem;
 use super::render::csv::Csv;
 use super::render::svg;
@@ -16,8 +16,8 @@ use crate::model::{Bridge, Theory};
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
 use axum::extract::{RawQuery, State};
-use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
-use axum::response::{IntoResponse, Response};
+use axum::http::HeaderMap;
+use axum::response::Response;
 use std::sync::Arc;
 
 /// Default number of modes in a superposition when no limit is given.
@@ -28,18 +28,6 @@ fn fp(pointer: impl Into<String>, detail: impl Into<String>) -> FieldProblem {
         pointer: pointer.into(),
         detail: detail.into(),
     }
-}
-
-fn respond(format: Format, body: Vec<u8>) -> Response {
-    let media = match format {
-        Format::Json => "application/json",
-        Format::Svg => "image/svg+xml",
-        Format::Csv => "text/csv; charset=utf-8",
-    };
-    let mut r = (StatusCode::OK, body).into_response();
-    r.headers_mut()
-        .insert(header::CONTENT_TYPE, HeaderValue::from_static(media));
-    r
 }
 
 /// Checks a load: exactly one of force / axles / train; speed required or forbidden.
@@ -282,44 +270,40 @@ pub async fn response(
     headers: HeaderMap,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Response, Problem> {
-    let format = negotiate(
-        query.as_deref(),
-        &headers,
-        &[Format::Json, Format::Csv, Format::Svg],
-    )?;
-    let (typed, value, mut errs) =
-        parse_body::<ResponseRequest>("ResponseRequest", &headers, body, st.config.body_limit)?;
-    let bridge = super::handlers::bridge_of(&value, typed.as_ref().map(|r| &r.bridge), &mut errs);
-    let limits = st.config.clone();
-    if let Some(req) = &typed {
-        check_common(req.max_modes, limits.max_response_modes, &mut errs);
-        check_load(&req.load, "/load", true, &mut errs);
-        check_damping(&req.damping, &mut errs);
-        if let Some(w) = &req.free_window
-            && w.periods.is_some() == w.seconds.is_some()
-        {
-            errs.push(fp(
-                "/free_window",
-                "give exactly one of `periods` and `seconds`",
-            ));
-        }
-        if let Some(b) = &bridge {
-            errs.extend(check_points(b, &req.points, "/points"));
-        }
-    }
-    if !errs.is_empty() {
-        return Err(Problem::validation(errs));
-    }
-    let (Some(req), Some(bridge)) = (typed, bridge) else {
-        return Err(Problem::internal("validation passed without a request"));
+    let ep = Endpoint {
+        route: "/response",
+        schema: "ResponseRequest",
+        formats: &[Format::Json, Format::Csv, Format::Svg],
+        bridge: |r: &ResponseRequest| &r.bridge,
+        checks: check_response,
+        job: response_job,
     };
-    let body = st
-        .jobs
-        .run("/response", move || {
-            response_job(&req, &bridge, &limits, format)
-        })
-        .await?;
-    Ok(respond(format, body))
+    compute(&st, ep, query.as_deref(), &headers, body).await
+}
+
+/// `/response`'s own checks: modes within the limit, one load with its speed, damping, the free
+/// window, points on the bridge.
+fn check_response(
+    req: &ResponseRequest,
+    bridge: Option<&Bridge>,
+    _: &serde_json::Value,
+    limits: &super::Config,
+    errs: &mut Vec<FieldProblem>,
+) {
+    check_common(req.max_modes, limits.max_response_modes, errs);
+    check_load(&req.load, "/load", true, errs);
+    check_damping(&req.damping, errs);
+    if let Some(w) = &req.free_window
+        && w.periods.is_some() == w.seconds.is_some()
+    {
+        errs.push(fp(
+            "/free_window",
+            "give exactly one of `periods` and `seconds`",
+        ));
+    }
+    if let Some(b) = bridge {
+        errs.extend(check_points(b, &req.points, "/points"));
+    }
 }
 
 fn check_common(max_modes: Option<usize>, limit: usize, errs: &mut Vec<FieldProblem>) {
@@ -564,102 +548,96 @@ pub async fn sweep(
     headers: HeaderMap,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Response, Problem> {
-    let format = negotiate(
-        query.as_deref(),
-        &headers,
-        &[Format::Json, Format::Csv, Format::Svg],
-    )?;
-    let (typed, value, mut errs) =
-        parse_body::<SweepRequest>("SweepRequest", &headers, body, st.config.body_limit)?;
-    let bridge = super::handlers::bridge_of(&value, typed.as_ref().map(|r| &r.bridge), &mut errs);
-    let limits = st.config.clone();
-    if let Some(req) = &typed {
-        check_common(req.max_modes, limits.max_response_modes, &mut errs);
-        check_damping(&req.damping, &mut errs);
-        match &req.study {
-            Some(s) => {
-                for k in [
-                    "load",
-                    "envelope",
-                    "points",
-                    "speeds",
-                    "alpha",
-                    "alpha_span",
-                ] {
-                    if value.get(k).is_some() {
-                        errs.push(fp(format!("/{k}"), "not allowed together with `study`"));
-                    }
+    let ep = Endpoint {
+        route: "/sweep",
+        schema: "SweepRequest",
+        formats: &[Format::Json, Format::Csv, Format::Svg],
+        bridge: |r: &SweepRequest| &r.bridge,
+        checks: check_sweep,
+        job: sweep_job,
+    };
+    compute(&st, ep, query.as_deref(), &headers, body).await
+}
+
+/// `/sweep`'s own checks: exactly one of a speed sweep (a load), an envelope (trains) or the
+/// section study, each with what it needs.
+fn check_sweep(
+    req: &SweepRequest,
+    bridge: Option<&Bridge>,
+    value: &serde_json::Value,
+    limits: &super::Config,
+    errs: &mut Vec<FieldProblem>,
+) {
+    check_common(req.max_modes, limits.max_response_modes, errs);
+    check_damping(&req.damping, errs);
+    match &req.study {
+        Some(s) => {
+            for k in [
+                "load",
+                "envelope",
+                "points",
+                "speeds",
+                "alpha",
+                "alpha_span",
+            ] {
+                if value.get(k).is_some() {
+                    errs.push(fp(format!("/{k}"), "not allowed together with `study`"));
                 }
-                for (i, r) in s.r_values.iter().enumerate() {
-                    if !(r.is_finite() && *r > 0.0) {
-                        errs.push(fp(
-                            format!("/study/r_values/{i}"),
-                            format!("must be > 0, got {r}"),
-                        ));
-                    }
-                }
-                if let (Some(b), Some(rs)) = (&bridge, s.reference_span)
-                    && (rs < 1 || rs > b.spans().len())
-                {
+            }
+            for (i, r) in s.r_values.iter().enumerate() {
+                if !(r.is_finite() && *r > 0.0) {
                     errs.push(fp(
-                        "/study/reference_span",
-                        format!("must be a span number 1..={}, got {rs}", b.spans().len()),
+                        format!("/study/r_values/{i}"),
+                        format!("must be > 0, got {r}"),
                     ));
                 }
             }
-            None => {
-                match (&req.load, &req.envelope) {
-                    (Some(l), None) => check_load(l, "/load", false, &mut errs),
-                    (None, Some(e)) => check_envelope(e, bridge.as_ref(), &req.alpha, &mut errs),
-                    (Some(_), Some(_)) => errs.push(fp(
-                        "/envelope",
-                        "give either `load` or `envelope`, not both",
-                    )),
-                    (None, None) => {
-                        errs.push(fp("/load", "is required (or give `envelope` or `study`)"))
+            if let (Some(b), Some(rs)) = (bridge, s.reference_span)
+                && (rs < 1 || rs > b.spans().len())
+            {
+                errs.push(fp(
+                    "/study/reference_span",
+                    format!("must be a span number 1..={}, got {rs}", b.spans().len()),
+                ));
+            }
+        }
+        None => {
+            match (&req.load, &req.envelope) {
+                (Some(l), None) => check_load(l, "/load", false, errs),
+                (None, Some(e)) => check_envelope(e, bridge, &req.alpha, errs),
+                (Some(_), Some(_)) => errs.push(fp(
+                    "/envelope",
+                    "give either `load` or `envelope`, not both",
+                )),
+                (None, None) => {
+                    errs.push(fp("/load", "is required (or give `envelope` or `study`)"))
+                }
+            }
+            match &req.points {
+                Some(p) => {
+                    if let Some(b) = bridge {
+                        errs.extend(check_points(b, p, "/points"));
                     }
                 }
-                match &req.points {
-                    Some(p) => {
-                        if let Some(b) = &bridge {
-                            errs.extend(check_points(b, p, "/points"));
-                        }
-                    }
-                    None => errs.push(fp("/points", "is required (or give `study`)")),
+                None => errs.push(fp("/points", "is required (or give `study`)")),
+            }
+            match (&req.speeds, &req.alpha) {
+                (Some(_), Some(_)) | (None, None) => {
+                    errs.push(fp("/speeds", "give exactly one of `speeds` and `alpha`"))
                 }
-                match (&req.speeds, &req.alpha) {
-                    (Some(_), Some(_)) | (None, None) => {
-                        errs.push(fp("/speeds", "give exactly one of `speeds` and `alpha`"))
-                    }
-                    (Some(r), None) => {
-                        check_range(r, "/speeds", true, limits.max_speeds, &mut errs)
-                    }
-                    (None, Some(r)) => {
-                        check_range(r, "/alpha", false, limits.max_speeds, &mut errs)
-                    }
-                }
-                if let (Some(b), Some(s)) = (&bridge, req.alpha_span)
-                    && (s < 1 || s > b.spans().len())
-                {
-                    errs.push(fp(
-                        "/alpha_span",
-                        format!("must be a span number 1..={}, got {s}", b.spans().len()),
-                    ));
-                }
+                (Some(r), None) => check_range(r, "/speeds", true, limits.max_speeds, errs),
+                (None, Some(r)) => check_range(r, "/alpha", false, limits.max_speeds, errs),
+            }
+            if let (Some(b), Some(s)) = (bridge, req.alpha_span)
+                && (s < 1 || s > b.spans().len())
+            {
+                errs.push(fp(
+                    "/alpha_span",
+                    format!("must be a span number 1..={}, got {s}", b.spans().len()),
+                ));
             }
         }
     }
-    if !errs.is_empty() {
-        return Err(Problem::validation(errs));
-    }
-    let (Some(req), Some(bridge)) = (typed, bridge) else {
-        return Err(Problem::internal("validation passed without a request"));
-    };
-    let body = st
-        .jobs
-        .run("/sweep", move || sweep_job(&req, &bridge, &limits, format))
-        .await?;
-    Ok(respond(format, body))
 }
 
 /// Checks an envelope request: known built-in trains (with a stated force unit), well-formed
