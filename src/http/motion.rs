@@ -672,6 +672,12 @@ fn check_envelope(
             }
         }
     }
+    if e.trains.is_none() && e.custom_trains.as_ref().is_some_and(Vec::is_empty) {
+        errs.push(fp(
+            "/envelope/custom_trains",
+            "must hold at least one train (or name built-in `trains`)",
+        ));
+    }
     let builtin_used = e
         .trains
         .as_ref()
