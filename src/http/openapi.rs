@@ -35,7 +35,7 @@ Deflections and loads are positive downward. Every error is application/problem+
     ),
     components(schemas(
         ModesRequest, ModesResponse, ResponseRequest, ResponseResponse, SweepRequest, SweepResponse,
-        ProblemDto, FieldProblem
+        ProblemDto, FieldProblem, FormatParam
     )),
     tags(
         (name = "analysis", description = "Free vibration and moving loads"),
