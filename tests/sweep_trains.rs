@@ -3,11 +3,11 @@
 //! form: `V_n = sqrt(2 / (m L)) sin(n pi x / L)`, `omega_n = (n pi / L)^2 sqrt(EI / m)`.
 
 use bridge_dynamics::engine::response::{
-    Axle, Damping, FreeWindow, MeasuringPoint, MovingLoad, ResponseError, ResponseOptions,
-    moving_load_response,
+    Axle, Damping, FreeWindow, MeasuringPoint, MovingLoad, Response, ResponseError,
+    ResponseOptions, moving_load_response,
 };
 use bridge_dynamics::engine::sweep::{SpeedGrid, sweep};
-use bridge_dynamics::engine::trains::{Train, builtin_for, builtin_kn, envelope};
+use bridge_dynamics::engine::trains::{Critical, Train, builtin_for, builtin_kn, envelope};
 use bridge_dynamics::engine::{Mode, ModeLimit, natural_modes};
 use bridge_dynamics::model::{Bridge, BridgeInput, Girder, Span, Theory};
 use std::f64::consts::PI;
@@ -317,6 +317,17 @@ fn envelope_refines_the_critical_speed_between_grid_speeds() {
         let (lo, hi) = crit.bracket;
         assert!(lo <= crit.speed && crit.speed <= hi);
         assert!(crit.evaluations > 0 && crit.evaluations < 200);
+        // The criterion `crit` stands for, read off a single-speed response.
+        let value_of = |crit: &Critical, r: &Response| {
+            let pr = &r.points[0];
+            if std::ptr::eq(crit, &ep.critical_deflection) {
+                pr.dynamic_max.value.max(pr.free_max.value)
+            } else if std::ptr::eq(crit, &ep.critical_acceleration) {
+                pr.acceleration.unwrap().peak
+            } else {
+                pr.amplification
+            }
+        };
         // The independent check: a fine scan of the bracket with the same train.
         let train = trains.iter().find(|t| t.name == crit.train).unwrap();
         let n = 200;
@@ -329,14 +340,7 @@ fn envelope_refines_the_critical_speed_between_grid_speeds() {
                 speed: v,
             };
             let r = moving_load_response(&b, &th, &ms, &load, &[MID], &opts).unwrap();
-            let pr = &r.points[0];
-            let val = if std::ptr::eq(crit, &ep.critical_deflection) {
-                pr.dynamic_max.value.max(pr.free_max.value)
-            } else if std::ptr::eq(crit, &ep.critical_acceleration) {
-                pr.acceleration.unwrap().peak
-            } else {
-                pr.amplification
-            };
+            let val = value_of(crit, &r);
             if val > scan.1 {
                 scan = (v, val);
             }
@@ -361,14 +365,7 @@ fn envelope_refines_the_critical_speed_between_grid_speeds() {
             speed: crit.speed,
         };
         let r = moving_load_response(&b, &th, &ms, &load, &[MID], &opts).unwrap();
-        let pr = &r.points[0];
-        let again = if std::ptr::eq(crit, &ep.critical_deflection) {
-            pr.dynamic_max.value.max(pr.free_max.value)
-        } else if std::ptr::eq(crit, &ep.critical_acceleration) {
-            pr.acceleration.unwrap().peak
-        } else {
-            pr.amplification
-        };
+        let again = value_of(crit, &r);
         assert!((again - crit.value).abs() <= 1e-12 * crit.value.abs().max(1e-300));
     }
     eprintln!(

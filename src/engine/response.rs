@@ -2282,30 +2282,21 @@ fn respond(
         } else {
             extremum(0.0, tf, v)
         };
-        let moment = pt.moment.map(|[mx, mn]| {
-            let (t1, y1) = mx.finish(
-                &mut |s0, t0, t| ev.eval(&pd.m, Quantity::Moment, s0, t0, t),
-                tol_all,
-            );
-            let (t2, y2) = mn.finish(
-                &mut |s0, t0, t| ev.eval(&pd.m, Quantity::Moment, s0, t0, t),
-                tol_all,
-            );
+        // The (max, min) trackers of one quantity, refined on the closed form.
+        let mut both = |[mx, mn]: [Tracker; 2], weights: &[f64], q: Quantity| {
+            let mut eval = |s0: &[[f64; 2]], t0: f64, t: f64| ev.eval(weights, q, s0, t0, t);
+            (mx.finish(&mut eval, tol_all), mn.finish(&mut eval, tol_all))
+        };
+        let moment = pt.moment.map(|pair| {
+            let ((t1, y1), (t2, y2)) = both(pair, &pd.m, Quantity::Moment);
             MomentExtrema {
                 max: extremum(y1, t1, v),
                 min: extremum(y2, t2, v),
                 static_extreme: pt.static_moment,
             }
         });
-        let acceleration = pt.acceleration.map(|[mx, mn]| {
-            let (t1, y1) = mx.finish(
-                &mut |s0, t0, t| ev.eval(&pd.v, Quantity::Acceleration, s0, t0, t),
-                tol_all,
-            );
-            let (t2, y2) = mn.finish(
-                &mut |s0, t0, t| ev.eval(&pd.v, Quantity::Acceleration, s0, t0, t),
-                tol_all,
-            );
+        let acceleration = pt.acceleration.map(|pair| {
+            let ((t1, y1), (t2, y2)) = both(pair, &pd.v, Quantity::Acceleration);
             AccelerationExtrema {
                 max: extremum(y1, t1, v),
                 min: extremum(y2, t2, v),

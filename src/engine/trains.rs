@@ -210,6 +210,22 @@ impl Criterion {
     }
 }
 
+/// `table[t][k][p]`: a criterion's value for train `t` at speed `k` at point `p`.
+type Table = Vec<Vec<Vec<f64>>>;
+
+/// `(t, k, value)` of the largest `table[t][k][p]` (the first on ties).
+fn argmax(table: &Table, p: usize) -> (usize, usize, f64) {
+    let mut best = (0, 0, f64::NEG_INFINITY);
+    for (t, row) in table.iter().enumerate() {
+        for (k, v) in row.iter().enumerate() {
+            if v[p] > best.2 {
+                best = (t, k, v[p]);
+            }
+        }
+    }
+    best
+}
+
 /// Relative speed tolerance of the refinement (of the bracket's width).
 pub const CRITICAL_SPEED_TOLERANCE: f64 = 1e-4;
 
@@ -357,35 +373,13 @@ pub fn envelope(
     let mut amplification = vec![vec![vec![0.0; np]; speeds.len()]; trains.len()];
     for (&(t, k), r) in jobs.iter().zip(results) {
         let r = r?;
-        for (p, pr) in r.points.iter().enumerate() {
-            deflection[t][k][p] = pr.dynamic_max.value.max(pr.free_max.value);
-            amplification[t][k][p] = pr.amplification;
-            acceleration[t][k][p] = pr.acceleration.map_or(0.0, |a| a.peak);
+        for p in 0..r.points.len() {
+            deflection[t][k][p] = Criterion::Deflection.of(&r, p);
+            amplification[t][k][p] = Criterion::Amplification.of(&r, p);
+            acceleration[t][k][p] = Criterion::Acceleration.of(&r, p);
         }
     }
-    let arg = |data: &Vec<Vec<Vec<f64>>>, p: usize| -> (f64, String, f64) {
-        let mut best = (f64::NEG_INFINITY, 0, 0);
-        for (t, row) in data.iter().enumerate() {
-            for (k, v) in row.iter().enumerate() {
-                if v[p] > best.0 {
-                    best = (v[p], t, k);
-                }
-            }
-        }
-        (best.0, trains[best.1].name.clone(), speeds[best.2])
-    };
-    // Refinement of every point's three critical speeds, in parallel.
-    let argk = |data: &Vec<Vec<Vec<f64>>>, p: usize| -> (usize, usize, f64) {
-        let mut best = (0, 0, f64::NEG_INFINITY);
-        for (t, row) in data.iter().enumerate() {
-            for (k, v) in row.iter().enumerate() {
-                if v[p] > best.2 {
-                    best = (t, k, v[p]);
-                }
-            }
-        }
-        best
-    };
+    // The grid's arg-max, then its refinement, of every point's three criteria, in parallel.
     let criteria = [
         (Criterion::Deflection, &deflection),
         (Criterion::Amplification, &amplification),
@@ -396,7 +390,7 @@ pub fn envelope(
         .par_iter()
         .map(|&(p, c)| {
             let (criterion, data) = criteria[c];
-            let (t, k, grid) = argk(data, p);
+            let (t, k, grid) = argmax(data, p);
             let lo = speeds[k.saturating_sub(1)];
             let hi = speeds[(k + 1).min(speeds.len() - 1)];
             let skip = lo == hi || (criterion == Criterion::Acceleration && !options.accelerations);
@@ -438,9 +432,13 @@ pub fn envelope(
         .into_iter()
         .enumerate()
         .map(|(p, [cd, ca, cc])| {
-            let (d, dt, ds) = arg(&deflection, p);
-            let (a, at, as_) = arg(&amplification, p);
-            let (c, ct, cs) = arg(&acceleration, p);
+            let arg = |data: &Table| {
+                let (t, k, v) = argmax(data, p);
+                (v, trains[t].name.clone(), speeds[k])
+            };
+            let (d, dt, ds) = arg(&deflection);
+            let (a, at, as_) = arg(&amplification);
+            let (c, ct, cs) = arg(&acceleration);
             EnvelopePoint {
                 point: points[p],
                 max_deflection: d,

@@ -911,25 +911,26 @@ fn envelope_job(
     let (speeds, _, _, _) =
         sweep::grid_speeds(bridge, &theory, modes, grid).map_err(response_error)?;
     let speeds: Vec<f64> = speeds.into_iter().filter(|v| *v > 0.0).collect();
-    // The grid for every train, then the refinement (at worst at the lowest speed).
+    let Some(&slowest) = speeds.first() else {
+        return Err(Problem::unsolvable("the speed grid holds no speed above 0"));
+    };
+    // The grid for every train, then the refinement: each point's criteria, a train each, at
+    // worst at the lowest speed (charged here at the average train).
+    let slowest = sweep::SpeedGrid::Speeds {
+        from: slowest,
+        to: slowest,
+        step: 1.0,
+    };
+    let criteria = if accelerations { 3.0 } else { 2.0 };
+    let refinements = criteria * points.len() as f64 * REFINEMENT_EVALUATIONS / trains.len() as f64;
     let mut work = 0.0;
     for t in &trains {
         let load = MovingLoad {
             axles: t.axles.clone(),
             speed: 1.0,
         };
-        work += sweep_work(bridge, modes, &load, points.len(), grid)?;
-        let slowest = sweep::SpeedGrid::Speeds {
-            from: speeds[0],
-            to: speeds[0],
-            step: 1.0,
-        };
-        let criteria = if accelerations { 3.0 } else { 2.0 };
-        work += sweep_work(bridge, modes, &load, points.len(), &slowest)?
-            * criteria
-            * points.len() as f64
-            * REFINEMENT_EVALUATIONS
-            / trains.len() as f64;
+        work += sweep_work(bridge, modes, &load, points.len(), grid)?
+            + sweep_work(bridge, modes, &load, points.len(), &slowest)? * refinements;
     }
     check_sweep_work(work, limits)?;
     let options = ResponseOptions {
