@@ -11,6 +11,11 @@ pub const INNOSHIMA_TOWER_FORCE: f64 = 10455.6;
 
 /// The Innoshima bridge with the given girder, cable connection and tower axial force.
 pub fn innoshima(girder: Girder, connection: Connection, axial: f64) -> Bridge {
+    Bridge::new(innoshima_input(girder, connection, axial)).expect("the paper's example is valid")
+}
+
+/// The Innoshima bridge as an unvalidated model input (tonne-force, metre, second).
+fn innoshima_input(girder: Girder, connection: Connection, axial: f64) -> BridgeInput {
     let side = Span {
         length: 250.0,
         dead_load: 21.09,
@@ -37,7 +42,7 @@ pub fn innoshima(girder: Girder, connection: Connection, axial: f64) -> Bridge {
         chord_slope: Some(chord_slope),
         virtual_length: None,
     };
-    Bridge::new(BridgeInput {
+    BridgeInput {
         name: None,
         units: None,
         force_unit: None,
@@ -56,6 +61,30 @@ pub fn innoshima(girder: Girder, connection: Connection, axial: f64) -> Bridge {
             ]),
         }),
         towers: Some(vec![tower, tower]),
-    })
-    .unwrap()
+    }
+}
+
+/// The Innoshima bridge in kN, m and s (`force_unit: "kN"`): every force and every modulus of
+/// the tonne-force model times 9.81, so that built-in railway data (HSLM trains in kN, EN 1991-2
+/// damping) can be combined with it. Its frequencies are those of [`innoshima`].
+pub fn innoshima_kn(girder: Girder, connection: Connection, axial: f64) -> Bridge {
+    const KN: f64 = 9.81;
+    let mut input = innoshima_input(girder, connection, axial * KN);
+    input.force_unit = Some("kN".into());
+    input.units = Some("kN, m, s".into());
+    for s in &mut input.spans {
+        s.dead_load *= KN;
+        s.youngs_modulus *= KN;
+        s.shear_modulus *= KN;
+    }
+    if let Some(c) = &mut input.cable {
+        c.horizontal_tension *= KN;
+        c.youngs_modulus *= KN;
+    }
+    if let Some(towers) = &mut input.towers {
+        for tw in towers {
+            tw.youngs_modulus *= KN;
+        }
+    }
+    Bridge::new(input).expect("the kN model is the tonne-force one rescaled")
 }

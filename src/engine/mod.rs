@@ -8,6 +8,7 @@
 pub mod frequency;
 pub mod global;
 pub mod modes;
+pub mod progress;
 pub mod quadrature;
 pub mod response;
 pub mod span;

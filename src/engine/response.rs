@@ -162,6 +162,8 @@ pub struct ResponseOptions {
     pub accelerations: bool,
     /// Largest [`response_cost`] accepted.
     pub cost_limit: u64,
+    /// Progress counting (crossings) and cooperative cancellation.
+    pub progress: super::progress::ProgressHandle,
 }
 
 impl Default for ResponseOptions {
@@ -175,6 +177,7 @@ impl Default for ResponseOptions {
             moments: false,
             accelerations: false,
             cost_limit: DEFAULT_COST_LIMIT,
+            progress: Default::default(),
         }
     }
 }
@@ -319,6 +322,15 @@ pub enum ResponseError {
     /// The static solution failed (a singular structure).
     #[error("static solution: {0}")]
     Statics(String),
+    /// The caller cancelled the job ([`super::progress::Progress::cancel`]).
+    #[error("the computation was cancelled")]
+    Cancelled,
+}
+
+impl From<super::progress::Cancelled> for ResponseError {
+    fn from(_: super::progress::Cancelled) -> Self {
+        ResponseError::Cancelled
+    }
 }
 
 /// Work estimate of a response or sweep, in mode x axle x sample evaluations, for checking a
@@ -2396,9 +2408,12 @@ pub fn moving_load_response(
     if !(load.speed.is_finite() && load.speed > 0.0) {
         return Err(ResponseError::InvalidSpeed(load.speed));
     }
+    options.progress.plan(1);
+    options.progress.check()?;
     let prep = Prepared::new(bridge, theory, modes, points, &options.damping)?;
     let statics = prep.static_maxima(&load.axles, prep.static_samples().max(options.samples));
     let r = respond(&prep, load, options, &statics, options.histories, true)?;
+    options.progress.advance(1);
     if !all_finite(&r) {
         return Err(ResponseError::InvalidOptions(
             "the response is not finite (numerical failure); please report".into(),
@@ -2414,7 +2429,9 @@ pub(crate) fn maxima_at_speed(
     options: &ResponseOptions,
     statics: &[StaticMaxima],
 ) -> Result<Response, ResponseError> {
+    options.progress.check()?;
     let r = respond(prep, load, options, statics, false, false)?;
+    options.progress.advance(1);
     if !all_finite(&r) {
         return Err(ResponseError::InvalidOptions(
             "the response is not finite (numerical failure); please report".into(),

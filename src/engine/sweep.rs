@@ -201,6 +201,9 @@ pub fn sweep(
     }
     let prep = Prepared::new(bridge, theory, modes, points, &options.damping)?;
     let statics = prep.static_maxima(&load.axles, prep.static_samples().max(options.samples));
+    options
+        .progress
+        .plan(speeds.iter().filter(|&&v| v != 0.0).count() as u64);
     let results: Vec<Result<Option<Response>, ResponseError>> = speeds
         .par_iter()
         .map(|&v| {

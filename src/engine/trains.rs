@@ -357,6 +357,7 @@ pub fn envelope(
     let jobs: Vec<(usize, usize)> = (0..trains.len())
         .flat_map(|t| (0..speeds.len()).map(move |k| (t, k)))
         .collect();
+    options.progress.plan(jobs.len() as u64);
     let results: Vec<Result<Response, ResponseError>> = jobs
         .par_iter()
         .map(|&(t, k)| {
@@ -404,6 +405,7 @@ pub fn envelope(
                 });
             }
             let eval = |v: f64| -> Result<f64, ResponseError> {
+                options.progress.plan(1);
                 let load = MovingLoad {
                     axles: trains[t].axles.clone(),
                     speed: v,

@@ -159,6 +159,8 @@ pub fn response_error(e: ResponseError) -> Problem {
         ResponseError::InvalidOptions(d) => Problem::unsolvable(d),
         ResponseError::NoModes => Problem::unsolvable(e.to_string()),
         ResponseError::Statics(d) => Problem::unsolvable(format!("static solution: {d}")),
+        // Only the server cancels (a client gone, a deadline passed): nobody reads this.
+        ResponseError::Cancelled => Problem::internal("the computation was cancelled"),
     }
 }
 
@@ -350,6 +352,7 @@ fn response_job(
         moments: req.moments.unwrap_or(false),
         accelerations: req.accelerations.unwrap_or(false),
         cost_limit: limits.cost_limit,
+        progress: Default::default(),
     };
     let r = resp::moving_load_response(bridge, &theory, &modes, &load, &points, &options)
         .map_err(response_error)?;
