@@ -508,3 +508,154 @@ fn damped_free_vibration_decays() {
     // The free maximum decays too: over the window it is at most the first period's.
     assert!(r.points[0].free_max.value <= amp * (1.0 + 1e-12));
 }
+
+/// A train on a multi-span suspension bridge is the superposition of its axles' single-force
+/// responses, each delayed by its offset / v, with damping, in the paper's and the exact model:
+/// deflections, accelerations and moments at several points, sample by sample, to 1e-9 of each
+/// history's peak. The offsets are whole numbers of the single force's sample step (so the
+/// sample times coincide) but not of the spans: axles cross supports inside steps.
+#[test]
+fn train_on_suspension_bridge_is_superposition_of_delayed_forces() {
+    use bridge_dynamics::examples::innoshima;
+    use bridge_dynamics::model::{Connection, GirderModel};
+    for model in [GirderModel::Paper, GirderModel::Exact] {
+        let b = innoshima(Girder::Hinged, Connection::Hinged, 10455.6);
+        let th = Theory {
+            model,
+            ..Theory::default()
+        };
+        let pts = [
+            MeasuringPoint { span: 1, x: 385.0 },
+            MeasuringPoint { span: 0, x: 100.0 },
+            MeasuringPoint { span: 2, x: 211.0 },
+        ];
+        let offsets = [0usize, 3, 17, 18, 90, 131];
+        let forces = [1.0, 0.8, 1.3, 1.3, 0.5, 2.0];
+        check_superposition(&b, th, 24, 37.0, &offsets, &forces, &pts);
+    }
+}
+
+/// The same on a 20 m span under 40 closely spaced axles, a train much longer than the bridge:
+/// the span is never empty for long stretches, so any rounding residue of the growing shape
+/// terms (sinh, cosh) in the aggregates would grow without bound.
+#[test]
+fn long_train_on_short_span_is_superposition_of_delayed_forces() {
+    let b = beam(None);
+    let offsets: Vec<usize> = (0..40).map(|k| 60 * k + k % 3).collect();
+    let forces: Vec<f64> = (0..40).map(|k| 1.0 + 0.1 * (k % 5) as f64).collect();
+    let pts = [MID, MeasuringPoint { span: 0, x: 3.0 }];
+    check_superposition(
+        &b,
+        Theory::bernoulli_euler(),
+        12,
+        41.0,
+        &offsets,
+        &forces,
+        &pts,
+    );
+}
+
+/// Checks a train with axle `a` at `offsets[a]` single-force sample steps behind the first
+/// against the superposition of the single-force histories.
+fn check_superposition(
+    b: &Bridge,
+    th: Theory,
+    n_modes: usize,
+    v: f64,
+    offsets: &[usize],
+    forces: &[f64],
+    pts: &[MeasuringPoint],
+) {
+    let ms = natural_modes(
+        b,
+        th,
+        ModeLimit {
+            max_modes: Some(n_modes),
+            max_omega: None,
+        },
+    )
+    .unwrap()
+    .modes;
+    let total: f64 = b.spans().iter().map(|s| s.length).sum();
+    let n1 = 400; // single force: forced [0, total / v] in n1 sample steps
+    let h = total / v / n1 as f64;
+    let mmax = *offsets.iter().max().unwrap();
+    let window = 300; // free samples of the train
+    let base = ResponseOptions {
+        damping: Damping::Ratio(0.02),
+        moments: true,
+        accelerations: true,
+        cost_limit: u64::MAX,
+        ..Default::default()
+    };
+    let single = moving_load_response(
+        b,
+        &th,
+        &ms,
+        &MovingLoad::single(1.0, v),
+        pts,
+        &ResponseOptions {
+            samples: n1 + 1,
+            free_samples: mmax + window + 1,
+            free_window: FreeWindow::Seconds((mmax + window) as f64 * h),
+            ..base.clone()
+        },
+    )
+    .unwrap();
+    let train = MovingLoad {
+        axles: offsets
+            .iter()
+            .zip(forces)
+            .map(|(&k, &force)| Axle {
+                offset: k as f64 * h * v,
+                force,
+            })
+            .collect(),
+        speed: v,
+    };
+    let r = moving_load_response(
+        b,
+        &th,
+        &ms,
+        &train,
+        pts,
+        &ResponseOptions {
+            samples: n1 + mmax + 1,
+            free_samples: window + 1,
+            free_window: FreeWindow::Seconds(window as f64 * h),
+            ..base.clone()
+        },
+    )
+    .unwrap();
+    let len = n1 + mmax + window + 1;
+    assert_eq!(r.time.len(), len);
+    assert_eq!(single.time.len(), len);
+    for p in 0..pts.len() {
+        let u = single.points[p].history.as_ref().unwrap();
+        let t = r.points[p].history.as_ref().unwrap();
+        let series = |hh: &bridge_dynamics::engine::response::PointHistory, q: usize| -> Vec<f64> {
+            match q {
+                0 => hh.dynamic.clone(),
+                1 => hh.acceleration.clone().unwrap(),
+                _ => hh.moment.clone().unwrap(),
+            }
+        };
+        for q in 0..3 {
+            let (us, ts) = (series(u, q), series(t, q));
+            let peak = ts.iter().fold(0.0f64, |a, y| a.max(y.abs()));
+            for j in 0..len {
+                let want: f64 = offsets
+                    .iter()
+                    .zip(forces)
+                    .filter(|(k, _)| j >= **k)
+                    .map(|(k, f)| f * us[j - k])
+                    .sum();
+                assert!(
+                    (ts[j] - want).abs() <= 1e-9 * peak,
+                    "point {p} quantity {q} sample {j}: {} vs {want} (peak {peak})",
+                    ts[j]
+                );
+            }
+        }
+    }
+}

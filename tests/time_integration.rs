@@ -161,3 +161,27 @@ fn damped_two_axle_train_matches_newmark() {
         "damped train",
     );
 }
+
+/// HSLM-A1 (50 axles) over the paper's bridge in kN, with EN 1991-2 damping: the closed form of
+/// the march by aggregates against Newmark on the same modal equations, whose modal force sums
+/// the 50 axles one by one (no aggregate, no shape-term split).
+#[test]
+fn hslm_a1_fifty_axles_match_newmark() {
+    let b = bridge_dynamics::examples::innoshima_kn(
+        Girder::Hinged,
+        Connection::Hinged,
+        bridge_dynamics::examples::INNOSHIMA_TOWER_FORCE,
+    );
+    let train = bridge_dynamics::engine::trains::builtin_for(&b, "HSLM-A1").unwrap();
+    assert_eq!(train.axles.len(), 50);
+    compare(
+        &b,
+        Theory::default(),
+        MovingLoad {
+            axles: train.axles,
+            speed: 45.0,
+        },
+        Damping::Ratio(0.005),
+        "HSLM-A1",
+    );
+}

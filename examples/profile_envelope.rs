@@ -1,0 +1,77 @@
+//! Times the `innoshima-hslm-envelope` computation through the engine (modes included):
+//! `profile_envelope [max_modes|0 for all to 30 Hz] [speed step]`.
+use bridge_dynamics::engine::response::{Damping, MeasuringPoint, ResponseOptions};
+use bridge_dynamics::engine::trains::{builtin_for, builtin_names, envelope};
+use bridge_dynamics::engine::{ModeLimit, natural_modes};
+use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima_kn};
+use bridge_dynamics::model::{Connection, Girder, Theory};
+use std::time::Instant;
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let n: usize = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(0);
+    let step: f64 = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(1.0);
+    let t0 = Instant::now();
+    let b = innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
+    let th = Theory::default();
+    let limit = if n == 0 {
+        ModeLimit {
+            max_modes: None,
+            max_omega: Some(2.0 * std::f64::consts::PI * 30.0),
+        }
+    } else {
+        ModeLimit {
+            max_modes: Some(n),
+            max_omega: None,
+        }
+    };
+    let modes = natural_modes(&b, th, limit).unwrap().modes;
+    let tm = t0.elapsed().as_secs_f64();
+    let mut pts: Vec<MeasuringPoint> = (1..8)
+        .map(|k| MeasuringPoint {
+            span: 1,
+            x: 770.0 * k as f64 / 8.0,
+        })
+        .collect();
+    pts.push(MeasuringPoint { span: 0, x: 125.0 });
+    pts.push(MeasuringPoint { span: 2, x: 125.0 });
+    let trains: Vec<_> = builtin_names()
+        .iter()
+        .map(|n| builtin_for(&b, n).unwrap())
+        .collect();
+    let count = ((100.0 - 40.0) / step).round() as usize + 1;
+    let speeds: Vec<f64> = (0..count).map(|k| 40.0 + step * k as f64).collect();
+    let opts = ResponseOptions {
+        histories: false,
+        accelerations: true,
+        damping: Damping::Ratio(0.005),
+        cost_limit: u64::MAX,
+        ..Default::default()
+    };
+    let env = envelope(&b, &th, &modes, &trains, &speeds, &pts, &opts).unwrap();
+    let total = t0.elapsed().as_secs_f64();
+    println!(
+        "{} modes ({:.3} s), {} trains x {} speeds: {:.2} s in all",
+        modes.len(),
+        tm,
+        trains.len(),
+        speeds.len(),
+        total
+    );
+    for p in &env.points {
+        println!(
+            "span {} x {:.1}: max defl {:.6e} ({} {}), acc {:.6e} ({} {}), critical acc {:.6e} at {:.4} ({} evals)",
+            p.point.span + 1,
+            p.point.x,
+            p.max_deflection,
+            p.deflection_train,
+            p.deflection_speed,
+            p.max_acceleration,
+            p.acceleration_train,
+            p.acceleration_speed,
+            p.critical_acceleration.value,
+            p.critical_acceleration.speed,
+            p.critical_acceleration.evaluations
+        );
+    }
+}

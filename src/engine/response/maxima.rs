@@ -1,0 +1,329 @@
+//! Maxima of sampled closed-form curves: candidates from the samples and their derivatives,
+//! refined on the closed form itself (safeguarded Newton, or Brent without derivatives).
+
+/// At most this many candidate local maxima are refined per curve.
+const MAX_CANDIDATES: usize = 8;
+
+/// The peak of the cubic Hermite interpolant of `(y0, d0)`, `(y1, d1)` on `[0, h]`: `(u, value)`
+/// with `u` in `[0, 1]`.
+pub(super) fn hermite_peak(y0: f64, d0: f64, y1: f64, d1: f64, h: f64) -> (f64, f64) {
+    let dy = y1 - y0;
+    let c1 = d0 * h;
+    let c2 = 3.0 * dy - (2.0 * d0 + d1) * h;
+    let c3 = (d0 + d1) * h - 2.0 * dy;
+    let p = |u: f64| y0 + u * (c1 + u * (c2 + u * c3));
+    let mut best = if y0 >= y1 { (0.0, y0) } else { (1.0, y1) };
+    let mut try_u = |u: f64| {
+        if (0.0..=1.0).contains(&u) {
+            let v = p(u);
+            if v > best.1 {
+                best = (u, v);
+            }
+        }
+    };
+    // p'(u) = c1 + 2 c2 u + 3 c3 u^2.
+    let (a, b, c) = (3.0 * c3, 2.0 * c2, c1);
+    if a.abs() <= 1e-14 * (b.abs() + c.abs()) {
+        if b != 0.0 {
+            try_u(-c / b);
+        }
+    } else {
+        let disc = b * b - 4.0 * a * c;
+        if disc >= 0.0 {
+            let q = -0.5 * (b + disc.sqrt().copysign(b));
+            try_u(q / a);
+            if q != 0.0 {
+                try_u(c / q);
+            }
+        }
+    }
+    best
+}
+
+/// `(y, y', y'')` at `t` from a candidate's context (what the caller needs to evaluate the
+/// closed form inside the candidate's interval): `eval(context, t0, t)`.
+pub(super) type ExactEval<'a, C> = dyn FnMut(&C, f64, f64) -> (f64, f64, f64) + 'a;
+
+/// A sampled interval that holds a local maximum (the derivative changes sign from + to -),
+/// with the caller's context for exact evaluations inside it.
+struct Candidate<C> {
+    estimate: f64,
+    t0: f64,
+    t1: f64,
+    guess: f64,
+    ctx: C,
+}
+
+/// The maximum of a sampled curve `sign * y(t)` whose derivative is known at the samples: every
+/// interval where the derivative changes sign from + to - is a candidate, its peak estimated by
+/// cubic Hermite interpolation (error `h^4 max|y''''| / 384`, bounded here by the largest fourth
+/// difference of the samples); the candidates that could beat the best are then located by a
+/// safeguarded Newton iteration on the closed form, to the time tolerance.
+pub(super) struct Tracker<C> {
+    sign: f64,
+    prev: Option<(f64, f64, f64)>,
+    best: (f64, f64),
+    ring: [f64; 5],
+    nring: usize,
+    margin: f64,
+    candidates: Vec<Candidate<C>>,
+}
+
+impl<C: Clone> Tracker<C> {
+    /// A tracker of the maximum of `sign * y`.
+    pub(super) fn new(sign: f64) -> Self {
+        Tracker {
+            sign,
+            prev: None,
+            best: (0.0, f64::NEG_INFINITY),
+            ring: [0.0; 5],
+            nring: 0,
+            margin: 0.0,
+            candidates: Vec::new(),
+        }
+    }
+
+    /// A change of step length: the fourth differences restart.
+    pub(super) fn new_phase(&mut self) {
+        self.nring = 0;
+    }
+
+    /// The next sample; `ctx` lets the caller evaluate the curve exactly between the previous
+    /// sample and this one.
+    pub(super) fn push(&mut self, t: f64, y: f64, dy: f64, ctx: impl FnOnce() -> C) {
+        let (y, dy) = (self.sign * y, self.sign * dy);
+        if y > self.best.1 {
+            self.best = (t, y);
+        }
+        let r = &mut self.ring;
+        (r[0], r[1], r[2], r[3], r[4]) = (r[1], r[2], r[3], r[4], y);
+        self.nring += 1;
+        if self.nring >= 5 {
+            let r = &self.ring;
+            let d4 = r[4] - 4.0 * r[3] + 6.0 * r[2] - 4.0 * r[1] + r[0];
+            self.margin = self.margin.max(d4.abs());
+        }
+        if let Some((t0, y0, d0)) = self.prev
+            && d0 > 0.0
+            && dy <= 0.0
+        {
+            let (u, est) = hermite_peak(y0, d0, y, dy, t - t0);
+            let full = self.candidates.len() >= MAX_CANDIDATES;
+            let worst = self
+                .candidates
+                .iter()
+                .enumerate()
+                .min_by(|a, b| a.1.estimate.total_cmp(&b.1.estimate))
+                .map(|(i, c)| (i, c.estimate));
+            if !full || worst.is_some_and(|(_, w)| est > w) {
+                let guess = t0 + u * (t - t0);
+                match worst {
+                    Some((i, _)) if full => {
+                        let c = &mut self.candidates[i];
+                        (c.estimate, c.t0, c.t1, c.guess) = (est, t0, t, guess);
+                        c.ctx = ctx();
+                    }
+                    _ => self.candidates.push(Candidate {
+                        estimate: est,
+                        t0,
+                        t1: t,
+                        guess,
+                        ctx: ctx(),
+                    }),
+                }
+            }
+        }
+        self.prev = Some((t, y, dy));
+    }
+
+    /// The maximum `(t, y)` (in the curve's own sign), with `eval(ctx, t0, t)` returning
+    /// `(y, y', y'')` at `t` from the context of the candidate starting at `t0`.
+    pub(super) fn finish(mut self, eval: &mut ExactEval<'_, C>, tol: f64) -> (f64, f64) {
+        let top = self
+            .candidates
+            .iter()
+            .map(|c| c.estimate)
+            .fold(self.best.1, f64::max);
+        // Hermite error bound (16 times the estimate from the fourth differences).
+        let slack = self.margin / 24.0 + 1e-14 * top.abs();
+        self.candidates
+            .sort_by(|a, b| b.estimate.total_cmp(&a.estimate));
+        let mut best = self.best;
+        for c in &self.candidates {
+            if c.estimate < top - slack || c.estimate < best.1 - slack {
+                continue;
+            }
+            let (lo, hi) = (c.t0, c.t1);
+            let r = refine(c, lo, hi, self.sign, eval, tol);
+            if r.1 > best.1 {
+                best = r;
+            }
+        }
+        (best.0, self.sign * best.1)
+    }
+}
+
+/// Safeguarded Newton on `y'` in `[lo, hi]` (`y'(lo) > 0 >= y'(hi)`), from the Hermite guess.
+fn refine<C>(
+    c: &Candidate<C>,
+    mut lo: f64,
+    mut hi: f64,
+    sign: f64,
+    eval: &mut ExactEval<'_, C>,
+    tol: f64,
+) -> (f64, f64) {
+    let mut t = c.guess;
+    let mut best = (t, f64::NEG_INFINITY);
+    for _ in 0..100 {
+        let (y, d1, d2) = eval(&c.ctx, c.t0, t);
+        let (y, d1, d2) = (sign * y, sign * d1, sign * d2);
+        if y > best.1 {
+            best = (t, y);
+        }
+        if d1 > 0.0 {
+            lo = t;
+        } else {
+            hi = t;
+        }
+        let newton = t - d1 / d2;
+        let next = if d2 < 0.0 && newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        if (next - t).abs() <= tol || hi - lo <= tol {
+            break;
+        }
+        t = next;
+    }
+    best
+}
+
+/// Brent's minimisation of `f` on `[a, b]` to the absolute tolerance `tol` in the abscissa.
+pub(super) fn brent_min(f: &mut dyn FnMut(f64) -> f64, a: f64, b: f64, tol: f64) -> (f64, f64) {
+    const CGOLD: f64 = 0.381_966_011_250_105_1;
+    let (mut a, mut b) = (a.min(b), a.max(b));
+    let mut x = a + CGOLD * (b - a);
+    let (mut w, mut v) = (x, x);
+    let mut fx = f(x);
+    let (mut fw, mut fv) = (fx, fx);
+    let (mut d, mut e): (f64, f64) = (0.0, 0.0);
+    for _ in 0..200 {
+        let xm = 0.5 * (a + b);
+        let tol1 = tol + 1e-15 * x.abs();
+        let tol2 = 2.0 * tol1;
+        if (x - xm).abs() <= tol2 - 0.5 * (b - a) {
+            break;
+        }
+        let mut golden = true;
+        if e.abs() > tol1 {
+            let r = (x - w) * (fx - fv);
+            let mut q = (x - v) * (fx - fw);
+            let mut p = (x - v) * q - (x - w) * r;
+            q = 2.0 * (q - r);
+            if q > 0.0 {
+                p = -p;
+            }
+            q = q.abs();
+            let etemp = e;
+            e = d;
+            if !(p.abs() >= (0.5 * q * etemp).abs() || p <= q * (a - x) || p >= q * (b - x)) {
+                d = p / q;
+                let u = x + d;
+                if u - a < tol2 || b - u < tol2 {
+                    d = tol1.copysign(xm - x);
+                }
+                golden = false;
+            }
+        }
+        if golden {
+            e = if x >= xm { a - x } else { b - x };
+            d = CGOLD * e;
+        }
+        let u = if d.abs() >= tol1 {
+            x + d
+        } else {
+            x + tol1.copysign(d)
+        };
+        let fu = f(u);
+        if fu <= fx {
+            if u >= x {
+                a = x;
+            } else {
+                b = x;
+            }
+            (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
+        } else {
+            if u < x {
+                a = u;
+            } else {
+                b = u;
+            }
+            if fu <= fw || w == x {
+                (v, fv, w, fw) = (w, fw, u, fu);
+            } else if fu <= fv || v == x || v == w {
+                (v, fv) = (u, fu);
+            }
+        }
+    }
+    (x, fx)
+}
+
+/// The true maximum of a smooth curve sampled at `ts` (values `ys`), `f` evaluating it anywhere:
+/// every sampled local maximum that could exceed the best sample (by the largest second
+/// difference of the samples, an upper bound of the rise between samples of a curve resolved
+/// by the grid) is refined by Brent's method between its neighbours, and the endpoints are
+/// candidates too.
+pub(super) fn true_max(
+    ts: &[f64],
+    ys: &[f64],
+    f: &mut dyn FnMut(f64) -> f64,
+    tol: f64,
+) -> (f64, f64) {
+    let n = ys.len();
+    let mut bj = 0;
+    for j in 1..n {
+        if ys[j] > ys[bj] {
+            bj = j;
+        }
+    }
+    let mut best = (ts[bj], ys[bj]);
+    if n < 2 {
+        return best;
+    }
+    let mut margin: f64 = 0.0;
+    for j in 1..n - 1 {
+        margin = margin.max((ys[j + 1] - 2.0 * ys[j] + ys[j - 1]).abs());
+    }
+    let mut cands: Vec<(f64, usize)> = Vec::new();
+    for j in 0..n {
+        let left = j == 0 || ys[j] >= ys[j - 1];
+        let right = j == n - 1 || ys[j] >= ys[j + 1];
+        if left && right && ys[j] >= best.1 - margin {
+            // Parabolic estimate of the peak, for ordering.
+            let est = if j > 0 && j < n - 1 {
+                let d2 = 2.0 * ys[j] - ys[j - 1] - ys[j + 1];
+                let d1 = ys[j + 1] - ys[j - 1];
+                if d2 > 0.0 {
+                    ys[j] + d1 * d1 / (8.0 * d2)
+                } else {
+                    ys[j]
+                }
+            } else {
+                ys[j]
+            };
+            cands.push((est, j));
+        }
+    }
+    cands.sort_by(|a, b| b.0.total_cmp(&a.0));
+    cands.truncate(MAX_CANDIDATES);
+    for &(_, j) in &cands {
+        let a = ts[j.saturating_sub(1)];
+        let b = ts[(j + 1).min(n - 1)];
+        let (t, negv) = brent_min(&mut |t| -f(t), a, b, tol);
+        if -negv > best.1 {
+            best = (t, -negv);
+        }
+    }
+    best
+}

@@ -1,0 +1,409 @@
+//! Moving-load response by modal superposition, in closed form (paper, section 5, Eqs. 29-33).
+//!
+//! A force `P` moves at constant speed `v` over the bridge, entering span 1 at `t = 0` with the
+//! bridge at rest (assumption 5). With the mass-normalised modes of [`super::modes`] (`M_m = 1`,
+//! see the paper notes on Eqs. 25-28 and 31) the modal equations are
+//!
+//! `q_m'' + 2 zeta_m omega_m q_m' + omega_m^2 q_m = P V_ms(v t_s)`  (Eqs. 30-31, damping added),
+//!
+//! and the deflection at a measuring point is `eta(x_r, t) = sum_m V_mr(x_r) q_m(t)` (Eq. 29).
+//! While the load is on span `s` the force is a sum of the shape's terms
+//! ([`super::span::ShapeTerm`]): constants, `cos/sin` or `cosh/sinh` of `sqrt(|kappa|) x / L`,
+//! and decaying exponentials. The Duhamel integral (Eq. 32) of each against the damped kernel is
+//! elementary ([`kernels`]); the resonant case (a forcing frequency equal to `omega_m`, e.g.
+//! Frýba's `alpha = 1`) is its limit, and no exponential ever grows.
+//!
+//! A train is a sum of such forces with delays. All its axles follow the same path at the same
+//! speed, so the engine marches *aggregates* ([`march`]): per span and shape term, the sum over
+//! the axles on the span, which advances by one multiplication per step and changes only when an
+//! axle crosses a support. A train costs about what one force costs, and every value reported is
+//! the closed form at its time (no time-stepping error, no interpolation). The outputs at all
+//! measuring points are dense products per block of samples ([`respond`]); maxima are located
+//! from the samples and their derivatives and refined on the closed form ([`maxima`]).
+//!
+//! The module's files, one concern each: [`kernels`] (Duhamel pieces), [`modal`] (the modal
+//! system: shape terms per span, per-axle closed forms), [`march`] (the march by aggregates),
+//! [`maxima`] (candidates and their refinement), [`damping`] (modal damping, EN 1991-2),
+//! [`prepared`] (what does not depend on the speed: points, influence lines, static maxima),
+//! [`respond`] (one speed), [`cost`] (work estimates).
+
+mod cost;
+mod damping;
+mod kernels;
+mod march;
+mod maxima;
+mod modal;
+mod prepared;
+mod respond;
+
+pub use cost::{response_cost, search_samples};
+pub use damping::{BridgeType, Damping, en1991_damping_ratio};
+pub(crate) use prepared::{Prepared, StaticMaxima, check_axles};
+
+use super::modes::Mode;
+use crate::model::{Bridge, Theory};
+
+/// Largest work a single call (response, sweep or envelope) accepts, in units of
+/// [`response_cost`]: several seconds.
+pub const DEFAULT_COST_LIMIT: u64 = 1_000_000_000;
+
+/// Default number of history samples over the forced phase (load on the bridge).
+pub const DEFAULT_SAMPLES: usize = 401;
+
+/// Default number of history samples over the free-vibration window.
+pub const DEFAULT_FREE_SAMPLES: usize = 101;
+
+/// Relative time tolerance of every refined maximum: the time of a maximum is located to
+/// `MAXIMUM_TIME_TOLERANCE` times the duration of its phase. The curve is smooth there, so the
+/// value is exact to rounding (its error is `|eta''| dt^2 / 2`).
+pub const MAXIMUM_TIME_TOLERANCE: f64 = 1e-10;
+
+/// A measuring point: span index (0-based, `bridge.spans()[span]`) and `x` from its left end.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeasuringPoint {
+    /// Span index, 0-based.
+    pub span: usize,
+    /// Distance from the span's left end, `0 <= x <= L`.
+    pub x: f64,
+}
+
+/// One axle of a moving load: its distance behind the first axle and its force.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Axle {
+    /// Distance behind the leading axle (>= 0); the axle enters span 1 at `offset / v`.
+    pub offset: f64,
+    /// Force, positive downward, in the bridge's force unit.
+    pub force: f64,
+}
+
+/// A moving load: one or more axles at a constant speed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MovingLoad {
+    /// The axles (at least one). The leading axle should have offset 0.
+    pub axles: Vec<Axle>,
+    /// Speed `v > 0`.
+    pub speed: f64,
+}
+
+impl MovingLoad {
+    /// The paper's load: one force `P` at speed `v`.
+    pub fn single(force: f64, speed: f64) -> Self {
+        MovingLoad {
+            axles: vec![Axle { offset: 0.0, force }],
+            speed,
+        }
+    }
+
+    /// The same axles at another speed.
+    pub fn at_speed(&self, speed: f64) -> Self {
+        MovingLoad {
+            axles: self.axles.clone(),
+            speed,
+        }
+    }
+
+    /// Distance from the first to the last axle.
+    pub fn length(&self) -> f64 {
+        self.axles.iter().map(|a| a.offset).fold(0.0, f64::max)
+    }
+}
+
+/// The free-vibration window after the last axle has left the bridge.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FreeWindow {
+    /// A number of fundamental periods `2 pi / omega_1` of the modes given (default 3).
+    Periods(f64),
+    /// A duration in seconds.
+    Seconds(f64),
+}
+
+impl Default for FreeWindow {
+    fn default() -> Self {
+        FreeWindow::Periods(3.0)
+    }
+}
+
+/// What to compute besides the deflection maxima.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ResponseOptions {
+    /// Modal damping.
+    pub damping: Damping,
+    /// History samples over the forced phase, uniform in time (so in load position), both ends
+    /// included (>= 2). The maxima never depend on it: they use their own, finer grid.
+    pub samples: usize,
+    /// History samples over the free window, both ends included (>= 2).
+    pub free_samples: usize,
+    /// The free-vibration window.
+    pub free_window: FreeWindow,
+    /// Return the histories (otherwise only the maxima).
+    pub histories: bool,
+    /// Bending moments `E I Theta'` at the points (histories and extrema).
+    pub moments: bool,
+    /// Vertical accelerations at the points (histories and extrema).
+    pub accelerations: bool,
+    /// Largest [`response_cost`] accepted.
+    pub cost_limit: u64,
+    /// Progress counting (crossings) and cooperative cancellation.
+    pub progress: super::progress::ProgressHandle,
+}
+
+impl Default for ResponseOptions {
+    fn default() -> Self {
+        ResponseOptions {
+            damping: Damping::None,
+            samples: DEFAULT_SAMPLES,
+            free_samples: DEFAULT_FREE_SAMPLES,
+            free_window: FreeWindow::default(),
+            histories: true,
+            moments: false,
+            accelerations: false,
+            cost_limit: DEFAULT_COST_LIMIT,
+            progress: Default::default(),
+        }
+    }
+}
+
+/// An extreme value and where it occurs.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Extremum {
+    /// The value (signed).
+    pub value: f64,
+    /// Time since the first axle entered span 1 (s).
+    pub time: f64,
+    /// Position of the first axle from the bridge's left end at that time (`v t`).
+    pub position: f64,
+}
+
+/// Histories at one point, on the sample times of [`Response::time`].
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PointHistory {
+    /// Dynamic deflection, positive downward (Eq. 29).
+    pub dynamic: Vec<f64>,
+    /// Static deflection with the same modes (`v -> 0`): `sum_m V_m(x_r) F_m(t) / omega_m^2`,
+    /// the paper's broken line (zero once the load has left).
+    pub static_modal: Vec<f64>,
+    /// Exact static deflection (influence line, no modal truncation).
+    pub static_exact: Vec<f64>,
+    /// Bending moment `E I Theta'` (paper's sign), when asked for.
+    pub moment: Option<Vec<f64>>,
+    /// Vertical acceleration, positive downward, when asked for.
+    pub acceleration: Option<Vec<f64>>,
+}
+
+/// Bending-moment extrema at a point (dynamic, over the forced phase and the free window).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MomentExtrema {
+    /// Largest moment.
+    pub max: Extremum,
+    /// Smallest moment.
+    pub min: Extremum,
+    /// Largest magnitude of the static modal moment (`v -> 0`, same modes), signed.
+    pub static_extreme: f64,
+}
+
+/// Acceleration extrema at a point (over the forced phase and the free window).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AccelerationExtrema {
+    /// Largest downward acceleration.
+    pub max: Extremum,
+    /// Largest upward acceleration (most negative value).
+    pub min: Extremum,
+    /// Largest magnitude, `max(|max|, |min|)`.
+    pub peak: f64,
+}
+
+/// The response at one measuring point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointResponse {
+    /// The point.
+    pub point: MeasuringPoint,
+    /// Maximum deflection while the load is on the bridge (forced phase), positive downward:
+    /// `eta_d,max` of Eq. (33).
+    pub dynamic_max: Extremum,
+    /// Maximum of the static modal curve (same modes): `eta_s,max` of Eq. (33).
+    pub static_max: Extremum,
+    /// Maximum of the exact static curve (influence line, no truncation).
+    pub static_exact_max: Extremum,
+    /// Eq. (33): `100 (dynamic_max - static_max) / static_max`, in percent (0 when
+    /// `static_max` is 0).
+    pub amplification: f64,
+    /// Maximum deflection over the free window after the last axle has left.
+    pub free_max: Extremum,
+    /// Bending-moment extrema, when asked for.
+    pub moment: Option<MomentExtrema>,
+    /// Acceleration extrema, when asked for.
+    pub acceleration: Option<AccelerationExtrema>,
+    /// Histories, when asked for.
+    pub history: Option<PointHistory>,
+}
+
+/// The response of the bridge to one moving load.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Response {
+    /// Sample times (s): `samples` over the forced phase `[0, forced_duration]`, then
+    /// `free_samples - 1` over the free window (its first time is the end of the forced phase).
+    /// Empty without histories.
+    pub time: Vec<f64>,
+    /// Position of the leading axle from the bridge's left end at each sample time, `v t`.
+    pub position: Vec<f64>,
+    /// Number of the samples in `time` that belong to the forced phase.
+    pub forced_samples: usize,
+    /// Duration of the forced phase: `(total length + train length) / v`.
+    pub forced_duration: f64,
+    /// Duration of the free window after it (s).
+    pub free_window: f64,
+    /// The damping ratio used for each mode.
+    pub damping_ratios: Vec<f64>,
+    /// `(q_m, q_m')` of every mode when the last axle leaves the bridge (the free vibration's
+    /// initial state; zero in every mode at Frýba's `alpha = 1/3` or `1/5`).
+    pub exit_state: Vec<[f64; 2]>,
+    /// Relative time tolerance of the maxima ([`MAXIMUM_TIME_TOLERANCE`]).
+    pub maximum_time_tolerance: f64,
+    /// One entry per measuring point, in order.
+    pub points: Vec<PointResponse>,
+}
+
+/// Why a response cannot be computed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ResponseError {
+    /// No modes were given.
+    #[error("no modes: the modal superposition needs at least one mode")]
+    NoModes,
+    /// The speed is not a finite number > 0.
+    #[error("speed must be finite and > 0, got {0}")]
+    InvalidSpeed(f64),
+    /// A measuring point is off the bridge.
+    #[error("measuring point {index}: {detail}")]
+    InvalidPoint {
+        /// Index in the list of points.
+        index: usize,
+        /// What is wrong.
+        detail: String,
+    },
+    /// The load (axles) is invalid.
+    #[error("load: {0}")]
+    InvalidLoad(String),
+    /// The damping is invalid.
+    #[error("damping: {0}")]
+    InvalidDamping(String),
+    /// Sampling or window options are invalid.
+    #[error("options: {0}")]
+    InvalidOptions(String),
+    /// Built-in data with units of their own need a bridge that states its units.
+    #[error("units: {0}")]
+    Units(String),
+    /// The request would cost more than the limit.
+    #[error("estimated cost {cost} exceeds the limit {limit} (modes x axles x speeds x samples)")]
+    TooExpensive {
+        /// Estimated cost.
+        cost: u64,
+        /// The limit.
+        limit: u64,
+    },
+    /// The static solution failed (a singular structure).
+    #[error("static solution: {0}")]
+    Statics(String),
+    /// The caller cancelled the job ([`super::progress::Progress::cancel`]).
+    #[error("the computation was cancelled")]
+    Cancelled,
+}
+
+impl From<super::progress::Cancelled> for ResponseError {
+    fn from(_: super::progress::Cancelled) -> Self {
+        ResponseError::Cancelled
+    }
+}
+
+fn all_finite(r: &Response) -> bool {
+    let ex = |e: &Extremum| e.value.is_finite() && e.time.is_finite() && e.position.is_finite();
+    r.points.iter().all(|p| {
+        ex(&p.dynamic_max)
+            && ex(&p.static_max)
+            && ex(&p.static_exact_max)
+            && ex(&p.free_max)
+            && p.amplification.is_finite()
+            && p.moment
+                .is_none_or(|m| ex(&m.max) && ex(&m.min) && m.static_extreme.is_finite())
+            && p.acceleration.is_none_or(|a| ex(&a.max) && ex(&a.min))
+            && p.history.as_ref().is_none_or(|h| {
+                h.dynamic
+                    .iter()
+                    .chain(&h.static_modal)
+                    .chain(&h.static_exact)
+                    .all(|x| x.is_finite())
+                    && h.moment
+                        .as_ref()
+                        .is_none_or(|m| m.iter().all(|x| x.is_finite()))
+                    && h.acceleration
+                        .as_ref()
+                        .is_none_or(|m| m.iter().all(|x| x.is_finite()))
+            })
+    }) && r
+        .exit_state
+        .iter()
+        .all(|s| s[0].is_finite() && s[1].is_finite())
+}
+
+/// Response of the bridge to a moving load at the measuring points (Eqs. 29-33), with the modes
+/// given (mass-normalised, as [`super::natural_modes`] returns them) and the theory they were
+/// computed with (for the exact static influence line of [`super::statics`]).
+pub fn moving_load_response(
+    bridge: &Bridge,
+    theory: &Theory,
+    modes: &[Mode],
+    load: &MovingLoad,
+    points: &[MeasuringPoint],
+    options: &ResponseOptions,
+) -> Result<Response, ResponseError> {
+    check_axles(&load.axles)?;
+    if !(load.speed.is_finite() && load.speed > 0.0) {
+        return Err(ResponseError::InvalidSpeed(load.speed));
+    }
+    options.progress.plan(1);
+    options.progress.check()?;
+    let prep = Prepared::new(bridge, theory, modes, points, &options.damping)?;
+    let statics = prep.static_maxima(&load.axles, prep.static_samples().max(options.samples));
+    let r = respond::respond(&prep, load, options, &statics, options.histories, true)?;
+    options.progress.advance(1);
+    if !all_finite(&r) {
+        return Err(ResponseError::InvalidOptions(
+            "the response is not finite (numerical failure); please report".into(),
+        ));
+    }
+    Ok(r)
+}
+
+/// Maxima only (no histories, no exit state) at one speed, for sweeps and envelopes.
+pub(crate) fn maxima_at_speed(
+    prep: &Prepared,
+    load: &MovingLoad,
+    options: &ResponseOptions,
+    statics: &[StaticMaxima],
+) -> Result<Response, ResponseError> {
+    options.progress.check()?;
+    let r = respond::respond(prep, load, options, statics, false, false)?;
+    options.progress.advance(1);
+    if !all_finite(&r) {
+        return Err(ResponseError::InvalidOptions(
+            "the response is not finite (numerical failure); please report".into(),
+        ));
+    }
+    Ok(r)
+}
+
+/// The static deflection at a point with the given modes under a unit force at `(span, x)`:
+/// `sum_m V_m(x_r) V_m(x) / omega_m^2` (the `v -> 0` limit of Eq. 32).
+pub fn modal_static_deflection(
+    modes: &[Mode],
+    point: MeasuringPoint,
+    load_span: usize,
+    load_x: f64,
+) -> f64 {
+    modes
+        .iter()
+        .map(|m| {
+            m.deflection(point.span, point.x) * m.deflection(load_span, load_x)
+                / (m.omega * m.omega)
+        })
+        .sum()
+}

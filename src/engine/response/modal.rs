@@ -1,0 +1,459 @@
+//! The speed-independent modal model of a moving-load computation: every mode's deflection on
+//! every span as a sum of exponential terms and a polynomial in `xi = x / L` (Table 1's
+//! eigenfunctions rewritten). The per-axle closed forms of an earlier engine (one axle at a
+//! time, each crossing of a support split in closed form) are kept for the unit tests: an
+//! independent check of the march by aggregates that shares none of its event handling.
+
+use super::kernels::poly_kernel;
+#[cfg(test)]
+use super::kernels::{exp_kernel, free_step};
+use crate::engine::modes::Mode;
+use crate::engine::span::ShapeTerm;
+use crate::model::Bridge;
+use num_complex::Complex64 as C64;
+
+/// Below this `|kappa|` an `Entire` term is expanded as a polynomial in `xi` (degree
+/// `2 TAYLOR_ORDER + 1`): the neglected term is `|kappa|^6 / 12! < 3e-21` relative, while the
+/// exponential form would lose `eps / sqrt|kappa|` to cancellation.
+const KAPPA_POLY: f64 = 1e-2;
+const TAYLOR_ORDER: usize = 6;
+
+/// One term `Re[a exp(z (xi - xi_ref))]` of a mode's deflection on a span.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct ExpTerm {
+    pub(super) a: C64,
+    pub(super) z: C64,
+    pub(super) xi_ref: f64,
+}
+
+impl ExpTerm {
+    pub(super) fn amplitude(&self, xi: f64) -> C64 {
+        if self.z.im == 0.0 {
+            self.a * (self.z.re * (xi - self.xi_ref)).exp()
+        } else {
+            self.a * (self.z * (xi - self.xi_ref)).exp()
+        }
+    }
+}
+
+/// Largest length of the polynomial part of a span force (`2 TAYLOR_ORDER + 2`).
+pub(super) const POLY_MAX: usize = 2 * TAYLOR_ORDER + 2;
+
+/// A mode's deflection on one span as exponentials plus a polynomial in `xi = x / L`.
+#[derive(Debug, Clone, Default)]
+pub(super) struct SpanForce {
+    pub(super) exps: Vec<ExpTerm>,
+    pub(super) poly: Vec<f64>,
+}
+
+/// Value and first two derivatives of a polynomial (coefficients ascending) at `x`.
+pub(super) fn poly3(c: &[f64], x: f64) -> (f64, f64, f64) {
+    let (mut p, mut d1, mut d2) = (0.0, 0.0, 0.0);
+    for &ck in c.iter().rev() {
+        d2 = d2 * x + 2.0 * d1;
+        d1 = d1 * x + p;
+        p = p * x + ck;
+    }
+    (p, d1, d2)
+}
+
+/// Taylor coefficients at `x0` of the polynomial `c` (ascending), into `out[..c.len()]`.
+pub(super) fn taylor_shift(c: &[f64], x0: f64, out: &mut [f64; POLY_MAX]) {
+    let n = c.len();
+    out[..n].copy_from_slice(c);
+    for i in 0..n {
+        for j in (i..n - 1).rev() {
+            out[j] += x0 * out[j + 1];
+        }
+    }
+}
+
+impl SpanForce {
+    pub(super) fn from_terms(terms: &[ShapeTerm]) -> SpanForce {
+        let mut f = SpanForce::default();
+        let mut poly = [0.0; POLY_MAX];
+        let mut used = 0usize;
+        for t in terms {
+            match *t {
+                ShapeTerm::Constant(c) => {
+                    poly[0] += c;
+                    used = used.max(1);
+                }
+                ShapeTerm::Entire { kappa, c, s } => {
+                    if kappa.abs() < KAPPA_POLY {
+                        // C = sum kappa^j xi^2j / (2j)!, S = sum kappa^j xi^(2j+1) / (2j+1)!.
+                        let mut kj = 1.0;
+                        let mut fact = 1.0; // (2j)!
+                        for j in 0..=TAYLOR_ORDER {
+                            poly[2 * j] += c * kj / fact;
+                            poly[2 * j + 1] += s * kj / (fact * (2 * j + 1) as f64);
+                            fact *= ((2 * j + 1) * (2 * j + 2)) as f64;
+                            kj *= kappa;
+                        }
+                        used = poly.len();
+                    } else if kappa < 0.0 {
+                        let mu = (-kappa).sqrt();
+                        f.exps.push(ExpTerm {
+                            a: C64::new(c, -s / mu),
+                            z: C64::new(0.0, mu),
+                            xi_ref: 0.0,
+                        });
+                    } else {
+                        let nu = kappa.sqrt();
+                        for (a, z) in [(0.5 * (c + s / nu), nu), (0.5 * (c - s / nu), -nu)] {
+                            f.exps.push(ExpTerm {
+                                a: C64::new(a, 0.0),
+                                z: C64::new(z, 0.0),
+                                xi_ref: 0.0,
+                            });
+                        }
+                    }
+                }
+                ShapeTerm::Exponential {
+                    lambda,
+                    left,
+                    right,
+                } => {
+                    f.exps.push(ExpTerm {
+                        a: C64::new(left, 0.0),
+                        z: C64::new(-lambda, 0.0),
+                        xi_ref: 0.0,
+                    });
+                    f.exps.push(ExpTerm {
+                        a: C64::new(right, 0.0),
+                        z: C64::new(lambda, 0.0),
+                        xi_ref: 1.0,
+                    });
+                }
+            }
+        }
+        f.exps.retain(|e| e.a.norm() > 0.0);
+        f.poly = poly[..used].to_vec();
+        while f.poly.last() == Some(&0.0) {
+            f.poly.pop();
+        }
+        f
+    }
+
+    #[cfg(test)]
+    /// Value and first two derivatives with respect to `xi`.
+    pub(super) fn value3(&self, xi: f64) -> (f64, f64, f64) {
+        let (mut f, mut f1, mut f2) = poly3(&self.poly, xi);
+        for e in &self.exps {
+            let a = e.amplitude(xi);
+            let az = a * e.z;
+            f += a.re;
+            f1 += az.re;
+            f2 += (az * e.z).re;
+        }
+        (f, f1, f2)
+    }
+}
+
+/// `Re[a b]`.
+#[inline(always)]
+pub(super) fn re_mul(a: C64, b: C64) -> f64 {
+    a.re * b.re - a.im * b.im
+}
+
+/// The speed-independent part of the modal model.
+#[derive(Debug, Clone)]
+pub(super) struct ModalSystem {
+    pub(super) omega: Vec<f64>,
+    pub(super) zeta: Vec<f64>,
+    pub(super) wd: Vec<f64>,
+    pub(super) p1: Vec<C64>,
+    /// `[mode][span]`.
+    pub(super) force: Vec<Vec<SpanForce>>,
+    pub(super) span_start: Vec<f64>,
+    pub(super) span_length: Vec<f64>,
+    pub(super) total: f64,
+    pub(super) poly_len: usize,
+    /// The exponential terms of every span force, flattened span by span and, within a span,
+    /// mode by mode: `block[s * n + m]` is the range of mode `m` on span `s`.
+    pub(super) term: Vec<ExpTerm>,
+    pub(super) block: Vec<(usize, usize)>,
+    /// `[s * n + m]`: the polynomial part when it is a constant (or nothing: 0), else `None`.
+    pub(super) poly_const: Vec<Option<f64>>,
+}
+
+impl ModalSystem {
+    pub(super) fn new(bridge: &Bridge, modes: &[Mode], zeta: &[f64]) -> Self {
+        let mut span_start = Vec::new();
+        let mut acc = 0.0;
+        let span_length: Vec<f64> = bridge.spans().iter().map(|s| s.length).collect();
+        for l in &span_length {
+            span_start.push(acc);
+            acc += l;
+        }
+        let force: Vec<Vec<SpanForce>> = modes
+            .iter()
+            .map(|m| {
+                m.spans
+                    .iter()
+                    .map(|s| SpanForce::from_terms(&s.deflection_terms()))
+                    .collect()
+            })
+            .collect();
+        let poly_len = force
+            .iter()
+            .flatten()
+            .map(|f| f.poly.len())
+            .max()
+            .unwrap_or(0);
+        let wd: Vec<f64> = modes
+            .iter()
+            .zip(zeta)
+            .map(|(m, z)| m.omega * (1.0 - z * z).sqrt())
+            .collect();
+        let n = modes.len();
+        let mut term = Vec::new();
+        let mut block = vec![(0, 0); n * span_length.len()];
+        for s in 0..span_length.len() {
+            for m in 0..n {
+                let b0 = term.len();
+                term.extend(force[m][s].exps.iter());
+                block[s * n + m] = (b0, term.len());
+            }
+        }
+        let mut poly_const = vec![None; n * span_length.len()];
+        for s in 0..span_length.len() {
+            for m in 0..n {
+                poly_const[s * n + m] = match force[m][s].poly.len() {
+                    0 => Some(0.0),
+                    1 => Some(force[m][s].poly[0]),
+                    _ => None,
+                };
+            }
+        }
+        ModalSystem {
+            omega: modes.iter().map(|m| m.omega).collect(),
+            zeta: zeta.to_vec(),
+            p1: modes
+                .iter()
+                .zip(zeta)
+                .zip(&wd)
+                .map(|((m, z), w)| C64::new(-z * m.omega, *w))
+                .collect(),
+            wd,
+            force,
+            span_start,
+            span_length,
+            total: acc,
+            poly_len,
+            term,
+            block,
+            poly_const,
+        }
+    }
+
+    pub(super) fn n(&self) -> usize {
+        self.omega.len()
+    }
+
+    #[cfg(test)]
+    pub(super) fn span_end(&self, s: usize) -> f64 {
+        self.span_start[s] + self.span_length[s]
+    }
+
+    /// Span index and `xi` of a position `x` on the bridge (`None` off the bridge).
+    pub(super) fn locate(&self, x: f64) -> Option<(usize, f64)> {
+        if !(x > 0.0 && x < self.total) {
+            return None;
+        }
+        let mut s = self
+            .span_start
+            .partition_point(|&st| st <= x)
+            .saturating_sub(1);
+        s = s.min(self.span_length.len() - 1);
+        Some((
+            s,
+            ((x - self.span_start[s]) / self.span_length[s]).clamp(0.0, 1.0),
+        ))
+    }
+
+    #[cfg(test)]
+    /// Zero-state `(q, q')` of mode `m` at the end of an interval of length `delta` during which a
+    /// unit force moves at speed `v` on span `s` from `xi0` (closed form, any `delta`).
+    pub(super) fn zero_state(
+        &self,
+        m: usize,
+        s: usize,
+        v: f64,
+        xi0: f64,
+        delta: f64,
+    ) -> (f64, f64) {
+        let f = &self.force[m][s];
+        let r = v / self.span_length[s];
+        let (p1, wd) = (self.p1[m], self.wd[m]);
+        let (mut q, mut qd) = (0.0, 0.0);
+        for e in &f.exps {
+            let rate = e.z * r;
+            let end_ref = rate.re > 0.0;
+            let amp = e.amplitude(if end_ref { xi0 + r * delta } else { xi0 });
+            let (kq, kv) = exp_kernel(p1, wd, rate, delta, end_ref);
+            q += re_mul(amp, kq);
+            qd += re_mul(amp, kv);
+        }
+        if !f.poly.is_empty() {
+            // Taylor coefficients at xi0, then in u: b_k = d_k r^k.
+            let mut d = [0.0; POLY_MAX];
+            taylor_shift(&f.poly, xi0, &mut d);
+            let ph = poly_kernel(p1, delta, f.poly.len());
+            let mut rk = 1.0;
+            for (k, phk) in ph.iter().enumerate() {
+                let b = d[k] * rk;
+                q += b * phk.im / wd;
+                qd += b * (p1 * phk).im / wd;
+                rk *= r;
+            }
+        }
+        (q, qd)
+    }
+
+    #[cfg(test)]
+    /// Adds to `state` (modes `modes`) the zero-state response over `[t, t + h]` of one axle
+    /// (`delay`, `force`) at speed `v`, in closed form, crossing span boundaries as needed.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn axle_exact(
+        &self,
+        modes: &[usize],
+        state: &mut [[f64; 2]],
+        v: f64,
+        t: f64,
+        h: f64,
+        delay: f64,
+        force: f64,
+    ) {
+        let x0 = v * (t - delay);
+        let x1 = v * (t + h - delay);
+        if x1 <= 0.0 || x0 >= self.total {
+            return;
+        }
+        for s in 0..self.span_length.len() {
+            let (a, b) = (self.span_start[s], self.span_end(s));
+            let xa = x0.max(a);
+            let xb = x1.min(b);
+            if xb <= xa {
+                continue;
+            }
+            let full = xa == x0 && xb == x1;
+            let delta = if full { h } else { (xb - xa) / v };
+            let rest = if full { 0.0 } else { (x1 - xb) / v };
+            let xi0 = (xa - a) / self.span_length[s];
+            for &m in modes {
+                let (mut dq, mut dv) = self.zero_state(m, s, v, xi0, delta);
+                if rest > 0.0 {
+                    (dq, dv) = free_step(self.omega[m], self.zeta[m], self.wd[m], rest, dq, dv);
+                }
+                state[m][0] += force * dq;
+                state[m][1] += force * dv;
+            }
+        }
+    }
+
+    #[cfg(test)]
+    /// The exact state at `t + h` from the state at `t` (modes `modes`), axles `(delay, force)`.
+    pub(super) fn advance_exact(
+        &self,
+        modes: &[usize],
+        state: &mut [[f64; 2]],
+        v: f64,
+        axles: &[(f64, f64)],
+        t: f64,
+        h: f64,
+    ) {
+        for &m in modes {
+            let (q, qd) = free_step(
+                self.omega[m],
+                self.zeta[m],
+                self.wd[m],
+                h,
+                state[m][0],
+                state[m][1],
+            );
+            state[m] = [q, qd];
+        }
+        for &(delay, force) in axles {
+            self.axle_exact(modes, state, v, t, h, delay, force);
+        }
+    }
+
+    #[cfg(test)]
+    /// Modal forces and their first two time derivatives at `t` (modes `modes`):
+    /// `F_m(t) = sum_a P_a V_m(v (t - delay_a))`.
+    pub(super) fn forcing3(
+        &self,
+        modes: &[usize],
+        v: f64,
+        axles: &[(f64, f64)],
+        t: f64,
+        out: &mut [[f64; 3]],
+    ) {
+        for &m in modes {
+            out[m] = [0.0; 3];
+        }
+        for &(delay, force) in axles {
+            if let Some((s, xi)) = self.locate(v * (t - delay)) {
+                let r = v / self.span_length[s];
+                for &m in modes {
+                    let (f, f1, f2) = self.force[m][s].value3(xi);
+                    out[m][0] += force * f;
+                    out[m][1] += force * f1 * r;
+                    out[m][2] += force * f2 * r * r;
+                }
+            }
+        }
+    }
+}
+
+/// Time derivatives `q, q', q'', q''', q''''` of a mode from its state and its force's
+/// derivatives `F, F', F''` (the modal equation and its derivatives).
+#[inline(always)]
+pub(super) fn derivatives(omega: f64, zeta: f64, st: [f64; 2], f: [f64; 3]) -> [f64; 5] {
+    let (w2, c) = (omega * omega, 2.0 * zeta * omega);
+    let q2 = f[0] - c * st[1] - w2 * st[0];
+    let q3 = f[1] - c * q2 - w2 * st[1];
+    let q4 = f[2] - c * q3 - w2 * q2;
+    [st[0], st[1], q2, q3, q4]
+}
+impl ModalSystem {
+    /// The poles of mode `m`.
+    #[inline]
+    pub(super) fn poles(&self, m: usize) -> super::kernels::Poles {
+        super::kernels::Poles {
+            p1: self.p1[m],
+            wd: self.wd[m],
+        }
+    }
+
+    /// The polynomial part of [`ModalSystem::zero_state`]: zero-state `(q, q')` of mode `m` at
+    /// the end of an interval `delta` during which a unit force moves at speed `v` on span `s`
+    /// from `xi0`, counting only the span force's polynomial in `xi`.
+    pub(super) fn poly_zero_state(
+        &self,
+        m: usize,
+        s: usize,
+        v: f64,
+        xi0: f64,
+        delta: f64,
+    ) -> (f64, f64) {
+        let f = &self.force[m][s];
+        if f.poly.is_empty() || delta <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let r = v / self.span_length[s];
+        let (p1, wd) = (self.p1[m], self.wd[m]);
+        let mut d = [0.0; POLY_MAX];
+        taylor_shift(&f.poly, xi0, &mut d);
+        let ph = poly_kernel(p1, delta, f.poly.len());
+        let (mut q, mut qd, mut rk) = (0.0, 0.0, 1.0);
+        for (k, phk) in ph.iter().enumerate() {
+            let b = d[k] * rk;
+            q += b * phk.im / wd;
+            qd += b * (p1 * phk).im / wd;
+            rk *= r;
+        }
+        (q, qd)
+    }
+}

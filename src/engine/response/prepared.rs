@@ -1,0 +1,319 @@
+//! Everything of a moving-load computation that does not depend on the speed: the modal
+//! system, the measuring points (modal values, exact influence lines), the marched modes, and
+//! the static maxima under a load (speed-independent, once per load).
+
+use super::march::{Course, MarchState, Plan};
+use super::maxima::{Tracker, true_max};
+use super::modal::ModalSystem;
+use super::{Axle, Damping, FreeWindow, MAXIMUM_TIME_TOLERANCE, MeasuringPoint, ResponseError};
+use crate::engine::modes::Mode;
+use crate::engine::statics::InfluenceLine;
+use crate::model::{Bridge, Theory};
+use std::sync::Arc;
+
+/// Modes whose static weight at a point is below this fraction of the total do not set the
+/// resolution of the maximum search (they still enter every value exactly).
+const SIGNIFICANCE: f64 = 1e-6;
+
+/// A mode whose value at every measuring point is below this fraction of its largest value
+/// (the point is at a node of the mode, e.g. an antisymmetric mode at mid-span) contributes
+/// nothing above rounding there and is not marched.
+const NODE: f64 = 1e-13;
+
+/// Per measuring point: modal values and the exact influence line.
+#[derive(Debug, Clone)]
+pub(super) struct PointData {
+    pub(super) point: MeasuringPoint,
+    /// `V_m(x_r)` per mode.
+    pub(super) v: Vec<f64>,
+    /// `E I Theta_m'(x_r)` per mode.
+    pub(super) m: Vec<f64>,
+    il: InfluenceLine,
+}
+
+/// Everything that does not depend on the speed.
+#[derive(Debug, Clone)]
+pub(crate) struct Prepared {
+    pub(super) sys: ModalSystem,
+    pub(super) points: Vec<PointData>,
+    /// Lowest circular frequency.
+    pub(crate) omega1: f64,
+    /// Fastest mode that matters for the deflection at some point.
+    pub(super) search_omega: f64,
+    /// Fastest mode.
+    pub(super) max_omega: f64,
+    /// The modes with a deflection at some point ([`NODE`]).
+    pub(super) plan_v: Arc<Plan>,
+    /// The modes with a deflection or a moment at some point.
+    pub(super) plan_vm: Arc<Plan>,
+    /// Every mode (for the exit state).
+    pub(super) plan_all: Arc<Plan>,
+}
+
+pub(super) fn check_points(
+    bridge: &Bridge,
+    points: &[MeasuringPoint],
+) -> Result<(), ResponseError> {
+    for (index, p) in points.iter().enumerate() {
+        let n = bridge.spans().len();
+        if p.span >= n {
+            return Err(ResponseError::InvalidPoint {
+                index,
+                detail: format!("span {} does not exist (the bridge has {n})", p.span + 1),
+            });
+        }
+        let l = bridge.spans()[p.span].length;
+        if !(p.x.is_finite() && p.x >= 0.0 && p.x <= l) {
+            return Err(ResponseError::InvalidPoint {
+                index,
+                detail: format!("x must be in [0, {l}], got {}", p.x),
+            });
+        }
+    }
+    Ok(())
+}
+
+pub(crate) fn check_axles(axles: &[Axle]) -> Result<(), ResponseError> {
+    if axles.is_empty() {
+        return Err(ResponseError::InvalidLoad("at least one axle".into()));
+    }
+    for (i, a) in axles.iter().enumerate() {
+        if !(a.offset.is_finite() && a.offset >= 0.0) {
+            return Err(ResponseError::InvalidLoad(format!(
+                "axle {i}: offset must be >= 0, got {}",
+                a.offset
+            )));
+        }
+        if !a.force.is_finite() {
+            return Err(ResponseError::InvalidLoad(format!(
+                "axle {i}: force must be finite"
+            )));
+        }
+    }
+    Ok(())
+}
+
+impl Prepared {
+    pub(crate) fn new(
+        bridge: &Bridge,
+        theory: &Theory,
+        modes: &[Mode],
+        points: &[MeasuringPoint],
+        damping: &Damping,
+    ) -> Result<Self, ResponseError> {
+        if modes.is_empty() {
+            return Err(ResponseError::NoModes);
+        }
+        check_points(bridge, points)?;
+        let zeta = damping.ratios(bridge, modes.len())?;
+        let sys = ModalSystem::new(bridge, modes, &zeta);
+        // Largest |V| and |M| of every mode (17 samples per span).
+        let sampled_max = |m: &Mode, f: &dyn Fn(&crate::engine::global::SpanShape, f64) -> f64| {
+            m.spans
+                .iter()
+                .flat_map(|s| (0..=16).map(move |k| f(s, k as f64 / 16.0).abs()))
+                .fold(0.0, f64::max)
+        };
+        let vmax: Vec<f64> = modes
+            .iter()
+            .map(|m| sampled_max(m, &|s, xi| s.deflection(xi)))
+            .collect();
+        let mmax: Vec<f64> = modes
+            .iter()
+            .map(|m| sampled_max(m, &|s, xi| s.moment(xi)))
+            .collect();
+        let mut pts = Vec::with_capacity(points.len());
+        let mut search_omega: f64 = 0.0;
+        let (mut on_v, mut on_m) = (vec![false; modes.len()], vec![false; modes.len()]);
+        for p in points {
+            let l = bridge.spans()[p.span].length;
+            let v: Vec<f64> = modes.iter().map(|m| m.deflection(p.span, p.x)).collect();
+            let mo: Vec<f64> = modes
+                .iter()
+                .map(|m| m.spans[p.span].moment(p.x / l))
+                .collect();
+            for i in 0..modes.len() {
+                on_v[i] |= v[i].abs() > NODE * vmax[i];
+                on_m[i] |= mo[i].abs() > NODE * mmax[i];
+            }
+            // Static weight of each mode at the point: |V_m(x_r)| max|V_m| / omega_m^2.
+            let w: Vec<f64> = modes
+                .iter()
+                .zip(&v)
+                .zip(&vmax)
+                .map(|((m, vr), vm)| vr.abs() * vm / (m.omega * m.omega))
+                .collect();
+            let total: f64 = w.iter().sum();
+            for (m, wm) in modes.iter().zip(&w) {
+                if *wm >= SIGNIFICANCE * total {
+                    search_omega = search_omega.max(m.omega);
+                }
+            }
+            let il = InfluenceLine::new(bridge, theory, *p)
+                .map_err(|e| ResponseError::Statics(e.to_string()))?;
+            pts.push(PointData {
+                point: *p,
+                v,
+                m: mo,
+                il,
+            });
+        }
+        let omega1 = modes.iter().map(|m| m.omega).fold(f64::INFINITY, f64::min);
+        let max_omega = modes.iter().map(|m| m.omega).fold(0.0, f64::max);
+        if search_omega == 0.0 {
+            search_omega = omega1;
+        }
+        let pick = |f: &dyn Fn(usize) -> bool| -> Vec<usize> {
+            let mut a: Vec<usize> = (0..modes.len()).filter(|&i| f(i)).collect();
+            if a.is_empty() {
+                a.push(0);
+            }
+            a
+        };
+        let plan_v = Arc::new(Plan::new(&sys, pick(&|i| on_v[i])));
+        let plan_vm = Arc::new(Plan::new(&sys, pick(&|i| on_v[i] || on_m[i])));
+        let plan_all = Arc::new(Plan::new(&sys, (0..modes.len()).collect()));
+        Ok(Prepared {
+            sys,
+            points: pts,
+            omega1,
+            search_omega,
+            max_omega,
+            plan_v,
+            plan_vm,
+            plan_all,
+        })
+    }
+
+    pub(super) fn free_window(&self, w: &FreeWindow) -> Result<f64, ResponseError> {
+        let d = match *w {
+            FreeWindow::Periods(n) => n * 2.0 * std::f64::consts::PI / self.omega1,
+            FreeWindow::Seconds(s) => s,
+        };
+        if d.is_finite() && d >= 0.0 {
+            Ok(d)
+        } else {
+            Err(ResponseError::InvalidOptions(format!(
+                "free window must be >= 0, got {d}"
+            )))
+        }
+    }
+
+    /// The exact static curve of point `p` under the axles, as a function of the leading
+    /// axle's position `x`.
+    pub(super) fn static_exact_at(&self, p: usize, axles: &[Axle], x: f64) -> f64 {
+        let pd = &self.points[p];
+        let mut s = 0.0;
+        for a in axles {
+            if let Some((sp, xi)) = self.sys.locate(x - a.offset) {
+                s += a.force * pd.il.value(sp, xi * self.sys.span_length[sp]);
+            }
+        }
+        s
+    }
+
+    /// `V_m(x_r) / omega_m^2` of point `p`: the static modal curve is `sum_m c_m F_m`.
+    pub(super) fn static_weights(&self, p: usize) -> Vec<f64> {
+        let pd = &self.points[p];
+        (0..self.sys.n())
+            .map(|m| pd.v[m] / (self.sys.omega[m] * self.sys.omega[m]))
+            .collect()
+    }
+
+    /// Maxima of the static modal and exact curves over the leading axle's position, each
+    /// `(position, value)`, on `n` samples, refined on the closed form (the modal curve by
+    /// Newton on its derivative, the exact one by Brent). Independent of the speed.
+    pub(crate) fn static_maxima(&self, axles: &[Axle], n: usize) -> Vec<StaticMaxima> {
+        let sys = &self.sys;
+        let plan = &self.plan_v;
+        let active = &plan.active;
+        let len = axles.iter().map(|a| a.offset).fold(0.0, f64::max);
+        let xmax = sys.total + len;
+        // An axle meets at most one support per step (see `march`).
+        let shortest = sys
+            .span_length
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        let n = n
+            .max(8 * sys.span_length.len() + 2)
+            .max((2.0 * xmax / shortest).ceil() as usize + 2);
+        let dx = xmax / (n - 1) as f64;
+        let xs: Vec<f64> = (0..n)
+            .map(|k| if k + 1 == n { xmax } else { dx * k as f64 })
+            .collect();
+        let tol = MAXIMUM_TIME_TOLERANCE * xmax;
+        // With unit speed the time of the force march is the leading axle's position.
+        let ax: Vec<(f64, f64)> = axles.iter().map(|a| (a.offset, a.force)).collect();
+        let course = Course::new(sys, plan, 1.0, &ax);
+        let kern = course.kernels(dx, false, None);
+        let weights: Vec<Vec<f64>> = (0..self.points.len())
+            .map(|p| self.static_weights(p))
+            .collect();
+        let mut trackers: Vec<Tracker<Arc<MarchState>>> =
+            self.points.iter().map(|_| Tracker::new(1.0)).collect();
+        let mut exact: Vec<Vec<f64>> = vec![Vec::with_capacity(n); self.points.len()];
+        let mut f = vec![[0.0; 3]; sys.n()];
+        let mut state = course.start();
+        let mut prev = Arc::new(state.clone());
+        for (j, &x) in xs.iter().enumerate() {
+            if j > 0 {
+                prev = Arc::new(state.clone());
+                course.step(&kern, &mut state, x, None);
+            }
+            course.forces(&state, &mut f);
+            for (p, c) in weights.iter().enumerate() {
+                let (mut g, mut g1) = (0.0, 0.0);
+                for &m in active {
+                    g += c[m] * f[m][0];
+                    g1 += c[m] * f[m][1];
+                }
+                trackers[p].push(x, g, g1, || prev.clone());
+                exact[p].push(self.static_exact_at(p, axles, x));
+            }
+        }
+        trackers
+            .into_iter()
+            .enumerate()
+            .map(|(p, tr)| {
+                let c = &weights[p];
+                let mut f3 = vec![[0.0; 3]; sys.n()];
+                let modal = tr.finish(
+                    &mut |s0: &Arc<MarchState>, x0, x| {
+                        let mut st = (**s0).clone();
+                        if x > x0 {
+                            let k = course.kernels(x - x0, false, Some(&st));
+                            course.step(&k, &mut st, x, None);
+                        }
+                        course.forces(&st, &mut f3);
+                        active.iter().fold((0.0, 0.0, 0.0), |acc, &m| {
+                            (
+                                acc.0 + c[m] * f3[m][0],
+                                acc.1 + c[m] * f3[m][1],
+                                acc.2 + c[m] * f3[m][2],
+                            )
+                        })
+                    },
+                    tol,
+                );
+                let exact = true_max(
+                    &xs,
+                    &exact[p],
+                    &mut |x| self.static_exact_at(p, axles, x),
+                    tol,
+                );
+                (modal, exact)
+            })
+            .collect()
+    }
+
+    /// Position samples the static maxima use by default.
+    pub(crate) fn static_samples(&self) -> usize {
+        let waves: f64 = self.max_omega.sqrt() / self.omega1.sqrt();
+        ((64.0 * self.sys.span_length.len() as f64) + 16.0 * waves).min(20_000.0) as usize
+    }
+}
+
+/// Quantity at a point.
+/// Per point: `(position, value)` of the static modal maximum and of the exact static maximum.
+pub(crate) type StaticMaxima = ((f64, f64), (f64, f64));

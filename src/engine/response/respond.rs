@@ -1,0 +1,599 @@
+//! The response at one speed: the march by aggregates over the forced phase and the free window,
+//! every output at every point as one dense product per block of samples, maxima located from
+//! the samples and refined on the closed form.
+//!
+//! Outputs are linear in the modal state: with the march writing, per sample, a column of
+//! `q_m`, `q_m'` (and `q_m''`, `q_m'''`, `F_m / omega_m^2` when asked for) over the marched
+//! modes, the deflections and their rates at all points are `V X` with `V` the (points x modes)
+//! matrix of `V_m(x_r)` (Eq. 29), the accelerations the same product of the second and third
+//! derivatives, the moments `M X` with `M` the modal moments: nalgebra's GEMM (matrixmultiply)
+//! per block of [`BLOCK`] samples. The block's march state before its first step is kept
+//! (shared) by the candidates of maxima found in the block, so a candidate is refined by
+//! marching from there to its interval and evaluating inside it with kernels of any length.
+
+use super::march::{Course, MarchState, StepKernels};
+use super::maxima::Tracker;
+use super::modal::{ModalSystem, derivatives};
+use super::prepared::{Prepared, StaticMaxima};
+use super::{
+    AccelerationExtrema, Extremum, MAXIMUM_TIME_TOLERANCE, MomentExtrema, MovingLoad, PointHistory,
+    PointResponse, Response, ResponseError, ResponseOptions,
+};
+use nalgebra::DMatrix;
+use std::sync::Arc;
+
+/// Samples per dense product (and per checkpoint of the march).
+const BLOCK: usize = 32;
+/// Largest number of samples of one phase of the maximum search.
+pub(super) const MAX_SEARCH_SAMPLES: usize = 200_000;
+/// Samples per period of the fastest significant mode in the maximum search: the derivative is
+/// known at every sample, so each interval (an eighth of the shortest period) holds at most one
+/// sign change of the fastest component, and each candidate is refined on the exact solution.
+pub(super) const SAMPLES_PER_PERIOD: f64 = 8.0;
+/// Cancellation is checked every this many blocks inside a march.
+const CANCEL_EVERY: usize = 16;
+
+/// A quantity at a point.
+#[derive(Clone, Copy, PartialEq)]
+enum Quantity {
+    Deflection,
+    Moment,
+    Acceleration,
+}
+
+/// `(y, y', y'')` of a quantity with modal weights `w` (per mode) from the modal state and
+/// forces.
+fn quantity3(
+    sys: &ModalSystem,
+    active: &[usize],
+    w: &[f64],
+    q: Quantity,
+    st: &[[f64; 2]],
+    f: &[[f64; 3]],
+) -> (f64, f64, f64) {
+    let o = if q == Quantity::Acceleration { 2 } else { 0 };
+    let mut out = (0.0, 0.0, 0.0);
+    for &m in active {
+        let d = derivatives(sys.omega[m], sys.zeta[m], st[m], f[m]);
+        out.0 += w[m] * d[o];
+        out.1 += w[m] * d[o + 1];
+        out.2 += w[m] * d[o + 2];
+    }
+    out
+}
+
+fn extremum(v: f64, t: f64, speed: f64) -> Extremum {
+    Extremum {
+        value: v,
+        time: t,
+        position: speed * t,
+    }
+}
+
+/// Sample intervals over `duration` for the fastest mode `omega`: [`SAMPLES_PER_PERIOD`] per
+/// period, at least `minimum`, at most [`MAX_SEARCH_SAMPLES`].
+pub(super) fn intervals_for(duration: f64, omega: f64, minimum: usize) -> usize {
+    let n = (duration * omega / (2.0 * std::f64::consts::PI) * SAMPLES_PER_PERIOD).ceil();
+    (n.min(MAX_SEARCH_SAMPLES as f64) as usize)
+        .max(minimum)
+        .max(1)
+}
+
+/// One phase of uniform steps: the forced phase (load on the bridge) or the free window.
+struct Phase {
+    t0: f64,
+    t1: f64,
+    n: usize,
+    h: f64,
+    kern: StepKernels,
+}
+
+impl Phase {
+    /// The time of sample `j` (`0..=n`), the same however it is reached.
+    fn time(&self, j: usize) -> f64 {
+        if j == self.n {
+            self.t1
+        } else {
+            self.t0 + j as f64 * self.h
+        }
+    }
+}
+
+/// Where a candidate maximum can be evaluated exactly: the march state at sample `j0 - steps`
+/// of phase `phase`, `steps` before the candidate's interval starts at sample `j0`.
+#[derive(Clone)]
+struct Ctx {
+    ck: Arc<MarchState>,
+    steps: usize,
+    j0: usize,
+    phase: usize,
+}
+
+/// Exact evaluations inside a march, from candidates' checkpoints (the state at a candidate's
+/// start is kept for its Newton iterations).
+struct Evaluator<'a> {
+    course: &'a Course<'a>,
+    phases: &'a [Phase],
+    cache: Option<(usize, usize, MarchState)>,
+    forces: Vec<[f64; 3]>,
+}
+
+impl Evaluator<'_> {
+    /// `(y, y', y'')` of a quantity with weights `w` at time `t` inside the candidate `ctx`.
+    fn eval(&mut self, ctx: &Ctx, t: f64, w: &[f64], q: Quantity) -> (f64, f64, f64) {
+        let key = (Arc::as_ptr(&ctx.ck) as usize, ctx.steps);
+        let phase = &self.phases[ctx.phase];
+        if self.cache.as_ref().is_none_or(|c| (c.0, c.1) != key) {
+            let mut st = (*ctx.ck).clone();
+            let jc = ctx.j0 - ctx.steps;
+            for i in 1..=ctx.steps {
+                self.course
+                    .step(&phase.kern, &mut st, phase.time(jc + i), None);
+            }
+            self.cache = Some((key.0, key.1, st));
+        }
+        let start = &self.cache.as_ref().expect("just set").2;
+        let mut st = start.clone();
+        let tau = t - phase.time(ctx.j0);
+        if tau > 0.0 {
+            let k = self.course.kernels(tau, true, Some(&st));
+            self.course.step(&k, &mut st, t, None);
+        }
+        self.course.forces(&st, &mut self.forces);
+        quantity3(
+            self.course.sys(),
+            self.course.active(),
+            w,
+            q,
+            &st.st,
+            &self.forces,
+        )
+    }
+}
+
+/// The trackers of one point.
+struct PointTrackers {
+    forced: Tracker<Ctx>,
+    free: Tracker<Ctx>,
+    moment: Option<[Tracker<Ctx>; 2]>,
+    acceleration: Option<[Tracker<Ctx>; 2]>,
+    static_moment: f64,
+}
+
+/// Column offsets of the quantities in a block (each [`BLOCK`] columns wide).
+#[derive(Clone, Copy)]
+struct Layout {
+    /// `F_m / omega_m^2` (static modal curves), when needed.
+    fs: Option<usize>,
+    /// `q''` and `q'''`, when accelerations are asked for.
+    acc: Option<usize>,
+    /// Number of quantities.
+    nq: usize,
+}
+
+impl Layout {
+    fn new(static_curves: bool, accelerations: bool) -> Layout {
+        let mut nq = 2;
+        let fs = static_curves.then(|| {
+            nq += 1;
+            2
+        });
+        let acc = accelerations.then(|| {
+            nq += 2;
+            nq - 2
+        });
+        Layout { fs, acc, nq }
+    }
+}
+
+/// The block buffers and the dense products.
+struct Outputs {
+    layout: Layout,
+    /// (modes x nq BLOCK), column-major: the march writes one column per quantity and sample.
+    x: DMatrix<f64>,
+    /// (points x nq BLOCK): deflection-weighted products.
+    yv: DMatrix<f64>,
+    /// (points x (2 or 3) BLOCK): moment-weighted products.
+    ym: Option<DMatrix<f64>>,
+    v: DMatrix<f64>,
+    m: Option<DMatrix<f64>>,
+}
+
+impl Outputs {
+    fn new(prep: &Prepared, active: &[usize], layout: Layout, moments: bool) -> Outputs {
+        let (np, na) = (prep.points.len(), active.len());
+        let v = DMatrix::from_fn(np, na, |p, i| prep.points[p].v[active[i]]);
+        let mcols = if layout.fs.is_some() { 3 } else { 2 };
+        Outputs {
+            layout,
+            x: DMatrix::zeros(na, layout.nq * BLOCK),
+            yv: DMatrix::zeros(np, layout.nq * BLOCK),
+            ym: moments.then(|| DMatrix::zeros(np, mcols * BLOCK)),
+            m: moments.then(|| DMatrix::from_fn(np, na, |p, i| prep.points[p].m[active[i]])),
+            v,
+        }
+    }
+
+    /// Writes sample column `c` of the block from the state and forces.
+    fn write(
+        &mut self,
+        sys: &ModalSystem,
+        active: &[usize],
+        c: usize,
+        st: &MarchState,
+        f: &[[f64; 3]],
+    ) {
+        let l = self.layout;
+        for (i, &m) in active.iter().enumerate() {
+            let s = st.st[m];
+            self.x[(i, c)] = s[0];
+            self.x[(i, BLOCK + c)] = s[1];
+            if let Some(o) = l.fs {
+                self.x[(i, o * BLOCK + c)] = f[m][0] / (sys.omega[m] * sys.omega[m]);
+            }
+            if let Some(o) = l.acc {
+                let d = derivatives(sys.omega[m], sys.zeta[m], s, f[m]);
+                self.x[(i, o * BLOCK + c)] = d[2];
+                self.x[(i, (o + 1) * BLOCK + c)] = d[3];
+            }
+        }
+    }
+
+    /// The dense products of the block.
+    fn multiply(&mut self) {
+        self.yv.gemm(1.0, &self.v, &self.x, 0.0);
+        if let (Some(ym), Some(m)) = (&mut self.ym, &self.m) {
+            let cols = ym.ncols();
+            ym.gemm(1.0, m, &self.x.columns(0, cols), 0.0);
+        }
+    }
+
+    /// `(y, y')` of point `p` at column `c` of quantity `o`.
+    #[inline]
+    fn pair(y: &DMatrix<f64>, p: usize, o: usize, c: usize) -> (f64, f64) {
+        (y[(p, o * BLOCK + c)], y[(p, (o + 1) * BLOCK + c)])
+    }
+}
+
+/// The core of a response at one speed; `statics` from [`Prepared::static_maxima`]. The exact
+/// exit state of every mode is computed when `exit` (the march then carries every mode; else
+/// only the modes that matter at the points).
+pub(super) fn respond(
+    prep: &Prepared,
+    load: &MovingLoad,
+    options: &ResponseOptions,
+    statics: &[StaticMaxima],
+    histories: bool,
+    exit: bool,
+) -> Result<Response, ResponseError> {
+    let v = load.speed;
+    if !(v.is_finite() && v > 0.0) {
+        return Err(ResponseError::InvalidSpeed(v));
+    }
+    if options.samples < 2 || options.free_samples < 2 {
+        return Err(ResponseError::InvalidOptions(
+            "samples and free_samples must be >= 2".into(),
+        ));
+    }
+    let sys = &prep.sys;
+    let n = sys.n();
+    let np = prep.points.len();
+    let tf = (sys.total + load.length()) / v;
+    let window = prep.free_window(&options.free_window)?;
+    let omega_q = if options.accelerations || options.moments {
+        prep.max_omega
+    } else {
+        prep.search_omega
+    };
+    let out_f = options.samples - 1;
+    let out_w = options.free_samples - 1;
+    // An axle meets at most one support per step (see `march`).
+    let shortest = sys
+        .span_length
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    let crossing = (2.0 * tf * v / shortest).ceil() as usize;
+    let kf = intervals_for(tf, omega_q, out_f.max(crossing)).div_ceil(out_f);
+    let kw = intervals_for(window, omega_q, out_w).div_ceil(out_w);
+    let (nf, nw) = (out_f * kf, if window > 0.0 { out_w * kw } else { 0 });
+    let plan = if exit {
+        &prep.plan_all
+    } else if options.moments {
+        &prep.plan_vm
+    } else {
+        &prep.plan_v
+    };
+    let active = &plan.active;
+    let layout = Layout::new(histories || options.moments, options.accelerations);
+    let work = super::cost::march_work(nf + nw, active.len(), np, layout.nq, options.moments);
+    if work > options.cost_limit {
+        return Err(ResponseError::TooExpensive {
+            cost: work,
+            limit: options.cost_limit,
+        });
+    }
+    let need_forces = options.accelerations || options.moments || histories;
+    let ax: Vec<(f64, f64)> = load.axles.iter().map(|a| (a.offset, a.force)).collect();
+    let course = Course::new(sys, plan, v, &ax);
+    let mut tr: Vec<PointTrackers> = (0..np)
+        .map(|_| PointTrackers {
+            forced: Tracker::new(1.0),
+            free: Tracker::new(1.0),
+            moment: options
+                .moments
+                .then(|| [Tracker::new(1.0), Tracker::new(-1.0)]),
+            acceleration: options
+                .accelerations
+                .then(|| [Tracker::new(1.0), Tracker::new(-1.0)]),
+            static_moment: 0.0,
+        })
+        .collect();
+    // Histories: [point] -> (dynamic, static modal, moment, acceleration).
+    let mut hist: Vec<[Vec<f64>; 4]> = if histories {
+        (0..np)
+            .map(|_| std::array::from_fn(|_| Vec::with_capacity(out_f + out_w + 1)))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let mut times = Vec::new();
+    let mut out = Outputs::new(prep, active, layout, options.moments);
+    let mut forces = vec![[0.0; 3]; n];
+    let mut state = course.start();
+    let phases = [
+        Phase {
+            t0: 0.0,
+            t1: tf,
+            n: nf,
+            h: tf / nf as f64,
+            kern: course.kernels(tf / nf as f64, true, None),
+        },
+        Phase {
+            t0: tf,
+            t1: tf + window,
+            n: nw,
+            h: if nw > 0 { window / nw as f64 } else { 0.0 },
+            kern: if nw > 0 {
+                course.kernels(window / nw as f64, true, Some(&course.start()))
+            } else {
+                course.kernels(1.0, true, Some(&course.start()))
+            },
+        },
+    ];
+    let mut last_y = vec![(0.0, 0.0); np];
+    // Feeds sample `c` of the current block (sample `j` of phase `ph`) to the trackers.
+    let feed = |out: &Outputs,
+                tr: &mut [PointTrackers],
+                hist: &mut [[Vec<f64>; 4]],
+                last_y: &mut [(f64, f64)],
+                ph: usize,
+                j: usize,
+                c: usize,
+                ck: &Arc<MarchState>,
+                steps: usize,
+                record: bool| {
+        let t = phases[ph].time(j);
+        let ctx = || Ctx {
+            ck: ck.clone(),
+            steps,
+            j0: j.saturating_sub(1),
+            phase: ph,
+        };
+        for (p, pt) in tr.iter_mut().enumerate() {
+            let (y, dy) = Outputs::pair(&out.yv, p, 0, c);
+            if ph == 0 {
+                pt.forced.push(t, y, dy, ctx);
+                last_y[p] = (y, dy);
+            } else {
+                pt.free.push(t, y, dy, ctx);
+            }
+            let mut ym = 0.0;
+            if let (Some(mt), Some(mm)) = (&mut pt.moment, &out.ym) {
+                let (m, dm) = Outputs::pair(mm, p, 0, c);
+                ym = m;
+                mt[0].push(t, m, dm, ctx);
+                mt[1].push(t, m, dm, ctx);
+                if ph == 0 {
+                    let s = mm[(p, 2 * BLOCK + c)];
+                    if s.abs() > pt.static_moment.abs() {
+                        pt.static_moment = s;
+                    }
+                }
+            }
+            let mut ya = 0.0;
+            if let (Some(at), Some(o)) = (&mut pt.acceleration, out.layout.acc) {
+                let (a, da) = Outputs::pair(&out.yv, p, o, c);
+                ya = a;
+                at[0].push(t, a, da, ctx);
+                at[1].push(t, a, da, ctx);
+            }
+            if record {
+                let h = &mut hist[p];
+                h[0].push(y);
+                h[1].push(match (ph, out.layout.fs) {
+                    (0, Some(o)) => out.yv[(p, o * BLOCK + c)],
+                    _ => 0.0,
+                });
+                h[2].push(ym);
+                h[3].push(ya);
+            }
+        }
+    };
+    // Sample 0 of the forced phase: the bridge at rest.
+    let ck0 = Arc::new(state.clone());
+    if need_forces {
+        course.forces(&state, &mut forces);
+    }
+    out.write(sys, active, 0, &state, &forces);
+    out.multiply();
+    feed(
+        &out,
+        &mut tr,
+        &mut hist,
+        &mut last_y,
+        0,
+        0,
+        0,
+        &ck0,
+        0,
+        histories,
+    );
+    if histories {
+        times.push(0.0);
+    }
+    let mut blocks = 0usize;
+    let mut exit_state = Vec::new();
+    for (ph, phase) in phases.iter().enumerate() {
+        if ph == 1 {
+            course.leave_all(&mut state);
+            for (p, pt) in tr.iter_mut().enumerate() {
+                // The free phase's own first sample (the end of the forced phase).
+                pt.free.push(tf, last_y[p].0, last_y[p].1, || Ctx {
+                    ck: ck0.clone(),
+                    steps: 0,
+                    j0: 0,
+                    phase: 1,
+                });
+                for t in pt.moment.iter_mut().chain(pt.acceleration.iter_mut()) {
+                    t[0].new_phase();
+                    t[1].new_phase();
+                }
+            }
+            forces.iter_mut().for_each(|f| *f = [0.0; 3]);
+        }
+        let every = if ph == 0 { kf } else { kw };
+        let mut j = 1;
+        while j <= phase.n {
+            blocks += 1;
+            if blocks.is_multiple_of(CANCEL_EVERY) {
+                options.progress.check()?;
+            }
+            let ck = Arc::new(state.clone());
+            let cnt = BLOCK.min(phase.n + 1 - j);
+            for c in 0..cnt {
+                let f = (need_forces && ph == 0).then_some(&mut forces[..]);
+                course.step(&phase.kern, &mut state, phase.time(j + c), f);
+                out.write(sys, active, c, &state, &forces);
+            }
+            out.multiply();
+            for c in 0..cnt {
+                let record = histories && (j + c) % every == 0;
+                feed(
+                    &out,
+                    &mut tr,
+                    &mut hist,
+                    &mut last_y,
+                    ph,
+                    j + c,
+                    c,
+                    &ck,
+                    c,
+                    record,
+                );
+                if record {
+                    times.push(phase.time(j + c));
+                }
+            }
+            j += cnt;
+        }
+        if ph == 0 && exit {
+            // The march carried every mode: the state when the last axle leaves.
+            exit_state = state.st.clone();
+        }
+    }
+    // Refinement on the closed form.
+    let tol_f = MAXIMUM_TIME_TOLERANCE * tf;
+    let tol_w = MAXIMUM_TIME_TOLERANCE * window.max(tf);
+    let tol_all = MAXIMUM_TIME_TOLERANCE * (tf + window);
+    let mut ev = Evaluator {
+        course: &course,
+        phases: &phases,
+        cache: None,
+        forces: vec![[0.0; 3]; n],
+    };
+    let mut points = Vec::with_capacity(np);
+    for (p, pt) in tr.into_iter().enumerate() {
+        options.progress.check()?;
+        let pd = &prep.points[p];
+        let (td, vd) = pt.forced.finish(
+            &mut |c, _, t| ev.eval(c, t, &pd.v, Quantity::Deflection),
+            tol_f,
+        );
+        let free_max = if nw > 0 {
+            let (t, y) = pt.free.finish(
+                &mut |c, _, t| ev.eval(c, t, &pd.v, Quantity::Deflection),
+                tol_w,
+            );
+            extremum(y, t, v)
+        } else {
+            extremum(0.0, tf, v)
+        };
+        // The (max, min) trackers of one quantity, refined on the closed form.
+        let mut both = |[mx, mn]: [Tracker<Ctx>; 2], weights: &[f64], q: Quantity| {
+            let mut eval = |c: &Ctx, _: f64, t: f64| ev.eval(c, t, weights, q);
+            (mx.finish(&mut eval, tol_all), mn.finish(&mut eval, tol_all))
+        };
+        let moment = pt.moment.map(|pair| {
+            let ((t1, y1), (t2, y2)) = both(pair, &pd.m, Quantity::Moment);
+            MomentExtrema {
+                max: extremum(y1, t1, v),
+                min: extremum(y2, t2, v),
+                static_extreme: pt.static_moment,
+            }
+        });
+        let acceleration = pt.acceleration.map(|pair| {
+            let ((t1, y1), (t2, y2)) = both(pair, &pd.v, Quantity::Acceleration);
+            AccelerationExtrema {
+                max: extremum(y1, t1, v),
+                min: extremum(y2, t2, v),
+                peak: y1.abs().max(y2.abs()),
+            }
+        });
+        let ((xs, vs), (xe, ve)) = statics[p];
+        let amplification = if vs > 0.0 {
+            100.0 * (vd - vs) / vs
+        } else {
+            0.0
+        };
+        let history = if histories {
+            let [dynamic, static_modal, ms, acc] = std::mem::take(&mut hist[p]);
+            let static_exact = times
+                .iter()
+                .map(|&t| prep.static_exact_at(p, &load.axles, v * t))
+                .collect();
+            Some(PointHistory {
+                dynamic,
+                static_modal,
+                static_exact,
+                moment: options.moments.then_some(ms),
+                acceleration: options.accelerations.then_some(acc),
+            })
+        } else {
+            None
+        };
+        points.push(PointResponse {
+            point: pd.point,
+            dynamic_max: extremum(vd, td, v),
+            static_max: extremum(vs, xs / v, v),
+            static_exact_max: extremum(ve, xe / v, v),
+            amplification,
+            free_max,
+            moment,
+            acceleration,
+            history,
+        });
+    }
+    let position = times.iter().map(|t| t * v).collect();
+    Ok(Response {
+        forced_samples: if histories { out_f + 1 } else { 0 },
+        time: times,
+        position,
+        forced_duration: tf,
+        free_window: window,
+        damping_ratios: sys.zeta.clone(),
+        exit_state,
+        maximum_time_tolerance: MAXIMUM_TIME_TOLERANCE,
+        points,
+    })
+}
