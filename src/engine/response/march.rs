@@ -125,6 +125,10 @@ struct Occupancy {
     /// The axles on the span are `first..last` (axles sorted by delay keep their order).
     first: usize,
     last: usize,
+    /// Per generic mode of the span: `Q(x) = sum_a P_a p(x - d_a)`, the polynomial parts of
+    /// the axles on the span as one polynomial of the front axle's `xi` (`d_a` its distance
+    /// behind the front axle, in span lengths; constant between events).
+    poly: Vec<[f64; POLY_MAX]>,
 }
 
 /// The state of a march at one time: the modal state of every mode and the aggregates.
@@ -331,6 +335,7 @@ impl<'a> Course<'a> {
                     weight: 0.0,
                     first: 0,
                     last: 0,
+                    poly: vec![[0.0; POLY_MAX]; l.generic.len()],
                 })
                 .collect(),
             next_event: 0,
@@ -526,25 +531,23 @@ impl<'a> Course<'a> {
                     fo[g.mode][1] += f1;
                 }
             }
-            // Polynomial parts of the generic modes, axle by axle.
-            let l = sys.span_length[s];
-            let r = self.v / l;
-            for &m in &lay.generic {
-                let base = m * sys.poly_len;
-                let poly = &sys.force[m][s].poly;
-                for a in occ.first..occ.last {
-                    let xi0 = (self.v * (t - self.axles[a].0) - sys.span_start[s]) / l;
+            // Polynomial parts of the generic modes: one polynomial per mode and span.
+            if !lay.generic.is_empty() {
+                let r = self.v / sys.span_length[s];
+                let xi0 = self.front_xi(occ, s, t);
+                for (gi, &m) in lay.generic.iter().enumerate() {
+                    let base = m * sys.poly_len;
+                    let len = sys.force[m][s].poly.len();
                     let mut d = [0.0; POLY_MAX];
-                    taylor_shift(poly, xi0, &mut d);
+                    taylor_shift(&occ.poly[gi][..len], xi0, &mut d);
                     let (mut dq, mut dv, mut rk) = (0.0, 0.0, 1.0);
-                    for (j, dj) in d[..poly.len()].iter().enumerate() {
+                    for (j, dj) in d[..len].iter().enumerate() {
                         dq += dj * rk * k.poly_q[base + j];
                         dv += dj * rk * k.poly_v[base + j];
                         rk *= r;
                     }
-                    let f = self.axles[a].1;
-                    state.st[m][0] += f * dq;
-                    state.st[m][1] += f * dv;
+                    state.st[m][0] += dq;
+                    state.st[m][1] += dv;
                 }
             }
         }
@@ -566,16 +569,54 @@ impl<'a> Course<'a> {
         state.next_event = e1;
         state.t = t1;
         if let Some(fo) = forces {
-            // The generic modes' polynomial parts at `t1`.
-            for (s, occ) in state.spans.iter().enumerate() {
-                let r = self.v / sys.span_length[s];
-                for &m in &self.plan.layouts[s].generic {
-                    for a in occ.first..occ.last {
-                        let (p, p1, _) = poly3(&sys.force[m][s].poly, self.xi(a, s, t1));
-                        let f = self.axles[a].1;
-                        fo[m][0] += f * p;
-                        fo[m][1] += f * p1 * r;
-                    }
+            self.poly_forces(state, fo);
+        }
+    }
+
+    /// `xi` of the front axle of a non-empty span at `t` (not clamped).
+    #[inline]
+    fn front_xi(&self, occ: &Occupancy, s: usize, t: f64) -> f64 {
+        (self.v * (t - self.axles[occ.first].0) - self.sys.span_start[s]) / self.sys.span_length[s]
+    }
+
+    /// Adds the generic modes' polynomial parts of the modal forces (and their first two
+    /// derivatives) at the state's time.
+    fn poly_forces(&self, state: &MarchState, fo: &mut [[f64; 3]]) {
+        let sys = self.sys;
+        for (s, occ) in state.spans.iter().enumerate() {
+            let lay = &self.plan.layouts[s];
+            if lay.generic.is_empty() || occ.first == occ.last {
+                continue;
+            }
+            let r = self.v / sys.span_length[s];
+            let xi = self.front_xi(occ, s, state.t);
+            for (gi, &m) in lay.generic.iter().enumerate() {
+                let len = sys.force[m][s].poly.len();
+                let (p, p1, p2) = poly3(&occ.poly[gi][..len], xi);
+                fo[m][0] += p;
+                fo[m][1] += p1 * r;
+                fo[m][2] += p2 * r * r;
+            }
+        }
+    }
+
+    /// Sums the polynomial parts of the axles on span `s` anew (after an event).
+    fn rebuild_poly(&self, s: usize, occ: &mut Occupancy) {
+        let lay = &self.plan.layouts[s];
+        for (gi, &m) in lay.generic.iter().enumerate() {
+            let p = &self.sys.force[m][s].poly;
+            let q = &mut occ.poly[gi];
+            *q = [0.0; POLY_MAX];
+            if occ.first == occ.last {
+                continue;
+            }
+            let front = self.axles[occ.first].0;
+            for a in occ.first..occ.last {
+                let behind = self.v * (self.axles[a].0 - front) / self.sys.span_length[s];
+                let mut d = [0.0; POLY_MAX];
+                taylor_shift(p, -behind, &mut d);
+                for (qj, dj) in q.iter_mut().zip(&d[..p.len()]) {
+                    *qj += self.axles[a].1 * dj;
                 }
             }
         }
@@ -643,6 +684,9 @@ impl<'a> Course<'a> {
             let st = &mut state.st[m];
             st[0] += q;
             st[1] += v;
+        }
+        if !lay.generic.is_empty() {
+            self.rebuild_poly(s, occ);
         }
         if empty {
             // No rounding residue in an empty span.
@@ -742,12 +786,14 @@ impl<'a> Course<'a> {
             st[0] += dq;
             st[1] += dv;
         }
+        if !lay.generic.is_empty() {
+            self.rebuild_poly(s, &mut state.spans[s]);
+        }
     }
 
     /// The modal forces `F_m`, `F_m'`, `F_m''` of the plan's modes at the state's time (zero for
     /// the other modes).
     pub(super) fn forces(&self, state: &MarchState, out: &mut [[f64; 3]]) {
-        let sys = self.sys;
         for &m in &self.plan.active {
             out[m] = [0.0; 3];
         }
@@ -777,18 +823,8 @@ impl<'a> Course<'a> {
                 o[1] += f1;
                 o[2] += f2;
             }
-            let r = self.v / sys.span_length[s];
-            for &m in &lay.generic {
-                for a in occ.first..occ.last {
-                    let (p, p1, p2) = poly3(&sys.force[m][s].poly, self.xi(a, s, state.t));
-                    let f = self.axles[a].1;
-                    let o = &mut out[m];
-                    o[0] += f * p;
-                    o[1] += f * p1 * r;
-                    o[2] += f * p2 * r * r;
-                }
-            }
         }
+        self.poly_forces(state, out);
     }
 
     /// The plan's modes.
@@ -828,14 +864,26 @@ mod tests {
     /// state and modal forces at every step to 1e-10 of their peaks.
     #[test]
     fn aggregates_match_per_axle_closed_form() {
+        // 24 modes; and every mode to 58 rad/s, past the main span's basis edge near 53 rad/s
+        // (b^2 r^2 s^2 = 1), where shape terms become polynomials (generic modes).
+        check_aggregates(Some(24), None, 900, false);
+        check_aggregates(None, Some(58.0), 300, true);
+    }
+
+    fn check_aggregates(
+        max_modes: Option<usize>,
+        max_omega: Option<f64>,
+        steps: usize,
+        generic: bool,
+    ) {
         let b = innoshima(Girder::Hinged, Connection::Hinged, 10455.6);
         let th = Theory::default();
         let modes = natural_modes(
             &b,
             th,
             ModeLimit {
-                max_modes: Some(24),
-                max_omega: None,
+                max_modes,
+                max_omega,
             },
         )
         .unwrap()
@@ -843,6 +891,11 @@ mod tests {
         let zeta = vec![0.02; modes.len()];
         let sys = ModalSystem::new(&b, &modes, &zeta);
         let plan = Plan::new(&sys, (0..modes.len()).collect());
+        assert_eq!(
+            plan.layouts.iter().any(|l| !l.generic.is_empty()),
+            generic,
+            "generic modes expected: {generic}"
+        );
         let axles = [
             (0.0, 1.0),
             (2.5, 0.7),
@@ -855,7 +908,6 @@ mod tests {
         let v = 33.3;
         let course = Course::new(&sys, &plan, v, &axles);
         let tf = (sys.total + 251.9) / v;
-        let steps = 900;
         let h = tf / steps as f64;
         let k = course.kernels(h, true, None);
         let mut st = course.start();
