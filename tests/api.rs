@@ -106,6 +106,11 @@ async fn every_example_posts_back_with_200() {
     for e in list["examples"].as_array().unwrap() {
         let name = e["name"].as_str().unwrap();
         let route = e["route"].as_str().unwrap();
+        if name == "innoshima-hslm-envelope" {
+            // 610 crossings with every mode to 30 Hz: too long for a test (see
+            // innoshima_hslm_envelope_example_is_the_kn_bridge_and_validates).
+            continue;
+        }
         let body = get(&app, &format!("/examples/{name}")).await.json();
         let a = post_json(&app, route, &body).await;
         assert_eq!(a.status, StatusCode::OK, "{name}: {}", a.text());
@@ -828,4 +833,532 @@ async fn serves_on_a_random_port_and_shuts_down_gracefully() {
     assert!(text.starts_with("HTTP/1.1 200"), "{text}");
     tx.send(()).unwrap();
     server.await.unwrap().unwrap();
+}
+
+// ---------------------------------------------------------------------------------------------
+// The mode cut-off: max_frequency as a number or "en1990" (EN 1990 A2.4.4.2.1(4)P)
+// ---------------------------------------------------------------------------------------------
+
+/// A 10 m simply supported Bernoulli-Euler span in kN and m (the railway example shortened):
+/// f_j = j^2 f1, f1 = 12.9 Hz, so f3 = 116 Hz is above 30 Hz and 1.5 f1.
+fn short_span() -> Value {
+    let mut b = example("railway-span-hslm-envelope");
+    b["bridge"]["spans"][0]["length"] = json!(10.0);
+    json!({"bridge": b["bridge"], "theory": b["theory"]})
+}
+
+fn with(base: &Value, extra: Value) -> Value {
+    let mut out = base.clone();
+    for (k, v) in extra.as_object().unwrap() {
+        out[k] = v.clone();
+    }
+    out
+}
+
+#[tokio::test]
+async fn max_frequency_en1990_on_every_route() {
+    let app = app();
+    let span = short_span();
+    // /modes: the cut-off follows f3 on a short stiff span, and f3 is its own third mode.
+    let m = post_json(
+        &app,
+        "/modes",
+        &with(&span, json!({"max_frequency": "en1990"})),
+    )
+    .await;
+    assert_eq!(m.status, StatusCode::OK, "{}", m.text());
+    let m = m.json();
+    let freqs: Vec<f64> = m["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x["frequency"].as_f64().unwrap())
+        .collect();
+    let c = &m["mode_cutoff"];
+    assert_eq!(c["rule"], "en1990", "{c}");
+    assert_eq!(freqs.len(), 3, "{freqs:?}");
+    assert_eq!(c["modes"], 3);
+    assert!((c["f1"].as_f64().unwrap() - freqs[0]).abs() <= 1e-9 * freqs[0]);
+    assert!((c["f3"].as_f64().unwrap() - freqs[2]).abs() <= 1e-9 * freqs[2]);
+    assert!(freqs[2] > 30.0 && freqs[2] > 1.5 * freqs[0]);
+    assert_eq!(c["frequency"], c["f3"]);
+    // /response and /sweep (a speed sweep and an envelope) report the same cut-off.
+    let points = json!([{"span": 1, "x": 5.0}]);
+    let r = post_json(
+        &app,
+        "/response",
+        &with(
+            &span,
+            json!({"max_frequency": "en1990", "points": points, "load": {"force": 1.0, "speed": 30.0}, "histories": false}),
+        ),
+    )
+    .await;
+    assert_eq!(r.status, StatusCode::OK, "{}", r.text());
+    assert_eq!(r.json()["mode_cutoff"], *c);
+    assert_eq!(r.json()["modes_used"], 3);
+    let speeds = json!({"from": 20.0, "to": 40.0, "step": 10.0});
+    let s = post_json(
+        &app,
+        "/sweep",
+        &with(
+            &span,
+            json!({"max_frequency": "en1990", "points": points, "load": {"force": 1.0}, "speeds": speeds}),
+        ),
+    )
+    .await;
+    assert_eq!(s.status, StatusCode::OK, "{}", s.text());
+    assert_eq!(s.json()["mode_cutoff"], *c);
+    let e = post_json(
+        &app,
+        "/sweep",
+        &with(
+            &span,
+            json!({"max_frequency": "en1990", "points": points,
+                   "speeds": {"from": 90.0, "to": 100.0, "step": 10.0},
+                   "envelope": {"trains": ["HSLM-A1"]}}),
+        ),
+    )
+    .await;
+    assert_eq!(e.status, StatusCode::OK, "{}", e.text());
+    assert_eq!(e.json()["mode_cutoff"], *c);
+    // A number is a frequency as before; the count, given or the default 12, is the rule
+    // when it is reached first.
+    let n = post_json(&app, "/modes", &with(&span, json!({"max_frequency": 60.0}))).await;
+    assert_eq!(
+        n.json()["mode_cutoff"],
+        json!({"rule": "max_frequency", "frequency": 60.0, "modes": 2})
+    );
+    let k = post_json(
+        &app,
+        "/modes",
+        &with(&span, json!({"max_frequency": "en1990", "max_modes": 2})),
+    )
+    .await
+    .json();
+    assert_eq!(k["mode_cutoff"]["rule"], "max_modes");
+    assert_eq!(k["mode_cutoff"]["modes"], 2);
+    assert_eq!(k["mode_cutoff"]["frequency"], k["modes"][1]["frequency"]);
+    let d = post_json(&app, "/response", &example("innoshima-response"))
+        .await
+        .json();
+    assert_eq!(d["mode_cutoff"]["rule"], "max_modes");
+    assert_eq!(d["mode_cutoff"]["modes"], 12);
+    // The section study has no modes to cut.
+    let st = post_json(&app, "/sweep", &example("innoshima-section-study"))
+        .await
+        .json();
+    assert!(st.get("mode_cutoff").is_none());
+}
+
+#[tokio::test]
+async fn max_frequency_en1990_of_the_innoshima_bridge_is_30_hz() {
+    let app = app();
+    let mut body = example("innoshima-hinged-hinged-n");
+    body.as_object_mut().unwrap().remove("max_modes");
+    body["max_frequency"] = json!("en1990");
+    body["points_per_span"] = json!(0);
+    let a = post_json(&app, "/modes", &body).await;
+    assert_eq!(a.status, StatusCode::OK, "{}", a.text());
+    let m = a.json();
+    let c = &m["mode_cutoff"];
+    assert_eq!(c["rule"], "en1990");
+    assert_eq!(c["frequency"], 30.0);
+    // T1 = 6.8640 s (Table 3).
+    assert!(
+        (c["f1"].as_f64().unwrap() - 1.0 / 6.864).abs() < 1e-3,
+        "{c}"
+    );
+    let modes = m["modes"].as_array().unwrap();
+    assert_eq!(c["modes"].as_u64().unwrap() as usize, modes.len());
+    assert!(modes.len() > 200, "{} modes below 30 Hz", modes.len());
+    assert!(
+        modes
+            .iter()
+            .all(|x| x["frequency"].as_f64().unwrap() <= 30.0)
+    );
+    // The double root at 1.4514 s lies above f3; f3 is the third entry, group members counted.
+    let f3 = modes[2]["frequency"].as_f64().unwrap();
+    assert!((c["f3"].as_f64().unwrap() - f3).abs() <= 1e-9 * f3, "{c}");
+}
+
+#[tokio::test]
+async fn max_frequency_must_be_a_positive_number_or_en1990() {
+    let app = app();
+    let cases = [
+        ("/modes", example("innoshima-hinged-hinged-n")),
+        ("/response", example("innoshima-response")),
+        ("/sweep", example("innoshima-sweep-alpha")),
+    ];
+    for (route, body) in cases {
+        for (bad, says) in [
+            (json!("en1991"), "en1990"),
+            (json!(-1.0), "> 0"),
+            (json!(true), "number"),
+        ] {
+            let mut b = body.clone();
+            b["max_frequency"] = bad.clone();
+            let a = post_json(&app, route, &b).await;
+            let p = a.problem(422);
+            assert_eq!(
+                a.pointers(),
+                vec!["/max_frequency".to_string()],
+                "{route} {bad}: {p}"
+            );
+            assert!(
+                p["errors"][0]["detail"].as_str().unwrap().contains(says),
+                "{route} {bad}: {p}"
+            );
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The example innoshima-hslm-envelope
+// ---------------------------------------------------------------------------------------------
+
+/// The example's bridge is `examples::innoshima_kn` (same frequencies to rounding), its request
+/// is what the issue describes, and it validates: with a zero work limit the server computes its
+/// modes and work estimate and refuses it as over the limit, not as invalid. (The envelope
+/// itself, 610 crossings with every mode to 30 Hz, is not run here.)
+#[tokio::test]
+async fn innoshima_hslm_envelope_example_is_the_kn_bridge_and_validates() {
+    use bridge_dynamics::engine::{ModeLimit, natural_modes};
+    use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima_kn};
+    use bridge_dynamics::http::api::BridgeDto;
+    use bridge_dynamics::model::{Bridge, Connection, Girder, Theory};
+    let body = example("innoshima-hslm-envelope");
+    let dto: BridgeDto = serde_json::from_value(body["bridge"].clone()).unwrap();
+    let bridge = Bridge::new((&dto).into()).unwrap();
+    assert_eq!(body["bridge"]["force_unit"], "kN");
+    let reference = innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
+    let limit = ModeLimit {
+        max_modes: Some(40),
+        max_omega: None,
+    };
+    let ours = natural_modes(&bridge, Theory::default(), limit)
+        .unwrap()
+        .modes;
+    let theirs = natural_modes(&reference, Theory::default(), limit)
+        .unwrap()
+        .modes;
+    assert_eq!(ours.len(), theirs.len());
+    for (a, b) in ours.iter().zip(&theirs) {
+        assert!(
+            (a.omega - b.omega).abs() <= 1e-12 * b.omega,
+            "{} vs {}",
+            a.omega,
+            b.omega
+        );
+    }
+    // The tonne-force example has the same frequencies (every force and modulus x 9.81).
+    assert!(
+        (ours[0].period() - 6.864).abs() < 1e-3,
+        "{}",
+        ours[0].period()
+    );
+    // The request.
+    assert_eq!(body["max_frequency"], "en1990");
+    assert_eq!(
+        body["speeds"],
+        json!({"from": 40.0, "to": 100.0, "step": 1.0})
+    );
+    assert_eq!(body["envelope"]["trains"].as_array().unwrap().len(), 10);
+    assert_eq!(body["envelope"]["acceleration_limit"], 3.5);
+    assert_eq!(body["damping"]["en1991"]["bridge_type"], "steel_composite");
+    let xs: Vec<(u64, f64)> = body["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| (p["span"].as_u64().unwrap(), p["x"].as_f64().unwrap()))
+        .collect();
+    let mut want: Vec<(u64, f64)> = (1..8).map(|k| (2, 770.0 * k as f64 / 8.0)).collect();
+    want.extend([(1, 125.0), (3, 125.0)]);
+    assert_eq!(xs, want);
+    // It validates; its modes (EN 1990: 30 Hz) and its work are computed, then the limit.
+    let app = router(state(Config {
+        sweep_work_limit: 0,
+        ..Config::default()
+    }));
+    let a = post_json(&app, "/sweep", &body).await;
+    let p = a.problem(422);
+    assert!(
+        p["type"].as_str().unwrap().ends_with("limit-exceeded") && p.get("errors").is_none(),
+        "{p}"
+    );
+    // Its cut-off: every mode to 30 Hz of the kN bridge.
+    let mut modes = json!({"bridge": body["bridge"], "theory": body["theory"],
+                           "max_frequency": "en1990", "points_per_span": 0});
+    let m = post_json(&app, "/modes", &modes).await.json();
+    assert_eq!(m["mode_cutoff"]["frequency"], 30.0);
+    let n = m["mode_cutoff"]["modes"].as_u64().unwrap();
+    assert!((250..=290).contains(&n), "{n} modes to 30 Hz");
+    modes["max_frequency"] = json!(30.0);
+    let same = post_json(&app, "/modes", &modes).await.json();
+    assert_eq!(same["mode_cutoff"]["modes"], n);
+}
+
+// ---------------------------------------------------------------------------------------------
+// NDJSON progress streams and cancellation
+// ---------------------------------------------------------------------------------------------
+
+/// Reads a whole NDJSON response: status, content type, lines.
+async fn read_stream(resp: axum::response::Response) -> (StatusCode, String, Vec<Value>) {
+    use http_body_util::BodyExt;
+    let status = resp.status();
+    let ct = resp
+        .headers()
+        .get("content-type")
+        .and_then(|v| v.to_str().ok())
+        .unwrap_or("")
+        .to_string();
+    let body = resp.into_body().collect().await.unwrap().to_bytes();
+    (status, ct, ndjson_lines(&body))
+}
+
+/// Checks the progress lines of a stream (all but the last): counters that never go back.
+fn check_progress(lines: &[Value]) {
+    assert!(!lines.is_empty(), "no progress line");
+    let (mut done, mut elapsed) = (0, 0.0);
+    for l in lines {
+        let p = &l["progress"];
+        assert_eq!(p["unit"], "crossings", "{l}");
+        let (d, t) = (p["done"].as_u64().unwrap(), p["total"].as_u64().unwrap());
+        let e = p["elapsed_s"].as_f64().unwrap();
+        assert!(d <= t && d >= done && e >= elapsed, "{l}");
+        if let Some(eta) = p.get("eta_s") {
+            assert!(eta.as_f64().unwrap() >= 0.0 && d > 0, "{l}");
+        }
+        (done, elapsed) = (d, e);
+    }
+}
+
+#[tokio::test]
+async fn ndjson_streams_progress_then_exactly_the_json_body() {
+    let app = app();
+    let mut body = example("innoshima-sweep-alpha");
+    body["max_modes"] = json!(40);
+    let plain = post_json(&app, "/sweep", &body).await;
+    assert_eq!(plain.status, StatusCode::OK, "{}", plain.text());
+    let (status, ct, lines) = read_stream(post_stream(&app, "/sweep", &body).await).await;
+    assert_eq!(status, StatusCode::OK);
+    assert_eq!(ct, "application/x-ndjson");
+    let (last, progress) = lines.split_last().unwrap();
+    check_progress(progress);
+    // The final counts: every crossing of the sweep (alpha = 0 is the static case).
+    let p = &progress.last().unwrap()["progress"];
+    assert_eq!(
+        (p["done"].as_u64(), p["total"].as_u64()),
+        (Some(160), Some(160))
+    );
+    // A timer: more than one line when the job takes longer than a second.
+    if p["elapsed_s"].as_f64().unwrap() > 1.0 {
+        assert!(progress.len() >= 2, "{lines:?}");
+    }
+    assert_eq!(last.as_object().unwrap().len(), 1, "{last}");
+    assert_eq!(last["result"], plain.json());
+    // The same on /response, and on an envelope.
+    let body = example("innoshima-response");
+    let plain = post_json(&app, "/response", &body).await.json();
+    let (status, _, lines) = read_stream(post_stream(&app, "/response", &body).await).await;
+    assert_eq!(status, StatusCode::OK);
+    let (last, progress) = lines.split_last().unwrap();
+    check_progress(progress);
+    assert_eq!(last["result"], plain);
+    let body = example("railway-span-hslm-envelope");
+    let plain = post_json(&app, "/sweep", &body).await.json();
+    let (_, _, lines) = read_stream(post_stream(&app, "/sweep", &body).await).await;
+    let (last, progress) = lines.split_last().unwrap();
+    check_progress(progress);
+    let p = &progress.last().unwrap()["progress"];
+    // 10 trains x 31 speeds and the refinements.
+    assert!(
+        p["done"].as_u64().unwrap() > 310 && p["done"] == p["total"],
+        "{p}"
+    );
+    assert_eq!(last["result"], plain);
+    // The section study counts no crossings: progress at 0 of 0, then its result.
+    let body = example("innoshima-section-study");
+    let plain = post_json(&app, "/sweep", &body).await.json();
+    let (_, _, lines) = read_stream(post_stream(&app, "/sweep", &body).await).await;
+    let (last, progress) = lines.split_last().unwrap();
+    check_progress(progress);
+    assert_eq!(last["result"], plain);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn ndjson_errors_before_the_stream_keep_their_status() {
+    let app = app();
+    let body = example("innoshima-sweep-alpha");
+    // Validation.
+    let mut bad = body.clone();
+    bad["max_frequency"] = json!("en1991");
+    let a = send_answer(post_stream(&app, "/sweep", &bad).await).await;
+    a.problem(422);
+    assert_eq!(a.pointers(), vec!["/max_frequency".to_string()]);
+    // A limit found by the job (the sweep's work): still an ordinary 422.
+    let mut heavy = body.clone();
+    heavy["max_modes"] = json!(60);
+    let p = send_answer(post_stream(&app, "/sweep", &heavy).await)
+        .await
+        .problem(422);
+    assert!(p["detail"].as_str().unwrap().contains("work"), "{p}");
+    // No stream on /modes: 406; not JSON: 415.
+    let a = post_accept(
+        &app,
+        "/modes",
+        "application/x-ndjson",
+        &example("innoshima-hinged-hinged-n"),
+    )
+    .await;
+    a.problem(406);
+    let a = send(
+        &app,
+        Request::post("/response")
+            .header("content-type", "text/plain")
+            .header("accept", "application/x-ndjson")
+            .body(Body::from("{}"))
+            .unwrap(),
+    )
+    .await;
+    a.problem(415);
+    // A full pool: 503 with Retry-After.
+    let st = state(Config {
+        workers: 1,
+        queue: 0,
+        ..Config::default()
+    });
+    let app = router(st.clone());
+    let (tx, rx) = std::sync::mpsc::channel::<()>();
+    let st2 = st.clone();
+    let blocker = tokio::spawn(async move {
+        st2.jobs
+            .run("/test", move || {
+                let _ = rx.recv_timeout(Duration::from_secs(20));
+                Ok(())
+            })
+            .await
+    });
+    wait_for(|| st.jobs.running() == 1).await;
+    let a = send_answer(post_stream(&app, "/sweep", &body).await).await;
+    a.problem(503);
+    assert!(a.headers.get("retry-after").is_some());
+    tx.send(()).unwrap();
+    blocker.await.unwrap().unwrap();
+}
+
+async fn send_answer(resp: axum::response::Response) -> Answer {
+    use http_body_util::BodyExt;
+    let status = resp.status();
+    let headers = resp.headers().clone();
+    let body = resp
+        .into_body()
+        .collect()
+        .await
+        .unwrap()
+        .to_bytes()
+        .to_vec();
+    Answer {
+        status,
+        headers,
+        body,
+    }
+}
+
+/// Waits (at most 60 s, generously) until `cond` holds.
+async fn wait_for(cond: impl Fn() -> bool) {
+    for _ in 0..6000 {
+        if cond() {
+            return;
+        }
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+    panic!("condition not reached within 60 s");
+}
+
+/// A sweep of many seconds (200 modes, 701 alphas), allowed by a server without work limits.
+fn long_sweep() -> (Config, Value) {
+    let config = Config {
+        workers: 1,
+        queue: 1,
+        sweep_work_limit: u64::MAX,
+        cost_limit: u64::MAX,
+        ..Config::default()
+    };
+    let mut body = example("innoshima-sweep-alpha");
+    body["max_modes"] = json!(200);
+    body["alpha"] = json!({"from": 0.05, "to": 0.4, "step": 0.0005});
+    (config, body)
+}
+
+const CLIENT_GONE: &str = "bridge_jobs_cancelled_total{reason=\"client_gone\"}";
+const DEADLINE: &str = "bridge_jobs_cancelled_total{reason=\"deadline\"}";
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_client_leaving_mid_stream_cancels_its_job_and_frees_the_worker() {
+    use http_body_util::BodyExt;
+    let (config, body) = long_sweep();
+    let st = state(config);
+    let app = router(st.clone());
+    assert_eq!(metric(&app, CLIENT_GONE).await, 0.0);
+    let resp = post_stream(&app, "/sweep", &body).await;
+    assert_eq!(resp.status(), StatusCode::OK);
+    let mut stream = resp.into_body();
+    let first = stream.frame().await.unwrap().unwrap().into_data().unwrap();
+    let line: Value = serde_json::from_slice(&first).unwrap();
+    assert!(line.get("progress").is_some(), "{line}");
+    assert_eq!(st.jobs.running(), 1);
+    // The client goes away: the job is cancelled and gives its worker back.
+    drop(stream);
+    wait_for(|| st.jobs.running() == 0).await;
+    assert_eq!(metric(&app, CLIENT_GONE).await, 1.0);
+    let ok = post_json(&app, "/modes", &example("innoshima-hinged-hinged-n")).await;
+    assert_eq!(ok.status, StatusCode::OK, "{}", ok.text());
+    assert_eq!(metric(&app, DEADLINE).await, 0.0);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_dropped_plain_request_cancels_its_job_too() {
+    let (config, body) = long_sweep();
+    let st = state(config);
+    let app = router(st.clone());
+    let app2 = app.clone();
+    let client = tokio::spawn(async move { post_json(&app2, "/sweep", &body).await });
+    wait_for(|| st.jobs.running() == 1).await;
+    client.abort();
+    let _ = client.await;
+    wait_for(|| st.jobs.running() == 0).await;
+    assert_eq!(metric(&app, CLIENT_GONE).await, 1.0);
+    let ok = post_json(&app, "/modes", &example("innoshima-hinged-hinged-n")).await;
+    assert_eq!(ok.status, StatusCode::OK, "{}", ok.text());
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_deadline_cancels_the_job_plain_or_streaming() {
+    let (config, body) = long_sweep();
+    let st = state(Config {
+        deadline: Duration::from_millis(1500),
+        ..config
+    });
+    let app = router(st.clone());
+    // Plain: 504, and the job stops instead of holding its worker.
+    post_json(&app, "/sweep", &body).await.problem(504);
+    wait_for(|| st.jobs.running() == 0).await;
+    assert_eq!(metric(&app, DEADLINE).await, 1.0);
+    // Streaming: progress lines, then the 504 problem as the last line.
+    let (status, _, lines) = read_stream(post_stream(&app, "/sweep", &body).await).await;
+    assert_eq!(status, StatusCode::OK);
+    let (last, progress) = lines.split_last().unwrap();
+    check_progress(progress);
+    assert_eq!(last["error"]["status"], 504, "{last}");
+    assert!(
+        last["error"]["type"]
+            .as_str()
+            .unwrap()
+            .ends_with("deadline-exceeded")
+    );
+    wait_for(|| st.jobs.running() == 0).await;
+    assert_eq!(metric(&app, DEADLINE).await, 2.0);
+    assert_eq!(metric(&app, CLIENT_GONE).await, 0.0);
+    let ok = post_json(&app, "/modes", &example("innoshima-hinged-hinged-n")).await;
+    assert_eq!(ok.status, StatusCode::OK, "{}", ok.text());
 }

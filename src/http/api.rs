@@ -324,11 +324,11 @@ pub struct ModesRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(minimum = 1, example = 24)]
     pub max_modes: Option<usize>,
-    /// Only modes with frequency up to this [Hz], > 0. The implied mode count must stay within
-    /// the server's mode limit.
+    /// Only modes with frequency up to this: a number [Hz], > 0, or `"en1990"` (every mode up
+    /// to max(30 Hz, 1.5 f1, f3), EN 1990 A2.4.4.2.1(4)P). The implied mode count must stay
+    /// within the server's mode limit.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(exclusive_minimum = 0.0, example = 1.0)]
-    pub max_frequency: Option<f64>,
+    pub max_frequency: Option<super::cutoff::MaxFrequencyDto>,
     /// Scaling of the returned shapes; default `mass`.
     #[serde(default)]
     pub normalization: Normalization,
@@ -456,6 +456,8 @@ pub struct ModesResponse {
     pub normalization: NormalizationDto,
     /// Where the shapes are sampled.
     pub samples: Samples,
+    /// The mode cut-off used: its rule, frequency [Hz] and mode count.
+    pub mode_cutoff: super::cutoff::ModeCutoffDto,
     /// The modes.
     pub modes: Vec<ModeDto>,
     /// Per family, the independent count at the top of the searched range.

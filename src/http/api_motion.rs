@@ -112,10 +112,10 @@ pub struct ResponseRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(minimum = 1, example = 12)]
     pub max_modes: Option<usize>,
-    /// Only modes up to this frequency [Hz], > 0.
+    /// Only modes up to this frequency: a number [Hz], > 0, or `"en1990"` (every mode up to
+    /// max(30 Hz, 1.5 f1, f3), EN 1990 A2.4.4.2.1(4)P).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(exclusive_minimum = 0.0)]
-    pub max_frequency: Option<f64>,
+    pub max_frequency: Option<super::cutoff::MaxFrequencyDto>,
     /// The moving load (with its speed).
     pub load: LoadDto,
     /// Measuring points, at least one.
@@ -270,6 +270,8 @@ pub struct PointResponseDto {
 pub struct ResponseResponse {
     /// Modes used in the superposition.
     pub modes_used: usize,
+    /// The mode cut-off used: its rule, frequency [Hz] and mode count.
+    pub mode_cutoff: super::cutoff::ModeCutoffDto,
     /// Lowest circular frequency of the modes used [rad/s].
     pub omega_1: f64,
     /// The speed [length/s].
@@ -445,10 +447,10 @@ pub struct SweepRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(minimum = 1, example = 12)]
     pub max_modes: Option<usize>,
-    /// Only modes up to this frequency [Hz], > 0.
+    /// Only modes up to this frequency: a number [Hz], > 0, or `"en1990"` (every mode up to
+    /// max(30 Hz, 1.5 f1, f3), EN 1990 A2.4.4.2.1(4)P).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(exclusive_minimum = 0.0)]
-    pub max_frequency: Option<f64>,
+    pub max_frequency: Option<super::cutoff::MaxFrequencyDto>,
     /// The moving load, without `speed`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub load: Option<LoadDto>,
@@ -534,6 +536,10 @@ pub struct SweepResponse {
     /// Modes used (speed sweeps).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub modes_used: Option<usize>,
+    /// The mode cut-off used: its rule, frequency [Hz] and mode count (speed sweeps and
+    /// envelopes; the section study has none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mode_cutoff: Option<super::cutoff::ModeCutoffDto>,
     /// Lowest circular frequency of the modes used [rad/s] (speed sweeps).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub omega_1: Option<f64>,

@@ -1,12 +1,17 @@
 //! Built-in example requests: the Innoshima bridge of the paper in Table 3's six variants, each a
-//! ready `POST /modes` body. The base is `examples/innoshima.json` (a copy of the shared
-//! reference: hinged-span girder, hinged connection, N != 0).
+//! ready `POST /modes` body, and moving-load requests. The base is `examples/innoshima.json` (a
+//! copy of the shared reference: hinged-span girder, hinged connection, N != 0);
+//! `examples/innoshima-hslm-envelope.json` is the same bridge in kN (`innoshima-hslm-envelope`).
 
 use serde_json::{Value, json};
 use std::sync::OnceLock;
 
 /// The reference file, as committed.
 pub const INNOSHIMA_JSON: &str = include_str!("examples/innoshima.json");
+
+/// The HSLM envelope of the paper's bridge in kN (`innoshima-hslm-envelope`), as committed.
+pub const INNOSHIMA_HSLM_ENVELOPE_JSON: &str =
+    include_str!("examples/innoshima-hslm-envelope.json");
 
 /// One example.
 #[derive(Debug, Clone)]
@@ -159,6 +164,20 @@ pub fn all() -> &'static [Example] {
                     "damping": {"ratio": 0.02},
                     "envelope": {"acceleration_limit": 3.5}
                 }),
+            },
+            Example {
+                name: "innoshima-hslm-envelope",
+                description: "The paper's bridge (hinged-span girder, hinged cable, N != 0) in kN, m, s: all ten HSLM-A \
+                              trains from 40 to 100 m/s in 1 m/s steps (EN 1991-2 6.4.6), every mode up to \
+                              max(30 Hz, 1.5 f1, f3) (EN 1990), 0.5 % damping (EN 1991-2 Table 6.6, steel, L >= 20 m), \
+                              deflection and acceleration at 1/8..7/8 of the main span and mid side spans against the \
+                              3.5 m/s^2 ballasted-track limit: 610 crossings",
+                route: "/sweep",
+                body: {
+                    let v: Value = serde_json::from_str(INNOSHIMA_HSLM_ENVELOPE_JSON)
+                        .expect("the committed example is JSON");
+                    v["request"].clone()
+                },
             },
             Example {
                 name: "innoshima-section-study",

@@ -2,10 +2,12 @@
 
 use super::AppState;
 use super::api::*;
+use super::jobs::Ticket;
 use super::problem::Problem;
 use super::render::csv::Csv;
 use super::render::svg;
 use super::validate;
+use crate::engine::progress::ProgressHandle;
 use crate::engine::{self, ModeLimit, ModesError};
 use crate::model::{Bridge, Theory};
 use axum::body::Bytes;
@@ -30,6 +32,8 @@ pub enum Format {
     Svg,
     /// `text/csv`.
     Csv,
+    /// `application/x-ndjson`: progress lines, then the JSON result (`Accept` only).
+    Ndjson,
 }
 
 impl Format {
@@ -38,6 +42,7 @@ impl Format {
             Format::Json => "application/json",
             Format::Svg => "image/svg+xml",
             Format::Csv => "text/csv; charset=utf-8",
+            Format::Ndjson => super::stream::NDJSON,
         }
     }
     fn name(self) -> &'static str {
@@ -45,6 +50,7 @@ impl Format {
             Format::Json => "json",
             Format::Svg => "svg",
             Format::Csv => "csv",
+            Format::Ndjson => "ndjson",
         }
     }
 }
@@ -55,13 +61,9 @@ pub fn negotiate(
     headers: &HeaderMap,
     allowed: &[Format],
 ) -> Result<Format, Problem> {
-    let names = || {
-        allowed
-            .iter()
-            .map(|f| f.name())
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
+    // The stream is asked for with `Accept` only, never with `?format=`.
+    let queryable = || allowed.iter().filter(|f| **f != Format::Ndjson);
+    let names = || queryable().map(|f| f.name()).collect::<Vec<_>>().join(", ");
     if let Some(q) = query {
         let mut chosen = None;
         for pair in q.split('&').filter(|p| !p.is_empty()) {
@@ -77,8 +79,7 @@ pub fn negotiate(
                     ),
                 ));
             }
-            let f = allowed
-                .iter()
+            let f = queryable()
                 .find(|f| f.name() == v)
                 .copied()
                 .ok_or_else(|| {
@@ -126,6 +127,7 @@ pub fn negotiate(
             }
             "image/svg+xml" | "image/*" => Some(Format::Svg),
             "text/csv" | "text/*" => Some(Format::Csv),
+            super::stream::NDJSON => Some(Format::Ndjson),
             _ => None,
         };
         if let Some(f) = f
@@ -249,15 +251,19 @@ pub struct Endpoint<R> {
 /// the limits; problems are appended.
 pub type Checks<R> = fn(&R, Option<&Bridge>, &Value, &super::Config, &mut Vec<FieldProblem>);
 
-/// The route's computation on the pool: the request, its validated bridge, the limits and the
-/// representation; the body's bytes.
-pub type Job<R> = fn(&R, &Bridge, &super::Config, Format) -> Result<Vec<u8>, Problem>;
+/// The route's computation on the pool: the request, its validated bridge, the limits, the
+/// representation (never `Ndjson`: a stream runs the job for `Json`) and the job's progress
+/// handle (for the engine's options: counts crossings, carries cancellation); the body's bytes.
+pub type Job<R> =
+    fn(&R, &Bridge, &super::Config, Format, &ProgressHandle) -> Result<Vec<u8>, Problem>;
 
 /// The one pipeline of every compute route: negotiate the representation, parse the body and
 /// check it against the schema, validate the bridge (every model rule), the route's own checks,
 /// and only then the job on the bounded pool. Every problem of a request is listed at once.
+/// With `Accept: application/x-ndjson` the job's result comes as a stream (see
+/// [`super::stream`]). Dropping this future (the client went away) cancels the job.
 pub async fn compute<R: DeserializeOwned + Send + 'static>(
-    st: &AppState,
+    st: &Arc<AppState>,
     ep: Endpoint<R>,
     query: Option<&str>,
     headers: &HeaderMap,
@@ -284,11 +290,26 @@ pub async fn compute<R: DeserializeOwned + Send + 'static>(
     let (Some(req), Some(bridge)) = (typed, bridge) else {
         return Err(Problem::internal("validation passed without a request"));
     };
-    let body = st
-        .jobs
-        .run(route, move || job(&req, &bridge, &limits, format))
-        .await?;
-    Ok(respond(format, body))
+    let ticket = Ticket::new();
+    let progress = ticket.handle();
+    let run_as = if format == Format::Ndjson {
+        Format::Json
+    } else {
+        format
+    };
+    let st = st.clone();
+    let t = ticket.clone();
+    let run = async move {
+        st.jobs
+            .run_with(route, t, move || {
+                job(&req, &bridge, &limits, run_as, &progress)
+            })
+            .await
+    };
+    if format == Format::Ndjson {
+        return super::stream::respond(ticket, run).await;
+    }
+    Ok(respond(format, run.await?))
 }
 
 /// A 200 in the negotiated representation.
@@ -647,16 +668,18 @@ fn modes_job(
     bridge: &Bridge,
     limits: &super::Config,
     format: Format,
+    _: &ProgressHandle,
 ) -> Result<Vec<u8>, Problem> {
     let theory: Theory = req.theory.into();
     let solver = engine::modes::Solver::new(bridge, theory);
     let samples = samples_of(bridge, req);
-    let max_omega = req.max_frequency.map(omega_of);
+    let frequency = super::cutoff::resolve(&solver, req.max_frequency)?;
+    let max_omega = frequency.map(|f| omega_of(f.hz));
     let expected = expected_modes(
         bridge,
         &solver,
         req.max_modes,
-        req.max_frequency,
+        frequency.map(|f| f.hz),
         limits.max_modes,
     )?;
     let values = expected.saturating_mul(samples.len());
@@ -776,6 +799,7 @@ fn modes_job(
                 }
             },
         },
+        mode_cutoff: super::cutoff::report(frequency, req.max_modes, &spectrum.modes),
         samples: Samples {
             span: samples.iter().map(|s| s.0 + 1).collect(),
             x: samples.iter().map(|s| s.1).collect(),
@@ -786,7 +810,9 @@ fn modes_job(
         warnings: bridge.warnings().to_vec(),
     };
     match format {
-        Format::Json => serde_json::to_vec(&resp).map_err(|e| Problem::internal(e.to_string())),
+        Format::Json | Format::Ndjson => {
+            serde_json::to_vec(&resp).map_err(|e| Problem::internal(e.to_string()))
+        }
         Format::Csv => Ok(modes_csv(&resp).into_bytes()),
         Format::Svg => Ok(modes_svg(bridge, &spectrum, &resp).into_bytes()),
     }

@@ -1,9 +1,30 @@
 //! Prometheus text exposition, hand-rolled: request counts by route and status, request latency
-//! histograms by route, job durations by route, shed and timed-out requests, pool gauges.
+//! histograms by route, job durations by route, shed and timed-out requests, cancelled jobs,
+//! pool gauges.
 
 use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Why a job was cancelled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CancelReason {
+    /// Its request went away (the client disconnected, streaming or not).
+    ClientGone,
+    /// It passed its deadline.
+    Deadline,
+}
+
+impl CancelReason {
+    /// The metric label value.
+    pub fn label(self) -> &'static str {
+        match self {
+            CancelReason::ClientGone => "client_gone",
+            CancelReason::Deadline => "deadline",
+        }
+    }
+}
 
 /// Histogram bucket bounds in seconds.
 const BUCKETS: [f64; 14] = [
@@ -54,6 +75,8 @@ struct Inner {
 #[derive(Debug, Default)]
 pub struct Metrics {
     inner: Mutex<Inner>,
+    cancelled_client_gone: AtomicU64,
+    cancelled_deadline: AtomicU64,
 }
 
 impl Metrics {
@@ -89,6 +112,23 @@ impl Metrics {
     /// One request past its deadline.
     pub fn deadline(&self, route: &str) {
         self.with(|m| *m.deadline.entry(route.to_string()).or_default() += 1);
+    }
+
+    /// One job cancelled before it finished (waiting or running).
+    pub fn cancelled(&self, reason: CancelReason) {
+        match reason {
+            CancelReason::ClientGone => &self.cancelled_client_gone,
+            CancelReason::Deadline => &self.cancelled_deadline,
+        }
+        .fetch_add(1, Ordering::Relaxed);
+    }
+    /// Jobs cancelled so far for `reason`.
+    pub fn cancelled_count(&self, reason: CancelReason) -> u64 {
+        match reason {
+            CancelReason::ClientGone => &self.cancelled_client_gone,
+            CancelReason::Deadline => &self.cancelled_deadline,
+        }
+        .load(Ordering::Relaxed)
     }
 
     /// The exposition text, with the pool gauges given.
@@ -152,6 +192,19 @@ impl Metrics {
         ];
         for (name, help, v) in gauges {
             let _ = writeln!(out, "# HELP {name} {help}\n# TYPE {name} gauge\n{name} {v}");
+        }
+        out.push_str(
+            "# HELP bridge_jobs_cancelled_total Engine jobs cancelled before they finished (waiting or \
+             running), by reason: the client went away, or the deadline passed.\n",
+        );
+        out.push_str("# TYPE bridge_jobs_cancelled_total counter\n");
+        for reason in [CancelReason::ClientGone, CancelReason::Deadline] {
+            let _ = writeln!(
+                out,
+                "bridge_jobs_cancelled_total{{reason=\"{}\"}} {}",
+                reason.label(),
+                self.cancelled_count(reason)
+            );
         }
         out
     }

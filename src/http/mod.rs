@@ -4,10 +4,13 @@
 //! * [`validate`]: field-level checks of a body against the generated schema (every field);
 //! * [`handlers`]: one function per route; [`jobs`]: the bounded blocking pool;
 //! * [`problem`]: RFC 9457 errors; [`metrics`]: Prometheus text; [`render`]: SVG and CSV;
-//! * [`examples`]: the built-in requests; [`openapi`]: the generated and committed spec.
+//! * [`examples`]: the built-in requests; [`openapi`]: the generated and committed spec;
+//! * [`cutoff`]: `max_frequency` (Hz or `"en1990"`) and the `mode_cutoff` of every response;
+//! * [`stream`]: `application/x-ndjson` progress streams of `/response` and `/sweep`.
 
 pub mod api;
 pub mod api_motion;
+pub mod cutoff;
 pub mod examples;
 pub mod handlers;
 pub mod jobs;
@@ -16,6 +19,7 @@ pub mod motion;
 pub mod openapi;
 pub mod problem;
 pub mod render;
+pub mod stream;
 pub mod validate;
 
 use axum::Router;
@@ -28,6 +32,7 @@ use problem::Problem;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use tower_http::compression::CompressionLayer;
+use tower_http::compression::predicate::{DefaultPredicate, NotForContentType, Predicate};
 use tower_http::trace::TraceLayer;
 
 /// Server limits and pool configuration.
@@ -124,7 +129,10 @@ pub fn router(state: Arc<AppState>) -> Router {
         .method_not_allowed_fallback(method_not_allowed)
         .layer(DefaultBodyLimit::max(body_limit))
         .layer(middleware::map_response(problemify))
-        .layer(CompressionLayer::new().gzip(true))
+        // Never the NDJSON stream: a compressor holds its lines back.
+        .layer(CompressionLayer::new().gzip(true).compress_when(
+            DefaultPredicate::new().and(NotForContentType::const_new(stream::NDJSON)),
+        ))
         .layer(tower_http::timeout::TimeoutLayer::with_status_code(
             StatusCode::REQUEST_TIMEOUT,
             request_timeout,

@@ -4,10 +4,12 @@
 use super::AppState;
 use super::api::{FieldProblem, FormatParam, PointDto, SymmetryDto};
 use super::api_motion::*;
+use super::cutoff::{self, MaxFrequencyDto, ModeCutoffDto};
 use super::handlers::{Endpoint, Format, check_points, compute, expected_modes, modes_error};
 use super::problem::Problem;
 use super::render::csv::Csv;
 use super::render::svg;
+use crate::engine::progress::ProgressHandle;
 use crate::engine::response::{
     self as resp, MeasuringPoint, MovingLoad, ResponseError, ResponseOptions,
 };
@@ -164,24 +166,26 @@ pub fn response_error(e: ResponseError) -> Problem {
     }
 }
 
-/// The modes of a moving-load request.
+/// The modes of a moving-load request and the cut-off that bounded them.
 fn modes_for(
     bridge: &Bridge,
     theory: Theory,
     max_modes: Option<usize>,
-    max_frequency: Option<f64>,
+    max_frequency: Option<MaxFrequencyDto>,
     limit: usize,
-) -> Result<Vec<engine::Mode>, Problem> {
+) -> Result<(Vec<engine::Mode>, ModeCutoffDto), Problem> {
     let solver = engine::modes::Solver::new(bridge, theory);
     let max_modes = match (max_modes, max_frequency) {
         (None, None) => Some(DEFAULT_RESPONSE_MODES),
         (m, _) => m,
     };
-    expected_modes(bridge, &solver, max_modes, max_frequency, limit)?;
+    let frequency = cutoff::resolve(&solver, max_frequency)?;
+    let hz = frequency.map(|f| f.hz);
+    expected_modes(bridge, &solver, max_modes, hz, limit)?;
     let spectrum = solver
         .solve(ModeLimit {
             max_modes,
-            max_omega: max_frequency.map(|f| 2.0 * std::f64::consts::PI * f),
+            max_omega: hz.map(|f| 2.0 * std::f64::consts::PI * f),
         })
         .map_err(modes_error)?;
     if spectrum.modes.is_empty() {
@@ -190,7 +194,8 @@ fn modes_for(
             "no mode lies below max_frequency: the superposition needs at least one",
         )]));
     }
-    Ok(spectrum.modes)
+    let used = cutoff::report(frequency, max_modes, &spectrum.modes);
+    Ok((spectrum.modes, used))
 }
 
 fn load_of(bridge: &Bridge, load: &LoadDto, speed: f64) -> Result<MovingLoad, Problem> {
@@ -255,10 +260,14 @@ fn non_finite() -> Problem {
     request_body(content = ResponseRequest, content_type = "application/json",
         description = "The bridge, the load, the points"),
     responses(
-        (status = 200, description = "The response", content(
+        (status = 200, description = "The response. With `Accept: application/x-ndjson`: a stream of \
+newline-delimited JSON, one `ResponseStreamLine` per line: `progress` lines (the first within 0.5 s, then every \
+0.25 s), then one `result` line (exactly the application/json body) or one `error` line (a problem after the \
+stream started, the deadline included). Problems found before the stream starts are ordinary problem responses.", content(
             (ResponseResponse = "application/json"),
             (String = "text/csv"),
-            (String = "image/svg+xml"))),
+            (String = "image/svg+xml"),
+            (super::stream::ResponseStreamLine = "application/x-ndjson"))),
         (status = 400, description = "Not JSON, or a bad query", body = super::api::ProblemDto, content_type = "application/problem+json"),
         (status = 406, description = "No acceptable representation", body = super::api::ProblemDto, content_type = "application/problem+json"),
         (status = 413, description = "Body over the size limit", body = super::api::ProblemDto, content_type = "application/problem+json"),
@@ -275,7 +284,7 @@ pub async fn response(
     let ep = Endpoint {
         route: "/response",
         schema: "ResponseRequest",
-        formats: &[Format::Json, Format::Csv, Format::Svg],
+        formats: &[Format::Json, Format::Csv, Format::Svg, Format::Ndjson],
         bridge: |r: &ResponseRequest| &r.bridge,
         checks: check_response,
         job: response_job,
@@ -324,9 +333,10 @@ fn response_job(
     bridge: &Bridge,
     limits: &super::Config,
     format: Format,
+    progress: &ProgressHandle,
 ) -> Result<Vec<u8>, Problem> {
     let theory: Theory = req.theory.into();
-    let modes = modes_for(
+    let (modes, mode_cutoff) = modes_for(
         bridge,
         theory,
         req.max_modes,
@@ -352,13 +362,14 @@ fn response_job(
         moments: req.moments.unwrap_or(false),
         accelerations: req.accelerations.unwrap_or(false),
         cost_limit: limits.cost_limit,
-        progress: Default::default(),
+        progress: progress.clone(),
     };
     let r = resp::moving_load_response(bridge, &theory, &modes, &load, &points, &options)
         .map_err(response_error)?;
     let omega_1 = modes.iter().map(|m| m.omega).fold(f64::INFINITY, f64::min);
     let dto = ResponseResponse {
         modes_used: modes.len(),
+        mode_cutoff,
         omega_1,
         speed: load.speed,
         forced_duration: r.forced_duration,
@@ -410,7 +421,9 @@ fn response_job(
         return Err(non_finite());
     }
     match format {
-        Format::Json => serde_json::to_vec(&json).map_err(|e| Problem::internal(e.to_string())),
+        Format::Json | Format::Ndjson => {
+            serde_json::to_vec(&json).map_err(|e| Problem::internal(e.to_string()))
+        }
         Format::Csv => Ok(response_csv(&dto).into_bytes()),
         Format::Svg => Ok(response_svg(bridge, &dto).into_bytes()),
     }
@@ -534,10 +547,15 @@ fn response_svg(bridge: &Bridge, r: &ResponseResponse) -> String {
     request_body(content = SweepRequest, content_type = "application/json",
         description = "The bridge, the load, the points and the speed grid; or the study"),
     responses(
-        (status = 200, description = "The sweep", content(
+        (status = 200, description = "The sweep. With `Accept: application/x-ndjson`: a stream of \
+newline-delimited JSON, one `SweepStreamLine` per line: `progress` lines (the first within 0.5 s, then every \
+0.25 s; crossings of every speed and train, refinements included; the section study counts none), then one \
+`result` line (exactly the application/json body) or one `error` line (a problem after the stream started, the \
+deadline included). Problems found before the stream starts are ordinary problem responses.", content(
             (SweepResponse = "application/json"),
             (String = "text/csv"),
-            (String = "image/svg+xml"))),
+            (String = "image/svg+xml"),
+            (super::stream::SweepStreamLine = "application/x-ndjson"))),
         (status = 400, description = "Not JSON, or a bad query", body = super::api::ProblemDto, content_type = "application/problem+json"),
         (status = 406, description = "No acceptable representation", body = super::api::ProblemDto, content_type = "application/problem+json"),
         (status = 413, description = "Body over the size limit", body = super::api::ProblemDto, content_type = "application/problem+json"),
@@ -554,7 +572,7 @@ pub async fn sweep(
     let ep = Endpoint {
         route: "/sweep",
         schema: "SweepRequest",
-        formats: &[Format::Json, Format::Csv, Format::Svg],
+        formats: &[Format::Json, Format::Csv, Format::Svg, Format::Ndjson],
         bridge: |r: &SweepRequest| &r.bridge,
         checks: check_sweep,
         job: sweep_job,
@@ -792,6 +810,7 @@ fn sweep_job(
     bridge: &Bridge,
     limits: &super::Config,
     format: Format,
+    progress: &ProgressHandle,
 ) -> Result<Vec<u8>, Problem> {
     let theory: Theory = req.theory.into();
     if let Some(s) = &req.study {
@@ -800,7 +819,7 @@ fn sweep_job(
     let Some(points) = &req.points else {
         return Err(Problem::internal("sweep without points"));
     };
-    let modes = modes_for(
+    let (modes, mode_cutoff) = modes_for(
         bridge,
         theory,
         req.max_modes,
@@ -809,7 +828,8 @@ fn sweep_job(
     )?;
     let grid = grid_of(req, points)?;
     if let Some(e) = &req.envelope {
-        return envelope_job(req, e, bridge, &modes, &grid, limits, format);
+        let run = (limits, format, progress);
+        return envelope_job(req, e, bridge, (&modes, mode_cutoff), &grid, run);
     }
     let Some(load) = &req.load else {
         return Err(Problem::internal("sweep without load"));
@@ -822,6 +842,7 @@ fn sweep_job(
         damping: damping_of(&req.damping),
         histories: false,
         cost_limit: limits.cost_limit,
+        progress: progress.clone(),
         ..ResponseOptions::default()
     };
     let s = sweep::sweep(bridge, &theory, &modes, &grid, &moving, &mpoints, &options)
@@ -829,6 +850,7 @@ fn sweep_job(
     let omega_1 = modes.iter().map(|m| m.omega).fold(f64::INFINITY, f64::min);
     let dto = SweepResponse {
         modes_used: Some(modes.len()),
+        mode_cutoff: Some(mode_cutoff),
         omega_1: Some(omega_1),
         alpha_span: Some(s.alpha_span + 1),
         alpha_per_speed: Some(s.alpha_per_speed),
@@ -901,10 +923,9 @@ fn envelope_job(
     req: &SweepRequest,
     env: &EnvelopeDto,
     bridge: &Bridge,
-    modes: &[engine::Mode],
+    (modes, mode_cutoff): (&[engine::Mode], ModeCutoffDto),
     grid: &sweep::SpeedGrid,
-    limits: &super::Config,
-    format: Format,
+    (limits, format, progress): (&super::Config, Format, &ProgressHandle),
 ) -> Result<Vec<u8>, Problem> {
     let theory: Theory = req.theory.into();
     let points = req.points.as_deref().unwrap_or_default();
@@ -941,6 +962,7 @@ fn envelope_job(
         histories: false,
         accelerations,
         cost_limit: limits.cost_limit,
+        progress: progress.clone(),
         ..ResponseOptions::default()
     };
     let e = trains::envelope(bridge, &theory, modes, &trains, &speeds, &mpoints, &options)
@@ -1000,6 +1022,7 @@ fn envelope_job(
     let omega_1 = modes.iter().map(|m| m.omega).fold(f64::INFINITY, f64::min);
     let dto = SweepResponse {
         modes_used: Some(modes.len()),
+        mode_cutoff: Some(mode_cutoff),
         omega_1: Some(omega_1),
         alpha_span: None,
         alpha_per_speed: None,
@@ -1086,6 +1109,7 @@ fn study_job(
     })?;
     let dto = SweepResponse {
         modes_used: None,
+        mode_cutoff: None,
         omega_1: None,
         alpha_span: None,
         alpha_per_speed: None,
@@ -1118,7 +1142,9 @@ fn finish_sweep(dto: &SweepResponse, bridge: &Bridge, format: Format) -> Result<
         return Err(non_finite());
     }
     match format {
-        Format::Json => serde_json::to_vec(&json).map_err(|e| Problem::internal(e.to_string())),
+        Format::Json | Format::Ndjson => {
+            serde_json::to_vec(&json).map_err(|e| Problem::internal(e.to_string()))
+        }
         Format::Csv => Ok(sweep_csv(dto).into_bytes()),
         Format::Svg => Ok(sweep_svg(bridge, dto).into_bytes()),
     }

@@ -136,16 +136,23 @@ fn walk(schema: &Value, v: &Value, ptr: &str, errs: &mut Vec<FieldProblem>) {
             walk(non_null[0], v, ptr, errs);
             return;
         }
+        // None fits: report the alternative of the value's own type (a string against the
+        // string alternative's enum, a number against the number's bounds), else the first.
         let mut first = None;
+        let mut same_type = None;
         for a in &non_null {
             let mut e = Vec::new();
             walk(a, v, ptr, &mut e);
             if e.is_empty() {
                 return;
             }
+            let declared = resolve(a).get("type").and_then(Value::as_str);
+            if same_type.is_none() && declared.is_some_and(|t| matches_type(t, v)) {
+                same_type = Some(e.clone());
+            }
             first.get_or_insert(e);
         }
-        errs.extend(first.unwrap_or_default());
+        errs.extend(same_type.or(first).unwrap_or_default());
         return;
     }
     if let Some(t) = schema.get("type") {

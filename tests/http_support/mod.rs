@@ -130,3 +130,37 @@ pub fn example(name: &str) -> Value {
         .body
         .clone()
 }
+
+/// Posts a JSON body with `Accept: application/x-ndjson`; the response with its body unread.
+pub async fn post_stream(app: &Router, uri: &str, body: &Value) -> axum::response::Response {
+    app.clone()
+        .oneshot(
+            Request::post(uri)
+                .header("content-type", "application/json")
+                .header("accept", "application/x-ndjson")
+                .body(Body::from(serde_json::to_vec(body).unwrap()))
+                .unwrap(),
+        )
+        .await
+        .expect("infallible")
+}
+
+/// The lines of an NDJSON body, each parsed; every line must end with a newline.
+pub fn ndjson_lines(body: &[u8]) -> Vec<Value> {
+    let text = String::from_utf8_lossy(body);
+    assert!(
+        text.ends_with('\n'),
+        "the stream must end with a newline: {text}"
+    );
+    text.lines()
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("line not JSON ({e}): {l}")))
+        .collect()
+}
+
+/// The value of a counter or gauge line `name{labels} v` (or `name v`) in `/metrics`.
+pub async fn metric(app: &Router, series: &str) -> f64 {
+    let t = get(app, "/metrics").await.text();
+    t.lines()
+        .find_map(|l| l.strip_prefix(series)?.strip_prefix(' ')?.parse().ok())
+        .unwrap_or_else(|| panic!("no series {series} in /metrics:\n{t}"))
+}
