@@ -115,6 +115,8 @@ const WORDS: &[&str] = &[
     "MN",
     "HSLM-A1",
     "HSLM-A10",
+    "en1990",
+    "en1991",
     "steel_composite",
     "prestressed_concrete",
     "",
