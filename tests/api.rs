@@ -1358,6 +1358,13 @@ async fn the_deadline_cancels_the_job_plain_or_streaming() {
     );
     wait_for(|| st.jobs.running() == 0).await;
     assert_eq!(metric(&app, DEADLINE).await, 2.0);
+    // A client that does not read its stream: the deadline still cancels the job.
+    let unread = post_stream(&app, "/sweep", &body).await;
+    assert_eq!(unread.status(), StatusCode::OK);
+    wait_for(|| st.jobs.running() == 1).await;
+    wait_for(|| st.jobs.running() == 0).await;
+    assert_eq!(metric(&app, DEADLINE).await, 3.0);
+    drop(unread);
     assert_eq!(metric(&app, CLIENT_GONE).await, 0.0);
     let ok = post_json(&app, "/modes", &example("innoshima-hinged-hinged-n")).await;
     assert_eq!(ok.status, StatusCode::OK, "{}", ok.text());

@@ -11,7 +11,9 @@
 //! whichever comes first. A job that fails before (validation, limits, 406/415, a full pool's
 //! 503, and every check a job makes in its first [`START_AFTER`]) gets its ordinary problem
 //! response with its status; a failure after the start, the deadline included, is an `error`
-//! line. Dropping the stream (the client went away) drops the job's future, which cancels it.
+//! line. The job's future runs as a task of its own, so that its deadline fires even while the
+//! client reads slowly; dropping the stream (the client went away) aborts that task, which
+//! drops the job's future, which cancels the job.
 
 use super::api::ProblemDto;
 use super::api_motion::{ResponseResponse, SweepResponse};
@@ -25,6 +27,7 @@ use std::convert::Infallible;
 use std::future::Future;
 use std::pin::Pin;
 use std::sync::Arc;
+use std::task::{Context, Poll};
 use std::time::Duration;
 use utoipa::ToSchema;
 
@@ -116,7 +119,26 @@ pub enum SweepStreamLine {
     Error(ErrorLine),
 }
 
-type JobFuture = Pin<Box<dyn Future<Output = Result<Vec<u8>, Problem>> + Send>>;
+/// The job's future spawned as a task, aborted when dropped.
+struct Spawned(tokio::task::JoinHandle<Result<Vec<u8>, Problem>>);
+
+impl Drop for Spawned {
+    fn drop(&mut self) {
+        self.0.abort();
+    }
+}
+
+impl Future for Spawned {
+    type Output = Result<Vec<u8>, Problem>;
+    fn poll(mut self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<Self::Output> {
+        Pin::new(&mut self.0).poll(cx).map(|r| {
+            r.unwrap_or_else(|e| {
+                tracing::error!(error = %e, "stream job was lost");
+                Err(Problem::internal("the computation failed unexpectedly"))
+            })
+        })
+    }
+}
 
 /// Runs `job` (the pool's future of a JSON body) and answers with its stream, or with its
 /// problem if it fails before the stream starts.
@@ -124,7 +146,7 @@ pub async fn respond<F>(ticket: Arc<Ticket>, job: F) -> Result<Response, Problem
 where
     F: Future<Output = Result<Vec<u8>, Problem>> + Send + 'static,
 {
-    let mut job: JobFuture = Box::pin(job);
+    let mut job = Spawned(tokio::spawn(job));
     let outcome = match tokio::time::timeout(START_AFTER, &mut job).await {
         Ok(Err(p)) => return Err(p),
         Ok(Ok(body)) => Some(Ok(body)),
@@ -151,7 +173,7 @@ where
 struct Lines {
     ticket: Arc<Ticket>,
     /// The job, while it runs (dropped with the stream: that cancels it).
-    job: Option<JobFuture>,
+    job: Option<Spawned>,
     /// The job's outcome, once known and not yet written.
     outcome: Option<Result<Vec<u8>, Problem>>,
     /// The progress timer, from the first line on.
