@@ -198,6 +198,27 @@ fn corpus() -> Vec<(&'static str, &'static str, Value, u16, Option<&'static str>
             Some("/max_frequency"),
         ),
         (
+            "unknown max_frequency rule",
+            "/modes",
+            set(m(), "/max_frequency", json!("en1991")),
+            422,
+            Some("/max_frequency"),
+        ),
+        (
+            "max_frequency rule in capitals",
+            "/response",
+            set(r(), "/max_frequency", json!("EN1990")),
+            422,
+            Some("/max_frequency"),
+        ),
+        (
+            "max_frequency as an object",
+            "/sweep",
+            set(s(), "/max_frequency", json!({"rule": "en1990"})),
+            422,
+            Some("/max_frequency"),
+        ),
+        (
             "point in span 0",
             "/modes",
             set(m(), "/points", json!([{"span": 0, "x": 1.0}])),
