@@ -51,12 +51,14 @@ fn main() {
     let env = envelope(&b, &th, &modes, &trains, &speeds, &pts, &opts).unwrap();
     let total = t0.elapsed().as_secs_f64();
     println!(
-        "{} modes ({:.3} s), {} trains x {} speeds: {:.2} s in all",
+        "{} modes ({:.3} s), {} trains x {} speeds: {:.2} s in all; refined {} brackets with {} crossings",
         modes.len(),
         tm,
         trains.len(),
         speeds.len(),
-        total
+        total,
+        env.refinement.brackets,
+        env.refinement.evaluations
     );
     for p in &env.points {
         println!(

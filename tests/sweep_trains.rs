@@ -307,7 +307,9 @@ fn envelope_refines_the_critical_speed_between_grid_speeds() {
             &ep.amplification_train,
         ),
     ] {
-        assert_eq!(&crit.train, grid_train);
+        // The best of the grid's candidates: the grid's arg-max or another train's peak that
+        // rises higher between two grid speeds.
+        let _ = grid_train;
         assert!(
             crit.value >= grid_value,
             "{} < grid {}",

@@ -8,11 +8,13 @@
 use super::modes::Mode;
 use super::response::{
     Axle, MeasuringPoint, MovingLoad, Prepared, Response, ResponseError, ResponseOptions,
-    check_axles, maxima_at_speed, response_cost,
+    brent_min, check_axles, maxima_at_speed, response_cost,
 };
 use crate::model::{Bridge, Theory};
 use rayon::prelude::*;
+use std::collections::HashMap;
 use std::sync::OnceLock;
+use std::sync::{Arc, Mutex};
 
 /// A force unit a bridge can state (`force_unit`), for combining it with built-in data in kN.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -172,8 +174,8 @@ pub struct EnvelopePoint {
     pub critical_acceleration: Critical,
 }
 
-/// A critical speed of one train: the largest value of a criterion at a point, located between
-/// the grid speeds around the grid's arg-max (never below the grid's value).
+/// A critical speed: the largest value of a criterion at a point, located between the grid
+/// speeds around the best of the grid's candidates (never below the grid's arg-max).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Critical {
     /// The train.
@@ -182,9 +184,10 @@ pub struct Critical {
     pub speed: f64,
     /// The value there.
     pub value: f64,
-    /// The bracket `[lo, hi]` searched (the grid neighbours of the grid's arg-max).
+    /// The bracket `[lo, hi]` refined (the grid neighbours of the candidate's grid speed).
     pub bracket: (f64, f64),
-    /// Evaluations spent in the refinement.
+    /// Single-speed values this criterion read in the refinement (shared evaluations counted
+    /// for each criterion that read them).
     pub evaluations: usize,
 }
 
@@ -229,72 +232,91 @@ fn argmax(table: &Table, p: usize) -> (usize, usize, f64) {
 /// Relative speed tolerance of the refinement (of the bracket's width).
 pub const CRITICAL_SPEED_TOLERANCE: f64 = 1e-4;
 
-/// Golden-section search for the maximum of `f` on `[lo, hi]`, knowing `f(mid) = f_mid` for a
-/// grid point `mid` inside: returns the best `(x, f(x), evaluations)` seen, never worse than
-/// the grid point. The bracket first gets 4 interior samples, so a peak narrower than the grid
-/// step is caught even when the curve is not unimodal over the whole bracket.
-fn maximise<E>(
-    mut f: impl FnMut(f64) -> Result<f64, E>,
-    lo: f64,
-    hi: f64,
-    mid: f64,
-    f_mid: f64,
-    tol: f64,
-) -> Result<(f64, f64, usize), E> {
-    let mut evals = 0;
-    let mut best = (mid, f_mid);
-    // Coarse pass: the ends and two points in each half.
-    let mut grid = vec![
+/// Grid candidates refined per point and criterion: the best local maxima over the speeds of
+/// each train, the best few over all trains. A peak that falls between two grid speeds can
+/// exceed the grid's arg-max, so its neighbours in the ranking are refined too.
+pub const REFINED_CANDIDATES: usize = 3;
+
+/// Interior speeds evaluated in every refined bracket before the criteria are refined one by
+/// one (shared by all points and criteria that refine the bracket).
+const COARSE: usize = 4;
+
+/// `(t, k)` of the best local maxima over speeds of `table[t][.][p]`, at most
+/// [`REFINED_CANDIDATES`], best first; every train contributes its best local maximum first.
+fn candidates(table: &Table, p: usize) -> Vec<(usize, usize, f64)> {
+    let mut all: Vec<(usize, usize, f64)> = Vec::new();
+    for (t, row) in table.iter().enumerate() {
+        let n = row.len();
+        let mut best: Option<(usize, usize, f64)> = None;
+        for k in 0..n {
+            let v = row[k][p];
+            let left = k == 0 || v >= row[k - 1][p];
+            let right = k + 1 == n || v >= row[k + 1][p];
+            if left && right && best.is_none_or(|b| v > b.2) {
+                best = Some((t, k, v));
+            }
+        }
+        all.extend(best);
+    }
+    all.sort_by(|a, b| b.2.total_cmp(&a.2));
+    all.truncate(REFINED_CANDIDATES);
+    all
+}
+
+/// The single-speed responses of a refinement, shared by all points and criteria (a speed is
+/// computed once however many criteria ask for it).
+struct Evaluations<'a> {
+    prep: &'a Prepared,
+    trains: &'a [Train],
+    statics: &'a [Vec<super::response::StaticMaxima>],
+    options: &'a ResponseOptions,
+    done: Mutex<HashMap<(usize, u64), Arc<Response>>>,
+}
+
+impl Evaluations<'_> {
+    fn at(&self, t: usize, v: f64) -> Result<Arc<Response>, ResponseError> {
+        let key = (t, v.to_bits());
+        if let Some(r) = self.done.lock().expect("not poisoned").get(&key) {
+            return Ok(r.clone());
+        }
+        self.options.progress.plan(1);
+        let load = MovingLoad {
+            axles: self.trains[t].axles.clone(),
+            speed: v,
+        };
+        let r = Arc::new(maxima_at_speed(
+            self.prep,
+            &load,
+            self.options,
+            &self.statics[t],
+        )?);
+        self.done
+            .lock()
+            .expect("not poisoned")
+            .insert(key, r.clone());
+        Ok(r)
+    }
+
+    fn count(&self) -> usize {
+        self.done.lock().expect("not poisoned").len()
+    }
+}
+
+/// The speeds sampled in bracket `[lo, hi]` around the grid speed `mid`: the ends, the grid
+/// speed and [`COARSE`] interior speeds.
+fn bracket_speeds(lo: f64, mid: f64, hi: f64) -> Vec<f64> {
+    let mut v = vec![
         lo,
         lo + (mid - lo) / 3.0,
         lo + 2.0 * (mid - lo) / 3.0,
+        mid,
         mid + (hi - mid) / 3.0,
         mid + 2.0 * (hi - mid) / 3.0,
         hi,
     ];
-    grid.dedup();
-    let mut xs = vec![(mid, f_mid)];
-    for x in grid.into_iter().filter(|&x| x != mid) {
-        let y = f(x)?;
-        evals += 1;
-        xs.push((x, y));
-        if y > best.1 {
-            best = (x, y);
-        }
-    }
-    xs.sort_by(|a, b| a.0.total_cmp(&b.0));
-    // Golden section in the neighbours of the best sample.
-    let i = xs.iter().position(|p| p.0 == best.0).unwrap_or(0);
-    let (mut a, mut b) = (xs[i.saturating_sub(1)].0, xs[(i + 1).min(xs.len() - 1)].0);
-    const R: f64 = 0.618_033_988_749_894_9;
-    let mut c = b - R * (b - a);
-    let mut d = a + R * (b - a);
-    let (mut fc, mut fd) = (f(c)?, f(d)?);
-    evals += 2;
-    while (b - a) > tol && evals < 200 {
-        if fc > best.1 {
-            best = (c, fc);
-        }
-        if fd > best.1 {
-            best = (d, fd);
-        }
-        if fc >= fd {
-            (b, d, fd) = (d, c, fc);
-            c = b - R * (b - a);
-            fc = f(c)?;
-        } else {
-            (a, c, fc) = (c, d, fd);
-            d = a + R * (b - a);
-            fd = f(d)?;
-        }
-        evals += 1;
-    }
-    for (x, y) in [(c, fc), (d, fd)] {
-        if y > best.1 {
-            best = (x, y);
-        }
-    }
-    Ok((best.0, best.1, evals))
+    debug_assert_eq!(v.len(), COARSE + 3);
+    v.dedup();
+    v
 }
 
 /// The envelope over trains and speeds.
@@ -310,6 +332,18 @@ pub struct Envelope {
     pub acceleration: Vec<Vec<Vec<f64>>>,
     /// One entry per point.
     pub points: Vec<EnvelopePoint>,
+    /// What the refinement of the critical speeds spent.
+    pub refinement: Refinement,
+}
+
+/// The refinement of an envelope's critical speeds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Refinement {
+    /// Grid candidates (train, grid speed) whose brackets were refined, over all points and
+    /// criteria ([`REFINED_CANDIDATES`] per point and criterion at most, shared).
+    pub brackets: usize,
+    /// Single-speed crossings computed for the refinement (besides the grid's).
+    pub evaluations: usize,
 }
 
 /// The envelope of the response over trains and speeds (parallel over trains x speeds): for
@@ -380,47 +414,144 @@ pub fn envelope(
             acceleration[t][k][p] = Criterion::Acceleration.of(&r, p);
         }
     }
-    // The grid's arg-max, then its refinement, of every point's three criteria, in parallel.
+    // Refinement: for every point and criterion the best few grid candidates (local maxima of
+    // any train), their brackets sampled once for all criteria, then Brent's method around
+    // each criterion's best sample.
     let criteria = [
         (Criterion::Deflection, &deflection),
         (Criterion::Amplification, &amplification),
         (Criterion::Acceleration, &acceleration),
     ];
+    let evals = Evaluations {
+        prep: &prep,
+        trains,
+        statics: &statics,
+        options,
+        done: Mutex::new(HashMap::new()),
+    };
+    let grid_index: HashMap<(usize, u64), usize> = jobs
+        .iter()
+        .enumerate()
+        .map(|(i, &(t, k))| ((t, speeds[k].to_bits()), i))
+        .collect();
+    let bracket = |k: usize| {
+        (
+            speeds[k.saturating_sub(1)],
+            speeds[k],
+            speeds[(k + 1).min(speeds.len() - 1)],
+        )
+    };
     let tasks: Vec<(usize, usize)> = (0..np).flat_map(|p| (0..3).map(move |c| (p, c))).collect();
+    let active = |c: usize| c != 2 || options.accelerations;
+    let mut brackets: Vec<(usize, usize)> = tasks
+        .iter()
+        .filter(|&&(_, c)| active(c))
+        .flat_map(|&(p, c)| {
+            candidates(criteria[c].1, p)
+                .into_iter()
+                .map(|(t, k, _)| (t, k))
+        })
+        .filter(|&(_, k)| speeds.len() > 1 && bracket(k).0 < bracket(k).2)
+        .collect();
+    brackets.sort_unstable();
+    brackets.dedup();
+    let grid_index = &grid_index;
+    let coarse: Vec<(usize, f64)> = brackets
+        .iter()
+        .flat_map(|&(t, k)| {
+            let (lo, mid, hi) = bracket(k);
+            bracket_speeds(lo, mid, hi)
+                .into_iter()
+                .filter(move |v| !grid_index.contains_key(&(t, v.to_bits())))
+                .map(move |v| (t, v))
+        })
+        .collect();
+    coarse
+        .par_iter()
+        .map(|&(t, v)| evals.at(t, v).map(|_| ()))
+        .collect::<Result<Vec<()>, ResponseError>>()?;
+    // A criterion's value at (train, speed): the grid's table or a refinement evaluation.
+    let value = |c: usize, p: usize, t: usize, v: f64| -> Result<f64, ResponseError> {
+        match grid_index.get(&(t, v.to_bits())) {
+            Some(&i) => {
+                let (t, k) = jobs[i];
+                Ok(criteria[c].1[t][k][p])
+            }
+            None => Ok(criteria[c].0.of(&*evals.at(t, v)?, p)),
+        }
+    };
     let refined: Vec<Result<Critical, ResponseError>> = tasks
         .par_iter()
         .map(|&(p, c)| {
-            let (criterion, data) = criteria[c];
-            let (t, k, grid) = argmax(data, p);
-            let lo = speeds[k.saturating_sub(1)];
-            let hi = speeds[(k + 1).min(speeds.len() - 1)];
-            let skip = lo == hi || (criterion == Criterion::Acceleration && !options.accelerations);
-            if skip {
-                return Ok(Critical {
-                    train: trains[t].name.clone(),
-                    speed: speeds[k],
-                    value: grid,
-                    bracket: (lo, hi),
-                    evaluations: 0,
-                });
-            }
-            let eval = |v: f64| -> Result<f64, ResponseError> {
-                options.progress.plan(1);
-                let load = MovingLoad {
-                    axles: trains[t].axles.clone(),
-                    speed: v,
-                };
-                let r = maxima_at_speed(&prep, &load, options, &statics[t])?;
-                Ok(criterion.of(&r, p))
+            let data = criteria[c].1;
+            let (t0, k0, grid) = argmax(data, p);
+            let unrefined = Critical {
+                train: trains[t0].name.clone(),
+                speed: speeds[k0],
+                value: grid,
+                bracket: (bracket(k0).0, bracket(k0).2),
+                evaluations: 0,
             };
+            let cands = candidates(data, p);
+            if !active(c) || cands.is_empty() {
+                return Ok(unrefined);
+            }
+            // The best sample over every candidate's bracket.
+            let mut best = (t0, k0, speeds[k0], grid, 0usize);
+            for &(t, k, _) in &cands {
+                let (lo, mid, hi) = bracket(k);
+                if lo >= hi {
+                    continue;
+                }
+                for v in bracket_speeds(lo, mid, hi) {
+                    let y = value(c, p, t, v)?;
+                    if y > best.3 {
+                        best = (t, k, v, y, 0);
+                    }
+                }
+            }
+            let (t, k, vbest, ybest, _) = best;
+            let (lo, mid, hi) = bracket(k);
+            if lo >= hi {
+                return Ok(unrefined);
+            }
+            // Brent's method between the best sample's neighbours in its bracket.
+            let sp = bracket_speeds(lo, mid, hi);
+            let i = sp.iter().position(|&v| v == vbest).unwrap_or(0);
+            let (a, b) = (sp[i.saturating_sub(1)], sp[(i + 1).min(sp.len() - 1)]);
+            let mut error = None;
+            let mut spent = 0usize;
             let tol = CRITICAL_SPEED_TOLERANCE * (hi - lo);
-            let (speed, value, evaluations) = maximise(eval, lo, hi, speeds[k], grid, tol)?;
+            let (mut vr, mut yr) = (vbest, ybest);
+            if a < b {
+                let (x, fx) = brent_min(
+                    &mut |v| {
+                        spent += 1;
+                        match value(c, p, t, v) {
+                            Ok(y) => -y,
+                            Err(e) => {
+                                error.get_or_insert(e);
+                                f64::INFINITY
+                            }
+                        }
+                    },
+                    a,
+                    b,
+                    tol,
+                );
+                if let Some(e) = error {
+                    return Err(e);
+                }
+                if -fx > yr {
+                    (vr, yr) = (x, -fx);
+                }
+            }
             Ok(Critical {
                 train: trains[t].name.clone(),
-                speed,
-                value,
+                speed: vr,
+                value: yr,
                 bracket: (lo, hi),
-                evaluations,
+                evaluations: spent + cands.len() * (COARSE + 3),
             })
         })
         .collect();
@@ -430,6 +561,10 @@ pub fn envelope(
     for _ in 0..np {
         crit.push([next()?, next()?, next()?]);
     }
+    let refinement = Refinement {
+        brackets: brackets.len(),
+        evaluations: evals.count(),
+    };
     let pts = crit
         .into_iter()
         .enumerate()
@@ -464,32 +599,33 @@ pub fn envelope(
         deflection,
         acceleration,
         points: pts,
+        refinement,
     })
 }
 
 #[cfg(test)]
 mod tests {
-    use super::maximise;
+    use super::{REFINED_CANDIDATES, bracket_speeds, candidates};
 
-    /// A smooth peak off the grid point is located to the tolerance; a narrow peak inside the
-    /// bracket, away from the grid point, is found through the coarse pass; a monotone function
-    /// ends at the bracket's end; the result is never below the grid value.
+    /// Every train offers its best local maximum over the speeds (interior or at an end), the
+    /// best few over all trains are kept, best first.
     #[test]
-    fn maximise_finds_the_peak_in_the_bracket() {
-        let f = |x: f64| Ok::<f64, ()>(-(x - 0.37) * (x - 0.37));
-        let (x, y, n) = maximise(f, 0.0, 1.0, 0.5, f(0.5).unwrap(), 1e-7).unwrap();
-        assert!((x - 0.37).abs() < 1e-6, "{x}");
-        assert!(y <= 0.0 && y > -1e-12 && n < 60);
-        // Narrow peak near 0.8 (width 0.05), grid point at 0.5 where f is tiny.
-        let g = |x: f64| Ok::<f64, ()>((-((x - 0.8) / 0.05).powi(2)).exp());
-        let (x, y, _) = maximise(g, 0.0, 1.0, 0.5, g(0.5).unwrap(), 1e-7).unwrap();
-        assert!((x - 0.8).abs() < 1e-5 && (y - 1.0).abs() < 1e-9, "{x} {y}");
-        let h = |x: f64| Ok::<f64, ()>(x);
-        let (x, _, _) = maximise(h, 2.0, 3.0, 2.5, 2.5, 1e-9).unwrap();
-        assert_eq!(x, 3.0);
-        // Grid point at the bracket's end, already the best.
-        let k = |x: f64| Ok::<f64, ()>(-x);
-        let (x, y, _) = maximise(k, 2.0, 3.0, 2.0, -2.0, 1e-9).unwrap();
-        assert_eq!((x, y), (2.0, -2.0));
+    fn candidates_are_the_best_local_maxima_of_each_train() {
+        // table[t][k][p], one point.
+        let table = vec![
+            vec![vec![1.0], vec![3.0], vec![2.0], vec![2.5], vec![2.4]],
+            vec![vec![0.5], vec![0.4], vec![0.3], vec![0.2], vec![0.9]],
+            vec![vec![2.9], vec![2.0], vec![2.8], vec![1.0], vec![1.0]],
+            vec![vec![0.1], vec![0.1], vec![0.1], vec![0.1], vec![0.1]],
+        ];
+        let c = candidates(&table, 0);
+        assert_eq!(c.len(), REFINED_CANDIDATES);
+        assert_eq!((c[0].0, c[0].1), (0, 1));
+        assert_eq!((c[1].0, c[1].1), (2, 0));
+        assert_eq!((c[2].0, c[2].1), (1, 4));
+        let v = bracket_speeds(40.0, 41.0, 42.0);
+        assert_eq!(v.len(), 7);
+        assert!(v.windows(2).all(|w| w[0] < w[1]));
+        assert_eq!(bracket_speeds(40.0, 40.0, 41.0).len(), 4);
     }
 }

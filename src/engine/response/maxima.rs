@@ -200,7 +200,7 @@ fn refine<C>(
 }
 
 /// Brent's minimisation of `f` on `[a, b]` to the absolute tolerance `tol` in the abscissa.
-pub(super) fn brent_min(f: &mut dyn FnMut(f64) -> f64, a: f64, b: f64, tol: f64) -> (f64, f64) {
+pub(crate) fn brent_min(f: &mut dyn FnMut(f64) -> f64, a: f64, b: f64, tol: f64) -> (f64, f64) {
     const CGOLD: f64 = 0.381_966_011_250_105_1;
     let (mut a, mut b) = (a.min(b), a.max(b));
     let mut x = a + CGOLD * (b - a);

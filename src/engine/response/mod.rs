@@ -38,6 +38,7 @@ mod respond;
 
 pub use cost::{response_cost, search_samples};
 pub use damping::{BridgeType, Damping, en1991_damping_ratio};
+pub(crate) use maxima::brent_min;
 pub(crate) use prepared::{Prepared, StaticMaxima, check_axles};
 
 use super::modes::Mode;
