@@ -45,9 +45,26 @@ fn main() {
         histories: false,
         accelerations: true,
         damping: Damping::Ratio(0.005),
-        cost_limit: u64::MAX,
+        cost_limit: f64::INFINITY,
         ..Default::default()
     };
+    let loads: Vec<_> = trains
+        .iter()
+        .map(|t| bridge_dynamics::engine::response::MovingLoad {
+            axles: t.axles.clone(),
+            speed: speeds[0],
+        })
+        .collect();
+    let est = bridge_dynamics::engine::response::envelope_seconds(
+        &b,
+        &modes,
+        pts.len(),
+        &loads,
+        &speeds,
+        &opts,
+    )
+    .unwrap();
+    println!("estimate {est:.2} core-seconds");
     let env = envelope(&b, &th, &modes, &trains, &speeds, &pts, &opts).unwrap();
     let total = t0.elapsed().as_secs_f64();
     println!(

@@ -45,7 +45,7 @@ fn main() {
         histories: false,
         accelerations: true,
         damping: Damping::Ratio(0.005),
-        cost_limit: u64::MAX,
+        cost_limit: f64::INFINITY,
         ..Default::default()
     };
     let train = builtin_for(&b, "HSLM-A1").unwrap();

@@ -709,11 +709,11 @@ async fn engine_and_cost_limits_are_422_naming_the_limit() {
     let p = p.problem(422);
     assert!(p["limit"].as_f64().unwrap() > 0.0, "{p}");
     assert!(p["value"].as_f64().unwrap() > p["limit"].as_f64().unwrap());
-    // The sweep's total work (60 modes x 161 alphas, about 12 s on 2 cores) is refused up front.
-    let mut body = example("innoshima-sweep-alpha");
-    body["max_modes"] = json!(60);
-    let p = post_json(&app, "/sweep", &body).await.problem(422);
-    assert!(p["detail"].as_str().unwrap().contains("work"), "{p}");
+    // The estimate is in core-seconds, named in the problem.
+    assert!(
+        p["detail"].as_str().unwrap().contains("core-seconds"),
+        "{p}"
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1076,7 +1076,7 @@ async fn innoshima_hslm_envelope_example_is_the_kn_bridge_and_validates() {
     assert_eq!(xs, want);
     // It validates; its modes (EN 1990: 30 Hz) and its work are computed, then the limit.
     let app = router(state(Config {
-        sweep_work_limit: 0,
+        work_limit: Some(0.0),
         ..Config::default()
     }));
     let a = post_json(&app, "/sweep", &body).await;
@@ -1197,11 +1197,15 @@ async fn ndjson_errors_before_the_stream_keep_their_status() {
     assert_eq!(a.pointers(), vec!["/max_frequency".to_string()]);
     // A limit found by the job (the sweep's work): still an ordinary 422.
     let mut heavy = body.clone();
-    heavy["max_modes"] = json!(60);
+    heavy["max_modes"] = json!(500);
+    heavy["alpha"] = json!({"from": 0.0, "to": 0.4, "step": 0.0002});
     let p = send_answer(post_stream(&app, "/sweep", &heavy).await)
         .await
         .problem(422);
-    assert!(p["detail"].as_str().unwrap().contains("work"), "{p}");
+    assert!(
+        p["detail"].as_str().unwrap().contains("core-seconds"),
+        "{p}"
+    );
     // No stream on /modes: 406; not JSON: 415.
     let a = post_accept(
         &app,
@@ -1280,8 +1284,7 @@ fn long_sweep() -> (Config, Value) {
     let config = Config {
         workers: 1,
         queue: 1,
-        sweep_work_limit: u64::MAX,
-        cost_limit: u64::MAX,
+        work_limit: Some(f64::INFINITY),
         ..Config::default()
     };
     let mut body = example("innoshima-sweep-alpha");

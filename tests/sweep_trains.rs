@@ -587,7 +587,7 @@ fn check_superposition(
         damping: Damping::Ratio(0.02),
         moments: true,
         accelerations: true,
-        cost_limit: u64::MAX,
+        cost_limit: f64::INFINITY,
         ..Default::default()
     };
     let single = moving_load_response(
@@ -660,4 +660,69 @@ fn check_superposition(
             }
         }
     }
+}
+
+/// The envelope's value for a train and a speed is the single response's for that train and
+/// speed (largest deflection over both phases, acceleration magnitude), although the envelope
+/// skips the free window where a bound proves it cannot matter; on the paper's bridge in kN.
+#[test]
+fn envelope_values_are_single_responses() {
+    use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima_kn};
+    use bridge_dynamics::model::Connection;
+    let b = innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
+    let th = Theory::default();
+    let ms = natural_modes(
+        &b,
+        th,
+        ModeLimit {
+            max_modes: Some(40),
+            max_omega: None,
+        },
+    )
+    .unwrap()
+    .modes;
+    let trains: Vec<Train> = ["HSLM-A1", "HSLM-A5"]
+        .iter()
+        .map(|n| builtin_for(&b, n).unwrap())
+        .collect();
+    let speeds = [45.0, 63.0, 88.0];
+    let pts = [
+        MeasuringPoint { span: 1, x: 385.0 },
+        MeasuringPoint { span: 1, x: 96.25 },
+        MeasuringPoint { span: 0, x: 125.0 },
+    ];
+    let opts = ResponseOptions {
+        histories: false,
+        accelerations: true,
+        damping: Damping::Ratio(0.005),
+        ..Default::default()
+    };
+    let env = envelope(&b, &th, &ms, &trains, &speeds, &pts, &opts).unwrap();
+    for (t, train) in trains.iter().enumerate() {
+        for (k, &v) in speeds.iter().enumerate() {
+            let load = MovingLoad {
+                axles: train.axles.clone(),
+                speed: v,
+            };
+            let r = moving_load_response(&b, &th, &ms, &load, &pts, &opts).unwrap();
+            for p in 0..pts.len() {
+                let pr = &r.points[p];
+                let d = pr.dynamic_max.value.max(pr.free_max.value);
+                let a = pr.acceleration.unwrap().peak;
+                assert!(
+                    (env.deflection[t][k][p] - d).abs() <= 1e-12 * d.abs(),
+                    "{} {v} point {p}: {} vs {d}",
+                    train.name,
+                    env.deflection[t][k][p]
+                );
+                assert!(
+                    (env.acceleration[t][k][p] - a).abs() <= 1e-12 * a.abs(),
+                    "{} {v} point {p}: {} vs {a}",
+                    train.name,
+                    env.acceleration[t][k][p]
+                );
+            }
+        }
+    }
+    assert!(env.refinement.brackets > 0 && env.refinement.evaluations > 0);
 }

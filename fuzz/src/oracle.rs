@@ -63,8 +63,8 @@ pub fn config() -> Config {
         max_shape_values: 2_000,
         max_response_modes: 10,
         max_speeds: 16,
-        cost_limit: 2_000_000,
-        sweep_work_limit: 5_000_000,
+        // Core-seconds of estimated work (the engine's estimate).
+        work_limit: Some(0.5),
     }
 }
 

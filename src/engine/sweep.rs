@@ -10,7 +10,7 @@
 use super::modes::Mode;
 use super::response::{
     MeasuringPoint, MovingLoad, Prepared, Response, ResponseError, ResponseOptions, check_axles,
-    maxima_at_speed, response_cost,
+    maxima_at_speed, sweep_seconds,
 };
 use crate::model::{Bridge, Theory};
 use rayon::prelude::*;
@@ -186,13 +186,7 @@ pub fn sweep(
 ) -> Result<Sweep, ResponseError> {
     check_axles(&load.axles)?;
     let (speeds, alphas, alpha_span, aps) = grid_speeds(bridge, theory, modes, grid)?;
-    let cost = response_cost(
-        modes.len(),
-        load.axles.len(),
-        speeds.len(),
-        points.len(),
-        options.samples,
-    );
+    let cost = sweep_seconds(bridge, modes, points.len(), load, &speeds, options)?;
     if cost > options.cost_limit {
         return Err(ResponseError::TooExpensive {
             cost,

@@ -8,7 +8,7 @@
 use super::modes::Mode;
 use super::response::{
     Axle, MeasuringPoint, MovingLoad, Prepared, Response, ResponseError, ResponseOptions,
-    brent_min, check_axles, maxima_at_speed, response_cost,
+    brent_min, check_axles, envelope_seconds, maxima_at_speed,
 };
 use crate::model::{Bridge, Theory};
 use rayon::prelude::*;
@@ -369,20 +369,25 @@ pub fn envelope(
     if let Some(v) = speeds.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
         return Err(ResponseError::InvalidSpeed(*v));
     }
-    let axles: usize = trains.iter().map(|t| t.axles.len()).max().unwrap_or(1);
-    let cost = response_cost(
-        modes.len(),
-        axles,
-        speeds.len() * trains.len(),
-        points.len(),
-        options.samples,
-    );
+    let loads: Vec<MovingLoad> = trains
+        .iter()
+        .map(|t| MovingLoad {
+            axles: t.axles.clone(),
+            speed: speeds[0],
+        })
+        .collect();
+    let cost = envelope_seconds(bridge, modes, points.len(), &loads, speeds, options)?;
     if cost > options.cost_limit {
         return Err(ResponseError::TooExpensive {
             cost,
             limit: options.cost_limit,
         });
     }
+    // Only the largest values over both phases matter here (see `free_extremes`).
+    let options = &ResponseOptions {
+        free_extremes: false,
+        ..options.clone()
+    };
     let prep = Prepared::new(bridge, theory, modes, points, &options.damping)?;
     let statics: Vec<_> = trains
         .iter()

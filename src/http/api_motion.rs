@@ -428,8 +428,23 @@ pub struct EnvelopeResultDto {
     pub acceleration_limit: Option<f64>,
     /// Relative tolerance of the refined critical speeds (of the bracket's width).
     pub speed_tolerance: f64,
+    /// What the refinement of the critical speeds spent.
+    pub refinement: RefinementDto,
     /// One entry per point.
     pub points: Vec<EnvelopePointDto>,
+}
+
+/// The refinement of an envelope's critical speeds: per point and criterion the best grid
+/// candidates (the best local maximum of each train over the speeds, the best 3 of them) are
+/// refined between their neighbouring grid speeds, with single-speed crossings shared by all
+/// points and criteria.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RefinementDto {
+    /// Grid candidates (train and grid speed) whose brackets were refined.
+    pub candidates: usize,
+    /// Single-speed crossings computed for the refinement, besides the grid's.
+    pub crossings: usize,
 }
 
 /// A sweep: Eq. (33) against speed or alpha (give `load`, `points` and exactly one of `speeds`

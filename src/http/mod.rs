@@ -54,10 +54,20 @@ pub struct Config {
     pub max_response_modes: usize,
     /// Largest number of speeds in one sweep.
     pub max_speeds: usize,
-    /// Largest moving-load work estimate (modes x axles x speeds x samples) one request may need.
-    pub cost_limit: u64,
-    /// Largest total work of one sweep (see `motion::sweep_work`), summed over its speeds.
-    pub sweep_work_limit: u64,
+    /// Largest estimated work of one moving-load request in core-seconds (the engine's
+    /// estimate, `engine::response::cost`); `None`: the deadline times the cores one job may
+    /// use (a job runs on one worker and uses rayon's pool, one thread per core, inside it).
+    pub work_limit: Option<f64>,
+}
+
+impl Config {
+    /// The work limit in core-seconds.
+    pub fn work_limit(&self) -> f64 {
+        self.work_limit.unwrap_or_else(|| {
+            let cores = rayon::current_num_threads().max(1);
+            self.deadline.as_secs_f64() * cores as f64
+        })
+    }
 }
 
 impl Default for Config {
@@ -72,8 +82,7 @@ impl Default for Config {
             max_shape_values: 200_000,
             max_response_modes: 500,
             max_speeds: 2001,
-            cost_limit: crate::engine::response::DEFAULT_COST_LIMIT,
-            sweep_work_limit: 200_000_000,
+            work_limit: None,
         }
     }
 }

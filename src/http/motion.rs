@@ -143,12 +143,13 @@ pub fn response_error(e: ResponseError) -> Problem {
     match e {
         ResponseError::TooExpensive { cost, limit } => Problem::over_limit(
             format!(
-                "the request's estimated cost of {cost} (modes x axles x speeds x samples) exceeds the \
-                 server's limit of {limit}; use fewer modes, speeds, axles or samples"
+                "the request's estimated work of {cost:.3} core-seconds exceeds the server's limit of \
+                 {limit:.3} core-seconds (its deadline times the cores one job may use); use fewer \
+                 modes, speeds, trains, points or samples, or higher speeds"
             ),
             None,
-            limit as f64,
-            cost as f64,
+            limit,
+            cost,
         ),
         ResponseError::InvalidSpeed(s) => v(
             "/load/speed",
@@ -361,8 +362,9 @@ fn response_job(
         histories: req.histories.unwrap_or(true) || format != Format::Json,
         moments: req.moments.unwrap_or(false),
         accelerations: req.accelerations.unwrap_or(false),
-        cost_limit: limits.cost_limit,
+        cost_limit: limits.work_limit(),
         progress: progress.clone(),
+        free_extremes: true,
     };
     let r = resp::moving_load_response(bridge, &theory, &modes, &load, &points, &options)
         .map_err(response_error)?;
@@ -836,12 +838,10 @@ fn sweep_job(
     };
     let moving = load_of(bridge, load, 1.0)?;
     let mpoints = points_of(points);
-    let work = sweep_work(bridge, &modes, &moving, points.len(), &grid)?;
-    check_sweep_work(work, limits)?;
     let options = ResponseOptions {
         damping: damping_of(&req.damping),
         histories: false,
-        cost_limit: limits.cost_limit,
+        cost_limit: limits.work_limit(),
         progress: progress.clone(),
         ..ResponseOptions::default()
     };
@@ -896,29 +896,6 @@ fn grid_of(req: &SweepRequest, points: &[PointDto]) -> Result<sweep::SpeedGrid, 
     }
 }
 
-/// Refuses a sweep whose estimated work exceeds the server's limit.
-fn check_sweep_work(work: f64, limits: &super::Config) -> Result<(), Problem> {
-    tracing::debug!(work, "sweep work estimate");
-    let limit = limits.sweep_work_limit as f64;
-    if work > limit {
-        return Err(Problem::over_limit(
-            format!(
-                "the sweep's estimated work of {work:.3e} (modes x time samples x (axles + points), summed \
-                 over the speeds and trains) exceeds the server's limit of {limit:.3e}; use fewer modes, \
-                 speeds or trains, or higher speeds"
-            ),
-            None,
-            limit,
-            work,
-        ));
-    }
-    Ok(())
-}
-
-/// Single-speed evaluations the envelope's refinement typically spends per point and criterion
-/// (the coarse pass and the golden section to the speed tolerance), for the work estimate.
-const REFINEMENT_EVALUATIONS: f64 = 30.0;
-
 fn envelope_job(
     req: &SweepRequest,
     env: &EnvelopeDto,
@@ -935,33 +912,14 @@ fn envelope_job(
     let (speeds, _, _, _) =
         sweep::grid_speeds(bridge, &theory, modes, grid).map_err(response_error)?;
     let speeds: Vec<f64> = speeds.into_iter().filter(|v| *v > 0.0).collect();
-    let Some(&slowest) = speeds.first() else {
+    if speeds.is_empty() {
         return Err(Problem::unsolvable("the speed grid holds no speed above 0"));
-    };
-    // The grid for every train, then the refinement: each point's criteria, a train each, at
-    // worst at the lowest speed (charged here at the average train).
-    let slowest = sweep::SpeedGrid::Speeds {
-        from: slowest,
-        to: slowest,
-        step: 1.0,
-    };
-    let criteria = if accelerations { 3.0 } else { 2.0 };
-    let refinements = criteria * points.len() as f64 * REFINEMENT_EVALUATIONS / trains.len() as f64;
-    let mut work = 0.0;
-    for t in &trains {
-        let load = MovingLoad {
-            axles: t.axles.clone(),
-            speed: 1.0,
-        };
-        work += sweep_work(bridge, modes, &load, points.len(), grid)?
-            + sweep_work(bridge, modes, &load, points.len(), &slowest)? * refinements;
     }
-    check_sweep_work(work, limits)?;
     let options = ResponseOptions {
         damping: damping_of(&req.damping),
         histories: false,
         accelerations,
-        cost_limit: limits.cost_limit,
+        cost_limit: limits.work_limit(),
         progress: progress.clone(),
         ..ResponseOptions::default()
     };
@@ -987,6 +945,10 @@ fn envelope_job(
         trains: e.trains.clone(),
         acceleration_limit: limit,
         speed_tolerance: trains::CRITICAL_SPEED_TOLERANCE,
+        refinement: RefinementDto {
+            candidates: e.refinement.brackets,
+            crossings: e.refinement.evaluations,
+        },
         points: e
             .points
             .iter()
@@ -1033,34 +995,6 @@ fn envelope_job(
         warnings: bridge.warnings().to_vec(),
     };
     finish_sweep(&dto, bridge, format)
-}
-
-/// Work of a sweep, summed over its speeds: per speed, the time samples the maximum search needs
-/// (12 per period of the highest mode over the forced phase and the default free window of three
-/// fundamental periods, at least the default history samples) times modes times (axles + points).
-/// The engine checks each speed against its cost limit; this bounds the whole request.
-fn sweep_work(
-    bridge: &Bridge,
-    modes: &[engine::Mode],
-    load: &MovingLoad,
-    points: usize,
-    grid: &sweep::SpeedGrid,
-) -> Result<f64, Problem> {
-    let omega_1 = modes.iter().map(|m| m.omega).fold(f64::INFINITY, f64::min);
-    let f_max = modes.iter().map(|m| m.omega).fold(0.0, f64::max) / (2.0 * std::f64::consts::PI);
-    let (speeds, _, _, _) =
-        sweep::grid_speeds(bridge, &crate::model::Theory::default(), modes, grid)
-            .map_err(response_error)?;
-    let length = bridge.total_length() + load.length();
-    let window = 3.0 * 2.0 * std::f64::consts::PI / omega_1;
-    let per_sample = modes.len() as f64 * (load.axles.len() + points) as f64;
-    let mut total = 0.0;
-    for v in speeds.iter().filter(|v| **v > 0.0) {
-        let nf = (length / v * f_max * 12.0).clamp(resp::DEFAULT_SAMPLES as f64, 200_000.0);
-        let nw = (window * f_max * 12.0).clamp(resp::DEFAULT_FREE_SAMPLES as f64, 200_000.0);
-        total += (nf + nw) * per_sample;
-    }
-    Ok(total)
 }
 
 fn study_job(

@@ -1,42 +1,241 @@
-//! Work estimates of moving-load computations, for refusing a request before it runs.
+//! Work estimates of moving-load computations in core-seconds, for refusing a request before it
+//! runs.
+//!
+//! One crossing costs, per sample of its march, a pass over the shape terms of the modes on the
+//! occupied spans (forced phase only), the free transition and the column of every marched
+//! mode, and the dense products of the outputs at the points; per axle event, one pass over the
+//! terms of two spans; and per point, the trackers of its maxima and their refinement. The
+//! sample counts are those the engine itself will use ([`phase_samples`]), so the estimate
+//! follows the time of the computation: the constants were calibrated against the release build
+//! on the project's 2-core machine (`examples/calibrate_cost.rs`; the estimate and the measured
+//! time of every benchmark case agree within a factor of 2, figures in the README).
 
-use super::DEFAULT_SAMPLES;
+use super::respond::{MAX_SEARCH_SAMPLES, SAMPLES_PER_PERIOD};
+use super::{FreeWindow, MovingLoad, ResponseError, ResponseOptions};
 use crate::engine::modes::Mode;
+use crate::model::Bridge;
 
-/// Work estimate of a response or sweep, in mode x axle x sample evaluations, for checking a
-/// request against a limit before running it. `samples` is the number of history samples asked
-/// for per speed; the maximum search uses at least [`search_samples`] of its own.
-pub fn response_cost(
-    modes: usize,
-    axles: usize,
-    speeds: usize,
-    points: usize,
+/// Seconds per marched mode, occupied span and forced step (the aggregates' pass).
+const SPAN_PASS: f64 = 5.0e-9;
+/// Seconds per marched mode and sample (free transition, step overhead).
+const MODE_SAMPLE: f64 = 4.0e-9;
+/// Seconds per marched mode, quantity and sample (the output columns).
+const MODE_QUANTITY: f64 = 0.8e-9;
+/// Seconds per marched mode, point and quantity and sample (the dense products).
+const PRODUCT: f64 = 0.15e-9;
+/// Seconds per point, quantity and sample (the trackers).
+const TRACKER: f64 = 6.0e-9;
+/// Seconds per marched mode and axle event (an axle's piece over part of a step).
+const EVENT: f64 = 0.15e-6;
+/// Seconds per point and quantity of refinement (Newton on the closed form from a checkpoint).
+const REFINE: f64 = 0.4e-6;
+/// Seconds per crossing, whatever its size (kernels, set-up).
+const FIXED: f64 = 150e-6;
+
+/// The sample counts of one crossing: `(forced intervals, history stride, free intervals,
+/// history stride)`, exactly as the engine samples it. An axle meets at most one support per
+/// step (see `march`): the forced steps are no longer than half the shortest span's crossing.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn phase_samples(
+    tf: f64,
+    window: f64,
+    omega: f64,
+    v: f64,
+    shortest_span: f64,
     samples: usize,
-) -> u64 {
-    let per_eval = (modes.max(1) as u64) * (axles.max(1) as u64);
-    let grid = samples.max(DEFAULT_SAMPLES) as u64 * 4;
-    per_eval * grid * speeds.max(1) as u64 + (points.max(1) as u64) * grid * speeds.max(1) as u64
+    free_samples: usize,
+) -> (usize, usize, usize, usize) {
+    let out_f = samples - 1;
+    let out_w = free_samples - 1;
+    let crossing = (2.0 * tf * v / shortest_span).ceil() as usize;
+    let kf = intervals_for(tf, omega, out_f.max(crossing)).div_ceil(out_f);
+    let kw = intervals_for(window, omega, out_w).div_ceil(out_w);
+    let nw = if window > 0.0 { out_w * kw } else { 0 };
+    (out_f * kf, kf, nw, kw)
 }
 
-/// The number of samples the maximum search uses for one phase of duration `duration` with the
-/// given modes: enough to resolve every mode that matters (12 samples per period), at least
-/// `minimum`, at most 200 000.
-pub fn search_samples(modes: &[Mode], duration: f64, minimum: usize) -> usize {
-    let omega_max = modes.iter().map(|m| m.omega).fold(0.0, f64::max);
-    let per_period = 12.0;
-    let n = (duration * omega_max / (2.0 * std::f64::consts::PI) * per_period).ceil();
-    (n.min(200_000.0) as usize).max(minimum).max(2)
+/// Sample intervals over `duration` for the fastest mode `omega`: [`SAMPLES_PER_PERIOD`] per
+/// period, at least `minimum`, at most [`MAX_SEARCH_SAMPLES`].
+pub(super) fn intervals_for(duration: f64, omega: f64, minimum: usize) -> usize {
+    let n = (duration * omega / (2.0 * std::f64::consts::PI) * SAMPLES_PER_PERIOD).ceil();
+    (n.min(MAX_SEARCH_SAMPLES as f64) as usize)
+        .max(minimum)
+        .max(1)
 }
 
-/// Work of one march over `samples` samples with `modes` marched modes and `points` points,
-/// `nq` quantities per sample (plus the moments' products): in the units of [`response_cost`].
-pub(super) fn march_work(
-    samples: usize,
-    modes: usize,
+/// The shape of one crossing's computation, known before it runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CrossingWork {
+    /// Forced-phase samples of the march.
+    pub forced_samples: usize,
+    /// Free-window samples.
+    pub free_samples: usize,
+    /// Marched modes (at most the modes given).
+    pub modes: usize,
+    /// Measuring points.
+    pub points: usize,
+    /// Quantities per point and sample (deflection and its rate, 2 more with accelerations,
+    /// 3 more with moments, 1 more for static curves).
+    pub quantities: usize,
+    /// Mean number of spans an axle is on over the forced phase.
+    pub occupied_spans: f64,
+    /// Axle events (an axle entering or leaving a span).
+    pub events: usize,
+}
+
+impl CrossingWork {
+    /// The work of `load` crossing `bridge` with `modes`, `points` measuring points and
+    /// `options` (`histories`: whether histories are recorded).
+    pub fn new(
+        bridge: &Bridge,
+        modes: &[Mode],
+        points: usize,
+        load: &MovingLoad,
+        options: &ResponseOptions,
+        histories: bool,
+    ) -> Result<CrossingWork, ResponseError> {
+        let v = load.speed;
+        if !(v.is_finite() && v > 0.0) {
+            return Err(ResponseError::InvalidSpeed(v));
+        }
+        if options.samples < 2 || options.free_samples < 2 {
+            return Err(ResponseError::InvalidOptions(
+                "samples and free_samples must be >= 2".into(),
+            ));
+        }
+        let lengths: Vec<f64> = bridge.spans().iter().map(|s| s.length).collect();
+        let total: f64 = lengths.iter().sum();
+        let shortest = lengths.iter().copied().fold(f64::INFINITY, f64::min);
+        let len = load.length();
+        let omega1 = modes.iter().map(|m| m.omega).fold(f64::INFINITY, f64::min);
+        let omega = modes.iter().map(|m| m.omega).fold(0.0, f64::max);
+        let window = match options.free_window {
+            FreeWindow::Periods(n) => n * 2.0 * std::f64::consts::PI / omega1,
+            FreeWindow::Seconds(s) => s,
+        };
+        if !(window.is_finite() && window >= 0.0) {
+            return Err(ResponseError::InvalidOptions(format!(
+                "free window must be >= 0, got {window}"
+            )));
+        }
+        let tf = (total + len) / v;
+        let (nf, _, nw, _) = phase_samples(
+            tf,
+            window,
+            omega,
+            v,
+            shortest,
+            options.samples,
+            options.free_samples,
+        );
+        let quantities = 2
+            + if options.accelerations { 2 } else { 0 }
+            + if options.moments { 3 } else { 0 }
+            + usize::from(histories || options.moments);
+        Ok(CrossingWork {
+            forced_samples: nf,
+            free_samples: nw,
+            modes: modes.len(),
+            points,
+            quantities,
+            occupied_spans: (total + lengths.len() as f64 * len) / (total + len),
+            events: load.axles.len() * (lengths.len() + 1),
+        })
+    }
+
+    /// The estimated time on one core, in seconds.
+    pub fn core_seconds(&self) -> f64 {
+        let (m, p, q) = (
+            self.modes as f64,
+            self.points as f64,
+            self.quantities as f64,
+        );
+        let samples = (self.forced_samples + self.free_samples) as f64;
+        FIXED
+            + self.forced_samples as f64 * m * self.occupied_spans * SPAN_PASS
+            + samples
+                * (m * (MODE_SAMPLE + q * MODE_QUANTITY) + m * p * q * PRODUCT + p * q * TRACKER)
+            + self.events as f64 * m * EVENT
+            + p * q * m * REFINE
+    }
+}
+
+/// Refuses a job whose estimate exceeds the limit (both in core-seconds).
+pub(super) fn check(estimate: f64, limit: f64) -> Result<(), ResponseError> {
+    if estimate > limit {
+        Err(ResponseError::TooExpensive {
+            cost: estimate,
+            limit,
+        })
+    } else {
+        Ok(())
+    }
+}
+
+/// Seconds per point, axle and position sample of the exact static curve (an influence line
+/// evaluation).
+const STATIC_CURVE: f64 = 0.1e-6;
+/// Refinement crossings per point and criterion of an envelope (the coarse speeds of its
+/// candidates' brackets, shared, and Brent's method).
+const REFINEMENT_CROSSINGS: f64 = 9.0;
+
+/// Core-seconds of the speed-independent part of one load: the static maxima (a force march
+/// and the exact influence-line curve under every axle).
+pub fn statics_seconds(bridge: &Bridge, modes: &[Mode], points: usize, load: &MovingLoad) -> f64 {
+    let omega1 = modes.iter().map(|m| m.omega).fold(f64::INFINITY, f64::min);
+    let omega = modes.iter().map(|m| m.omega).fold(0.0, f64::max);
+    let n = 64.0 * bridge.spans().len() as f64 + 16.0 * (omega / omega1).sqrt();
+    let n = n.min(20_000.0);
+    n * points as f64 * (load.axles.len() as f64 * STATIC_CURVE + modes.len() as f64 * 2e-9)
+}
+
+/// Core-seconds of [`super::moving_load_response`].
+pub fn response_seconds(
+    bridge: &Bridge,
+    modes: &[Mode],
     points: usize,
-    nq: usize,
-    moments: bool,
-) -> u64 {
-    let per_mode = 24 + 2 * points * (nq + if moments { 3 } else { 0 });
-    samples as u64 * modes as u64 * per_mode as u64 / 64
+    load: &MovingLoad,
+    options: &ResponseOptions,
+) -> Result<f64, ResponseError> {
+    let w = CrossingWork::new(bridge, modes, points, load, options, options.histories)?;
+    Ok(w.core_seconds() + statics_seconds(bridge, modes, points, load))
+}
+
+/// Core-seconds of a sweep of `load` over `speeds` (0 is the static case: free).
+pub fn sweep_seconds(
+    bridge: &Bridge,
+    modes: &[Mode],
+    points: usize,
+    load: &MovingLoad,
+    speeds: &[f64],
+    options: &ResponseOptions,
+) -> Result<f64, ResponseError> {
+    let mut total = statics_seconds(bridge, modes, points, load);
+    for &v in speeds.iter().filter(|&&v| v != 0.0) {
+        total += CrossingWork::new(bridge, modes, points, &load.at_speed(v), options, false)?
+            .core_seconds();
+    }
+    Ok(total)
+}
+
+/// Core-seconds of an envelope of `trains` (axle lists) over `speeds`, the refinement of its
+/// critical speeds included.
+pub fn envelope_seconds(
+    bridge: &Bridge,
+    modes: &[Mode],
+    points: usize,
+    trains: &[MovingLoad],
+    speeds: &[f64],
+    options: &ResponseOptions,
+) -> Result<f64, ResponseError> {
+    let mut total = 0.0;
+    let mut crossings = 0usize;
+    for t in trains {
+        total += sweep_seconds(bridge, modes, points, t, speeds, options)?;
+        crossings += speeds.len();
+    }
+    let criteria = if options.accelerations { 3.0 } else { 2.0 };
+    let refinement = (criteria * points as f64 * REFINEMENT_CROSSINGS).min(crossings as f64);
+    let grid = total.max(0.0);
+    Ok(grid + grid / crossings.max(1) as f64 * refinement)
 }

@@ -88,6 +88,11 @@ impl<C: Clone> Tracker<C> {
         self.nring = 0;
     }
 
+    /// The largest sample so far (in the curve's own sign): a lower bound of the maximum.
+    pub(super) fn best_sample(&self) -> f64 {
+        self.best.1
+    }
+
     /// The next sample; `ctx` lets the caller evaluate the curve exactly between the previous
     /// sample and this one.
     pub(super) fn push(&mut self, t: f64, y: f64, dy: f64, ctx: impl FnOnce() -> C) {

@@ -36,7 +36,7 @@ mod modal;
 mod prepared;
 mod respond;
 
-pub use cost::{response_cost, search_samples};
+pub use cost::{CrossingWork, envelope_seconds, response_seconds, statics_seconds, sweep_seconds};
 pub use damping::{BridgeType, Damping, en1991_damping_ratio};
 pub(crate) use maxima::brent_min;
 pub(crate) use prepared::{Prepared, StaticMaxima, check_axles};
@@ -44,9 +44,9 @@ pub(crate) use prepared::{Prepared, StaticMaxima, check_axles};
 use super::modes::Mode;
 use crate::model::{Bridge, Theory};
 
-/// Largest work a single call (response, sweep or envelope) accepts, in units of
-/// [`response_cost`]: several seconds.
-pub const DEFAULT_COST_LIMIT: u64 = 1_000_000_000;
+/// Largest estimated work a single call (response, sweep or envelope) accepts, in core-seconds
+/// (see [`cost`]): a 30 s deadline on 2 cores.
+pub const DEFAULT_COST_LIMIT: f64 = 60.0;
 
 /// Default number of history samples over the forced phase (load on the bridge).
 pub const DEFAULT_SAMPLES: usize = 401;
@@ -142,10 +142,17 @@ pub struct ResponseOptions {
     pub moments: bool,
     /// Vertical accelerations at the points (histories and extrema).
     pub accelerations: bool,
-    /// Largest [`response_cost`] accepted.
-    pub cost_limit: u64,
+    /// Largest estimated work accepted, in core-seconds ([`response_seconds`],
+    /// [`sweep_seconds`], [`envelope_seconds`]).
+    pub cost_limit: f64,
     /// Progress counting (crossings) and cooperative cancellation.
     pub progress: super::progress::ProgressHandle,
+    /// Whether the free window's own extremes are wanted (`free_max`, and the extremes of
+    /// accelerations that fall after the load has left). Without (an envelope, which needs only
+    /// the largest deflection and acceleration magnitude over both phases), the free window is
+    /// skipped when the amplitudes of the free vibration prove at every point that it cannot
+    /// exceed the forced phase; `free_max` is then the forced maximum.
+    pub free_extremes: bool,
 }
 
 impl Default for ResponseOptions {
@@ -160,6 +167,7 @@ impl Default for ResponseOptions {
             accelerations: false,
             cost_limit: DEFAULT_COST_LIMIT,
             progress: Default::default(),
+            free_extremes: true,
         }
     }
 }
@@ -294,12 +302,14 @@ pub enum ResponseError {
     #[error("units: {0}")]
     Units(String),
     /// The request would cost more than the limit.
-    #[error("estimated cost {cost} exceeds the limit {limit} (modes x axles x speeds x samples)")]
+    #[error(
+        "estimated work of {cost:.3} core-seconds exceeds the limit of {limit:.3} core-seconds"
+    )]
     TooExpensive {
-        /// Estimated cost.
-        cost: u64,
-        /// The limit.
-        limit: u64,
+        /// Estimated work in core-seconds.
+        cost: f64,
+        /// The limit in core-seconds.
+        limit: f64,
     },
     /// The static solution failed (a singular structure).
     #[error("static solution: {0}")]
@@ -360,6 +370,10 @@ pub fn moving_load_response(
     if !(load.speed.is_finite() && load.speed > 0.0) {
         return Err(ResponseError::InvalidSpeed(load.speed));
     }
+    cost::check(
+        response_seconds(bridge, modes, points.len(), load, options)?,
+        options.cost_limit,
+    )?;
     options.progress.plan(1);
     options.progress.check()?;
     let prep = Prepared::new(bridge, theory, modes, points, &options.damping)?;

@@ -11,6 +11,7 @@
 //! (shared) by the candidates of maxima found in the block, so a candidate is refined by
 //! marching from there to its interval and evaluating inside it with kernels of any length.
 
+use super::cost::phase_samples;
 use super::march::{Course, MarchState, StepKernels};
 use super::maxima::Tracker;
 use super::modal::{ModalSystem, derivatives};
@@ -68,15 +69,6 @@ fn extremum(v: f64, t: f64, speed: f64) -> Extremum {
         time: t,
         position: speed * t,
     }
-}
-
-/// Sample intervals over `duration` for the fastest mode `omega`: [`SAMPLES_PER_PERIOD`] per
-/// period, at least `minimum`, at most [`MAX_SEARCH_SAMPLES`].
-pub(super) fn intervals_for(duration: f64, omega: f64, minimum: usize) -> usize {
-    let n = (duration * omega / (2.0 * std::f64::consts::PI) * SAMPLES_PER_PERIOD).ceil();
-    (n.min(MAX_SEARCH_SAMPLES as f64) as usize)
-        .max(minimum)
-        .max(1)
 }
 
 /// One phase of uniform steps: the forced phase (load on the bridge) or the free window.
@@ -241,10 +233,9 @@ impl Outputs {
 
     /// The dense products of the block.
     fn multiply(&mut self) {
-        self.yv.gemm(1.0, &self.v, &self.x, 0.0);
+        gemm(&self.v, &self.x, &mut self.yv);
         if let (Some(ym), Some(m)) = (&mut self.ym, &self.m) {
-            let cols = ym.ncols();
-            ym.gemm(1.0, m, &self.x.columns(0, cols), 0.0);
+            gemm(m, &self.x, ym);
         }
     }
 
@@ -253,6 +244,71 @@ impl Outputs {
     fn pair(y: &DMatrix<f64>, p: usize, o: usize, c: usize) -> (f64, f64) {
         (y[(p, o * BLOCK + c)], y[(p, (o + 1) * BLOCK + c)])
     }
+}
+
+/// `c = a b[:, ..c.ncols()]`, column-major, by matrixmultiply's GEMM whatever the sizes
+/// (nalgebra's `gemm` uses it only above 5 rows).
+fn gemm(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &mut DMatrix<f64>) {
+    let (m, k, n) = (a.nrows(), a.ncols(), c.ncols());
+    assert!(b.nrows() == k && b.ncols() >= n && c.nrows() == m);
+    if m == 0 || n == 0 {
+        return;
+    }
+    // SAFETY: column-major storage of the three matrices, whose shapes were checked above:
+    // `a` is m x k, the first n columns of `b` are k x n, `c` is m x n; `c` does not alias
+    // `a` or `b` (it is borrowed mutably).
+    unsafe {
+        matrixmultiply::dgemm(
+            m,
+            k,
+            n,
+            1.0,
+            a.as_ptr(),
+            1,
+            m as isize,
+            b.as_ptr(),
+            1,
+            k as isize,
+            0.0,
+            c.as_mut_ptr(),
+            1,
+            m as isize,
+        );
+    }
+}
+
+/// Whether the free vibration after the forced phase provably stays within the forced phase's
+/// extremes at every point: with `q_m = Re[c_m exp(p1 t)]` from the exit state, the deflection
+/// is at most `sum_m |V_m(x_r)| |c_m|` and the acceleration at most
+/// `sum_m |V_m(x_r)| omega_m^2 |c_m|` (both decay), against the largest forced samples.
+fn free_window_bounded(
+    prep: &Prepared,
+    active: &[usize],
+    state: &MarchState,
+    tr: &[PointTrackers],
+) -> bool {
+    let sys = &prep.sys;
+    let amp: Vec<(usize, f64)> = active
+        .iter()
+        .map(|&m| {
+            let [q, v] = state.st[m];
+            let im = (v - sys.p1[m].re * q) / sys.wd[m];
+            (m, q.hypot(im))
+        })
+        .collect();
+    tr.iter().enumerate().all(|(p, pt)| {
+        let vr = &prep.points[p].v;
+        let deflection: f64 = amp.iter().map(|&(m, a)| vr[m].abs() * a).sum();
+        let fits = deflection <= pt.forced.best_sample();
+        fits && pt.acceleration.as_ref().is_none_or(|[mx, mn]| {
+            let peak = mx.best_sample().max(mn.best_sample());
+            let acc: f64 = amp
+                .iter()
+                .map(|&(m, a)| vr[m].abs() * sys.omega[m] * sys.omega[m] * a)
+                .sum();
+            acc <= peak
+        })
+    })
 }
 
 /// The core of a response at one speed; `statics` from [`Prepared::static_maxima`]. The exact
@@ -285,18 +341,21 @@ pub(super) fn respond(
     } else {
         prep.search_omega
     };
-    let out_f = options.samples - 1;
-    let out_w = options.free_samples - 1;
-    // An axle meets at most one support per step (see `march`).
+    let (out_f, out_w) = (options.samples - 1, options.free_samples - 1);
     let shortest = sys
         .span_length
         .iter()
         .copied()
         .fold(f64::INFINITY, f64::min);
-    let crossing = (2.0 * tf * v / shortest).ceil() as usize;
-    let kf = intervals_for(tf, omega_q, out_f.max(crossing)).div_ceil(out_f);
-    let kw = intervals_for(window, omega_q, out_w).div_ceil(out_w);
-    let (nf, nw) = (out_f * kf, if window > 0.0 { out_w * kw } else { 0 });
+    let (nf, kf, nw, kw) = phase_samples(
+        tf,
+        window,
+        omega_q,
+        v,
+        shortest,
+        options.samples,
+        options.free_samples,
+    );
     let plan = if exit {
         &prep.plan_all
     } else if options.moments {
@@ -306,13 +365,6 @@ pub(super) fn respond(
     };
     let active = &plan.active;
     let layout = Layout::new(histories || options.moments, options.accelerations);
-    let work = super::cost::march_work(nf + nw, active.len(), np, layout.nq, options.moments);
-    if work > options.cost_limit {
-        return Err(ResponseError::TooExpensive {
-            cost: work,
-            limit: options.cost_limit,
-        });
-    }
     let need_forces = options.accelerations || options.moments || histories;
     let ax: Vec<(f64, f64)> = load.axles.iter().map(|a| (a.offset, a.force)).collect();
     let course = Course::new(sys, plan, v, &ax);
@@ -444,6 +496,7 @@ pub(super) fn respond(
     }
     let mut blocks = 0usize;
     let mut exit_state = Vec::new();
+    let mut free_skipped = false;
     for (ph, phase) in phases.iter().enumerate() {
         if ph == 1 {
             course.leave_all(&mut state);
@@ -501,6 +554,12 @@ pub(super) fn respond(
             // The march carried every mode: the state when the last axle leaves.
             exit_state = state.st.clone();
         }
+        if ph == 0 && nw > 0 && !options.free_extremes && !options.moments {
+            free_skipped = free_window_bounded(prep, active, &state, &tr);
+            if free_skipped {
+                break;
+            }
+        }
     }
     // Refinement on the closed form.
     let tol_f = MAXIMUM_TIME_TOLERANCE * tf;
@@ -520,7 +579,9 @@ pub(super) fn respond(
             &mut |c, _, t| ev.eval(c, t, &pd.v, Quantity::Deflection),
             tol_f,
         );
-        let free_max = if nw > 0 {
+        let free_max = if free_skipped {
+            extremum(vd, td, v)
+        } else if nw > 0 {
             let (t, y) = pt.free.finish(
                 &mut |c, _, t| ev.eval(c, t, &pd.v, Quantity::Deflection),
                 tol_w,

@@ -1,0 +1,69 @@
+//! The work estimate (core-seconds) against the measured time of single crossings on one core:
+//! `calibrate_cost` prints one row per case, `estimate / measured` last.
+use bridge_dynamics::engine::response::{
+    Damping, MeasuringPoint, MovingLoad, ResponseOptions, moving_load_response, response_seconds,
+};
+use bridge_dynamics::engine::trains::builtin_for;
+use bridge_dynamics::engine::{ModeLimit, natural_modes};
+use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima_kn};
+use bridge_dynamics::model::{Connection, Girder, Theory};
+use std::time::Instant;
+
+fn main() {
+    let b = innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
+    let th = Theory::default();
+    let all = natural_modes(
+        &b,
+        th,
+        ModeLimit {
+            max_modes: None,
+            max_omega: Some(2.0 * std::f64::consts::PI * 30.0),
+        },
+    )
+    .unwrap()
+    .modes;
+    let mut nine: Vec<MeasuringPoint> = (1..8)
+        .map(|k| MeasuringPoint {
+            span: 1,
+            x: 770.0 * k as f64 / 8.0,
+        })
+        .collect();
+    nine.push(MeasuringPoint { span: 0, x: 125.0 });
+    nine.push(MeasuringPoint { span: 2, x: 125.0 });
+    let train = builtin_for(&b, "HSLM-A1").unwrap();
+    println!("modes points load speed acc | estimate s | measured s | ratio");
+    for &n in &[12usize, 50, 100, 267] {
+        let modes = &all[..n];
+        for &np in &[1usize, 9] {
+            for (name, axles) in [
+                ("single", vec![train.axles[0]]),
+                ("HSLM-A1", train.axles.clone()),
+            ] {
+                for &(v, acc) in &[(40.0, true), (60.0, true), (100.0, false)] {
+                    let load = MovingLoad {
+                        axles: axles.clone(),
+                        speed: v,
+                    };
+                    let opts = ResponseOptions {
+                        histories: false,
+                        accelerations: acc,
+                        damping: Damping::Ratio(0.005),
+                        cost_limit: f64::INFINITY,
+                        ..Default::default()
+                    };
+                    let est = response_seconds(&b, modes, np, &load, &opts).unwrap();
+                    let mut best = f64::INFINITY;
+                    for _ in 0..3 {
+                        let t = Instant::now();
+                        moving_load_response(&b, &th, modes, &load, &nine[..np], &opts).unwrap();
+                        best = best.min(t.elapsed().as_secs_f64());
+                    }
+                    println!(
+                        "{n} {np} {name} {v} {acc} | {est:.4} | {best:.4} | {:.2}",
+                        est / best
+                    );
+                }
+            }
+        }
+    }
+}
