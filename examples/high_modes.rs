@@ -4,7 +4,8 @@
 //! and HSLM-A4 at a few speeds; every mode to 30 Hz (EN 1990 A2) against the modes up to the
 //! cut-off `omega_c = sqrt(k A G / J)`, `J = w I / (g A)` (the rotary inertia per length), and
 //! against the modes up to 15 Hz. `share = 1 - truncated / all` (negative when the truncated
-//! sum is the larger). `cargo run --release --example high_modes`
+//! sum is the larger). A last section checks the 30 Hz reference against every mode to 45 Hz.
+//! `cargo run --release --example high_modes`
 use bridge_dynamics::engine::response::{
     Damping, MeasuringPoint, MovingLoad, Response, ResponseOptions, moving_load_response,
 };
@@ -101,7 +102,7 @@ fn print_table(title: &str, unit: &str, labels: &[String], rows: &[Row]) {
             100.0 * share(r.hz15, r.all)
         );
     }
-    summary(labels, rows);
+    summary(labels, rows, ["all 30 Hz", "omega_c", "15 Hz"]);
 }
 
 fn range(it: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -110,20 +111,18 @@ fn range(it: impl Iterator<Item = f64>) -> (f64, f64) {
     })
 }
 
-fn summary(labels: &[String], rows: &[Row]) {
+/// Ranges and means of the shares; `names`: the reference set and the two truncations.
+fn summary(labels: &[String], rows: &[Row], names: [&str; 3]) {
+    let [all, a, b] = names;
     let pct = |r: &Row, x: f64| 100.0 * share(x, r.all);
     let (lo, hi) = range(rows.iter().map(|r| pct(r, r.cut)));
     let (lo15, hi15) = range(rows.iter().map(|r| pct(r, r.hz15)));
-    println!(
-        "\nshare above omega_c: {lo:.2} % .. {hi:.2} %; above 15 Hz: {lo15:.2} % .. {hi15:.2} %"
-    );
+    println!("\nshare above {a}: {lo:.2} % .. {hi:.2} %; above {b}: {lo15:.2} % .. {hi15:.2} %");
     let mean = |f: &dyn Fn(&Row) -> bool, g: &dyn Fn(&Row) -> f64| {
         let v: Vec<f64> = rows.iter().filter(|r| f(r)).map(g).collect();
         v.iter().sum::<f64>() / v.len().max(1) as f64
     };
-    println!(
-        "by point (over trains and speeds): mean / max share above omega_c, mean share above 15 Hz"
-    );
+    println!("by point (over trains and speeds): mean / max share above {a}, mean share above {b}");
     for (i, l) in labels.iter().enumerate() {
         let (_, hi) = range(rows.iter().filter(|r| r.point == i).map(|r| pct(r, r.cut)));
         println!(
@@ -133,9 +132,7 @@ fn summary(labels: &[String], rows: &[Row]) {
             mean(&|r| r.point == i, &|r| pct(r, r.hz15)),
         );
     }
-    println!(
-        "by train and speed (over points): mean / max share above omega_c, mean share above 15 Hz"
-    );
+    println!("by train and speed (over points): mean / max share above {a}, mean share above {b}");
     for t in TRAINS {
         for v in SPEEDS {
             let sel = |r: &Row| r.train == t && r.speed == v;
@@ -153,7 +150,7 @@ fn summary(labels: &[String], rows: &[Row]) {
         .max_by(|a, b| pct(a, a.cut).total_cmp(&pct(b, b.cut)))
     {
         println!(
-            "largest share above omega_c: {:.2} % at {} {} {:.0} m/s (all {:.5e}, <= omega_c {:.5e})",
+            "largest share above {a}: {:.2} % at {} {} {:.0} m/s ({all} {:.5e}, <= {a} {:.5e})",
             pct(top, top.cut),
             top.train,
             labels[top.point],
@@ -194,11 +191,13 @@ fn main() {
     let all = modes_to(&b, th, omega_30);
     let cut = modes_to(&b, th, omega_c);
     let hz15 = modes_to(&b, th, omega_15);
-    // The truncated sets are the leading modes of the full one.
-    for m in [&cut, &hz15] {
+    // The convergence check of the reference: every mode to 45 Hz.
+    let hz45 = modes_to(&b, th, 2.0 * PI * 45.0);
+    // The truncated sets are the leading modes of the larger ones.
+    for m in [&cut, &hz15, &all] {
         assert!(
             m.iter()
-                .zip(&all)
+                .zip(&hz45)
                 .all(|(a, b)| (a.omega - b.omega).abs() <= 1e-9 * b.omega)
         );
     }
@@ -217,6 +216,11 @@ fn main() {
         hz15.len(),
         hz15.last().unwrap().frequency()
     );
+    println!(
+        "convergence check: {} modes to 45 Hz (last {:.3} Hz)",
+        hz45.len(),
+        hz45.last().unwrap().frequency()
+    );
 
     let pts = points();
     let labels: Vec<String> = pts.iter().map(|p| p.0.clone()).collect();
@@ -230,6 +234,9 @@ fn main() {
     };
     let mut acc = Vec::new();
     let mut defl = Vec::new();
+    // The same against the modes to 45 Hz: shares above 30 Hz and above omega_c.
+    let mut acc45 = Vec::new();
+    let mut defl45 = Vec::new();
     for t in TRAINS {
         let axles = builtin_for(&b, t).expect("built-in train").axles;
         for v in SPEEDS {
@@ -238,10 +245,27 @@ fn main() {
                 speed: v,
             };
             let run = |m: &[Mode]| moving_load_response(&b, &th, m, &load, &mp, &opts).unwrap();
-            let (ra, rc, r15) = (run(&all), run(&cut), run(&hz15));
+            let (ra, rc, r15, r45) = (run(&all), run(&cut), run(&hz15), run(&hz45));
             let (aa, ac, a15) = (accelerations(&ra), accelerations(&rc), accelerations(&r15));
             let (da, dc, d15) = (deflections(&ra), deflections(&rc), deflections(&r15));
+            let (a45, d45) = (accelerations(&r45), deflections(&r45));
             for i in 0..mp.len() {
+                acc45.push(Row {
+                    train: t,
+                    point: i,
+                    speed: v,
+                    all: a45[i],
+                    cut: aa[i],
+                    hz15: ac[i],
+                });
+                defl45.push(Row {
+                    train: t,
+                    point: i,
+                    speed: v,
+                    all: d45[i],
+                    cut: da[i],
+                    hz15: dc[i],
+                });
                 acc.push(Row {
                     train: t,
                     point: i,
@@ -268,5 +292,12 @@ fn main() {
         &labels,
         &defl,
     );
+    println!("\n## Convergence of the 30 Hz reference: against every mode to 45 Hz\n");
+    println!("(share = 1 - truncated / 45 Hz; the tables above take the 30 Hz sum as the whole)");
+    let names = ["45 Hz", "30 Hz", "omega_c"];
+    println!("\n### Peak acceleration");
+    summary(&labels, &acc45, names);
+    println!("\n### Deflection maximum");
+    summary(&labels, &defl45, names);
     eprintln!("done in {:.2} s", t0.elapsed().as_secs_f64());
 }
