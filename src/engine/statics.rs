@@ -474,8 +474,9 @@ pub fn point_load(
 pub struct InfluenceLine {
     /// The static solution for a unit load at the point.
     pub solution: StaticSolution,
-    bridge: Bridge,
-    theory: Theory,
+    /// Per span: its static parameters and the unit loadings of the solution on it (evaluated
+    /// once: a curve under a train reads the line many times).
+    spans: Vec<(SpanStatic, Vec<(Piece, f64)>)>,
 }
 
 impl InfluenceLine {
@@ -485,16 +486,32 @@ impl InfluenceLine {
         theory: &Theory,
         point: MeasuringPoint,
     ) -> Result<Self, StaticsError> {
-        Ok(InfluenceLine {
-            solution: point_load(bridge, theory, point.span, point.x, 1.0)?,
-            bridge: bridge.clone(),
-            theory: *theory,
-        })
+        let solution = point_load(bridge, theory, point.span, point.x, 1.0)?;
+        let spans = (0..bridge.spans().len())
+            .map(|i| {
+                (
+                    SpanStatic::new(bridge, theory, i),
+                    loads_on_span(
+                        bridge,
+                        i,
+                        &solution.load,
+                        solution.force,
+                        &solution.tower_moments,
+                        &solution.cable_forces,
+                    ),
+                )
+            })
+            .collect();
+        Ok(InfluenceLine { solution, spans })
     }
 
-    /// Deflection at the point per unit load at `x` of span `span`.
+    /// Deflection at the point per unit load at `x` of span `span` (Maxwell: the deflection at
+    /// `x` under a unit load at the point).
     pub fn value(&self, span: usize, x: f64) -> f64 {
-        self.solution
-            .deflection(&self.bridge, &self.theory, span, x)
+        let (st, pieces) = &self.spans[span];
+        pieces
+            .iter()
+            .map(|(piece, c)| c * st.deflection(*piece, x))
+            .sum()
     }
 }
