@@ -32,6 +32,36 @@ struct Args {
     /// Largest number of modes per request.
     #[arg(long, env = "BRIDGE_DYNAMICS_MAX_MODES", default_value_t = 2000)]
     max_modes: usize,
+    /// Seconds a client may take to send a request head (from its first byte, or from accept
+    /// for the first request); the connection is closed after that.
+    #[arg(
+        long,
+        env = "BRIDGE_DYNAMICS_HEADER_READ_TIMEOUT_SECS",
+        default_value_t = 10.0
+    )]
+    header_read_timeout_secs: f64,
+    /// Seconds a kept-alive connection may stay idle (no request in flight, no byte received).
+    #[arg(
+        long,
+        env = "BRIDGE_DYNAMICS_IDLE_TIMEOUT_SECS",
+        default_value_t = 60.0
+    )]
+    idle_timeout_secs: f64,
+    /// Seconds a response may wait for a client that does not read it before it is abandoned.
+    #[arg(
+        long,
+        env = "BRIDGE_DYNAMICS_WRITE_TIMEOUT_SECS",
+        default_value_t = 30.0
+    )]
+    write_timeout_secs: f64,
+    /// Open connections at most (lowered to the open-files limit less 64); beyond it a new
+    /// connection gets a 503 problem and is closed.
+    #[arg(long, env = "BRIDGE_DYNAMICS_MAX_CONNECTIONS", default_value_t = 4096)]
+    max_connections: usize,
+    /// Listen backlog (connections the kernel queues before they are accepted; capped by
+    /// net.core.somaxconn).
+    #[arg(long, env = "BRIDGE_DYNAMICS_LISTEN_BACKLOG", default_value_t = 1024)]
+    listen_backlog: u32,
     /// Log format.
     #[arg(
         long,
@@ -100,6 +130,21 @@ fn main() -> std::io::Result<()> {
         std::process::exit(2);
     }
     config.deadline = Duration::from_secs_f64(args.deadline_secs);
+    let seconds = |name: &str, v: f64| -> Duration {
+        if !(v.is_finite() && v > 0.0 && v < 1e6) {
+            eprintln!("--{name} must be > 0 (seconds)");
+            std::process::exit(2);
+        }
+        Duration::from_secs_f64(v)
+    };
+    let server_options = http::server::ServerOptions {
+        header_read_timeout: seconds("header-read-timeout-secs", args.header_read_timeout_secs),
+        idle_timeout: seconds("idle-timeout-secs", args.idle_timeout_secs),
+        write_timeout: seconds("write-timeout-secs", args.write_timeout_secs),
+        max_connections: args.max_connections.max(1),
+        backlog: args.listen_backlog.max(1),
+        drain: config.deadline,
+    };
     config.body_limit = args.body_limit;
     config.max_modes = args.max_modes;
 
@@ -110,23 +155,26 @@ fn main() -> std::io::Result<()> {
         .max_blocking_threads(config.workers + 4)
         .enable_all()
         .build()?;
-    // Every in-flight request is answered by its deadline (504 at the latest); engine jobs
-    // abandoned past it cannot be interrupted, so the process does not wait for them after that.
-    let grace = config.deadline + Duration::from_secs(5);
+    // Serving ends at most the drain time (the job deadline) after the signal, with every
+    // connection closed; engine jobs abandoned at their deadline are not waited for beyond a
+    // short grace, so the process exits within deadline + 5 s whatever the clients do.
     let served = runtime.block_on(async move {
-        let listener = tokio::net::TcpListener::bind(&args.addr).await?;
+        let listener = http::server::bind(&args.addr, server_options.backlog).await?;
         tracing::info!(
             addr = %listener.local_addr()?,
             workers = config.workers,
             queue = config.queue,
             deadline_s = config.deadline.as_secs_f64(),
             body_limit = config.body_limit,
+            max_connections = http::server::effective_max_connections(server_options.max_connections),
+            header_read_timeout_s = server_options.header_read_timeout.as_secs_f64(),
+            idle_timeout_s = server_options.idle_timeout.as_secs_f64(),
             "bridge-dynamics listening"
         );
         let state = AppState::new(config);
-        http::serve(listener, state, shutdown_signal()).await
+        http::server::serve_with(listener, state, server_options, shutdown_signal()).await
     });
-    runtime.shutdown_timeout(grace);
+    runtime.shutdown_timeout(Duration::from_secs(2));
     tracing::info!("stopped");
     served
 }

@@ -4,6 +4,7 @@
 use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Histogram bucket bounds in seconds.
 const BUCKETS: [f64; 14] = [
@@ -54,6 +55,15 @@ struct Inner {
 #[derive(Debug, Default)]
 pub struct Metrics {
     inner: Mutex<Inner>,
+    connections: Connections,
+}
+
+/// Connection counters (atomics: touched on every accept and close).
+#[derive(Debug, Default)]
+struct Connections {
+    open: AtomicU64,
+    refused: AtomicU64,
+    timed_out: AtomicU64,
 }
 
 impl Metrics {
@@ -61,6 +71,23 @@ impl Metrics {
         let mut g = self.inner.lock().unwrap_or_else(|e| e.into_inner());
         f(&mut g)
     }
+    /// A connection accepted and served.
+    pub fn connection_opened(&self) {
+        self.connections.open.fetch_add(1, Ordering::Relaxed);
+    }
+    /// A served connection closed.
+    pub fn connection_closed(&self) {
+        self.connections.open.fetch_sub(1, Ordering::Relaxed);
+    }
+    /// A connection refused because the connection cap was reached.
+    pub fn connection_refused(&self) {
+        self.connections.refused.fetch_add(1, Ordering::Relaxed);
+    }
+    /// A connection closed by a header-read, idle or write timeout.
+    pub fn connection_timed_out(&self) {
+        self.connections.timed_out.fetch_add(1, Ordering::Relaxed);
+    }
+
     /// One answered request.
     pub fn request(&self, method: &str, route: &str, status: u16, seconds: f64) {
         self.with(|m| {
@@ -152,6 +179,33 @@ impl Metrics {
         ];
         for (name, help, v) in gauges {
             let _ = writeln!(out, "# HELP {name} {help}\n# TYPE {name} gauge\n{name} {v}");
+        }
+        let c = &self.connections;
+        let conns = [
+            (
+                "bridge_connections_open",
+                "gauge",
+                "Connections open now.",
+                c.open.load(Ordering::Relaxed),
+            ),
+            (
+                "bridge_connections_refused_total",
+                "counter",
+                "Connections refused at the connection cap.",
+                c.refused.load(Ordering::Relaxed),
+            ),
+            (
+                "bridge_connections_timed_out_total",
+                "counter",
+                "Connections closed by the header-read, idle or write timeout.",
+                c.timed_out.load(Ordering::Relaxed),
+            ),
+        ];
+        for (name, kind, help, v) in conns {
+            let _ = writeln!(
+                out,
+                "# HELP {name} {help}\n# TYPE {name} {kind}\n{name} {v}"
+            );
         }
         out
     }

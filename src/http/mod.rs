@@ -16,6 +16,7 @@ pub mod motion;
 pub mod openapi;
 pub mod problem;
 pub mod render;
+pub mod server;
 pub mod validate;
 
 use axum::Router;
@@ -213,19 +214,17 @@ async fn observe(State(st): State<Arc<AppState>>, req: Request, next: Next) -> R
     resp
 }
 
-/// Serves until `shutdown` resolves; then refuses new jobs and lets in-flight ones finish.
+/// Serves until `shutdown` resolves with the default connection limits ([`server::serve_with`]
+/// for others); then refuses new jobs, closes idle connections and lets in-flight requests
+/// finish within the job deadline.
 pub async fn serve(
     listener: tokio::net::TcpListener,
     state: Arc<AppState>,
     shutdown: impl std::future::Future<Output = ()> + Send + 'static,
 ) -> std::io::Result<()> {
-    let app = router(state.clone());
-    let st = state.clone();
-    axum::serve(listener, app)
-        .with_graceful_shutdown(async move {
-            shutdown.await;
-            st.jobs.begin_shutdown();
-            tracing::info!("shutting down: refusing new jobs, finishing in-flight ones");
-        })
-        .await
+    let options = server::ServerOptions {
+        drain: state.config.deadline,
+        ..server::ServerOptions::default()
+    };
+    server::serve_with(listener, state, options, shutdown).await
 }
