@@ -51,6 +51,27 @@ struct Inner {
     deadline: BTreeMap<String, u64>,
 }
 
+/// The method label of a request: one of the standard methods, or `other` (a client chooses
+/// the method, so recording it verbatim would let it add series without bound).
+pub fn method_label(m: &axum::http::Method) -> &'static str {
+    use axum::http::Method;
+    const KNOWN: [(Method, &str); 9] = [
+        (Method::GET, "GET"),
+        (Method::HEAD, "HEAD"),
+        (Method::POST, "POST"),
+        (Method::PUT, "PUT"),
+        (Method::DELETE, "DELETE"),
+        (Method::OPTIONS, "OPTIONS"),
+        (Method::PATCH, "PATCH"),
+        (Method::TRACE, "TRACE"),
+        (Method::CONNECT, "CONNECT"),
+    ];
+    KNOWN
+        .iter()
+        .find(|(k, _)| k == m)
+        .map_or("other", |(_, name)| name)
+}
+
 /// The service's metrics.
 #[derive(Debug, Default)]
 pub struct Metrics {

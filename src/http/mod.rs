@@ -189,7 +189,7 @@ async fn problemify(resp: Response) -> Response {
 /// Records metrics for every request.
 async fn observe(State(st): State<Arc<AppState>>, req: Request, next: Next) -> Response {
     let start = Instant::now();
-    let method = req.method().to_string();
+    let method = metrics::method_label(req.method());
     let route = req
         .extensions()
         .get::<MatchedPath>()
@@ -203,7 +203,7 @@ async fn observe(State(st): State<Arc<AppState>>, req: Request, next: Next) -> R
         });
     let mut resp = next.run(req).await;
     st.metrics.request(
-        &method,
+        method,
         &route,
         resp.status().as_u16(),
         start.elapsed().as_secs_f64(),
