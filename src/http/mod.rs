@@ -9,6 +9,7 @@
 pub mod api;
 pub mod api_motion;
 pub mod examples;
+pub mod guards;
 pub mod handlers;
 pub mod jobs;
 pub mod metrics;
@@ -130,6 +131,12 @@ pub fn router(state: Arc<AppState>) -> Router {
             StatusCode::REQUEST_TIMEOUT,
             request_timeout,
         ))
+        // Again outside the timeout: its 408 becomes a problem too.
+        .layer(middleware::map_response(problemify))
+        .layer(middleware::from_fn_with_state(
+            state.clone(),
+            guards::early_refusals,
+        ))
         .layer(middleware::from_fn_with_state(state.clone(), observe))
         .layer(tower_http::catch_panic::CatchPanicLayer::custom(
             panic_response,
@@ -174,8 +181,18 @@ async fn problemify(resp: Response) -> Response {
         return resp;
     }
     let allow = resp.headers().get(header::ALLOW).cloned();
-    let detail = status.canonical_reason().unwrap_or("error").to_string();
-    let mut p = Problem::new(status, "http", "HTTP error", detail);
+    let mut p = if status == StatusCode::REQUEST_TIMEOUT {
+        Problem::new(
+            status,
+            "request-timeout",
+            "The request took too long",
+            "the request was not received and answered within the server's request timeout \
+             (the job deadline plus 10 s); send the body promptly",
+        )
+    } else {
+        let detail = status.canonical_reason().unwrap_or("error").to_string();
+        Problem::new(status, "http", "HTTP error", detail)
+    };
     if status == StatusCode::SERVICE_UNAVAILABLE {
         p.retry_after = Some(1);
     }

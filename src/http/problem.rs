@@ -10,6 +10,20 @@ pub const TYPE_BASE: &str = "https://bridge-dynamics.example/problems/";
 /// The media type of a problem body.
 pub const PROBLEM_JSON: &str = "application/problem+json";
 
+/// Characters of a client's value quoted in a problem, at most.
+pub const QUOTE_LIMIT: usize = 64;
+
+/// A client's value as quoted in a problem: at most [`QUOTE_LIMIT`] characters, then an
+/// ellipsis and the full length, so an error never echoes a large input back.
+pub fn bounded(s: &str) -> String {
+    let n = s.chars().count();
+    if n <= QUOTE_LIMIT {
+        return s.to_string();
+    }
+    let head: String = s.chars().take(QUOTE_LIMIT).collect();
+    format!("{head}... ({n} characters)")
+}
+
 /// An HTTP error, ready to render (boxed: errors travel in `Result`s through the handlers).
 #[derive(Debug, Clone)]
 pub struct Problem(Box<ProblemData>);
