@@ -62,6 +62,15 @@ struct Args {
     /// net.core.somaxconn).
     #[arg(long, env = "BRIDGE_DYNAMICS_LISTEN_BACKLOG", default_value_t = 1024)]
     listen_backlog: u32,
+    /// An origin (scheme://host[:port]) allowed to call the service from a browser (CORS);
+    /// repeatable, or comma-separated in the env variable; `*` allows any. Default: none.
+    #[arg(
+        long = "cors-allow-origin",
+        env = "BRIDGE_DYNAMICS_CORS_ALLOW_ORIGIN",
+        value_delimiter = ',',
+        value_name = "ORIGIN"
+    )]
+    cors_allow_origin: Vec<String>,
     /// Log format.
     #[arg(
         long,
@@ -147,6 +156,16 @@ fn main() -> std::io::Result<()> {
     };
     config.body_limit = args.body_limit;
     config.max_modes = args.max_modes;
+    config.cors_allow_origins = args
+        .cors_allow_origin
+        .iter()
+        .map(|o| o.trim().to_string())
+        .filter(|o| !o.is_empty())
+        .collect();
+    if let Err(e) = http::guards::cors(&config.cors_allow_origins) {
+        eprintln!("--cors-allow-origin: {e}");
+        std::process::exit(2);
+    }
 
     // The async runtime only parses and renders; engine jobs run on the blocking pool, gated by
     // the service's own semaphore, so a few async threads are enough.

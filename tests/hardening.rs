@@ -157,3 +157,182 @@ async fn a_content_encoded_body_is_415() {
     .await;
     assert_eq!(a.status, StatusCode::OK, "{}", a.text());
 }
+
+// ---------------------------------------------------------------------------------------------
+// CORS, request ids, security headers, CSV
+// ---------------------------------------------------------------------------------------------
+
+fn with_origins(origins: &[&str]) -> axum::Router {
+    bridge_dynamics::http::router(state(bridge_dynamics::http::Config {
+        cors_allow_origins: origins.iter().map(|s| s.to_string()).collect(),
+        ..bridge_dynamics::http::Config::default()
+    }))
+}
+
+fn preflight(uri: &str, origin: &str) -> Request<Body> {
+    Request::builder()
+        .method("OPTIONS")
+        .uri(uri)
+        .header("origin", origin)
+        .header("access-control-request-method", "POST")
+        .header("access-control-request-headers", "content-type")
+        .body(Body::empty())
+        .unwrap()
+}
+
+#[tokio::test]
+async fn cors_preflights_are_answered_for_allowed_origins_only() {
+    let app = with_origins(&["https://design.example", "http://localhost:3000"]);
+    for uri in ["/modes", "/response", "/sweep"] {
+        let a = send(&app, preflight(uri, "https://design.example")).await;
+        assert!(a.status.is_success(), "{uri}: {} {}", a.status, a.text());
+        assert_eq!(
+            a.headers["access-control-allow-origin"],
+            "https://design.example"
+        );
+        let methods = a.headers["access-control-allow-methods"].to_str().unwrap();
+        assert!(methods.contains("POST"), "{methods}");
+        let hdrs = a.headers["access-control-allow-headers"]
+            .to_str()
+            .unwrap()
+            .to_ascii_lowercase();
+        assert!(hdrs.contains("content-type"), "{hdrs}");
+    }
+    // A real request from an allowed origin carries the header, even as a problem.
+    let a = send(
+        &app,
+        Request::post("/modes")
+            .header("origin", "http://localhost:3000")
+            .header("content-type", "application/json")
+            .body(Body::from("{}"))
+            .unwrap(),
+    )
+    .await;
+    a.problem(422);
+    assert_eq!(
+        a.headers["access-control-allow-origin"],
+        "http://localhost:3000"
+    );
+    // Another origin gets no grant.
+    let a = send(&app, preflight("/modes", "https://evil.example")).await;
+    assert!(a.headers.get("access-control-allow-origin").is_none());
+}
+
+#[tokio::test]
+async fn cors_is_off_by_default() {
+    let app = app();
+    let a = send(&app, preflight("/modes", "https://design.example")).await;
+    assert!(a.headers.get("access-control-allow-origin").is_none());
+    a.problem(405);
+}
+
+#[tokio::test]
+async fn request_ids_are_generated_echoed_and_bounded() {
+    let app = app();
+    let a = get(&app, "/healthz").await;
+    let id = a.headers["x-request-id"].to_str().unwrap().to_string();
+    assert!(id.len() >= 16, "{id}");
+    let b = get(&app, "/healthz").await;
+    assert_ne!(b.headers["x-request-id"], id.as_str());
+    let mine = send(
+        &app,
+        Request::get("/nowhere")
+            .header("x-request-id", "client-42")
+            .body(Body::empty())
+            .unwrap(),
+    )
+    .await;
+    mine.problem(404);
+    assert_eq!(mine.headers["x-request-id"], "client-42");
+    let long = "a".repeat(5000);
+    let l = send(
+        &app,
+        Request::get("/healthz")
+            .header("x-request-id", long.as_str())
+            .body(Body::empty())
+            .unwrap(),
+    )
+    .await;
+    let got = l.headers["x-request-id"].to_str().unwrap();
+    assert!(got.len() <= 128 && got != long, "{}", got.len());
+}
+
+#[tokio::test]
+async fn nosniff_everywhere_and_a_strict_csp_on_the_docs() {
+    let app = app();
+    for uri in [
+        "/healthz",
+        "/metrics",
+        "/openapi.json",
+        "/examples",
+        "/nowhere",
+        "/docs/",
+    ] {
+        let a = get(&app, uri).await;
+        assert_eq!(a.headers["x-content-type-options"], "nosniff", "{uri}");
+        assert!(a.headers.get("content-security-policy").is_some(), "{uri}");
+    }
+    let p = post_raw(&app, "/modes", "text/plain", b"x".to_vec()).await;
+    p.problem(415);
+    assert_eq!(p.headers["x-content-type-options"], "nosniff");
+    let docs = get(&app, "/docs/").await;
+    let csp = docs.headers["content-security-policy"].to_str().unwrap();
+    for d in [
+        "default-src 'self'",
+        "script-src 'self'",
+        "frame-ancestors 'none'",
+        "object-src 'none'",
+    ] {
+        assert!(csp.contains(d), "{csp}");
+    }
+    assert!(!csp.contains("unsafe-eval"), "{csp}");
+    // The UI needs no inline script: every script of its page is a file of the binary, served
+    // under the same policy.
+    let html = docs.text();
+    assert!(!html.contains("<script>"), "inline script in the docs page");
+    for src in html.split("<script src=\"").skip(1) {
+        let file = src.split('"').next().unwrap().trim_start_matches("./");
+        let a = get(&app, &format!("/docs/{file}")).await;
+        assert_eq!(a.status, StatusCode::OK, "{file}");
+        assert!(
+            a.content_type().contains("javascript"),
+            "{file}: {}",
+            a.content_type()
+        );
+    }
+    let api = get(&app, "/examples").await;
+    assert!(
+        api.headers["content-security-policy"]
+            .to_str()
+            .unwrap()
+            .contains("default-src 'none'")
+    );
+}
+
+#[tokio::test]
+async fn csv_text_cells_cannot_start_a_formula() {
+    let app = app();
+    let mut body = example("railway-span-hslm-envelope");
+    body["speeds"] = serde_json::json!({"from": 40.0, "to": 44.0, "step": 2.0});
+    body["envelope"]["trains"] = serde_json::json!([]);
+    body["envelope"]["custom_trains"] = serde_json::json!([
+        {"name": "=HYPERLINK(\"http://evil.example\",\"x\")", "axles": [{"offset": 0.0, "force": 100.0}]},
+        {"name": "@cmd", "axles": [{"offset": 0.0, "force": 100.0}]},
+    ]);
+    let a = post_accept(&app, "/sweep", "text/csv", &body).await;
+    assert_eq!(a.status, StatusCode::OK, "{}", a.text());
+    let text = a.text();
+    assert!(
+        text.contains("\"'=HYPERLINK(\"\"http://evil.example\"\",\"\"x\"\")\""),
+        "{text}"
+    );
+    assert!(text.contains("\"'@cmd\""), "{text}");
+    for line in text.lines() {
+        for cell in line.split(',') {
+            assert!(
+                !cell.starts_with(['=', '@']),
+                "formula cell {cell} in {line}"
+            );
+        }
+    }
+}

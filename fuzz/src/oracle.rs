@@ -65,6 +65,7 @@ pub fn config() -> Config {
         max_speeds: 16,
         cost_limit: 2_000_000,
         sweep_work_limit: 5_000_000,
+        ..Config::default()
     }
 }
 

@@ -22,7 +22,7 @@ pub mod validate;
 
 use axum::Router;
 use axum::extract::{DefaultBodyLimit, MatchedPath, Request, State};
-use axum::http::{HeaderValue, StatusCode, header};
+use axum::http::{HeaderName, HeaderValue, StatusCode, header};
 use axum::middleware::{self, Next};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
@@ -30,6 +30,7 @@ use problem::Problem;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use tower_http::compression::CompressionLayer;
+use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
 use tower_http::trace::TraceLayer;
 
 /// Server limits and pool configuration.
@@ -55,6 +56,8 @@ pub struct Config {
     pub cost_limit: u64,
     /// Largest total work of one sweep (see `motion::sweep_work`), summed over its speeds.
     pub sweep_work_limit: u64,
+    /// Origins allowed to call the service from a browser (CORS); empty: none.
+    pub cors_allow_origins: Vec<String>,
 }
 
 impl Default for Config {
@@ -71,6 +74,7 @@ impl Default for Config {
             max_speeds: 2001,
             cost_limit: crate::engine::response::DEFAULT_COST_LIMIT,
             sweep_work_limit: 200_000_000,
+            cors_allow_origins: Vec::new(),
         }
     }
 }
@@ -109,6 +113,13 @@ pub fn router(state: Arc<AppState>) -> Router {
     let body_limit = state.config.body_limit;
     // Slow clients: the whole exchange gets the job deadline plus a margin for reading the body.
     let request_timeout = state.config.deadline + Duration::from_secs(10);
+    // The origins were checked when the configuration was read (main); a bad one here is none.
+    let cors = tower::util::option_layer(
+        guards::cors(&state.config.cors_allow_origins).unwrap_or_else(|e| {
+            tracing::error!(error = %e, "CORS disabled");
+            None
+        }),
+    );
     let swagger = utoipa_swagger_ui::SwaggerUi::new("/docs")
         .config(utoipa_swagger_ui::Config::new(["/openapi.json"]));
     Router::new()
@@ -137,11 +148,25 @@ pub fn router(state: Arc<AppState>) -> Router {
             state.clone(),
             guards::early_refusals,
         ))
+        .layer(cors)
         .layer(middleware::from_fn_with_state(state.clone(), observe))
         .layer(tower_http::catch_panic::CatchPanicLayer::custom(
             panic_response,
         ))
-        .layer(TraceLayer::new_for_http())
+        .layer(middleware::from_fn(guards::security_headers))
+        .layer(
+            TraceLayer::new_for_http()
+                .make_span_with(guards::request_span)
+                .on_failure(guards::on_failure),
+        )
+        .layer(PropagateRequestIdLayer::new(HeaderName::from_static(
+            guards::REQUEST_ID,
+        )))
+        .layer(SetRequestIdLayer::new(
+            HeaderName::from_static(guards::REQUEST_ID),
+            MakeRequestUuid,
+        ))
+        .layer(middleware::map_request(guards::sanitize_request_id))
         .with_state(state)
 }
 

@@ -1,7 +1,17 @@
-//! Minimal CSV writing (RFC 4180 quoting).
+//! Minimal CSV writing (RFC 4180 quoting), safe to open in a spreadsheet: a text cell that
+//! would start a formula gets a leading `'` and is quoted (OWASP, "CSV Injection").
 
-/// Quotes a field when needed.
+/// Whether a cell would be read as a formula by a spreadsheet: it starts with `=`, `+`, `-`,
+/// `@`, a tab or a carriage return and is not a (finite) number.
+pub fn is_formula(s: &str) -> bool {
+    s.starts_with(['=', '+', '-', '@', '\t', '\r']) && !s.parse::<f64>().is_ok_and(f64::is_finite)
+}
+
+/// Quotes a field when needed; neutralises a formula.
 pub fn field(s: &str) -> String {
+    if is_formula(s) {
+        return format!("\"'{}\"", s.replace('"', "\"\""));
+    }
     if s.contains([',', '"', '\n', '\r']) {
         format!("\"{}\"", s.replace('"', "\"\""))
     } else {
@@ -31,5 +41,24 @@ impl Csv {
     /// The text.
     pub fn finish(self) -> String {
         self.out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn formulas_are_neutralised_and_numbers_kept() {
+        assert_eq!(field("=HYPERLINK(\"x\")"), "\"'=HYPERLINK(\"\"x\"\")\"");
+        assert_eq!(field("+1+2 train"), "\"'+1+2 train\"");
+        assert_eq!(field("@SUM(A1)"), "\"'@SUM(A1)\"");
+        assert_eq!(field("-x"), "\"'-x\"");
+        assert_eq!(field("\tcmd"), "\"'\tcmd\"");
+        assert_eq!(field("-inf"), "\"'-inf\"");
+        for n in ["-1.5", "+2", "-3e-7", "0.25", "HSLM-A1"] {
+            assert_eq!(field(n), n);
+        }
+        assert_eq!(field("a,b"), "\"a,b\"");
     }
 }
