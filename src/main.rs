@@ -32,6 +32,10 @@ struct Args {
     /// Largest number of modes per request.
     #[arg(long, env = "BRIDGE_DYNAMICS_MAX_MODES", default_value_t = 2000)]
     max_modes: usize,
+    /// Largest answer one request may produce, in output values (numbers: JSON array entries,
+    /// CSV cells); about 80 bytes each at the peak while the answer is built.
+    #[arg(long, env = "BRIDGE_DYNAMICS_MAX_OUTPUT_VALUES", default_value_t = http::limits::DEFAULT_MAX_OUTPUT_VALUES)]
+    max_output_values: u64,
     /// Seconds a client may take to send a request head (from its first byte, or from accept
     /// for the first request); the connection is closed after that.
     #[arg(
@@ -156,6 +160,7 @@ fn main() -> std::io::Result<()> {
     };
     config.body_limit = args.body_limit;
     config.max_modes = args.max_modes;
+    config.max_output_values = args.max_output_values;
     config.cors_allow_origins = args
         .cors_allow_origin
         .iter()

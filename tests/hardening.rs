@@ -336,3 +336,103 @@ async fn csv_text_cells_cannot_start_a_formula() {
         }
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Memory bound per request
+// ---------------------------------------------------------------------------------------------
+
+fn points_on(span: usize, length: f64, n: usize) -> serde_json::Value {
+    serde_json::Value::Array(
+        (0..n)
+            .map(|i| serde_json::json!({"span": span, "x": length * i as f64 / n as f64}))
+            .collect(),
+    )
+}
+
+fn assert_output_limit(a: &Answer) {
+    let p = a.problem(422);
+    assert!(
+        p["type"].as_str().unwrap().ends_with("/limit-exceeded"),
+        "{p}"
+    );
+    assert_eq!(p["limit"], 2_000_000.0, "{p}");
+    assert!(p["value"].as_f64().unwrap() > 2e6, "{p}");
+    assert!(
+        p["detail"].as_str().unwrap().contains("output limit"),
+        "{p}"
+    );
+}
+
+#[tokio::test]
+async fn a_response_with_a_huge_answer_is_refused_before_computing() {
+    // The 4 KB request: 100 points, 20,001 + 20,001 samples, moments and accelerations
+    // (a 372 MB answer, 1.3 GB at the peak).
+    let app = app();
+    let mut body = example("innoshima-response");
+    body["points"] = points_on(2, 770.0, 100);
+    body["samples"] = 20001.into();
+    body["free_samples"] = 20001.into();
+    body["moments"] = true.into();
+    body["accelerations"] = true.into();
+    for accept in ["application/json", "text/csv", "image/svg+xml"] {
+        assert_output_limit(&post_accept(&app, "/response", accept, &body).await);
+    }
+    // Histories off in JSON: the answer is maxima only, within the limit.
+    body["histories"] = false.into();
+    body["samples"] = 401.into();
+    body["free_samples"] = 101.into();
+    let a = post_json(&app, "/response", &body).await;
+    assert_eq!(a.status, StatusCode::OK, "{}", a.text());
+}
+
+#[tokio::test]
+async fn an_envelope_with_a_huge_table_is_refused_before_computing() {
+    let app = app();
+    let mut body = example("railway-span-hslm-envelope");
+    body["points"] = points_on(1, 25.0, 100);
+    body["speeds"] = serde_json::json!({"from": 40.0, "to": 100.0, "step": 0.03});
+    assert_output_limit(&post_json(&app, "/sweep", &body).await);
+}
+
+#[tokio::test]
+async fn modes_points_are_limited() {
+    let app = app();
+    let mut body = example("innoshima-hinged-hinged-n");
+    body["points"] = points_on(2, 770.0, 1001);
+    let a = post_json(&app, "/modes", &body).await;
+    a.problem(422);
+    assert_eq!(a.pointers(), vec!["/points"]);
+    assert!(a.json()["detail"].as_str().unwrap().contains("1000"));
+}
+
+#[tokio::test]
+async fn problems_quote_a_bounded_prefix_of_a_large_value() {
+    let app = app();
+    let key = "k".repeat(900_000);
+    let mut body = example("innoshima-hinged-hinged-n");
+    body[key.as_str()] = 1.into();
+    body["bridge"]["girder"] = "g".repeat(50_000).into();
+    let a = post_json(&app, "/modes", &body).await;
+    a.problem(422);
+    assert!(a.body.len() < 4096, "a {} byte problem", a.body.len());
+    let long = "x".repeat(20_000);
+    for uri in [
+        format!("/examples/{long}"),
+        format!("/nowhere/{long}"),
+        format!("/modes?{long}=1"),
+        format!("/modes?format={long}"),
+    ] {
+        let a = get(&app, &uri).await;
+        assert!(a.status.is_client_error());
+        assert!(
+            a.body.len() < 4096,
+            "{uri:.40}: a {} byte problem",
+            a.body.len()
+        );
+    }
+    let mut req = example("railway-span-hslm-envelope");
+    req["envelope"]["trains"] = serde_json::json!([long.clone()]);
+    let a = post_json(&app, "/sweep", &req).await;
+    a.problem(422);
+    assert!(a.body.len() < 4096, "a {} byte problem", a.body.len());
+}

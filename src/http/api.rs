@@ -337,8 +337,10 @@ pub struct ModesRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(minimum = 0, maximum = 1001, default = 11)]
     pub points_per_span: Option<usize>,
-    /// Explicit sample points for the shapes, in this order (overrides `points_per_span`).
+    /// Explicit sample points for the shapes, in this order (overrides `points_per_span`; at
+    /// most 1000).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(max_items = 1000)]
     pub points: Option<Vec<PointDto>>,
 }
 

@@ -2,7 +2,7 @@
 
 use super::AppState;
 use super::api::*;
-use super::problem::Problem;
+use super::problem::{Problem, bounded};
 use super::render::csv::Csv;
 use super::render::svg;
 use super::validate;
@@ -72,7 +72,8 @@ pub fn negotiate(
                     "bad-query",
                     "Unknown query parameter",
                     format!(
-                        "unknown query parameter `{k}`; the only one is `format` ({})",
+                        "unknown query parameter `{}`; the only one is `format` ({})",
+                        bounded(k),
                         names()
                     ),
                 ));
@@ -86,7 +87,7 @@ pub fn negotiate(
                         StatusCode::BAD_REQUEST,
                         "bad-query",
                         "Unknown format",
-                        format!("format must be one of {}, got `{v}`", names()),
+                        format!("format must be one of {}, got `{}`", names(), bounded(v)),
                     )
                 })?;
             chosen = Some(f);
@@ -135,12 +136,13 @@ pub fn negotiate(
         }
     }
     Err(Problem::not_acceptable(format!(
-        "this route offers {}; Accept was `{accept}`",
+        "this route offers {}; Accept was `{}`",
         allowed
             .iter()
             .map(|f| f.media())
             .collect::<Vec<_>>()
-            .join(", ")
+            .join(", "),
+        bounded(&accept)
     )))
 }
 
@@ -168,7 +170,8 @@ pub fn parse_body<T: DeserializeOwned>(
         return Err(Problem::unsupported_media(format!(
             "send the body as application/json; got {}",
             ct.map_or("no Content-Type".to_string(), |c| format!(
-                "Content-Type `{c}`"
+                "Content-Type `{}`",
+                bounded(c)
             ))
         )));
     }
@@ -416,7 +419,8 @@ pub async fn example_get(Path(name): Path<String>) -> Result<axum::Json<Value>, 
         .ok_or_else(|| {
             let names: Vec<&str> = super::examples::all().iter().map(|e| e.name).collect();
             Problem::not_found(format!(
-                "no example `{name}`; there are: {}",
+                "no example `{}`; there are: {}",
+                bounded(&name),
                 names.join(", ")
             ))
         })

@@ -12,6 +12,7 @@ pub mod examples;
 pub mod guards;
 pub mod handlers;
 pub mod jobs;
+pub mod limits;
 pub mod metrics;
 pub mod motion;
 pub mod openapi;
@@ -56,6 +57,8 @@ pub struct Config {
     pub cost_limit: u64,
     /// Largest total work of one sweep (see `motion::sweep_work`), summed over its speeds.
     pub sweep_work_limit: u64,
+    /// Largest answer, in output values (numbers), one request may produce (see [`limits`]).
+    pub max_output_values: u64,
     /// Origins allowed to call the service from a browser (CORS); empty: none.
     pub cors_allow_origins: Vec<String>,
 }
@@ -74,6 +77,7 @@ impl Default for Config {
             max_speeds: 2001,
             cost_limit: crate::engine::response::DEFAULT_COST_LIMIT,
             sweep_work_limit: 200_000_000,
+            max_output_values: limits::DEFAULT_MAX_OUTPUT_VALUES,
             cors_allow_origins: Vec::new(),
         }
     }
@@ -173,16 +177,16 @@ pub fn router(state: Arc<AppState>) -> Router {
 async fn fallback(req: Request) -> Problem {
     Problem::not_found(format!(
         "no route {} {}; see GET /openapi.json or /docs",
-        req.method(),
-        req.uri().path()
+        problem::bounded(req.method().as_str()),
+        problem::bounded(req.uri().path())
     ))
 }
 
 async fn method_not_allowed(req: Request) -> Problem {
     Problem::method_not_allowed(format!(
         "{} is not allowed on {}",
-        req.method(),
-        req.uri().path()
+        problem::bounded(req.method().as_str()),
+        problem::bounded(req.uri().path())
     ))
 }
 

@@ -5,7 +5,7 @@ use super::AppState;
 use super::api::{FieldProblem, FormatParam, PointDto, SymmetryDto};
 use super::api_motion::*;
 use super::handlers::{Endpoint, Format, check_points, compute, expected_modes, modes_error};
-use super::problem::Problem;
+use super::problem::{Problem, bounded};
 use super::render::csv::Csv;
 use super::render::svg;
 use crate::engine::response::{
@@ -70,7 +70,8 @@ fn check_load(load: &LoadDto, at: &str, speed_required: bool, errs: &mut Vec<Fie
         errs.push(fp(
             format!("{at}/train"),
             format!(
-                "unknown train `{t}`; built in: {}",
+                "unknown train `{}`; built in: {}",
+                bounded(t),
                 trains::builtin_names().join(", ")
             ),
         ));
@@ -325,6 +326,7 @@ fn response_job(
     limits: &super::Config,
     format: Format,
 ) -> Result<Vec<u8>, Problem> {
+    super::limits::check_response(req, format, limits)?;
     let theory: Theory = req.theory.into();
     let modes = modes_for(
         bridge,
@@ -661,14 +663,15 @@ fn check_envelope(
                 errs.push(fp(
                     format!("/envelope/trains/{i}"),
                     format!(
-                        "unknown train `{t}`; built in: {}",
+                        "unknown train `{}`; built in: {}",
+                        bounded(t),
                         trains::builtin_names().join(", ")
                     ),
                 ));
             } else if names.contains(t) {
                 errs.push(fp(
                     format!("/envelope/trains/{i}"),
-                    format!("`{t}` is listed twice"),
+                    format!("`{}` is listed twice", bounded(t)),
                 ));
             } else {
                 names.push(t.clone());
@@ -701,7 +704,7 @@ fn check_envelope(
         } else if trains::builtin_kn(&c.name).is_some() || names.contains(&c.name) {
             errs.push(fp(
                 format!("{at}/name"),
-                format!("`{}` is already a train of this envelope", c.name),
+                format!("`{}` is already a train of this envelope", bounded(&c.name)),
             ));
         } else {
             names.push(c.name.clone());
@@ -793,6 +796,7 @@ fn sweep_job(
     limits: &super::Config,
     format: Format,
 ) -> Result<Vec<u8>, Problem> {
+    super::limits::check_sweep(req, format, limits)?;
     let theory: Theory = req.theory.into();
     if let Some(s) = &req.study {
         return study_job(s, bridge, theory, format);

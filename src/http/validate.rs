@@ -7,6 +7,7 @@
 //! `items`/`minItems`/`maxItems`, `minimum`/`maximum`/`exclusiveMinimum`/`exclusiveMaximum`.
 
 use super::api::FieldProblem;
+use super::problem::bounded;
 use serde_json::{Map, Value};
 use std::sync::OnceLock;
 
@@ -267,13 +268,19 @@ fn walk(schema: &Value, v: &Value, ptr: &str, errs: &mut Vec<FieldProblem>) {
                 match props.and_then(|p| p.get(k)) {
                     Some(s) => walk(s, val, &p, errs),
                     None if closed => {
+                        // A client's key is quoted (and pointed at) by a bounded prefix.
+                        let p = format!("{ptr}/{}", escape(&bounded(k)));
                         let known: Vec<&str> = props
                             .map(|p| p.keys().map(String::as_str).collect())
                             .unwrap_or_default();
                         push(
                             errs,
                             &p,
-                            format!("unknown field `{k}`; expected one of: {}", known.join(", ")),
+                            format!(
+                                "unknown field `{}`; expected one of: {}",
+                                bounded(k),
+                                known.join(", ")
+                            ),
                         );
                     }
                     None => {}
