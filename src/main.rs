@@ -36,6 +36,10 @@ struct Args {
     /// CSV cells); about 80 bytes each at the peak while the answer is built.
     #[arg(long, env = "BRIDGE_DYNAMICS_MAX_OUTPUT_VALUES", default_value_t = http::limits::DEFAULT_MAX_OUTPUT_VALUES)]
     max_output_values: u64,
+    /// MiB of answers built and not yet taken by their clients, over all requests; an answer
+    /// that finds no room within 5 s is a 503.
+    #[arg(long, env = "BRIDGE_DYNAMICS_OUTPUT_BUDGET_MIB", default_value_t = 256)]
+    output_budget_mib: u64,
     /// Seconds a client may take to send a request head (from its first byte, or from accept
     /// for the first request); the connection is closed after that.
     #[arg(
@@ -161,6 +165,7 @@ fn main() -> std::io::Result<()> {
     config.body_limit = args.body_limit;
     config.max_modes = args.max_modes;
     config.max_output_values = args.max_output_values;
+    config.output_budget_bytes = args.output_budget_mib.clamp(1, 1 << 20) << 20;
     config.cors_allow_origins = args
         .cors_allow_origin
         .iter()

@@ -436,3 +436,42 @@ async fn problems_quote_a_bounded_prefix_of_a_large_value() {
     a.problem(422);
     assert!(a.body.len() < 4096, "a {} byte problem", a.body.len());
 }
+
+// ---------------------------------------------------------------------------------------------
+// Large answers: gzip'd on the pool, counted against the output budget
+// ---------------------------------------------------------------------------------------------
+
+#[tokio::test]
+async fn large_answers_are_gzipped_once_and_match_the_plain_ones() {
+    use std::io::Read;
+    let app = app();
+    let mut body = example("innoshima-response");
+    body["samples"] = 4001.into();
+    let plain = post_json(&app, "/response", &body).await;
+    assert_eq!(plain.status, StatusCode::OK, "{}", plain.text());
+    assert!(plain.headers.get("content-encoding").is_none());
+    for accept in ["application/json", "text/csv"] {
+        let z = send(
+            &app,
+            Request::post("/response")
+                .header("content-type", "application/json")
+                .header("accept", accept)
+                .header("accept-encoding", "gzip")
+                .body(Body::from(serde_json::to_vec(&body).unwrap()))
+                .unwrap(),
+        )
+        .await;
+        assert_eq!(z.status, StatusCode::OK);
+        assert_eq!(z.headers["content-encoding"], "gzip");
+        let mut out = Vec::new();
+        flate2::read::GzDecoder::new(&z.body[..])
+            .read_to_end(&mut out)
+            .expect("one gzip layer");
+        if accept == "application/json" {
+            let a: serde_json::Value = serde_json::from_slice(&out).unwrap();
+            assert_eq!(a, plain.json());
+        } else {
+            assert!(String::from_utf8(out).unwrap().starts_with("time_s,"));
+        }
+    }
+}

@@ -287,11 +287,20 @@ pub async fn compute<R: DeserializeOwned + Send + 'static>(
     let (Some(req), Some(bridge)) = (typed, bridge) else {
         return Err(Problem::internal("validation passed without a request"));
     };
-    let body = st
+    // Serialised and, when asked, gzip'd on the pool within the deadline (see `answer`).
+    let gzip = super::answer::wants_gzip(headers);
+    let (body, gzipped) = st
         .jobs
-        .run(route, move || job(&req, &bridge, &limits, format))
+        .run(route, move || {
+            job(&req, &bridge, &limits, format).map(|b| super::answer::encode(b, gzip))
+        })
         .await?;
-    Ok(respond(format, body))
+    let room = st.output.reserve(body.len()).await?;
+    let mut resp = respond(format, body);
+    if gzipped {
+        super::answer::mark_gzip(&mut resp);
+    }
+    Ok(super::answer::hold(resp, room))
 }
 
 /// A 200 in the negotiated representation.

@@ -6,6 +6,7 @@
 //! * [`problem`]: RFC 9457 errors; [`metrics`]: Prometheus text; [`render`]: SVG and CSV;
 //! * [`examples`]: the built-in requests; [`openapi`]: the generated and committed spec.
 
+pub mod answer;
 pub mod api;
 pub mod api_motion;
 pub mod examples;
@@ -59,6 +60,8 @@ pub struct Config {
     pub sweep_work_limit: u64,
     /// Largest answer, in output values (numbers), one request may produce (see [`limits`]).
     pub max_output_values: u64,
+    /// Bytes of answers built and not yet taken by their clients, at most (all requests).
+    pub output_budget_bytes: u64,
     /// Origins allowed to call the service from a browser (CORS); empty: none.
     pub cors_allow_origins: Vec<String>,
 }
@@ -78,6 +81,7 @@ impl Default for Config {
             cost_limit: crate::engine::response::DEFAULT_COST_LIMIT,
             sweep_work_limit: 200_000_000,
             max_output_values: limits::DEFAULT_MAX_OUTPUT_VALUES,
+            output_budget_bytes: 256 << 20,
             cors_allow_origins: Vec::new(),
         }
     }
@@ -92,6 +96,8 @@ pub struct AppState {
     pub jobs: jobs::Jobs,
     /// The metrics.
     pub metrics: Arc<metrics::Metrics>,
+    /// Answer bytes in flight.
+    pub output: answer::OutputBudget,
 }
 
 impl AppState {
@@ -104,10 +110,12 @@ impl AppState {
             config.deadline,
             metrics.clone(),
         );
+        let output = answer::OutputBudget::new(config.output_budget_bytes, Duration::from_secs(5));
         Arc::new(AppState {
             config,
             jobs,
             metrics,
+            output,
         })
     }
 }

@@ -1,0 +1,160 @@
+//! Answer bodies of the compute routes, off the async threads and inside the deadline:
+//!
+//! * **gzip on the pool**: a large answer for a client that accepts gzip is compressed by the
+//!   job itself (on the blocking pool, within the job's deadline), so that the async threads
+//!   that answer `/healthz` never compress tens of megabytes, and no answer is still being
+//!   produced after its deadline. Smaller answers are left to the compression layer.
+//! * **the output budget**: the bytes of answers built and not yet taken by their clients are
+//!   bounded globally ([`OutputBudget`]); an answer waits a little for room, then is a 503.
+//!   A client that stops reading is dropped by the connection's write timeout, which frees its
+//!   share.
+
+use super::problem::Problem;
+use axum::body::Body;
+use axum::http::{HeaderMap, HeaderValue, header};
+use axum::response::Response;
+use http_body_util::BodyExt;
+use std::io::Write;
+use std::sync::Arc;
+use std::time::Duration;
+use tokio::sync::{OwnedSemaphorePermit, Semaphore};
+
+/// Answers at least this large are compressed on the pool.
+pub const POOL_GZIP_MIN: usize = 16 << 10;
+
+/// Whether the client accepts gzip (`Accept-Encoding: gzip` or `*`, with q > 0).
+pub fn wants_gzip(headers: &HeaderMap) -> bool {
+    headers
+        .get_all(header::ACCEPT_ENCODING)
+        .iter()
+        .filter_map(|v| v.to_str().ok())
+        .flat_map(|v| v.split(','))
+        .any(|item| {
+            let mut parts = item.split(';');
+            let coding = parts.next().unwrap_or("").trim().to_ascii_lowercase();
+            let q = parts
+                .filter_map(|p| p.trim().strip_prefix("q=").map(str::to_string))
+                .next()
+                .and_then(|q| q.trim().parse::<f64>().ok())
+                .unwrap_or(1.0);
+            (coding == "gzip" || coding == "*") && q > 0.0
+        })
+}
+
+/// A body, gzip'd when asked and large enough (on the calling thread: call it on the pool).
+/// Returns the bytes and whether they are gzip'd.
+pub fn encode(body: Vec<u8>, gzip: bool) -> (Vec<u8>, bool) {
+    if !gzip || body.len() < POOL_GZIP_MIN {
+        return (body, false);
+    }
+    let mut enc = flate2::write::GzEncoder::new(
+        Vec::with_capacity(body.len() / 4),
+        flate2::Compression::fast(),
+    );
+    match enc.write_all(&body).and_then(|()| enc.finish()) {
+        Ok(z) => (z, true),
+        Err(_) => (body, false),
+    }
+}
+
+/// Marks a response whose body is already gzip'd (the compression layer leaves it alone).
+pub fn mark_gzip(resp: &mut Response) {
+    let h = resp.headers_mut();
+    h.insert(header::CONTENT_ENCODING, HeaderValue::from_static("gzip"));
+    h.insert(header::VARY, HeaderValue::from_static("accept-encoding"));
+}
+
+/// The global budget of answer bytes in flight (built and not yet sent), in KiB permits.
+#[derive(Debug)]
+pub struct OutputBudget {
+    permits: Arc<Semaphore>,
+    kib: u32,
+    wait: Duration,
+}
+
+impl OutputBudget {
+    /// A budget of `bytes`; an answer waits at most `wait` for room.
+    pub fn new(bytes: u64, wait: Duration) -> Self {
+        let kib = u32::try_from((bytes / 1024).max(1)).unwrap_or(u32::MAX >> 3);
+        OutputBudget {
+            permits: Arc::new(Semaphore::new(kib as usize)),
+            kib,
+            wait,
+        }
+    }
+    /// KiB of answers in flight now.
+    pub fn in_flight_kib(&self) -> u64 {
+        u64::from(self.kib) - self.permits.available_permits() as u64
+    }
+    /// Room for an answer of `len` bytes (an answer larger than the whole budget waits for all
+    /// of it), or a 503 when there is none within the wait.
+    pub async fn reserve(&self, len: usize) -> Result<OwnedSemaphorePermit, Problem> {
+        let need = u32::try_from(len.div_ceil(1024))
+            .unwrap_or(u32::MAX)
+            .clamp(1, self.kib);
+        match tokio::time::timeout(self.wait, self.permits.clone().acquire_many_owned(need)).await {
+            Ok(Ok(p)) => Ok(p),
+            _ => Err(Problem::overloaded(
+                "too many large answers are waiting for their clients to read them; retry later",
+                1,
+            )),
+        }
+    }
+}
+
+/// Keeps `permit` until the response body is dropped (sent in full, or its connection gone).
+pub fn hold(resp: Response, permit: OwnedSemaphorePermit) -> Response {
+    resp.map(|b| {
+        Body::new(b.map_frame(move |f| {
+            let _ = &permit;
+            f
+        }))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gzip_is_asked_by_coding_and_q() {
+        let h = |v: &str| {
+            let mut m = HeaderMap::new();
+            m.insert(header::ACCEPT_ENCODING, HeaderValue::from_str(v).unwrap());
+            m
+        };
+        assert!(wants_gzip(&h("gzip")));
+        assert!(wants_gzip(&h("br, gzip;q=0.5")));
+        assert!(wants_gzip(&h("*")));
+        assert!(!wants_gzip(&h("gzip;q=0")));
+        assert!(!wants_gzip(&h("br, identity")));
+        assert!(!wants_gzip(&HeaderMap::new()));
+    }
+
+    #[test]
+    fn small_answers_are_left_to_the_layer() {
+        let (b, z) = encode(b"{}".to_vec(), true);
+        assert!(!z && b == b"{}");
+        let big = vec![b'7'; POOL_GZIP_MIN * 4];
+        let (b, z) = encode(big.clone(), true);
+        assert!(z && b.len() < big.len());
+        let (b, z) = encode(big.clone(), false);
+        assert!(!z && b == big);
+    }
+
+    #[tokio::test]
+    async fn the_budget_bounds_answers_in_flight() {
+        let budget = OutputBudget::new(64 << 10, Duration::from_millis(50));
+        let a = budget.reserve(40 << 10).await.unwrap();
+        assert_eq!(budget.in_flight_kib(), 40);
+        // No room for another 40 KiB: 503 after the wait.
+        let p = budget.reserve(40 << 10).await.unwrap_err();
+        assert_eq!(p.status.as_u16(), 503);
+        // An answer larger than the whole budget waits for all of it, then runs alone.
+        drop(a);
+        let b = budget.reserve(1 << 30).await.unwrap();
+        assert_eq!(budget.in_flight_kib(), 64);
+        drop(b);
+        assert_eq!(budget.in_flight_kib(), 0);
+    }
+}
