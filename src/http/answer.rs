@@ -87,13 +87,21 @@ impl OutputBudget {
         u64::from(self.kib) - self.permits.available_permits() as u64
     }
     /// Room for an answer of `len` bytes (an answer larger than the whole budget waits for all
-    /// of it), or a 503 when there is none within the wait.
-    pub async fn reserve(&self, len: usize) -> Result<OwnedSemaphorePermit, Problem> {
+    /// of it), or a 503 when there is none within the wait. The wait never runs past the
+    /// request's deadline (`left` of it remains): a 504 then, never a late answer.
+    pub async fn reserve(
+        &self,
+        len: usize,
+        left: Duration,
+        deadline: Duration,
+    ) -> Result<OwnedSemaphorePermit, Problem> {
         let need = u32::try_from(len.div_ceil(1024))
             .unwrap_or(u32::MAX)
             .clamp(1, self.kib);
-        match tokio::time::timeout(self.wait, self.permits.clone().acquire_many_owned(need)).await {
+        let wait = self.wait.min(left);
+        match tokio::time::timeout(wait, self.permits.clone().acquire_many_owned(need)).await {
             Ok(Ok(p)) => Ok(p),
+            _ if wait < self.wait => Err(Problem::deadline(deadline.as_secs_f64())),
             _ => Err(Problem::overloaded(
                 "too many large answers are waiting for their clients to read them; retry later",
                 1,
@@ -145,14 +153,21 @@ mod tests {
     #[tokio::test]
     async fn the_budget_bounds_answers_in_flight() {
         let budget = OutputBudget::new(64 << 10, Duration::from_millis(50));
-        let a = budget.reserve(40 << 10).await.unwrap();
+        let (left, deadline) = (Duration::from_secs(30), Duration::from_secs(30));
+        let a = budget.reserve(40 << 10, left, deadline).await.unwrap();
         assert_eq!(budget.in_flight_kib(), 40);
         // No room for another 40 KiB: 503 after the wait.
-        let p = budget.reserve(40 << 10).await.unwrap_err();
+        let p = budget.reserve(40 << 10, left, deadline).await.unwrap_err();
         assert_eq!(p.status.as_u16(), 503);
+        // Unless the deadline comes first: 504.
+        let p = budget
+            .reserve(40 << 10, Duration::from_millis(10), deadline)
+            .await
+            .unwrap_err();
+        assert_eq!(p.status.as_u16(), 504);
         // An answer larger than the whole budget waits for all of it, then runs alone.
         drop(a);
-        let b = budget.reserve(1 << 30).await.unwrap();
+        let b = budget.reserve(1 << 30, left, deadline).await.unwrap();
         assert_eq!(budget.in_flight_kib(), 64);
         drop(b);
         assert_eq!(budget.in_flight_kib(), 0);

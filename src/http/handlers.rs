@@ -274,6 +274,7 @@ pub async fn compute<R: DeserializeOwned + Send + 'static>(
         checks,
         job,
     } = ep;
+    let start = std::time::Instant::now();
     let format = negotiate(query, headers, formats)?;
     let (typed, value, mut errs) = parse_body::<R>(schema, headers, body, st.config.body_limit)?;
     let bridge = bridge_of(&value, typed.as_ref().map(bridge_dto), &mut errs);
@@ -295,7 +296,9 @@ pub async fn compute<R: DeserializeOwned + Send + 'static>(
             job(&req, &bridge, &limits, format).map(|b| super::answer::encode(b, gzip))
         })
         .await?;
-    let room = st.output.reserve(body.len()).await?;
+    let deadline = st.jobs.deadline();
+    let left = deadline.saturating_sub(start.elapsed());
+    let room = st.output.reserve(body.len(), left, deadline).await?;
     let mut resp = respond(format, body);
     if gzipped {
         super::answer::mark_gzip(&mut resp);

@@ -196,7 +196,8 @@ pub async fn serve_with(
     Ok(())
 }
 
-/// Answers a connection beyond the cap with a 503 problem and closes it (within about 2 s).
+/// Answers a connection beyond the cap with a 503 problem and closes it (within about 1.3 s:
+/// a refusal slot is not held long by a client that never sends or closes).
 async fn refuse(mut stream: TcpStream, _slot: OwnedSemaphorePermit) {
     const BODY: &str = concat!(
         r#"{"type":"https://bridge-dynamics.example/problems/overloaded","#,
@@ -228,7 +229,7 @@ async fn refuse(mut stream: TcpStream, _slot: OwnedSemaphorePermit) {
                 }
             }
         };
-        let _ = tokio::time::timeout(Duration::from_secs(1), drain).await;
+        let _ = tokio::time::timeout(Duration::from_millis(250), drain).await;
     }
 }
 
