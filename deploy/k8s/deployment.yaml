@@ -28,6 +28,8 @@ spec:
         prometheus.io/path: /metrics
     spec:
       automountServiceAccountToken: false
+      # preStop 5 s + at most deadline (30 s) of drain + 2 s = 37 s < 45 s: the service always
+      # exits on its own after SIGTERM, whatever its clients do.
       terminationGracePeriodSeconds: 45
       securityContext:
         runAsNonRoot: true
@@ -54,6 +56,19 @@ spec:
               value: "30"
             - name: BRIDGE_DYNAMICS_BODY_LIMIT
               value: "1048576"
+            # Memory (README, "Memory model"): 10 MB idle + 2 workers x 140 MB (2 M output
+            # values at about 70 B each) + 256 MiB of answers in flight + 4096 connections x
+            # 40 KB + 4 queued requests x 10 MB = about 800 MB at worst, under the 1 GiB limit.
+            - name: BRIDGE_DYNAMICS_MAX_OUTPUT_VALUES
+              value: "2000000"
+            - name: BRIDGE_DYNAMICS_OUTPUT_BUDGET_MIB
+              value: "256"
+            - name: BRIDGE_DYNAMICS_MAX_CONNECTIONS
+              value: "4096"
+            - name: BRIDGE_DYNAMICS_HEADER_READ_TIMEOUT_SECS
+              value: "10"
+            - name: BRIDGE_DYNAMICS_IDLE_TIMEOUT_SECS
+              value: "60"
             - name: BRIDGE_DYNAMICS_LOG_FORMAT
               value: json
             - name: RUST_LOG
