@@ -290,3 +290,70 @@ async fn get_on_closed(addr: SocketAddr) -> bool {
         Ok(Ok(0)) | Ok(Err(_))
     )
 }
+
+/// Connects with a small receive buffer, so that the server's writes wait for the reader.
+async fn slow_reader(addr: SocketAddr) -> TcpStream {
+    let sock = tokio::net::TcpSocket::new_v4().unwrap();
+    sock.set_recv_buffer_size(32 << 10).unwrap();
+    sock.connect(addr).await.unwrap()
+}
+
+/// Reads a whole `connection: close` answer at about `rate` bytes per second; its length.
+async fn read_slowly(s: &mut TcpStream, rate: usize) -> usize {
+    let mut total = 0;
+    let mut buf = vec![0u8; rate / 10];
+    loop {
+        let n = tokio::time::timeout(Duration::from_secs(20), s.read(&mut buf))
+            .await
+            .expect("stalled")
+            .unwrap_or(0);
+        if n == 0 {
+            return total;
+        }
+        total += n;
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+}
+
+const BUNDLE: &[u8] =
+    b"GET /docs/swagger-ui-bundle.js HTTP/1.1\r\nhost: x\r\nconnection: close\r\n\r\n";
+
+async fn bundle_len(addr: SocketAddr) -> usize {
+    let mut s = TcpStream::connect(addr).await.unwrap();
+    s.write_all(BUNDLE).await.unwrap();
+    read_until_closed(&mut s, Duration::from_secs(20))
+        .await
+        .len()
+}
+
+#[tokio::test]
+async fn a_slow_reader_gets_a_whole_answer_that_outlasts_the_idle_timeout() {
+    let srv = Server::start(short()).await;
+    let full = bundle_len(srv.addr).await;
+    assert!(full > 1_000_000, "{full}");
+    let mut s = slow_reader(srv.addr).await;
+    s.write_all(BUNDLE).await.unwrap();
+    let t0 = Instant::now();
+    // About 4 s of reading at 400 KB/s, past the idle timeout (2.5 s) once the body is queued.
+    let got = read_slowly(&mut s, 400_000).await;
+    assert_eq!(got, full, "cut after {:?}", t0.elapsed());
+    srv.stop().await;
+}
+
+#[tokio::test]
+async fn shutdown_lets_an_answer_being_written_finish() {
+    let srv = Server::start(ServerOptions {
+        drain: Duration::from_secs(20),
+        ..short()
+    })
+    .await;
+    let full = bundle_len(srv.addr).await;
+    let mut s = slow_reader(srv.addr).await;
+    s.write_all(BUNDLE).await.unwrap();
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let stop = tokio::spawn(srv.stop());
+    let got = read_slowly(&mut s, 400_000).await;
+    assert_eq!(got, full, "the answer was cut by the shutdown");
+    let took = stop.await.unwrap();
+    assert!(took < Duration::from_secs(20), "{took:?}");
+}

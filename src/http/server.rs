@@ -25,10 +25,9 @@
 
 use super::AppState;
 use axum::Router;
-use axum::body::Body;
+use axum::body::{Body, Bytes, HttpBody};
 use axum::extract::Request;
-use http_body_util::BodyExt;
-use hyper::body::Incoming;
+use hyper::body::{Frame, Incoming, SizeHint};
 use hyper_util::rt::{TokioExecutor, TokioIo, TokioTimer};
 use hyper_util::server::conn::auto;
 use std::io;
@@ -250,6 +249,8 @@ struct Activity {
     head_started: AtomicU64,
     /// Since when a write has been waiting for the client to read.
     write_blocked: AtomicU64,
+    /// When a write last took bytes.
+    last_write: AtomicU64,
 }
 
 impl Activity {
@@ -261,6 +262,7 @@ impl Activity {
             idle_since: AtomicU64::new(0),
             head_started: AtomicU64::new(NONE),
             write_blocked: AtomicU64::new(NONE),
+            last_write: AtomicU64::new(0),
         }
     }
     fn now(&self) -> u64 {
@@ -288,13 +290,19 @@ impl Activity {
     fn in_flight(&self) -> bool {
         self.active.load(Ordering::SeqCst) > 0
     }
+    /// Nothing in flight and nothing waiting to be written: closing loses no byte.
+    fn quiet(&self) -> bool {
+        !self.in_flight() && self.write_blocked.load(Ordering::SeqCst) == NONE
+    }
     /// Why the connection should be closed now, if it should.
     fn expired(&self, o: &ServerOptions) -> Option<&'static str> {
         let now = self.now();
         let ms = |d: Duration| d.as_millis() as u64;
         let blocked = self.write_blocked.load(Ordering::SeqCst);
-        if blocked != NONE && now.saturating_sub(blocked) > ms(o.write_timeout) {
-            return Some("write timeout: the client does not read its answer");
+        if blocked != NONE {
+            // A write waits for the client: only the write timeout applies.
+            return (now.saturating_sub(blocked) > ms(o.write_timeout))
+                .then_some("write timeout: the client does not read its answer");
         }
         if self.in_flight() {
             return None;
@@ -304,7 +312,12 @@ impl Activity {
             return (now.saturating_sub(head) > ms(o.header_read_timeout))
                 .then_some("header read timeout");
         }
-        let idle = now.saturating_sub(self.idle_since.load(Ordering::SeqCst));
+        // The tail of an answer may still be written after its body is done.
+        let since = self
+            .idle_since
+            .load(Ordering::SeqCst)
+            .max(self.last_write.load(Ordering::SeqCst));
+        let idle = now.saturating_sub(since);
         if self.served.load(Ordering::SeqCst) == 0 {
             (idle > ms(o.header_read_timeout)).then_some("header read timeout (no request)")
         } else {
@@ -346,7 +359,12 @@ impl Watched {
                     Ordering::SeqCst,
                 );
             }
-            Poll::Ready(_) => w.store(NONE, Ordering::SeqCst),
+            Poll::Ready(_) => {
+                w.store(NONE, Ordering::SeqCst);
+                self.activity
+                    .last_write
+                    .store(self.activity.now(), Ordering::SeqCst);
+            }
         }
     }
 }
@@ -392,6 +410,59 @@ impl Drop for Answered {
     }
 }
 
+/// Frames of an answer handed to hyper at most this large: hyper asks for the next one only
+/// when its write buffer has room, so an answer's body (and what it holds: the in-flight mark,
+/// the output budget) lives until nearly all of it is written, not just queued.
+const CHUNK: usize = 64 << 10;
+
+/// A response body cut into frames of at most [`CHUNK`] bytes (zero-copy), marking the request
+/// answered when it is dropped.
+struct Chunked {
+    inner: Body,
+    rest: Bytes,
+    _answered: Answered,
+}
+
+impl HttpBody for Chunked {
+    type Data = Bytes;
+    type Error = axum::Error;
+    fn poll_frame(
+        mut self: Pin<&mut Self>,
+        cx: &mut Context<'_>,
+    ) -> Poll<Option<Result<Frame<Bytes>, axum::Error>>> {
+        if !self.rest.is_empty() {
+            let n = self.rest.len().min(CHUNK);
+            let head = self.rest.split_to(n);
+            return Poll::Ready(Some(Ok(Frame::data(head))));
+        }
+        match Pin::new(&mut self.inner).poll_frame(cx) {
+            Poll::Ready(Some(Ok(frame))) => match frame.into_data() {
+                Ok(mut data) if data.len() > CHUNK => {
+                    let head = data.split_to(CHUNK);
+                    self.rest = data;
+                    Poll::Ready(Some(Ok(Frame::data(head))))
+                }
+                Ok(data) => Poll::Ready(Some(Ok(Frame::data(data)))),
+                Err(frame) => Poll::Ready(Some(Ok(frame))),
+            },
+            other => other,
+        }
+    }
+    fn is_end_stream(&self) -> bool {
+        self.rest.is_empty() && self.inner.is_end_stream()
+    }
+    fn size_hint(&self) -> SizeHint {
+        let inner = self.inner.size_hint();
+        let rest = self.rest.len() as u64;
+        let mut h = SizeHint::new();
+        h.set_lower(inner.lower() + rest);
+        if let Some(u) = inner.upper() {
+            h.set_upper(u + rest);
+        }
+        h
+    }
+}
+
 /// One connection: hyper's HTTP/1 state machine, its watchdog and the shutdown phases.
 async fn connection(
     stream: TcpStream,
@@ -414,10 +485,11 @@ async fn connection(
         async move {
             let resp = app.oneshot(req.map(Body::new)).await?;
             Ok::<_, std::convert::Infallible>(resp.map(|b| {
-                Body::new(b.map_frame(move |f| {
-                    let _ = &guard;
-                    f
-                }))
+                Body::new(Chunked {
+                    inner: b,
+                    rest: Bytes::new(),
+                    _answered: guard,
+                })
             }))
         }
     });
@@ -455,7 +527,7 @@ async fn connection(
                     state.metrics.connection_timed_out();
                     break;
                 }
-                if draining && !activity.in_flight() {
+                if draining && activity.quiet() {
                     break;
                 }
             }
@@ -464,7 +536,7 @@ async fn connection(
                 match now {
                     Phase::Serving => {}
                     Phase::Draining => {
-                        if !activity.in_flight() {
+                        if activity.quiet() {
                             break;
                         }
                         draining = true;
