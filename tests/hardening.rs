@@ -475,3 +475,21 @@ async fn large_answers_are_gzipped_once_and_match_the_plain_ones() {
         }
     }
 }
+
+#[tokio::test]
+async fn compute_answers_keep_their_content_length() {
+    let app = app();
+    let body = example("innoshima-hinged-hinged-n");
+    let resp = tower::ServiceExt::oneshot(
+        app.clone(),
+        Request::post("/modes")
+            .header("content-type", "application/json")
+            .body(Body::from(serde_json::to_vec(&body).unwrap()))
+            .unwrap(),
+    )
+    .await
+    .unwrap();
+    assert_eq!(resp.status(), StatusCode::OK);
+    let hint = axum::body::HttpBody::size_hint(resp.body());
+    assert!(hint.exact().is_some_and(|n| n > 0), "{hint:?}");
+}

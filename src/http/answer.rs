@@ -10,12 +10,14 @@
 //!   share.
 
 use super::problem::Problem;
-use axum::body::Body;
+use axum::body::{Body, Bytes, HttpBody};
 use axum::http::{HeaderMap, HeaderValue, header};
 use axum::response::Response;
-use http_body_util::BodyExt;
+use hyper::body::{Frame, SizeHint};
 use std::io::Write;
+use std::pin::Pin;
 use std::sync::Arc;
+use std::task::{Context, Poll};
 use std::time::Duration;
 use tokio::sync::{OwnedSemaphorePermit, Semaphore};
 
@@ -113,11 +115,35 @@ impl OutputBudget {
 /// Keeps `permit` until the response body is dropped (sent in full, or its connection gone).
 pub fn hold(resp: Response, permit: OwnedSemaphorePermit) -> Response {
     resp.map(|b| {
-        Body::new(b.map_frame(move |f| {
-            let _ = &permit;
-            f
-        }))
+        Body::new(Held {
+            inner: b,
+            _permit: permit,
+        })
     })
+}
+
+/// A body that keeps a permit while it lives; everything else is the inner body's (its exact
+/// size too, so the answer keeps its Content-Length).
+struct Held {
+    inner: Body,
+    _permit: OwnedSemaphorePermit,
+}
+
+impl HttpBody for Held {
+    type Data = Bytes;
+    type Error = axum::Error;
+    fn poll_frame(
+        mut self: Pin<&mut Self>,
+        cx: &mut Context<'_>,
+    ) -> Poll<Option<Result<Frame<Bytes>, axum::Error>>> {
+        Pin::new(&mut self.inner).poll_frame(cx)
+    }
+    fn is_end_stream(&self) -> bool {
+        self.inner.is_end_stream()
+    }
+    fn size_hint(&self) -> SizeHint {
+        self.inner.size_hint()
+    }
 }
 
 #[cfg(test)]
