@@ -65,6 +65,7 @@ pub fn config() -> Config {
         max_speeds: 16,
         // Core-seconds of estimated work (the engine's estimate).
         work_limit: Some(0.5),
+        ..Config::default()
     }
 }
 

@@ -3,7 +3,7 @@
 use super::AppState;
 use super::api::*;
 use super::jobs::Ticket;
-use super::problem::Problem;
+use super::problem::{Problem, bounded};
 use super::render::csv::Csv;
 use super::render::svg;
 use super::validate;
@@ -74,7 +74,8 @@ pub fn negotiate(
                     "bad-query",
                     "Unknown query parameter",
                     format!(
-                        "unknown query parameter `{k}`; the only one is `format` ({})",
+                        "unknown query parameter `{}`; the only one is `format` ({})",
+                        bounded(k),
                         names()
                     ),
                 ));
@@ -87,7 +88,7 @@ pub fn negotiate(
                         StatusCode::BAD_REQUEST,
                         "bad-query",
                         "Unknown format",
-                        format!("format must be one of {}, got `{v}`", names()),
+                        format!("format must be one of {}, got `{}`", names(), bounded(v)),
                     )
                 })?;
             chosen = Some(f);
@@ -137,12 +138,13 @@ pub fn negotiate(
         }
     }
     Err(Problem::not_acceptable(format!(
-        "this route offers {}; Accept was `{accept}`",
+        "this route offers {}; Accept was `{}`",
         allowed
             .iter()
             .map(|f| f.media())
             .collect::<Vec<_>>()
-            .join(", ")
+            .join(", "),
+        bounded(&accept)
     )))
 }
 
@@ -170,7 +172,8 @@ pub fn parse_body<T: DeserializeOwned>(
         return Err(Problem::unsupported_media(format!(
             "send the body as application/json; got {}",
             ct.map_or("no Content-Type".to_string(), |c| format!(
-                "Content-Type `{c}`"
+                "Content-Type `{}`",
+                bounded(c)
             ))
         )));
     }
@@ -277,6 +280,7 @@ pub async fn compute<R: DeserializeOwned + Send + 'static>(
         checks,
         job,
     } = ep;
+    let start = std::time::Instant::now();
     let format = negotiate(query, headers, formats)?;
     let (typed, value, mut errs) = parse_body::<R>(schema, headers, body, st.config.body_limit)?;
     let bridge = bridge_of(&value, typed.as_ref().map(bridge_dto), &mut errs);
@@ -292,24 +296,34 @@ pub async fn compute<R: DeserializeOwned + Send + 'static>(
     };
     let ticket = Ticket::new();
     let progress = ticket.handle();
-    let run_as = if format == Format::Ndjson {
-        Format::Json
-    } else {
-        format
-    };
-    let st = st.clone();
-    let t = ticket.clone();
-    let run = async move {
-        st.jobs
-            .run_with(route, t, move || {
-                job(&req, &bridge, &limits, run_as, &progress)
-            })
-            .await
-    };
     if format == Format::Ndjson {
+        let st = st.clone();
+        let t = ticket.clone();
+        let run = async move {
+            st.jobs
+                .run_with(route, t, move || {
+                    job(&req, &bridge, &limits, Format::Json, &progress)
+                })
+                .await
+        };
         return super::stream::respond(ticket, run).await;
     }
-    Ok(respond(format, run.await?))
+    // Serialised and, when asked, gzip'd on the pool within the deadline (see `answer`).
+    let gzip = super::answer::wants_gzip(headers);
+    let (body, gzipped) = st
+        .jobs
+        .run_with(route, ticket, move || {
+            job(&req, &bridge, &limits, format, &progress).map(|b| super::answer::encode(b, gzip))
+        })
+        .await?;
+    let deadline = st.jobs.deadline();
+    let left = deadline.saturating_sub(start.elapsed());
+    let room = st.output.reserve(body.len(), left, deadline).await?;
+    let mut resp = respond(format, body);
+    if gzipped {
+        super::answer::mark_gzip(&mut resp);
+    }
+    Ok(super::answer::hold(resp, room))
 }
 
 /// A 200 in the negotiated representation.
@@ -437,7 +451,8 @@ pub async fn example_get(Path(name): Path<String>) -> Result<axum::Json<Value>, 
         .ok_or_else(|| {
             let names: Vec<&str> = super::examples::all().iter().map(|e| e.name).collect();
             Problem::not_found(format!(
-                "no example `{name}`; there are: {}",
+                "no example `{}`; there are: {}",
+                bounded(&name),
                 names.join(", ")
             ))
         })

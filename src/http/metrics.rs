@@ -71,12 +71,42 @@ struct Inner {
     deadline: BTreeMap<String, u64>,
 }
 
+/// The method label of a request: one of the standard methods, or `other` (a client chooses
+/// the method, so recording it verbatim would let it add series without bound).
+pub fn method_label(m: &axum::http::Method) -> &'static str {
+    use axum::http::Method;
+    const KNOWN: [(Method, &str); 9] = [
+        (Method::GET, "GET"),
+        (Method::HEAD, "HEAD"),
+        (Method::POST, "POST"),
+        (Method::PUT, "PUT"),
+        (Method::DELETE, "DELETE"),
+        (Method::OPTIONS, "OPTIONS"),
+        (Method::PATCH, "PATCH"),
+        (Method::TRACE, "TRACE"),
+        (Method::CONNECT, "CONNECT"),
+    ];
+    KNOWN
+        .iter()
+        .find(|(k, _)| k == m)
+        .map_or("other", |(_, name)| name)
+}
+
 /// The service's metrics.
 #[derive(Debug, Default)]
 pub struct Metrics {
     inner: Mutex<Inner>,
     cancelled_client_gone: AtomicU64,
     cancelled_deadline: AtomicU64,
+    connections: Connections,
+}
+
+/// Connection counters (atomics: touched on every accept and close).
+#[derive(Debug, Default)]
+struct Connections {
+    open: AtomicU64,
+    refused: AtomicU64,
+    timed_out: AtomicU64,
 }
 
 impl Metrics {
@@ -84,6 +114,23 @@ impl Metrics {
         let mut g = self.inner.lock().unwrap_or_else(|e| e.into_inner());
         f(&mut g)
     }
+    /// A connection accepted and served.
+    pub fn connection_opened(&self) {
+        self.connections.open.fetch_add(1, Ordering::Relaxed);
+    }
+    /// A served connection closed.
+    pub fn connection_closed(&self) {
+        self.connections.open.fetch_sub(1, Ordering::Relaxed);
+    }
+    /// A connection refused because the connection cap was reached.
+    pub fn connection_refused(&self) {
+        self.connections.refused.fetch_add(1, Ordering::Relaxed);
+    }
+    /// A connection closed by a header-read, idle or write timeout.
+    pub fn connection_timed_out(&self) {
+        self.connections.timed_out.fetch_add(1, Ordering::Relaxed);
+    }
+
     /// One answered request.
     pub fn request(&self, method: &str, route: &str, status: u16, seconds: f64) {
         self.with(|m| {
@@ -204,6 +251,33 @@ impl Metrics {
                 "bridge_jobs_cancelled_total{{reason=\"{}\"}} {}",
                 reason.label(),
                 self.cancelled_count(reason)
+            );
+        }
+        let c = &self.connections;
+        let conns = [
+            (
+                "bridge_connections_open",
+                "gauge",
+                "Connections open now.",
+                c.open.load(Ordering::Relaxed),
+            ),
+            (
+                "bridge_connections_refused_total",
+                "counter",
+                "Connections refused at the connection cap.",
+                c.refused.load(Ordering::Relaxed),
+            ),
+            (
+                "bridge_connections_timed_out_total",
+                "counter",
+                "Connections closed by the header-read, idle or write timeout.",
+                c.timed_out.load(Ordering::Relaxed),
+            ),
+        ];
+        for (name, kind, help, v) in conns {
+            let _ = writeln!(
+                out,
+                "# HELP {name} {help}\n# TYPE {name} {kind}\n{name} {v}"
             );
         }
         out

@@ -8,23 +8,27 @@
 //! * [`cutoff`]: `max_frequency` (Hz or `"en1990"`) and the `mode_cutoff` of every response;
 //! * [`stream`]: `application/x-ndjson` progress streams of `/response` and `/sweep`.
 
+pub mod answer;
 pub mod api;
 pub mod api_motion;
 pub mod cutoff;
 pub mod examples;
+pub mod guards;
 pub mod handlers;
 pub mod jobs;
+pub mod limits;
 pub mod metrics;
 pub mod motion;
 pub mod openapi;
 pub mod problem;
 pub mod render;
+pub mod server;
 pub mod stream;
 pub mod validate;
 
 use axum::Router;
 use axum::extract::{DefaultBodyLimit, MatchedPath, Request, State};
-use axum::http::{HeaderValue, StatusCode, header};
+use axum::http::{HeaderName, HeaderValue, StatusCode, header};
 use axum::middleware::{self, Next};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
@@ -33,6 +37,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 use tower_http::compression::CompressionLayer;
 use tower_http::compression::predicate::{DefaultPredicate, NotForContentType, Predicate};
+use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
 use tower_http::trace::TraceLayer;
 
 /// Server limits and pool configuration.
@@ -58,6 +63,12 @@ pub struct Config {
     /// estimate, `engine::response::cost`); `None`: the deadline times the cores one job may
     /// use (a job runs on one worker and uses rayon's pool, one thread per core, inside it).
     pub work_limit: Option<f64>,
+    /// Largest answer, in output values (numbers), one request may produce (see [`limits`]).
+    pub max_output_values: u64,
+    /// Bytes of answers built and not yet taken by their clients, at most (all requests).
+    pub output_budget_bytes: u64,
+    /// Origins allowed to call the service from a browser (CORS); empty: none.
+    pub cors_allow_origins: Vec<String>,
 }
 
 impl Config {
@@ -83,6 +94,9 @@ impl Default for Config {
             max_response_modes: 500,
             max_speeds: 2001,
             work_limit: None,
+            max_output_values: limits::DEFAULT_MAX_OUTPUT_VALUES,
+            output_budget_bytes: 256 << 20,
+            cors_allow_origins: Vec::new(),
         }
     }
 }
@@ -96,6 +110,8 @@ pub struct AppState {
     pub jobs: jobs::Jobs,
     /// The metrics.
     pub metrics: Arc<metrics::Metrics>,
+    /// Answer bytes in flight.
+    pub output: answer::OutputBudget,
 }
 
 impl AppState {
@@ -108,10 +124,12 @@ impl AppState {
             config.deadline,
             metrics.clone(),
         );
+        let output = answer::OutputBudget::new(config.output_budget_bytes, Duration::from_secs(5));
         Arc::new(AppState {
             config,
             jobs,
             metrics,
+            output,
         })
     }
 }
@@ -121,6 +139,13 @@ pub fn router(state: Arc<AppState>) -> Router {
     let body_limit = state.config.body_limit;
     // Slow clients: the whole exchange gets the job deadline plus a margin for reading the body.
     let request_timeout = state.config.deadline + Duration::from_secs(10);
+    // The origins were checked when the configuration was read (main); a bad one here is none.
+    let cors = tower::util::option_layer(
+        guards::cors(&state.config.cors_allow_origins).unwrap_or_else(|e| {
+            tracing::error!(error = %e, "CORS disabled");
+            None
+        }),
+    );
     let swagger = utoipa_swagger_ui::SwaggerUi::new("/docs")
         .config(utoipa_swagger_ui::Config::new(["/openapi.json"]));
     Router::new()
@@ -146,27 +171,47 @@ pub fn router(state: Arc<AppState>) -> Router {
             StatusCode::REQUEST_TIMEOUT,
             request_timeout,
         ))
+        // Again outside the timeout: its 408 becomes a problem too.
+        .layer(middleware::map_response(problemify))
+        .layer(middleware::from_fn_with_state(
+            state.clone(),
+            guards::early_refusals,
+        ))
+        .layer(cors)
         .layer(middleware::from_fn_with_state(state.clone(), observe))
         .layer(tower_http::catch_panic::CatchPanicLayer::custom(
             panic_response,
         ))
-        .layer(TraceLayer::new_for_http())
+        .layer(middleware::from_fn(guards::security_headers))
+        .layer(
+            TraceLayer::new_for_http()
+                .make_span_with(guards::request_span)
+                .on_failure(guards::on_failure),
+        )
+        .layer(PropagateRequestIdLayer::new(HeaderName::from_static(
+            guards::REQUEST_ID,
+        )))
+        .layer(SetRequestIdLayer::new(
+            HeaderName::from_static(guards::REQUEST_ID),
+            MakeRequestUuid,
+        ))
+        .layer(middleware::map_request(guards::sanitize_request_id))
         .with_state(state)
 }
 
 async fn fallback(req: Request) -> Problem {
     Problem::not_found(format!(
         "no route {} {}; see GET /openapi.json or /docs",
-        req.method(),
-        req.uri().path()
+        problem::bounded(req.method().as_str()),
+        problem::bounded(req.uri().path())
     ))
 }
 
 async fn method_not_allowed(req: Request) -> Problem {
     Problem::method_not_allowed(format!(
         "{} is not allowed on {}",
-        req.method(),
-        req.uri().path()
+        problem::bounded(req.method().as_str()),
+        problem::bounded(req.uri().path())
     ))
 }
 
@@ -190,8 +235,18 @@ async fn problemify(resp: Response) -> Response {
         return resp;
     }
     let allow = resp.headers().get(header::ALLOW).cloned();
-    let detail = status.canonical_reason().unwrap_or("error").to_string();
-    let mut p = Problem::new(status, "http", "HTTP error", detail);
+    let mut p = if status == StatusCode::REQUEST_TIMEOUT {
+        Problem::new(
+            status,
+            "request-timeout",
+            "The request took too long",
+            "the request was not received and answered within the server's request timeout \
+             (the job deadline plus 10 s); send the body promptly",
+        )
+    } else {
+        let detail = status.canonical_reason().unwrap_or("error").to_string();
+        Problem::new(status, "http", "HTTP error", detail)
+    };
     if status == StatusCode::SERVICE_UNAVAILABLE {
         p.retry_after = Some(1);
     }
@@ -205,7 +260,7 @@ async fn problemify(resp: Response) -> Response {
 /// Records metrics for every request.
 async fn observe(State(st): State<Arc<AppState>>, req: Request, next: Next) -> Response {
     let start = Instant::now();
-    let method = req.method().to_string();
+    let method = metrics::method_label(req.method());
     let route = req
         .extensions()
         .get::<MatchedPath>()
@@ -219,7 +274,7 @@ async fn observe(State(st): State<Arc<AppState>>, req: Request, next: Next) -> R
         });
     let mut resp = next.run(req).await;
     st.metrics.request(
-        &method,
+        method,
         &route,
         resp.status().as_u16(),
         start.elapsed().as_secs_f64(),
@@ -230,19 +285,17 @@ async fn observe(State(st): State<Arc<AppState>>, req: Request, next: Next) -> R
     resp
 }
 
-/// Serves until `shutdown` resolves; then refuses new jobs and lets in-flight ones finish.
+/// Serves until `shutdown` resolves with the default connection limits ([`server::serve_with`]
+/// for others); then refuses new jobs, closes idle connections and lets in-flight requests
+/// finish within the job deadline.
 pub async fn serve(
     listener: tokio::net::TcpListener,
     state: Arc<AppState>,
     shutdown: impl std::future::Future<Output = ()> + Send + 'static,
 ) -> std::io::Result<()> {
-    let app = router(state.clone());
-    let st = state.clone();
-    axum::serve(listener, app)
-        .with_graceful_shutdown(async move {
-            shutdown.await;
-            st.jobs.begin_shutdown();
-            tracing::info!("shutting down: refusing new jobs, finishing in-flight ones");
-        })
-        .await
+    let options = server::ServerOptions {
+        drain: state.config.deadline,
+        ..server::ServerOptions::default()
+    };
+    server::serve_with(listener, state, options, shutdown).await
 }
