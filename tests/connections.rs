@@ -357,3 +357,55 @@ async fn shutdown_lets_an_answer_being_written_finish() {
     let took = stop.await.unwrap();
     assert!(took < Duration::from_secs(20), "{took:?}");
 }
+
+#[tokio::test]
+async fn a_client_that_does_not_read_is_dropped_after_the_write_timeout() {
+    let srv = Server::start(ServerOptions {
+        write_timeout: Duration::from_secs(1),
+        ..short()
+    })
+    .await;
+    // About 40 MB of JSON, far more than the socket buffers hold.
+    let mut body = bridge_dynamics::http::examples::get("innoshima-response")
+        .unwrap()
+        .body
+        .clone();
+    body["points"] = (0..100)
+        .map(|i| serde_json::json!({"span": 2, "x": 7.7 * i as f64}))
+        .collect();
+    body["samples"] = 3000.into();
+    body["free_samples"] = 900.into();
+    body["moments"] = true.into();
+    body["accelerations"] = true.into();
+    let body = serde_json::to_vec(&body).unwrap();
+    let sock = tokio::net::TcpSocket::new_v4().unwrap();
+    sock.set_recv_buffer_size(4 << 10).unwrap();
+    let mut s = sock.connect(srv.addr).await.unwrap();
+    s.write_all(
+        format!(
+            "POST /response HTTP/1.1\r\nhost: x\r\ncontent-type: application/json\r\n\
+             content-length: {}\r\n\r\n",
+            body.len()
+        )
+        .as_bytes(),
+    )
+    .await
+    .unwrap();
+    s.write_all(&body).await.unwrap();
+    // Never read; the server gives up on the write and counts it.
+    let mut dropped = false;
+    for _ in 0..120 {
+        tokio::time::sleep(Duration::from_millis(250)).await;
+        let mut m = TcpStream::connect(srv.addr).await.unwrap();
+        let t = get_on(&mut m, "/metrics").await;
+        if t.contains("bridge_connections_timed_out_total 1") {
+            dropped = true;
+            break;
+        }
+    }
+    assert!(dropped, "a client that never reads was kept");
+    // What it can still read ends well short of the answer, with the close.
+    let got = read_until_closed(&mut s, Duration::from_secs(20)).await;
+    assert!(got.len() < 30_000_000, "{} bytes", got.len());
+    srv.stop().await;
+}
