@@ -63,6 +63,9 @@ async fn metrics_keep_standard_methods() {
         t.contains("method=\"DELETE\",route=\"/healthz\",status=\"405\""),
         "{t}"
     );
+    assert!(t.contains("bridge_answer_bytes_in_flight 0\n"), "{t}");
+    assert!(t.contains("bridge_answer_bytes_budget 268435456\n"), "{t}");
+    assert!(t.contains("bridge_connections_open"), "{t}");
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -84,6 +84,19 @@ impl OutputBudget {
             wait,
         }
     }
+    /// The budget's gauges in Prometheus text.
+    pub fn exposition(&self) -> String {
+        format!(
+            "# HELP bridge_answer_bytes_in_flight Bytes of answers built and not yet sent (KiB granularity).\n\
+             # TYPE bridge_answer_bytes_in_flight gauge\n\
+             bridge_answer_bytes_in_flight {}\n\
+             # HELP bridge_answer_bytes_budget Bound of bridge_answer_bytes_in_flight.\n\
+             # TYPE bridge_answer_bytes_budget gauge\n\
+             bridge_answer_bytes_budget {}\n",
+            self.in_flight_kib() * 1024,
+            u64::from(self.kib) * 1024
+        )
+    }
     /// KiB of answers in flight now.
     pub fn in_flight_kib(&self) -> u64 {
         u64::from(self.kib) - self.permits.available_permits() as u64

@@ -371,13 +371,14 @@ pub async fn readyz(State(st): State<Arc<AppState>>) -> Result<axum::Json<Health
 pub async fn metrics(State(st): State<Arc<AppState>>) -> Response {
     let j = &st.jobs;
     let ready = !j.is_shutting_down() && !j.saturated();
-    let text = st.metrics.render(
+    let mut text = st.metrics.render(
         j.workers(),
         j.running(),
         j.waiting(),
         j.queue_limit(),
         ready,
     );
+    text.push_str(&st.output.exposition());
     let mut r = text.into_response();
     r.headers_mut().insert(
         header::CONTENT_TYPE,
