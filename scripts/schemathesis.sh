@@ -61,6 +61,8 @@ if [ "$up" != 1 ]; then
 fi
 
 mkdir -p "$REPORT_DIR"
+# A start-up hook for Python (see its docstring): a workaround for a CPython 3.11.7 bug.
+export PYTHONPATH="$ROOT/scripts/schemathesis_py${PYTHONPATH:+:$PYTHONPATH}"
 seed=()
 [ -n "${SEED:-}" ] && seed=(--seed "$SEED")
 # The request timeout is above the server's 30 s deadline, so a 504 would be seen, not a hang.
