@@ -94,15 +94,8 @@ impl CrossingWork {
         options: &ResponseOptions,
         histories: bool,
     ) -> Result<CrossingWork, ResponseError> {
+        super::check_crossing(load, options)?;
         let v = load.speed;
-        if !(v.is_finite() && v > 0.0) {
-            return Err(ResponseError::InvalidSpeed(v));
-        }
-        if options.samples < 2 || options.free_samples < 2 {
-            return Err(ResponseError::InvalidOptions(
-                "samples and free_samples must be >= 2".into(),
-            ));
-        }
         let lengths: Vec<f64> = bridge.spans().iter().map(|s| s.length).collect();
         let total: f64 = lengths.iter().sum();
         let shortest = lengths.iter().copied().fold(f64::INFINITY, f64::min);

@@ -325,6 +325,23 @@ impl From<super::progress::Cancelled> for ResponseError {
     }
 }
 
+/// The checks every crossing shares: a finite speed `> 0` and at least 2 samples per phase.
+pub(super) fn check_crossing(
+    load: &MovingLoad,
+    options: &ResponseOptions,
+) -> Result<(), ResponseError> {
+    let v = load.speed;
+    if !(v.is_finite() && v > 0.0) {
+        return Err(ResponseError::InvalidSpeed(v));
+    }
+    if options.samples < 2 || options.free_samples < 2 {
+        return Err(ResponseError::InvalidOptions(
+            "samples and free_samples must be >= 2".into(),
+        ));
+    }
+    Ok(())
+}
+
 fn all_finite(r: &Response) -> bool {
     let ex = |e: &Extremum| e.value.is_finite() && e.time.is_finite() && e.position.is_finite();
     r.points.iter().all(|p| {

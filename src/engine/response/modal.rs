@@ -274,7 +274,9 @@ impl ModalSystem {
 
     #[cfg(test)]
     /// Zero-state `(q, q')` of mode `m` at the end of an interval of length `delta` during which a
-    /// unit force moves at speed `v` on span `s` from `xi0` (closed form, any `delta`).
+    /// unit force moves at speed `v` on span `s` from `xi0` (closed form, any `delta`). Its
+    /// polynomial part repeats [`ModalSystem::poly_zero_state`] on purpose: this per-axle form
+    /// is the unit tests' reference for the march and shares none of its code.
     pub(super) fn zero_state(
         &self,
         m: usize,

@@ -322,15 +322,8 @@ pub(super) fn respond(
     histories: bool,
     exit: bool,
 ) -> Result<Response, ResponseError> {
+    super::check_crossing(load, options)?;
     let v = load.speed;
-    if !(v.is_finite() && v > 0.0) {
-        return Err(ResponseError::InvalidSpeed(v));
-    }
-    if options.samples < 2 || options.free_samples < 2 {
-        return Err(ResponseError::InvalidOptions(
-            "samples and free_samples must be >= 2".into(),
-        ));
-    }
     let sys = &prep.sys;
     let n = sys.n();
     let np = prep.points.len();
