@@ -389,8 +389,9 @@ pub fn envelope(
         ..options.clone()
     };
     let prep = Prepared::new(bridge, theory, modes, points, &options.damping)?;
+    // The static maxima of every train (speed-independent), in parallel like the crossings.
     let statics: Vec<_> = trains
-        .iter()
+        .par_iter()
         .map(|t| prep.static_maxima(&t.axles, prep.static_samples().max(options.samples)))
         .collect();
     let jobs: Vec<(usize, usize)> = (0..trains.len())
