@@ -19,17 +19,9 @@ fn bridge() -> Bridge {
     innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE)
 }
 
-/// 1/8..7/8 of the main span (span index 1, 770 m), then the side spans' middles (250 m).
+/// 1/8..7/8 of the main span, then the side spans' middles.
 fn points() -> Vec<MeasuringPoint> {
-    let mut pts: Vec<MeasuringPoint> = (1..8)
-        .map(|k| MeasuringPoint {
-            span: 1,
-            x: 770.0 * k as f64 / 8.0,
-        })
-        .collect();
-    pts.push(MeasuringPoint { span: 0, x: 125.0 });
-    pts.push(MeasuringPoint { span: 2, x: 125.0 });
-    pts
+    bridge_dynamics::examples::innoshima_hslm_points()
 }
 
 fn options() -> ResponseOptions {

@@ -1,7 +1,7 @@
 //! The work estimate (core-seconds) against the measured time of single crossings on one core:
 //! `calibrate_cost` prints one row per case, `estimate / measured` last.
 use bridge_dynamics::engine::response::{
-    Damping, MeasuringPoint, MovingLoad, ResponseOptions, moving_load_response, response_seconds,
+    Damping, MovingLoad, ResponseOptions, moving_load_response, response_seconds,
 };
 use bridge_dynamics::engine::trains::builtin_for;
 use bridge_dynamics::engine::{ModeLimit, natural_modes};
@@ -22,14 +22,7 @@ fn main() {
     )
     .unwrap()
     .modes;
-    let mut nine: Vec<MeasuringPoint> = (1..8)
-        .map(|k| MeasuringPoint {
-            span: 1,
-            x: 770.0 * k as f64 / 8.0,
-        })
-        .collect();
-    nine.push(MeasuringPoint { span: 0, x: 125.0 });
-    nine.push(MeasuringPoint { span: 2, x: 125.0 });
+    let nine = bridge_dynamics::examples::innoshima_hslm_points();
     let train = builtin_for(&b, "HSLM-A1").unwrap();
     println!("modes points load speed acc | estimate s | measured s | ratio");
     for &n in &[12usize, 50, 100, 267] {

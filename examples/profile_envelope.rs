@@ -1,6 +1,6 @@
 //! Times the `innoshima-hslm-envelope` computation through the engine (modes included):
 //! `profile_envelope [max_modes|0 for all to 30 Hz] [speed step]`.
-use bridge_dynamics::engine::response::{Damping, MeasuringPoint, ResponseOptions};
+use bridge_dynamics::engine::response::{Damping, ResponseOptions};
 use bridge_dynamics::engine::trains::{builtin_for, builtin_names, envelope};
 use bridge_dynamics::engine::{ModeLimit, natural_modes};
 use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima_kn};
@@ -27,14 +27,7 @@ fn main() {
     };
     let modes = natural_modes(&b, th, limit).unwrap().modes;
     let tm = t0.elapsed().as_secs_f64();
-    let mut pts: Vec<MeasuringPoint> = (1..8)
-        .map(|k| MeasuringPoint {
-            span: 1,
-            x: 770.0 * k as f64 / 8.0,
-        })
-        .collect();
-    pts.push(MeasuringPoint { span: 0, x: 125.0 });
-    pts.push(MeasuringPoint { span: 2, x: 125.0 });
+    let pts = bridge_dynamics::examples::innoshima_hslm_points();
     let trains: Vec<_> = builtin_names()
         .iter()
         .map(|n| builtin_for(&b, n).unwrap())

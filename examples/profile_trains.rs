@@ -1,7 +1,7 @@
 //! Times one train crossing against one single force on the paper's bridge in kN with every
 //! mode to 30 Hz and 9 points: `profile_trains [modes] [speed] [reps]`.
 use bridge_dynamics::engine::response::{
-    Damping, MeasuringPoint, MovingLoad, ResponseOptions, moving_load_response,
+    Damping, MovingLoad, ResponseOptions, moving_load_response,
 };
 use bridge_dynamics::engine::trains::builtin_for;
 use bridge_dynamics::engine::{ModeLimit, natural_modes};
@@ -33,14 +33,7 @@ fn main() {
         modes.last().unwrap().frequency(),
         t0.elapsed().as_secs_f64() * 1e3
     );
-    let mut pts: Vec<MeasuringPoint> = (1..8)
-        .map(|k| MeasuringPoint {
-            span: 1,
-            x: 770.0 * k as f64 / 8.0,
-        })
-        .collect();
-    pts.push(MeasuringPoint { span: 0, x: 125.0 });
-    pts.push(MeasuringPoint { span: 2, x: 125.0 });
+    let pts = bridge_dynamics::examples::innoshima_hslm_points();
     let opts = ResponseOptions {
         histories: false,
         accelerations: true,

@@ -88,3 +88,18 @@ pub fn innoshima_kn(girder: Girder, connection: Connection, axial: f64) -> Bridg
     }
     Bridge::new(input).expect("the kN model is the tonne-force one rescaled")
 }
+
+/// The measuring points of the `innoshima-hslm-envelope` example: 1/8 .. 7/8 of the main span
+/// (span index 1), then mid-span of the side spans (indices 0 and 2).
+pub fn innoshima_hslm_points() -> Vec<crate::engine::response::MeasuringPoint> {
+    use crate::engine::response::MeasuringPoint;
+    let mut pts: Vec<MeasuringPoint> = (1..8)
+        .map(|k| MeasuringPoint {
+            span: 1,
+            x: 770.0 * k as f64 / 8.0,
+        })
+        .collect();
+    pts.push(MeasuringPoint { span: 0, x: 125.0 });
+    pts.push(MeasuringPoint { span: 2, x: 125.0 });
+    pts
+}

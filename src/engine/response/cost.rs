@@ -11,7 +11,7 @@
 //! time of every benchmark case agree within a factor of 2, figures in the README).
 
 use super::respond::{MAX_SEARCH_SAMPLES, SAMPLES_PER_PERIOD};
-use super::{FreeWindow, MovingLoad, ResponseError, ResponseOptions};
+use super::{MovingLoad, ResponseError, ResponseOptions};
 use crate::engine::modes::Mode;
 use crate::model::Bridge;
 
@@ -102,15 +102,7 @@ impl CrossingWork {
         let len = load.length();
         let omega1 = modes.iter().map(|m| m.omega).fold(f64::INFINITY, f64::min);
         let omega = modes.iter().map(|m| m.omega).fold(0.0, f64::max);
-        let window = match options.free_window {
-            FreeWindow::Periods(n) => n * 2.0 * std::f64::consts::PI / omega1,
-            FreeWindow::Seconds(s) => s,
-        };
-        if !(window.is_finite() && window >= 0.0) {
-            return Err(ResponseError::InvalidOptions(format!(
-                "free window must be >= 0, got {window}"
-            )));
-        }
+        let window = options.free_window.seconds(omega1)?;
         let tf = (total + len) / v;
         let (nf, _, nw, _) = phase_samples(
             tf,

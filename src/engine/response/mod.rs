@@ -118,6 +118,23 @@ pub enum FreeWindow {
     Seconds(f64),
 }
 
+impl FreeWindow {
+    /// The window in seconds, with `omega1` the lowest circular frequency of the modes used.
+    pub fn seconds(&self, omega1: f64) -> Result<f64, ResponseError> {
+        let d = match *self {
+            FreeWindow::Periods(n) => n * 2.0 * std::f64::consts::PI / omega1,
+            FreeWindow::Seconds(s) => s,
+        };
+        if d.is_finite() && d >= 0.0 {
+            Ok(d)
+        } else {
+            Err(ResponseError::InvalidOptions(format!(
+                "free window must be >= 0, got {d}"
+            )))
+        }
+    }
+}
+
 impl Default for FreeWindow {
     fn default() -> Self {
         FreeWindow::Periods(3.0)

@@ -186,17 +186,7 @@ impl Prepared {
     }
 
     pub(super) fn free_window(&self, w: &FreeWindow) -> Result<f64, ResponseError> {
-        let d = match *w {
-            FreeWindow::Periods(n) => n * 2.0 * std::f64::consts::PI / self.omega1,
-            FreeWindow::Seconds(s) => s,
-        };
-        if d.is_finite() && d >= 0.0 {
-            Ok(d)
-        } else {
-            Err(ResponseError::InvalidOptions(format!(
-                "free window must be >= 0, got {d}"
-            )))
-        }
+        w.seconds(self.omega1)
     }
 
     /// The exact static curve of point `p` under the axles, as a function of the leading
