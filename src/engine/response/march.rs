@@ -25,30 +25,49 @@ use super::kernels::{Gap, free_step, poly_kernel};
 use super::modal::{ExpTerm, ModalSystem, POLY_MAX, poly3, re_mul, taylor_shift};
 use num_complex::Complex64 as C64;
 
-/// One mode's part of a span's packed term list: its complex exponential terms, its real ones
-/// (real amplitude and exponent: one real multiplication per step) and the constant of its
-/// polynomial part.
+/// One mode's part of a span's packed term list: how many complex exponential terms and real
+/// ones (real amplitude and exponent: one real multiplication per step) it has, and the
+/// constant of its polynomial part. Its terms sit at `k * na + i` of the span's lists (`i` its
+/// index among the plan's modes, `k < nc` or `k < nr`).
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Group {
     pub(super) mode: usize,
-    pub(super) complex: (usize, usize),
-    pub(super) real: (usize, usize),
+    nc: usize,
+    nr: usize,
     pub(super) constant: f64,
 }
 
-/// The packed term list of one span for a set of modes, mode by mode, so that a step is one
-/// pass over flat lists; with each term's value where an axle enters (`xi = 0`) and leaves
-/// (`xi = 1`). Modes whose polynomial part is not a constant (`generic`: near-degenerate bases,
-/// rare) add it per axle.
+/// The packed term list of one span for a set of modes, slot by slot: slot `k` holds the
+/// `k`-th term of every mode, so that a step is one pass over contiguous lists across the
+/// modes (vectorised; a mode with fewer terms has zero padding). With each term's value where
+/// an axle enters (`xi = 0`) and leaves (`xi = 1`). Modes whose polynomial part is not a
+/// constant (`generic`: near-degenerate bases, rare) add it per axle.
 #[derive(Debug, Clone)]
 pub(super) struct SpanLayout {
+    /// One per plan mode, in the plan's order.
     pub(super) groups: Vec<Group>,
+    /// Number of modes (`groups.len()`): the stride between slots.
+    na: usize,
+    /// Complex and real slots.
+    slots_c: usize,
+    slots_r: usize,
     complex: Vec<ExpTerm>,
     real: Vec<ExpTerm>,
     complex_ends: Vec<[C64; 2]>,
     real_ends: Vec<[f64; 2]>,
+    /// Per group: the constant of its polynomial part.
+    constant: Vec<f64>,
     pub(super) generic: Vec<usize>,
+    /// The group (plan index) of each generic mode.
+    generic_group: Vec<usize>,
 }
+
+/// A term of nothing: the padding of the slots.
+const NO_TERM: ExpTerm = ExpTerm {
+    a: C64::new(0.0, 0.0),
+    z: C64::new(0.0, 0.0),
+    xi_ref: 0.0,
+};
 
 /// The modes a march carries and their layouts on every span (independent of the speed).
 #[derive(Debug, Clone)]
@@ -56,53 +75,100 @@ pub(super) struct Plan {
     /// The modes, in the order of the output rows.
     pub(super) active: Vec<usize>,
     pub(super) layouts: Vec<SpanLayout>,
+    /// Per plan mode: `omega^2` and `2 zeta omega` (Eq. 32).
+    omega2: Vec<f64>,
+    damp: Vec<f64>,
 }
 
 impl Plan {
     /// The plan of the modes `active` of `sys`.
     pub(super) fn new(sys: &ModalSystem, active: Vec<usize>) -> Plan {
         let n = sys.n();
+        let na = active.len();
         let layouts = (0..sys.span_length.len())
             .map(|s| {
+                let split: Vec<(Vec<ExpTerm>, Vec<ExpTerm>)> = active
+                    .iter()
+                    .map(|&m| {
+                        let (b0, b1) = sys.block[s * n + m];
+                        sys.term[b0..b1]
+                            .iter()
+                            .partition(|e| !(e.z.im == 0.0 && e.a.im == 0.0))
+                    })
+                    .collect();
+                let slots_c = split.iter().map(|t| t.0.len()).max().unwrap_or(0);
+                let slots_r = split.iter().map(|t| t.1.len()).max().unwrap_or(0);
                 let mut lay = SpanLayout {
-                    groups: Vec::new(),
-                    complex: Vec::new(),
-                    real: Vec::new(),
-                    complex_ends: Vec::new(),
-                    real_ends: Vec::new(),
+                    groups: Vec::with_capacity(na),
+                    na,
+                    slots_c,
+                    slots_r,
+                    complex: vec![NO_TERM; slots_c * na],
+                    real: vec![NO_TERM; slots_r * na],
+                    complex_ends: vec![[C64::new(0.0, 0.0); 2]; slots_c * na],
+                    real_ends: vec![[0.0; 2]; slots_r * na],
+                    constant: vec![0.0; na],
                     generic: Vec::new(),
+                    generic_group: Vec::new(),
                 };
-                for &m in &active {
-                    let (b0, b1) = sys.block[s * n + m];
-                    let (c0, r0) = (lay.complex.len(), lay.real.len());
-                    for e in &sys.term[b0..b1] {
-                        if e.z.im == 0.0 && e.a.im == 0.0 {
-                            lay.real.push(*e);
-                            lay.real_ends
-                                .push([e.amplitude(0.0).re, e.amplitude(1.0).re]);
-                        } else {
-                            lay.complex.push(*e);
-                            lay.complex_ends.push([e.amplitude(0.0), e.amplitude(1.0)]);
-                        }
+                for (i, (&m, (complex, real))) in active.iter().zip(split).enumerate() {
+                    for (k, e) in complex.iter().enumerate() {
+                        lay.complex[k * na + i] = *e;
+                        lay.complex_ends[k * na + i] = [e.amplitude(0.0), e.amplitude(1.0)];
+                    }
+                    for (k, e) in real.iter().enumerate() {
+                        lay.real[k * na + i] = *e;
+                        lay.real_ends[k * na + i] = [e.amplitude(0.0).re, e.amplitude(1.0).re];
                     }
                     let constant = match sys.poly_const[s * n + m] {
                         Some(c) => c,
                         None => {
                             lay.generic.push(m);
+                            lay.generic_group.push(i);
                             0.0
                         }
                     };
+                    lay.constant[i] = constant;
                     lay.groups.push(Group {
                         mode: m,
-                        complex: (c0, lay.complex.len()),
-                        real: (r0, lay.real.len()),
+                        nc: complex.len(),
+                        nr: real.len(),
                         constant,
                     });
                 }
                 lay
             })
             .collect();
-        Plan { active, layouts }
+        let omega2 = active
+            .iter()
+            .map(|&m| sys.omega[m] * sys.omega[m])
+            .collect();
+        let damp = active
+            .iter()
+            .map(|&m| 2.0 * sys.zeta[m] * sys.omega[m])
+            .collect();
+        Plan {
+            active,
+            layouts,
+            omega2,
+            damp,
+        }
+    }
+}
+
+impl SpanLayout {
+    /// The indices of group `i`'s complex terms.
+    #[inline]
+    fn complex_of(&self, i: usize) -> impl Iterator<Item = usize> + use<> {
+        let (na, nc) = (self.na, self.groups[i].nc);
+        (0..nc).map(move |k| k * na + i)
+    }
+
+    /// The indices of group `i`'s real terms.
+    #[inline]
+    fn real_of(&self, i: usize) -> impl Iterator<Item = usize> + use<> {
+        let (na, nr) = (self.na, self.groups[i].nr);
+        (0..nr).map(move |k| k * na + i)
     }
 }
 
@@ -118,7 +184,9 @@ struct Event {
 /// The axles on one span and the aggregates of their terms.
 #[derive(Debug, Clone)]
 struct Occupancy {
-    complex: Vec<C64>,
+    /// The complex aggregates, real and imaginary parts apart (the layout's slots).
+    cre: Vec<f64>,
+    cim: Vec<f64>,
     real: Vec<f64>,
     /// `sum_a P_a` of the axles on the span (the constant terms' aggregate).
     weight: f64,
@@ -129,6 +197,29 @@ struct Occupancy {
     /// the axles on the span as one polynomial of the front axle's `xi` (`d_a` its distance
     /// behind the front axle, in span lengths; constant between events).
     poly: Vec<[f64; POLY_MAX]>,
+}
+
+impl Occupancy {
+    /// Complex aggregate `i`.
+    #[inline]
+    fn complex(&self, i: usize) -> C64 {
+        C64::new(self.cre[i], self.cim[i])
+    }
+
+    /// Adds `z` to complex aggregate `i`.
+    #[inline]
+    fn add_complex(&mut self, i: usize, z: C64) {
+        self.cre[i] += z.re;
+        self.cim[i] += z.im;
+    }
+
+    /// No axle, no aggregate (and no rounding residue).
+    fn clear(&mut self) {
+        self.cre.iter_mut().for_each(|a| *a = 0.0);
+        self.cim.iter_mut().for_each(|a| *a = 0.0);
+        self.real.iter_mut().for_each(|a| *a = 0.0);
+        self.weight = 0.0;
+    }
 }
 
 /// The state of a march at one time: the modal state of every mode and the aggregates.
@@ -142,29 +233,25 @@ pub(super) struct MarchState {
     next_event: usize,
 }
 
-/// One complex term's kernels for one step length.
-#[derive(Debug, Clone, Copy, Default)]
-struct TermKernel {
-    kq: C64,
-    kv: C64,
-    mult: C64,
-}
-
-/// One real term's kernels.
-#[derive(Debug, Clone, Copy, Default)]
-struct RealKernel {
-    kq: f64,
-    kv: f64,
-    mult: f64,
-}
-
-/// The kernels of one span's layout for one step length.
+/// The kernels of one span's layout for one step length, slot by slot as the layout's terms
+/// (real and imaginary parts apart, for the vectorised pass).
 #[derive(Debug, Clone, Default)]
 struct SpanKernels {
-    complex: Vec<TermKernel>,
-    real: Vec<RealKernel>,
+    /// Complex terms: zero-state factors of `q` and `q'`, and the factor `exp(z r h)` that
+    /// advances the aggregate.
+    kq_re: Vec<f64>,
+    kq_im: Vec<f64>,
+    kv_re: Vec<f64>,
+    kv_im: Vec<f64>,
+    mult_re: Vec<f64>,
+    mult_im: Vec<f64>,
+    /// Real terms: the same.
+    rkq: Vec<f64>,
+    rkv: Vec<f64>,
+    rmult: Vec<f64>,
     /// Per group: the zero-state increments of its constant under a unit force.
-    constant: Vec<(f64, f64)>,
+    cq: Vec<f64>,
+    cv: Vec<f64>,
 }
 
 /// Everything a step of one length needs, computed once per length and speed.
@@ -193,6 +280,11 @@ pub(super) struct Course<'a> {
     /// Per span: `z v / L` of its complex and real terms (the time rates).
     complex_rate: Vec<Vec<C64>>,
     real_rate: Vec<Vec<f64>>,
+    /// The complex rates' real and imaginary parts apart (the vectorised pass).
+    rate_re: Vec<Vec<f64>>,
+    rate_im: Vec<Vec<f64>>,
+    /// Whether the CPU runs the pass with 256-bit vectors (AVX2).
+    avx2: bool,
     /// Per span and term: the gaps between the rate and the poles of its mode.
     complex_gap: Vec<Vec<[Gap; 2]>>,
     real_gap: Vec<Vec<Gap>>,
@@ -228,7 +320,7 @@ impl<'a> Course<'a> {
             }
         }
         events.sort_by(|a, b| a.t.total_cmp(&b.t).then(a.axle.cmp(&b.axle)));
-        let complex_rate = plan
+        let complex_rate: Vec<Vec<C64>> = plan
             .layouts
             .iter()
             .enumerate()
@@ -246,39 +338,38 @@ impl<'a> Course<'a> {
                 l.real.iter().map(|e| e.z.re * r).collect()
             })
             .collect();
-        let gaps = |rates: &Vec<Vec<C64>>| -> Vec<Vec<[Gap; 2]>> {
-            plan.layouts
-                .iter()
-                .zip(rates)
-                .map(|(l, r)| {
-                    l.groups
-                        .iter()
-                        .flat_map(|g| {
-                            let p = sys.p1[g.mode];
-                            r[g.complex.0..g.complex.1]
-                                .iter()
-                                .map(move |&s| [Gap::new(s, p), Gap::new(s, p.conj())])
-                        })
-                        .collect()
-                })
-                .collect()
-        };
-        let complex_gap = gaps(&complex_rate);
+        // Per term slot `i`: its mode's pole (padding included: never used).
+        let pole = |l: &SpanLayout, i: usize| sys.p1[l.groups[i % l.na.max(1)].mode];
+        let complex_gap = plan
+            .layouts
+            .iter()
+            .zip(&complex_rate)
+            .map(|(l, r): (&SpanLayout, &Vec<C64>)| {
+                (0..r.len())
+                    .map(|i| {
+                        let p = pole(l, i);
+                        [Gap::new(r[i], p), Gap::new(r[i], p.conj())]
+                    })
+                    .collect()
+            })
+            .collect();
         let real_gap = plan
             .layouts
             .iter()
             .zip(&real_rate)
             .map(|(l, r): (&SpanLayout, &Vec<f64>)| {
-                l.groups
-                    .iter()
-                    .flat_map(|g| {
-                        let p = sys.p1[g.mode];
-                        r[g.real.0..g.real.1]
-                            .iter()
-                            .map(move |&s| Gap::new(C64::new(s, 0.0), p))
-                    })
+                (0..r.len())
+                    .map(|i| Gap::new(C64::new(r[i], 0.0), pole(l, i)))
                     .collect()
             })
+            .collect();
+        let rate_re = complex_rate
+            .iter()
+            .map(|r: &Vec<C64>| r.iter().map(|z| z.re).collect())
+            .collect();
+        let rate_im = complex_rate
+            .iter()
+            .map(|r: &Vec<C64>| r.iter().map(|z| z.im).collect())
             .collect();
         let const_gap = sys
             .p1
@@ -313,6 +404,9 @@ impl<'a> Course<'a> {
             events,
             complex_rate,
             real_rate,
+            rate_re,
+            rate_im,
+            avx2: simd_avx2(),
             complex_gap,
             real_gap,
             const_gap,
@@ -330,7 +424,8 @@ impl<'a> Course<'a> {
                 .layouts
                 .iter()
                 .map(|l| Occupancy {
-                    complex: vec![C64::new(0.0, 0.0); l.complex.len()],
+                    cre: vec![0.0; l.complex.len()],
+                    cim: vec![0.0; l.complex.len()],
                     real: vec![0.0; l.real.len()],
                     weight: 0.0,
                     first: 0,
@@ -396,38 +491,51 @@ impl<'a> Course<'a> {
                 spans.push(SpanKernels::default());
                 continue;
             }
+            let (nc, nr, na) = (lay.complex.len(), lay.real.len(), lay.na);
+            let zero = |n: usize| if dynamic { vec![0.0; n] } else { Vec::new() };
             let mut sk = SpanKernels {
-                complex: Vec::with_capacity(lay.complex.len()),
-                real: Vec::with_capacity(lay.real.len()),
-                constant: Vec::with_capacity(lay.groups.len()),
+                kq_re: zero(nc),
+                kq_im: zero(nc),
+                kv_re: zero(nc),
+                kv_im: zero(nc),
+                mult_re: vec![0.0; nc],
+                mult_im: vec![0.0; nc],
+                rkq: zero(nr),
+                rkv: zero(nr),
+                rmult: vec![0.0; nr],
+                cq: zero(na),
+                cv: zero(na),
             };
-            for g in &lay.groups {
+            for (gi, g) in lay.groups.iter().enumerate() {
                 let m = g.mode;
                 let poles = sys.poles(m);
-                for i in g.complex.0..g.complex.1 {
+                for i in lay.complex_of(gi) {
                     let mult = (self.complex_rate[s][i] * h).exp();
-                    let (kq, kv) = if dynamic {
-                        poles.complex_kernel_gaps(self.complex_gap[s][i], h, mult, ep[m])
-                    } else {
-                        Default::default()
-                    };
-                    sk.complex.push(TermKernel { kq, kv, mult });
+                    sk.mult_re[i] = mult.re;
+                    sk.mult_im[i] = mult.im;
+                    if dynamic {
+                        let (kq, kv) =
+                            poles.complex_kernel_gaps(self.complex_gap[s][i], h, mult, ep[m]);
+                        sk.kq_re[i] = kq.re;
+                        sk.kq_im[i] = kq.im;
+                        sk.kv_re[i] = kv.re;
+                        sk.kv_im[i] = kv.im;
+                    }
                 }
-                for i in g.real.0..g.real.1 {
+                for i in lay.real_of(gi) {
                     let mult = (self.real_rate[s][i] * h).exp();
-                    let (kq, kv) = if dynamic {
-                        poles.real_kernel_gap(self.real_gap[s][i], h, mult, ep[m])
-                    } else {
-                        (0.0, 0.0)
-                    };
-                    sk.real.push(RealKernel { kq, kv, mult });
+                    sk.rmult[i] = mult;
+                    if dynamic {
+                        let (kq, kv) = poles.real_kernel_gap(self.real_gap[s][i], h, mult, ep[m]);
+                        sk.rkq[i] = kq;
+                        sk.rkv[i] = kv;
+                    }
                 }
-                sk.constant.push(if dynamic && g.constant != 0.0 {
+                if dynamic && g.constant != 0.0 {
                     let (q, v) = poles.real_kernel_gap(self.const_gap[m], h, 1.0, ep[m]);
-                    (g.constant * q, g.constant * v)
-                } else {
-                    (0.0, 0.0)
-                });
+                    sk.cq[gi] = g.constant * q;
+                    sk.cv[gi] = g.constant * v;
+                }
             }
             spans.push(sk);
         }
@@ -485,70 +593,22 @@ impl<'a> Course<'a> {
             }
             let (lay, sk) = (&self.plan.layouts[s], &k.span[s]);
             if !k.dynamic {
-                for (a, tk) in occ.complex.iter_mut().zip(&sk.complex) {
-                    *a *= tk.mult;
-                }
-                for (a, tk) in occ.real.iter_mut().zip(&sk.real) {
-                    *a *= tk.mult;
-                }
+                advance_aggregates(sk, occ);
                 continue;
             }
-            let w = occ.weight;
-            let (cr, rr) = (&self.complex_rate[s], &self.real_rate[s]);
-            // The hot loop: flat passes over the span's terms, summed per mode in registers.
-            for (g, &(cq, cv)) in lay.groups.iter().zip(&sk.constant) {
-                let (mut dq, mut dv) = (w * cq, w * cv);
-                let (mut f, mut f1) = (w * g.constant, 0.0);
-                let (c0, c1) = g.complex;
-                for ((amp, tk), r) in occ.complex[c0..c1]
-                    .iter_mut()
-                    .zip(&sk.complex[c0..c1])
-                    .zip(&cr[c0..c1])
-                {
-                    dq += re_mul(*amp, tk.kq);
-                    dv += re_mul(*amp, tk.kv);
-                    *amp *= tk.mult;
-                    f += amp.re;
-                    f1 += re_mul(*amp, *r);
-                }
-                let (r0, r1) = g.real;
-                for ((amp, tk), r) in occ.real[r0..r1]
-                    .iter_mut()
-                    .zip(&sk.real[r0..r1])
-                    .zip(&rr[r0..r1])
-                {
-                    dq += *amp * tk.kq;
-                    dv += *amp * tk.kv;
-                    *amp *= tk.mult;
-                    f += *amp;
-                    f1 += *amp * r;
-                }
-                let q = &mut state.st[g.mode];
-                q[0] += dq;
-                q[1] += dv;
-                if let Some(fo) = forces.as_deref_mut() {
-                    fo[g.mode][0] += f;
-                    fo[g.mode][1] += f1;
-                }
-            }
+            let pass = SpanPass {
+                lay,
+                sk,
+                rate_re: &self.rate_re[s],
+                rate_im: &self.rate_im[s],
+                real_rate: &self.real_rate[s],
+            };
+            pass.step(self.avx2, occ, &mut state.st, forces.as_deref_mut());
             // Polynomial parts of the generic modes: one polynomial per mode and span.
-            if !lay.generic.is_empty() {
-                let r = self.v / sys.span_length[s];
-                let xi0 = self.front_xi(occ, s, t);
-                for (gi, &m) in lay.generic.iter().enumerate() {
-                    let base = m * sys.poly_len;
-                    let len = sys.force[m][s].poly.len();
-                    let mut d = [0.0; POLY_MAX];
-                    taylor_shift(&occ.poly[gi][..len], xi0, &mut d);
-                    let (mut dq, mut dv, mut rk) = (0.0, 0.0, 1.0);
-                    for (j, dj) in d[..len].iter().enumerate() {
-                        dq += dj * rk * k.poly_q[base + j];
-                        dv += dj * rk * k.poly_v[base + j];
-                        rk *= r;
-                    }
-                    state.st[m][0] += dq;
-                    state.st[m][1] += dv;
-                }
+            for (gi, &m) in lay.generic.iter().enumerate() {
+                let (dq, dv) = self.poly_step(k, occ, s, gi, t);
+                state.st[m][0] += dq;
+                state.st[m][1] += dv;
             }
         }
         // Axles entering a span within the step: their piece from the event, then into the
@@ -577,6 +637,44 @@ impl<'a> Course<'a> {
     #[inline]
     fn front_xi(&self, occ: &Occupancy, s: usize, t: f64) -> f64 {
         (self.v * (t - self.axles[occ.first].0) - self.sys.span_start[s]) / self.sys.span_length[s]
+    }
+
+    /// The zero-state increments over a step from `t` of generic mode `gi` of span `s` under
+    /// the polynomial parts of the axles on the span.
+    fn poly_step(
+        &self,
+        k: &StepKernels,
+        occ: &Occupancy,
+        s: usize,
+        gi: usize,
+        t: f64,
+    ) -> (f64, f64) {
+        let sys = self.sys;
+        let m = self.plan.layouts[s].generic[gi];
+        let r = self.v / sys.span_length[s];
+        let xi0 = self.front_xi(occ, s, t);
+        let base = m * sys.poly_len;
+        let len = sys.force[m][s].poly.len();
+        let mut d = [0.0; POLY_MAX];
+        taylor_shift(&occ.poly[gi][..len], xi0, &mut d);
+        let (mut dq, mut dv, mut rk) = (0.0, 0.0, 1.0);
+        for (j, dj) in d[..len].iter().enumerate() {
+            dq += dj * rk * k.poly_q[base + j];
+            dv += dj * rk * k.poly_v[base + j];
+            rk *= r;
+        }
+        (dq, dv)
+    }
+
+    /// The polynomial part of generic mode `gi`'s force on span `s` at `t`, and its rate.
+    fn poly_force(&self, occ: &Occupancy, s: usize, gi: usize, t: f64) -> (f64, f64) {
+        let sys = self.sys;
+        let m = self.plan.layouts[s].generic[gi];
+        let r = self.v / sys.span_length[s];
+        let xi = self.front_xi(occ, s, t);
+        let len = sys.force[m][s].poly.len();
+        let (p, p1, _) = poly3(&occ.poly[gi][..len], xi);
+        (p, p1 * r)
     }
 
     /// Adds the generic modes' polynomial parts of the modal forces (and their first two
@@ -633,12 +731,12 @@ impl<'a> Course<'a> {
         occ.weight -= force;
         let empty = occ.first >= occ.last;
         let (cr, rr) = (&self.complex_rate[s], &self.real_rate[s]);
-        for g in &lay.groups {
+        for (gi, g) in lay.groups.iter().enumerate() {
             if !k.dynamic {
-                for i in g.complex.0..g.complex.1 {
-                    occ.complex[i] -= lay.complex[i].amplitude(xi) * force;
+                for i in lay.complex_of(gi) {
+                    occ.add_complex(i, -(lay.complex[i].amplitude(xi) * force));
                 }
-                for i in g.real.0..g.real.1 {
+                for i in lay.real_of(gi) {
                     if self.growing[s][i].is_empty() {
                         occ.real[i] -= lay.real[i].amplitude(xi).re * force;
                     }
@@ -649,17 +747,17 @@ impl<'a> Course<'a> {
             let m = g.mode;
             let poles = sys.poles(m);
             let ep = poles.exp(sigma);
-            for i in g.complex.0..g.complex.1 {
+            for i in lay.complex_of(gi) {
                 // At `te` the axle is at the span's end: its term there is known, and it was
                 // `exp(-s sigma)` times that at `t` (|exp(s sigma)| = 1 for these terms).
                 let es = (cr[i] * sigma).exp();
                 let amp = lay.complex_ends[i][1] * force / es;
-                occ.complex[i] -= amp;
+                occ.add_complex(i, -amp);
                 let (kq, kv) = poles.complex_kernel_gaps(self.complex_gap[s][i], sigma, es, ep);
                 dq += re_mul(amp, kq);
                 dv += re_mul(amp, kv);
             }
-            for i in g.real.0..g.real.1 {
+            for i in lay.real_of(gi) {
                 let es = (rr[i] * sigma).exp();
                 let amp = lay.real[i].amplitude(xi).re * force;
                 if self.growing[s][i].is_empty() {
@@ -690,9 +788,7 @@ impl<'a> Course<'a> {
         }
         if empty {
             // No rounding residue in an empty span.
-            occ.complex.iter_mut().for_each(|a| *a = C64::new(0.0, 0.0));
-            occ.real.iter_mut().for_each(|a| *a = 0.0);
-            occ.weight = 0.0;
+            occ.clear();
         } else {
             // The growing terms of the axles that stay, summed anew at `t`.
             let front = self.xi(occ.first, s, t);
@@ -729,7 +825,7 @@ impl<'a> Course<'a> {
         occ.last += 1;
         occ.weight += force;
         let (cr, rr) = (&self.complex_rate[s], &self.real_rate[s]);
-        for g in &lay.groups {
+        for (gi, g) in lay.groups.iter().enumerate() {
             let m = g.mode;
             let poles = sys.poles(m);
             let ep = if k.dynamic {
@@ -739,11 +835,11 @@ impl<'a> Course<'a> {
             };
             let (mut dq, mut dv) = (0.0, 0.0);
             let (mut f, mut f1) = (force * g.constant, 0.0);
-            for i in g.complex.0..g.complex.1 {
+            for i in lay.complex_of(gi) {
                 let amp = lay.complex_ends[i][0] * force;
                 let es = (cr[i] * delta).exp();
                 let now = amp * es;
-                occ.complex[i] += now;
+                occ.add_complex(i, now);
                 f += now.re;
                 f1 += re_mul(now, cr[i]);
                 if k.dynamic {
@@ -752,7 +848,7 @@ impl<'a> Course<'a> {
                     dv += re_mul(amp, kv);
                 }
             }
-            for i in g.real.0..g.real.1 {
+            for i in lay.real_of(gi) {
                 let amp = lay.real_ends[i][0] * force;
                 let es = (rr[i] * delta).exp();
                 let now = amp * es;
@@ -803,16 +899,16 @@ impl<'a> Course<'a> {
             }
             let lay = &self.plan.layouts[s];
             let (cr, rr) = (&self.complex_rate[s], &self.real_rate[s]);
-            for g in &lay.groups {
+            for (gi, g) in lay.groups.iter().enumerate() {
                 let (mut f, mut f1, mut f2) = (g.constant * occ.weight, 0.0, 0.0);
-                for k in g.complex.0..g.complex.1 {
-                    let a = occ.complex[k];
+                for k in lay.complex_of(gi) {
+                    let a = occ.complex(k);
                     let a1 = a * cr[k];
                     f += a.re;
                     f1 += a1.re;
                     f2 += re_mul(a1, cr[k]);
                 }
-                for k in g.real.0..g.real.1 {
+                for k in lay.real_of(gi) {
                     let a = occ.real[k];
                     f += a;
                     f1 += a * rr[k];
@@ -841,13 +937,427 @@ impl<'a> Course<'a> {
     /// nothing behind), the free vibration has no force.
     pub(super) fn leave_all(&self, state: &mut MarchState) {
         for occ in &mut state.spans {
-            occ.complex.iter_mut().for_each(|a| *a = C64::new(0.0, 0.0));
-            occ.real.iter_mut().for_each(|a| *a = 0.0);
-            occ.weight = 0.0;
+            occ.clear();
             occ.first = self.axles.len();
             occ.last = self.axles.len();
         }
         state.next_event = self.events.len();
+    }
+}
+
+/// Multiplies the aggregates of a span by their factors over a step (the modal forces alone).
+fn advance_aggregates(sk: &SpanKernels, occ: &mut Occupancy) {
+    for ((re, im), (mr, mi)) in occ
+        .cre
+        .iter_mut()
+        .zip(occ.cim.iter_mut())
+        .zip(sk.mult_re.iter().zip(&sk.mult_im))
+    {
+        let (a, b) = (*re, *im);
+        *re = a * mr - b * mi;
+        *im = a * mi + b * mr;
+    }
+    for (a, m) in occ.real.iter_mut().zip(&sk.rmult) {
+        *a *= m;
+    }
+}
+
+/// Whether the CPU has AVX2 (for the vectorised pass; the results are the same either way:
+/// the same operations in the same order, only more of them at once).
+fn simd_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Modes per chunk of the pass: its per-mode sums stay in the L1 cache.
+const CHUNK: usize = 64;
+
+/// Zero forces (the free window).
+const ZEROS: [f64; CHUNK] = [0.0; CHUNK];
+
+/// The hot loop of a step on one occupied span: for every term slot, across the modes, the
+/// zero-state increment of the aggregate over the step (`Re[A k_q]`, `Re[A k_v]`), the
+/// aggregate advanced (`A exp(z r h)`) and the modal force it gives at the step's end
+/// (`Re A`, `Re[A z r]`); summed per mode.
+#[derive(Clone, Copy)]
+struct SpanPass<'a> {
+    lay: &'a SpanLayout,
+    sk: &'a SpanKernels,
+    rate_re: &'a [f64],
+    rate_im: &'a [f64],
+    real_rate: &'a [f64],
+}
+
+/// Per-mode sums of one chunk of modes over one step.
+struct Sums {
+    dq: [f64; CHUNK],
+    dv: [f64; CHUNK],
+    f: [f64; CHUNK],
+    f1: [f64; CHUNK],
+}
+
+impl Sums {
+    fn new() -> Sums {
+        Sums {
+            dq: [0.0; CHUNK],
+            dv: [0.0; CHUNK],
+            f: [0.0; CHUNK],
+            f1: [0.0; CHUNK],
+        }
+    }
+}
+
+impl SpanPass<'_> {
+    /// The span's increments `dq`, `dv` of modes `c0..c0 + n` over one step (overwritten) and
+    /// its forces at the step's end (added to `f`, `f1`); the aggregates advanced.
+    #[inline(always)]
+    fn chunk(&self, occ: &mut Occupancy, c0: usize, n: usize, sums: &mut Sums) {
+        let (lay, sk) = (self.lay, self.sk);
+        let na = lay.na;
+        let w = occ.weight;
+        let Occupancy { cre, cim, real, .. } = occ;
+        let (dq, dv) = (&mut sums.dq[..n], &mut sums.dv[..n]);
+        let (f, f1) = (&mut sums.f[..n], &mut sums.f1[..n]);
+        let (cq, cv, cc) = (
+            &sk.cq[c0..c0 + n],
+            &sk.cv[c0..c0 + n],
+            &lay.constant[c0..c0 + n],
+        );
+        for j in 0..n {
+            dq[j] = w * cq[j];
+            dv[j] = w * cv[j];
+            f[j] += w * cc[j];
+        }
+        for k in 0..lay.slots_c {
+            let o = k * na + c0;
+            let r = o..o + n;
+            let (ar, ai) = (&mut cre[r.clone()], &mut cim[r.clone()]);
+            let (kqr, kqi) = (&sk.kq_re[r.clone()], &sk.kq_im[r.clone()]);
+            let (kvr, kvi) = (&sk.kv_re[r.clone()], &sk.kv_im[r.clone()]);
+            let (mr, mi) = (&sk.mult_re[r.clone()], &sk.mult_im[r.clone()]);
+            let (rr, ri) = (&self.rate_re[r.clone()], &self.rate_im[r]);
+            for j in 0..n {
+                let (a, b) = (ar[j], ai[j]);
+                dq[j] += a * kqr[j] - b * kqi[j];
+                dv[j] += a * kvr[j] - b * kvi[j];
+                let (a, b) = (a * mr[j] - b * mi[j], a * mi[j] + b * mr[j]);
+                ar[j] = a;
+                ai[j] = b;
+                f[j] += a;
+                f1[j] += a * rr[j] - b * ri[j];
+            }
+        }
+        for k in 0..lay.slots_r {
+            let o = k * na + c0;
+            let r = o..o + n;
+            let a = &mut real[r.clone()];
+            let (kq, kv, m) = (&sk.rkq[r.clone()], &sk.rkv[r.clone()], &sk.rmult[r.clone()]);
+            let rr = &self.real_rate[r];
+            for j in 0..n {
+                dq[j] += a[j] * kq[j];
+                dv[j] += a[j] * kv[j];
+                a[j] *= m[j];
+                f[j] += a[j];
+                f1[j] += a[j] * rr[j];
+            }
+        }
+    }
+
+    /// One step of every mode on this span: the increments added to the states, the forces
+    /// to `forces`.
+    fn step(
+        &self,
+        avx2: bool,
+        occ: &mut Occupancy,
+        st: &mut [[f64; 2]],
+        forces: Option<&mut [[f64; 3]]>,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if avx2 {
+            // SAFETY: AVX2 was detected on this CPU.
+            unsafe { self.step_avx2(occ, st, forces) };
+            return;
+        }
+        let _ = avx2;
+        self.step_body(occ, st, forces);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn step_avx2(&self, occ: &mut Occupancy, st: &mut [[f64; 2]], forces: Option<&mut [[f64; 3]]>) {
+        self.step_body(occ, st, forces);
+    }
+
+    #[inline(always)]
+    fn step_body(
+        &self,
+        occ: &mut Occupancy,
+        st: &mut [[f64; 2]],
+        mut forces: Option<&mut [[f64; 3]]>,
+    ) {
+        let na = self.lay.na;
+        let mut sums = Sums::new();
+        for c0 in (0..na).step_by(CHUNK) {
+            let n = CHUNK.min(na - c0);
+            sums.f[..n].fill(0.0);
+            sums.f1[..n].fill(0.0);
+            self.chunk(occ, c0, n, &mut sums);
+            for (j, g) in self.lay.groups[c0..c0 + n].iter().enumerate() {
+                let q = &mut st[g.mode];
+                q[0] += sums.dq[j];
+                q[1] += sums.dv[j];
+                if let Some(fo) = forces.as_deref_mut() {
+                    fo[g.mode][0] += sums.f[j];
+                    fo[g.mode][1] += sums.f1[j];
+                }
+            }
+        }
+    }
+}
+
+/// Where a march writes its samples: columns of the block matrix `x` (plan modes x
+/// quantities, column-major; quantity `o` of sample `c` is column `o * block + c`): `q`, `q'`,
+/// then `F / omega^2` and `q''`, `q'''` when asked for.
+pub(super) struct Columns<'a> {
+    pub(super) x: &'a mut [f64],
+    pub(super) block: usize,
+    /// The quantity of `F / omega^2`.
+    pub(super) fs: Option<usize>,
+    /// The quantity of `q''` (`q'''` follows).
+    pub(super) acc: Option<usize>,
+}
+
+impl Columns<'_> {
+    /// Writes the quantities of modes `c0..c0 + n` of sample `c` from their states and forces
+    /// (Eq. 32 solved for `q''` and, differentiated, `q'''`).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn put(
+        &mut self,
+        plan: &Plan,
+        c: usize,
+        c0: usize,
+        q: &[f64],
+        qd: &[f64],
+        f: &[f64],
+        f1: &[f64],
+    ) {
+        let na = plan.active.len();
+        let n = q.len();
+        let col = |o: usize| (o * self.block + c) * na + c0;
+        let (a, b) = (col(0), col(1));
+        self.x[a..a + n].copy_from_slice(q);
+        self.x[b..b + n].copy_from_slice(qd);
+        let (w2, damp) = (&plan.omega2[c0..c0 + n], &plan.damp[c0..c0 + n]);
+        let (f, f1) = (&f[..n], &f1[..n]);
+        if let Some(o) = self.fs {
+            let o = col(o);
+            let out = &mut self.x[o..o + n];
+            for j in 0..n {
+                out[j] = f[j] / w2[j];
+            }
+        }
+        if let Some(o) = self.acc {
+            let (o2, o3) = (col(o), col(o + 1));
+            let (x2, x3) = self.x[o2..].split_at_mut(o3 - o2);
+            let (x2, x3) = (&mut x2[..n], &mut x3[..n]);
+            for j in 0..n {
+                let q2 = f[j] - damp[j] * qd[j] - w2[j] * q[j];
+                x2[j] = q2;
+                x3[j] = f1[j] - damp[j] * q2 - w2[j] * qd[j];
+            }
+        }
+    }
+
+    /// Writes sample `c` from the state and the forces (per mode).
+    pub(super) fn write(&mut self, plan: &Plan, c: usize, st: &MarchState, forces: &[[f64; 3]]) {
+        let na = plan.active.len();
+        for c0 in (0..na).step_by(CHUNK) {
+            let n = CHUNK.min(na - c0);
+            let (mut q, mut qd, mut f, mut f1) =
+                ([0.0; CHUNK], [0.0; CHUNK], [0.0; CHUNK], [0.0; CHUNK]);
+            for (j, &m) in plan.active[c0..c0 + n].iter().enumerate() {
+                [q[j], qd[j]] = st.st[m];
+                f[j] = forces[m][0];
+                f1[j] = forces[m][1];
+            }
+            self.put(plan, c, c0, &q[..n], &qd[..n], &f[..n], &f1[..n]);
+        }
+    }
+}
+
+impl Course<'_> {
+    /// Marches `state` through the samples at `times` (one step of the kernels' length each),
+    /// writing sample `c0 + j` of `cols` (if any) at `times[j]`. With `forces`, the modal forces enter
+    /// the quantities (else they are 0: the free window) and hold those of the last sample.
+    /// Steps with an event go one by one; a run of steps between events goes chunk of modes
+    /// by chunk of modes through all its steps, the chunk's kernels staying in the cache.
+    pub(super) fn march(
+        &self,
+        k: &StepKernels,
+        state: &mut MarchState,
+        times: &[f64],
+        mut forces: Option<&mut [[f64; 3]]>,
+        mut cols: Option<&mut Columns>,
+        c0: usize,
+    ) {
+        let zero = vec![[0.0; 3]; if forces.is_some() { 0 } else { self.sys.n() }];
+        let mut j = 0;
+        while j < times.len() {
+            let next = self
+                .events
+                .get(state.next_event)
+                .map_or(f64::INFINITY, |e| e.t);
+            // Steps `j..j + r` end before the next event.
+            let r = times[j..].iter().take_while(|&&t| next >= t).count();
+            if r == 0 || !k.dynamic {
+                self.step(k, state, times[j], forces.as_deref_mut());
+                if let Some(cols) = cols.as_deref_mut() {
+                    cols.write(self.plan, c0 + j, state, forces.as_deref().unwrap_or(&zero));
+                }
+                j += 1;
+                continue;
+            }
+            self.run(
+                k,
+                state,
+                &times[j..j + r],
+                forces.as_deref_mut(),
+                cols.as_deref_mut(),
+                c0 + j,
+            );
+            j += r;
+        }
+    }
+
+    /// Steps without events (see [`Course::march`]).
+    fn run(
+        &self,
+        k: &StepKernels,
+        state: &mut MarchState,
+        times: &[f64],
+        forces: Option<&mut [[f64; 3]]>,
+        cols: Option<&mut Columns>,
+        c0: usize,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            // SAFETY: AVX2 was detected on this CPU.
+            unsafe { self.run_avx2(k, state, times, forces, cols, c0) };
+            return;
+        }
+        self.run_body(k, state, times, forces, cols, c0);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn run_avx2(
+        &self,
+        k: &StepKernels,
+        state: &mut MarchState,
+        times: &[f64],
+        forces: Option<&mut [[f64; 3]]>,
+        cols: Option<&mut Columns>,
+        c0: usize,
+    ) {
+        self.run_body(k, state, times, forces, cols, c0);
+    }
+
+    #[inline(always)]
+    fn run_body(
+        &self,
+        k: &StepKernels,
+        state: &mut MarchState,
+        times: &[f64],
+        mut forces: Option<&mut [[f64; 3]]>,
+        mut cols: Option<&mut Columns>,
+        c0: usize,
+    ) {
+        let plan = self.plan;
+        let na = plan.active.len();
+        let with_forces = forces.is_some();
+        let t_start = state.t;
+        let occupied: Vec<usize> = (0..state.spans.len())
+            .filter(|&s| state.spans[s].first != state.spans[s].last)
+            .collect();
+        let passes: Vec<SpanPass> = occupied
+            .iter()
+            .map(|&s| SpanPass {
+                lay: &plan.layouts[s],
+                sk: &k.span[s],
+                rate_re: &self.rate_re[s],
+                rate_im: &self.rate_im[s],
+                real_rate: &self.real_rate[s],
+            })
+            .collect();
+        let mut sums = Sums::new();
+        for m0 in (0..na).step_by(CHUNK) {
+            let n = CHUNK.min(na - m0);
+            let modes = &plan.active[m0..m0 + n];
+            let (mut q, mut qd) = ([0.0; CHUNK], [0.0; CHUNK]);
+            let (mut fa, mut fb, mut fc, mut fd) =
+                ([0.0; CHUNK], [0.0; CHUNK], [0.0; CHUNK], [0.0; CHUNK]);
+            for (j, &m) in modes.iter().enumerate() {
+                [q[j], qd[j]] = state.st[m];
+                [fa[j], fb[j], fc[j], fd[j]] = k.free[m];
+            }
+            let (q, qd) = (&mut q[..n], &mut qd[..n]);
+            let (fa, fb, fc, fd) = (&fa[..n], &fb[..n], &fc[..n], &fd[..n]);
+            for (r, &t1) in times.iter().enumerate() {
+                let t = if r == 0 { t_start } else { times[r - 1] };
+                for j in 0..n {
+                    let (a, b) = (q[j], qd[j]);
+                    q[j] = fa[j] * a + fb[j] * b;
+                    qd[j] = fc[j] * a + fd[j] * b;
+                }
+                sums.f[..n].fill(0.0);
+                sums.f1[..n].fill(0.0);
+                for (pass, &s) in passes.iter().zip(&occupied) {
+                    let occ = &mut state.spans[s];
+                    pass.chunk(occ, m0, n, &mut sums);
+                    for j in 0..n {
+                        q[j] += sums.dq[j];
+                        qd[j] += sums.dv[j];
+                    }
+                    for (gi, &i) in pass.lay.generic_group.iter().enumerate() {
+                        if i < m0 || i >= m0 + n {
+                            continue;
+                        }
+                        let (dq, dv) = self.poly_step(k, occ, s, gi, t);
+                        q[i - m0] += dq;
+                        qd[i - m0] += dv;
+                        if with_forces {
+                            let (p, p1) = self.poly_force(occ, s, gi, t1);
+                            sums.f[i - m0] += p;
+                            sums.f1[i - m0] += p1;
+                        }
+                    }
+                }
+                let (f, f1) = if with_forces {
+                    (&sums.f[..n], &sums.f1[..n])
+                } else {
+                    (&ZEROS[..n], &ZEROS[..n])
+                };
+                if let Some(cols) = cols.as_deref_mut() {
+                    cols.put(plan, c0 + r, m0, q, qd, f, f1);
+                }
+            }
+            for (j, &m) in modes.iter().enumerate() {
+                state.st[m] = [q[j], qd[j]];
+            }
+            if let Some(fo) = forces.as_deref_mut() {
+                for (j, &m) in modes.iter().enumerate() {
+                    fo[m] = [sums.f[j], sums.f1[j], 0.0];
+                }
+            }
+        }
+        state.t = *times.last().expect("a run has steps");
     }
 }
 
@@ -868,6 +1378,83 @@ mod tests {
         // (b^2 r^2 s^2 = 1), where shape terms become polynomials (generic modes).
         check_aggregates(Some(24), None, 900, false);
         check_aggregates(None, Some(58.0), 300, true);
+    }
+
+    /// The runs between events (chunk by chunk of modes through all their steps) against
+    /// steps one by one: the same states, forces and output columns, with generic modes, on
+    /// the forced phase and the free window.
+    #[test]
+    fn runs_match_single_steps() {
+        let b = innoshima(Girder::Hinged, Connection::Hinged, 10455.6);
+        let limit = ModeLimit {
+            max_modes: None,
+            max_omega: Some(58.0),
+        };
+        let modes = natural_modes(&b, Theory::default(), limit).unwrap().modes;
+        let zeta = vec![0.01; modes.len()];
+        let sys = ModalSystem::new(&b, &modes, &zeta);
+        // Every other mode, so that plan rows and mode numbers differ.
+        let plan = Plan::new(&sys, (0..sys.n()).step_by(2).collect());
+        assert!(plan.layouts.iter().any(|l| !l.generic.is_empty()));
+        let axles = [(0.0, 1.0), (3.1, 0.8), (40.0, 1.3), (47.5, 0.6)];
+        let v = 41.0;
+        let course = Course::new(&sys, &plan, v, &axles);
+        let steps = 700;
+        let h = (sys.total + 47.5) / v / steps as f64 * 1.3;
+        let k = course.kernels(h, true, None);
+        let (na, block) = (plan.active.len(), 32);
+        let mut x = vec![0.0; na * 4 * block];
+        let mut a = course.start();
+        let mut b2 = course.start();
+        let (mut fa, mut fb) = (vec![[0.0; 3]; sys.n()], vec![[0.0; 3]; sys.n()]);
+        let (mut worst, mut peak) = (0.0f64, 0.0f64);
+        let (mut state_err, mut force_err, mut force_peak) = (0.0f64, 0.0f64, 0.0f64);
+        let mut j = 0;
+        while j < steps {
+            let cnt = block.min(steps - j);
+            let times: Vec<f64> = (1..=cnt).map(|c| (j + c) as f64 * h).collect();
+            let mut cols = Columns {
+                x: &mut x,
+                block,
+                fs: None,
+                acc: Some(2),
+            };
+            course.march(&k, &mut a, &times, Some(&mut fa), Some(&mut cols), 0);
+            for (c, &t) in times.iter().enumerate() {
+                course.step(&k, &mut b2, t, Some(&mut fb));
+                for (i, &m) in plan.active.iter().enumerate() {
+                    let d = crate::engine::response::modal::derivatives(
+                        sys.omega[m],
+                        sys.zeta[m],
+                        b2.st[m],
+                        fb[m],
+                    );
+                    for o in 0..4 {
+                        let got = x[(o * block + c) * na + i];
+                        let scale = sys.omega[m].powi(o as i32);
+                        worst = worst.max((got - d[o]).abs() / scale);
+                        peak = peak.max(d[o].abs() / scale);
+                    }
+                }
+            }
+            for &m in &plan.active {
+                let w = sys.omega[m];
+                for c in 0..2 {
+                    let scale = w.powi(c as i32);
+                    state_err = state_err.max((a.st[m][c] - b2.st[m][c]).abs() / scale);
+                    force_err = force_err.max((fa[m][c] - fb[m][c]).abs() / scale);
+                    force_peak = force_peak.max(fb[m][c].abs() / scale);
+                }
+            }
+            j += cnt;
+        }
+        assert!(peak > 0.0 && force_peak > 0.0);
+        assert!(worst <= 1e-12 * peak, "columns {worst:e} of {peak:e}");
+        assert!(
+            state_err <= 1e-12 * peak,
+            "states {state_err:e} of {peak:e}"
+        );
+        assert!(force_err <= 1e-12 * force_peak, "forces {force_err:e}");
     }
 
     fn check_aggregates(

@@ -167,8 +167,9 @@ pub struct ResponseOptions {
     /// Whether the free window's own extremes are wanted (`free_max`, and the extremes of
     /// accelerations that fall after the load has left). Without (an envelope, which needs only
     /// the largest deflection and acceleration magnitude over both phases), the free window is
-    /// skipped when the amplitudes of the free vibration prove at every point that it cannot
-    /// exceed the forced phase; `free_max` is then the forced maximum.
+    /// cut where the amplitudes of the free vibration prove at every point that the rest of it
+    /// cannot exceed what was found (checked before every block of samples; the high modes
+    /// decay within seconds); `free_max` is then the largest deflection over both phases.
     pub free_extremes: bool,
 }
 

@@ -12,7 +12,7 @@
 //! marching from there to its interval and evaluating inside it with kernels of any length.
 
 use super::cost::phase_samples;
-use super::march::{Course, MarchState, StepKernels};
+use super::march::{Columns, Course, MarchState, StepKernels};
 use super::maxima::Tracker;
 use super::modal::{ModalSystem, derivatives};
 use super::prepared::{Prepared, StaticMaxima};
@@ -118,10 +118,8 @@ impl Evaluator<'_> {
         if self.cache.as_ref().is_none_or(|c| (c.0, c.1) != key) {
             let mut st = (*ctx.ck).clone();
             let jc = ctx.j0 - ctx.steps;
-            for i in 1..=ctx.steps {
-                self.course
-                    .step(&phase.kern, &mut st, phase.time(jc + i), None);
-            }
+            let at: Vec<f64> = (1..=ctx.steps).map(|i| phase.time(jc + i)).collect();
+            self.course.march(&phase.kern, &mut st, &at, None, None, 0);
             self.cache = Some((key.0, key.1, st));
         }
         let start = &self.cache.as_ref().expect("just set").2;
@@ -206,28 +204,13 @@ impl Outputs {
         }
     }
 
-    /// Writes sample column `c` of the block from the state and forces.
-    fn write(
-        &mut self,
-        sys: &ModalSystem,
-        active: &[usize],
-        c: usize,
-        st: &MarchState,
-        f: &[[f64; 3]],
-    ) {
-        let l = self.layout;
-        for (i, &m) in active.iter().enumerate() {
-            let s = st.st[m];
-            self.x[(i, c)] = s[0];
-            self.x[(i, BLOCK + c)] = s[1];
-            if let Some(o) = l.fs {
-                self.x[(i, o * BLOCK + c)] = f[m][0] / (sys.omega[m] * sys.omega[m]);
-            }
-            if let Some(o) = l.acc {
-                let d = derivatives(sys.omega[m], sys.zeta[m], s, f[m]);
-                self.x[(i, o * BLOCK + c)] = d[2];
-                self.x[(i, (o + 1) * BLOCK + c)] = d[3];
-            }
+    /// Where the march writes the block's samples.
+    fn columns(&mut self) -> Columns<'_> {
+        Columns {
+            x: self.x.as_mut_slice(),
+            block: BLOCK,
+            fs: self.layout.fs,
+            acc: self.layout.acc,
         }
     }
 
@@ -247,7 +230,10 @@ impl Outputs {
 }
 
 /// `c = a b[:, ..c.ncols()]`, column-major, by matrixmultiply's GEMM whatever the sizes
-/// (nalgebra's `gemm` uses it only above 5 rows).
+/// (nalgebra's `gemm` uses it only above 5 rows). Computed as `c^T = b^T a^T` (the same
+/// storage read with swapped strides): `a` has few rows (the points), `b` many columns (the
+/// block's samples), and the kernel's tiles (8 x 4 with AVX2) are filled better with the
+/// samples as rows.
 fn gemm(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &mut DMatrix<f64>) {
     let (m, k, n) = (a.nrows(), a.ncols(), c.ncols());
     assert!(b.nrows() == k && b.ncols() >= n && c.nrows() == m);
@@ -256,31 +242,35 @@ fn gemm(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &mut DMatrix<f64>) {
     }
     // SAFETY: column-major storage of the three matrices, whose shapes were checked above:
     // `a` is m x k, the first n columns of `b` are k x n, `c` is m x n; `c` does not alias
-    // `a` or `b` (it is borrowed mutably).
+    // `a` or `b` (it is borrowed mutably). Element (i, j) of `b^T` (n x k) is `b[j + i k]`,
+    // of `a^T` (k x m) `a[j + i m]` and of `c^T` (n x m) `c[j + i m]`: row strides `k`, `m`,
+    // `m` and column strides 1.
     unsafe {
         matrixmultiply::dgemm(
-            m,
-            k,
             n,
+            k,
+            m,
             1.0,
-            a.as_ptr(),
-            1,
-            m as isize,
             b.as_ptr(),
-            1,
             k as isize,
+            1,
+            a.as_ptr(),
+            m as isize,
+            1,
             0.0,
             c.as_mut_ptr(),
-            1,
             m as isize,
+            1,
         );
     }
 }
 
-/// Whether the free vibration after the forced phase provably stays within the forced phase's
-/// extremes at every point: with `q_m = Re[c_m exp(p1 t)]` from the exit state, the deflection
-/// is at most `sum_m |V_m(x_r)| |c_m|` and the acceleration at most
-/// `sum_m |V_m(x_r)| omega_m^2 |c_m|` (both decay), against the largest forced samples.
+/// Whether the rest of the free vibration provably stays within the extremes found so far at
+/// every point: with `q_m = Re[c_m exp(p1 (t - t0))]` from the state at `t0` (no force), the
+/// deflection is at most `sum_m |V_m(x_r)| |c_m|` and the acceleration at most
+/// `sum_m |V_m(x_r)| omega_m^2 |c_m|` (`|p1| = omega`; both only decay), against the largest
+/// samples so far (lower bounds of the maxima). Checked before every block of the free window:
+/// the high modes, which carry the accelerations, decay within seconds.
 fn free_window_bounded(
     prep: &Prepared,
     active: &[usize],
@@ -299,7 +289,7 @@ fn free_window_bounded(
     tr.iter().enumerate().all(|(p, pt)| {
         let vr = &prep.points[p].v;
         let deflection: f64 = amp.iter().map(|&(m, a)| vr[m].abs() * a).sum();
-        let fits = deflection <= pt.forced.best_sample();
+        let fits = deflection <= pt.forced.best_sample().max(pt.free.best_sample());
         fits && pt.acceleration.as_ref().is_none_or(|[mx, mn]| {
             let peak = mx.best_sample().max(mn.best_sample());
             let acc: f64 = amp
@@ -470,7 +460,7 @@ pub(super) fn respond(
     if need_forces {
         course.forces(&state, &mut forces);
     }
-    out.write(sys, active, 0, &state, &forces);
+    out.columns().write(plan, 0, &state, &forces);
     out.multiply();
     feed(
         &out,
@@ -489,7 +479,9 @@ pub(super) fn respond(
     }
     let mut blocks = 0usize;
     let mut exit_state = Vec::new();
-    let mut free_skipped = false;
+    // Where the free window was cut (its first sample not marched), if it was.
+    let mut free_cut = None;
+    let may_cut = !options.free_extremes && !options.moments;
     for (ph, phase) in phases.iter().enumerate() {
         if ph == 1 {
             course.leave_all(&mut state);
@@ -511,17 +503,20 @@ pub(super) fn respond(
         let every = if ph == 0 { kf } else { kw };
         let mut j = 1;
         while j <= phase.n {
+            // The rest of the free window, when it provably cannot exceed what was found.
+            if ph == 1 && may_cut && free_window_bounded(prep, active, &state, &tr) {
+                free_cut = Some(j);
+                break;
+            }
             blocks += 1;
             if blocks.is_multiple_of(CANCEL_EVERY) {
                 options.progress.check()?;
             }
             let ck = Arc::new(state.clone());
             let cnt = BLOCK.min(phase.n + 1 - j);
-            for c in 0..cnt {
-                let f = (need_forces && ph == 0).then_some(&mut forces[..]);
-                course.step(&phase.kern, &mut state, phase.time(j + c), f);
-                out.write(sys, active, c, &state, &forces);
-            }
+            let at: Vec<f64> = (0..cnt).map(|c| phase.time(j + c)).collect();
+            let f = (need_forces && ph == 0).then_some(&mut forces[..]);
+            course.march(&phase.kern, &mut state, &at, f, Some(&mut out.columns()), 0);
             out.multiply();
             for c in 0..cnt {
                 let record = histories && (j + c) % every == 0;
@@ -547,12 +542,6 @@ pub(super) fn respond(
             // The march carried every mode: the state when the last axle leaves.
             exit_state = state.st.clone();
         }
-        if ph == 0 && nw > 0 && !options.free_extremes && !options.moments {
-            free_skipped = free_window_bounded(prep, active, &state, &tr);
-            if free_skipped {
-                break;
-            }
-        }
     }
     // Refinement on the closed form.
     let tol_f = MAXIMUM_TIME_TOLERANCE * tf;
@@ -572,14 +561,18 @@ pub(super) fn respond(
             &mut |c, _, t| ev.eval(c, t, &pd.v, Quantity::Deflection),
             tol_f,
         );
-        let free_max = if free_skipped {
+        let free_max = if free_cut == Some(1) {
             extremum(vd, td, v)
         } else if nw > 0 {
             let (t, y) = pt.free.finish(
                 &mut |c, _, t| ev.eval(c, t, &pd.v, Quantity::Deflection),
                 tol_w,
             );
-            extremum(y, t, v)
+            if free_cut.is_some() && vd > y {
+                extremum(vd, td, v)
+            } else {
+                extremum(y, t, v)
+            }
         } else {
             extremum(0.0, tf, v)
         };
