@@ -88,6 +88,23 @@ impl<C: Clone> Tracker<C> {
         self.nring = 0;
     }
 
+    /// An upper estimate of the maximum (of `sign * y`): the largest candidate
+    /// estimate or sample, with the same Hermite slack as [`Tracker::finish`] (which refines
+    /// no candidate below it).
+    pub(super) fn upper(&self) -> f64 {
+        let top = self
+            .candidates
+            .iter()
+            .map(|c| c.estimate)
+            .fold(self.best.1, f64::max);
+        top + self.margin / 24.0 + 1e-14 * top.abs()
+    }
+
+    /// The largest sample so far, `(t, y)` with `y` in the curve's own sign.
+    pub(super) fn best(&self) -> (f64, f64) {
+        (self.best.0, self.sign * self.best.1)
+    }
+
     /// The largest sample so far (in the curve's own sign): a lower bound of the maximum.
     pub(super) fn best_sample(&self) -> f64 {
         self.best.1

@@ -13,7 +13,7 @@
 
 use super::cost::phase_samples;
 use super::march::{Columns, Course, MarchState, StepKernels};
-use super::maxima::Tracker;
+use super::maxima::{ExactEval, Tracker};
 use super::modal::{ModalSystem, derivatives};
 use super::prepared::{Prepared, StaticMaxima};
 use super::{
@@ -262,6 +262,37 @@ fn gemm(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &mut DMatrix<f64>) {
             m as isize,
             1,
         );
+    }
+}
+
+/// The (max, min) trackers of one quantity, refined on the closed form. With `peak_only`
+/// (only the larger magnitude is asked for: `free_extremes` off), the side that cannot reach
+/// the other's refined magnitude keeps its best sample unrefined.
+fn refine_pair(
+    [mx, mn]: [Tracker<Ctx>; 2],
+    eval: &mut ExactEval<'_, Ctx>,
+    tol: f64,
+    peak_only: bool,
+) -> ((f64, f64), (f64, f64)) {
+    if !peak_only {
+        return (mx.finish(eval, tol), mn.finish(eval, tol));
+    }
+    if mx.upper() >= mn.upper() {
+        let a = mx.finish(eval, tol);
+        let b = if mn.upper() > a.1.abs() {
+            mn.finish(eval, tol)
+        } else {
+            mn.best()
+        };
+        (a, b)
+    } else {
+        let b = mn.finish(eval, tol);
+        let a = if mx.upper() > b.1.abs() {
+            mx.finish(eval, tol)
+        } else {
+            mx.best()
+        };
+        (a, b)
     }
 }
 
@@ -561,7 +592,9 @@ pub(super) fn respond(
             &mut |c, _, t| ev.eval(c, t, &pd.v, Quantity::Deflection),
             tol_f,
         );
-        let free_max = if free_cut == Some(1) {
+        let free_max = if free_cut == Some(1) || (may_cut && nw > 0 && pt.free.upper() <= vd) {
+            // The free window's own maximum is not asked for, and it cannot exceed the forced
+            // one (`free_extremes`).
             extremum(vd, td, v)
         } else if nw > 0 {
             let (t, y) = pt.free.finish(
@@ -576,13 +609,9 @@ pub(super) fn respond(
         } else {
             extremum(0.0, tf, v)
         };
-        // The (max, min) trackers of one quantity, refined on the closed form.
-        let mut both = |[mx, mn]: [Tracker<Ctx>; 2], weights: &[f64], q: Quantity| {
-            let mut eval = |c: &Ctx, _: f64, t: f64| ev.eval(c, t, weights, q);
-            (mx.finish(&mut eval, tol_all), mn.finish(&mut eval, tol_all))
-        };
         let moment = pt.moment.map(|pair| {
-            let ((t1, y1), (t2, y2)) = both(pair, &pd.m, Quantity::Moment);
+            let mut eval = |c: &Ctx, _: f64, t: f64| ev.eval(c, t, &pd.m, Quantity::Moment);
+            let ((t1, y1), (t2, y2)) = refine_pair(pair, &mut eval, tol_all, false);
             MomentExtrema {
                 max: extremum(y1, t1, v),
                 min: extremum(y2, t2, v),
@@ -590,7 +619,8 @@ pub(super) fn respond(
             }
         });
         let acceleration = pt.acceleration.map(|pair| {
-            let ((t1, y1), (t2, y2)) = both(pair, &pd.v, Quantity::Acceleration);
+            let mut eval = |c: &Ctx, _: f64, t: f64| ev.eval(c, t, &pd.v, Quantity::Acceleration);
+            let ((t1, y1), (t2, y2)) = refine_pair(pair, &mut eval, tol_all, may_cut);
             AccelerationExtrema {
                 max: extremum(y1, t1, v),
                 min: extremum(y2, t2, v),
