@@ -103,3 +103,65 @@ pub fn innoshima_hslm_points() -> Vec<crate::engine::response::MeasuringPoint> {
     pts.push(MeasuringPoint { span: 2, x: 125.0 });
     pts
 }
+
+/// A chain of `n` spans (>= 1) in the proportions of the paper's bridge (tonne-force, m, s):
+/// 250 m side spans at both ends, 770 m spans between, the paper's cable (`cable`: its
+/// connection, or none) and one of its towers per pier with a hinged cable. The cases of the
+/// mode solve's work estimate (`examples/calibrate_modes.rs`), up to the server's 100 spans.
+pub fn chain(n: usize, girder: Girder, cable: Option<Connection>) -> Bridge {
+    let side = Span {
+        length: 250.0,
+        dead_load: 21.09,
+        youngs_modulus: 2.1e7,
+        shear_modulus: 8.1e6,
+        moment_of_inertia: 4.216,
+        area: 0.0827121,
+        shear_coefficient: 0.518519,
+    };
+    let main = Span {
+        length: 770.0,
+        dead_load: 20.31,
+        moment_of_inertia: 4.904,
+        ..side
+    };
+    let spans: Vec<Span> = (0..n)
+        .map(|i| if n > 2 && i > 0 && i + 1 < n { main } else { side })
+        .collect();
+    let seg = |i: usize| {
+        let (sag, slope) = if n > 2 && i > 0 && i + 1 < n {
+            (76.0, 0.0)
+        } else if i == 0 {
+            (8.319, 0.32398)
+        } else {
+            (8.319, -0.32398)
+        };
+        CableSegmentInput {
+            sag: Some(sag),
+            chord_slope: Some(slope),
+            virtual_length: None,
+        }
+    };
+    let tower = Tower {
+        height: 135.9491,
+        youngs_modulus: 2.1e7,
+        moment_of_inertia: 6.640,
+        axial_force: 10455.6,
+    };
+    Bridge::new(BridgeInput {
+        name: None,
+        units: None,
+        force_unit: None,
+        gravity: 9.81,
+        girder,
+        spans,
+        cable: cable.map(|connection| CableInput {
+            horizontal_tension: 19806.0,
+            youngs_modulus: 2.0e7,
+            area: 0.4562,
+            connection,
+            segments: Some((0..n).map(seg).collect()),
+        }),
+        towers: (cable == Some(Connection::Hinged)).then(|| vec![tower; n - 1]),
+    })
+    .expect("a valid chain")
+}

@@ -8,8 +8,11 @@
 //! simply supported, without cable force: the example's double side-span roots) show up as a
 //! jump of the count across the pole and are returned with their multiplicity.
 
+pub mod cost;
+
 use super::frequency::{Symmetry, Unknowns, flexibility_matrix, simply_supported_frequencies};
 use super::global::{GlobalSystem, ModeVector, SpanShape, mass_product, mirror_product};
+use super::progress::{Cancelled, ProgressHandle};
 use crate::model::{Bridge, GirderModel, Theory};
 use nalgebra::{DMatrix, Schur, SymmetricEigen};
 
@@ -77,6 +80,25 @@ pub enum ModesError {
         /// What.
         detail: String,
     },
+    /// The solve's estimated work ([`cost::modes_seconds`]) exceeds the caller's limit.
+    #[error(
+        "estimated work of {cost:.3} core-seconds exceeds the limit of {limit:.3} core-seconds"
+    )]
+    TooExpensive {
+        /// Estimated work in core-seconds.
+        cost: f64,
+        /// The limit in core-seconds.
+        limit: f64,
+    },
+    /// The caller cancelled the solve ([`super::progress::Progress::cancel`]).
+    #[error("the computation was cancelled")]
+    Cancelled,
+}
+
+impl From<Cancelled> for ModesError {
+    fn from(_: Cancelled) -> Self {
+        ModesError::Cancelled
+    }
 }
 
 /// One natural mode.
@@ -191,6 +213,7 @@ pub struct Solver<'a> {
     theory: Theory,
     families: Vec<Family>,
     work: std::cell::Cell<usize>,
+    progress: ProgressHandle,
 }
 
 impl<'a> Solver<'a> {
@@ -239,7 +262,24 @@ impl<'a> Solver<'a> {
             theory,
             families,
             work: std::cell::Cell::new(0),
+            progress: ProgressHandle::default(),
         }
+    }
+
+    /// The same solver, cancellable through `progress`: once its job is cancelled, the solve
+    /// returns [`ModesError::Cancelled`] at its next check. The checks sit where the solve
+    /// spends its time: every evaluation of the count (the bisection steps), every step of the
+    /// determinant's root refinement, every pole window, every span's pole list and every group
+    /// of shapes. None of them costs more than a few matrix factorisations, so a cancelled
+    /// solve returns within milliseconds on any accepted input.
+    pub fn with_progress(mut self, progress: ProgressHandle) -> Self {
+        self.progress = progress;
+        self
+    }
+
+    /// `Err(Cancelled)` once the caller cancelled the solve.
+    fn checkpoint(&self) -> Result<(), ModesError> {
+        Ok(self.progress.check()?)
     }
 
     /// Every span's section within the model's validity.
@@ -263,6 +303,7 @@ impl<'a> Solver<'a> {
             if symmetry != Symmetry::None && i > mirror {
                 continue;
             }
+            self.checkpoint()?;
             let freqs = simply_supported_frequencies(self.bridge, i, &self.theory, omega_max);
             self.charge(freqs.len())?;
             if freqs.len() > MAX_POLES {
@@ -368,6 +409,7 @@ impl<'a> Solver<'a> {
 
     /// `N(omega)` for family `f`: `J(omega) - neg(Phi(omega))`. `poles` must cover `omega`.
     fn count(&self, f: usize, poles: &Poles, omega: f64) -> Result<usize, ModesError> {
+        self.checkpoint()?;
         self.charge(self.bridge.spans().len())?;
         let j = poles.below(omega);
         // Exactly at a pole the matrix does not exist; a relative nudge of 1e-15 avoids it.
@@ -387,7 +429,12 @@ impl<'a> Solver<'a> {
         Ok(j - neg)
     }
 
+    /// `det` of the family's equilibrated `Phi`; NaN once the solve is cancelled, which stops
+    /// Brent's method at once (its caller then returns [`ModesError::Cancelled`]).
     fn det(&self, f: usize, omega: f64) -> f64 {
+        if self.progress.check().is_err() {
+            return f64::NAN;
+        }
         self.family_matrix(f, omega)
             .map(|m| if m.nrows() == 0 { 1.0 } else { m.determinant() })
             .unwrap_or(f64::NAN)
@@ -457,7 +504,7 @@ impl<'a> Solver<'a> {
                     ),
                 });
             }
-            self.window_roots(*below, *above, members, n_above - n_below, &mut roots);
+            self.window_roots(*below, *above, members, n_above - n_below, &mut roots)?;
             left = *above;
             n_left = n_above;
         }
@@ -479,12 +526,13 @@ impl<'a> Solver<'a> {
         members: &[(f64, usize)],
         m: usize,
         roots: &mut Vec<f64>,
-    ) {
+    ) -> Result<(), ModesError> {
         if m == 0 {
-            return;
+            return Ok(());
         }
         let mut found: Vec<f64> = Vec::new();
         for &(p, mult) in members {
+            self.checkpoint()?;
             let nullity = GlobalSystem::new(self.bridge, &self.theory, p).nullity(1e-9);
             found.extend(std::iter::repeat_n(
                 p,
@@ -492,11 +540,18 @@ impl<'a> Solver<'a> {
             ));
         }
         if found.len() < m {
-            let det = |w: f64| GlobalSystem::new(self.bridge, &self.theory, w).determinant();
+            // NaN once cancelled, as in [`Self::det`]: Brent's method stops at it.
+            let det = |w: f64| {
+                if self.progress.check().is_err() {
+                    return f64::NAN;
+                }
+                GlobalSystem::new(self.bridge, &self.theory, w).determinant()
+            };
             let steps = 32;
             let mut a = lo;
             let mut fa = det(a);
             for k in 1..=steps {
+                self.checkpoint()?;
                 let b = lo + (hi - lo) * k as f64 / steps as f64;
                 let fb = det(b);
                 if fa * fb < 0.0
@@ -516,6 +571,7 @@ impl<'a> Solver<'a> {
         }
         found.sort_by(f64::total_cmp);
         roots.extend(found);
+        Ok(())
     }
 
     /// Finds the roots in a pole-free interval whose end counts are known.
@@ -570,6 +626,8 @@ impl<'a> Solver<'a> {
         {
             return Ok(r);
         }
+        // Brent's method also fails on a cancelled solve: say so rather than bisect.
+        self.checkpoint()?;
         let (mut lo, mut hi) = (a, b);
         while hi - lo > 4.0 * ROOT_TOLERANCE * hi {
             let mid = 0.5 * (lo + hi);
@@ -729,6 +787,7 @@ impl<'a> Solver<'a> {
             {
                 end += 1;
             }
+            self.checkpoint()?;
             let members = &roots[start..end];
             let omega = members.iter().map(|r| r.0).sum::<f64>() / members.len() as f64;
             let system = GlobalSystem::new(self.bridge, &self.theory, omega);

@@ -21,6 +21,10 @@ pub struct Progress {
     done: AtomicU64,
     total: AtomicU64,
     cancelled: AtomicBool,
+    /// Cancellation checks made so far.
+    checks: AtomicU64,
+    /// Cancel at this check (1-based); 0: never.
+    cancel_at: AtomicU64,
     started: Instant,
 }
 
@@ -30,6 +34,8 @@ impl Default for Progress {
             done: AtomicU64::new(0),
             total: AtomicU64::new(0),
             cancelled: AtomicBool::new(false),
+            checks: AtomicU64::new(0),
+            cancel_at: AtomicU64::new(0),
             started: Instant::now(),
         }
     }
@@ -73,6 +79,26 @@ impl Progress {
     pub fn is_cancelled(&self) -> bool {
         self.cancelled.load(Ordering::Relaxed)
     }
+    /// Cancellation checks the job has made so far (through [`ProgressHandle::check`]): how
+    /// finely it can be interrupted, counted rather than timed.
+    pub fn checks(&self) -> u64 {
+        self.checks.load(Ordering::Relaxed)
+    }
+    /// Cancels the job at its `n`-th check (1-based), as if its caller had cancelled it just
+    /// before: a cancellation at a chosen point of the computation, reproducible where one
+    /// from another thread would race (for tests, and for reproducing a report).
+    pub fn cancel_at_check(&self, n: u64) {
+        self.cancel_at.store(n, Ordering::Relaxed);
+    }
+    /// Counts one check; `true` if the job is to stop.
+    fn checked(&self) -> bool {
+        let n = self.checks.fetch_add(1, Ordering::Relaxed) + 1;
+        let at = self.cancel_at.load(Ordering::Relaxed);
+        if at != 0 && n >= at {
+            self.cancel();
+        }
+        self.is_cancelled()
+    }
 }
 
 /// An optional shared [`Progress`], carried in engine options. Two handles always compare
@@ -94,7 +120,7 @@ impl ProgressHandle {
     /// `Err(Cancelled)` once cancellation was asked for.
     pub fn check(&self) -> Result<(), Cancelled> {
         match &self.0 {
-            Some(p) if p.is_cancelled() => Err(Cancelled),
+            Some(p) if p.checked() => Err(Cancelled),
             _ => Ok(()),
         }
     }

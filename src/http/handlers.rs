@@ -575,6 +575,18 @@ pub fn modes_error(e: ModesError) -> Problem {
         ModesError::Inconsistent { .. } => Problem::unsolvable(format!(
             "{e}; this happens only for extreme inputs: check the bridge's proportions"
         )),
+        ModesError::TooExpensive { cost, limit } => Problem::over_limit(
+            format!(
+                "the request's estimated work of {cost:.3} core-seconds exceeds the server's limit of \
+                 {limit:.3} core-seconds for the mode solve (its deadline on the one core the solve \
+                 uses); lower max_modes or max_frequency, or use fewer spans"
+            ),
+            None,
+            limit,
+            cost,
+        ),
+        // Only the server cancels (a client gone, a deadline passed): nobody reads this.
+        ModesError::Cancelled => Problem::internal("the computation was cancelled"),
     }
 }
 
@@ -678,16 +690,48 @@ pub fn expected_modes(
     Ok(n as usize)
 }
 
+/// Refuses a /modes request whose estimated work (the solve and the sampling of its shapes,
+/// [`engine::modes::cost`]) exceeds the server's limit for a job on one core: the mode solve
+/// is serial, so it finishes within the deadline only if its core-seconds fit in the deadline.
+#[allow(clippy::too_many_arguments)]
+fn check_modes_work(
+    bridge: &Bridge,
+    theory: Theory,
+    expected: usize,
+    max_omega: Option<f64>,
+    req: &ModesRequest,
+    samples: &[(usize, f64)],
+    dense_pts: &[(usize, f64)],
+    limits: &super::Config,
+) -> Result<(), Problem> {
+    if expected == usize::MAX && max_omega.is_none() {
+        // No limit at all: the solve refuses it (NoLimit) without working.
+        return Ok(());
+    }
+    let per_mode = samples.len()
+        + match req.normalization {
+            Normalization::Mass => 0,
+            Normalization::MaxDeflection => dense_pts.len() + samples.len(),
+        };
+    let limit = ModeLimit {
+        max_modes: (expected != usize::MAX).then_some(expected),
+        max_omega,
+    };
+    let estimate =
+        engine::modes::cost::modes_seconds(bridge, theory, limit, per_mode).map_err(modes_error)?;
+    engine::modes::cost::check(estimate, limits.serial_work_limit()).map_err(modes_error)
+}
+
 /// The whole /modes computation, on the pool.
 fn modes_job(
     req: &ModesRequest,
     bridge: &Bridge,
     limits: &super::Config,
     format: Format,
-    _: &ProgressHandle,
+    progress: &ProgressHandle,
 ) -> Result<Vec<u8>, Problem> {
     let theory: Theory = req.theory.into();
-    let solver = engine::modes::Solver::new(bridge, theory);
+    let solver = engine::modes::Solver::new(bridge, theory).with_progress(progress.clone());
     let samples = samples_of(bridge, req);
     let frequency = super::cutoff::resolve(&solver, req.max_frequency)?;
     let max_omega = frequency.map(|f| omega_of(f.hz));
@@ -716,6 +760,8 @@ fn modes_job(
             values as f64,
         ));
     }
+    let dense_pts = dense(bridge, 201);
+    check_modes_work(bridge, theory, expected, max_omega, req, &samples, &dense_pts, limits)?;
     let spectrum = solver
         .solve(ModeLimit {
             max_modes: req.max_modes,
@@ -723,9 +769,10 @@ fn modes_job(
         })
         .map_err(modes_error)?;
 
-    let dense_pts = dense(bridge, 201);
     let mut modes = Vec::with_capacity(spectrum.modes.len());
     for m in &spectrum.modes {
+        // The sampling below costs up to a few ms a mode on 100 spans: a cancelled job stops.
+        progress.check().map_err(|_| modes_error(ModesError::Cancelled))?;
         let mass = engine::global::mass_product(bridge, &theory, &m.spans, &m.spans);
         let scale = match req.normalization {
             Normalization::Mass => {

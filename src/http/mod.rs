@@ -79,6 +79,13 @@ impl Config {
             self.deadline.as_secs_f64() * cores as f64
         })
     }
+
+    /// The work limit of a computation that runs on one core (the mode solve, which is
+    /// serial), in core-seconds: [`Self::work_limit`] over the cores a job may use, the
+    /// deadline by default, so that what is accepted alone finishes within the deadline.
+    pub fn serial_work_limit(&self) -> f64 {
+        self.work_limit() / rayon::current_num_threads().max(1) as f64
+    }
 }
 
 impl Default for Config {
