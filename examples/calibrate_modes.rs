@@ -70,7 +70,8 @@ fn release(name: &str, b: &Bridge, k: usize, after: &[f64]) {
     };
     for &a in after {
         let p = Arc::new(Progress::new());
-        let solver = Solver::new(b, Theory::default()).with_progress(ProgressHandle::new(p.clone()));
+        let solver =
+            Solver::new(b, Theory::default()).with_progress(ProgressHandle::new(p.clone()));
         let (r, latency) = std::thread::scope(|s| {
             let canceller = s.spawn(|| {
                 std::thread::sleep(Duration::from_secs_f64(a));
@@ -99,8 +100,16 @@ fn main() {
     let has = |a: &str| args.iter().any(|x| x == a);
     let (quick, phases) = (has("quick"), has("phases"));
     let kinds: [(&str, Girder, Option<Connection>); 3] = [
-        ("continuous+hinged cable", Girder::Continuous, Some(Connection::Hinged)),
-        ("hinged+roller cable", Girder::Hinged, Some(Connection::Roller)),
+        (
+            "continuous+hinged cable",
+            Girder::Continuous,
+            Some(Connection::Hinged),
+        ),
+        (
+            "hinged+roller cable",
+            Girder::Hinged,
+            Some(Connection::Roller),
+        ),
         ("hinged, no cable", Girder::Hinged, None),
     ];
     if has("release") {

@@ -125,7 +125,13 @@ pub fn chain(n: usize, girder: Girder, cable: Option<Connection>) -> Bridge {
         ..side
     };
     let spans: Vec<Span> = (0..n)
-        .map(|i| if n > 2 && i > 0 && i + 1 < n { main } else { side })
+        .map(|i| {
+            if n > 2 && i > 0 && i + 1 < n {
+                main
+            } else {
+                side
+            }
+        })
         .collect();
     let seg = |i: usize| {
         let (sag, slope) = if n > 2 && i > 0 && i + 1 < n {

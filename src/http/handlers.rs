@@ -761,7 +761,9 @@ fn modes_job(
         ));
     }
     let dense_pts = dense(bridge, 201);
-    check_modes_work(bridge, theory, expected, max_omega, req, &samples, &dense_pts, limits)?;
+    check_modes_work(
+        bridge, theory, expected, max_omega, req, &samples, &dense_pts, limits,
+    )?;
     let spectrum = solver
         .solve(ModeLimit {
             max_modes: req.max_modes,
@@ -772,7 +774,9 @@ fn modes_job(
     let mut modes = Vec::with_capacity(spectrum.modes.len());
     for m in &spectrum.modes {
         // The sampling below costs up to a few ms a mode on 100 spans: a cancelled job stops.
-        progress.check().map_err(|_| modes_error(ModesError::Cancelled))?;
+        progress
+            .check()
+            .map_err(|_| modes_error(ModesError::Cancelled))?;
         let mass = engine::global::mass_product(bridge, &theory, &m.spans, &m.spans);
         let scale = match req.normalization {
             Normalization::Mass => {

@@ -174,20 +174,36 @@ fn modes_for(
     theory: Theory,
     max_modes: Option<usize>,
     max_frequency: Option<MaxFrequencyDto>,
-    limit: usize,
+    limits: &super::Config,
+    progress: &ProgressHandle,
 ) -> Result<(Vec<engine::Mode>, ModeCutoffDto), Problem> {
-    let solver = engine::modes::Solver::new(bridge, theory);
+    let limit = limits.max_response_modes;
+    let solver = engine::modes::Solver::new(bridge, theory).with_progress(progress.clone());
     let max_modes = match (max_modes, max_frequency) {
         (None, None) => Some(DEFAULT_RESPONSE_MODES),
         (m, _) => m,
     };
     let frequency = cutoff::resolve(&solver, max_frequency)?;
     let hz = frequency.map(|f| f.hz);
-    expected_modes(bridge, &solver, max_modes, hz, limit)?;
+    let expected = expected_modes(bridge, &solver, max_modes, hz, limit)?;
+    // The mode solve is serial: it must fit the deadline on one core by itself (its estimate
+    // is not part of the moving-load estimate, which prices the superposition only).
+    let max_omega = hz.map(|f| 2.0 * std::f64::consts::PI * f);
+    let estimate = engine::modes::cost::modes_seconds(
+        bridge,
+        theory,
+        ModeLimit {
+            max_modes: (expected != usize::MAX).then_some(expected),
+            max_omega,
+        },
+        0,
+    )
+    .map_err(modes_error)?;
+    engine::modes::cost::check(estimate, limits.serial_work_limit()).map_err(modes_error)?;
     let spectrum = solver
         .solve(ModeLimit {
             max_modes,
-            max_omega: hz.map(|f| 2.0 * std::f64::consts::PI * f),
+            max_omega,
         })
         .map_err(modes_error)?;
     if spectrum.modes.is_empty() {
@@ -344,7 +360,8 @@ fn response_job(
         theory,
         req.max_modes,
         req.max_frequency,
-        limits.max_response_modes,
+        limits,
+        progress,
     )?;
     let load = load_of(bridge, &req.load, req.load.speed.unwrap_or(0.0))?;
     let points = points_of(&req.points);
@@ -830,7 +847,8 @@ fn sweep_job(
         theory,
         req.max_modes,
         req.max_frequency,
-        limits.max_response_modes,
+        limits,
+        progress,
     )?;
     let grid = grid_of(req, points)?;
     if let Some(e) = &req.envelope {

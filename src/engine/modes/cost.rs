@@ -31,7 +31,7 @@ const ROOT_SPAN: f64 = 8.0e-6;
 const ROOT_FLOP: f64 = 2.3e-9;
 /// Evaluations of the set-up (the upper bound of the range, the first counts), in modes' worth
 /// of root finding.
-const SETUP_MODES: f64 = 20.0;
+const SETUP_MODES: f64 = 10.0;
 /// Seconds per span solution (one span's basis at one frequency).
 const SPAN_SOLUTION: f64 = 2.0e-6;
 /// Seconds per entry of the global system (assembly, equilibration).
