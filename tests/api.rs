@@ -1074,9 +1074,10 @@ async fn innoshima_hslm_envelope_example_is_the_kn_bridge_and_validates() {
     let mut want: Vec<(u64, f64)> = (1..8).map(|k| (2, 770.0 * k as f64 / 8.0)).collect();
     want.extend([(1, 125.0), (3, 125.0)]);
     assert_eq!(xs, want);
-    // It validates; its modes (EN 1990: 30 Hz) and its work are computed, then the limit.
+    // It validates; its modes (EN 1990: 30 Hz) and its work are computed, then the limit (1
+    // core-second: above its mode solve's estimate, some 0.03, far below its 54).
     let app = router(state(Config {
-        work_limit: Some(0.0),
+        work_limit: Some(1.0),
         ..Config::default()
     }));
     let a = post_json(&app, "/sweep", &body).await;
