@@ -51,6 +51,10 @@ pub(super) struct SpanLayout {
     /// Complex and real slots.
     slots_c: usize,
     slots_r: usize,
+    /// Per slot: the plan modes `lo..hi` that may have a term in it (outside, padding only;
+    /// the modes are in frequency order, and the real terms belong to the low ones).
+    complex_range: Vec<(usize, usize)>,
+    real_range: Vec<(usize, usize)>,
     complex: Vec<ExpTerm>,
     real: Vec<ExpTerm>,
     complex_ends: Vec<[C64; 2]>,
@@ -103,6 +107,12 @@ impl Plan {
                     na,
                     slots_c,
                     slots_r,
+                    complex_range: (0..slots_c)
+                        .map(|k| occupied_range(&split, k, true))
+                        .collect(),
+                    real_range: (0..slots_r)
+                        .map(|k| occupied_range(&split, k, false))
+                        .collect(),
                     complex: vec![NO_TERM; slots_c * na],
                     real: vec![NO_TERM; slots_r * na],
                     complex_ends: vec![[C64::new(0.0, 0.0); 2]; slots_c * na],
@@ -154,6 +164,24 @@ impl Plan {
             damp,
         }
     }
+}
+
+/// The first and one past the last mode with a `k`-th complex (or real) term.
+fn occupied_range(
+    split: &[(Vec<ExpTerm>, Vec<ExpTerm>)],
+    k: usize,
+    complex: bool,
+) -> (usize, usize) {
+    let has = |t: &(Vec<ExpTerm>, Vec<ExpTerm>)| {
+        if complex {
+            t.0.len() > k
+        } else {
+            t.1.len() > k
+        }
+    };
+    let lo = split.iter().position(has).unwrap_or(0);
+    let hi = split.iter().rposition(has).map_or(0, |i| i + 1);
+    (lo, hi.max(lo))
 }
 
 impl SpanLayout {
@@ -1035,7 +1063,16 @@ impl SpanPass<'_> {
             f[j] += w * cc[j];
         }
         for k in 0..lay.slots_c {
-            let o = k * na + c0;
+            // The chunk's modes with a term in this slot (`j0..j1` of the chunk).
+            let (lo, hi) = lay.complex_range[k];
+            let (j0, j1) = (lo.max(c0) - c0, hi.min(c0 + n).saturating_sub(c0));
+            if j0 >= j1 {
+                continue;
+            }
+            let (dq, dv) = (&mut dq[j0..j1], &mut dv[j0..j1]);
+            let (f, f1) = (&mut f[j0..j1], &mut f1[j0..j1]);
+            let n = j1 - j0;
+            let o = k * na + c0 + j0;
             let r = o..o + n;
             let (ar, ai) = (&mut cre[r.clone()], &mut cim[r.clone()]);
             let (kqr, kqi) = (&sk.kq_re[r.clone()], &sk.kq_im[r.clone()]);
@@ -1054,7 +1091,15 @@ impl SpanPass<'_> {
             }
         }
         for k in 0..lay.slots_r {
-            let o = k * na + c0;
+            let (lo, hi) = lay.real_range[k];
+            let (j0, j1) = (lo.max(c0) - c0, hi.min(c0 + n).saturating_sub(c0));
+            if j0 >= j1 {
+                continue;
+            }
+            let (dq, dv) = (&mut dq[j0..j1], &mut dv[j0..j1]);
+            let (f, f1) = (&mut f[j0..j1], &mut f1[j0..j1]);
+            let n = j1 - j0;
+            let o = k * na + c0 + j0;
             let r = o..o + n;
             let a = &mut real[r.clone()];
             let (kq, kv, m) = (&sk.rkq[r.clone()], &sk.rkv[r.clone()], &sk.rmult[r.clone()]);
