@@ -225,6 +225,45 @@ struct Occupancy {
     /// the axles on the span as one polynomial of the front axle's `xi` (`d_a` its distance
     /// behind the front axle, in span lengths; constant between events).
     poly: Vec<[f64; POLY_MAX]>,
+    /// Per generic mode: its step increments as polynomials of the front axle's `xi` for one
+    /// set of kernels ([`step_polynomials`]).
+    poly_steps: Vec<PolySteps>,
+}
+
+/// The zero-state increments `(dq, dv)` of a step under a span's polynomial forces, as
+/// polynomials of the front axle's `xi` at the step's start, for the kernels `kernels`.
+#[derive(Debug, Clone, Copy, Default)]
+struct PolySteps {
+    kernels: u64,
+    q: [f64; POLY_MAX],
+    v: [f64; POLY_MAX],
+}
+
+/// Step kernels are numbered (from 1) so that what is derived from them can be cached.
+static KERNELS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+
+/// With `Q(x)` the span's polynomial force (`q`, ascending) of the front axle's `xi = x0 + u`
+/// over a step, `u` advancing at rate `r` per unit time, and `P_j` the zero-state factors of
+/// `u^j` (`pq`, `pv`): the increment `sum_j d_j(x0) r^j P_j` with `d_j(x0) = sum_i C(i, j)
+/// Q_i x0^(i - j)` (Taylor coefficients at `x0`) as the polynomial
+/// `sum_l x0^l sum_j C(j + l, j) r^j P_j Q_(j + l)`: one Horner evaluation per step.
+fn step_polynomials(q: &[f64], r: f64, pq: &[f64], pv: &[f64], out: &mut PolySteps) {
+    let len = q.len();
+    out.q = [0.0; POLY_MAX];
+    out.v = [0.0; POLY_MAX];
+    for l in 0..len {
+        let (mut sq, mut sv, mut rj, mut binom) = (0.0, 0.0, 1.0, 1.0);
+        for j in 0..len - l {
+            let t = binom * rj * q[j + l];
+            sq += t * pq[j];
+            sv += t * pv[j];
+            rj *= r;
+            // C(j + 1 + l, j + 1) from C(j + l, j).
+            binom *= (j + l + 1) as f64 / (j + 1) as f64;
+        }
+        out.q[l] = sq;
+        out.v[l] = sv;
+    }
 }
 
 impl Occupancy {
@@ -285,6 +324,8 @@ struct SpanKernels {
 /// Everything a step of one length needs, computed once per length and speed.
 #[derive(Debug, Clone)]
 pub(super) struct StepKernels {
+    /// Its number ([`KERNELS`]).
+    id: u64,
     dynamic: bool,
     /// Per mode: free transition `[[a, b], [c, d]]`.
     free: Vec<[f64; 4]>,
@@ -459,6 +500,7 @@ impl<'a> Course<'a> {
                     first: 0,
                     last: 0,
                     poly: vec![[0.0; POLY_MAX]; l.generic.len()],
+                    poly_steps: vec![PolySteps::default(); l.generic.len()],
                 })
                 .collect(),
             next_event: 0,
@@ -483,6 +525,7 @@ impl<'a> Course<'a> {
             }
         }
         let mut k = StepKernels {
+            id: KERNELS.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             dynamic,
             free,
             ep,
@@ -672,24 +715,30 @@ impl<'a> Course<'a> {
     fn poly_step(
         &self,
         k: &StepKernels,
-        occ: &Occupancy,
+        occ: &mut Occupancy,
         s: usize,
         gi: usize,
         t: f64,
     ) -> (f64, f64) {
         let sys = self.sys;
         let m = self.plan.layouts[s].generic[gi];
-        let r = self.v / sys.span_length[s];
-        let xi0 = self.front_xi(occ, s, t);
-        let base = m * sys.poly_len;
         let len = sys.force[m][s].poly.len();
-        let mut d = [0.0; POLY_MAX];
-        taylor_shift(&occ.poly[gi][..len], xi0, &mut d);
-        let (mut dq, mut dv, mut rk) = (0.0, 0.0, 1.0);
-        for (j, dj) in d[..len].iter().enumerate() {
-            dq += dj * rk * k.poly_q[base + j];
-            dv += dj * rk * k.poly_v[base + j];
-            rk *= r;
+        let xi0 = self.front_xi(occ, s, t);
+        let cache = &mut occ.poly_steps[gi];
+        if cache.kernels != k.id {
+            let base = m * sys.poly_len;
+            let r = self.v / sys.span_length[s];
+            let (pq, pv) = (
+                &k.poly_q[base..base + len],
+                &k.poly_v[base..base + len],
+            );
+            step_polynomials(&occ.poly[gi][..len], r, pq, pv, cache);
+            cache.kernels = k.id;
+        }
+        let (mut dq, mut dv) = (0.0, 0.0);
+        for l in (0..len).rev() {
+            dq = dq * xi0 + cache.q[l];
+            dv = dv * xi0 + cache.v[l];
         }
         (dq, dv)
     }
@@ -729,6 +778,9 @@ impl<'a> Course<'a> {
     /// Sums the polynomial parts of the axles on span `s` anew (after an event).
     fn rebuild_poly(&self, s: usize, occ: &mut Occupancy) {
         let lay = &self.plan.layouts[s];
+        for c in &mut occ.poly_steps {
+            c.kernels = 0;
+        }
         for (gi, &m) in lay.generic.iter().enumerate() {
             let p = &self.sys.force[m][s].poly;
             let q = &mut occ.poly[gi];
