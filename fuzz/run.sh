@@ -5,7 +5,7 @@
 # Needs cargo-fuzz (`cargo install cargo-fuzz`) and a nightly toolchain, or a stable one with
 # RUSTC_BOOTSTRAP=1 (set below when no nightly is installed). Findings land in
 # fuzz/artifacts/<target>/; the growing corpus in fuzz/corpus/<target>/ (not committed: the
-# interesting inputs are kept, minimised, in tests/fuzz_regressions.rs).
+# interesting inputs are kept, minimised, in tests/it/fuzz_regressions.rs).
 set -euo pipefail
 cd "$(dirname "$0")"
 SECS=${1:-900}
@@ -26,8 +26,8 @@ for t in "${TARGETS[@]}"; do
   if [ "$t" = http_body ]; then
     # Seeds: the built-in examples with small limits, written by the regression test file.
     if [ ! -d corpus/seeds ]; then
-      (cd .. && FUZZ_SEEDS_DIR=fuzz/corpus/seeds cargo test -q --test fuzz_regressions \
-        write_fuzz_seeds -- --ignored >/dev/null)
+      (cd .. && FUZZ_SEEDS_DIR=fuzz/corpus/seeds cargo test -q --test it \
+        fuzz_regressions::write_fuzz_seeds -- --ignored >/dev/null)
     fi
     dirs+=(corpus/seeds)
     extra=(-dict=http_body.dict)

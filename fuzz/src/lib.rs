@@ -1,4 +1,4 @@
-//! Helpers of the fuzz targets: the oracle (shared with `tests/fuzz_regressions.rs`), edits of
+//! Helpers of the fuzz targets: the oracle (shared with `tests/it/fuzz_regressions.rs`), edits of
 //! the built-in examples driven by `arbitrary`, and arbitrary bridges.
 
 pub mod oracle;

@@ -1,5 +1,5 @@
 //! The fuzzing oracle, shared by the fuzz targets (`fuzz/`) and the regression replay
-//! (`tests/fuzz_regressions.rs` includes this file with `#[path]`), so a kept input is checked by
+//! (`tests/it/fuzz_regressions.rs` includes this file with `#[path]`), so a kept input is checked by
 //! exactly the rules that found it. Self-contained: it uses only crates that both the fuzz
 //! workspace and the main crate's dev-dependencies have.
 //!

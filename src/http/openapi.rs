@@ -1,7 +1,7 @@
 //! The OpenAPI 3.1 document, generated from the types and handlers the service uses, and the
 //! committed copy (`openapi/openapi.json`) that `GET /openapi.json` serves byte for byte.
-//! `tests/spec_drift.rs` fails when they differ (regenerate with
-//! `UPDATE_OPENAPI=1 cargo test --test spec_drift`).
+//! `tests/it/spec_drift.rs` fails when they differ (regenerate with
+//! `UPDATE_OPENAPI=1 cargo test --test it spec_drift`).
 
 use super::api::*;
 use super::api_motion::*;

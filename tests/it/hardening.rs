@@ -1,11 +1,9 @@
 //! Hardening under abuse (issue 13), through the real router: bounded metrics, problem bodies
 //! everywhere, CORS, request ids, security headers, CSV formula injection, memory bounds.
 
-mod http_support;
-
+use crate::support::http::*;
 use axum::body::Body;
 use axum::http::{Request, StatusCode};
-use http_support::*;
 
 // ---------------------------------------------------------------------------------------------
 // Bounded metrics

@@ -1,5 +1,5 @@
 //! Cross-check of the engine (model = exact, the self-adjoint one) against an independent
-//! finite-element model of the same bridge (tests/common/fe.rs): convergence of the first 20
+//! finite-element model of the same bridge (tests/it/support/fe.rs): convergence of the first 20
 //! frequencies, mode counts, mass orthogonality and mode shapes, on the Innoshima bridge in all
 //! six girder/cable variants, for the Timoshenko girder (shear and rotary inertia on) and the
 //! Bernoulli-Euler girder.
@@ -7,13 +7,11 @@
 //! The FE model is a conforming Rayleigh-Ritz discretisation of the exact model's energy, so each
 //! FE frequency is an upper bound of the exact one and decreases under (nested) mesh refinement.
 
-mod common;
-
+use crate::support::fe::{self, FeModel};
+use crate::support::model::*;
 use bridge_dynamics::engine::global::mass_product;
 use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima};
 use bridge_dynamics::model::{Bridge, Connection, Girder, Theory};
-use common::fe::{self, FeModel};
-use common::*;
 
 const MODES: usize = 20;
 

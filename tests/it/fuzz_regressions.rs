@@ -6,10 +6,10 @@
 //! a problem+json, every 200 free of NaN/inf/null numbers. Each finding also states the answer
 //! it must get. Runs in seconds.
 //!
-//! `FUZZ_SEEDS_DIR=fuzz/seeds cargo test --test fuzz_regressions write_fuzz_seeds -- --ignored`
+//! `FUZZ_SEEDS_DIR=fuzz/seeds cargo test --test it fuzz_regressions::write_fuzz_seeds -- --ignored`
 //! writes the seed corpus of the `http_body` target (the built-in examples, small limits).
 
-#[path = "../fuzz/src/oracle.rs"]
+#[path = "../../fuzz/src/oracle.rs"]
 mod oracle;
 
 use bridge_dynamics::model::{Bridge, BridgeInput, Theory};

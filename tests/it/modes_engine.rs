@@ -371,7 +371,7 @@ fn frequency_limit_and_count_limit_agree_and_never_split_groups() {
 
 /// A continuous girder whose span 2 has a simply supported frequency (a pole of the flexibility)
 /// close to, but not at, a true root: an earlier root search returned the pole and lost the
-/// root. Reference values from the independent finite-element model of tests/common/fe.rs
+/// root. Reference values from the independent finite-element model of tests/it/support/fe.rs
 /// (converged to ~1e-7).
 #[test]
 fn regression_root_next_to_a_pole_is_not_the_pole() {

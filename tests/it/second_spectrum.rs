@@ -1,15 +1,13 @@
 //! Across the second-spectrum cut-off: in the example's spans `b^2 r^2 s^2 = 1` (Table 1's second
 //! regime turning into the third, `nu -> 0` and then trigonometric) falls at 53.2 rad/s (main
 //! span) and 56.3 rad/s (side spans), inside a 200-mode request. The engine (exact model) and
-//! the independent finite-element model (tests/common/fe.rs) must count the same modes on both
+//! the independent finite-element model (tests/it/support/fe.rs) must count the same modes on both
 //! sides of it, the shear-rotation modes at the cut-offs included.
 
-mod common;
-
+use crate::support::fe::{FeModel, mesh_for};
+use crate::support::model::*;
 use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima};
 use bridge_dynamics::model::{Connection, Girder};
-use common::fe::{FeModel, mesh_for};
-use common::*;
 
 #[test]
 fn counts_agree_with_finite_elements_across_the_cut_off() {

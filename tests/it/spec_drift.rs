@@ -2,7 +2,7 @@
 //! /openapi.json` serves exactly the committed file. To regenerate after changing the API:
 //!
 //! ```text
-//! UPDATE_OPENAPI=1 cargo test --test spec_drift
+//! UPDATE_OPENAPI=1 cargo test --test it spec_drift
 //! ```
 
 use bridge_dynamics::http::openapi;
@@ -28,7 +28,7 @@ fn committed_spec_matches_the_code() {
             );
         panic!(
             "openapi/openapi.json differs from the generated spec (first difference at line {line}).\n\
-             Regenerate it with:\n\n    UPDATE_OPENAPI=1 cargo test --test spec_drift\n\n\
+             Regenerate it with:\n\n    UPDATE_OPENAPI=1 cargo test --test it spec_drift\n\n\
              and commit the result."
         );
     }

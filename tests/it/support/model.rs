@@ -1,9 +1,7 @@
-//! Shared helpers of the cross-check, property and closed-form tests (not every test file uses
-//! every helper).
-#![allow(dead_code)]
+//! Shared model helpers of the cross-check, property and closed-form tests: bridges, theories and
+//! the engine's modes and counts (not every test module uses every helper).
 
-pub mod fe;
-
+use super::fe::Section;
 use bridge_dynamics::engine::global::SpanShape;
 use bridge_dynamics::engine::modes::Solver;
 use bridge_dynamics::engine::{Mode, ModeLimit, natural_modes};
@@ -11,7 +9,6 @@ use bridge_dynamics::model::{
     Bridge, BridgeInput, CableInput, CableSegmentInput, Connection, Girder, GirderModel, Span,
     Theory, Tower,
 };
-use fe::Section;
 
 /// The exact (self-adjoint) model with the given switches.
 pub fn exact(shear: bool, rotary: bool) -> Theory {

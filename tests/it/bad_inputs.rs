@@ -3,10 +3,8 @@
 //! mutation run over the example bodies: whatever comes back, never a 5xx and never a NaN/null
 //! number.
 
-mod http_support;
-
+use crate::support::http::*;
 use axum::http::StatusCode;
-use http_support::*;
 use serde_json::{Value, json};
 
 fn modes_body() -> Value {

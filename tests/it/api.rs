@@ -2,12 +2,10 @@
 //! the representations (JSON, gzip, CSV, SVG), the error classes and the overload behaviour.
 //! Model: every physics figure checked here is Table 3's, i.e. the paper model (Eq. 16).
 
-mod http_support;
-
+use crate::support::http::*;
 use axum::body::Body;
 use axum::http::{Request, StatusCode};
 use bridge_dynamics::http::{Config, router};
-use http_support::*;
 use serde_json::{Value, json};
 use std::time::Duration;
 

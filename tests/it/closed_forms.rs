@@ -4,14 +4,12 @@
 //! are evaluated in double precision (quadratic roots without cancellation, transcendental
 //! roots bisected to the last bit), so roots must agree to 1e-9 relative.
 
-mod common;
-
+use crate::support::fe::Section;
+use crate::support::model::*;
 use bridge_dynamics::engine::Symmetry;
 use bridge_dynamics::engine::{ModeLimit, natural_modes};
 use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima};
 use bridge_dynamics::model::{Bridge, Connection, Girder, Span, Theory};
-use common::fe::Section;
-use common::*;
 use std::f64::consts::PI;
 
 const ROOT_TOL: f64 = 1e-9;

@@ -47,7 +47,6 @@ fn gauss5() -> [(f64, f64); 5] {
 /// Shape functions of one element of length `h`, DOF order `[eta_0, theta_0, eta_1, theta_1]`.
 #[derive(Debug, Clone)]
 pub struct ElementShape {
-    h: f64,
     /// Coefficients of `eta = sum_k a_k x^k` per unit DOF (columns = DOFs).
     t_inv: nalgebra::Matrix4<f64>,
     /// `6 E I / (k A G)` (0 for shear off): `theta = eta' + c6 * eta'''`.
@@ -89,7 +88,7 @@ impl ElementShape {
         let t_inv = t
             .try_inverse()
             .expect("element interpolation is invertible");
-        ElementShape { h, t_inv, c6 }
+        ElementShape { t_inv, c6 }
     }
 
     /// Values at `x` in `[0, h]`.
@@ -111,11 +110,6 @@ impl ElementShape {
             out.dtheta[d] = (0..4).map(|k| a[k] * ddp[k]).sum();
         }
         out
-    }
-
-    /// Element length.
-    pub fn length(&self) -> f64 {
-        self.h
     }
 }
 
@@ -561,7 +555,7 @@ pub fn mesh_for(
     (0..bridge.spans().len())
         .map(|i| {
             let sec = Section::of(bridge, i, theory);
-            let k = super::max_wavenumber(&sec, omega_max);
+            let k = super::model::max_wavenumber(&sec, omega_max);
             let half_waves = k * bridge.spans()[i].length / std::f64::consts::PI;
             ((half_waves * per_half_wave).ceil() as usize).max(min)
         })

@@ -1,5 +1,4 @@
 //! Shared helpers of the HTTP tests: the real router driven through `tower::ServiceExt::oneshot`.
-#![allow(dead_code)]
 
 use axum::Router;
 use axum::body::Body;

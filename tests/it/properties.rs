@@ -3,22 +3,20 @@
 //! axial force up to 0.8 of the buckling load, random shear and rotary-inertia switches.
 //!
 //! * exact model: engine frequencies and counts against the independent FE model
-//!   (tests/common/fe.rs), mass orthogonality, boundary conditions and cable equations, and
+//!   (tests/it/support/fe.rs), mass orthogonality, boundary conditions and cable equations, and
 //!   monotonicity of the frequencies in a stiffness;
 //! * paper model (Eq. 16, not self-adjoint): coincidence with the exact model without a cable,
 //!   closeness and equal counts with one, near-orthogonality within a bound that grows with
 //!   `c^2 s^2 = H_w / (k A G)`, and the same boundary conditions and cable equations.
 
-mod common;
-
+use crate::support::fe::{self, FeModel};
+use crate::support::model::*;
 use bridge_dynamics::engine::Mode;
 use bridge_dynamics::engine::global::mass_product;
 use bridge_dynamics::model::{
     Bridge, BridgeInput, CableInput, CableSegmentInput, Connection, Girder, GirderModel, Span,
     Theory, Tower,
 };
-use common::fe::{self, FeModel};
-use common::*;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 
@@ -477,7 +475,7 @@ proptest! {
         let cs2 = spec.cs2();
         // The two characteristic equations differ only by the factor a = 1 + c^2 s^2 on the
         // bending and rotary terms: a simply supported span's omega^2 moves by a factor within
-        // [1/a, a] (tests/common ss_exact vs ss_paper), and the coupling is the same in both.
+        // [1/a, a] (support/model.rs: ss_exact vs ss_paper), and the coupling is the same in both.
         let bound = (1.0 + cs2).sqrt() - 1.0 + 1e-9;
         for j in 0..k {
             let r = rel(pa[j].omega, ex[j].omega);

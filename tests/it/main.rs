@@ -1,0 +1,22 @@
+//! The integration tests, in one binary: one module per concern, the shared support in
+//! `support/`. One binary links the crate once; sixteen binaries linked it sixteen times, which
+//! was most of a fresh `cargo test`. Run one module with `cargo test --test it <module>::`, for
+//! example `cargo test --test it spec_drift`.
+
+mod support;
+
+mod api;
+mod bad_inputs;
+mod closed_forms;
+mod connections;
+mod cross_check_fe;
+mod fuzz_regressions;
+mod hardening;
+mod modes_engine;
+mod moving_load;
+mod properties;
+mod second_spectrum;
+mod spec_drift;
+mod sweep_trains;
+mod table3;
+mod time_integration;
