@@ -6,7 +6,7 @@
 
 use crate::engine::{self, Symmetry};
 use crate::model;
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize};
 use utoipa::ToSchema;
 
 // ---------------------------------------------------------------------------------------------
@@ -39,6 +39,7 @@ pub enum ConnectionType {
 #[schema(example = json!({"length": 770.0, "dead_load": 20.31, "youngs_modulus": 2.1e7,
     "shear_modulus": 8.1e6, "moment_of_inertia": 4.904, "area": 0.0827121,
     "shear_coefficient": 0.518519}))]
+#[schema(as = Span)]
 pub struct SpanDto {
     /// `L_i`, span length [length], > 0.
     #[schema(minimum = 1e-30, maximum = 1e30, example = 770.0)]
@@ -69,6 +70,7 @@ pub struct SpanDto {
 /// span's left end). It only changes the virtual length `L_c,i` of Eq. (5).
 #[derive(Debug, Clone, Default, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(as = CableSegment)]
 pub struct CableSegmentDto {
     /// Sag below the chord at mid-span [length], > 0 and at most the span length. Default
     /// `w_i L_i^2 / (8 H_w)`.
@@ -90,6 +92,7 @@ pub struct CableSegmentDto {
 /// The cable. Without it the bridge is a plain (multi-span) girder.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(as = Cable)]
 pub struct CableDto {
     /// `H_w`, horizontal cable tension under dead load [force], > 0. Frequencies in a regime the
     /// method cannot represent are refused by the engine (422).
@@ -111,6 +114,7 @@ pub struct CableDto {
 /// A tower; tower `i` (0-based in JSON) stands between spans `i+1` and `i+2` (1-based).
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(as = Tower)]
 pub struct TowerDto {
     /// `L_t,i`, effective height [length], > 0.
     #[schema(minimum = 1e-30, maximum = 1e30, example = 135.9491)]
@@ -127,12 +131,42 @@ pub struct TowerDto {
     pub axial_force: f64,
 }
 
+/// The force units a bridge can state (`force_unit`), spelled as the schema lists them; the
+/// engine converts built-in data in kN to them.
+pub const FORCE_UNITS: [&str; 4] = ["N", "kN", "MN", "tf"];
+
+/// A force unit a bridge can state: `N`, `kN`, `MN` or `tf` (tonne-force, 9.80665 kN). A schema
+/// of its own (the field is read as a string and checked against this list first).
+#[derive(Debug, Clone, Copy)]
+pub struct ForceUnitName;
+
+impl utoipa::PartialSchema for ForceUnitName {
+    fn schema() -> utoipa::openapi::RefOr<utoipa::openapi::schema::Schema> {
+        use utoipa::openapi::schema::{ObjectBuilder, SchemaType, Type};
+        ObjectBuilder::new()
+            .schema_type(SchemaType::Type(Type::String))
+            .enum_values(Some(FORCE_UNITS))
+            .description(Some(
+                "A force unit, with lengths in m: `N`, `kN`, `MN` or `tf` (tonne-force, \
+                 9.80665 kN).",
+            ))
+            .into()
+    }
+}
+
+impl ToSchema for ForceUnitName {
+    fn name() -> std::borrow::Cow<'static, str> {
+        std::borrow::Cow::Borrowed("ForceUnit")
+    }
+}
+
 /// A multi-span suspension bridge (or, without `cable`, a multi-span girder). Spans are numbered
 /// 1..n from the left in the API's own fields; JSON Pointers in errors use 0-based indices.
 /// Every positive number lies in [1e-30, 1e30] (double precision keeps the method's products
 /// meaningful there), and so do the stiffnesses `E I`, `k A G`, `E A`, `E_c A_c`, `E_t I_t`.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(as = Bridge)]
 pub struct BridgeDto {
     /// Optional label, echoed back.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -142,14 +176,21 @@ pub struct BridgeDto {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = "tonne-force, metre, second")]
     pub units: Option<String>,
-    /// Optional force unit of the model, e.g. "kN" or "tf", with lengths in m. Required only to
-    /// combine the bridge with built-in data that carry units (HSLM trains, EN 1991-2 tables).
+    /// Optional force unit of the model, with lengths in m: `N`, `kN`, `MN` or `tf`
+    /// (tonne-force). Required only to combine the bridge with built-in data that carry units
+    /// (HSLM trains, EN 1991-2 tables).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(example = "tf")]
+    #[schema(value_type = Option<ForceUnitName>, example = "tf")]
     pub force_unit: Option<String>,
-    /// `g` in the model's length unit per s^2, > 0. Default 9.81.
-    #[serde(default = "default_gravity")]
-    #[schema(minimum = 1e-30, maximum = 1e30, default = 9.81, example = 9.81)]
+    /// `g` in the model's length unit per s^2, > 0. Default 9.81 (also for null).
+    #[serde(default = "default_gravity", deserialize_with = "gravity_or_default")]
+    #[schema(
+        nullable,
+        minimum = 1e-30,
+        maximum = 1e30,
+        default = 9.81,
+        example = 9.81
+    )]
     pub gravity: f64,
     /// `hinged` (hinged-span girder) or `continuous` (continuous over the towers).
     pub girder: GirderType,
@@ -172,6 +213,29 @@ fn default_true() -> bool {
     true
 }
 
+// One rule for null in every request: an optional field given as `null` means the same as the
+// field left out. `Option` fields get that from serde; a field with a default other than
+// `None` gets it from one of these (serde's `default` alone applies only to a missing field).
+
+/// `gravity`: null or absent is 9.81.
+fn gravity_or_default<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or_else(default_gravity))
+}
+
+/// A switch that is on unless it is `false`: null or absent is `true`.
+fn true_unless_false<'de, D: Deserializer<'de>>(d: D) -> Result<bool, D::Error> {
+    Ok(Option::<bool>::deserialize(d)?.unwrap_or_else(default_true))
+}
+
+/// A field whose default is its type's `Default`: null or absent is that default.
+pub(crate) fn null_as_default<'de, D, T>(d: D) -> Result<T, D::Error>
+where
+    D: Deserializer<'de>,
+    T: Deserialize<'de> + Default,
+{
+    Ok(Option::<T>::deserialize(d)?.unwrap_or_default())
+}
+
 /// Which girder equations the engine uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, ToSchema)]
 #[serde(rename_all = "snake_case")]
@@ -186,18 +250,19 @@ pub enum ModelKind {
 /// The girder theory. Both effects off is the Bernoulli-Euler girder.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(as = Theory)]
 pub struct TheoryDto {
-    /// Shear deformation of the girder. Default true.
-    #[serde(default = "default_true")]
-    #[schema(default = true)]
+    /// Shear deformation of the girder. Default true (also for null).
+    #[serde(default = "default_true", deserialize_with = "true_unless_false")]
+    #[schema(nullable, default = true)]
     pub shear_deformation: bool,
-    /// Rotary inertia of the girder. Default true.
-    #[serde(default = "default_true")]
-    #[schema(default = true)]
+    /// Rotary inertia of the girder. Default true (also for null).
+    #[serde(default = "default_true", deserialize_with = "true_unless_false")]
+    #[schema(nullable, default = true)]
     pub rotary_inertia: bool,
-    /// `paper` (Eq. 16 as printed, default) or `exact`.
-    #[serde(default)]
-    #[schema(default = "paper")]
+    /// `paper` (Eq. 16 as printed, default; also for null) or `exact`.
+    #[serde(default, deserialize_with = "null_as_default")]
+    #[schema(nullable, default = "paper")]
     pub model: ModelKind,
 }
 
@@ -207,6 +272,28 @@ impl Default for TheoryDto {
             shear_deformation: true,
             rotary_inertia: true,
             model: ModelKind::Paper,
+        }
+    }
+}
+
+/// The girder theory a response used, every default filled in. A schema of its own, apart from
+/// the request's [`TheoryDto`]: in a response every field is always present (and never null).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+pub struct TheoryUsed {
+    /// Shear deformation of the girder.
+    pub shear_deformation: bool,
+    /// Rotary inertia of the girder.
+    pub rotary_inertia: bool,
+    /// `paper` (Eq. 16 as printed) or `exact`.
+    pub model: ModelKind,
+}
+
+impl From<TheoryDto> for TheoryUsed {
+    fn from(t: TheoryDto) -> Self {
+        TheoryUsed {
+            shear_deformation: t.shear_deformation,
+            rotary_inertia: t.rotary_inertia,
+            model: t.model,
         }
     }
 }
@@ -300,6 +387,7 @@ pub enum Normalization {
 /// A point on the bridge.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(as = Point)]
 pub struct PointDto {
     /// Span number, 1-based (1..=n).
     #[schema(minimum = 1, example = 2)]
@@ -317,8 +405,10 @@ pub struct PointDto {
 pub struct ModesRequest {
     /// The bridge.
     pub bridge: BridgeDto,
-    /// The girder theory; default `{shear_deformation: true, rotary_inertia: true, model: paper}`.
-    #[serde(default)]
+    /// The girder theory; default (also for null) `{shear_deformation: true, rotary_inertia:
+    /// true, model: paper}`.
+    #[serde(default, deserialize_with = "null_as_default")]
+    #[schema(nullable)]
     pub theory: TheoryDto,
     /// At most this many modes, counted with multiplicity (1..=server limit, default limit 2000).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -329,8 +419,9 @@ pub struct ModesRequest {
     /// within the server's mode limit.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_frequency: Option<super::cutoff::MaxFrequencyDto>,
-    /// Scaling of the returned shapes; default `mass`.
-    #[serde(default)]
+    /// Scaling of the returned shapes; default `mass` (also for null).
+    #[serde(default, deserialize_with = "null_as_default")]
+    #[schema(nullable)]
     pub normalization: Normalization,
     /// Shape samples per span, evenly spaced including both ends (0 = no shapes; default 11;
     /// at most 1001). Ignored when `points` is given.
@@ -355,6 +446,7 @@ pub struct Samples {
 
 /// One mode's shape at the samples.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = Shape)]
 pub struct ShapeDto {
     /// Deflection `V`, positive downward, scaled as `normalization` says.
     pub v: Vec<f64>,
@@ -368,6 +460,7 @@ pub struct ShapeDto {
 /// Symmetry family of a mode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
 #[serde(rename_all = "snake_case")]
+#[schema(as = Symmetry)]
 pub enum SymmetryDto {
     /// Mirror-symmetric deflection.
     Symmetric,
@@ -389,6 +482,7 @@ impl From<Symmetry> for SymmetryDto {
 
 /// One natural mode.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = Mode)]
 pub struct ModeDto {
     /// 1-based order over all modes, ascending frequency.
     #[schema(example = 1)]
@@ -426,6 +520,7 @@ pub struct ModeDto {
 
 /// The independent count behind the completeness of one family.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = FamilyCount)]
 pub struct FamilyCountDto {
     /// The family.
     pub symmetry: SymmetryDto,
@@ -437,6 +532,7 @@ pub struct FamilyCountDto {
 
 /// How the shapes are scaled, stated.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = NormalizationUsed)]
 pub struct NormalizationDto {
     /// The kind requested.
     pub kind: Normalization,
@@ -451,7 +547,7 @@ pub struct ModesResponse {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
     /// The theory used (defaults filled in).
-    pub theory: TheoryDto,
+    pub theory: TheoryUsed,
     /// Whether the bridge is mirror-symmetric (relative 1e-9); if not, every symmetry is `none`.
     pub symmetric: bool,
     /// How the shapes are scaled.
@@ -522,12 +618,52 @@ pub struct FieldProblem {
     pub detail: String,
 }
 
+/// The schema of a problem's `type`: the registry's URIs as an `enum`, each described.
+fn problem_type_schema() -> utoipa::openapi::schema::Object {
+    use super::problem::{PROBLEM_TYPES, TYPE_BASE};
+    use utoipa::openapi::schema::{ObjectBuilder, SchemaType, Type};
+    let mut description = String::from(
+        "URI reference (relative to the service) naming the problem type; `GET` it for a \
+         description. The types:",
+    );
+    for t in PROBLEM_TYPES {
+        description.push_str(&format!("\n- `{TYPE_BASE}{}`: {}", t.slug, t.description));
+    }
+    ObjectBuilder::new()
+        .schema_type(SchemaType::Type(Type::String))
+        .enum_values(Some(
+            PROBLEM_TYPES
+                .iter()
+                .map(|t| format!("{TYPE_BASE}{}", t.slug)),
+        ))
+        .description(Some(description))
+        .examples([serde_json::json!(format!("{TYPE_BASE}validation"))])
+        .build()
+}
+
+/// A problem type of the registry, as `GET /problems/{type}` describes it.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct ProblemTypeDoc {
+    /// Its URI reference, as problems carry it in `type`.
+    #[serde(rename = "type")]
+    #[schema(example = "/problems/validation")]
+    pub type_: String,
+    /// The title every problem of the type carries.
+    pub title: String,
+    /// The HTTP statuses it comes with.
+    pub statuses: Vec<u16>,
+    /// What it means and what a client can do.
+    pub description: String,
+}
+
 /// An RFC 9457 problem (media type `application/problem+json`).
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = Problem)]
 pub struct ProblemDto {
-    /// URI reference naming the problem type.
+    /// URI reference naming the problem type, one of the registry (`GET /problems/{type}`
+    /// describes each).
     #[serde(rename = "type")]
-    #[schema(example = "https://bridge-dynamics.example/problems/validation")]
+    #[schema(schema_with = problem_type_schema)]
     pub type_: String,
     /// Short summary of the problem type.
     #[schema(example = "The request is not valid")]

@@ -3,12 +3,17 @@
 
 use super::api::{BridgeDto, PointDto, TheoryDto};
 use crate::engine::response as resp;
+use crate::engine::trains;
 use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 use utoipa::ToSchema;
+use utoipa::openapi::RefOr;
+use utoipa::openapi::schema::{ObjectBuilder, Schema, SchemaType, Type};
 
 /// One axle of a train: its distance behind the leading axle and its force.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(as = Axle)]
 pub struct AxleDto {
     /// Distance behind the leading axle [length], >= 0 (the leading axle has 0).
     #[schema(minimum = 0.0, example = 0.0)]
@@ -18,17 +23,19 @@ pub struct AxleDto {
     pub force: f64,
 }
 
-/// The moving load: exactly one of `force` (the paper's single load), `axles` or `train`.
-/// It enters span 1 at t = 0 with the bridge at rest and moves left to right.
+/// The moving load as a body is read: at most one each of `force`, `axles`, `train` and
+/// `speed`. The schema states the rules in full (exactly one kind; `speed` required by
+/// `/response`, absent in `/sweep`): see [`ResponseLoad`] and [`SweepLoad`], which the spec
+/// shows in this type's place. Not itself in the spec.
 #[derive(Debug, Clone, Default, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
-#[schema(example = json!({"force": 1.0, "speed": 20.0}))]
+#[schema(as = Load)]
 pub struct LoadDto {
     /// A single force `P`, positive downward [force].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = 1.0)]
     pub force: Option<f64>,
-    /// Axles of a train [length, force].
+    /// Axles of a train, each its offset [length] and force [force].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(max_items = 1000)]
     pub axles: Option<Vec<AxleDto>>,
@@ -44,9 +51,226 @@ pub struct LoadDto {
     pub speed: Option<f64>,
 }
 
+// ---------------------------------------------------------------------------------------------
+// The load as the schema states it
+// ---------------------------------------------------------------------------------------------
+//
+// A body is read into the flat `LoadDto`; the types below exist for the spec only. They state
+// the rules JSON Schema can express, so that a generated client and a schema fuzzer know them:
+// exactly one of `force`, `axles` and `train`, told apart by the property each requires (as
+// every body did before: no tag), `speed` required by `/response` and absent from `/sweep`'s
+// load. The schema check (`validate`) enforces them before serde reads the body, and keeps the
+// error pointers per field (`/load/force`) by checking a load against the kind whose property
+// it gives. The other kinds' properties may be given as null, which means absent (one rule for
+// null).
+
+/// A built-in train: `HSLM-A1` .. `HSLM-A10` (EN 1991-2 Annex E, Table E.1; kN and m, so the
+/// bridge must state its `force_unit` with lengths in m).
+#[derive(Debug, Clone, Copy)]
+pub struct TrainName;
+
+impl utoipa::PartialSchema for TrainName {
+    fn schema() -> RefOr<Schema> {
+        ObjectBuilder::new()
+            .schema_type(SchemaType::Type(Type::String))
+            .enum_values(Some(trains::builtin_names()))
+            .description(Some(
+                "A built-in train, `HSLM-A1` .. `HSLM-A10` (EN 1991-2 Annex E, Table E.1, in kN \
+                 and m): the bridge must state its `force_unit`, with lengths in m.",
+            ))
+            .examples([serde_json::json!("HSLM-A1")])
+            .into()
+    }
+}
+
+impl ToSchema for TrainName {
+    fn name() -> Cow<'static, str> {
+        Cow::Borrowed("TrainName")
+    }
+}
+
+/// The schema of a property that belongs to another kind of load: only `null` (= absent).
+fn absent() -> ObjectBuilder {
+    ObjectBuilder::new()
+        .schema_type(SchemaType::Type(Type::Null))
+        .description(Some(
+            "Belongs to another kind of load: leave it out (null is accepted as absent).",
+        ))
+}
+
+/// A single force `P` moving at `speed` (the paper's load).
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"force": 1.0, "speed": 20.0}))]
+pub struct ForceLoad {
+    /// The force `P`, positive downward [force], finite.
+    #[schema(example = 1.0)]
+    pub force: f64,
+    /// Speed `v` [length/s], > 0.
+    #[schema(exclusive_minimum = 0.0, example = 20.0)]
+    pub speed: f64,
+    /// Not with `force`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(schema_with = absent)]
+    pub axles: Option<()>,
+    /// Not with `force`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(schema_with = absent)]
+    pub train: Option<()>,
+}
+
+/// A train of axles moving at `speed`.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"axles": [{"offset": 0.0, "force": 1.0}, {"offset": 10.0, "force": 1.0}], "speed": 20.0}))]
+pub struct AxlesLoad {
+    /// The axles, each its offset behind the leading axle [length] and its force [force]; at
+    /// least one, at most 1000.
+    #[schema(min_items = 1, max_items = 1000)]
+    pub axles: Vec<AxleDto>,
+    /// Speed `v` [length/s], > 0.
+    #[schema(exclusive_minimum = 0.0, example = 20.0)]
+    pub speed: f64,
+    /// Not with `axles`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(schema_with = absent)]
+    pub force: Option<()>,
+    /// Not with `axles`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(schema_with = absent)]
+    pub train: Option<()>,
+}
+
+/// A built-in train moving at `speed`.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"train": "HSLM-A1", "speed": 70.0}))]
+pub struct TrainLoad {
+    /// The built-in train.
+    #[schema(value_type = TrainName)]
+    pub train: String,
+    /// Speed `v` [length/s], > 0.
+    #[schema(exclusive_minimum = 0.0, example = 70.0)]
+    pub speed: f64,
+    /// Not with `train`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(schema_with = absent)]
+    pub force: Option<()>,
+    /// Not with `train`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(schema_with = absent)]
+    pub axles: Option<()>,
+}
+
+/// `/response`'s moving load: a single force, axles or a built-in train, told apart by the
+/// property each requires, with its speed. It enters span 1 at t = 0 with the bridge at rest
+/// and moves left to right.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(untagged)]
+pub enum ResponseLoad {
+    /// A single force.
+    Force(ForceLoad),
+    /// Axles.
+    Axles(AxlesLoad),
+    /// A built-in train.
+    Train(TrainLoad),
+}
+
+/// A single force `P` (the paper's load), at the sweep's speeds.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"force": 1.0}))]
+pub struct SweepForceLoad {
+    /// The force `P`, positive downward [force], finite.
+    #[schema(example = 1.0)]
+    pub force: f64,
+    /// Not with `force`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(schema_with = absent)]
+    pub axles: Option<()>,
+    /// Not with `force`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(schema_with = absent)]
+    pub train: Option<()>,
+    /// A sweep takes its speeds from `speeds` or `alpha` at the top level: leave it out (null
+    /// is accepted as absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(schema_with = no_speed)]
+    pub speed: Option<()>,
+}
+
+/// Axles, at the sweep's speeds.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SweepAxlesLoad {
+    /// The axles, each its offset behind the leading axle [length] and its force [force]; at
+    /// least one, at most 1000.
+    #[schema(min_items = 1, max_items = 1000)]
+    pub axles: Vec<AxleDto>,
+    /// Not with `axles`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(schema_with = absent)]
+    pub force: Option<()>,
+    /// Not with `axles`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(schema_with = absent)]
+    pub train: Option<()>,
+    /// A sweep takes its speeds from `speeds` or `alpha` at the top level: leave it out (null
+    /// is accepted as absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(schema_with = no_speed)]
+    pub speed: Option<()>,
+}
+
+/// A built-in train, at the sweep's speeds.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SweepTrainLoad {
+    /// The built-in train.
+    #[schema(value_type = TrainName)]
+    pub train: String,
+    /// Not with `train`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(schema_with = absent)]
+    pub force: Option<()>,
+    /// Not with `train`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(schema_with = absent)]
+    pub axles: Option<()>,
+    /// A sweep takes its speeds from `speeds` or `alpha` at the top level: leave it out (null
+    /// is accepted as absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(schema_with = no_speed)]
+    pub speed: Option<()>,
+}
+
+/// The schema of a load's `speed` in a sweep: only `null` (= absent).
+fn no_speed() -> ObjectBuilder {
+    ObjectBuilder::new()
+        .schema_type(SchemaType::Type(Type::Null))
+        .description(Some(
+            "Not in a sweep: its speeds are `speeds` or `alpha` at the top level (null is \
+             accepted as absent).",
+        ))
+}
+
+/// `/sweep`'s moving load, without a speed (the sweep's `speeds` or `alpha` give them): a
+/// single force, axles or a built-in train, told apart by the property each requires.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(untagged)]
+pub enum SweepLoad {
+    /// A single force.
+    Force(SweepForceLoad),
+    /// Axles.
+    Axles(SweepAxlesLoad),
+    /// A built-in train.
+    Train(SweepTrainLoad),
+}
+
 /// EN 1991-2 Table 6.6 bridge types.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
 #[serde(rename_all = "snake_case")]
+#[schema(as = BridgeType)]
 pub enum BridgeTypeDto {
     /// Steel and composite.
     SteelComposite,
@@ -59,6 +283,7 @@ pub enum BridgeTypeDto {
 /// EN 1991-2 damping by span length (needs a bridge with lengths in m and a stated force unit).
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(as = En1991)]
 pub struct En1991Dto {
     /// The bridge type of Table 6.6.
     pub bridge_type: BridgeTypeDto,
@@ -71,6 +296,7 @@ pub struct En1991Dto {
 /// Viscous modal damping: at most one of the fields (none: undamped, as in the paper).
 #[derive(Debug, Clone, Default, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(as = Damping)]
 pub struct DampingDto {
     /// One ratio of critical damping for every mode [-], `0 <= ratio < 1`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -88,6 +314,7 @@ pub struct DampingDto {
 /// fundamental periods).
 #[derive(Debug, Clone, Copy, Default, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(as = FreeWindow)]
 pub struct FreeWindowDto {
     /// Number of fundamental periods `2 pi / omega_1` [-], > 0.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -105,8 +332,9 @@ pub struct FreeWindowDto {
 pub struct ResponseRequest {
     /// The bridge.
     pub bridge: BridgeDto,
-    /// The girder theory (defaults as in `/modes`).
-    #[serde(default)]
+    /// The girder theory (defaults as in `/modes`; null is the default).
+    #[serde(default, deserialize_with = "super::api::null_as_default")]
+    #[schema(nullable)]
     pub theory: TheoryDto,
     /// Modes in the superposition (default 12 when neither limit is given).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -116,7 +344,8 @@ pub struct ResponseRequest {
     /// max(30 Hz, 1.5 f1, f3), EN 1990 A2.4.4.2.1(4)P).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_frequency: Option<super::cutoff::MaxFrequencyDto>,
-    /// The moving load (with its speed).
+    /// The moving load (with its speed): a force, axles or a built-in train.
+    #[schema(value_type = ResponseLoad)]
     pub load: LoadDto,
     /// Measuring points, at least one.
     #[schema(min_items = 1, max_items = 100)]
@@ -151,6 +380,7 @@ pub struct ResponseRequest {
 
 /// Where an extreme value occurs.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+#[schema(as = Occurrence)]
 pub struct AtDto {
     /// Time since the first axle entered span 1 [s].
     pub time: f64,
@@ -169,6 +399,7 @@ impl From<resp::Extremum> for AtDto {
 
 /// A signed extreme value and where it occurs.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+#[schema(as = Extremum)]
 pub struct ExtremumDto {
     /// The value.
     pub value: f64,
@@ -190,6 +421,7 @@ impl From<resp::Extremum> for ExtremumDto {
 
 /// Bending-moment extrema at a point.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+#[schema(as = MomentExtrema)]
 pub struct MomentDto {
     /// Largest moment [force length].
     pub max: ExtremumDto,
@@ -201,6 +433,7 @@ pub struct MomentDto {
 
 /// Acceleration extrema at a point.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+#[schema(as = AccelerationExtrema)]
 pub struct AccelerationDto {
     /// Largest downward acceleration [length/s^2].
     pub max: ExtremumDto,
@@ -212,6 +445,7 @@ pub struct AccelerationDto {
 
 /// Histories at one point, on the response's `time`.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = History)]
 pub struct HistoryDto {
     /// Dynamic deflection, positive downward [length] (Eq. 29).
     pub dynamic: Vec<f64>,
@@ -230,6 +464,7 @@ pub struct HistoryDto {
 
 /// The response at one point.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = PointResponse)]
 pub struct PointResponseDto {
     /// Span number, 1-based.
     pub span: usize,
@@ -267,6 +502,7 @@ pub struct PointResponseDto {
 
 /// The response of the bridge to one moving load.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = ResponseResult)]
 pub struct ResponseResponse {
     /// Modes used in the superposition.
     pub modes_used: usize,
@@ -299,6 +535,7 @@ pub struct ResponseResponse {
 /// A closed range `from, from + step, ..., to` (both included).
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(as = Range)]
 pub struct RangeDto {
     /// First value, >= 0 (speeds: > 0).
     #[schema(minimum = 0.0, example = 0.0)]
@@ -316,6 +553,7 @@ pub struct RangeDto {
 /// `r = sqrt(I_ref / (A L_ref^2))` and `pi = k G / E` on the reference span.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(as = Study)]
 pub struct StudyDto {
     /// Values of `r` [-], each > 0 (the paper: 0.002 to 0.05); at most 100.
     #[schema(min_items = 1, max_items = 100)]
@@ -336,6 +574,7 @@ pub struct StudyDto {
 /// A user train of an envelope.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(as = CustomTrain)]
 pub struct CustomTrainDto {
     /// Its name in the results (unique, not a built-in name).
     #[schema(min_length = 1, max_length = 64, example = "my train")]
@@ -351,11 +590,12 @@ pub struct CustomTrainDto {
 #[derive(Debug, Clone, Default, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 #[schema(example = json!({"trains": ["HSLM-A1", "HSLM-A2"], "acceleration_limit": 3.5}))]
+#[schema(as = Envelope)]
 pub struct EnvelopeDto {
     /// Built-in trains by name (`HSLM-A1` .. `HSLM-A10`, kN and m: the bridge must state its
     /// `force_unit`). Default: all ten, unless `custom_trains` are given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(max_items = 10)]
+    #[schema(value_type = Option<Vec<TrainName>>, max_items = 10)]
     pub trains: Option<Vec<String>>,
     /// User trains, in the bridge's own units.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -375,6 +615,7 @@ pub struct EnvelopeDto {
 
 /// A critical value of an envelope: on the grid, and refined between the grid speeds.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = Critical)]
 pub struct CriticalDto {
     /// The critical train.
     pub train: String,
@@ -394,6 +635,7 @@ pub struct CriticalDto {
 
 /// The envelope at one point.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = EnvelopePoint)]
 pub struct EnvelopePointDto {
     /// Span number, 1-based.
     pub span: usize,
@@ -418,6 +660,7 @@ pub struct EnvelopePointDto {
 
 /// The envelope's result.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = EnvelopeResult)]
 pub struct EnvelopeResultDto {
     /// The grid speeds [length/s].
     pub speeds: Vec<f64>,
@@ -440,6 +683,7 @@ pub struct EnvelopeResultDto {
 /// points and criteria.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(as = Refinement)]
 pub struct RefinementDto {
     /// Grid candidates (train and grid speed) whose brackets were refined.
     pub candidates: usize,
@@ -455,8 +699,10 @@ pub struct RefinementDto {
 pub struct SweepRequest {
     /// The bridge.
     pub bridge: BridgeDto,
-    /// The girder theory (defaults as in `/modes`; the study uses its `model` only).
-    #[serde(default)]
+    /// The girder theory (defaults as in `/modes`; null is the default; the study uses its
+    /// `model` only).
+    #[serde(default, deserialize_with = "super::api::null_as_default")]
+    #[schema(nullable)]
     pub theory: TheoryDto,
     /// Modes in the superposition (default 12 when neither limit is given).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -466,8 +712,9 @@ pub struct SweepRequest {
     /// max(30 Hz, 1.5 f1, f3), EN 1990 A2.4.4.2.1(4)P).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_frequency: Option<super::cutoff::MaxFrequencyDto>,
-    /// The moving load, without `speed`.
+    /// The moving load, without `speed`: a force, axles or a built-in train.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<SweepLoad>)]
     pub load: Option<LoadDto>,
     /// The envelope over trains, instead of `load`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -496,6 +743,7 @@ pub struct SweepRequest {
 
 /// One point along a speed sweep.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = SweepPoint)]
 pub struct SweepPointDto {
     /// Span number, 1-based.
     pub span: usize,
@@ -519,6 +767,7 @@ pub struct SweepPointDto {
 
 /// One curve of the section study.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = StudyCurve)]
 pub struct StudyCurveDto {
     /// The family.
     pub symmetry: super::api::SymmetryDto,
@@ -534,6 +783,7 @@ pub struct StudyCurveDto {
 
 /// The section study's result.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = StudyResult)]
 pub struct StudyResultDto {
     /// The r values [-].
     pub r_values: Vec<f64>,
@@ -547,6 +797,7 @@ pub struct StudyResultDto {
 
 /// A sweep's result: `points` for a speed sweep, `study` for the section study.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = SweepResult)]
 pub struct SweepResponse {
     /// Modes used (speed sweeps).
     #[serde(default, skip_serializing_if = "Option::is_none")]

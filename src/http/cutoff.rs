@@ -65,6 +65,7 @@ impl ToSchema for MaxFrequencyDto {
 /// The rule that bounded the modes used.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
 #[serde(rename_all = "snake_case")]
+#[schema(as = CutoffRule)]
 pub enum CutoffRuleDto {
     /// `max_frequency: "en1990"`: every mode up to max(30 Hz, 1.5 f1, f3).
     En1990,
@@ -77,6 +78,7 @@ pub enum CutoffRuleDto {
 /// The mode cut-off a response used.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(as = ModeCutoff)]
 pub struct ModeCutoffDto {
     /// What bounded the modes: `en1990` (`max_frequency: "en1990"`), `max_frequency` (a number)
     /// or `max_modes` (the count, given or the default, was reached first).

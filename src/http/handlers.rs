@@ -72,7 +72,7 @@ pub fn negotiate(
                 return Err(Problem::new(
                     StatusCode::BAD_REQUEST,
                     "bad-query",
-                    "Unknown query parameter",
+                    "Bad query",
                     format!(
                         "unknown query parameter `{}`; the only one is `format` ({})",
                         bounded(k),
@@ -87,7 +87,7 @@ pub fn negotiate(
                     Problem::new(
                         StatusCode::BAD_REQUEST,
                         "bad-query",
-                        "Unknown format",
+                        "Bad query",
                         format!("format must be one of {}, got `{}`", names(), bounded(v)),
                     )
                 })?;
@@ -187,10 +187,12 @@ pub fn parse_body<T: DeserializeOwned>(
     if bytes.len() > limit {
         return Err(Problem::too_large(limit));
     }
-    let value: Value = serde_json::from_slice(&bytes).map_err(|e| {
-        Problem::malformed(format!("{e} (line {}, column {})", e.line(), e.column()))
+    let mut value: Value = serde_json::from_slice(&bytes).map_err(|e| {
+        // serde_json's text already ends with the position: "... at line 1 column 9".
+        Problem::malformed(e.to_string())
     })?;
-    let errs = validate::check(schema, &value);
+    // Also rewrites `2.0` as `2` where the schema asks for an integer.
+    let errs = validate::check(schema, &mut value);
     let typed = match serde_json::from_value::<T>(value.clone()) {
         Ok(t) => Some(t),
         Err(e) if errs.is_empty() => {
@@ -286,7 +288,16 @@ pub async fn compute<R: DeserializeOwned + Send + 'static>(
     let bridge = bridge_of(&value, typed.as_ref().map(bridge_dto), &mut errs);
     let limits = st.config.clone();
     if let Some(req) = &typed {
-        checks(req, bridge.as_ref(), &value, &limits, &mut errs);
+        // The route's checks repeat some rules the schema states (a load's kind, a sweep's
+        // job): one problem per field, the schema's first.
+        let mut more = Vec::new();
+        checks(req, bridge.as_ref(), &value, &limits, &mut more);
+        let found = errs.len();
+        for e in more {
+            if !errs[..found].iter().any(|x| x.pointer == e.pointer) {
+                errs.push(e);
+            }
+        }
     }
     if !errs.is_empty() {
         return Err(Problem::validation(errs));
@@ -351,8 +362,11 @@ fn finite_or(detail: &str, values: impl IntoIterator<Item = f64>) -> Result<(), 
 // Health, readiness, metrics
 // ---------------------------------------------------------------------------------------------
 
-/// Liveness: the process answers.
-#[utoipa::path(get, path = "/healthz", tag = "operations",
+/// Liveness.
+///
+/// The process answers: 200 as long as it runs, in milliseconds even while the compute pool is
+/// full (a liveness probe; readiness is `/readyz`).
+#[utoipa::path(get, path = "/healthz", tag = "operations", operation_id = "getHealth",
     responses((status = 200, description = "Alive", body = Health)))]
 pub async fn healthz() -> axum::Json<Health> {
     axum::Json(Health {
@@ -360,8 +374,11 @@ pub async fn healthz() -> axum::Json<Health> {
     })
 }
 
-/// Readiness: false (503) while shutting down or while the compute pool and its queue are full.
-#[utoipa::path(get, path = "/readyz", tag = "operations",
+/// Readiness.
+///
+/// 200 when a new job would be taken; 503 (a problem, with `Retry-After`) while shutting down
+/// or while the compute pool and its queue are full.
+#[utoipa::path(get, path = "/readyz", tag = "operations", operation_id = "getReadiness",
     responses(
         (status = 200, description = "Ready", body = Health),
         (status = 503, description = "Shutting down or saturated", body = ProblemDto,
@@ -384,10 +401,14 @@ pub async fn readyz(State(st): State<Arc<AppState>>) -> Result<axum::Json<Health
     }))
 }
 
-/// Prometheus metrics (text exposition format 0.0.4).
-#[utoipa::path(get, path = "/metrics", tag = "operations",
+/// Prometheus metrics.
+///
+/// The Prometheus text exposition format 0.0.4: requests by route and status, latency and job
+/// histograms, the pool's queue and workers, shed and cancelled jobs, connections, answer bytes
+/// in flight.
+#[utoipa::path(get, path = "/metrics", tag = "operations", operation_id = "getMetrics",
     responses((status = 200, description = "Prometheus text", body = String,
-        content_type = "text/plain; version=0.0.4")))]
+        content_type = "text/plain; version=0.0.4; charset=utf-8")))]
 pub async fn metrics(State(st): State<Arc<AppState>>) -> Response {
     let j = &st.jobs;
     let ready = !j.is_shutting_down() && !j.saturated();
@@ -411,8 +432,11 @@ pub async fn metrics(State(st): State<Arc<AppState>>) -> Response {
 // OpenAPI and examples
 // ---------------------------------------------------------------------------------------------
 
-/// The committed OpenAPI 3.1 document (`openapi/openapi.json`), byte for byte.
-#[utoipa::path(get, path = "/openapi.json", tag = "documentation",
+/// This OpenAPI document.
+///
+/// The committed OpenAPI 3.1 document (`openapi/openapi.json`), byte for byte: the one the
+/// code generates (a test fails when they differ).
+#[utoipa::path(get, path = "/openapi.json", tag = "documentation", operation_id = "getOpenApi",
     responses((status = 200, description = "The OpenAPI document", body = Object)))]
 pub async fn openapi_json() -> Response {
     let mut r = super::openapi::COMMITTED.into_response();
@@ -423,8 +447,12 @@ pub async fn openapi_json() -> Response {
     r
 }
 
-/// The built-in examples: the Innoshima bridge in Table 3's six variants.
-#[utoipa::path(get, path = "/examples", tag = "examples",
+/// The built-in examples.
+///
+/// Ready request bodies: the Innoshima bridge in Table 3's six variants for `/modes`, a
+/// moving load for `/response`, and the delta-alpha sweep, the section study and two HSLM
+/// envelopes for `/sweep`. Each names its route.
+#[utoipa::path(get, path = "/examples", tag = "examples", operation_id = "listExamples",
     responses((status = 200, description = "The examples", body = ExampleList)))]
 pub async fn examples_list() -> axum::Json<ExampleList> {
     axum::Json(ExampleList {
@@ -439,8 +467,42 @@ pub async fn examples_list() -> axum::Json<ExampleList> {
     })
 }
 
-/// One example: a ready body for the route it names (POST it back as is).
-#[utoipa::path(get, path = "/examples/{name}", tag = "examples",
+/// One problem type.
+///
+/// What a problem's `type` (`/problems/{type}`) means: its title, statuses and description.
+#[utoipa::path(get, path = "/problems/{type}", tag = "documentation", operation_id = "getProblemType",
+    params(("type" = String, Path, description = "The last segment of a problem's `type`, e.g. `validation`")),
+    responses(
+        (status = 200, description = "The problem type", body = ProblemTypeDoc),
+        (status = 404, description = "No such problem type", body = ProblemDto,
+            content_type = "application/problem+json")))]
+pub async fn problem_type_get(
+    Path(slug): Path<String>,
+) -> Result<axum::Json<ProblemTypeDoc>, Problem> {
+    use super::problem::{PROBLEM_TYPES, TYPE_BASE, problem_type};
+    problem_type(&slug)
+        .map(|t| {
+            axum::Json(ProblemTypeDoc {
+                type_: format!("{TYPE_BASE}{}", t.slug),
+                title: t.title.to_string(),
+                statuses: t.statuses.to_vec(),
+                description: t.description.to_string(),
+            })
+        })
+        .ok_or_else(|| {
+            let names: Vec<&str> = PROBLEM_TYPES.iter().map(|t| t.slug).collect();
+            Problem::not_found(format!(
+                "no problem type `{}`; there are: {}",
+                bounded(&slug),
+                names.join(", ")
+            ))
+        })
+}
+
+/// One example.
+///
+/// A ready body for the route it names: POST it back as is.
+#[utoipa::path(get, path = "/examples/{name}", tag = "examples", operation_id = "getExample",
     params(("name" = String, Path, description = "Example name, e.g. `innoshima-hinged-hinged-n`")),
     responses(
         (status = 200, description = "A ready request body for the route the example names (a ModesRequest, ResponseRequest or SweepRequest)", body = Object),
@@ -463,9 +525,13 @@ pub async fn example_get(Path(name): Path<String>) -> Result<axum::Json<Value>, 
 // POST /modes
 // ---------------------------------------------------------------------------------------------
 
-/// Natural modes of a bridge: every mode in the range, with shapes, cable forces, modal masses,
-/// symmetry and groups of equal frequency, and the count that proves the list complete.
-#[utoipa::path(post, path = "/modes", tag = "analysis",
+/// Natural modes of a bridge.
+///
+/// Every mode in the range, with shapes, cable forces, modal masses, symmetry and groups of
+/// equal frequency, and the count that proves the list complete. What the schema cannot state
+/// (towers and cable segments counted against the spans, a buckling tower, a mode count over
+/// the server's limit) is a 422 naming the field.
+#[utoipa::path(post, path = "/modes", tag = "analysis", operation_id = "computeModes",
     params(("format" = Option<FormatParam>, Query,
         description = "`json` (default), `svg` (mode shape plot) or `csv` (one row per mode); overrides Accept")),
     request_body(content = ModesRequest, content_type = "application/json",
@@ -798,7 +864,7 @@ fn modes_job(
     finite_or("counts", counts.iter().map(|c| c.omega))?;
     let resp = ModesResponse {
         name: bridge.name().map(str::to_string),
-        theory: req.theory,
+        theory: req.theory.into(),
         symmetric: bridge.is_symmetric(),
         normalization: NormalizationDto {
             kind: req.normalization,

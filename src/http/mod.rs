@@ -154,6 +154,7 @@ pub fn router(state: Arc<AppState>) -> Router {
         .route("/sweep", post(motion::sweep))
         .route("/examples", get(handlers::examples_list))
         .route("/examples/{name}", get(handlers::example_get))
+        .route("/problems/{type}", get(handlers::problem_type_get))
         .route("/openapi.json", get(handlers::openapi_json))
         .route("/healthz", get(handlers::healthz))
         .route("/readyz", get(handlers::readyz))

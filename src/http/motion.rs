@@ -254,9 +254,13 @@ fn non_finite() -> Problem {
 // POST /response
 // ---------------------------------------------------------------------------------------------
 
-/// The response to one moving load (Eqs. 29-33): maxima, amplification, free vibration,
-/// histories; trains, damping, moments and accelerations optional.
-#[utoipa::path(post, path = "/response", tag = "analysis",
+/// The response to one moving load.
+///
+/// Eqs. 29-33: maxima, amplification, free vibration, histories; trains, damping, moments and
+/// accelerations optional. What the schema cannot state (a point beyond its span's end, a
+/// buckling tower, a built-in train on a bridge without a `force_unit`, work over the server's
+/// limit) is a 422 naming the field.
+#[utoipa::path(post, path = "/response", tag = "analysis", operation_id = "computeResponse",
     params(("format" = Option<FormatParam>, Query,
         description = "`json` (default), `csv` (histories) or `svg` (history curves with the static line, as Fig. 8); overrides Accept")),
     request_body(content = ResponseRequest, content_type = "application/json",
@@ -544,8 +548,13 @@ fn response_svg(bridge: &Bridge, r: &ResponseResponse) -> String {
 // POST /sweep
 // ---------------------------------------------------------------------------------------------
 
-/// Eq. (33) against speed or alpha (Figs. 9-12), or the section study of Figs. 5-7.
-#[utoipa::path(post, path = "/sweep", tag = "analysis",
+/// A speed sweep, a train envelope or the section study.
+///
+/// Eq. (33) against speed or alpha (Figs. 9-12), the envelope over trains and speeds (EN 1991-2
+/// 6.4.6), or the section study of Figs. 5-7. What the schema cannot state (a point beyond its
+/// span's end, `from <= to`, a buckling tower, work over the server's limit) is a 422 naming
+/// the field.
+#[utoipa::path(post, path = "/sweep", tag = "analysis", operation_id = "computeSweep",
     params(("format" = Option<FormatParam>, Query,
         description = "`json` (default), `csv` (the delta-alpha table) or `svg` (the delta-alpha diagram); overrides Accept")),
     request_body(content = SweepRequest, content_type = "application/json",

@@ -6,6 +6,7 @@
 use super::api::*;
 use super::api_motion::*;
 use super::{handlers, motion};
+use serde_json::{Value, json};
 use utoipa::OpenApi;
 
 /// The committed document, served as is.
@@ -20,14 +21,17 @@ pub const COMMITTED: &str = include_str!("../../openapi/openapi.json");
 Timoshenko stiffening girder, after Hayashikawa (1983). Units: any consistent system; loads are weights \
 (force per length), mass per length is dead_load / gravity; time in s, omega in rad/s, frequency in Hz. \
 Deflections and loads are positive downward. Every error is application/problem+json (RFC 9457).",
-        license(name = "MIT")
+        license(name = "MIT", identifier = "MIT"),
+        contact(name = "bridge-dynamics maintainers", url = "https://bridge-dynamics.example")
     ),
+    servers((url = "/", description = "The service itself, wherever it is served from")),
     paths(
         handlers::modes,
         motion::response,
         motion::sweep,
         handlers::examples_list,
         handlers::example_get,
+        handlers::problem_type_get,
         handlers::openapi_json,
         handlers::healthz,
         handlers::readyz,
@@ -46,9 +50,77 @@ Deflections and loads are positive downward. Every error is application/problem+
 )]
 pub struct ApiDoc;
 
-/// The generated document as JSON.
+/// The generated document as JSON, with what every operation shares (see [`complete`]).
 pub fn spec_value() -> serde_json::Value {
-    serde_json::to_value(ApiDoc::openapi()).unwrap_or_default()
+    let mut doc = serde_json::to_value(ApiDoc::openapi()).unwrap_or_default();
+    complete(&mut doc);
+    doc
+}
+
+/// What every operation shares, stated once here rather than in each handler's attribute:
+/// - `security: []`: the service authenticates nobody itself (it sits behind a gateway that
+///   does), stated so that a linter or a client generator need not guess;
+/// - a `405` with its `Allow` header (every route answers a wrong method so);
+/// - a `default` problem response (any other status is a problem too);
+/// - `Retry-After` on every `503` and `504` that an operation declares;
+/// - in each POST's `requestBody`, the served examples of its route as named `examples` (the
+///   bodies of `GET /examples/{name}`, so a client can try each as is).
+fn complete(doc: &mut Value) {
+    doc["security"] = json!([]);
+    let problem = json!({
+        "application/problem+json": {"schema": {"$ref": "#/components/schemas/Problem"}}
+    });
+    let retry_after = json!({
+        "description": "Seconds to wait before retrying.",
+        "schema": {"type": "integer", "minimum": 0}
+    });
+    let Some(paths) = doc.get_mut("paths").and_then(Value::as_object_mut) else {
+        return;
+    };
+    for (path, item) in paths.iter_mut() {
+        if let Some(body) = item.pointer_mut("/post/requestBody/content/application~1json") {
+            let named: serde_json::Map<String, Value> = super::examples::all()
+                .iter()
+                .filter(|e| e.route == path)
+                .map(|e| {
+                    let example = json!({"summary": e.description, "value": e.body});
+                    (e.name.to_string(), example)
+                })
+                .collect();
+            if !named.is_empty() {
+                body["examples"] = Value::Object(named);
+            }
+        }
+        let Some(item) = item.as_object_mut() else {
+            continue;
+        };
+        for op in item.values_mut() {
+            let Some(responses) = op.get_mut("responses").and_then(Value::as_object_mut) else {
+                continue;
+            };
+            for (code, r) in responses.iter_mut() {
+                if code == "503" || code == "504" {
+                    r["headers"]["Retry-After"] = retry_after.clone();
+                }
+            }
+            responses.entry("405").or_insert_with(|| {
+                json!({
+                    "description": "Method not allowed: `Allow` lists the route's methods",
+                    "headers": {"Allow": {
+                        "description": "The methods the route allows, e.g. `POST`.",
+                        "schema": {"type": "string"}
+                    }},
+                    "content": problem.clone()
+                })
+            });
+            responses.entry("default").or_insert_with(|| {
+                json!({
+                    "description": "Any other error, as a problem (RFC 9457)",
+                    "content": problem.clone()
+                })
+            });
+        }
+    }
 }
 
 /// The generated document as the committed file should hold it (pretty, trailing newline).

@@ -199,7 +199,7 @@ pub async fn serve_with(
 /// a refusal slot is not held long by a client that never sends or closes).
 async fn refuse(mut stream: TcpStream, _slot: OwnedSemaphorePermit) {
     const BODY: &str = concat!(
-        r#"{"type":"https://bridge-dynamics.example/problems/overloaded","#,
+        r#"{"type":"/problems/overloaded","#,
         r#""title":"The server is busy","status":503,"#,
         r#""detail":"too many open connections; retry later"}"#
     );

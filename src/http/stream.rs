@@ -48,6 +48,7 @@ pub enum ProgressUnit {
 
 /// A job's progress.
 #[derive(Debug, Clone, Serialize, ToSchema)]
+#[schema(as = Progress)]
 pub struct ProgressDto {
     /// Crossings done [-].
     pub done: u64,

@@ -5,6 +5,11 @@
 //! It understands the subset of JSON Schema that utoipa emits: `$ref`, `oneOf`/`anyOf`/`allOf`,
 //! `type` (one or a list), `enum`, `properties`/`required`/`additionalProperties: false`,
 //! `items`/`minItems`/`maxItems`, `minimum`/`maximum`/`exclusiveMinimum`/`exclusiveMaximum`.
+//!
+//! An `integer` is what JSON Schema 2020-12 says it is: a number with no fractional part, so
+//! `2.0` and `2e0` are integers. serde's integer types take only an integer literal, so
+//! [`check`] rewrites such a number, where the schema asks for an integer, as the integer it is
+//! before the body is deserialised.
 
 use super::api::FieldProblem;
 use super::problem::bounded;
@@ -26,17 +31,47 @@ fn schemas() -> &'static Map<String, Value> {
 }
 
 /// Checks `value` against the component schema `name`; every problem found, with its pointer.
-pub fn check(name: &str, value: &Value) -> Vec<FieldProblem> {
+/// A number with no fractional part where the schema asks for an integer (`2.0`) is rewritten
+/// in `value` as that integer (`2`), so that serde reads it as the schema does.
+pub fn check(name: &str, value: &mut Value) -> Vec<FieldProblem> {
     let mut errs = Vec::new();
+    let mut ints = Vec::new();
     match schemas().get(name) {
-        Some(schema) => walk(schema, value, "", &mut errs),
+        Some(schema) => walk(schema, value, "", &mut errs, &mut ints),
         None => errs.push(FieldProblem {
             pointer: String::new(),
             detail: format!("no schema {name}"),
         }),
     }
+    for ptr in ints {
+        if let Some(v) = value.pointer_mut(&ptr)
+            && let Some(i) = integral(v)
+        {
+            *v = i;
+        }
+    }
     errs.truncate(MAX_ERRORS);
     errs
+}
+
+/// The largest magnitude up to which every integer is a double: beyond it `2^53 + 1.0` is not
+/// the integer it reads as, so such a number is not taken for one.
+const EXACT_INTEGERS: f64 = 9_007_199_254_740_992.0;
+
+/// A number with no fractional part given with one (`2.0`, `2e0`), as the integer it is.
+fn integral(v: &Value) -> Option<Value> {
+    let n = v.as_number()?;
+    if n.is_u64() || n.is_i64() {
+        return None;
+    }
+    let x = n.as_f64()?;
+    if x.fract() != 0.0 || x.abs() > EXACT_INTEGERS {
+        return None;
+    }
+    // Exact: |x| <= 2^53 and no fraction.
+    #[allow(clippy::cast_possible_truncation)]
+    let i = x as i64;
+    Some(Value::from(i))
 }
 
 /// RFC 6901 escaping of one reference token.
@@ -44,30 +79,142 @@ pub fn escape(token: &str) -> String {
     token.replace('~', "~0").replace('/', "~1")
 }
 
-fn kind(v: &Value) -> &'static str {
+/// The client's value in a few words, for an error text: its kind and, for a scalar, the
+/// value itself (bounded), e.g. `null`, `the number 2.5`, `the string "abc"`, `an array of 2
+/// items`.
+fn short(v: &Value) -> String {
+    let bounded = |s: String| {
+        let mut s = s;
+        if s.len() > 60 {
+            s.truncate((0..=57).rev().find(|&i| s.is_char_boundary(i)).unwrap_or(0));
+            s.push_str("...");
+        }
+        s
+    };
     match v {
-        Value::Null => "null",
-        Value::Bool(_) => "boolean",
-        Value::Number(n) if n.is_u64() || n.is_i64() => "integer",
-        Value::Number(_) => "number",
-        Value::String(_) => "string",
-        Value::Array(_) => "array",
-        Value::Object(_) => "object",
+        Value::Null => "null".to_string(),
+        Value::Bool(b) => b.to_string(),
+        Value::Number(n) => format!("the number {}", bounded(n.to_string())),
+        Value::String(_) => format!("the string {}", bounded(v.to_string())),
+        Value::Array(a) => format!("an array of {}", items(a.len())),
+        Value::Object(_) => "an object".to_string(),
     }
 }
 
-fn short(v: &Value) -> String {
-    match v {
-        Value::Array(a) => format!("an array of {}", a.len()),
-        Value::Object(_) => "an object".to_string(),
-        other => {
-            let mut s = other.to_string();
-            if s.len() > 60 {
-                s.truncate((0..=57).rev().find(|&i| s.is_char_boundary(i)).unwrap_or(0));
-                s.push_str("...");
-            }
-            s
+/// A bound as an error text quotes it: `1e-30`, not thirty decimals.
+fn bound_text(m: f64) -> String {
+    if m != 0.0 && !(1e-4..1e15).contains(&m.abs()) {
+        format!("{m:e}")
+    } else {
+        m.to_string()
+    }
+}
+
+/// A count of array items in words: `1 item`, `2 items`.
+fn items(n: usize) -> String {
+    if n == 1 {
+        "1 item".to_string()
+    } else {
+        format!("{n} items")
+    }
+}
+
+/// A schema type as an error text names it.
+fn article(t: &str) -> &str {
+    match t {
+        "null" => "null",
+        "boolean" => "a boolean",
+        "integer" => "an integer",
+        "number" => "a number",
+        "string" => "a string",
+        "array" => "an array",
+        "object" => "an object",
+        other => other,
+    }
+}
+
+/// For a union of object kinds told apart by the properties each requires (no tag): each
+/// kind's own required properties, those not required by every kind (a load's `force`, `axles`
+/// or `train`; its `speed` is required by all). None when the alternatives are not such kinds.
+fn keyed_kinds(alts: &[&Value]) -> Option<Vec<Vec<String>>> {
+    let required: Vec<Vec<String>> = alts
+        .iter()
+        .map(|a| {
+            let a = resolve(a);
+            (a.get("type").and_then(Value::as_str) == Some("object")).then(|| {
+                a.get("required")
+                    .and_then(Value::as_array)
+                    .map(|r| {
+                        r.iter()
+                            .filter_map(Value::as_str)
+                            .map(str::to_string)
+                            .collect()
+                    })
+                    .unwrap_or_default()
+            })
+        })
+        .collect::<Option<_>>()?;
+    let own: Vec<Vec<String>> = required
+        .iter()
+        .map(|r| {
+            r.iter()
+                .filter(|p| !required.iter().all(|other| other.contains(p)))
+                .cloned()
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    own.iter().all(|o| !o.is_empty()).then_some(own)
+}
+
+/// Checks an object against the kind of a keyed union whose own properties it gives (null is
+/// absent), so that its problems point at its fields (`/load/force`), not at the union; a value
+/// that gives no kind's properties, or more than one kind's, is one problem at the union.
+fn choose_kind(
+    alts: &[&Value],
+    kinds: &[Vec<String>],
+    v: &Value,
+    ptr: &str,
+    errs: &mut Vec<FieldProblem>,
+    ints: &mut Vec<String>,
+) {
+    let given = |k: &String| v.get(k).is_some_and(|x| !x.is_null());
+    let chosen: Vec<usize> = (0..kinds.len())
+        .filter(|&i| kinds[i].iter().all(given))
+        .collect();
+    let named = |ks: &[usize]| {
+        let names: Vec<String> = ks
+            .iter()
+            .map(|&i| {
+                kinds[i]
+                    .iter()
+                    .map(|k| format!("`{k}`"))
+                    .collect::<Vec<_>>()
+                    .join(" with ")
+            })
+            .collect();
+        match names.split_last() {
+            Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
+            Some((last, _)) => last.clone(),
+            None => String::new(),
         }
+    };
+    let all: Vec<usize> = (0..kinds.len()).collect();
+    match chosen.as_slice() {
+        [one] => walk(alts[*one], v, ptr, errs, ints),
+        [] => push(
+            errs,
+            ptr,
+            format!("must give exactly one of {}, not none of them", named(&all)),
+        ),
+        many => push(
+            errs,
+            ptr,
+            format!(
+                "must give exactly one of {}, not {}",
+                named(&all),
+                named(many)
+            ),
+        ),
     }
 }
 
@@ -75,8 +222,8 @@ fn matches_type(t: &str, v: &Value) -> bool {
     match t {
         "null" => v.is_null(),
         "boolean" => v.is_boolean(),
-        // serde's integers need an integer literal (24, not 24.0).
-        "integer" => v.is_u64() || v.is_i64(),
+        // JSON Schema's integer: no fractional part (24 and 24.0 alike; see `integral`).
+        "integer" => v.is_u64() || v.is_i64() || integral(v).is_some(),
         "number" => v.is_number(),
         "string" => v.is_string(),
         "array" => v.is_array(),
@@ -111,14 +258,22 @@ fn resolve(schema: &Value) -> &Value {
     s
 }
 
-fn walk(schema: &Value, v: &Value, ptr: &str, errs: &mut Vec<FieldProblem>) {
+/// Checks `v` at `ptr` against `schema`: problems go to `errs`, the pointers of integers written
+/// with a fraction (`2.0`) to `ints`.
+fn walk(
+    schema: &Value,
+    v: &Value,
+    ptr: &str,
+    errs: &mut Vec<FieldProblem>,
+    ints: &mut Vec<String>,
+) {
     if errs.len() > MAX_ERRORS {
         return;
     }
     let schema = resolve(schema);
     if let Some(all) = schema.get("allOf").and_then(Value::as_array) {
         for s in all {
-            walk(s, v, ptr, errs);
+            walk(s, v, ptr, errs, ints);
         }
     }
     if let Some(alts) = schema
@@ -134,7 +289,13 @@ fn walk(schema: &Value, v: &Value, ptr: &str, errs: &mut Vec<FieldProblem>) {
             return;
         }
         if non_null.len() == 1 {
-            walk(non_null[0], v, ptr, errs);
+            walk(non_null[0], v, ptr, errs, ints);
+            return;
+        }
+        if let Some(kinds) = keyed_kinds(&non_null)
+            && v.is_object()
+        {
+            choose_kind(&non_null, &kinds, v, ptr, errs, ints);
             return;
         }
         // None fits: report the alternative of the value's own type (a string against the
@@ -143,8 +304,11 @@ fn walk(schema: &Value, v: &Value, ptr: &str, errs: &mut Vec<FieldProblem>) {
         let mut same_type = None;
         for a in &non_null {
             let mut e = Vec::new();
-            walk(a, v, ptr, &mut e);
+            // The integers of the alternative that fits, only.
+            let mut i = Vec::new();
+            walk(a, v, ptr, &mut e, &mut i);
             if e.is_empty() {
+                ints.extend(i);
                 return;
             }
             let declared = resolve(a).get("type").and_then(Value::as_str);
@@ -162,24 +326,26 @@ fn walk(schema: &Value, v: &Value, ptr: &str, errs: &mut Vec<FieldProblem>) {
             Value::Array(a) => a.iter().filter_map(Value::as_str).collect(),
             _ => vec![],
         };
-        if !types.is_empty() && !types.iter().any(|t| matches_type(t, v)) {
-            let want = types
-                .iter()
-                .map(|t| {
-                    if *t == "integer" {
-                        "integer (no fraction, no exponent)"
-                    } else {
-                        t
-                    }
-                })
-                .collect::<Vec<_>>()
-                .join(" or ");
+        if types == ["null"] && !v.is_null() {
+            // A property of another kind of a union (a sweep load's `speed`).
             push(
                 errs,
                 ptr,
-                format!("must be {want}, got {} {}", kind(v), short(v)),
+                format!("must be left out here (or null), not {}", short(v)),
             );
             return;
+        }
+        if !types.is_empty() && !types.iter().any(|t| matches_type(t, v)) {
+            let want = types
+                .iter()
+                .map(|t| article(t))
+                .collect::<Vec<_>>()
+                .join(" or ");
+            push(errs, ptr, format!("must be {want}, not {}", short(v)));
+            return;
+        }
+        if types.contains(&"integer") && integral(v).is_some() {
+            ints.push(ptr.to_string());
         }
     }
     if let Some(options) = schema.get("enum").and_then(Value::as_array)
@@ -189,7 +355,7 @@ fn walk(schema: &Value, v: &Value, ptr: &str, errs: &mut Vec<FieldProblem>) {
         push(
             errs,
             ptr,
-            format!("must be one of {}, got {}", names.join(", "), short(v)),
+            format!("must be one of {}, not {}", names.join(", "), short(v)),
         );
         return;
     }
@@ -197,27 +363,31 @@ fn walk(schema: &Value, v: &Value, ptr: &str, errs: &mut Vec<FieldProblem>) {
         Value::Number(n) => {
             let x = n.as_f64().unwrap_or(f64::NAN);
             if !x.is_finite() {
-                push(errs, ptr, format!("must be a finite number, got {n}"));
+                push(errs, ptr, format!("must be a finite number, not {n}"));
                 return;
             }
             let bound = |k: &str| schema.get(k).and_then(Value::as_f64);
             if let Some(m) = bound("exclusiveMinimum")
                 && x <= m
             {
-                push(errs, ptr, format!("must be > {m}, got {n}"));
+                push(errs, ptr, format!("must be > {}, not {n}", bound_text(m)));
             } else if let Some(m) = bound("minimum")
                 && x < m
             {
-                push(errs, ptr, format!("must be >= {m}, got {n}"));
+                push(errs, ptr, format!("must be >= {}, not {n}", bound_text(m)));
             }
             if let Some(m) = bound("exclusiveMaximum")
                 && x >= m
             {
-                push(errs, ptr, format!("must be < {m}, got {n}"));
+                push(errs, ptr, format!("must be < {}, not {n}", bound_text(m)));
             } else if let Some(m) = bound("maximum")
                 && x > m
             {
-                push(errs, ptr, format!("must be <= {m} (server limit), got {n}"));
+                push(
+                    errs,
+                    ptr,
+                    format!("must be <= {} (a server limit), not {n}", bound_text(m)),
+                );
             }
         }
         Value::String(s) => {
@@ -234,7 +404,7 @@ fn walk(schema: &Value, v: &Value, ptr: &str, errs: &mut Vec<FieldProblem>) {
                 push(
                     errs,
                     ptr,
-                    format!("must hold at least {m} items, got {}", a.len()),
+                    format!("must hold at least {m}, not {}", items(a.len())),
                 );
             }
             if let Some(m) = schema.get("maxItems").and_then(Value::as_u64)
@@ -244,15 +414,15 @@ fn walk(schema: &Value, v: &Value, ptr: &str, errs: &mut Vec<FieldProblem>) {
                     errs,
                     ptr,
                     format!(
-                        "must hold at most {m} items (server limit), got {}",
-                        a.len()
+                        "must hold at most {m} (a server limit), not {}",
+                        items(a.len())
                     ),
                 );
                 return;
             }
             if let Some(items) = schema.get("items") {
                 for (i, item) in a.iter().enumerate() {
-                    walk(items, item, &format!("{ptr}/{i}"), errs);
+                    walk(items, item, &format!("{ptr}/{i}"), errs, ints);
                 }
             }
         }
@@ -273,7 +443,7 @@ fn walk(schema: &Value, v: &Value, ptr: &str, errs: &mut Vec<FieldProblem>) {
             for (k, val) in o {
                 let p = format!("{ptr}/{}", escape(k));
                 match props.and_then(|p| p.get(k)) {
-                    Some(s) => walk(s, val, &p, errs),
+                    Some(s) => walk(s, val, &p, errs, ints),
                     None if closed => {
                         // A client's key is quoted (and pointed at) by a bounded prefix.
                         let p = format!("{ptr}/{}", escape(&bounded(k)));

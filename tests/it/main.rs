@@ -9,6 +9,7 @@ mod api;
 mod bad_inputs;
 mod closed_forms;
 mod connections;
+mod contract;
 mod cross_check_fe;
 mod fuzz_regressions;
 mod hardening;

@@ -56,6 +56,7 @@ fn spec_is_openapi_3_1_and_documents_every_field() {
         "/sweep",
         "/examples",
         "/examples/{name}",
+        "/problems/{type}",
         "/openapi.json",
         "/healthz",
         "/readyz",

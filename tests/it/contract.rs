@@ -1,0 +1,577 @@
+//! The contract as a generated client meets it (issue 12): one rule for null (an optional
+//! request field given as `null` means the field left out, and the spec says so) and JSON
+//! Schema's integers (`2.0` is the integer 2).
+
+use crate::support::http::*;
+use bridge_dynamics::http::openapi;
+use serde_json::{Value, json};
+
+/// The request schemas of the POST routes.
+const REQUESTS: [&str; 3] = ["ModesRequest", "ResponseRequest", "SweepRequest"];
+
+fn schemas() -> Value {
+    openapi::spec_value()["components"]["schemas"].clone()
+}
+
+/// `schema` with its `$ref` (to a component) followed.
+fn resolve<'a>(all: &'a Value, schema: &'a Value) -> &'a Value {
+    let mut s = schema;
+    while let Some(r) = s.get("$ref").and_then(Value::as_str) {
+        s = &all[r.trim_start_matches("#/components/schemas/")];
+    }
+    s
+}
+
+/// Whether `schema` lets `null` through: a type list with `null`, or a `null` alternative.
+fn accepts_null(all: &Value, schema: &Value) -> bool {
+    let s = resolve(all, schema);
+    let typed = match s.get("type") {
+        Some(Value::String(t)) => t == "null",
+        Some(Value::Array(ts)) => ts.iter().any(|t| t == "null"),
+        _ => false,
+    };
+    typed
+        || ["oneOf", "anyOf"].iter().any(|k| {
+            s.get(*k)
+                .and_then(Value::as_array)
+                .is_some_and(|alts| alts.iter().any(|a| accepts_null(all, a)))
+        })
+}
+
+/// Every schema reachable from `schema`, each once (object properties, items, alternatives),
+/// with the name of the component it is or is inside.
+fn reachable(
+    all: &Value,
+    schema: &Value,
+    name: &str,
+    seen: &mut Vec<String>,
+    out: &mut Vec<(String, Value)>,
+) {
+    let mut name = name.to_string();
+    if let Some(r) = schema.get("$ref").and_then(Value::as_str) {
+        if seen.iter().any(|s| s == r) {
+            return;
+        }
+        seen.push(r.to_string());
+        name = r.trim_start_matches("#/components/schemas/").to_string();
+    }
+    let s = resolve(all, schema);
+    out.push((name.clone(), s.clone()));
+    if let Some(props) = s.get("properties").and_then(Value::as_object) {
+        for p in props.values() {
+            reachable(all, p, &name, seen, out);
+        }
+    }
+    if let Some(items) = s.get("items") {
+        reachable(all, items, &name, seen, out);
+    }
+    for k in ["oneOf", "anyOf", "allOf"] {
+        for a in s.get(k).and_then(Value::as_array).into_iter().flatten() {
+            reachable(all, a, &name, seen, out);
+        }
+    }
+}
+
+#[test]
+fn every_optional_request_field_accepts_null_in_the_spec() {
+    let all = schemas();
+    let mut objects = Vec::new();
+    for name in REQUESTS {
+        reachable(
+            &all,
+            &json!({ "$ref": format!("#/components/schemas/{name}") }),
+            name,
+            &mut Vec::new(),
+            &mut objects,
+        );
+    }
+    let mut refused = Vec::new();
+    let mut optional = 0;
+    for (name, s) in &objects {
+        let Some(props) = s.get("properties").and_then(Value::as_object) else {
+            continue;
+        };
+        let required: Vec<&str> = s
+            .get("required")
+            .and_then(Value::as_array)
+            .map(|r| r.iter().filter_map(Value::as_str).collect())
+            .unwrap_or_default();
+        for (field, p) in props {
+            if required.contains(&field.as_str()) {
+                continue;
+            }
+            optional += 1;
+            if !accepts_null(&all, p) {
+                refused.push(format!("{name}.{field}"));
+            }
+        }
+    }
+    // The requests have dozens of optional fields; a walk that found none would prove nothing.
+    assert!(optional > 30, "only {optional} optional request fields");
+    assert!(
+        refused.is_empty(),
+        "optional fields refusing null: {refused:?}"
+    );
+}
+
+/// The pointers of every optional field present in `value`, by the schema (the required ones
+/// are not optional, and a field under an absent parent is not there to null).
+fn optional_pointers(all: &Value, schema: &Value, value: &Value, ptr: &str, out: &mut Vec<String>) {
+    let s = resolve(all, schema);
+    if let Some(alts) = s.get("oneOf").and_then(Value::as_array) {
+        let non_null: Vec<&Value> = alts.iter().filter(|a| a["type"] != "null").collect();
+        if non_null.len() == 1 {
+            optional_pointers(all, non_null[0], value, ptr, out);
+        }
+        return;
+    }
+    match value {
+        Value::Object(o) => {
+            let required: Vec<&str> = s
+                .get("required")
+                .and_then(Value::as_array)
+                .map(|r| r.iter().filter_map(Value::as_str).collect())
+                .unwrap_or_default();
+            for (k, v) in o {
+                let p = format!("{ptr}/{k}");
+                if !required.contains(&k.as_str()) {
+                    out.push(p.clone());
+                }
+                if let Some(ps) = s.get("properties").and_then(|ps| ps.get(k)) {
+                    optional_pointers(all, ps, v, &p, out);
+                }
+            }
+        }
+        Value::Array(a) => {
+            if let Some(items) = s.get("items") {
+                for (i, v) in a.iter().enumerate() {
+                    optional_pointers(all, items, v, &format!("{ptr}/{i}"), out);
+                }
+            }
+        }
+        _ => {}
+    }
+}
+
+fn with_null(body: &Value, ptr: &str) -> Value {
+    let mut b = body.clone();
+    *b.pointer_mut(ptr).expect("present") = Value::Null;
+    b
+}
+
+fn without(body: &Value, ptr: &str) -> Value {
+    let mut b = body.clone();
+    let (parent, key) = ptr.rsplit_once('/').expect("a field");
+    b.pointer_mut(parent)
+        .and_then(Value::as_object_mut)
+        .expect("an object")
+        .remove(key);
+    b
+}
+
+/// Every optional field of the examples, given as null, gets exactly the answer of the same
+/// request without the field (the same status and the same bytes).
+#[tokio::test]
+async fn null_means_absent_for_every_optional_field_of_the_examples() {
+    let app = app();
+    let all = schemas();
+    let mut checked = 0;
+    let mut served = 0;
+    for (route, schema, name) in [
+        ("/modes", "ModesRequest", "innoshima-hinged-hinged-n"),
+        ("/response", "ResponseRequest", "innoshima-response"),
+        ("/sweep", "SweepRequest", "innoshima-section-study"),
+        ("/sweep", "SweepRequest", "innoshima-sweep-alpha"),
+        ("/sweep", "SweepRequest", "railway-span-hslm-envelope"),
+    ] {
+        let body = example(name);
+        let mut ptrs = Vec::new();
+        optional_pointers(
+            &all,
+            &json!({ "$ref": format!("#/components/schemas/{schema}") }),
+            &body,
+            "",
+            &mut ptrs,
+        );
+        for ptr in ptrs {
+            let a = post_json(&app, route, &with_null(&body, &ptr)).await;
+            let b = post_json(&app, route, &without(&body, &ptr)).await;
+            assert_eq!(
+                a.status,
+                b.status,
+                "{name} {ptr}: null {} / absent {}",
+                a.text(),
+                b.text()
+            );
+            assert!(a.body == b.body, "{name} {ptr}: null and absent differ");
+            assert!(a.status.as_u16() < 500, "{name} {ptr}: {}", a.text());
+            checked += 1;
+            served += usize::from(a.status == 200);
+        }
+    }
+    // gravity, theory and its three switches, normalization, the cable's segment fields, the
+    // load's speed... far more than a dozen; most of them answered with a 200.
+    assert!(
+        checked > 20,
+        "only {checked} optional fields in the examples"
+    );
+    assert!(served * 2 > checked, "{served} of {checked} answered 200");
+}
+
+/// The fields that refused null before issue 12, one by one, on `/modes`.
+#[tokio::test]
+async fn the_defaulted_fields_take_null() {
+    let app = app();
+    let base = example("innoshima-hinged-roller");
+    let mut with_theory = base.clone();
+    with_theory["theory"] =
+        json!({"shear_deformation": true, "rotary_inertia": true, "model": "paper"});
+    let want = post_json(&app, "/modes", &base).await;
+    assert_eq!(want.status, 200, "{}", want.text());
+    for ptr in [
+        "/bridge/gravity",
+        "/theory",
+        "/theory/model",
+        "/theory/rotary_inertia",
+        "/theory/shear_deformation",
+        "/normalization",
+    ] {
+        let mut body = with_theory.clone();
+        match body.pointer_mut(ptr) {
+            Some(v) => *v = Value::Null,
+            None => {
+                let (parent, key) = ptr.rsplit_once('/').unwrap();
+                body.pointer_mut(parent).unwrap()[key] = Value::Null;
+            }
+        }
+        let a = post_json(&app, "/modes", &body).await;
+        assert_eq!(a.status, 200, "{ptr}: {}", a.text());
+        assert!(a.body == want.body, "{ptr}: null is not the default");
+    }
+}
+
+/// `2.0` and `2e0` are integers (JSON Schema 2020-12); `2.5` and `1e300` are not taken for one.
+#[tokio::test]
+async fn integers_may_be_written_with_a_zero_fraction() {
+    let app = app();
+    let mut base = example("innoshima-hinged-roller");
+    base["max_modes"] = json!(6);
+    base["points_per_span"] = json!(5);
+    let want = post_json(&app, "/modes", &base).await;
+    assert_eq!(want.status, 200, "{}", want.text());
+    assert_eq!(want.json()["modes"].as_array().unwrap().len(), 6);
+    for (modes, per_span) in [(json!(6.0), json!(5.0)), (json!(6e0), json!(0.5e1))] {
+        let mut body = base.clone();
+        body["max_modes"] = modes;
+        body["points_per_span"] = per_span;
+        let a = post_json(&app, "/modes", &body).await;
+        assert_eq!(a.status, 200, "{}", a.text());
+        assert!(a.body == want.body, "6.0 modes differ from 6");
+    }
+    // Nested integers too: a point's span.
+    let mut r = example("innoshima-response");
+    let direct = post_json(&app, "/response", &r).await;
+    assert_eq!(direct.status, 200, "{}", direct.text());
+    let span = r["points"][0]["span"].as_u64().unwrap();
+    r["points"][0]["span"] = json!(span as f64);
+    let a = post_json(&app, "/response", &r).await;
+    assert_eq!(a.status, 200, "{}", a.text());
+    assert!(a.body == direct.body, "a span of 2.0 differs from 2");
+    for bad in [json!(2.5), json!(1e300), json!(-0.5)] {
+        let mut body = base.clone();
+        body["max_modes"] = bad.clone();
+        let a = post_json(&app, "/modes", &body).await;
+        a.problem(422);
+        assert_eq!(a.pointers(), vec!["/max_modes"], "{bad}: {}", a.text());
+    }
+}
+
+/// Error texts read as one sentence: the value is named once, a bound is written briefly.
+#[tokio::test]
+async fn error_texts_name_the_value_once() {
+    let app = app();
+    let mut body = example("innoshima-hinged-roller");
+    body["bridge"]["spans"][0]["length"] = Value::Null;
+    body["bridge"]["spans"][1]["area"] = json!([1, 2]);
+    body["bridge"]["spans"][2]["dead_load"] = json!(0.0);
+    let a = post_json(&app, "/modes", &body).await;
+    a.problem(422);
+    let detail = |ptr: &str| -> String {
+        a.json()["errors"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|e| e["pointer"] == ptr)
+            .unwrap_or_else(|| panic!("no error at {ptr}: {}", a.text()))["detail"]
+            .as_str()
+            .unwrap()
+            .to_string()
+    };
+    assert_eq!(
+        detail("/bridge/spans/0/length"),
+        "must be a number, not null"
+    );
+    assert_eq!(
+        detail("/bridge/spans/1/area"),
+        "must be a number, not an array of 2 items"
+    );
+    assert_eq!(
+        detail("/bridge/spans/2/dead_load"),
+        "must be >= 1e-30, not 0.0"
+    );
+    // Malformed JSON: serde_json's position, once.
+    let m = post_raw(
+        &app,
+        "/modes",
+        "application/json",
+        b"{\"bridge\": ".to_vec(),
+    )
+    .await;
+    let d = m.problem(400)["detail"].as_str().unwrap().to_string();
+    assert_eq!(d.matches("line").count(), 1, "{d}");
+}
+
+/// A `/response` body of the example with its load replaced.
+fn response_with_load(load: Value) -> Value {
+    let mut b = example("innoshima-response");
+    b["load"] = load;
+    b["histories"] = json!(false);
+    b
+}
+
+/// The load is a union told apart by the property each kind requires; a problem inside a load
+/// points at its field, a load of no kind or of two kinds is one problem at `/load`.
+#[tokio::test]
+async fn a_load_is_one_kind_and_its_problems_point_at_its_fields() {
+    let app = app();
+    for (load, want) in [
+        (json!({"force": "heavy", "speed": 20.0}), "/load/force"),
+        (json!({"force": 1.0}), "/load/speed"),
+        (json!({"force": 1.0, "speed": 0.0}), "/load/speed"),
+        (
+            json!({"axles": [{"offset": 0.0, "force": 1.0}, {"offset": "x", "force": 1.0}], "speed": 20.0}),
+            "/load/axles/1/offset",
+        ),
+        (json!({"axles": [], "speed": 20.0}), "/load/axles"),
+        (json!({"train": "HSLM-A11", "speed": 20.0}), "/load/train"),
+        (
+            json!({"force": 1.0, "axles": [{"offset": 0.0, "force": 1.0}], "speed": 20.0}),
+            "/load",
+        ),
+        (json!({"speed": 20.0}), "/load"),
+        (json!({"force": null, "speed": 20.0}), "/load"),
+    ] {
+        let a = post_json(&app, "/response", &response_with_load(load.clone())).await;
+        a.problem(422);
+        assert_eq!(a.pointers(), vec![want.to_string()], "{load}: {}", a.text());
+    }
+    // The other kinds' properties as null are absent.
+    let plain = post_json(
+        &app,
+        "/response",
+        &response_with_load(json!({"force": 1.0, "speed": 20.0})),
+    )
+    .await;
+    assert_eq!(plain.status, 200, "{}", plain.text());
+    let nulls = json!({"force": 1.0, "speed": 20.0, "axles": null, "train": null});
+    let a = post_json(&app, "/response", &response_with_load(nulls)).await;
+    assert_eq!(a.status, 200, "{}", a.text());
+    assert!(a.body == plain.body);
+    // A sweep's load has no speed.
+    let mut s = example("innoshima-sweep-alpha");
+    s["load"]["speed"] = json!(20.0);
+    let a = post_json(&app, "/sweep", &s).await;
+    a.problem(422);
+    assert_eq!(a.pointers(), vec!["/load/speed"], "{}", a.text());
+    s["load"]["speed"] = Value::Null;
+    assert_eq!(post_json(&app, "/sweep", &s).await.status, 200);
+}
+
+/// The spec states the load's kinds, the sweep's load without `speed`, and the enums.
+#[test]
+fn the_spec_states_the_unions_and_the_enums() {
+    let all = schemas();
+    for (union, kinds, speed) in [
+        (
+            "ResponseLoad",
+            ["ForceLoad", "AxlesLoad", "TrainLoad"],
+            true,
+        ),
+        (
+            "SweepLoad",
+            ["SweepForceLoad", "SweepAxlesLoad", "SweepTrainLoad"],
+            false,
+        ),
+    ] {
+        let alts: Vec<&str> = all[union]["oneOf"]
+            .as_array()
+            .unwrap_or_else(|| panic!("{union} is no oneOf: {}", all[union]))
+            .iter()
+            .map(|a| {
+                a["$ref"]
+                    .as_str()
+                    .unwrap()
+                    .trim_start_matches("#/components/schemas/")
+            })
+            .collect();
+        assert_eq!(alts, kinds);
+        for (k, own) in kinds.iter().zip(["force", "axles", "train"]) {
+            let s = &all[k];
+            assert_eq!(s["additionalProperties"], false, "{k}");
+            let required: Vec<&str> = s["required"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|r| r.as_str().unwrap())
+                .collect();
+            assert!(required.contains(&own), "{k} does not require {own}");
+            assert_eq!(required.contains(&"speed"), speed, "{k}: speed required?");
+            if !speed {
+                assert_eq!(s["properties"]["speed"]["type"], "null", "{k}: speed");
+            }
+        }
+    }
+    let trains: Vec<String> = (1..=10).map(|k| format!("HSLM-A{k}")).collect();
+    assert_eq!(all["TrainName"]["enum"], json!(trains));
+    assert_eq!(all["ForceUnit"]["enum"], json!(["N", "kN", "MN", "tf"]));
+}
+
+/// A force unit outside the list is refused on every route, `/modes` included, at its field.
+#[tokio::test]
+async fn an_unknown_force_unit_is_refused_everywhere() {
+    let app = app();
+    for (route, name) in [
+        ("/modes", "innoshima-hinged-roller"),
+        ("/response", "innoshima-response"),
+        ("/sweep", "innoshima-section-study"),
+    ] {
+        let mut b = example(name);
+        b["bridge"]["force_unit"] = json!("lbf");
+        let a = post_json(&app, route, &b).await;
+        a.problem(422);
+        assert_eq!(
+            a.pointers(),
+            vec!["/bridge/force_unit"],
+            "{route}: {}",
+            a.text()
+        );
+        b["bridge"]["force_unit"] = json!("kN");
+        assert_eq!(
+            post_json(&app, route, &b).await.status,
+            200,
+            "{route} with kN"
+        );
+    }
+}
+
+/// Problem types are a registry: URIs under `/problems/`, an `enum` in the spec, each
+/// described by `GET /problems/{type}`; a problem of the service carries one of them.
+#[tokio::test]
+async fn problem_types_are_a_documented_registry() {
+    let app = app();
+    let all = schemas();
+    let types: Vec<String> = all["Problem"]["properties"]["type"]["enum"]
+        .as_array()
+        .expect("an enum of problem types")
+        .iter()
+        .map(|t| t.as_str().unwrap().to_string())
+        .collect();
+    assert!(types.len() >= 8, "{types:?}");
+    for t in &types {
+        let slug = t.strip_prefix("/problems/").expect("under /problems/");
+        let a = get(&app, t).await;
+        assert_eq!(a.status, 200, "{t}: {}", a.text());
+        let doc = a.json();
+        assert_eq!(doc["type"], t.as_str());
+        assert!(!doc["description"].as_str().unwrap().is_empty(), "{slug}");
+    }
+    get(&app, "/problems/no-such-type").await.problem(404);
+    // Problems the service gives carry registered types.
+    let mut bad = example("innoshima-hinged-roller");
+    bad["max_modes"] = json!(0);
+    let v = post_json(&app, "/modes", &bad).await.problem(422);
+    assert!(
+        types.contains(&v["type"].as_str().unwrap().to_string()),
+        "{v}"
+    );
+    let nf = get(&app, "/nowhere").await.problem(404);
+    assert!(
+        types.contains(&nf["type"].as_str().unwrap().to_string()),
+        "{nf}"
+    );
+}
+
+/// The metadata integrators' linters ask for, and what every operation declares.
+#[test]
+fn every_operation_is_described_and_declares_its_errors() {
+    let spec = openapi::spec_value();
+    assert_eq!(
+        spec["servers"],
+        json!([{"url": "/", "description": "The service itself, wherever it is served from"}])
+    );
+    assert_eq!(spec["security"], json!([]));
+    assert_eq!(spec["info"]["license"]["identifier"], "MIT");
+    assert!(spec["info"]["contact"].is_object());
+    let mut ids = Vec::new();
+    for (path, item) in spec["paths"].as_object().unwrap() {
+        for (method, op) in item.as_object().unwrap() {
+            let at = format!("{method} {path}");
+            let id = op["operationId"]
+                .as_str()
+                .unwrap_or_else(|| panic!("{at}: no operationId"));
+            assert!(
+                ["compute", "get", "list"].iter().any(|v| id.starts_with(v)),
+                "{at}: operationId {id} is not a verb"
+            );
+            ids.push(id.to_string());
+            assert!(op["summary"].is_string(), "{at}: no summary");
+            assert!(op["description"].is_string(), "{at}: no description");
+            let r = &op["responses"];
+            assert!(r["default"].is_object(), "{at}: no default response");
+            assert!(
+                r["405"]["headers"]["Allow"].is_object(),
+                "{at}: 405 without Allow"
+            );
+            if let Some(busy) = r.get("503") {
+                assert!(
+                    busy["headers"]["Retry-After"].is_object(),
+                    "{at}: 503 without Retry-After"
+                );
+            }
+            let client_errors = r
+                .as_object()
+                .unwrap()
+                .keys()
+                .filter(|k| k.starts_with('4'))
+                .count();
+            assert!(client_errors > 0, "{at}: no 4xx");
+            if method == "post" {
+                let examples = op["requestBody"]["content"]["application/json"]["examples"]
+                    .as_object()
+                    .unwrap_or_else(|| panic!("{at}: no named examples"));
+                let served = bridge_dynamics::http::examples::all()
+                    .iter()
+                    .filter(|e| e.route == path)
+                    .count();
+                assert_eq!(examples.len(), served, "{at}");
+            }
+        }
+    }
+    for id in [
+        "computeModes",
+        "computeResponse",
+        "computeSweep",
+        "listExamples",
+        "getExample",
+    ] {
+        assert!(ids.iter().any(|i| i == id), "no {id} in {ids:?}");
+    }
+    // Schema names a generated client reads well: no `Dto`, no `ResponseResponse`.
+    let odd: Vec<&String> = spec["components"]["schemas"]
+        .as_object()
+        .unwrap()
+        .keys()
+        .filter(|k| k.ends_with("Dto") || k.as_str() == "ResponseResponse")
+        .collect();
+    assert!(odd.is_empty(), "schema names: {odd:?}");
+}
