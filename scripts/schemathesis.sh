@@ -37,7 +37,7 @@ command -v schemathesis >/dev/null || {
 }
 cargo build --release --quiet
 LOG="$WORK/server.log"
-./target/release/bridge-dynamics --addr "127.0.0.1:$PORT" >"$LOG" 2>&1 &
+"${CARGO_TARGET_DIR:-target}/release/bridge-dynamics" --addr "127.0.0.1:$PORT" >"$LOG" 2>&1 &
 SERVER=$!
 cleanup() {
   kill "$SERVER" 2>/dev/null || true

@@ -267,6 +267,128 @@ pub enum SweepLoad {
     Train(SweepTrainLoad),
 }
 
+// ---------------------------------------------------------------------------------------------
+// The sweep's result as the schema states it
+// ---------------------------------------------------------------------------------------------
+//
+// One schema per job, each with the fields that job always writes, required, told apart by
+// `kind` (a discriminator). The body is written from the flat `SweepResponse`; a test checks
+// that every served result fits its kind's schema.
+
+/// The schema of a `kind` tag that has the one value `value`.
+fn kind_tag(value: &'static str) -> ObjectBuilder {
+    ObjectBuilder::new()
+        .schema_type(SchemaType::Type(Type::String))
+        .enum_values(Some([value]))
+        .description(Some("Which job this is the result of."))
+}
+
+fn speed_sweep_tag() -> ObjectBuilder {
+    kind_tag("speed_sweep")
+}
+fn envelope_tag() -> ObjectBuilder {
+    kind_tag("envelope")
+}
+fn study_tag() -> ObjectBuilder {
+    kind_tag("study")
+}
+
+/// The result of a speed sweep: Eq. (33) against speed or alpha, per point.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct SpeedSweepResult {
+    /// `speed_sweep`.
+    #[schema(schema_with = speed_sweep_tag)]
+    pub kind: String,
+    /// Modes used in the superposition.
+    pub modes_used: usize,
+    /// The mode cut-off used: its rule, frequency [Hz] and mode count.
+    pub mode_cutoff: super::cutoff::ModeCutoffDto,
+    /// Lowest circular frequency of the modes used [rad/s].
+    pub omega_1: f64,
+    /// Span in which alpha is defined, 1-based.
+    #[schema(minimum = 1)]
+    pub alpha_span: usize,
+    /// alpha per unit speed, `mu_r(omega_1) / (L_r omega_1)` [s/length].
+    pub alpha_per_speed: f64,
+    /// The definition of alpha, stated.
+    pub alpha_definition: String,
+    /// Per point.
+    pub points: Vec<SweepPointDto>,
+    /// Things accepted but ignored.
+    pub warnings: Vec<String>,
+}
+
+/// The result of an envelope over trains and speeds.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct EnvelopeSweepResult {
+    /// `envelope`.
+    #[schema(schema_with = envelope_tag)]
+    pub kind: String,
+    /// Modes used in the superposition.
+    pub modes_used: usize,
+    /// The mode cut-off used: its rule, frequency [Hz] and mode count.
+    pub mode_cutoff: super::cutoff::ModeCutoffDto,
+    /// Lowest circular frequency of the modes used [rad/s].
+    pub omega_1: f64,
+    /// Always empty: the envelope's points are in `envelope.points`.
+    #[schema(max_items = 0)]
+    pub points: Vec<SweepPointDto>,
+    /// The envelope.
+    pub envelope: EnvelopeResultDto,
+    /// Things accepted but ignored.
+    pub warnings: Vec<String>,
+}
+
+/// The result of the section study of Figs. 5-7.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct StudySweepResult {
+    /// `study`.
+    #[schema(schema_with = study_tag)]
+    pub kind: String,
+    /// Always empty: the study's curves are in `study.curves`.
+    #[schema(max_items = 0)]
+    pub points: Vec<SweepPointDto>,
+    /// The section study.
+    pub study: StudyResultDto,
+    /// Things accepted but ignored.
+    pub warnings: Vec<String>,
+}
+
+/// `/sweep`'s result: one of the three kinds, told apart by `kind` (`speed_sweep`, `envelope`,
+/// `study`).
+#[derive(Debug, Clone, Copy)]
+pub struct SweepResultUnion;
+
+impl utoipa::PartialSchema for SweepResultUnion {
+    fn schema() -> RefOr<Schema> {
+        use utoipa::openapi::Ref;
+        use utoipa::openapi::schema::{Discriminator, OneOfBuilder};
+        let kinds = [
+            ("speed_sweep", "SpeedSweepResult"),
+            ("envelope", "EnvelopeSweepResult"),
+            ("study", "StudySweepResult"),
+        ];
+        let mut one = OneOfBuilder::new().description(Some(
+            "A sweep's result: a speed sweep, an envelope or the section study, told apart by \
+             `kind`.",
+        ));
+        for (_, name) in kinds {
+            one = one.item(Ref::from_schema_name(name));
+        }
+        one.discriminator(Some(Discriminator::with_mapping(
+            "kind",
+            kinds.map(|(k, name)| (k, format!("#/components/schemas/{name}"))),
+        )))
+        .into()
+    }
+}
+
+impl ToSchema for SweepResultUnion {
+    fn name() -> Cow<'static, str> {
+        Cow::Borrowed("SweepResult")
+    }
+}
+
 /// EN 1991-2 Table 6.6 bridge types.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
 #[serde(rename_all = "snake_case")]
@@ -795,10 +917,25 @@ pub struct StudyResultDto {
     pub curves: Vec<StudyCurveDto>,
 }
 
-/// A sweep's result: `points` for a speed sweep, `study` for the section study.
+/// Which of the three jobs of `/sweep` a result is (its `kind` tag).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum SweepKind {
+    /// Eq. (33) against speed or alpha.
+    SpeedSweep,
+    /// The envelope over trains and speeds.
+    Envelope,
+    /// The section study of Figs. 5-7.
+    Study,
+}
+
+/// A sweep's result as a body is written: `points` for a speed sweep, `envelope` or `study`
+/// for the other two jobs, `kind` saying which. The spec shows it as [`SweepResultUnion`], one
+/// schema per kind with the fields that kind always has.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
-#[schema(as = SweepResult)]
 pub struct SweepResponse {
+    /// Which job this is the result of.
+    pub kind: SweepKind,
     /// Modes used (speed sweeps).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub modes_used: Option<usize>,

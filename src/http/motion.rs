@@ -565,7 +565,7 @@ newline-delimited JSON, one `SweepStreamLine` per line: `progress` lines (the fi
 0.25 s; crossings of every speed and train, refinements included; the section study counts none), then one \
 `result` line (exactly the application/json body) or one `error` line (a problem after the stream started, the \
 deadline included). Problems found before the stream starts are ordinary problem responses.", content(
-            (SweepResponse = "application/json"),
+            (SweepResultUnion = "application/json"),
             (String = "text/csv"),
             (String = "image/svg+xml"),
             (super::stream::SweepStreamLine = "application/x-ndjson"))),
@@ -862,6 +862,7 @@ fn sweep_job(
         .map_err(response_error)?;
     let omega_1 = modes.iter().map(|m| m.omega).fold(f64::INFINITY, f64::min);
     let dto = SweepResponse {
+        kind: SweepKind::SpeedSweep,
         modes_used: Some(modes.len()),
         mode_cutoff: Some(mode_cutoff),
         omega_1: Some(omega_1),
@@ -996,6 +997,7 @@ fn envelope_job(
     };
     let omega_1 = modes.iter().map(|m| m.omega).fold(f64::INFINITY, f64::min);
     let dto = SweepResponse {
+        kind: SweepKind::Envelope,
         modes_used: Some(modes.len()),
         mode_cutoff: Some(mode_cutoff),
         omega_1: Some(omega_1),
@@ -1055,6 +1057,7 @@ fn study_job(
         )]),
     })?;
     let dto = SweepResponse {
+        kind: SweepKind::Study,
         modes_used: None,
         mode_cutoff: None,
         omega_1: None,

@@ -38,7 +38,8 @@ Deflections and loads are positive downward. Every error is application/problem+
         handlers::metrics,
     ),
     components(schemas(
-        ModesRequest, ModesResponse, ResponseRequest, ResponseResponse, SweepRequest, SweepResponse,
+        ModesRequest, ModesResponse, ResponseRequest, ResponseResponse, SweepRequest,
+        SweepResultUnion, SpeedSweepResult, EnvelopeSweepResult, StudySweepResult,
         ProblemDto, FieldProblem, FormatParam
     )),
     tags(

@@ -91,6 +91,7 @@ pub struct ResponseResultLine {
 #[derive(Debug, Clone, Serialize, ToSchema)]
 pub struct SweepResultLine {
     /// Exactly the body of the `application/json` response.
+    #[schema(value_type = super::api_motion::SweepResultUnion)]
     pub result: SweepResponse,
 }
 

@@ -575,3 +575,40 @@ fn every_operation_is_described_and_declares_its_errors() {
         .collect();
     assert!(odd.is_empty(), "schema names: {odd:?}");
 }
+
+/// `/sweep`'s result is a discriminated union: every result carries `kind`, has every field its
+/// kind's schema requires and none that the schema does not list.
+#[tokio::test]
+async fn a_sweep_result_is_its_kind() {
+    let app = app();
+    let all = schemas();
+    let union = &all["SweepResult"];
+    assert_eq!(union["discriminator"]["propertyName"], "kind");
+    for (name, kind, schema) in [
+        ("innoshima-sweep-alpha", "speed_sweep", "SpeedSweepResult"),
+        (
+            "railway-span-hslm-envelope",
+            "envelope",
+            "EnvelopeSweepResult",
+        ),
+        ("innoshima-section-study", "study", "StudySweepResult"),
+    ] {
+        assert_eq!(
+            union["discriminator"]["mapping"][kind],
+            format!("#/components/schemas/{schema}")
+        );
+        let a = post_json(&app, "/sweep", &example(name)).await;
+        assert_eq!(a.status, 200, "{name}: {}", a.text());
+        let r = a.json();
+        assert_eq!(r["kind"], kind, "{name}");
+        let s = &all[schema];
+        for req in s["required"].as_array().unwrap() {
+            let k = req.as_str().unwrap();
+            assert!(r.get(k).is_some(), "{name}: no {k}");
+        }
+        let props = s["properties"].as_object().unwrap();
+        for k in r.as_object().unwrap().keys() {
+            assert!(props.contains_key(k), "{name}: {k} is not in {schema}");
+        }
+    }
+}
