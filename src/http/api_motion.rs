@@ -523,7 +523,8 @@ impl From<resp::Extremum> for AtDto {
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
 #[schema(as = Extremum)]
 pub struct ExtremumDto {
-    /// The value.
+    /// The value, in the unit of its quantity: [force length] for a moment, [length/s^2] for an
+    /// acceleration.
     pub value: f64,
     /// Time [s].
     pub time: f64,
@@ -589,6 +590,7 @@ pub struct HistoryDto {
 #[schema(as = PointResponse)]
 pub struct PointResponseDto {
     /// Span number, 1-based.
+    #[schema(minimum = 1)]
     pub span: usize,
     /// Distance from the span's left end [length].
     pub x: f64,
@@ -659,13 +661,13 @@ pub struct ResponseResponse {
 #[serde(deny_unknown_fields)]
 #[schema(as = Range)]
 pub struct RangeDto {
-    /// First value, >= 0 (speeds: > 0).
+    /// First value, >= 0 (speeds: > 0) [length/s for `speeds`, - for `alpha`].
     #[schema(minimum = 0.0, example = 0.0)]
     pub from: f64,
-    /// Last value, >= from.
+    /// Last value, >= from [length/s for `speeds`, - for `alpha`].
     #[schema(minimum = 0.0, example = 0.4)]
     pub to: f64,
-    /// Step, > 0.
+    /// Step, > 0 [length/s for `speeds`, - for `alpha`].
     #[schema(exclusive_minimum = 0.0, example = 0.0025)]
     pub step: f64,
 }
@@ -741,17 +743,18 @@ pub struct EnvelopeDto {
 pub struct CriticalDto {
     /// The critical train.
     pub train: String,
-    /// The refined value (never below `grid_value`).
+    /// The refined value (never below `grid_value`), in the unit of its criterion: [length]
+    /// for a deflection, [percent] for an amplification, [length/s^2] for an acceleration.
     pub value: f64,
     /// The refined critical speed [length/s].
     pub speed: f64,
-    /// The largest value on the grid.
+    /// The largest value on the grid, in the unit of `value`.
     pub grid_value: f64,
     /// The grid speed where it occurs [length/s].
     pub grid_speed: f64,
-    /// The speeds searched by the refinement: the grid neighbours of `grid_speed`.
+    /// The speeds searched by the refinement: the grid neighbours of `grid_speed` [length/s].
     pub bracket: [f64; 2],
-    /// Single-speed evaluations spent refining.
+    /// Single-speed evaluations spent refining [-].
     pub evaluations: usize,
 }
 
@@ -760,6 +763,7 @@ pub struct CriticalDto {
 #[schema(as = EnvelopePoint)]
 pub struct EnvelopePointDto {
     /// Span number, 1-based.
+    #[schema(minimum = 1)]
     pub span: usize,
     /// Distance from the span's left end [length].
     pub x: f64,
@@ -868,6 +872,7 @@ pub struct SweepRequest {
 #[schema(as = SweepPoint)]
 pub struct SweepPointDto {
     /// Span number, 1-based.
+    #[schema(minimum = 1)]
     pub span: usize,
     /// Distance from the span's left end [length].
     pub x: f64,
@@ -912,6 +917,7 @@ pub struct StudyResultDto {
     /// pi [-].
     pub pi: f64,
     /// Reference span, 1-based.
+    #[schema(minimum = 1)]
     pub reference_span: usize,
     /// One curve per mode and family.
     pub curves: Vec<StudyCurveDto>,

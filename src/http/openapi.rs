@@ -64,10 +64,12 @@ pub fn spec_value() -> serde_json::Value {
 /// - a `405` with its `Allow` header (every route answers a wrong method so);
 /// - a `default` problem response (any other status is a problem too);
 /// - `Retry-After` on every `503` and `504` that an operation declares;
+/// - every property's description where generators read it (see [`hoist_descriptions`]);
 /// - in each POST's `requestBody`, the served examples of its route as named `examples` (the
 ///   bodies of `GET /examples/{name}`, so a client can try each as is).
 fn complete(doc: &mut Value) {
     doc["security"] = json!([]);
+    hoist_descriptions(doc);
     let problem = json!({
         "application/problem+json": {"schema": {"$ref": "#/components/schemas/Problem"}}
     });
@@ -129,4 +131,35 @@ pub fn spec_pretty() -> String {
     let mut s = serde_json::to_string_pretty(&spec_value()).unwrap_or_default();
     s.push('\n');
     s
+}
+
+/// utoipa writes a nullable object property as `oneOf: [{type: null}, {$ref, description}]`:
+/// its description sits inside an alternative, where generated docstrings never look. This moves
+/// it up to the property itself.
+fn hoist_descriptions(doc: &mut Value) {
+    let Some(schemas) = doc
+        .pointer_mut("/components/schemas")
+        .and_then(Value::as_object_mut)
+    else {
+        return;
+    };
+    for schema in schemas.values_mut() {
+        let Some(props) = schema.get_mut("properties").and_then(Value::as_object_mut) else {
+            continue;
+        };
+        for p in props.values_mut() {
+            if p.get("description").is_some() {
+                continue;
+            }
+            let Some(alts) = p.get_mut("oneOf").and_then(Value::as_array_mut) else {
+                continue;
+            };
+            let found = alts
+                .iter_mut()
+                .find_map(|a| a.as_object_mut().and_then(|a| a.remove("description")));
+            if let Some(d) = found {
+                p["description"] = d;
+            }
+        }
+    }
 }
