@@ -1193,9 +1193,12 @@ async fn ndjson_errors_before_the_stream_keep_their_status() {
     let a = send_answer(post_stream(&app, "/sweep", &bad).await).await;
     a.problem(422);
     assert_eq!(a.pointers(), vec!["/max_frequency".to_string()]);
-    // A limit found by the job (the sweep's work): still an ordinary 422.
+    // A limit found by the job (the sweep's work): still an ordinary 422. 150 modes, found in
+    // milliseconds: the job must find the limit within the stream's first 0.25 s, and in the one
+    // test binary this runs beside the CPU-heavy property and FE tests (500 modes took longer
+    // than that there); the estimate is still about 170 core-seconds, over the limit of 60.
     let mut heavy = body.clone();
-    heavy["max_modes"] = json!(500);
+    heavy["max_modes"] = json!(150);
     heavy["alpha"] = json!({"from": 0.0, "to": 0.4, "step": 0.0002});
     let p = send_answer(post_stream(&app, "/sweep", &heavy).await)
         .await
