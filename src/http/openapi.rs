@@ -58,6 +58,11 @@ pub fn spec_value() -> serde_json::Value {
     doc
 }
 
+/// Served examples left out of the spec's named `examples`: `innoshima-hslm-envelope` takes
+/// about 23 s on 2 cores (the service's heaviest documented request), and a spec example is
+/// what every schema-driven tester posts first. It stays at `GET /examples/{name}`.
+pub const NOT_IN_SPEC: &[&str] = &["innoshima-hslm-envelope"];
+
 /// What every operation shares, stated once here rather than in each handler's attribute:
 /// - `security: []`: the service authenticates nobody itself (it sits behind a gateway that
 ///   does), stated so that a linter or a client generator need not guess;
@@ -66,7 +71,7 @@ pub fn spec_value() -> serde_json::Value {
 /// - `Retry-After` on every `503` and `504` that an operation declares;
 /// - every property's description where generators read it (see [`hoist_descriptions`]);
 /// - in each POST's `requestBody`, the served examples of its route as named `examples` (the
-///   bodies of `GET /examples/{name}`, so a client can try each as is).
+///   bodies of `GET /examples/{name}`, so a client can try each as is), but [`NOT_IN_SPEC`].
 fn complete(doc: &mut Value) {
     doc["security"] = json!([]);
     hoist_descriptions(doc);
@@ -84,7 +89,7 @@ fn complete(doc: &mut Value) {
         if let Some(body) = item.pointer_mut("/post/requestBody/content/application~1json") {
             let named: serde_json::Map<String, Value> = super::examples::all()
                 .iter()
-                .filter(|e| e.route == path)
+                .filter(|e| e.route == path && !NOT_IN_SPEC.contains(&e.name))
                 .map(|e| {
                     let example = json!({"summary": e.description, "value": e.body});
                     (e.name.to_string(), example)

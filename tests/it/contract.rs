@@ -551,7 +551,7 @@ fn every_operation_is_described_and_declares_its_errors() {
                     .unwrap_or_else(|| panic!("{at}: no named examples"));
                 let served = bridge_dynamics::http::examples::all()
                     .iter()
-                    .filter(|e| e.route == path)
+                    .filter(|e| e.route == path && !openapi::NOT_IN_SPEC.contains(&e.name))
                     .count();
                 assert_eq!(examples.len(), served, "{at}");
             }
@@ -611,4 +611,20 @@ async fn a_sweep_result_is_its_kind() {
             assert!(props.contains_key(k), "{name}: {k} is not in {schema}");
         }
     }
+}
+
+/// Found by schemathesis once the load became a union: a speed so small that the crossing's
+/// duration is not finite overflowed the sample count of the work estimate (a 500). Now the
+/// estimate is over the limit: a 422, never a 5xx; the same for a sweep's alphas.
+#[tokio::test]
+async fn a_vanishing_speed_is_over_the_work_limit_not_a_server_error() {
+    let app = app();
+    let load = json!({"axles": [{"force": 0.0, "offset": 0.0}], "force": null, "speed": 5e-324, "train": null});
+    let a = post_json(&app, "/response", &response_with_load(load)).await;
+    assert!(a.status.is_client_error(), "{} {}", a.status, a.text());
+    a.problem(a.status.as_u16());
+    let mut s = example("innoshima-sweep-alpha");
+    s["alpha"] = json!({"from": 5e-324, "to": 5e-324, "step": 1.0});
+    let a = post_json(&app, "/sweep", &s).await;
+    assert!(a.status.is_client_error(), "{} {}", a.status, a.text());
 }

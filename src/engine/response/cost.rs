@@ -51,7 +51,10 @@ pub(super) fn phase_samples(
     let kf = intervals_for(tf, omega, out_f.max(crossing)).div_ceil(out_f);
     let kw = intervals_for(window, omega, out_w).div_ceil(out_w);
     let nw = if window > 0.0 { out_w * kw } else { 0 };
-    (out_f * kf, kf, nw, kw)
+    // Saturating: a speed so small that the crossing's duration is not finite (5e-324 m/s)
+    // asks for more samples than a usize holds; the estimate must then be huge (a 422), not
+    // an overflow (a panic with overflow checks, a wrapped and wrong estimate without).
+    (out_f.saturating_mul(kf), kf, nw, kw)
 }
 
 /// Sample intervals over `duration` for the fastest mode `omega`: [`SAMPLES_PER_PERIOD`] per
@@ -135,7 +138,7 @@ impl CrossingWork {
             self.points as f64,
             self.quantities as f64,
         );
-        let samples = (self.forced_samples + self.free_samples) as f64;
+        let samples = self.forced_samples as f64 + self.free_samples as f64;
         FIXED
             + self.forced_samples as f64 * m * self.occupied_spans * SPAN_PASS
             + samples
