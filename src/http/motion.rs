@@ -270,9 +270,13 @@ fn non_finite() -> Problem {
 // POST /response
 // ---------------------------------------------------------------------------------------------
 
-/// The response to one moving load (Eqs. 29-33): maxima, amplification, free vibration,
-/// histories; trains, damping, moments and accelerations optional.
-#[utoipa::path(post, path = "/response", tag = "analysis",
+/// The response to one moving load.
+///
+/// Eqs. 29-33: maxima, amplification, free vibration, histories; trains, damping, moments and
+/// accelerations optional. What the schema cannot state (a point beyond its span's end, a
+/// buckling tower, a built-in train on a bridge without a `force_unit`, work over the server's
+/// limit) is a 422 naming the field.
+#[utoipa::path(post, path = "/response", tag = "analysis", operation_id = "computeResponse",
     params(("format" = Option<FormatParam>, Query,
         description = "`json` (default), `csv` (histories) or `svg` (history curves with the static line, as Fig. 8); overrides Accept")),
     request_body(content = ResponseRequest, content_type = "application/json",
@@ -561,8 +565,13 @@ fn response_svg(bridge: &Bridge, r: &ResponseResponse) -> String {
 // POST /sweep
 // ---------------------------------------------------------------------------------------------
 
-/// Eq. (33) against speed or alpha (Figs. 9-12), or the section study of Figs. 5-7.
-#[utoipa::path(post, path = "/sweep", tag = "analysis",
+/// A speed sweep, a train envelope or the section study.
+///
+/// Eq. (33) against speed or alpha (Figs. 9-12), the envelope over trains and speeds (EN 1991-2
+/// 6.4.6), or the section study of Figs. 5-7. What the schema cannot state (a point beyond its
+/// span's end, `from <= to`, a buckling tower, work over the server's limit) is a 422 naming
+/// the field.
+#[utoipa::path(post, path = "/sweep", tag = "analysis", operation_id = "computeSweep",
     params(("format" = Option<FormatParam>, Query,
         description = "`json` (default), `csv` (the delta-alpha table) or `svg` (the delta-alpha diagram); overrides Accept")),
     request_body(content = SweepRequest, content_type = "application/json",
@@ -573,7 +582,7 @@ newline-delimited JSON, one `SweepStreamLine` per line: `progress` lines (the fi
 0.25 s; crossings of every speed and train, refinements included; the section study counts none), then one \
 `result` line (exactly the application/json body) or one `error` line (a problem after the stream started, the \
 deadline included). Problems found before the stream starts are ordinary problem responses.", content(
-            (SweepResponse = "application/json"),
+            (SweepResultUnion = "application/json"),
             (String = "text/csv"),
             (String = "image/svg+xml"),
             (super::stream::SweepStreamLine = "application/x-ndjson"))),
@@ -871,6 +880,7 @@ fn sweep_job(
         .map_err(response_error)?;
     let omega_1 = modes.iter().map(|m| m.omega).fold(f64::INFINITY, f64::min);
     let dto = SweepResponse {
+        kind: SweepKind::SpeedSweep,
         modes_used: Some(modes.len()),
         mode_cutoff: Some(mode_cutoff),
         omega_1: Some(omega_1),
@@ -1005,6 +1015,7 @@ fn envelope_job(
     };
     let omega_1 = modes.iter().map(|m| m.omega).fold(f64::INFINITY, f64::min);
     let dto = SweepResponse {
+        kind: SweepKind::Envelope,
         modes_used: Some(modes.len()),
         mode_cutoff: Some(mode_cutoff),
         omega_1: Some(omega_1),
@@ -1064,6 +1075,7 @@ fn study_job(
         )]),
     })?;
     let dto = SweepResponse {
+        kind: SweepKind::Study,
         modes_used: None,
         mode_cutoff: None,
         omega_1: None,

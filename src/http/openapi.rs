@@ -1,11 +1,12 @@
 //! The OpenAPI 3.1 document, generated from the types and handlers the service uses, and the
 //! committed copy (`openapi/openapi.json`) that `GET /openapi.json` serves byte for byte.
-//! `tests/spec_drift.rs` fails when they differ (regenerate with
-//! `UPDATE_OPENAPI=1 cargo test --test spec_drift`).
+//! `tests/it/spec_drift.rs` fails when they differ (regenerate with
+//! `UPDATE_OPENAPI=1 cargo test --test it spec_drift`).
 
 use super::api::*;
 use super::api_motion::*;
 use super::{handlers, motion};
+use serde_json::{Value, json};
 use utoipa::OpenApi;
 
 /// The committed document, served as is.
@@ -20,21 +21,25 @@ pub const COMMITTED: &str = include_str!("../../openapi/openapi.json");
 Timoshenko stiffening girder, after Hayashikawa (1983). Units: any consistent system; loads are weights \
 (force per length), mass per length is dead_load / gravity; time in s, omega in rad/s, frequency in Hz. \
 Deflections and loads are positive downward. Every error is application/problem+json (RFC 9457).",
-        license(name = "MIT")
+        license(name = "MIT", identifier = "MIT"),
+        contact(name = "bridge-dynamics maintainers", url = "https://bridge-dynamics.example")
     ),
+    servers((url = "/", description = "The service itself, wherever it is served from")),
     paths(
         handlers::modes,
         motion::response,
         motion::sweep,
         handlers::examples_list,
         handlers::example_get,
+        handlers::problem_type_get,
         handlers::openapi_json,
         handlers::healthz,
         handlers::readyz,
         handlers::metrics,
     ),
     components(schemas(
-        ModesRequest, ModesResponse, ResponseRequest, ResponseResponse, SweepRequest, SweepResponse,
+        ModesRequest, ModesResponse, ResponseRequest, ResponseResponse, SweepRequest,
+        SweepResultUnion, SpeedSweepResult, EnvelopeSweepResult, StudySweepResult,
         ProblemDto, FieldProblem, FormatParam
     )),
     tags(
@@ -46,9 +51,84 @@ Deflections and loads are positive downward. Every error is application/problem+
 )]
 pub struct ApiDoc;
 
-/// The generated document as JSON.
+/// The generated document as JSON, with what every operation shares (see [`complete`]).
 pub fn spec_value() -> serde_json::Value {
-    serde_json::to_value(ApiDoc::openapi()).unwrap_or_default()
+    let mut doc = serde_json::to_value(ApiDoc::openapi()).unwrap_or_default();
+    complete(&mut doc);
+    doc
+}
+
+/// Served examples left out of the spec's named `examples`: `innoshima-hslm-envelope` takes
+/// about 23 s on 2 cores (the service's heaviest documented request), and a spec example is
+/// what every schema-driven tester posts first. It stays at `GET /examples/{name}`.
+pub const NOT_IN_SPEC: &[&str] = &["innoshima-hslm-envelope"];
+
+/// What every operation shares, stated once here rather than in each handler's attribute:
+/// - `security: []`: the service authenticates nobody itself (it sits behind a gateway that
+///   does), stated so that a linter or a client generator need not guess;
+/// - a `405` with its `Allow` header (every route answers a wrong method so);
+/// - a `default` problem response (any other status is a problem too);
+/// - `Retry-After` on every `503` and `504` that an operation declares;
+/// - every property's description where generators read it (see [`hoist_descriptions`]);
+/// - in each POST's `requestBody`, the served examples of its route as named `examples` (the
+///   bodies of `GET /examples/{name}`, so a client can try each as is), but [`NOT_IN_SPEC`].
+fn complete(doc: &mut Value) {
+    doc["security"] = json!([]);
+    hoist_descriptions(doc);
+    let problem = json!({
+        "application/problem+json": {"schema": {"$ref": "#/components/schemas/Problem"}}
+    });
+    let retry_after = json!({
+        "description": "Seconds to wait before retrying.",
+        "schema": {"type": "integer", "minimum": 0}
+    });
+    let Some(paths) = doc.get_mut("paths").and_then(Value::as_object_mut) else {
+        return;
+    };
+    for (path, item) in paths.iter_mut() {
+        if let Some(body) = item.pointer_mut("/post/requestBody/content/application~1json") {
+            let named: serde_json::Map<String, Value> = super::examples::all()
+                .iter()
+                .filter(|e| e.route == path && !NOT_IN_SPEC.contains(&e.name))
+                .map(|e| {
+                    let example = json!({"summary": e.description, "value": e.body});
+                    (e.name.to_string(), example)
+                })
+                .collect();
+            if !named.is_empty() {
+                body["examples"] = Value::Object(named);
+            }
+        }
+        let Some(item) = item.as_object_mut() else {
+            continue;
+        };
+        for op in item.values_mut() {
+            let Some(responses) = op.get_mut("responses").and_then(Value::as_object_mut) else {
+                continue;
+            };
+            for (code, r) in responses.iter_mut() {
+                if code == "503" || code == "504" {
+                    r["headers"]["Retry-After"] = retry_after.clone();
+                }
+            }
+            responses.entry("405").or_insert_with(|| {
+                json!({
+                    "description": "Method not allowed: `Allow` lists the route's methods",
+                    "headers": {"Allow": {
+                        "description": "The methods the route allows, e.g. `POST`.",
+                        "schema": {"type": "string"}
+                    }},
+                    "content": problem.clone()
+                })
+            });
+            responses.entry("default").or_insert_with(|| {
+                json!({
+                    "description": "Any other error, as a problem (RFC 9457)",
+                    "content": problem.clone()
+                })
+            });
+        }
+    }
 }
 
 /// The generated document as the committed file should hold it (pretty, trailing newline).
@@ -56,4 +136,35 @@ pub fn spec_pretty() -> String {
     let mut s = serde_json::to_string_pretty(&spec_value()).unwrap_or_default();
     s.push('\n');
     s
+}
+
+/// utoipa writes a nullable object property as `oneOf: [{type: null}, {$ref, description}]`:
+/// its description sits inside an alternative, where generated docstrings never look. This moves
+/// it up to the property itself.
+fn hoist_descriptions(doc: &mut Value) {
+    let Some(schemas) = doc
+        .pointer_mut("/components/schemas")
+        .and_then(Value::as_object_mut)
+    else {
+        return;
+    };
+    for schema in schemas.values_mut() {
+        let Some(props) = schema.get_mut("properties").and_then(Value::as_object_mut) else {
+            continue;
+        };
+        for p in props.values_mut() {
+            if p.get("description").is_some() {
+                continue;
+            }
+            let Some(alts) = p.get_mut("oneOf").and_then(Value::as_array_mut) else {
+                continue;
+            };
+            let found = alts
+                .iter_mut()
+                .find_map(|a| a.as_object_mut().and_then(|a| a.remove("description")));
+            if let Some(d) = found {
+                p["description"] = d;
+            }
+        }
+    }
 }

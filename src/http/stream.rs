@@ -48,6 +48,7 @@ pub enum ProgressUnit {
 
 /// A job's progress.
 #[derive(Debug, Clone, Serialize, ToSchema)]
+#[schema(as = Progress)]
 pub struct ProgressDto {
     /// Crossings done [-].
     pub done: u64,
@@ -90,6 +91,7 @@ pub struct ResponseResultLine {
 #[derive(Debug, Clone, Serialize, ToSchema)]
 pub struct SweepResultLine {
     /// Exactly the body of the `application/json` response.
+    #[schema(value_type = super::api_motion::SweepResultUnion)]
     pub result: SweepResponse,
 }
 
