@@ -13,6 +13,7 @@ mod contract;
 mod cross_check_fe;
 mod fuzz_regressions;
 mod hardening;
+mod modes_cost;
 mod modes_engine;
 mod moving_load;
 mod properties;

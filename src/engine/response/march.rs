@@ -728,10 +728,7 @@ impl<'a> Course<'a> {
         if cache.kernels != k.id {
             let base = m * sys.poly_len;
             let r = self.v / sys.span_length[s];
-            let (pq, pv) = (
-                &k.poly_q[base..base + len],
-                &k.poly_v[base..base + len],
-            );
+            let (pq, pv) = (&k.poly_q[base..base + len], &k.poly_v[base..base + len]);
             step_polynomials(&occ.poly[gi][..len], r, pq, pv, cache);
             cache.kernels = k.id;
         }

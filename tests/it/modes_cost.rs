@@ -3,8 +3,7 @@
 //! routes' 422; a cancelled solve returns at the check that finds it cancelled, wherever that
 //! is; and a /modes job abandoned at its deadline gives its worker back.
 
-mod http_support;
-
+use crate::support::http::*;
 use bridge_dynamics::engine::ModeLimit;
 use bridge_dynamics::engine::modes::cost::{SolveWork, modes_seconds};
 use bridge_dynamics::engine::modes::{ModesError, Solver};
@@ -12,7 +11,6 @@ use bridge_dynamics::engine::progress::{Progress, ProgressHandle};
 use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, chain, innoshima};
 use bridge_dynamics::http::{self, Config};
 use bridge_dynamics::model::{Bridge, Connection, Girder, Theory};
-use http_support::*;
 use serde_json::{Value, json};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
