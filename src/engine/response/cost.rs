@@ -16,9 +16,9 @@ use crate::engine::modes::Mode;
 use crate::model::Bridge;
 
 /// Seconds per marched mode, occupied span and forced step (the aggregates' pass).
-const SPAN_PASS: f64 = 5.0e-9;
+const SPAN_PASS: f64 = 3.5e-9;
 /// Seconds per marched mode and sample (free transition, step overhead).
-const MODE_SAMPLE: f64 = 4.0e-9;
+const MODE_SAMPLE: f64 = 3.0e-9;
 /// Seconds per marched mode, quantity and sample (the output columns).
 const MODE_QUANTITY: f64 = 0.8e-9;
 /// Seconds per marched mode, point and quantity and sample (the dense products).
@@ -26,11 +26,11 @@ const PRODUCT: f64 = 0.15e-9;
 /// Seconds per point, quantity and sample (the trackers).
 const TRACKER: f64 = 6.0e-9;
 /// Seconds per marched mode and axle event (an axle's piece over part of a step).
-const EVENT: f64 = 0.15e-6;
+const EVENT: f64 = 0.3e-6;
 /// Seconds per point and quantity of refinement (Newton on the closed form from a checkpoint).
-const REFINE: f64 = 0.4e-6;
+const REFINE: f64 = 0.6e-6;
 /// Seconds per crossing, whatever its size (kernels, set-up).
-const FIXED: f64 = 150e-6;
+const FIXED: f64 = 300e-6;
 
 /// The sample counts of one crossing: `(forced intervals, history stride, free intervals,
 /// history stride)`, exactly as the engine samples it. An axle meets at most one support per
