@@ -17,6 +17,12 @@
 //! refinement of maxima evaluates inside a step with kernels made for that length); the march
 //! keeps every step no longer than half the time an axle takes to cross the shortest span, so an
 //! axle meets at most one support per step.
+//!
+//! Layout for speed: a span's terms are stored slot by slot across the modes (slot `k` holds
+//! every mode's `k`-th term, real and imaginary parts apart), so a step is a few contiguous,
+//! vectorised passes; the steps between two events are marched a chunk of modes at a time
+//! through all of them, writing the output columns in the same pass. The single-step path
+//! (events, and the per-axle reference of the tests) gives the same states.
 
 // The term loops index several parallel lists (amplitudes, kernels, rates, gaps) at once.
 #![allow(clippy::needless_range_loop)]
