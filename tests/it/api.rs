@@ -1197,11 +1197,17 @@ async fn ndjson_errors_before_the_stream_keep_their_status() {
     // A limit found by the job (the sweep's work): still an ordinary 422. 150 modes, found in
     // milliseconds: the job must find the limit within the stream's first 0.25 s, and in the one
     // test binary this runs beside the CPU-heavy property and FE tests (500 modes took longer
-    // than that there); the estimate is still about 170 core-seconds, over the limit of 60.
+    // than that there). The work limit is set to 2 core-seconds, far below the sweep's estimate
+    // (2001 crossings of 150 modes, tens of core-seconds) and far above its mode solve's
+    // (hundredths), so the refusal does not hang on the calibration of the estimates.
+    let limited = router(state(Config {
+        work_limit: Some(2.0),
+        ..Config::default()
+    }));
     let mut heavy = body.clone();
     heavy["max_modes"] = json!(150);
     heavy["alpha"] = json!({"from": 0.0, "to": 0.4, "step": 0.0002});
-    let p = send_answer(post_stream(&app, "/sweep", &heavy).await)
+    let p = send_answer(post_stream(&limited, "/sweep", &heavy).await)
         .await
         .problem(422);
     assert!(
