@@ -30,6 +30,9 @@
 use super::kernels::{Gap, free_step, poly_kernel};
 use super::modal::{ExpTerm, ModalSystem, POLY_MAX, poly3, re_mul, taylor_shift};
 use num_complex::Complex64 as C64;
+use std::cell::RefCell;
+use std::collections::HashMap;
+use std::rc::Rc;
 
 /// One mode's part of a span's packed term list: how many complex exponential terms and real
 /// ones (real amplitude and exponent: one real multiplication per step) it has, and the
@@ -41,6 +44,8 @@ pub(super) struct Group {
     nc: usize,
     nr: usize,
     pub(super) constant: f64,
+    /// Whether the mode has any force on the span (else its events there are no work).
+    moves: bool,
 }
 
 /// The packed term list of one span for a set of modes, slot by slot: slot `k` holds the
@@ -61,6 +66,8 @@ pub(super) struct SpanLayout {
     /// the modes are in frequency order, and the real terms belong to the low ones).
     complex_range: Vec<(usize, usize)>,
     real_range: Vec<(usize, usize)>,
+    /// The plan modes `lo..hi` that may have any force on the span (the others: no work).
+    moving: (usize, usize),
     complex: Vec<ExpTerm>,
     real: Vec<ExpTerm>,
     complex_ends: Vec<[C64; 2]>,
@@ -91,10 +98,25 @@ pub(super) struct Plan {
 }
 
 impl Plan {
-    /// The plan of the modes `active` of `sys`.
-    pub(super) fn new(sys: &ModalSystem, active: Vec<usize>) -> Plan {
+    /// The plan of the modes `active` of `sys`, reordered by the spans they move (stable:
+    /// frequency order within): first span, last span, then how many. Each span's slots then
+    /// cover one contiguous range of modes where the others leave it at rest (on a
+    /// three-span bridge: side-span modes, modes of all spans, main-span modes).
+    pub(super) fn new(sys: &ModalSystem, mut active: Vec<usize>) -> Plan {
         let n = sys.n();
         let na = active.len();
+        let spans = sys.span_length.len();
+        let moves = |s: usize, m: usize| {
+            let (b0, b1) = sys.block[s * n + m];
+            b1 > b0 || sys.poly_const[s * n + m] != Some(0.0)
+        };
+        active.sort_by_key(|&m| {
+            let on: Vec<usize> = (0..spans).filter(|&s| moves(s, m)).collect();
+            match (on.first(), on.last()) {
+                (Some(&lo), Some(&hi)) => (lo, hi, on.len()),
+                _ => (spans, spans, 0),
+            }
+        });
         let layouts = (0..sys.span_length.len())
             .map(|s| {
                 let split: Vec<(Vec<ExpTerm>, Vec<ExpTerm>)> = active
@@ -119,6 +141,14 @@ impl Plan {
                     real_range: (0..slots_r)
                         .map(|k| occupied_range(&split, k, false))
                         .collect(),
+                    moving: {
+                        let lo = active.iter().position(|&m| moves(s, m)).unwrap_or(0);
+                        let hi = active
+                            .iter()
+                            .rposition(|&m| moves(s, m))
+                            .map_or(0, |i| i + 1);
+                        (lo, hi.max(lo))
+                    },
                     complex: vec![NO_TERM; slots_c * na],
                     real: vec![NO_TERM; slots_r * na],
                     complex_ends: vec![[C64::new(0.0, 0.0); 2]; slots_c * na],
@@ -150,6 +180,7 @@ impl Plan {
                         nc: complex.len(),
                         nr: real.len(),
                         constant,
+                        moves: moves(s, m),
                     });
                 }
                 lay
@@ -191,6 +222,12 @@ fn occupied_range(
 }
 
 impl SpanLayout {
+    /// Whether any of the plan modes `c0..c0 + n` has a force on the span.
+    #[inline]
+    fn moves_any(&self, c0: usize, n: usize) -> bool {
+        self.moving.0 < c0 + n && c0 < self.moving.1
+    }
+
     /// The indices of group `i`'s complex terms.
     #[inline]
     fn complex_of(&self, i: usize) -> impl Iterator<Item = usize> + use<> {
@@ -333,6 +370,9 @@ pub(super) struct StepKernels {
     /// Its number ([`KERNELS`]).
     id: u64,
     dynamic: bool,
+    /// Whether the events of its steps share their pieces ([`EventCache`]): the kernels of
+    /// a grid whose steps start where the train's events recur at the same offsets.
+    shared_events: bool,
     /// Per mode: free transition `[[a, b], [c, d]]`.
     free: Vec<[f64; 4]>,
     /// Per mode: `exp(p1 h)`.
@@ -371,6 +411,85 @@ pub(super) struct Course<'a> {
     /// axle leaves (the rounding residue would then grow with the term) but summed anew, from
     /// the new front axle backwards (Horner: bounded terms only).
     growing: Vec<Vec<Vec<f64>>>,
+    /// The event pieces met so far (of kernels that share them).
+    cache: RefCell<EventCache>,
+    /// The piece of an event of kernels that do not share them.
+    scratch: RefCell<EventPiece>,
+}
+
+/// Which side of an event: an axle leaving a span or entering it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+enum Side {
+    Leave,
+    Enter,
+}
+
+/// What one axle of unit force adds at an event on one span, exactly (the closed form of its
+/// own piece of the step): per term slot, the change of the span's aggregate; per group (plan
+/// mode), the modal state's increment at the step's end `[dq, dv]` and, entering, the modal
+/// force and its rate there `[.., f, f1]`. Linear in the force, and a function of the offset of
+/// the event in its step alone: axles a whole number of steps apart share it.
+#[derive(Debug, Default)]
+struct EventPiece {
+    sigma: f64,
+    complex: Vec<C64>,
+    real: Vec<f64>,
+    state: Vec<[f64; 4]>,
+}
+
+/// Event pieces by kernels, side, span and offset. On a grid whose step divides the train's
+/// axle pitch (see `grid`), the events of the axles of every coach fall at the same few
+/// offsets, and each piece is computed once per crossing instead of once per axle: the
+/// transcendentals of an event (an exponential per mode and per term) are its whole cost.
+/// Offsets that agree within [`EventCache::tolerance`] (16 ulps of the crossing's duration:
+/// the event times themselves are rounded to a few ulps) are the same offset.
+#[derive(Debug)]
+struct EventCache {
+    tolerance: f64,
+    pieces: HashMap<(u64, Side, usize, i64), Rc<EventPiece>>,
+}
+
+/// At most this many pieces are kept per course (a bound on its memory: a train with no
+/// repeated spacing has one piece per event).
+const MAX_PIECES: usize = 4096;
+
+impl EventCache {
+    fn new(t_end: f64) -> EventCache {
+        EventCache {
+            tolerance: 16.0 * f64::EPSILON * t_end.max(f64::MIN_POSITIVE),
+            pieces: HashMap::new(),
+        }
+    }
+
+    fn bucket(&self, sigma: f64) -> i64 {
+        (sigma / self.tolerance).round() as i64
+    }
+
+    /// A piece at an offset within the tolerance of `sigma`.
+    fn find(&self, id: u64, side: Side, s: usize, sigma: f64) -> Option<Rc<EventPiece>> {
+        let b = self.bucket(sigma);
+        (b - 1..=b + 1).find_map(|b| {
+            self.pieces
+                .get(&(id, side, s, b))
+                .filter(|p| (p.sigma - sigma).abs() <= self.tolerance)
+                .cloned()
+        })
+    }
+
+    fn insert(&mut self, id: u64, side: Side, s: usize, piece: Rc<EventPiece>) {
+        if self.pieces.len() < MAX_PIECES {
+            let b = self.bucket(piece.sigma);
+            self.pieces.insert((id, side, s, b), piece);
+        }
+    }
+}
+
+impl StepKernels {
+    /// These kernels, their events' pieces shared (kernels of a grid aligned to the axles).
+    pub(super) fn sharing_events(mut self) -> StepKernels {
+        self.shared_events = true;
+        self
+    }
 }
 
 impl<'a> Course<'a> {
@@ -395,6 +514,7 @@ impl<'a> Course<'a> {
             }
         }
         events.sort_by(|a, b| a.t.total_cmp(&b.t).then(a.axle.cmp(&b.axle)));
+        let t_end = events.last().map_or(0.0, |e| e.t);
         let complex_rate: Vec<Vec<C64>> = plan
             .layouts
             .iter()
@@ -486,6 +606,8 @@ impl<'a> Course<'a> {
             real_gap,
             const_gap,
             growing,
+            cache: RefCell::new(EventCache::new(t_end)),
+            scratch: RefCell::new(EventPiece::default()),
         }
     }
 
@@ -533,6 +655,7 @@ impl<'a> Course<'a> {
         let mut k = StepKernels {
             id: KERNELS.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             dynamic,
+            shared_events: false,
             free,
             ep,
             span: Vec::with_capacity(self.plan.layouts.len()),
@@ -805,17 +928,33 @@ impl<'a> Course<'a> {
 
     /// Axle `a` leaves span `s` at `te` within the step from `t` (its end `t + h`).
     fn leave(&self, k: &StepKernels, state: &mut MarchState, s: usize, a: usize, t: f64, te: f64) {
-        let sys = self.sys;
         let lay = &self.plan.layouts[s];
         let (xi, force) = (self.xi(a, s, t), self.axles[a].1);
         let sigma = (te - t).max(0.0);
-        let occ = &mut state.spans[s];
-        occ.first += 1;
-        occ.weight -= force;
-        let empty = occ.first >= occ.last;
-        let (cr, rr) = (&self.complex_rate[s], &self.real_rate[s]);
-        for (gi, g) in lay.groups.iter().enumerate() {
-            if !k.dynamic {
+        if k.dynamic {
+            self.with_piece(k, Side::Leave, s, sigma, xi, |piece| {
+                let occ = &mut state.spans[s];
+                for (gi, g) in lay.groups.iter().enumerate() {
+                    if !g.moves {
+                        continue;
+                    }
+                    for i in lay.complex_of(gi) {
+                        occ.add_complex(i, piece.complex[i] * force);
+                    }
+                    for i in lay.real_of(gi) {
+                        if self.growing[s][i].is_empty() {
+                            occ.real[i] += piece.real[i] * force;
+                        }
+                    }
+                    let [dq, dv, _, _] = piece.state[gi];
+                    let st = &mut state.st[g.mode];
+                    st[0] += dq * force;
+                    st[1] += dv * force;
+                }
+            });
+        } else {
+            let occ = &mut state.spans[s];
+            for gi in 0..lay.groups.len() {
                 for i in lay.complex_of(gi) {
                     occ.add_complex(i, -(lay.complex[i].amplitude(xi) * force));
                 }
@@ -824,52 +963,15 @@ impl<'a> Course<'a> {
                         occ.real[i] -= lay.real[i].amplitude(xi).re * force;
                     }
                 }
-                continue;
             }
-            let (mut dq, mut dv) = (0.0, 0.0);
-            let m = g.mode;
-            let poles = sys.poles(m);
-            let ep = poles.exp(sigma);
-            for i in lay.complex_of(gi) {
-                // At `te` the axle is at the span's end: its term there is known, and it was
-                // `exp(-s sigma)` times that at `t` (|exp(s sigma)| = 1 for these terms).
-                let es = (cr[i] * sigma).exp();
-                let amp = lay.complex_ends[i][1] * force / es;
-                occ.add_complex(i, -amp);
-                let (kq, kv) = poles.complex_kernel_gaps(self.complex_gap[s][i], sigma, es, ep);
-                dq += re_mul(amp, kq);
-                dv += re_mul(amp, kv);
-            }
-            for i in lay.real_of(gi) {
-                let es = (rr[i] * sigma).exp();
-                let amp = lay.real[i].amplitude(xi).re * force;
-                if self.growing[s][i].is_empty() {
-                    occ.real[i] -= amp;
-                }
-                let (kq, kv) = poles.real_kernel_gap(self.real_gap[s][i], sigma, es, ep);
-                dq += amp * kq;
-                dv += amp * kv;
-            }
-            if g.constant != 0.0 {
-                let (kq, kv) = poles.real_kernel_gap(self.const_gap[m], sigma, 1.0, ep);
-                dq += force * g.constant * kq;
-                dv += force * g.constant * kv;
-            }
-            if sys.poly_const[s * sys.n() + m].is_none() {
-                let (pq, pv) = sys.poly_zero_state(m, s, self.v, xi, sigma);
-                dq += force * pq;
-                dv += force * pv;
-            }
-            // Free vibration from `te` to the step's end: exp(p1 (h - sigma)).
-            let (q, v) = poles.free(k.ep[m] / ep, dq, dv);
-            let st = &mut state.st[m];
-            st[0] += q;
-            st[1] += v;
         }
+        let occ = &mut state.spans[s];
+        occ.first += 1;
+        occ.weight -= force;
         if !lay.generic.is_empty() {
             self.rebuild_poly(s, occ);
         }
-        if empty {
+        if occ.first >= occ.last {
             // No rounding residue in an empty span.
             occ.clear();
         } else {
@@ -900,73 +1002,185 @@ impl<'a> Course<'a> {
         t1: f64,
         mut forces: Option<&mut [[f64; 3]]>,
     ) {
-        let sys = self.sys;
         let lay = &self.plan.layouts[s];
         let force = self.axles[a].1;
         let delta = (t1 - te).max(0.0);
         let occ = &mut state.spans[s];
         occ.last += 1;
         occ.weight += force;
-        let (cr, rr) = (&self.complex_rate[s], &self.real_rate[s]);
-        for (gi, g) in lay.groups.iter().enumerate() {
-            let m = g.mode;
-            let poles = sys.poles(m);
-            let ep = if k.dynamic {
-                poles.exp(delta)
-            } else {
-                C64::new(0.0, 0.0)
-            };
-            let (mut dq, mut dv) = (0.0, 0.0);
-            let (mut f, mut f1) = (force * g.constant, 0.0);
-            for i in lay.complex_of(gi) {
-                let amp = lay.complex_ends[i][0] * force;
-                let es = (cr[i] * delta).exp();
-                let now = amp * es;
-                occ.add_complex(i, now);
-                f += now.re;
-                f1 += re_mul(now, cr[i]);
-                if k.dynamic {
-                    let (kq, kv) = poles.complex_kernel_gaps(self.complex_gap[s][i], delta, es, ep);
-                    dq += re_mul(amp, kq);
-                    dv += re_mul(amp, kv);
+        if k.dynamic {
+            self.with_piece(k, Side::Enter, s, delta, 0.0, |piece| {
+                for (gi, g) in lay.groups.iter().enumerate() {
+                    if !g.moves {
+                        continue;
+                    }
+                    for i in lay.complex_of(gi) {
+                        occ.add_complex(i, piece.complex[i] * force);
+                    }
+                    for i in lay.real_of(gi) {
+                        occ.real[i] += piece.real[i] * force;
+                    }
+                    let [dq, dv, f, f1] = piece.state[gi];
+                    let st = &mut state.st[g.mode];
+                    st[0] += dq * force;
+                    st[1] += dv * force;
+                    if let Some(fo) = forces.as_deref_mut() {
+                        fo[g.mode][0] += f * force;
+                        fo[g.mode][1] += f1 * force;
+                    }
+                }
+            });
+        } else {
+            let (cr, rr) = (&self.complex_rate[s], &self.real_rate[s]);
+            for (gi, g) in lay.groups.iter().enumerate() {
+                if !g.moves {
+                    continue;
+                }
+                let (mut f, mut f1) = (force * g.constant, 0.0);
+                for i in lay.complex_of(gi) {
+                    let now = lay.complex_ends[i][0] * force * (cr[i] * delta).exp();
+                    occ.add_complex(i, now);
+                    f += now.re;
+                    f1 += re_mul(now, cr[i]);
+                }
+                for i in lay.real_of(gi) {
+                    let now = lay.real_ends[i][0] * force * (rr[i] * delta).exp();
+                    occ.real[i] += now;
+                    f += now;
+                    f1 += now * rr[i];
+                }
+                if let Some(fo) = forces.as_deref_mut() {
+                    fo[g.mode][0] += f;
+                    fo[g.mode][1] += f1;
                 }
             }
-            for i in lay.real_of(gi) {
-                let amp = lay.real_ends[i][0] * force;
-                let es = (rr[i] * delta).exp();
-                let now = amp * es;
-                occ.real[i] += now;
-                f += now;
-                f1 += now * rr[i];
-                if k.dynamic {
-                    let (kq, kv) = poles.real_kernel_gap(self.real_gap[s][i], delta, es, ep);
-                    dq += amp * kq;
-                    dv += amp * kv;
-                }
-            }
-            if let Some(fo) = forces.as_deref_mut() {
-                fo[m][0] += f;
-                fo[m][1] += f1;
-            }
-            if !k.dynamic {
-                continue;
-            }
-            if g.constant != 0.0 {
-                let (kq, kv) = poles.real_kernel_gap(self.const_gap[m], delta, 1.0, ep);
-                dq += force * g.constant * kq;
-                dv += force * g.constant * kv;
-            }
-            if sys.poly_const[s * sys.n() + m].is_none() {
-                let (pq, pv) = sys.poly_zero_state(m, s, self.v, 0.0, delta);
-                dq += force * pq;
-                dv += force * pv;
-            }
-            let st = &mut state.st[m];
-            st[0] += dq;
-            st[1] += dv;
         }
         if !lay.generic.is_empty() {
             self.rebuild_poly(s, &mut state.spans[s]);
+        }
+    }
+
+    /// `apply` given the exact piece of a unit axle's event on span `s` at offset `sigma` in
+    /// a step of the kernels `k` (see [`EventPiece`]): from the cache when the kernels share
+    /// their events and an event at the same offset (within [`EventCache::tolerance`]) was
+    /// met before, else computed (into a scratch piece when not shared).
+    #[allow(clippy::too_many_arguments)]
+    fn with_piece<R>(
+        &self,
+        k: &StepKernels,
+        side: Side,
+        s: usize,
+        sigma: f64,
+        xi: f64,
+        apply: impl FnOnce(&EventPiece) -> R,
+    ) -> R {
+        if !k.shared_events {
+            let mut scratch = self.scratch.borrow_mut();
+            self.event_piece(k, side, s, sigma, xi, &mut scratch);
+            return apply(&scratch);
+        }
+        let found = self.cache.borrow().find(k.id, side, s, sigma);
+        let piece = found.unwrap_or_else(|| {
+            let mut p = EventPiece::default();
+            self.event_piece(k, side, s, sigma, xi, &mut p);
+            let p = Rc::new(p);
+            self.cache.borrow_mut().insert(k.id, side, s, p.clone());
+            p
+        });
+        apply(&piece)
+    }
+
+    /// The piece of a unit axle leaving span `s` (`sigma` after the step's start, at `xi` on
+    /// the span then) or entering it (`sigma` before the step's end), computed into `piece`.
+    fn event_piece(
+        &self,
+        k: &StepKernels,
+        side: Side,
+        s: usize,
+        sigma: f64,
+        xi: f64,
+        piece: &mut EventPiece,
+    ) {
+        let sys = self.sys;
+        let lay = &self.plan.layouts[s];
+        let (cr, rr) = (&self.complex_rate[s], &self.real_rate[s]);
+        piece.sigma = sigma;
+        piece.complex.clear();
+        piece.complex.resize(lay.complex.len(), C64::new(0.0, 0.0));
+        piece.real.clear();
+        piece.real.resize(lay.real.len(), 0.0);
+        piece.state.clear();
+        piece.state.resize(lay.groups.len(), [0.0; 4]);
+        for (gi, g) in lay.groups.iter().enumerate() {
+            if !g.moves {
+                continue;
+            }
+            let m = g.mode;
+            let poles = sys.poles(m);
+            let ep = poles.exp(sigma);
+            let (mut dq, mut dv) = (0.0, 0.0);
+            let (mut f, mut f1) = (g.constant, 0.0);
+            for i in lay.complex_of(gi) {
+                let es = (cr[i] * sigma).exp();
+                let (kq, kv) = poles.complex_kernel_gaps(self.complex_gap[s][i], sigma, es, ep);
+                let amp = match side {
+                    // At the event the axle is at the span's end: its term there is known,
+                    // and it was `exp(-s sigma)` times that at the step's start.
+                    Side::Leave => {
+                        let amp = lay.complex_ends[i][1] / es;
+                        piece.complex[i] = -amp;
+                        amp
+                    }
+                    Side::Enter => {
+                        let amp = lay.complex_ends[i][0];
+                        let now = amp * es;
+                        piece.complex[i] = now;
+                        f += now.re;
+                        f1 += re_mul(now, cr[i]);
+                        amp
+                    }
+                };
+                dq += re_mul(amp, kq);
+                dv += re_mul(amp, kv);
+            }
+            for i in lay.real_of(gi) {
+                let es = (rr[i] * sigma).exp();
+                let (kq, kv) = poles.real_kernel_gap(self.real_gap[s][i], sigma, es, ep);
+                let amp = match side {
+                    Side::Leave => {
+                        let amp = lay.real[i].amplitude(xi).re;
+                        piece.real[i] = -amp;
+                        amp
+                    }
+                    Side::Enter => {
+                        let amp = lay.real_ends[i][0];
+                        piece.real[i] = amp * es;
+                        f += amp * es;
+                        f1 += amp * es * rr[i];
+                        amp
+                    }
+                };
+                dq += amp * kq;
+                dv += amp * kv;
+            }
+            if g.constant != 0.0 {
+                let (kq, kv) = poles.real_kernel_gap(self.const_gap[m], sigma, 1.0, ep);
+                dq += g.constant * kq;
+                dv += g.constant * kv;
+            }
+            if sys.poly_const[s * sys.n() + m].is_none() {
+                let (pq, pv) = sys.poly_zero_state(m, s, self.v, xi, sigma);
+                dq += pq;
+                dv += pv;
+            }
+            piece.state[gi] = match side {
+                // Free vibration from the event to the step's end: exp(p1 (h - sigma)).
+                Side::Leave => {
+                    let (q, v) = poles.free(k.ep[m] / ep, dq, dv);
+                    [q, v, 0.0, 0.0]
+                }
+                Side::Enter => [dq, dv, f, f1],
+            };
         }
     }
 
@@ -1205,6 +1419,9 @@ impl SpanPass<'_> {
         let mut sums = Sums::new();
         for c0 in (0..na).step_by(CHUNK) {
             let n = CHUNK.min(na - c0);
+            if !self.lay.moves_any(c0, n) {
+                continue;
+            }
             sums.f[..n].fill(0.0);
             sums.f1[..n].fill(0.0);
             self.chunk(occ, c0, n, &mut sums);
@@ -1419,6 +1636,9 @@ impl Course<'_> {
                 sums.f[..n].fill(0.0);
                 sums.f1[..n].fill(0.0);
                 for (pass, &s) in passes.iter().zip(&occupied) {
+                    if !pass.lay.moves_any(m0, n) {
+                        continue;
+                    }
                     let occ = &mut state.spans[s];
                     pass.chunk(occ, m0, n, &mut sums);
                     for j in 0..n {
@@ -1476,8 +1696,22 @@ mod tests {
     fn aggregates_match_per_axle_closed_form() {
         // 24 modes; and every mode to 58 rad/s, past the main span's basis edge near 53 rad/s
         // (b^2 r^2 s^2 = 1), where shape terms become polynomials (generic modes).
-        check_aggregates(Some(24), None, 900, false);
-        check_aggregates(None, Some(58.0), 300, true);
+        check_aggregates(Some(24), None, 900, false, &IRREGULAR, false);
+        check_aggregates(None, Some(58.0), 300, true, &IRREGULAR, false);
+    }
+
+    /// The same on a grid aligned to a train of coaches (see `grid`), the events' pieces
+    /// shared between the axles that meet a support at the same offset in their steps: the
+    /// per-axle closed form does not know of the grid, the cache or the pitch.
+    #[test]
+    fn shared_event_pieces_match_per_axle_closed_form() {
+        let mut train = vec![(0.0, 1.3), (3.0, 1.3), (11.0, 0.9)];
+        for c in 0..24 {
+            let x = 15.4 + 18.0 * c as f64;
+            train.extend([(x, 0.8), (x + 2.0, 0.8)]);
+        }
+        check_aggregates(Some(24), None, 900, false, &train, true);
+        check_aggregates(None, Some(58.0), 300, true, &train, true);
     }
 
     /// The runs between events (chunk by chunk of modes through all their steps) against
@@ -1557,11 +1791,24 @@ mod tests {
         assert!(force_err <= 1e-12 * force_peak, "forces {force_err:e}");
     }
 
+    /// Axles with offsets unrelated to the steps or the spans.
+    const IRREGULAR: [(f64, f64); 7] = [
+        (0.0, 1.0),
+        (2.5, 0.7),
+        (17.3, 1.2),
+        (18.1, 1.2),
+        (95.7, 0.4),
+        (240.2, 2.0),
+        (251.9, 1.1),
+    ];
+
     fn check_aggregates(
         max_modes: Option<usize>,
         max_omega: Option<f64>,
         steps: usize,
         generic: bool,
+        axles: &[(f64, f64)],
+        aligned: bool,
     ) {
         let b = innoshima(Girder::Hinged, Connection::Hinged, 10455.6);
         let th = Theory::default();
@@ -1583,20 +1830,24 @@ mod tests {
             generic,
             "generic modes expected: {generic}"
         );
-        let axles = [
-            (0.0, 1.0),
-            (2.5, 0.7),
-            (17.3, 1.2),
-            (18.1, 1.2),
-            (95.7, 0.4),
-            (240.2, 2.0),
-            (251.9, 1.1),
-        ];
         let v = 33.3;
-        let course = Course::new(&sys, &plan, v, &axles);
-        let tf = (sys.total + 251.9) / v;
-        let h = tf / steps as f64;
-        let k = course.kernels(h, true, None);
+        let course = Course::new(&sys, &plan, v, axles);
+        let length = axles.iter().map(|a| a.0).fold(0.0, f64::max);
+        let tf = (sys.total + length) / v;
+        let offsets: Vec<f64> = axles.iter().map(|a| a.0).collect();
+        let grid = if aligned {
+            super::super::grid::forced_grid(tf, steps, v, &offsets)
+        } else {
+            super::super::grid::ForcedGrid::uniform(tf, steps)
+        };
+        assert_eq!(grid.last < grid.h, aligned, "{grid:?}");
+        let (steps, h) = (grid.n, grid.h);
+        let k = if aligned {
+            course.kernels(h, true, None).sharing_events()
+        } else {
+            course.kernels(h, true, None)
+        };
+        let k_last = course.kernels(grid.last, true, None);
         let mut st = course.start();
         let mut f = vec![[0.0; 3]; sys.n()];
         let delays: Vec<(f64, f64)> = axles.iter().map(|&(o, p)| (o / v, p)).collect();
@@ -1607,7 +1858,12 @@ mod tests {
         for j in 1..=steps {
             let t1 = if j == steps { tf } else { j as f64 * h };
             let t0 = st.t;
-            course.step(&k, &mut st, t1, Some(&mut f));
+            course.step(
+                if j == steps { &k_last } else { &k },
+                &mut st,
+                t1,
+                Some(&mut f),
+            );
             sys.advance_exact(&all, &mut exact, v, &delays, t0, t1 - t0);
             sys.forcing3(&all, v, &delays, t1, &mut fx);
             for m in 0..sys.n() {
@@ -1621,6 +1877,17 @@ mod tests {
             }
         }
         assert!(worst_q <= 1e-10 * peak_q, "state {worst_q:e} of {peak_q:e}");
+        // Every event was met; shared, far fewer pieces were computed than events.
+        let pieces = course.cache.borrow().pieces.len();
+        if aligned {
+            assert!(
+                pieces > 0 && 2 * pieces < course.events.len(),
+                "{pieces} pieces for {} events",
+                course.events.len()
+            );
+        } else {
+            assert_eq!(pieces, 0);
+        }
         assert!(
             worst_f <= 1e-10 * peak_f,
             "forces {worst_f:e} of {peak_f:e}"

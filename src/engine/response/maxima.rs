@@ -65,6 +65,8 @@ pub(super) struct Tracker<C> {
     best: (f64, f64),
     ring: [f64; 5],
     nring: usize,
+    /// The last interval between samples (NaN before two samples of a phase).
+    dt: f64,
     margin: f64,
     candidates: Vec<Candidate<C>>,
 }
@@ -78,6 +80,7 @@ impl<C: Clone> Tracker<C> {
             best: (0.0, f64::NEG_INFINITY),
             ring: [0.0; 5],
             nring: 0,
+            dt: f64::NAN,
             margin: 0.0,
             candidates: Vec::new(),
         }
@@ -86,6 +89,7 @@ impl<C: Clone> Tracker<C> {
     /// A change of step length: the fourth differences restart.
     pub(super) fn new_phase(&mut self) {
         self.nring = 0;
+        self.dt = f64::NAN;
     }
 
     /// An upper estimate of the maximum (of `sign * y`): the largest candidate
@@ -116,6 +120,14 @@ impl<C: Clone> Tracker<C> {
         let (y, dy) = (self.sign * y, self.sign * dy);
         if y > self.best.1 {
             self.best = (t, y);
+        }
+        if let Some((t0, _, _)) = self.prev {
+            // Fourth differences need equal intervals (a shorter last step restarts them).
+            let dt = t - t0;
+            if (dt - self.dt).abs() > 1e-6 * dt {
+                self.nring = 0;
+            }
+            self.dt = dt;
         }
         let r = &mut self.ring;
         (r[0], r[1], r[2], r[3], r[4]) = (r[1], r[2], r[3], r[4], y);

@@ -29,6 +29,7 @@
 
 mod cost;
 mod damping;
+mod grid;
 mod kernels;
 mod march;
 mod maxima;

@@ -18,6 +18,47 @@ use num_complex::Complex64 as C64;
 const KAPPA_POLY: f64 = 1e-2;
 const TAYLOR_ORDER: usize = 6;
 
+/// A mode whose deflection on a span is nowhere above this fraction of its peak (over all
+/// spans) does not move that span: its terms there are the rounding residue of an exact zero
+/// (a mode antisymmetric within one span of a hinged girder has `H_p = 0` and leaves the other
+/// spans at rest; on the paper's bridge 228 of the 801 span shapes of the modes to 30 Hz are
+/// 1e-11 to 1e-17 of their mode's peak, the rest above 1e-6). Such a span gets no force terms:
+/// no work in the march, and an effect on any output below this fraction of the mode's share.
+const NEGLIGIBLE_SPAN: f64 = 1e-11;
+
+/// An upper bound of `|sum of terms|` on `xi` in [0, 1].
+fn term_bound(terms: &[ShapeTerm]) -> f64 {
+    terms
+        .iter()
+        .map(|t| match *t {
+            ShapeTerm::Constant(c) => c.abs(),
+            ShapeTerm::Entire { kappa, c, s } => {
+                let nu = kappa.abs().sqrt();
+                if kappa < 0.0 {
+                    // |cos| <= 1, |sin(nu xi) / nu| <= min(xi, 1 / nu).
+                    c.abs() + s.abs() * (1.0 / nu).min(1.0)
+                } else if nu < 1e-4 {
+                    (c.abs() + s.abs()) * (1.0 + kappa)
+                } else {
+                    c.abs() * nu.cosh() + s.abs() * nu.sinh() / nu
+                }
+            }
+            // Each exponential is at most 1 on the span (lambda > 0).
+            ShapeTerm::Exponential { left, right, .. } => left.abs() + right.abs(),
+        })
+        .sum()
+}
+
+/// The largest `|sum of terms|` over 17 evenly spaced `xi` (a lower bound of the peak).
+fn sampled_peak(terms: &[ShapeTerm]) -> f64 {
+    (0..=16)
+        .map(|j| {
+            let xi = j as f64 / 16.0;
+            terms.iter().map(|t| t.value(xi)).sum::<f64>().abs()
+        })
+        .fold(0.0, f64::max)
+}
+
 /// One term `Re[a exp(z (xi - xi_ref))]` of a mode's deflection on a span.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct ExpTerm {
@@ -189,9 +230,18 @@ impl ModalSystem {
         let force: Vec<Vec<SpanForce>> = modes
             .iter()
             .map(|m| {
-                m.spans
+                let terms: Vec<Vec<ShapeTerm>> =
+                    m.spans.iter().map(|s| s.deflection_terms()).collect();
+                let peak = terms.iter().map(|t| sampled_peak(t)).fold(0.0, f64::max);
+                terms
                     .iter()
-                    .map(|s| SpanForce::from_terms(&s.deflection_terms()))
+                    .map(|t| {
+                        if term_bound(t) <= NEGLIGIBLE_SPAN * peak {
+                            SpanForce::default()
+                        } else {
+                            SpanForce::from_terms(t)
+                        }
+                    })
                     .collect()
             })
             .collect();

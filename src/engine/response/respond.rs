@@ -12,6 +12,7 @@
 //! marching from there to its interval and evaluating inside it with kernels of any length.
 
 use super::cost::phase_samples;
+use super::grid::{ForcedGrid, forced_grid};
 use super::march::{Columns, Course, MarchState, StepKernels};
 use super::maxima::{ExactEval, Tracker};
 use super::modal::{ModalSystem, derivatives};
@@ -78,6 +79,8 @@ struct Phase {
     n: usize,
     h: f64,
     kern: StepKernels,
+    /// The kernels of the last step, when it is shorter (a grid aligned to the train).
+    last: Option<StepKernels>,
 }
 
 impl Phase {
@@ -314,7 +317,8 @@ fn free_window_bounded(
         .map(|&m| {
             let [q, v] = state.st[m];
             let im = (v - sys.p1[m].re * q) / sys.wd[m];
-            (m, q.hypot(im))
+            // Far from overflow: the plain root (hypot is several times dearer).
+            (m, (q * q + im * im).sqrt())
         })
         .collect();
     tr.iter().enumerate().all(|(p, pt)| {
@@ -407,13 +411,22 @@ pub(super) fn respond(
     let mut out = Outputs::new(prep, active, layout, options.moments);
     let mut forces = vec![[0.0; 3]; n];
     let mut state = course.start();
+    // Without histories (whose samples are uniform) the forced phase's grid is aligned to the
+    // train, so that its events recur at the same offsets in their steps (see `grid`).
+    let grid = if histories {
+        ForcedGrid::uniform(tf, nf)
+    } else {
+        let offsets: Vec<f64> = load.axles.iter().map(|a| a.offset).collect();
+        forced_grid(tf, nf, v, &offsets)
+    };
     let phases = [
         Phase {
             t0: 0.0,
             t1: tf,
-            n: nf,
-            h: tf / nf as f64,
-            kern: course.kernels(tf / nf as f64, true, None),
+            n: grid.n,
+            h: grid.h,
+            kern: course.kernels(grid.h, true, None).sharing_events(),
+            last: (grid.last != grid.h).then(|| course.kernels(grid.last, true, None)),
         },
         Phase {
             t0: tf,
@@ -425,6 +438,7 @@ pub(super) fn respond(
             } else {
                 course.kernels(1.0, true, Some(&course.start()))
             },
+            last: None,
         },
     ];
     let mut last_y = vec![(0.0, 0.0); np];
@@ -546,8 +560,30 @@ pub(super) fn respond(
             let ck = Arc::new(state.clone());
             let cnt = BLOCK.min(phase.n + 1 - j);
             let at: Vec<f64> = (0..cnt).map(|c| phase.time(j + c)).collect();
-            let f = (need_forces && ph == 0).then_some(&mut forces[..]);
-            course.march(&phase.kern, &mut state, &at, f, Some(&mut out.columns()), 0);
+            let mut f = (need_forces && ph == 0).then_some(&mut forces[..]);
+            // The last step of the phase may have kernels of its own.
+            let full = match &phase.last {
+                Some(_) if j + cnt > phase.n => cnt - 1,
+                _ => cnt,
+            };
+            course.march(
+                &phase.kern,
+                &mut state,
+                &at[..full],
+                f.as_deref_mut(),
+                Some(&mut out.columns()),
+                0,
+            );
+            if let (Some(last), true) = (&phase.last, full < cnt) {
+                course.march(
+                    last,
+                    &mut state,
+                    &at[full..],
+                    f,
+                    Some(&mut out.columns()),
+                    full,
+                );
+            }
             out.multiply();
             for c in 0..cnt {
                 let record = histories && (j + c) % every == 0;
