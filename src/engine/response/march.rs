@@ -901,27 +901,40 @@ impl<'a> Course<'a> {
         }
     }
 
-    /// Sums the polynomial parts of the axles on span `s` anew (after an event).
-    fn rebuild_poly(&self, s: usize, occ: &mut Occupancy) {
+    /// The polynomial parts of the axles on span `s` after axle `a` entered (`entered`) or
+    /// left it, each generic mode's sum kept as a polynomial in the front axle's `xi`: an
+    /// entering axle adds its own, shifted back by its distance behind the front; when the
+    /// front axle leaves, its own is taken out and the sum re-centred on the new front (one
+    /// Taylor shift of the sum, whatever the number of axles).
+    fn update_poly(&self, s: usize, occ: &mut Occupancy, a: usize, entered: bool) {
         let lay = &self.plan.layouts[s];
         for c in &mut occ.poly_steps {
             c.kernels = 0;
         }
+        let empty = occ.first == occ.last;
+        let front = self.axles[occ.first.min(self.axles.len() - 1)].0;
+        let behind = |b: usize, of: f64| self.v * (self.axles[b].0 - of) / self.sys.span_length[s];
+        let force = self.axles[a].1;
         for (gi, &m) in lay.generic.iter().enumerate() {
             let p = &self.sys.force[m][s].poly;
             let q = &mut occ.poly[gi];
-            *q = [0.0; POLY_MAX];
-            if occ.first == occ.last {
+            if empty {
+                *q = [0.0; POLY_MAX];
                 continue;
             }
-            let front = self.axles[occ.first].0;
-            for a in occ.first..occ.last {
-                let behind = self.v * (self.axles[a].0 - front) / self.sys.span_length[s];
-                let mut d = [0.0; POLY_MAX];
-                taylor_shift(p, -behind, &mut d);
+            let mut d = [0.0; POLY_MAX];
+            if entered {
+                taylor_shift(p, -behind(a, front), &mut d);
                 for (qj, dj) in q.iter_mut().zip(&d[..p.len()]) {
-                    *qj += self.axles[a].1 * dj;
+                    *qj += force * dj;
                 }
+            } else {
+                // The leaving axle was the front: at `xi = 0` relative to itself.
+                for (qj, pj) in q.iter_mut().zip(p) {
+                    *qj -= force * pj;
+                }
+                taylor_shift(&q[..p.len()], behind(occ.first, self.axles[a].0), &mut d);
+                q[..p.len()].copy_from_slice(&d[..p.len()]);
             }
         }
     }
@@ -969,7 +982,7 @@ impl<'a> Course<'a> {
         occ.first += 1;
         occ.weight -= force;
         if !lay.generic.is_empty() {
-            self.rebuild_poly(s, occ);
+            self.update_poly(s, occ, a, false);
         }
         if occ.first >= occ.last {
             // No rounding residue in an empty span.
@@ -1056,7 +1069,7 @@ impl<'a> Course<'a> {
             }
         }
         if !lay.generic.is_empty() {
-            self.rebuild_poly(s, &mut state.spans[s]);
+            self.update_poly(s, &mut state.spans[s], a, true);
         }
     }
 
