@@ -31,6 +31,11 @@ const EVENT: f64 = 0.3e-6;
 const REFINE: f64 = 0.6e-6;
 /// Seconds per crossing, whatever its size (kernels, set-up).
 const FIXED: f64 = 300e-6;
+/// Seconds per axle event whatever the modes (the event's step taken alone, the shared
+/// pieces looked up).
+const EVENT_FIXED: f64 = 5e-6;
+/// Seconds per point of a computation's preparation (its influence line and modal values).
+const PREPARE_POINT: f64 = 0.15e-3;
 
 /// The sample counts of one crossing: `(forced intervals, history stride, free intervals,
 /// history stride)`, exactly as the engine samples it. An axle meets at most one support per
@@ -143,7 +148,7 @@ impl CrossingWork {
             + self.forced_samples as f64 * m * self.occupied_spans * SPAN_PASS
             + samples
                 * (m * (MODE_SAMPLE + q * MODE_QUANTITY) + m * p * q * PRODUCT + p * q * TRACKER)
-            + self.events as f64 * m * EVENT
+            + self.events as f64 * (m * EVENT + EVENT_FIXED)
             + p * q * m * REFINE
     }
 }
@@ -175,6 +180,7 @@ pub fn statics_seconds(bridge: &Bridge, modes: &[Mode], points: usize, load: &Mo
     let n = 64.0 * bridge.spans().len() as f64 + 16.0 * (omega / omega1).sqrt();
     let n = n.min(20_000.0);
     n * points as f64 * (load.axles.len() as f64 * STATIC_CURVE + modes.len() as f64 * 2e-9)
+        + points as f64 * PREPARE_POINT
 }
 
 /// Core-seconds of [`super::moving_load_response`].
