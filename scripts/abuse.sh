@@ -4,7 +4,8 @@
 #   1. slow headers at a low fd limit (ulimit -n 256): connections beyond the cap refused with a
 #      503, all freed by the header-read timeout, /healthz served again;
 #   2. random and 60 KB methods: /metrics stays small;
-#   3. concurrent large gzip'd answers while /healthz is polled;
+#   3. concurrent large gzip'd answers while /healthz is polled, and the Swagger UI's bundle
+#      fetched gzip'd by 8 clients;
 #   4. clients that never read large answers: dropped by the write timeout, /healthz polled;
 #   5. problems: a 10^15 Content-Length is 413 at once, a gzip'd body 415, a stalled body 408;
 #   6. SIGTERM with half-open, connect-only and idle connections (exits at once), and with a
@@ -150,6 +151,37 @@ seq 40 | xargs -P 40 -I{} curl -s -o /dev/null -w '%{http_code}\n' -H 'content-t
 SHED1=$(grep -c "request shed" "$TMP/server.log" || true)
 echo "- a burst of 40 at once: $(sort "$TMP/burst.txt" | uniq -c | awk '{printf "%s x %s; ", $1, $2}')\
 shed 503s logged at WARN: $((SHED1 - SHED0)) line(s) (at most one a second)" >> "$REPORT"
+
+# ------------------------------------------------------------------------------------------
+echo "== 3b. the Swagger UI's bundle (1.5 MB of script) fetched gzip'd by many clients"
+python3 - "$PORT" >> "$REPORT" <<'PY'
+import sys, time, threading, subprocess, collections
+port = int(sys.argv[1]); base = f"http://127.0.0.1:{port}"
+codes = collections.Counter(); sizes = set()
+def fetch():
+    for _ in range(10):
+        r = subprocess.run(["curl", "-s", "-o", "/dev/null", "-w", "%{http_code} %{size_download}",
+                            "-H", "accept-encoding: gzip", f"{base}/docs/swagger-ui-bundle.js"],
+                           capture_output=True, text=True)
+        c, s = r.stdout.split(); codes[c] += 1; sizes.add(int(s))
+stop = False; lat = []
+def poll():
+    while not stop:
+        r = subprocess.run(["curl", "-s", "-o", "/dev/null", "-w", "%{http_code} %{time_total}", f"{base}/healthz"],
+                           capture_output=True, text=True)
+        c, t = r.stdout.split(); lat.append((c, float(t))); time.sleep(0.05)
+p = threading.Thread(target=poll); p.start()
+t0 = time.time()
+ws = [threading.Thread(target=fetch) for _ in range(8)]
+[w.start() for w in ws]; [w.join() for w in ws]
+stop = True; p.join()
+ts = sorted(t for _, t in lat)
+print("\n## 3b. The Swagger UI's bundle, gzip'd")
+print(f"- 8 clients x 10 GETs of /docs/swagger-ui-bundle.js with gzip: {dict(codes)} in {time.time()-t0:.1f} s, "
+      f"sizes {sorted(sizes)} bytes (compressed once, on the pool, and kept)")
+print(f"- /healthz meanwhile: {len(ts)} probes, p50 {ts[len(ts)//2]*1000:.1f} ms, max {ts[-1]*1000:.1f} ms, "
+      f"codes {set(c for c, _ in lat)}")
+PY
 
 # ------------------------------------------------------------------------------------------
 echo "== 4. clients that never read"

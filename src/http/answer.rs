@@ -8,6 +8,10 @@
 //!   bounded globally ([`OutputBudget`]); an answer waits a little for room, then is a 503.
 //!   A client that stops reading is dropped by the connection's write timeout, which frees its
 //!   share.
+//! * **static bodies gzip'd once**: the OpenAPI document and the Swagger UI's files (a megabyte
+//!   of script) are compressed once per path, on the blocking pool, and served from memory
+//!   after that ([`precompressed_static`]): a stream of `GET /docs` never compresses on the async
+//!   threads.
 
 use super::problem::Problem;
 use axum::body::{Body, Bytes, HttpBody};
@@ -64,6 +68,82 @@ pub fn mark_gzip(resp: &mut Response) {
     let h = resp.headers_mut();
     h.insert(header::CONTENT_ENCODING, HeaderValue::from_static("gzip"));
     h.insert(header::VARY, HeaderValue::from_static("accept-encoding"));
+}
+
+/// Whether a path's answer is a static body (the same bytes for every request).
+fn is_static(path: &str) -> bool {
+    path == "/openapi.json" || path.starts_with("/docs/")
+}
+
+/// At most this many static bodies are kept compressed (the Swagger UI has about ten files).
+const STATIC_BODIES: usize = 64;
+
+/// Static bodies by path: the plain length (a check) and the gzip'd bytes.
+type StaticCache = std::sync::Mutex<std::collections::HashMap<String, (usize, Bytes)>>;
+
+fn static_cache() -> &'static StaticCache {
+    static CACHE: std::sync::OnceLock<StaticCache> = std::sync::OnceLock::new();
+    CACHE.get_or_init(Default::default)
+}
+
+/// Serves the static bodies gzip'd (when the client accepts gzip), each compressed once, on the
+/// blocking pool, at the best level, and kept; the compression layer then leaves them alone.
+pub async fn precompressed_static(
+    req: axum::extract::Request,
+    next: axum::middleware::Next,
+) -> Response {
+    let path = req.uri().path().to_string();
+    let wanted = is_static(&path)
+        && (req.method() == axum::http::Method::GET || req.method() == axum::http::Method::HEAD)
+        && wants_gzip(req.headers());
+    let resp = next.run(req).await;
+    if !wanted
+        || resp.status() != axum::http::StatusCode::OK
+        || resp.headers().contains_key(header::CONTENT_ENCODING)
+    {
+        return resp;
+    }
+    let (mut parts, body) = resp.into_parts();
+    // Static bodies are in memory already: collecting them does not wait on anything.
+    let Ok(plain) = axum::body::to_bytes(body, usize::MAX).await else {
+        return axum::response::IntoResponse::into_response(
+            axum::http::StatusCode::INTERNAL_SERVER_ERROR,
+        );
+    };
+    let cached = static_cache().lock().ok().and_then(|c| {
+        c.get(&path)
+            .filter(|(n, _)| *n == plain.len())
+            .map(|(_, z)| z.clone())
+    });
+    let gz = match cached {
+        Some(z) => z,
+        None => {
+            let len = plain.len();
+            let data = plain.clone();
+            let z = tokio::task::spawn_blocking(move || {
+                let mut enc = flate2::write::GzEncoder::new(
+                    Vec::with_capacity(len / 3),
+                    flate2::Compression::best(),
+                );
+                enc.write_all(&data).and_then(|()| enc.finish())
+            })
+            .await;
+            let Ok(Ok(z)) = z else {
+                return Response::from_parts(parts, Body::from(plain));
+            };
+            let z = Bytes::from(z);
+            if let Ok(mut c) = static_cache().lock()
+                && (c.len() < STATIC_BODIES || c.contains_key(&path))
+            {
+                c.insert(path, (len, z.clone()));
+            }
+            z
+        }
+    };
+    parts.headers.remove(header::CONTENT_LENGTH);
+    let mut resp = Response::from_parts(parts, Body::from(gz));
+    mark_gzip(&mut resp);
+    resp
 }
 
 /// The global budget of answer bytes in flight (built and not yet sent), in KiB permits.

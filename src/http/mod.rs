@@ -171,6 +171,9 @@ pub fn router(state: Arc<AppState>) -> Router {
         .method_not_allowed_fallback(method_not_allowed)
         .layer(DefaultBodyLimit::max(body_limit))
         .layer(middleware::map_response(problemify))
+        // Static bodies compressed once and kept (inside the compression layer, which then
+        // leaves them alone).
+        .layer(middleware::from_fn(answer::precompressed_static))
         // Never the NDJSON stream: a compressor holds its lines back.
         .layer(CompressionLayer::new().gzip(true).compress_when(
             DefaultPredicate::new().and(NotForContentType::const_new(stream::NDJSON)),

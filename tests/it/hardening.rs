@@ -494,3 +494,42 @@ async fn compute_answers_keep_their_content_length() {
     let hint = axum::body::HttpBody::size_hint(resp.body());
     assert!(hint.exact().is_some_and(|n| n > 0), "{hint:?}");
 }
+
+#[tokio::test]
+async fn static_bodies_are_gzipped_once_and_kept() {
+    use std::io::Read;
+    let app = app();
+    for path in ["/openapi.json", "/docs/", "/docs/swagger-ui-bundle.js"] {
+        let get = |gzip: bool| {
+            let r = Request::get(path);
+            let r = if gzip {
+                r.header("accept-encoding", "gzip")
+            } else {
+                r
+            };
+            r.body(Body::empty()).unwrap()
+        };
+        let plain = send(&app, get(false)).await;
+        assert_eq!(plain.status, StatusCode::OK, "{path}");
+        assert!(plain.headers.get("content-encoding").is_none(), "{path}");
+        let first = send(&app, get(true)).await;
+        let second = send(&app, get(true)).await;
+        assert_eq!(first.status, StatusCode::OK, "{path}");
+        assert_eq!(first.headers["content-encoding"], "gzip", "{path}");
+        assert_eq!(first.headers["vary"], "accept-encoding", "{path}");
+        // Kept: the second answer is the same bytes, not compressed again.
+        assert_eq!(first.body, second.body, "{path}");
+        let mut out = Vec::new();
+        flate2::read::GzDecoder::new(&first.body[..])
+            .read_to_end(&mut out)
+            .expect("one gzip layer");
+        assert_eq!(out, plain.body, "{path}");
+        assert!(first.body.len() < plain.body.len(), "{path}");
+        // Whole bytes, with their length known (the streaming compressor's length is not).
+        let resp = tower::ServiceExt::oneshot(app.clone(), get(true))
+            .await
+            .unwrap();
+        let hint = axum::body::HttpBody::size_hint(resp.body());
+        assert_eq!(hint.exact(), Some(first.body.len() as u64), "{path}");
+    }
+}
