@@ -37,6 +37,17 @@ const EVENT_FIXED: f64 = 5e-6;
 /// Seconds per point of a computation's preparation (its influence line and modal values).
 const PREPARE_POINT: f64 = 0.15e-3;
 
+/// The least sample counts of the two phases, `(forced, free)`: the history samples asked for,
+/// or, without histories, none beyond what the maximum search needs ([`phase_samples`]: eight
+/// per period of the fastest mode, two steps per span crossing).
+pub(super) fn least_samples(options: &ResponseOptions, histories: bool) -> (usize, usize) {
+    if histories {
+        (options.samples, options.free_samples)
+    } else {
+        (2, 2)
+    }
+}
+
 /// The sample counts of one crossing: `(forced intervals, history stride, free intervals,
 /// history stride)`, exactly as the engine samples it. An axle meets at most one support per
 /// step (see `march`): the forced steps are no longer than half the shortest span's crossing.
@@ -112,15 +123,8 @@ impl CrossingWork {
         let omega = modes.iter().map(|m| m.omega).fold(0.0, f64::max);
         let window = options.free_window.seconds(omega1)?;
         let tf = (total + len) / v;
-        let (nf, _, nw, _) = phase_samples(
-            tf,
-            window,
-            omega,
-            v,
-            shortest,
-            options.samples,
-            options.free_samples,
-        );
+        let (least_f, least_w) = least_samples(options, histories);
+        let (nf, _, nw, _) = phase_samples(tf, window, omega, v, shortest, least_f, least_w);
         let quantities = 2
             + if options.accelerations { 2 } else { 0 }
             + if options.moments { 3 } else { 0 }

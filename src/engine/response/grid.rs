@@ -55,6 +55,49 @@ impl ForcedGrid {
     }
 }
 
+/// The pitches worth aligning to, with their numbers of distinct offsets: the spacings of
+/// neighbouring axles (and of every other axle) and their multiples up to 12, those that leave
+/// at most [`MOST_CLASSES`] of the axles as distinct offsets. Independent of the speed.
+fn pitches(offsets: &[f64]) -> Vec<(f64, usize)> {
+    let mut bases: Vec<f64> = (1..=2)
+        .flat_map(|gap| offsets.windows(gap + 1).map(move |w| (w[gap] - w[0]).abs()))
+        .filter(|&b| b > 0.0)
+        .collect();
+    bases.sort_unstable_by(f64::total_cmp);
+    bases.dedup_by(|a, b| (*a - *b).abs() <= SAME_OFFSET * *b);
+    let mut out: Vec<(f64, usize)> = bases
+        .iter()
+        .flat_map(|&b| (1..=12).map(move |k| b * k as f64))
+        .map(|p| (p, offset_classes(offsets, p)))
+        .filter(|&(_, c)| c as f64 <= MOST_CLASSES * offsets.len() as f64)
+        .collect();
+    out.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+    out.dedup_by(|a, b| (a.0 - b.0).abs() <= SAME_OFFSET * b.0);
+    out
+}
+
+/// [`pitches`], kept per thread for the last few trains (a sweep or an envelope asks for the
+/// same train at every speed).
+fn pitch_table(offsets: &[f64]) -> std::rc::Rc<Vec<(f64, usize)>> {
+    type Table = Vec<(Vec<u64>, std::rc::Rc<Vec<(f64, usize)>>)>;
+    thread_local! {
+        static TABLES: std::cell::RefCell<Table> = const { std::cell::RefCell::new(Vec::new()) };
+    }
+    let key: Vec<u64> = offsets.iter().map(|o| o.to_bits()).collect();
+    TABLES.with(|t| {
+        let mut t = t.borrow_mut();
+        if let Some((_, table)) = t.iter().find(|(k, _)| *k == key) {
+            return table.clone();
+        }
+        let table = std::rc::Rc::new(pitches(offsets));
+        if t.len() >= 16 {
+            t.remove(0);
+        }
+        t.push((key, table.clone()));
+        table
+    })
+}
+
 /// The grid of a crossing of duration `tf` at speed `v` by axles at `offsets` (m), with steps
 /// no longer than `tf / n`: aligned to the pitch that costs least (more samples against fewer
 /// distinct events), or the `n` uniform steps when no pitch is worth it (a single force,
@@ -66,27 +109,13 @@ pub(super) fn forced_grid(tf: f64, n: usize, v: f64, offsets: &[f64]) -> ForcedG
     if na < 4 || !(tf > 0.0 && h_max > 0.0 && v > 0.0) {
         return uniform;
     }
-    // The spacings of neighbouring axles (and of every other axle), and their multiples.
-    let mut bases: Vec<f64> = (1..=2)
-        .flat_map(|gap| offsets.windows(gap + 1).map(move |w| (w[gap] - w[0]).abs()))
-        .filter(|&b| b > 0.0)
-        .collect();
-    bases.sort_unstable_by(f64::total_cmp);
-    bases.dedup_by(|a, b| (*a - *b).abs() <= SAME_OFFSET * *b);
     let mut best: Option<(f64, f64)> = None;
-    for pitch in bases
-        .iter()
-        .flat_map(|&b| (1..=12).map(move |k| b * k as f64))
-    {
-        // The step that divides the pitch's time: the cheap test first.
+    for &(pitch, classes) in pitch_table(offsets).iter() {
+        // The step that divides the pitch's time.
         let per_pitch = pitch / v;
         let p = (per_pitch / h_max).ceil();
         let h = per_pitch / p;
         if h < SMALLEST_FRACTION * uniform.h || p > 1e9 {
-            continue;
-        }
-        let classes = offset_classes(offsets, pitch);
-        if classes as f64 > MOST_CLASSES * na as f64 {
             continue;
         }
         let score = uniform.h / h + CLASS_WEIGHT * classes as f64 / na as f64;

@@ -11,7 +11,7 @@
 //! (shared) by the candidates of maxima found in the block, so a candidate is refined by
 //! marching from there to its interval and evaluating inside it with kernels of any length.
 
-use super::cost::phase_samples;
+use super::cost::{least_samples, phase_samples};
 use super::grid::{ForcedGrid, forced_grid};
 use super::march::{Columns, Course, MarchState, StepKernels};
 use super::maxima::{ExactEval, Tracker};
@@ -365,15 +365,8 @@ pub(super) fn respond(
         .iter()
         .copied()
         .fold(f64::INFINITY, f64::min);
-    let (nf, kf, nw, kw) = phase_samples(
-        tf,
-        window,
-        omega_q,
-        v,
-        shortest,
-        options.samples,
-        options.free_samples,
-    );
+    let (least_f, least_w) = least_samples(options, histories);
+    let (nf, kf, nw, kw) = phase_samples(tf, window, omega_q, v, shortest, least_f, least_w);
     let plan = if exit {
         &prep.plan_all
     } else if options.moments {
