@@ -437,16 +437,20 @@ struct EventPiece {
     state: Vec<[f64; 4]>,
 }
 
-/// Event pieces by kernels, side, span and offset. On a grid whose step divides the train's
-/// axle pitch (see `grid`), the events of the axles of every coach fall at the same few
-/// offsets, and each piece is computed once per crossing instead of once per axle: the
+/// Event pieces by side, span and offset, for one set of kernels. On a grid whose step divides
+/// the train's axle pitch (see `grid`), the events of the axles of every coach fall at the same
+/// few offsets, and each piece is computed once per crossing instead of once per axle: the
 /// transcendentals of an event (an exponential per mode and per term) are its whole cost.
 /// Offsets that agree within [`EventCache::tolerance`] (16 ulps of the crossing's duration:
 /// the event times themselves are rounded to a few ulps) are the same offset.
 #[derive(Debug)]
 struct EventCache {
     tolerance: f64,
-    pieces: HashMap<(u64, Side, usize, i64), Rc<EventPiece>>,
+    /// The kernels whose pieces these are (another set starts the cache afresh).
+    kernels: u64,
+    /// Per `(side, span)`: the pieces in increasing offset.
+    pieces: HashMap<(Side, usize), Vec<Rc<EventPiece>>>,
+    count: usize,
 }
 
 /// At most this many pieces are kept per course (a bound on its memory: a train with no
@@ -457,29 +461,39 @@ impl EventCache {
     fn new(t_end: f64) -> EventCache {
         EventCache {
             tolerance: 16.0 * f64::EPSILON * t_end.max(f64::MIN_POSITIVE),
+            kernels: 0,
             pieces: HashMap::new(),
+            count: 0,
         }
     }
 
-    fn bucket(&self, sigma: f64) -> i64 {
-        (sigma / self.tolerance).round() as i64
-    }
-
-    /// A piece at an offset within the tolerance of `sigma`.
+    /// A piece at an offset within the tolerance of `sigma` (the nearest).
     fn find(&self, id: u64, side: Side, s: usize, sigma: f64) -> Option<Rc<EventPiece>> {
-        let b = self.bucket(sigma);
-        (b - 1..=b + 1).find_map(|b| {
-            self.pieces
-                .get(&(id, side, s, b))
-                .filter(|p| (p.sigma - sigma).abs() <= self.tolerance)
-                .cloned()
-        })
+        if id != self.kernels {
+            return None;
+        }
+        let list = self.pieces.get(&(side, s))?;
+        let i = list.partition_point(|p| p.sigma < sigma);
+        [i.checked_sub(1), Some(i)]
+            .into_iter()
+            .flatten()
+            .filter_map(|j| list.get(j))
+            .filter(|p| (p.sigma - sigma).abs() <= self.tolerance)
+            .min_by(|a, b| (a.sigma - sigma).abs().total_cmp(&(b.sigma - sigma).abs()))
+            .cloned()
     }
 
     fn insert(&mut self, id: u64, side: Side, s: usize, piece: Rc<EventPiece>) {
-        if self.pieces.len() < MAX_PIECES {
-            let b = self.bucket(piece.sigma);
-            self.pieces.insert((id, side, s, b), piece);
+        if id != self.kernels {
+            self.pieces.clear();
+            self.count = 0;
+            self.kernels = id;
+        }
+        if self.count < MAX_PIECES {
+            let list = self.pieces.entry((side, s)).or_default();
+            let i = list.partition_point(|p| p.sigma < piece.sigma);
+            list.insert(i, piece);
+            self.count += 1;
         }
     }
 }
@@ -1891,7 +1905,7 @@ mod tests {
         }
         assert!(worst_q <= 1e-10 * peak_q, "state {worst_q:e} of {peak_q:e}");
         // Every event was met; shared, far fewer pieces were computed than events.
-        let pieces = course.cache.borrow().pieces.len();
+        let pieces = course.cache.borrow().count;
         if aligned {
             assert!(
                 pieces > 0 && 2 * pieces < course.events.len(),
