@@ -8,6 +8,7 @@
 
 use super::frequency::Symmetry;
 use super::modes::{ModeLimit, ModesError, Solver};
+use super::progress::ProgressHandle;
 use crate::model::{Bridge, GirderModel, Span, Theory, ValidationErrors};
 use rayon::prelude::*;
 
@@ -86,21 +87,28 @@ pub fn section_for(
         .map_err(|errors| StudyError::InvalidSection { r, errors })
 }
 
+/// The symmetry families of a bridge's modes.
+fn families_of(bridge: &Bridge) -> Vec<Symmetry> {
+    if bridge.is_symmetric() {
+        vec![Symmetry::Symmetric, Symmetry::Antisymmetric]
+    } else {
+        vec![Symmetry::None]
+    }
+}
+
 /// Lowest `k` frequencies of each family, ascending.
 fn per_family(
     bridge: &Bridge,
     theory: Theory,
     k: usize,
+    progress: &ProgressHandle,
 ) -> Result<Vec<(Symmetry, Vec<f64>)>, ModesError> {
-    let families = if bridge.is_symmetric() {
-        vec![Symmetry::Symmetric, Symmetry::Antisymmetric]
-    } else {
-        vec![Symmetry::None]
-    };
+    let families = families_of(bridge);
     // Enough modes overall that each family has k of its own.
     let mut total = k * families.len();
     loop {
-        let roots = Solver::new(bridge, theory).frequencies(ModeLimit {
+        let solver = Solver::new(bridge, theory).with_progress(progress.clone());
+        let roots = solver.frequencies(ModeLimit {
             max_modes: Some(total),
             max_omega: None,
         })?;
@@ -125,10 +133,54 @@ fn per_family(
     }
 }
 
-/// Runs the study (in parallel over `r`).
+/// The two theories of the study: Bernoulli-Euler (the reference) and Timoshenko.
+fn theories(study: &SectionStudy) -> (Theory, Theory) {
+    let timoshenko = Theory {
+        shear_deformation: true,
+        rotary_inertia: true,
+        model: study.model,
+    };
+    let bernoulli = Theory {
+        shear_deformation: false,
+        rotary_inertia: false,
+        model: study.model,
+    };
+    (bernoulli, timoshenko)
+}
+
+/// The study's estimated work in core-seconds ([`super::modes::cost::frequencies_seconds`] of
+/// each of its solves, which find frequencies only: the Bernoulli-Euler reference and one Timoshenko solve per `r`, each for `k` modes
+/// per family). The solves per `r` run in parallel, each on one core.
+pub fn study_seconds(bridge: &Bridge, study: &SectionStudy) -> Result<f64, StudyError> {
+    let (bernoulli, timoshenko) = theories(study);
+    let k = study.modes_per_family;
+    let first = study.r_values.first().copied().unwrap_or(0.01);
+    let solve = |b: &Bridge, theory: Theory| -> Result<f64, StudyError> {
+        let limit = ModeLimit {
+            max_modes: Some(k * families_of(b).len()),
+            max_omega: None,
+        };
+        Ok(super::modes::cost::frequencies_seconds(b, theory, limit)?)
+    };
+    let mut total = solve(
+        &section_for(bridge, first, study.pi, study.reference_span)?,
+        bernoulli,
+    )?;
+    for &r in &study.r_values {
+        total += solve(
+            &section_for(bridge, r, study.pi, study.reference_span)?,
+            timoshenko,
+        )?;
+    }
+    Ok(total)
+}
+
+/// Runs the study (in parallel over `r`), cancellable through `progress` (the solves stop at
+/// their next check with [`ModesError::Cancelled`]).
 pub fn frequency_ratio_study(
     bridge: &Bridge,
     study: &SectionStudy,
+    progress: &ProgressHandle,
 ) -> Result<Vec<StudyCurve>, StudyError> {
     let k = study.modes_per_family;
     let timoshenko = Theory {
@@ -147,13 +199,13 @@ pub fn frequency_ratio_study(
         study.pi,
         study.reference_span,
     )?;
-    let base = per_family(&reference, bernoulli, k)?;
+    let base = per_family(&reference, bernoulli, k, progress)?;
     let rows: Vec<Vec<(Symmetry, Vec<f64>)>> = study
         .r_values
         .par_iter()
         .map(|&r| {
             let b = section_for(bridge, r, study.pi, study.reference_span)?;
-            Ok(per_family(&b, timoshenko, k)?)
+            Ok(per_family(&b, timoshenko, k, progress)?)
         })
         .collect::<Result<_, StudyError>>()?;
     let mut curves = Vec::new();
@@ -194,6 +246,7 @@ mod tests {
                     modes_per_family: 5,
                     model: GirderModel::Paper,
                 },
+                &ProgressHandle::default(),
             )
             .unwrap()
         };

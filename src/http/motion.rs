@@ -846,7 +846,7 @@ fn sweep_job(
     super::limits::check_sweep(req, format, limits)?;
     let theory: Theory = req.theory.into();
     if let Some(s) = &req.study {
-        return study_job(s, bridge, theory, format);
+        return study_job(s, bridge, theory, format, limits, progress);
     }
     let Some(points) = &req.points else {
         return Err(Problem::internal("sweep without points"));
@@ -1035,6 +1035,8 @@ fn study_job(
     bridge: &Bridge,
     theory: Theory,
     format: Format,
+    limits: &super::Config,
+    progress: &ProgressHandle,
 ) -> Result<Vec<u8>, Problem> {
     let reference_span = match s.reference_span {
         Some(r) => r - 1,
@@ -1055,7 +1057,7 @@ fn study_job(
         modes_per_family: s.modes_per_family.unwrap_or(5),
         model: theory.model,
     };
-    let curves = study::frequency_ratio_study(bridge, &spec).map_err(|e| match e {
+    let study_error = |e: study::StudyError| match e {
         study::StudyError::InvalidSection { r, errors } => Problem::validation(
             errors
                 .prefixed("/bridge")
@@ -1073,7 +1075,21 @@ fn study_job(
             "/study/reference_span",
             format!("span {} does not exist", i + 1),
         )]),
-    })?;
+    };
+    // Its solves run in parallel over `r` (each on one core): the parallel limit.
+    let estimate = study::study_seconds(bridge, &spec).map_err(study_error)?;
+    let limit = limits.work_limit();
+    if estimate > limit {
+        return Err(Problem::over_limit(
+            format!(
+                "the section study's estimated work of {estimate:.3} core-seconds exceeds the                  server's limit of {limit:.3} core-seconds (its deadline times the cores one job                  may use: the solves run in parallel over r); use fewer r_values, a smaller                  modes_per_family, or fewer spans"
+            ),
+            Some("/study"),
+            limit,
+            estimate,
+        ));
+    }
+    let curves = study::frequency_ratio_study(bridge, &spec, progress).map_err(study_error)?;
     let dto = SweepResponse {
         kind: SweepKind::Study,
         modes_used: None,

@@ -283,3 +283,37 @@ async fn a_modes_job_abandoned_at_its_deadline_gives_its_worker_back() {
     }
     assert_eq!(st.jobs.running(), 0, "the abandoned job still computes");
 }
+
+/// The section study is estimated as well (its solves, one per `r`, run in parallel): the
+/// paper's study runs under a small limit, and the same study with 100 values of `r` and 50
+/// modes per family (about a hundred times the work) is refused at once, before any solve, with
+/// the estimate, the limit and the pointer `/study`.
+#[tokio::test]
+async fn section_studies_are_estimated() {
+    let limited = http::router(state(Config {
+        work_limit: Some(0.05),
+        ..Config::default()
+    }));
+    let small = example("innoshima-section-study");
+    let a = post_json(&limited, "/sweep", &small).await;
+    assert_eq!(a.status, 200, "{}", a.text());
+    assert_eq!(a.json()["kind"], "study");
+    let mut big = small.clone();
+    big["study"]["r_values"] = json!(
+        (0..100)
+            .map(|i| 0.002 + 0.0005 * i as f64)
+            .collect::<Vec<_>>()
+    );
+    big["study"]["modes_per_family"] = json!(50);
+    let t = Instant::now();
+    let a = post_json(&limited, "/sweep", &big).await;
+    let p = a.problem(422);
+    assert!(t.elapsed() < Duration::from_secs(2), "{:?}", t.elapsed());
+    assert_eq!(a.pointers(), vec!["/study".to_string()], "{p}");
+    assert_eq!(p["limit"].as_f64(), Some(0.05), "{p}");
+    assert!(p["value"].as_f64().unwrap() > 0.05, "{p}");
+    assert!(
+        p["detail"].as_str().unwrap().contains("section study"),
+        "{p}"
+    );
+}

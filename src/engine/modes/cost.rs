@@ -131,6 +131,12 @@ impl SolveWork {
         self.spans as f64 * ROOT_SPAN + flops * ROOT_FLOP
     }
 
+    /// The estimated time on one core of the frequencies alone (the roots, no shape), in
+    /// seconds.
+    pub fn frequencies_core_seconds(&self) -> f64 {
+        (SETUP_MODES + self.modes as f64) * self.root_seconds()
+    }
+
     /// The estimated time on one core, in seconds.
     pub fn core_seconds(&self) -> f64 {
         let s = self.system as f64;
@@ -238,4 +244,14 @@ pub fn check(estimate: f64, limit: f64) -> Result<(), ModesError> {
     } else {
         Ok(())
     }
+}
+
+/// Core-seconds of finding the frequencies within `limit` alone, without shapes
+/// ([`SolveWork::frequencies_core_seconds`]).
+pub fn frequencies_seconds(
+    bridge: &Bridge,
+    theory: Theory,
+    limit: ModeLimit,
+) -> Result<f64, ModesError> {
+    Ok(SolveWork::new(bridge, theory, limit, 0)?.frequencies_core_seconds())
 }
