@@ -277,6 +277,16 @@ impl<'a> Solver<'a> {
         self
     }
 
+    /// The bridge it solves.
+    pub fn bridge(&self) -> &'a Bridge {
+        self.bridge
+    }
+
+    /// The theory it solves with.
+    pub fn theory(&self) -> Theory {
+        self.theory
+    }
+
     /// `Err(Cancelled)` once the caller cancelled the solve.
     fn checkpoint(&self) -> Result<(), ModesError> {
         Ok(self.progress.check()?)

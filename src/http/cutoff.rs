@@ -116,7 +116,19 @@ pub struct FrequencyLimit {
 pub fn resolve(
     solver: &Solver<'_>,
     max_frequency: Option<MaxFrequencyDto>,
+    serial_limit: f64,
 ) -> Result<Option<FrequencyLimit>, Problem> {
+    if let Some(MaxFrequencyDto::Rule(FrequencyRuleDto::En1990)) = max_frequency {
+        // The rule's own solve (the first three frequencies) is estimated like every other.
+        let three = engine::ModeLimit {
+            max_modes: Some(3),
+            max_omega: None,
+        };
+        let estimate =
+            engine::modes::cost::frequencies_seconds(solver.bridge(), solver.theory(), three)
+                .map_err(modes_error)?;
+        engine::modes::cost::check(estimate, serial_limit).map_err(modes_error)?;
+    }
     match max_frequency {
         None => Ok(None),
         Some(MaxFrequencyDto::Hz(hz)) => Ok(Some(FrequencyLimit {

@@ -799,7 +799,7 @@ fn modes_job(
     let theory: Theory = req.theory.into();
     let solver = engine::modes::Solver::new(bridge, theory).with_progress(progress.clone());
     let samples = samples_of(bridge, req);
-    let frequency = super::cutoff::resolve(&solver, req.max_frequency)?;
+    let frequency = super::cutoff::resolve(&solver, req.max_frequency, limits.serial_work_limit())?;
     let max_omega = frequency.map(|f| omega_of(f.hz));
     let expected = expected_modes(
         bridge,

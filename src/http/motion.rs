@@ -183,7 +183,7 @@ fn modes_for(
         (None, None) => Some(DEFAULT_RESPONSE_MODES),
         (m, _) => m,
     };
-    let frequency = cutoff::resolve(&solver, max_frequency)?;
+    let frequency = cutoff::resolve(&solver, max_frequency, limits.serial_work_limit())?;
     let hz = frequency.map(|f| f.hz);
     let expected = expected_modes(bridge, &solver, max_modes, hz, limit)?;
     // The mode solve is serial: it must fit the deadline on one core by itself (its estimate

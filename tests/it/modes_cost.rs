@@ -317,3 +317,20 @@ async fn section_studies_are_estimated() {
         "{p}"
     );
 }
+
+/// The EN 1990 cut-off's own solve (the first three frequencies) is estimated before it runs:
+/// under a limit below its estimate the request is refused with that estimate as the value.
+#[tokio::test]
+async fn the_en1990_rule_s_own_solve_is_estimated() {
+    let n = 20;
+    let b = chain(n, Girder::Continuous, Some(Connection::Hinged));
+    let e3 =
+        bridge_dynamics::engine::modes::cost::frequencies_seconds(&b, Theory::default(), modes(3))
+            .unwrap();
+    let body = json!({ "bridge": chain_json(n), "max_frequency": "en1990", "points_per_span": 0 });
+    let outside = http::router(state(config_around(e3, 0.5)));
+    let a = post_json(&outside, "/modes", &body).await;
+    let p = a.problem(422);
+    let value = p["value"].as_f64().unwrap();
+    assert!((value - e3).abs() <= 1e-9 * e3, "{value} against {e3}: {p}");
+}
