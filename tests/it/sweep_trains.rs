@@ -726,3 +726,54 @@ fn envelope_values_are_single_responses() {
     }
     assert!(env.refinement.brackets > 0 && env.refinement.evaluations > 0);
 }
+
+/// Without histories a train's crossing samples differently: the forced grid aligned to the
+/// train (events shared by the axles a pitch apart) and no history-sample minimum. With
+/// histories the grid is uniform. The refined maxima of both agree: HSLM-A1 on the paper's
+/// bridge in kN, 100 modes, 9 points, accelerations.
+#[test]
+fn maxima_do_not_depend_on_the_grid() {
+    use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima_hslm_points, innoshima_kn};
+    use bridge_dynamics::model::Connection;
+    let b = innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
+    let th = Theory::default();
+    let modes = natural_modes(
+        &b,
+        th,
+        ModeLimit {
+            max_modes: Some(100),
+            max_omega: None,
+        },
+    )
+    .unwrap()
+    .modes;
+    let pts = innoshima_hslm_points();
+    let train = builtin_for(&b, "HSLM-A1").unwrap();
+    let load = MovingLoad {
+        axles: train.axles.clone(),
+        speed: 61.3,
+    };
+    let run = |histories: bool| {
+        let opts = ResponseOptions {
+            histories,
+            accelerations: true,
+            damping: Damping::Ratio(0.005),
+            cost_limit: f64::INFINITY,
+            ..Default::default()
+        };
+        moving_load_response(&b, &th, &modes, &load, &pts, &opts).unwrap()
+    };
+    let (coarse, uniform) = (run(false), run(true));
+    for (a, u) in coarse.points.iter().zip(&uniform.points) {
+        let close = |x: f64, y: f64| (x - y).abs() <= 1e-9 * y.abs().max(1e-300);
+        assert!(
+            close(a.dynamic_max.value, u.dynamic_max.value),
+            "{:?} against {:?}",
+            a.dynamic_max,
+            u.dynamic_max
+        );
+        let (aa, ua) = (a.acceleration.unwrap(), u.acceleration.unwrap());
+        assert!(close(aa.peak, ua.peak), "{} against {}", aa.peak, ua.peak);
+        assert!(close(aa.max.value, ua.max.value) && close(aa.min.value, ua.min.value));
+    }
+}
