@@ -34,13 +34,21 @@ pub fn en1990_rule(frequencies_hz: &[f64]) -> Option<En1990Cutoff> {
     })
 }
 
+/// The solve of the rule: the first three natural frequencies.
+const FIRST_THREE: ModeLimit = ModeLimit {
+    max_modes: Some(3),
+    max_omega: None,
+};
+
+/// Core-seconds of [`en1990_cutoff`]'s solve ([`super::modes::cost::frequencies_seconds`]).
+pub fn en1990_seconds(solver: &Solver<'_>) -> Result<f64, ModesError> {
+    super::modes::cost::frequencies_seconds(solver.bridge(), solver.theory(), FIRST_THREE)
+}
+
 /// The EN 1990 cut-off of the bridge and theory of `solver`: the first three natural
 /// frequencies (frequencies only, no shapes), then [`en1990_rule`].
 pub fn en1990_cutoff(solver: &Solver<'_>) -> Result<En1990Cutoff, ModesError> {
-    let roots = solver.frequencies(ModeLimit {
-        max_modes: Some(3),
-        max_omega: None,
-    })?;
+    let roots = solver.frequencies(FIRST_THREE)?;
     let hz: Vec<f64> = roots
         .iter()
         .map(|(omega, _)| omega / (2.0 * std::f64::consts::PI))

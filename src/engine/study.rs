@@ -183,16 +183,7 @@ pub fn frequency_ratio_study(
     progress: &ProgressHandle,
 ) -> Result<Vec<StudyCurve>, StudyError> {
     let k = study.modes_per_family;
-    let timoshenko = Theory {
-        shear_deformation: true,
-        rotary_inertia: true,
-        model: study.model,
-    };
-    let bernoulli = Theory {
-        shear_deformation: false,
-        rotary_inertia: false,
-        model: study.model,
-    };
+    let (bernoulli, timoshenko) = theories(study);
     let reference = section_for(
         bridge,
         study.r_values.first().copied().unwrap_or(0.01),

@@ -53,14 +53,17 @@ pub fn encode(body: Vec<u8>, gzip: bool) -> (Vec<u8>, bool) {
     if !gzip || body.len() < POOL_GZIP_MIN {
         return (body, false);
     }
-    let mut enc = flate2::write::GzEncoder::new(
-        Vec::with_capacity(body.len() / 4),
-        flate2::Compression::fast(),
-    );
-    match enc.write_all(&body).and_then(|()| enc.finish()) {
+    match gzip_bytes(&body, flate2::Compression::fast()) {
         Ok(z) => (z, true),
         Err(_) => (body, false),
     }
+}
+
+/// `data` gzip'd at `level` (on the calling thread).
+fn gzip_bytes(data: &[u8], level: flate2::Compression) -> std::io::Result<Vec<u8>> {
+    let mut enc = flate2::write::GzEncoder::new(Vec::with_capacity(data.len() / 4), level);
+    enc.write_all(data)?;
+    enc.finish()
 }
 
 /// Marks a response whose body is already gzip'd (the compression layer leaves it alone).
@@ -120,14 +123,9 @@ pub async fn precompressed_static(
         None => {
             let len = plain.len();
             let data = plain.clone();
-            let z = tokio::task::spawn_blocking(move || {
-                let mut enc = flate2::write::GzEncoder::new(
-                    Vec::with_capacity(len / 3),
-                    flate2::Compression::best(),
-                );
-                enc.write_all(&data).and_then(|()| enc.finish())
-            })
-            .await;
+            let z =
+                tokio::task::spawn_blocking(move || gzip_bytes(&data, flate2::Compression::best()))
+                    .await;
             let Ok(Ok(z)) = z else {
                 return Response::from_parts(parts, Body::from(plain));
             };

@@ -3,7 +3,7 @@
 
 use super::handlers::modes_error;
 use super::problem::Problem;
-use crate::engine::cutoff::en1990_cutoff;
+use crate::engine::cutoff::{en1990_cutoff, en1990_seconds};
 use crate::engine::{self, modes::Solver};
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
@@ -120,13 +120,7 @@ pub fn resolve(
 ) -> Result<Option<FrequencyLimit>, Problem> {
     if let Some(MaxFrequencyDto::Rule(FrequencyRuleDto::En1990)) = max_frequency {
         // The rule's own solve (the first three frequencies) is estimated like every other.
-        let three = engine::ModeLimit {
-            max_modes: Some(3),
-            max_omega: None,
-        };
-        let estimate =
-            engine::modes::cost::frequencies_seconds(solver.bridge(), solver.theory(), three)
-                .map_err(modes_error)?;
+        let estimate = en1990_seconds(solver).map_err(modes_error)?;
         engine::modes::cost::check(estimate, serial_limit).map_err(modes_error)?;
     }
     match max_frequency {

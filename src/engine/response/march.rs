@@ -1299,6 +1299,14 @@ fn simd_avx2() -> bool {
     }
 }
 
+/// The chunk `c0..c0 + n`'s modes within a slot's mode range `(lo, hi)`, as `j0..j1` of the
+/// chunk (none if they do not meet).
+#[inline(always)]
+fn chunk_share((lo, hi): (usize, usize), c0: usize, n: usize) -> Option<(usize, usize)> {
+    let (j0, j1) = (lo.max(c0) - c0, hi.min(c0 + n).saturating_sub(c0));
+    (j0 < j1).then_some((j0, j1))
+}
+
 /// Modes per chunk of the pass: its per-mode sums stay in the L1 cache.
 const CHUNK: usize = 64;
 
@@ -1359,12 +1367,9 @@ impl SpanPass<'_> {
             f[j] += w * cc[j];
         }
         for k in 0..lay.slots_c {
-            // The chunk's modes with a term in this slot (`j0..j1` of the chunk).
-            let (lo, hi) = lay.complex_range[k];
-            let (j0, j1) = (lo.max(c0) - c0, hi.min(c0 + n).saturating_sub(c0));
-            if j0 >= j1 {
+            let Some((j0, j1)) = chunk_share(lay.complex_range[k], c0, n) else {
                 continue;
-            }
+            };
             let (dq, dv) = (&mut dq[j0..j1], &mut dv[j0..j1]);
             let (f, f1) = (&mut f[j0..j1], &mut f1[j0..j1]);
             let n = j1 - j0;
@@ -1387,11 +1392,9 @@ impl SpanPass<'_> {
             }
         }
         for k in 0..lay.slots_r {
-            let (lo, hi) = lay.real_range[k];
-            let (j0, j1) = (lo.max(c0) - c0, hi.min(c0 + n).saturating_sub(c0));
-            if j0 >= j1 {
+            let Some((j0, j1)) = chunk_share(lay.real_range[k], c0, n) else {
                 continue;
-            }
+            };
             let (dq, dv) = (&mut dq[j0..j1], &mut dv[j0..j1]);
             let (f, f1) = (&mut f[j0..j1], &mut f1[j0..j1]);
             let n = j1 - j0;
