@@ -388,6 +388,7 @@ fn response_job(
         cost_limit: limits.work_limit(),
         progress: progress.clone(),
         free_extremes: true,
+        ..Default::default()
     };
     let r = resp::moving_load_response(bridge, &theory, &modes, &load, &points, &options)
         .map_err(response_error)?;

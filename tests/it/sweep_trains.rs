@@ -777,3 +777,102 @@ fn maxima_do_not_depend_on_the_grid() {
         assert!(close(aa.max.value, ua.max.value) && close(aa.min.value, ua.min.value));
     }
 }
+
+/// The maxima do not depend on the search's sampling density either: the default
+/// ([`SAMPLES_PER_PERIOD`] per period of the fastest mode here) and twice as many against
+/// four times as many samples,
+/// every value refined on the closed form. Five HSLM-A trains at two speeds on the paper's
+/// bridge in kN with every mode to 30 Hz (267), 0.5 % damping, deflections, moments and
+/// accelerations at 17 points over the three spans (near the towers too, where the high modes
+/// carry most).
+#[test]
+fn maxima_do_not_depend_on_the_sampling_density() {
+    use bridge_dynamics::engine::response::SAMPLES_PER_PERIOD;
+    use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima_kn};
+    use bridge_dynamics::model::Connection;
+    use rayon::prelude::*;
+    let b = innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
+    let th = Theory::default();
+    let modes = natural_modes(
+        &b,
+        th,
+        ModeLimit {
+            max_modes: None,
+            max_omega: Some(2.0 * PI * 30.0),
+        },
+    )
+    .unwrap()
+    .modes;
+    assert!(modes.len() > 250, "{} modes", modes.len());
+    let lengths: Vec<f64> = b.spans().iter().map(|s| s.length).collect();
+    let pts: Vec<MeasuringPoint> = [
+        (0, 0.5),
+        (0, 0.93),
+        (1, 0.02),
+        (1, 0.1),
+        (1, 0.2),
+        (1, 0.3),
+        (1, 0.4),
+        (1, 0.5),
+        (1, 0.6),
+        (1, 0.7),
+        (1, 0.8),
+        (1, 0.9),
+        (1, 0.97),
+        (2, 0.05),
+        (2, 0.25),
+        (2, 0.5),
+        (2, 0.75),
+    ]
+    .iter()
+    .map(|&(span, f)| MeasuringPoint {
+        span,
+        x: f * lengths[span],
+    })
+    .collect();
+    let cases: Vec<(&str, f64)> = ["HSLM-A1", "HSLM-A3", "HSLM-A5", "HSLM-A8", "HSLM-A10"]
+        .iter()
+        .flat_map(|&t| [(t, 47.3), (t, 88.9)])
+        .collect();
+    cases.par_iter().for_each(|&(name, speed)| {
+        let train = builtin_for(&b, name).unwrap();
+        let load = MovingLoad {
+            axles: train.axles.clone(),
+            speed,
+        };
+        let run = |density: Option<f64>| {
+            let opts = ResponseOptions {
+                histories: false,
+                accelerations: true,
+                moments: true,
+                damping: Damping::Ratio(0.005),
+                cost_limit: f64::INFINITY,
+                samples_per_period: density,
+                ..Default::default()
+            };
+            moving_load_response(&b, &th, &modes, &load, &pts, &opts).unwrap()
+        };
+        let dense = run(Some(4.0 * SAMPLES_PER_PERIOD));
+        for usual in [run(None), run(Some(2.0 * SAMPLES_PER_PERIOD))] {
+            for (u, d) in usual.points.iter().zip(&dense.points) {
+                let (ua, da) = (u.acceleration.unwrap(), d.acceleration.unwrap());
+                let (um, dm) = (u.moment.unwrap(), d.moment.unwrap());
+                let pairs = [
+                    ("deflection", u.dynamic_max.value, d.dynamic_max.value),
+                    ("free deflection", u.free_max.value, d.free_max.value),
+                    ("acceleration max", ua.max.value, da.max.value),
+                    ("acceleration min", ua.min.value, da.min.value),
+                    ("moment max", um.max.value, dm.max.value),
+                    ("moment min", um.min.value, dm.min.value),
+                ];
+                for (what, x, y) in pairs {
+                    assert!(
+                        (x - y).abs() <= 1e-9 * y.abs().max(1e-300),
+                        "{name} at {speed} m/s, {:?}: {what} {x} against {y}",
+                        u.point
+                    );
+                }
+            }
+        }
+    });
+}

@@ -10,7 +10,7 @@
 //! on the project's 2-core machine (`examples/calibrate_cost.rs`; the estimate and the measured
 //! time of every benchmark case agree within a factor of 2, figures in the README).
 
-use super::respond::{MAX_SEARCH_SAMPLES, SAMPLES_PER_PERIOD};
+use super::respond::MAX_SEARCH_SAMPLES;
 use super::{MovingLoad, ResponseError, ResponseOptions};
 use crate::engine::modes::Mode;
 use crate::model::Bridge;
@@ -39,7 +39,8 @@ const PREPARE_POINT: f64 = 0.15e-3;
 
 /// The least sample counts of the two phases, `(forced, free)`: the history samples asked for,
 /// or, without histories, none beyond what the maximum search needs ([`phase_samples`]: eight
-/// per period of the fastest mode, two steps per span crossing).
+/// [`super::SAMPLES_PER_PERIOD`]
+/// or [`super::SAMPLES_PER_PERIOD_FEW`] per period of the fastest mode by default, two steps per span crossing).
 pub(super) fn least_samples(options: &ResponseOptions, histories: bool) -> (usize, usize) {
     if histories {
         (options.samples, options.free_samples)
@@ -60,12 +61,19 @@ pub(super) fn phase_samples(
     shortest_span: f64,
     samples: usize,
     free_samples: usize,
+    density: Option<f64>,
 ) -> (usize, usize, usize, usize) {
+    let periods = tf * omega / (2.0 * std::f64::consts::PI);
+    let density = density.unwrap_or(if periods <= super::FEW_PERIODS {
+        super::SAMPLES_PER_PERIOD_FEW
+    } else {
+        super::SAMPLES_PER_PERIOD
+    });
     let out_f = samples - 1;
     let out_w = free_samples - 1;
     let crossing = (2.0 * tf * v / shortest_span).ceil() as usize;
-    let kf = intervals_for(tf, omega, out_f.max(crossing)).div_ceil(out_f);
-    let kw = intervals_for(window, omega, out_w).div_ceil(out_w);
+    let kf = intervals_for(tf, omega, out_f.max(crossing), density).div_ceil(out_f);
+    let kw = intervals_for(window, omega, out_w, density).div_ceil(out_w);
     let nw = if window > 0.0 { out_w * kw } else { 0 };
     // Saturating: a speed so small that the crossing's duration is not finite (5e-324 m/s)
     // asks for more samples than a usize holds; the estimate must then be huge (a 422), not
@@ -73,10 +81,10 @@ pub(super) fn phase_samples(
     (out_f.saturating_mul(kf), kf, nw, kw)
 }
 
-/// Sample intervals over `duration` for the fastest mode `omega`: [`SAMPLES_PER_PERIOD`] per
-/// period, at least `minimum`, at most [`MAX_SEARCH_SAMPLES`].
-pub(super) fn intervals_for(duration: f64, omega: f64, minimum: usize) -> usize {
-    let n = (duration * omega / (2.0 * std::f64::consts::PI) * SAMPLES_PER_PERIOD).ceil();
+/// Sample intervals over `duration` for the fastest mode `omega`: `density` per period, at
+/// least `minimum`, at most [`MAX_SEARCH_SAMPLES`].
+pub(super) fn intervals_for(duration: f64, omega: f64, minimum: usize, density: f64) -> usize {
+    let n = (duration * omega / (2.0 * std::f64::consts::PI) * density).ceil();
     (n.min(MAX_SEARCH_SAMPLES as f64) as usize)
         .max(minimum)
         .max(1)
@@ -124,7 +132,9 @@ impl CrossingWork {
         let window = options.free_window.seconds(omega1)?;
         let tf = (total + len) / v;
         let (least_f, least_w) = least_samples(options, histories);
-        let (nf, _, nw, _) = phase_samples(tf, window, omega, v, shortest, least_f, least_w);
+        let density = options.samples_per_period;
+        let (nf, _, nw, _) =
+            phase_samples(tf, window, omega, v, shortest, least_f, least_w, density);
         let quantities = 2
             + if options.accelerations { 2 } else { 0 }
             + if options.moments { 3 } else { 0 }

@@ -1253,6 +1253,16 @@ impl<'a> Course<'a> {
     }
 
     /// The modal system.
+    /// The axles' events (an axle crossing a span boundary), sorted by time: `(time, force,
+    /// boundary)` (boundary 0: the bridge's left end). The modal forces' rates jump there.
+    pub(super) fn events(&self) -> Vec<(f64, f64, usize)> {
+        self.events
+            .iter()
+            .map(|e| (e.t, self.axles[e.axle].1, e.boundary))
+            .collect()
+    }
+
+    /// The modal system.
     pub(super) fn sys(&self) -> &ModalSystem {
         self.sys
     }

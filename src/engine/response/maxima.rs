@@ -1,20 +1,41 @@
 //! Maxima of sampled closed-form curves: candidates from the samples and their derivatives,
 //! refined on the closed form itself (safeguarded Newton, or Brent without derivatives).
 
-/// At most this many candidate local maxima are refined per curve.
+/// At most this many candidate local maxima are refined per curve by [`true_max`].
 const MAX_CANDIDATES: usize = 8;
+/// A [`Tracker`] drops the candidates that can no longer hold the maximum when it holds this
+/// many (and then again at twice what is left).
+const PRUNE_AT: usize = 32;
+/// A [`Tracker`] keeps at most this many candidates whatever their estimates (a curve with
+/// thousands of peaks within the Hermite slack of each other): the lowest are dropped.
+const MOST_CANDIDATES: usize = 1024;
 
 /// The peak of the cubic Hermite interpolant of `(y0, d0)`, `(y1, d1)` on `[0, h]`: `(u, value)`
 /// with `u` in `[0, 1]`.
 pub(super) fn hermite_peak(y0: f64, d0: f64, y1: f64, d1: f64, h: f64) -> (f64, f64) {
+    cubic_peak(hermite_cubic(y0, d0, y1, d1, h), 0.0, 0.0, 1.0)
+}
+
+/// The coefficients in `u = t / h` of the cubic Hermite interpolant of `(y0, d0)`, `(y1, d1)`
+/// on `[0, h]`.
+fn hermite_cubic(y0: f64, d0: f64, y1: f64, d1: f64, h: f64) -> [f64; 4] {
     let dy = y1 - y0;
-    let c1 = d0 * h;
-    let c2 = 3.0 * dy - (2.0 * d0 + d1) * h;
-    let c3 = (d0 + d1) * h - 2.0 * dy;
-    let p = |u: f64| y0 + u * (c1 + u * (c2 + u * c3));
-    let mut best = if y0 >= y1 { (0.0, y0) } else { (1.0, y1) };
+    [
+        y0,
+        d0 * h,
+        3.0 * dy - (2.0 * d0 + d1) * h,
+        (d0 + d1) * h - 2.0 * dy,
+    ]
+}
+
+/// The largest value of `c0 + (c1 + beta) u + c2 u^2 + c3 u^3` on `[lo, hi]`: `(u, value)`.
+fn cubic_peak([c0, c1, c2, c3]: [f64; 4], beta: f64, lo: f64, hi: f64) -> (f64, f64) {
+    let c1 = c1 + beta;
+    let p = |u: f64| c0 + u * (c1 + u * (c2 + u * c3));
+    let (plo, phi) = (p(lo), p(hi));
+    let mut best = if plo >= phi { (lo, plo) } else { (hi, phi) };
     let mut try_u = |u: f64| {
-        if (0.0..=1.0).contains(&u) {
+        if (lo..=hi).contains(&u) {
             let v = p(u);
             if v > best.1 {
                 best = (u, v);
@@ -40,6 +61,58 @@ pub(super) fn hermite_peak(y0: f64, d0: f64, y1: f64, d1: f64, h: f64) -> (f64, 
     best
 }
 
+/// The peak on `[t0, t1]` of a curve whose derivative jumps by `jumps[k]` at `kinks[k]`
+/// (sorted, in `[t0, t1)`): the cubic Hermite interpolant of its smooth part (the curve less
+/// its kinks' ramps `jump (t - kink)+`) with the ramps added back, a cubic on each piece
+/// between kinks. Its error is the smooth part's Hermite error. `(t, value)`.
+fn kinked_peak(
+    (t0, y0, d0): (f64, f64, f64),
+    (t1, y1, d1): (f64, f64, f64),
+    kinks: &[f64],
+    jumps: &[f64],
+    sign: f64,
+) -> (f64, f64) {
+    kinked_pieces((t0, y0, d0), (t1, y1, d1), kinks, jumps, sign, |_, _, _| {})
+}
+
+/// [`kinked_peak`], and each piece's own peak: `piece(k, t, value)` for the piece after
+/// `k` kinks.
+fn kinked_pieces(
+    (t0, y0, d0): (f64, f64, f64),
+    (t1, y1, d1): (f64, f64, f64),
+    kinks: &[f64],
+    jumps: &[f64],
+    sign: f64,
+    mut piece: impl FnMut(usize, f64, f64),
+) -> (f64, f64) {
+    let h = t1 - t0;
+    let ramps: f64 = kinks
+        .iter()
+        .zip(jumps)
+        .map(|(&k, &j)| sign * j * (t1 - k))
+        .sum();
+    let total: f64 = sign * jumps.iter().sum::<f64>();
+    let cubic = hermite_cubic(y0, d0, y1 - ramps, d1 - total, h);
+    // On the piece after kinks `..k`, the ramps add `beta u + alpha`.
+    let (mut beta, mut alpha) = (0.0, 0.0);
+    let mut lo = 0.0;
+    let mut best = (t0, f64::NEG_INFINITY);
+    for k in 0..=kinks.len() {
+        let hi = kinks.get(k).map_or(1.0, |&t| ((t - t0) / h).clamp(lo, 1.0));
+        let (u, v) = cubic_peak(cubic, beta, lo, hi);
+        piece(k, t0 + u * h, v + alpha);
+        if v + alpha > best.1 {
+            best = (t0 + u * h, v + alpha);
+        }
+        if let (Some(&t), Some(&j)) = (kinks.get(k), jumps.get(k)) {
+            beta += sign * j * h;
+            alpha -= sign * j * (t - t0);
+        }
+        lo = hi;
+    }
+    best
+}
+
 /// `(y, y', y'')` at `t` from a candidate's context (what the caller needs to evaluate the
 /// closed form inside the candidate's interval): `eval(context, t0, t)`.
 pub(super) type ExactEval<'a, C> = dyn FnMut(&C, f64, f64) -> (f64, f64, f64) + 'a;
@@ -52,6 +125,12 @@ struct Candidate<C> {
     t1: f64,
     guess: f64,
     ctx: C,
+    /// The kinks of the interval (times where the derivative jumps by `jumps`, in the
+    /// curve's own sign), sorted, and the interval's end samples `(t, y, y')` (in the
+    /// tracker's sign).
+    kinks: Vec<f64>,
+    jumps: Vec<f64>,
+    ends: [(f64, f64, f64); 2],
 }
 
 /// The maximum of a sampled curve `sign * y(t)` whose derivative is known at the samples: every
@@ -63,6 +142,15 @@ pub(super) struct Tracker<C> {
     sign: f64,
     prev: Option<(f64, f64, f64)>,
     best: (f64, f64),
+    /// The largest Hermite estimate or sample so far (within the slack of a value the curve
+    /// takes: `top - slack` is a lower bound of the maximum).
+    top: f64,
+    /// The kinks' ramps so far, `sum_k jump_k (t - t_k)` = `ramp_rate t - ramp_offset`: the
+    /// fourth differences are those of the curve less its ramps (its smooth part).
+    ramp_rate: f64,
+    ramp_offset: f64,
+    /// The candidate count at which the next pruning happens.
+    prune_at: usize,
     ring: [f64; 5],
     nring: usize,
     /// The last interval between samples (NaN before two samples of a phase).
@@ -78,6 +166,10 @@ impl<C: Clone> Tracker<C> {
             sign,
             prev: None,
             best: (0.0, f64::NEG_INFINITY),
+            top: f64::NEG_INFINITY,
+            ramp_rate: 0.0,
+            ramp_offset: 0.0,
+            prune_at: PRUNE_AT,
             ring: [0.0; 5],
             nring: 0,
             dt: f64::NAN,
@@ -92,16 +184,17 @@ impl<C: Clone> Tracker<C> {
         self.dt = f64::NAN;
     }
 
+    /// The Hermite error bound: 16 times the estimate `h^4 |y''''| / 384` from the largest
+    /// fourth difference so far.
+    fn slack(&self) -> f64 {
+        self.margin / 24.0 + 1e-14 * self.top.abs()
+    }
+
     /// An upper estimate of the maximum (of `sign * y`): the largest candidate
     /// estimate or sample, with the same Hermite slack as [`Tracker::finish`] (which refines
     /// no candidate below it).
     pub(super) fn upper(&self) -> f64 {
-        let top = self
-            .candidates
-            .iter()
-            .map(|c| c.estimate)
-            .fold(self.best.1, f64::max);
-        top + self.margin / 24.0 + 1e-14 * top.abs()
+        self.top + self.slack()
     }
 
     /// The largest sample so far, `(t, y)` with `y` in the curve's own sign.
@@ -117,9 +210,28 @@ impl<C: Clone> Tracker<C> {
     /// The next sample; `ctx` lets the caller evaluate the curve exactly between the previous
     /// sample and this one.
     pub(super) fn push(&mut self, t: f64, y: f64, dy: f64, ctx: impl FnOnce() -> C) {
+        self.push_across(t, y, dy, &[], &[], ctx);
+    }
+
+    /// The next sample, the curve's derivative jumping by `jumps[k]` (in the curve's own sign)
+    /// at `kinks[k]` (sorted, from the previous sample on, before this one). A kink can make a
+    /// peak of an interval whatever the derivative's signs at its ends (at the kink, or on
+    /// either side of a dip at one): a kinked interval's peak is estimated from its smooth
+    /// part ([`kinked_peak`]), and a candidate is refined piece by piece between its kinks.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn push_across(
+        &mut self,
+        t: f64,
+        y: f64,
+        dy: f64,
+        kinks: &[f64],
+        jumps: &[f64],
+        ctx: impl FnOnce() -> C,
+    ) {
         let (y, dy) = (self.sign * y, self.sign * dy);
         if y > self.best.1 {
             self.best = (t, y);
+            self.top = self.top.max(y);
         }
         if let Some((t0, _, _)) = self.prev {
             // Fourth differences need equal intervals (a shorter last step restarts them).
@@ -129,57 +241,75 @@ impl<C: Clone> Tracker<C> {
             }
             self.dt = dt;
         }
+        for (&k, &j) in kinks.iter().zip(jumps) {
+            self.ramp_rate += self.sign * j;
+            self.ramp_offset += self.sign * j * k;
+        }
         let r = &mut self.ring;
-        (r[0], r[1], r[2], r[3], r[4]) = (r[1], r[2], r[3], r[4], y);
+        let smooth = y - (self.ramp_rate * t - self.ramp_offset);
+        (r[0], r[1], r[2], r[3], r[4]) = (r[1], r[2], r[3], r[4], smooth);
         self.nring += 1;
         if self.nring >= 5 {
             let r = &self.ring;
             let d4 = r[4] - 4.0 * r[3] + 6.0 * r[2] - 4.0 * r[1] + r[0];
             self.margin = self.margin.max(d4.abs());
         }
-        if let Some((t0, y0, d0)) = self.prev
-            && d0 > 0.0
-            && dy <= 0.0
+        // `(estimate, start, guess)`.
+        let candidate = match self.prev {
+            Some((t0, y0, d0)) if !kinks.is_empty() => {
+                let ends = ((t0, y0, d0), (t, y, dy));
+                let (guess, est) = kinked_peak(ends.0, ends.1, kinks, jumps, self.sign);
+                Some((est, t0, guess))
+            }
+            Some((t0, y0, d0)) if d0 > 0.0 && dy <= 0.0 => {
+                let (u, est) = hermite_peak(y0, d0, y, dy, t - t0);
+                Some((est, t0, t0 + u * (t - t0)))
+            }
+            _ => None,
+        };
+        // A candidate below the best estimate by more than the slack cannot hold the
+        // maximum: its peak is at most `est + slack`, the best one's at least `top - slack`,
+        // and the slack only grows.
+        if let Some((est, t0, guess)) = candidate
+            && est >= self.top - self.slack()
         {
-            let (u, est) = hermite_peak(y0, d0, y, dy, t - t0);
-            let full = self.candidates.len() >= MAX_CANDIDATES;
-            let worst = self
-                .candidates
-                .iter()
-                .enumerate()
-                .min_by(|a, b| a.1.estimate.total_cmp(&b.1.estimate))
-                .map(|(i, c)| (i, c.estimate));
-            if !full || worst.is_some_and(|(_, w)| est > w) {
-                let guess = t0 + u * (t - t0);
-                match worst {
-                    Some((i, _)) if full => {
-                        let c = &mut self.candidates[i];
-                        (c.estimate, c.t0, c.t1, c.guess) = (est, t0, t, guess);
-                        c.ctx = ctx();
-                    }
-                    _ => self.candidates.push(Candidate {
-                        estimate: est,
-                        t0,
-                        t1: t,
-                        guess,
-                        ctx: ctx(),
-                    }),
-                }
+            self.top = self.top.max(est);
+            let start = self.prev.expect("a candidate has a previous sample");
+            self.candidates.push(Candidate {
+                estimate: est,
+                t0,
+                t1: t,
+                guess,
+                ctx: ctx(),
+                kinks: kinks.to_vec(),
+                jumps: jumps.to_vec(),
+                ends: [start, (t, y, dy)],
+            });
+            if self.candidates.len() >= self.prune_at {
+                self.prune();
             }
         }
         self.prev = Some((t, y, dy));
     }
 
+    /// Drops the candidates that can no longer hold the maximum, and the lowest beyond
+    /// [`MOST_CANDIDATES`].
+    fn prune(&mut self) {
+        let floor = self.top - self.slack();
+        self.candidates.retain(|c| c.estimate >= floor);
+        if self.candidates.len() > MOST_CANDIDATES {
+            self.candidates
+                .sort_unstable_by(|a, b| b.estimate.total_cmp(&a.estimate));
+            self.candidates.truncate(MOST_CANDIDATES);
+        }
+        self.prune_at = (2 * self.candidates.len()).max(PRUNE_AT);
+    }
+
     /// The maximum `(t, y)` (in the curve's own sign), with `eval(ctx, t0, t)` returning
     /// `(y, y', y'')` at `t` from the context of the candidate starting at `t0`.
     pub(super) fn finish(mut self, eval: &mut ExactEval<'_, C>, tol: f64) -> (f64, f64) {
-        let top = self
-            .candidates
-            .iter()
-            .map(|c| c.estimate)
-            .fold(self.best.1, f64::max);
-        // Hermite error bound (16 times the estimate from the fourth differences).
-        let slack = self.margin / 24.0 + 1e-14 * top.abs();
+        let top = self.top;
+        let slack = self.slack();
         self.candidates
             .sort_by(|a, b| b.estimate.total_cmp(&a.estimate));
         let mut best = self.best;
@@ -187,8 +317,11 @@ impl<C: Clone> Tracker<C> {
             if c.estimate < top - slack || c.estimate < best.1 - slack {
                 continue;
             }
-            let (lo, hi) = (c.t0, c.t1);
-            let r = refine(c, lo, hi, self.sign, eval, tol);
+            let r = if c.kinks.is_empty() {
+                refine(c, c.t0, c.t1, c.guess, self.sign, eval, tol)
+            } else {
+                refine_kinked(c, self.sign, eval, tol, best.1 - slack)
+            };
             if r.1 > best.1 {
                 best = r;
             }
@@ -197,16 +330,62 @@ impl<C: Clone> Tracker<C> {
     }
 }
 
-/// Safeguarded Newton on `y'` in `[lo, hi]` (`y'(lo) > 0 >= y'(hi)`), from the Hermite guess.
+/// The maximum over a kinked candidate, on the pieces between its ends and its kinks whose
+/// estimated peaks ([`kinked_pieces`]) reach `floor`: the larger end of the piece (the curve is
+/// continuous, so a kink's value is the limit of both sides), or the peak inside when the
+/// derivative changes sign from + to - over the piece.
+fn refine_kinked<C>(
+    c: &Candidate<C>,
+    sign: f64,
+    eval: &mut ExactEval<'_, C>,
+    tol: f64,
+    floor: f64,
+) -> (f64, f64) {
+    let mut worth = vec![false; c.kinks.len() + 1];
+    kinked_pieces(c.ends[0], c.ends[1], &c.kinks, &c.jumps, sign, |k, _, v| {
+        worth[k] = v >= floor;
+    });
+    let mut best = (c.t0, f64::NEG_INFINITY);
+    for (k, _) in worth.iter().enumerate().filter(|w| *w.1) {
+        let a = if k == 0 { c.t0 } else { c.kinks[k - 1] };
+        let b = c.kinks.get(k).copied().unwrap_or(c.t1);
+        if b <= a {
+            continue;
+        }
+        // Just inside the piece, so that each side's derivative is its own.
+        let eps = tol.min(0.25 * (b - a));
+        let (ya, da, _) = eval(&c.ctx, c.t0, a + eps);
+        let (yb, db, _) = eval(&c.ctx, c.t0, b - eps);
+        let (ya, da, yb, db) = (sign * ya, sign * da, sign * yb, sign * db);
+        for (t, y) in [(a, ya), (b, yb)] {
+            if y > best.1 {
+                best = (t, y);
+            }
+        }
+        if da > 0.0 && db <= 0.0 {
+            let (u, _) = hermite_peak(ya, da, yb, db, b - a - 2.0 * eps);
+            let guess = a + eps + u * (b - a - 2.0 * eps);
+            let r = refine(c, a + eps, b - eps, guess, sign, eval, tol);
+            if r.1 > best.1 {
+                best = r;
+            }
+        }
+    }
+    best
+}
+
+/// Safeguarded Newton on `y'` in `[lo, hi]` (`y'(lo) > 0 >= y'(hi)`), from `guess` (the
+/// Hermite peak).
 fn refine<C>(
     c: &Candidate<C>,
     mut lo: f64,
     mut hi: f64,
+    guess: f64,
     sign: f64,
     eval: &mut ExactEval<'_, C>,
     tol: f64,
 ) -> (f64, f64) {
-    let mut t = c.guess;
+    let mut t = guess;
     let mut best = (t, f64::NEG_INFINITY);
     for _ in 0..100 {
         let (y, d1, d2) = eval(&c.ctx, c.t0, t);

@@ -54,6 +54,25 @@ pub const DEFAULT_SAMPLES: usize = 401;
 
 /// Default number of history samples over the free-vibration window.
 pub const DEFAULT_FREE_SAMPLES: usize = 101;
+/// Samples per period of the fastest mode in the maximum search of a crossing that spans
+/// more than [`FEW_PERIODS`] of them (by default: [`ResponseOptions::samples_per_period`]).
+/// The derivative is known at every sample, so each
+/// interval (a quarter of the shortest period) holds at most one sign change of the fastest
+/// component's derivative (they are half a period apart), the cubic Hermite estimate of a
+/// peak between samples is within `(pi/2)^4 / 384`, 1.6 %, of that component's amplitude,
+/// and every candidate that could hold the maximum is refined on the exact solution.
+pub const SAMPLES_PER_PERIOD: f64 = 4.0;
+/// Samples per period of the fastest mode of a crossing that spans at most [`FEW_PERIODS`] of
+/// them: its samples are cheap next to the refinement of its maxima (exact evaluations, whose
+/// Newton iterations start closer on a finer grid).
+pub const SAMPLES_PER_PERIOD_FEW: f64 = 8.0;
+/// See [`SAMPLES_PER_PERIOD_FEW`].
+pub const FEW_PERIODS: f64 = 200.0;
+/// The least [`ResponseOptions::samples_per_period`]: three samples per period still keep
+/// the derivative's sign changes of the fastest component in separate intervals.
+const LEAST_SAMPLES_PER_PERIOD: f64 = 3.0;
+/// The largest [`ResponseOptions::samples_per_period`] (a check of the search, not a need).
+const MOST_SAMPLES_PER_PERIOD: f64 = 64.0;
 
 /// Relative time tolerance of every refined maximum: the time of a maximum is located to
 /// `MAXIMUM_TIME_TOLERANCE` times the duration of its phase. The curve is smooth there, so the
@@ -172,6 +191,10 @@ pub struct ResponseOptions {
     /// cannot exceed what was found (checked before every block of samples; the high modes
     /// decay within seconds); `free_max` is then the largest deflection over both phases.
     pub free_extremes: bool,
+    /// Samples per period of the fastest mode in the maximum search (at least 3; by default,
+    /// `None`, [`SAMPLES_PER_PERIOD`] or [`SAMPLES_PER_PERIOD_FEW`]). The maxima do not depend
+    /// on it: every candidate is refined on the closed form. Tests raise it to check that.
+    pub samples_per_period: Option<f64>,
 }
 
 impl Default for ResponseOptions {
@@ -187,6 +210,7 @@ impl Default for ResponseOptions {
             cost_limit: DEFAULT_COST_LIMIT,
             progress: Default::default(),
             free_extremes: true,
+            samples_per_period: None,
         }
     }
 }
@@ -357,6 +381,13 @@ pub(super) fn check_crossing(
         return Err(ResponseError::InvalidOptions(
             "samples and free_samples must be >= 2".into(),
         ));
+    }
+    if let Some(density) = options.samples_per_period
+        && !(LEAST_SAMPLES_PER_PERIOD..=MOST_SAMPLES_PER_PERIOD).contains(&density)
+    {
+        return Err(ResponseError::InvalidOptions(format!(
+            "samples_per_period must lie in [{LEAST_SAMPLES_PER_PERIOD}, {MOST_SAMPLES_PER_PERIOD}], got {density}"
+        )));
     }
     Ok(())
 }

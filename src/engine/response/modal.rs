@@ -176,7 +176,6 @@ impl SpanForce {
         f
     }
 
-    #[cfg(test)]
     /// Value and first two derivatives with respect to `xi`.
     pub(super) fn value3(&self, xi: f64) -> (f64, f64, f64) {
         let (mut f, mut f1, mut f2) = poly3(&self.poly, xi);
@@ -470,6 +469,25 @@ pub(super) fn derivatives(omega: f64, zeta: f64, st: [f64; 2], f: [f64; 3]) -> [
     [st[0], st[1], q2, q3, q4]
 }
 impl ModalSystem {
+    /// The jump of mode `m`'s force shape's slope `dV_m/dx` at boundary `b` (0: the bridge's
+    /// left end; the number of spans: its right end), from the span before to the span after:
+    /// an axle of force `P` crossing it at speed `v` makes the modal force's rate jump by
+    /// `P v` times this.
+    pub(super) fn slope_jump(&self, m: usize, b: usize) -> f64 {
+        let ns = self.span_length.len();
+        let after = if b < ns {
+            self.force[m][b].value3(0.0).1 / self.span_length[b]
+        } else {
+            0.0
+        };
+        let before = if b > 0 {
+            self.force[m][b - 1].value3(1.0).1 / self.span_length[b - 1]
+        } else {
+            0.0
+        };
+        after - before
+    }
+
     /// The poles of mode `m`.
     #[inline]
     pub(super) fn poles(&self, m: usize) -> super::kernels::Poles {

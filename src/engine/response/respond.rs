@@ -28,10 +28,6 @@ use std::sync::Arc;
 const BLOCK: usize = 32;
 /// Largest number of samples of one phase of the maximum search.
 pub(super) const MAX_SEARCH_SAMPLES: usize = 200_000;
-/// Samples per period of the fastest significant mode in the maximum search: the derivative is
-/// known at every sample, so each interval (an eighth of the shortest period) holds at most one
-/// sign change of the fastest component, and each candidate is refined on the exact solution.
-pub(super) const SAMPLES_PER_PERIOD: f64 = 8.0;
 /// Cancellation is checked every this many blocks inside a march.
 const CANCEL_EVERY: usize = 16;
 
@@ -366,7 +362,9 @@ pub(super) fn respond(
         .copied()
         .fold(f64::INFINITY, f64::min);
     let (least_f, least_w) = least_samples(options, histories);
-    let (nf, kf, nw, kw) = phase_samples(tf, window, omega_q, v, shortest, least_f, least_w);
+    let density = options.samples_per_period;
+    let (nf, kf, nw, kw) =
+        phase_samples(tf, window, omega_q, v, shortest, least_f, least_w, density);
     let plan = if exit {
         &prep.plan_all
     } else if options.moments {
@@ -435,6 +433,37 @@ pub(super) fn respond(
         },
     ];
     let mut last_y = vec![(0.0, 0.0); np];
+    // The accelerations' kinks: the modal forces' rates jump at the axles' events, so the
+    // accelerations' rates jump there, by `P v sum_m V_m(x_r) [dV_m/dx]` at each point.
+    let events = course.events();
+    let kinks: Vec<f64> = events.iter().map(|e| e.0).collect();
+    let jumps: Vec<Vec<f64>> = if options.accelerations {
+        let ns = sys.span_length.len();
+        let slope: Vec<Vec<f64>> = (0..=ns)
+            .map(|b| active.iter().map(|&m| sys.slope_jump(m, b)).collect())
+            .collect();
+        prep.points
+            .iter()
+            .map(|pd| {
+                let at: Vec<f64> = slope
+                    .iter()
+                    .map(|sl| active.iter().zip(sl).map(|(&m, s)| pd.v[m] * s).sum())
+                    .collect();
+                events.iter().map(|&(_, f, b)| f * v * at[b]).collect()
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    // The kinks of the forced phase's interval before sample `j`: the events the march meets
+    // in that step (from its start on, before its end).
+    let kinks_before = |j: usize| -> std::ops::Range<usize> {
+        if j == 0 {
+            return 0..0;
+        }
+        let (a, b) = (phases[0].time(j - 1), phases[0].time(j));
+        kinks.partition_point(|&k| k < a)..kinks.partition_point(|&k| k < b)
+    };
     // Feeds sample `c` of the current block (sample `j` of phase `ph`) to the trackers.
     let feed = |out: &Outputs,
                 tr: &mut [PointTrackers],
@@ -447,6 +476,7 @@ pub(super) fn respond(
                 steps: usize,
                 record: bool| {
         let t = phases[ph].time(j);
+        let inside = if ph == 0 { kinks_before(j) } else { 0..0 };
         let ctx = || Ctx {
             ck: ck.clone(),
             steps,
@@ -478,8 +508,9 @@ pub(super) fn respond(
             if let (Some(at), Some(o)) = (&mut pt.acceleration, out.layout.acc) {
                 let (a, da) = Outputs::pair(&out.yv, p, o, c);
                 ya = a;
-                at[0].push(t, a, da, ctx);
-                at[1].push(t, a, da, ctx);
+                let (k, jp) = (&kinks[inside.clone()], &jumps[p][inside.clone()]);
+                at[0].push_across(t, a, da, k, jp, ctx);
+                at[1].push_across(t, a, da, k, jp, ctx);
             }
             if record {
                 let h = &mut hist[p];
