@@ -117,6 +117,33 @@ fn kinked_pieces(
 /// closed form inside the candidate's interval): `eval(context, t0, t)`.
 pub(super) type ExactEval<'a, C> = dyn FnMut(&C, f64, f64) -> (f64, f64, f64) + 'a;
 
+/// How far a maximum is refined: its time to `time`, and the last Newton step, once shorter
+/// than `radius`, taken on the curve's local quadratic (the exact value, slope and curvature
+/// at the last evaluation) instead of evaluating the closed form again.
+///
+/// With `radius = r / omega` (`omega` the fastest mode), the quadratic's error at the step's
+/// end is below `|y'''| radius^3 / 6`, about `r^3 / 6` of the fastest component's amplitude
+/// ([`Tolerance::new`] takes `r` = 1e-4: 2e-13), and the step's own error below
+/// `r radius / 2`, far within `time`.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Tolerance {
+    pub(super) time: f64,
+    pub(super) radius: f64,
+}
+
+impl Tolerance {
+    /// Times to `time`, quadratic last steps within `1e-4 / omega`.
+    pub(super) fn new(time: f64, omega: f64) -> Tolerance {
+        let radius = if omega > 0.0 { 1e-4 / omega } else { 0.0 };
+        Tolerance { time, radius }
+    }
+
+    /// Times to `time`, every step on the closed form.
+    pub(super) fn exact(time: f64) -> Tolerance {
+        Tolerance { time, radius: 0.0 }
+    }
+}
+
 /// A sampled interval that holds a local maximum (the derivative changes sign from + to -),
 /// with the caller's context for exact evaluations inside it.
 struct Candidate<C> {
@@ -307,7 +334,7 @@ impl<C: Clone> Tracker<C> {
 
     /// The maximum `(t, y)` (in the curve's own sign), with `eval(ctx, t0, t)` returning
     /// `(y, y', y'')` at `t` from the context of the candidate starting at `t0`.
-    pub(super) fn finish(mut self, eval: &mut ExactEval<'_, C>, tol: f64) -> (f64, f64) {
+    pub(super) fn finish(mut self, eval: &mut ExactEval<'_, C>, tol: Tolerance) -> (f64, f64) {
         let top = self.top;
         let slack = self.slack();
         self.candidates
@@ -338,7 +365,7 @@ fn refine_kinked<C>(
     c: &Candidate<C>,
     sign: f64,
     eval: &mut ExactEval<'_, C>,
-    tol: f64,
+    tol: Tolerance,
     floor: f64,
 ) -> (f64, f64) {
     let mut worth = vec![false; c.kinks.len() + 1];
@@ -353,7 +380,7 @@ fn refine_kinked<C>(
             continue;
         }
         // Just inside the piece, so that each side's derivative is its own.
-        let eps = tol.min(0.25 * (b - a));
+        let eps = tol.time.min(0.25 * (b - a));
         let (ya, da, _) = eval(&c.ctx, c.t0, a + eps);
         let (yb, db, _) = eval(&c.ctx, c.t0, b - eps);
         let (ya, da, yb, db) = (sign * ya, sign * da, sign * yb, sign * db);
@@ -383,7 +410,7 @@ fn refine<C>(
     guess: f64,
     sign: f64,
     eval: &mut ExactEval<'_, C>,
-    tol: f64,
+    tol: Tolerance,
 ) -> (f64, f64) {
     let mut t = guess;
     let mut best = (t, f64::NEG_INFINITY);
@@ -399,12 +426,17 @@ fn refine<C>(
             hi = t;
         }
         let newton = t - d1 / d2;
-        let next = if d2 < 0.0 && newton > lo && newton < hi {
-            newton
-        } else {
-            0.5 * (lo + hi)
-        };
-        if (next - t).abs() <= tol || hi - lo <= tol {
+        let inside = d2 < 0.0 && newton > lo && newton < hi;
+        if inside && (newton - t).abs() <= tol.radius {
+            // The last step on the local quadratic (see `Tolerance`).
+            let peak = y - 0.5 * d1 * d1 / d2;
+            if peak > best.1 {
+                best = (newton, peak);
+            }
+            break;
+        }
+        let next = if inside { newton } else { 0.5 * (lo + hi) };
+        if (next - t).abs() <= tol.time || hi - lo <= tol.time {
             break;
         }
         t = next;

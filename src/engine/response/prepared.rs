@@ -3,7 +3,7 @@
 //! the static maxima under a load (speed-independent, once per load).
 
 use super::march::{Course, MarchState, Plan};
-use super::maxima::{Tracker, true_max};
+use super::maxima::{Tolerance, Tracker, true_max};
 use super::modal::ModalSystem;
 use super::{Axle, Damping, FreeWindow, MAXIMUM_TIME_TOLERANCE, MeasuringPoint, ResponseError};
 use crate::engine::modes::Mode;
@@ -284,7 +284,7 @@ impl Prepared {
                             )
                         })
                     },
-                    tol,
+                    Tolerance::exact(tol),
                 );
                 let exact = true_max(
                     &xs,

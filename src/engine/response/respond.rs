@@ -14,7 +14,7 @@
 use super::cost::{least_samples, phase_samples};
 use super::grid::{ForcedGrid, forced_grid};
 use super::march::{Columns, Course, MarchState, StepKernels};
-use super::maxima::{ExactEval, Tracker};
+use super::maxima::{ExactEval, Tolerance, Tracker};
 use super::modal::{ModalSystem, derivatives};
 use super::prepared::{Prepared, StaticMaxima};
 use super::{
@@ -270,7 +270,7 @@ fn gemm(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &mut DMatrix<f64>) {
 fn refine_pair(
     [mx, mn]: [Tracker<Ctx>; 2],
     eval: &mut ExactEval<'_, Ctx>,
-    tol: f64,
+    tol: Tolerance,
     peak_only: bool,
 ) -> ((f64, f64), (f64, f64)) {
     if !peak_only {
@@ -635,9 +635,8 @@ pub(super) fn respond(
         }
     }
     // Refinement on the closed form.
-    let tol_f = MAXIMUM_TIME_TOLERANCE * tf;
-    let tol_w = MAXIMUM_TIME_TOLERANCE * window.max(tf);
-    let tol_all = MAXIMUM_TIME_TOLERANCE * (tf + window);
+    let tol = |t: f64| Tolerance::new(MAXIMUM_TIME_TOLERANCE * t, prep.max_omega);
+    let (tol_f, tol_w, tol_all) = (tol(tf), tol(window.max(tf)), tol(tf + window));
     let mut ev = Evaluator {
         course: &course,
         phases: &phases,
