@@ -8,6 +8,15 @@
 //!   bounded globally ([`OutputBudget`]); an answer waits a little for room, then is a 503.
 //!   A client that stops reading is dropped by the connection's write timeout, which frees its
 //!   share.
+//! * **large answers streamed**: an answer of at least [`STREAM_MIN_SCALARS`] values is not
+//!   built whole: once the job has its result (and its pool worker is free), the result is
+//!   serialised (and gzip'd when asked) on the blocking pool in chunks of 64 KiB, at most four
+//!   of them waiting for the client ([`Rendered::Stream`]). A slow client slows the writer (the
+//!   bytes in flight stay bounded); the result itself counts against the output budget until
+//!   the body is sent or dropped. The request's deadline still applies: past it (or when the
+//!   client goes), the writer stops and the connection is closed before the body's end, which
+//!   a client sees as a truncated answer (a chunked body without its last chunk). A streamed
+//!   answer has no `Content-Length`; a whole one keeps it.
 //! * **static bodies gzip'd once**: the OpenAPI document and the Swagger UI's files (a megabyte
 //!   of script) are compressed once per path, on the blocking pool, and served from memory
 //!   after that ([`precompressed_static`]): a stream of `GET /docs` never compresses on the async
@@ -27,6 +36,183 @@ use tokio::sync::{OwnedSemaphorePermit, Semaphore};
 
 /// Answers at least this large are compressed on the pool.
 pub const POOL_GZIP_MIN: usize = 16 << 10;
+/// Answers of at least this many values (numbers, strings) are streamed (about a megabyte of
+/// JSON).
+pub const STREAM_MIN_SCALARS: usize = 50_000;
+/// The chunks of a streamed answer.
+const CHUNK: usize = 64 << 10;
+/// Chunks of a streamed answer waiting for the client, at most.
+const CHUNKS_IN_FLIGHT: usize = 4;
+/// Bytes a streamed answer holds besides its source: its chunks (in flight, being filled) and
+/// the gzip state.
+pub const STREAM_BUFFERS: usize = CHUNK * (CHUNKS_IN_FLIGHT + 2) + (256 << 10);
+/// The memory of a result per value of its answer (a number in a `Vec<f64>`), for the budget.
+const BYTES_PER_SCALAR: usize = 8;
+
+/// Writes an answer's body.
+pub type Writer = Box<dyn FnOnce(&mut dyn Write) -> std::io::Result<()> + Send>;
+
+/// A job's answer body: built whole, or written as it is sent.
+pub enum Rendered {
+    /// The bytes.
+    Whole(Vec<u8>),
+    /// A writer of the body from a result of about `held` bytes.
+    Stream { held: usize, write: Writer },
+}
+
+impl Rendered {
+    /// A JSON answer, streamed when large; `non_finite()` when a number is NaN or infinite
+    /// (serde_json would write `null`).
+    pub fn json<T: serde::Serialize + Send + 'static>(
+        dto: T,
+        non_finite: impl FnOnce() -> Problem,
+    ) -> Result<Rendered, Problem> {
+        let n = super::finite::scalars(&dto).map_err(|_| non_finite())?;
+        Rendered::text(n, json_writer(dto))
+    }
+
+    /// A text answer of `scalars` values written by `write`, streamed when large.
+    pub fn text(scalars: usize, write: Writer) -> Result<Rendered, Problem> {
+        if scalars < STREAM_MIN_SCALARS {
+            let mut v = Vec::new();
+            // Writing to memory fails only with the writer's own error (a serialiser's).
+            write(&mut v).map_err(|e| Problem::internal(e.to_string()))?;
+            Ok(Rendered::Whole(v))
+        } else {
+            Ok(Rendered::Stream {
+                held: scalars.saturating_mul(BYTES_PER_SCALAR),
+                write,
+            })
+        }
+    }
+
+    /// The whole body (a stream of progress lines embeds it in its last line).
+    pub fn into_bytes(self) -> std::io::Result<Vec<u8>> {
+        match self {
+            Rendered::Whole(v) => Ok(v),
+            Rendered::Stream { write, .. } => {
+                let mut v = Vec::new();
+                write(&mut v)?;
+                Ok(v)
+            }
+        }
+    }
+
+    /// A whole body gzip'd when asked and large enough (call it on the pool: see [`encode`]);
+    /// a stream is gzip'd as it is written.
+    pub fn encode(self, gzip: bool) -> Encoded {
+        match self {
+            Rendered::Whole(v) => {
+                let (body, gzipped) = encode(v, gzip);
+                Encoded::Whole { body, gzipped }
+            }
+            Rendered::Stream { held, write } => Encoded::Stream { held, write, gzip },
+        }
+    }
+}
+
+/// The writer of `dto` as JSON.
+pub fn json_writer<T: serde::Serialize + Send + 'static>(dto: T) -> Writer {
+    Box::new(move |w| serde_json::to_writer(w, &dto).map_err(std::io::Error::other))
+}
+
+/// A [`Rendered`] answer after the pool's part of its encoding.
+pub enum Encoded {
+    /// The bytes, and whether they are gzip'd.
+    Whole { body: Vec<u8>, gzipped: bool },
+    /// To be written (and gzip'd when `gzip`) as it is sent.
+    Stream {
+        held: usize,
+        write: Writer,
+        gzip: bool,
+    },
+}
+
+/// A streamed body: `write` run on the blocking pool into chunks sent as the client takes them,
+/// gzip'd when `gzip`. Past `until` (the request's deadline), or once the client is gone, the
+/// writer stops and the body ends in an error (the connection is closed before its end).
+pub fn stream_body(write: Writer, gzip: bool, until: std::time::Instant) -> Body {
+    let (tx, mut rx) = tokio::sync::mpsc::channel::<std::io::Result<Bytes>>(CHUNKS_IN_FLIGHT);
+    let handle = tokio::runtime::Handle::current();
+    tokio::task::spawn_blocking(move || {
+        let chunks = Chunks {
+            tx: tx.clone(),
+            buf: Vec::with_capacity(CHUNK),
+            until,
+            handle,
+        };
+        let written = if gzip {
+            let mut z = flate2::write::GzEncoder::new(chunks, flate2::Compression::fast());
+            write(&mut z)
+                .and_then(|()| z.finish())
+                .and_then(Chunks::last)
+        } else {
+            let mut chunks = chunks;
+            write(&mut chunks).and_then(|()| chunks.last())
+        };
+        if let Err(e) = written {
+            // The body ends in an error, not cleanly: the client must not take a truncated
+            // answer for a whole one.
+            let _ = tx.blocking_send(Err(e));
+        }
+    });
+    Body::from_stream(futures_util::stream::poll_fn(move |cx| rx.poll_recv(cx)))
+}
+
+/// The writer of a streamed body: full chunks go to the body as the client takes them.
+struct Chunks {
+    tx: tokio::sync::mpsc::Sender<std::io::Result<Bytes>>,
+    buf: Vec<u8>,
+    until: std::time::Instant,
+    handle: tokio::runtime::Handle,
+}
+
+impl Chunks {
+    /// Sends the chunk filled so far, waiting for room until the deadline.
+    fn send(&mut self) -> std::io::Result<()> {
+        let chunk = Bytes::from(std::mem::replace(&mut self.buf, Vec::with_capacity(CHUNK)));
+        let left = self
+            .until
+            .saturating_duration_since(std::time::Instant::now());
+        let tx = &self.tx;
+        match self
+            .handle
+            .block_on(async { tokio::time::timeout(left, tx.send(Ok(chunk))).await })
+        {
+            Ok(Ok(())) => Ok(()),
+            Ok(Err(_)) => Err(std::io::Error::new(
+                std::io::ErrorKind::BrokenPipe,
+                "the client went away",
+            )),
+            Err(_) => Err(std::io::Error::new(
+                std::io::ErrorKind::TimedOut,
+                "the request's deadline passed while its answer was being sent",
+            )),
+        }
+    }
+
+    /// Sends what is left.
+    fn last(mut self) -> std::io::Result<()> {
+        if self.buf.is_empty() {
+            Ok(())
+        } else {
+            self.send()
+        }
+    }
+}
+
+impl Write for Chunks {
+    fn write(&mut self, data: &[u8]) -> std::io::Result<usize> {
+        self.buf.extend_from_slice(data);
+        if self.buf.len() >= CHUNK {
+            self.send()?;
+        }
+        Ok(data.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
 
 /// Whether the client accepts gzip (`Accept-Encoding: gzip` or `*`, with q > 0).
 pub fn wants_gzip(headers: &HeaderMap) -> bool {

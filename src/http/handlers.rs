@@ -1,6 +1,7 @@
 //! One small function per route: parse -> validate -> run on the pool -> render.
 
 use super::AppState;
+use super::answer::{Encoded, Rendered};
 use super::api::*;
 use super::jobs::Ticket;
 use super::problem::{Problem, bounded};
@@ -10,7 +11,7 @@ use super::validate;
 use crate::engine::progress::ProgressHandle;
 use crate::engine::{self, ModeLimit, ModesError};
 use crate::model::{Bridge, Theory};
-use axum::body::Bytes;
+use axum::body::{Body, Bytes};
 use axum::extract::rejection::BytesRejection;
 use axum::extract::{Path, RawQuery, State};
 use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
@@ -258,9 +259,15 @@ pub type Checks<R> = fn(&R, Option<&Bridge>, &Value, &super::Config, &mut Vec<Fi
 
 /// The route's computation on the pool: the request, its validated bridge, the limits, the
 /// representation (never `Ndjson`: a stream runs the job for `Json`) and the job's progress
-/// handle (for the engine's options: counts crossings, carries cancellation); the body's bytes.
-pub type Job<R> =
-    fn(&R, &Bridge, &super::Config, Format, &ProgressHandle) -> Result<Vec<u8>, Problem>;
+/// handle (for the engine's options: counts crossings, carries cancellation); the body, whole
+/// or to be streamed (see [`super::answer`]).
+pub type Job<R> = fn(
+    &R,
+    &Bridge,
+    &super::Config,
+    Format,
+    &ProgressHandle,
+) -> Result<super::answer::Rendered, Problem>;
 
 /// The one pipeline of every compute route: negotiate the representation, parse the body and
 /// check it against the schema, validate the bridge (every model rule), the route's own checks,
@@ -313,32 +320,54 @@ pub async fn compute<R: DeserializeOwned + Send + 'static>(
         let run = async move {
             st.jobs
                 .run_with(route, t, move || {
-                    job(&req, &bridge, &limits, Format::Json, &progress)
+                    job(&req, &bridge, &limits, Format::Json, &progress)?
+                        .into_bytes()
+                        .map_err(|e| Problem::internal(e.to_string()))
                 })
                 .await
         };
         return super::stream::respond(ticket, run).await;
     }
-    // Serialised and, when asked, gzip'd on the pool within the deadline (see `answer`).
+    // Serialised and, when asked, gzip'd on the pool within the deadline, or streamed when
+    // large (see `answer`).
     let gzip = super::answer::wants_gzip(headers);
-    let (body, gzipped) = st
+    let encoded = st
         .jobs
         .run_with(route, ticket, move || {
-            job(&req, &bridge, &limits, format, &progress).map(|b| super::answer::encode(b, gzip))
+            job(&req, &bridge, &limits, format, &progress).map(|r| r.encode(gzip))
         })
         .await?;
     let deadline = st.jobs.deadline();
     let left = deadline.saturating_sub(start.elapsed());
-    let room = st.output.reserve(body.len(), left, deadline).await?;
-    let mut resp = respond(format, body);
-    if gzipped {
-        super::answer::mark_gzip(&mut resp);
+    match encoded {
+        Encoded::Whole { body, gzipped } => {
+            let room = st.output.reserve(body.len(), left, deadline).await?;
+            let mut resp = respond(format, body);
+            if gzipped {
+                super::answer::mark_gzip(&mut resp);
+            }
+            Ok(super::answer::hold(resp, room))
+        }
+        Encoded::Stream { held, write, gzip } => {
+            let need = held.saturating_add(super::answer::STREAM_BUFFERS);
+            let room = st.output.reserve(need, left, deadline).await?;
+            let body = super::answer::stream_body(write, gzip, start + deadline);
+            let mut resp = respond_body(format, Body::new(body));
+            if gzip {
+                super::answer::mark_gzip(&mut resp);
+            }
+            Ok(super::answer::hold(resp, room))
+        }
     }
-    Ok(super::answer::hold(resp, room))
 }
 
 /// A 200 in the negotiated representation.
 pub fn respond(format: Format, body: Vec<u8>) -> Response {
+    respond_body(format, Body::from(body))
+}
+
+/// A 200 in the negotiated representation, of any body.
+pub fn respond_body(format: Format, body: Body) -> Response {
     let mut r = (StatusCode::OK, body).into_response();
     r.headers_mut().insert(
         header::CONTENT_TYPE,
@@ -795,7 +824,7 @@ fn modes_job(
     limits: &super::Config,
     format: Format,
     progress: &ProgressHandle,
-) -> Result<Vec<u8>, Problem> {
+) -> Result<Rendered, Problem> {
     let theory: Theory = req.theory.into();
     let solver = engine::modes::Solver::new(bridge, theory).with_progress(progress.clone());
     let samples = samples_of(bridge, req);
@@ -943,11 +972,16 @@ fn modes_job(
         warnings: bridge.warnings().to_vec(),
     };
     match format {
-        Format::Json | Format::Ndjson => {
-            serde_json::to_vec(&resp).map_err(|e| Problem::internal(e.to_string()))
-        }
-        Format::Csv => Ok(modes_csv(&resp).into_bytes()),
-        Format::Svg => Ok(modes_svg(bridge, &spectrum, &resp).into_bytes()),
+        Format::Json | Format::Ndjson => Rendered::json(resp, || {
+            Problem::unsolvable(
+                "the engine produced a non-finite value for this input; the bridge is probably \
+                 outside the range the method handles",
+            )
+        }),
+        Format::Csv => Ok(Rendered::Whole(modes_csv(&resp).into_bytes())),
+        Format::Svg => Ok(Rendered::Whole(
+            modes_svg(bridge, &spectrum, &resp).into_bytes(),
+        )),
     }
 }
 

@@ -13,6 +13,7 @@ pub mod api;
 pub mod api_motion;
 pub mod cutoff;
 pub mod examples;
+pub mod finite;
 pub mod guards;
 pub mod handlers;
 pub mod jobs;

@@ -2,12 +2,13 @@
 //! the pool -> JSON, CSV or SVG.
 
 use super::AppState;
+use super::answer::Rendered;
 use super::api::{FieldProblem, FormatParam, PointDto, SymmetryDto};
 use super::api_motion::*;
 use super::cutoff::{self, MaxFrequencyDto, ModeCutoffDto};
 use super::handlers::{Endpoint, Format, check_points, compute, expected_modes, modes_error};
 use super::problem::{Problem, bounded};
-use super::render::csv::Csv;
+use super::render::csv::{self, Csv};
 use super::render::svg;
 use crate::engine::progress::ProgressHandle;
 use crate::engine::response::{
@@ -356,7 +357,7 @@ fn response_job(
     limits: &super::Config,
     format: Format,
     progress: &ProgressHandle,
-) -> Result<Vec<u8>, Problem> {
+) -> Result<Rendered, Problem> {
     super::limits::check_response(req, format, limits)?;
     let theory: Theory = req.theory.into();
     let (modes, mode_cutoff) = modes_for(
@@ -442,31 +443,19 @@ fn response_job(
         warnings: bridge.warnings().to_vec(),
     };
     // Never a NaN: serde_json would write null.
-    let json = serde_json::to_value(&dto).map_err(|e| Problem::internal(e.to_string()))?;
-    if !value_finite(&json) || !omega_1.is_finite() {
+    let n = super::finite::scalars(&dto).map_err(|_| non_finite())?;
+    if !omega_1.is_finite() {
         return Err(non_finite());
     }
     match format {
-        Format::Json | Format::Ndjson => {
-            serde_json::to_vec(&json).map_err(|e| Problem::internal(e.to_string()))
-        }
-        Format::Csv => Ok(response_csv(&dto).into_bytes()),
-        Format::Svg => Ok(response_svg(bridge, &dto).into_bytes()),
+        Format::Json | Format::Ndjson => Rendered::text(n, super::answer::json_writer(dto)),
+        Format::Csv => Rendered::text(n, Box::new(move |w| response_csv(&dto, w))),
+        Format::Svg => Ok(Rendered::Whole(response_svg(bridge, &dto).into_bytes())),
     }
 }
 
-/// Whether a serialised value holds no null where a number was (serde_json writes NaN as null).
-pub fn value_finite(v: &serde_json::Value) -> bool {
-    match v {
-        serde_json::Value::Null => false,
-        serde_json::Value::Array(a) => a.iter().all(value_finite),
-        serde_json::Value::Object(o) => o.values().all(value_finite),
-        serde_json::Value::Number(n) => n.as_f64().is_some_and(f64::is_finite),
-        _ => true,
-    }
-}
-
-fn response_csv(r: &ResponseResponse) -> String {
+/// The histories as CSV, row by row into `w`.
+fn response_csv(r: &ResponseResponse, w: &mut dyn std::io::Write) -> std::io::Result<()> {
     let mut cols = vec![
         "time_s".to_string(),
         "position".to_string(),
@@ -486,8 +475,7 @@ fn response_csv(r: &ResponseResponse) -> String {
             }
         }
     }
-    let refs: Vec<&str> = cols.iter().map(String::as_str).collect();
-    let mut c = Csv::with_header(&refs);
+    csv::write_row(w, cols)?;
     for i in 0..r.time.len() {
         let mut row = vec![
             r.time[i].to_string(),
@@ -513,9 +501,9 @@ fn response_csv(r: &ResponseResponse) -> String {
                 }
             }
         }
-        c.row(row);
+        csv::write_row(w, row)?;
     }
-    c.finish()
+    Ok(())
 }
 
 fn response_svg(bridge: &Bridge, r: &ResponseResponse) -> String {
@@ -843,7 +831,7 @@ fn sweep_job(
     limits: &super::Config,
     format: Format,
     progress: &ProgressHandle,
-) -> Result<Vec<u8>, Problem> {
+) -> Result<Rendered, Problem> {
     super::limits::check_sweep(req, format, limits)?;
     let theory: Theory = req.theory.into();
     if let Some(s) = &req.study {
@@ -907,7 +895,7 @@ fn sweep_job(
         envelope: None,
         warnings: bridge.warnings().to_vec(),
     };
-    finish_sweep(&dto, bridge, format)
+    finish_sweep(dto, bridge, format)
 }
 
 /// The speed grid of a sweep request (alpha in `alpha_span`, by default the first point's span).
@@ -936,7 +924,7 @@ fn envelope_job(
     (modes, mode_cutoff): (&[engine::Mode], ModeCutoffDto),
     grid: &sweep::SpeedGrid,
     (limits, format, progress): (&super::Config, Format, &ProgressHandle),
-) -> Result<Vec<u8>, Problem> {
+) -> Result<Rendered, Problem> {
     let theory: Theory = req.theory.into();
     let points = req.points.as_deref().unwrap_or_default();
     let mpoints = points_of(points);
@@ -1028,7 +1016,7 @@ fn envelope_job(
         envelope: Some(result),
         warnings: bridge.warnings().to_vec(),
     };
-    finish_sweep(&dto, bridge, format)
+    finish_sweep(dto, bridge, format)
 }
 
 fn study_job(
@@ -1038,7 +1026,7 @@ fn study_job(
     format: Format,
     limits: &super::Config,
     progress: &ProgressHandle,
-) -> Result<Vec<u8>, Problem> {
+) -> Result<Rendered, Problem> {
     let reference_span = match s.reference_span {
         Some(r) => r - 1,
         None => {
@@ -1118,20 +1106,19 @@ fn study_job(
         }),
         warnings: bridge.warnings().to_vec(),
     };
-    finish_sweep(&dto, bridge, format)
+    finish_sweep(dto, bridge, format)
 }
 
-fn finish_sweep(dto: &SweepResponse, bridge: &Bridge, format: Format) -> Result<Vec<u8>, Problem> {
-    let json = serde_json::to_value(dto).map_err(|e| Problem::internal(e.to_string()))?;
-    if !value_finite(&json) {
-        return Err(non_finite());
-    }
+/// A sweep's answer in `format` (never a NaN: serde_json would write null).
+fn finish_sweep(dto: SweepResponse, bridge: &Bridge, format: Format) -> Result<Rendered, Problem> {
+    let n = super::finite::scalars(&dto).map_err(|_| non_finite())?;
     match format {
-        Format::Json | Format::Ndjson => {
-            serde_json::to_vec(&json).map_err(|e| Problem::internal(e.to_string()))
-        }
-        Format::Csv => Ok(sweep_csv(dto).into_bytes()),
-        Format::Svg => Ok(sweep_svg(bridge, dto).into_bytes()),
+        Format::Json | Format::Ndjson => Rendered::text(n, super::answer::json_writer(dto)),
+        Format::Csv => Rendered::text(
+            n,
+            Box::new(move |w| w.write_all(sweep_csv(&dto).as_bytes())),
+        ),
+        Format::Svg => Ok(Rendered::Whole(sweep_svg(bridge, &dto).into_bytes())),
     }
 }
 

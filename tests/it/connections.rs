@@ -407,5 +407,71 @@ async fn a_client_that_does_not_read_is_dropped_after_the_write_timeout() {
     // What it can still read ends well short of the answer, with the close.
     let got = read_until_closed(&mut s, Duration::from_secs(20)).await;
     assert!(got.len() < 30_000_000, "{} bytes", got.len());
+    // The streamed answer's writer stopped and gave its share of the output budget back.
+    let mut released = false;
+    for _ in 0..40 {
+        let mut m = TcpStream::connect(srv.addr).await.unwrap();
+        if get_on(&mut m, "/metrics")
+            .await
+            .contains("bridge_answer_bytes_in_flight 0\n")
+        {
+            released = true;
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(250)).await;
+    }
+    assert!(released, "the dropped answer still holds the budget");
     srv.stop().await;
+}
+
+/// A streamed answer is bound by the request's deadline: a client that reads too slowly to take
+/// it in time gets a truncated body (the chunked body's last chunk never comes) and the
+/// connection closed, soon after the deadline, however long the write timeout.
+#[tokio::test]
+async fn a_streamed_answer_is_cut_at_the_deadline() {
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let addr = listener.local_addr().unwrap();
+    let (tx, rx) = oneshot::channel::<()>();
+    let st = AppState::new(Config {
+        deadline: Duration::from_secs(3),
+        ..Config::default()
+    });
+    let options = ServerOptions {
+        write_timeout: Duration::from_secs(60),
+        idle_timeout: Duration::from_secs(60),
+        ..short()
+    };
+    let task = tokio::spawn(serve_with(listener, st, options, async move {
+        let _ = rx.await;
+    }));
+    let mut body = bridge_dynamics::http::examples::get("innoshima-response")
+        .unwrap()
+        .body
+        .clone();
+    body["points"] = (0..100)
+        .map(|i| serde_json::json!({"span": 2, "x": 7.7 * i as f64}))
+        .collect();
+    body["samples"] = 3000.into();
+    body["accelerations"] = true.into();
+    let body = serde_json::to_vec(&body).unwrap();
+    let mut s = slow_reader(addr).await;
+    s.write_all(
+        format!(
+            "POST /response HTTP/1.1\r\nhost: x\r\ncontent-type: application/json\r\n\
+             connection: close\r\ncontent-length: {}\r\n\r\n",
+            body.len()
+        )
+        .as_bytes(),
+    )
+    .await
+    .unwrap();
+    s.write_all(&body).await.unwrap();
+    let t0 = Instant::now();
+    // 200 KB/s: the answer (about 20 MB) would take minutes.
+    let got = read_slowly(&mut s, 200_000).await;
+    let took = t0.elapsed();
+    assert!(took < Duration::from_secs(30), "{took:?}");
+    assert!(got > 0 && got < 15_000_000, "{got} bytes");
+    let _ = tx.send(());
+    let _ = tokio::time::timeout(Duration::from_secs(30), task).await;
 }

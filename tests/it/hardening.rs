@@ -477,6 +477,76 @@ async fn large_answers_are_gzipped_once_and_match_the_plain_ones() {
     }
 }
 
+/// A large answer is written as it is sent (no Content-Length, chunked), and it is the whole
+/// answer: every history complete, in JSON, CSV and gzip'd JSON alike.
+#[tokio::test]
+async fn large_answers_are_streamed_whole() {
+    use std::io::Read;
+    let app = app();
+    let mut body = example("innoshima-response");
+    body["points"] = (0..40)
+        .map(|i| serde_json::json!({"span": 2, "x": 19.0 * i as f64 + 1.0}))
+        .collect();
+    body["samples"] = 2001.into();
+    body["free_samples"] = 201.into();
+    body["accelerations"] = true.into();
+    let post = |accept: &str, gzip: bool| {
+        let r = Request::post("/response")
+            .header("content-type", "application/json")
+            .header("accept", accept);
+        let r = if gzip {
+            r.header("accept-encoding", "gzip")
+        } else {
+            r
+        };
+        r.body(Body::from(serde_json::to_vec(&body).unwrap()))
+            .unwrap()
+    };
+    let resp = tower::ServiceExt::oneshot(app.clone(), post("application/json", false))
+        .await
+        .unwrap();
+    assert_eq!(resp.status(), StatusCode::OK);
+    assert!(resp.headers().get("content-length").is_none());
+    assert!(
+        axum::body::HttpBody::size_hint(resp.body())
+            .exact()
+            .is_none(),
+        "a streamed answer has no length"
+    );
+    let plain = send(&app, post("application/json", false)).await;
+    let v = plain.json();
+    let samples = v["time"].as_array().unwrap().len();
+    assert_eq!(
+        samples,
+        2001 + 201 - 1,
+        "forced and free samples, the shared one once"
+    );
+    let points = v["points"].as_array().unwrap();
+    assert_eq!(points.len(), 40);
+    for p in points {
+        for series in ["dynamic", "static", "static_exact", "acceleration"] {
+            let h = p["history"][series].as_array().unwrap();
+            assert_eq!(h.len(), samples, "{series}");
+            assert!(h.iter().all(|x| x.as_f64().is_some_and(f64::is_finite)));
+        }
+    }
+    let z = send(&app, post("application/json", true)).await;
+    assert_eq!(z.status, StatusCode::OK);
+    assert_eq!(z.headers["content-encoding"], "gzip");
+    let mut out = Vec::new();
+    flate2::read::GzDecoder::new(&z.body[..])
+        .read_to_end(&mut out)
+        .expect("one gzip stream, whole");
+    let unzipped: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    assert_eq!(unzipped, v);
+    let c = send(&app, post("text/csv", false)).await;
+    assert_eq!(c.status, StatusCode::OK);
+    let text = c.text();
+    assert!(text.starts_with("time_s,"));
+    assert_eq!(text.lines().count(), samples + 1);
+    assert!(text.ends_with("\r\n"));
+}
+
 #[tokio::test]
 async fn compute_answers_keep_their_content_length() {
     let app = app();

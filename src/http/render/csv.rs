@@ -19,6 +19,16 @@ pub fn field(s: &str) -> String {
     }
 }
 
+/// Writes one row (CRLF-terminated) into `w`.
+pub fn write_row<I: IntoIterator<Item = String>>(
+    w: &mut dyn std::io::Write,
+    cells: I,
+) -> std::io::Result<()> {
+    let line: Vec<String> = cells.into_iter().map(|c| field(&c)).collect();
+    w.write_all(line.join(",").as_bytes())?;
+    w.write_all(b"\r\n")
+}
+
 /// A CSV document built row by row.
 #[derive(Debug, Default)]
 pub struct Csv {
