@@ -288,7 +288,13 @@ impl<C: Clone> Tracker<C> {
                 let (guess, est) = kinked_peak(ends.0, ends.1, kinks, jumps, self.sign);
                 Some((est, t0, guess))
             }
-            Some((t0, y0, d0)) if d0 > 0.0 && dy <= 0.0 => {
+            // The Hermite cubic is at most `max(y0, y1) + 4/27 h (y0' - y1')` (its slope
+            // basis functions peak at 4/27): most peaks are dismissed without solving it.
+            Some((t0, y0, d0))
+                if d0 > 0.0
+                    && dy <= 0.0
+                    && y0.max(y) + 4.0 / 27.0 * (t - t0) * (d0 - dy) >= self.top - self.slack() =>
+            {
                 let (u, est) = hermite_peak(y0, d0, y, dy, t - t0);
                 Some((est, t0, t0 + u * (t - t0)))
             }
