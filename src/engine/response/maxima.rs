@@ -75,6 +75,26 @@ fn kinked_peak(
     kinked_pieces((t0, y0, d0), (t1, y1, d1), kinks, jumps, sign, |_, _, _| {})
 }
 
+/// An upper bound of [`kinked_peak`]: the smooth part's Hermite cubic bound (see
+/// [`Tracker::push_across`]) plus the largest rise of the kinks' ramps.
+fn kinked_bound(
+    (t0, y0, d0): (f64, f64, f64),
+    (t1, y1, d1): (f64, f64, f64),
+    kinks: &[f64],
+    jumps: &[f64],
+    sign: f64,
+) -> f64 {
+    let (mut ramps, mut total, mut rise) = (0.0, 0.0, 0.0);
+    for (&k, &j) in kinks.iter().zip(jumps) {
+        let j = sign * j;
+        ramps += j * (t1 - k);
+        total += j;
+        rise += j.max(0.0) * (t1 - k);
+    }
+    let (s1, e1) = (y1 - ramps, d1 - total);
+    y0.max(s1) + 4.0 / 27.0 * (t1 - t0) * (d0.max(0.0) - e1.min(0.0)) + rise
+}
+
 /// [`kinked_peak`], and each piece's own peak: `piece(k, t, value)` for the piece after
 /// `k` kinks.
 fn kinked_pieces(
@@ -283,11 +303,16 @@ impl<C: Clone> Tracker<C> {
         }
         // `(estimate, start, guess)`.
         let candidate = match self.prev {
-            Some((t0, y0, d0)) if !kinks.is_empty() => {
+            Some((t0, y0, d0))
+                if !kinks.is_empty()
+                    && kinked_bound((t0, y0, d0), (t, y, dy), kinks, jumps, self.sign)
+                        >= self.top - self.slack() =>
+            {
                 let ends = ((t0, y0, d0), (t, y, dy));
                 let (guess, est) = kinked_peak(ends.0, ends.1, kinks, jumps, self.sign);
                 Some((est, t0, guess))
             }
+            Some(_) if !kinks.is_empty() => None,
             // The Hermite cubic is at most `max(y0, y1) + 4/27 h (y0' - y1')` (its slope
             // basis functions peak at 4/27): most peaks are dismissed without solving it.
             Some((t0, y0, d0))
