@@ -7,6 +7,10 @@ use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima_kn};
 use bridge_dynamics::model::{Connection, Girder, Theory};
 use std::time::Instant;
 
+/// The server's allocator (see `src/main.rs`).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let n: usize = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(0);

@@ -4,6 +4,11 @@ use bridge_dynamics::http::{self, AppState, Config};
 use clap::{Parser, ValueEnum};
 use std::time::Duration;
 
+/// mimalloc: the engine's refinements and the answers' serialisation allocate many small,
+/// short-lived buffers, which glibc's allocator serves several times slower.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 #[derive(Debug, Clone, Copy, ValueEnum)]
 enum LogFormat {
     Text,
