@@ -876,3 +876,52 @@ fn maxima_do_not_depend_on_the_sampling_density() {
         }
     });
 }
+
+/// The exact static maximum of a 50-axle train (its curve tabulated on a grid aligned to the
+/// axles, the influence lines evaluated once per offset class) against the exact static curve
+/// evaluated axle by axle at 20,001 history positions: never below any of them, and above the
+/// largest by no more than the sampling's curvature error. HSLM-A1 on the paper's bridge in kN,
+/// 9 points.
+#[test]
+fn a_train_s_exact_static_maximum_bounds_its_sampled_curve() {
+    use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima_hslm_points, innoshima_kn};
+    use bridge_dynamics::model::Connection;
+    let b = innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
+    let th = Theory::default();
+    let modes = natural_modes(
+        &b,
+        th,
+        ModeLimit {
+            max_modes: Some(12),
+            max_omega: None,
+        },
+    )
+    .unwrap()
+    .modes;
+    let pts = innoshima_hslm_points();
+    let train = builtin_for(&b, "HSLM-A1").unwrap();
+    let load = MovingLoad {
+        axles: train.axles.clone(),
+        speed: 50.0,
+    };
+    let opts = ResponseOptions {
+        samples: 20_001,
+        free_samples: 2,
+        cost_limit: f64::INFINITY,
+        ..Default::default()
+    };
+    let r = moving_load_response(&b, &th, &modes, &load, &pts, &opts).unwrap();
+    for p in &r.points {
+        let h = p.history.as_ref().unwrap();
+        let sampled = h.static_exact[..r.forced_samples]
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max);
+        let e = p.static_exact_max.value;
+        assert!(
+            e >= sampled - 1e-12 * sampled.abs() && e - sampled <= 1e-5 * sampled.abs(),
+            "{:?}: exact maximum {e} against the sampled {sampled}",
+            p.point
+        );
+    }
+}

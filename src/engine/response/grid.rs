@@ -78,7 +78,7 @@ fn pitches(offsets: &[f64]) -> Vec<(f64, usize)> {
 
 /// [`pitches`], kept per thread for the last few trains (a sweep or an envelope asks for the
 /// same train at every speed).
-fn pitch_table(offsets: &[f64]) -> std::rc::Rc<Vec<(f64, usize)>> {
+pub(super) fn pitch_table(offsets: &[f64]) -> std::rc::Rc<Vec<(f64, usize)>> {
     type Table = Vec<(Vec<u64>, std::rc::Rc<Vec<(f64, usize)>>)>;
     thread_local! {
         static TABLES: std::cell::RefCell<Table> = const { std::cell::RefCell::new(Vec::new()) };
@@ -191,4 +191,77 @@ mod tests {
             ForcedGrid::uniform(10.0, 34)
         );
     }
+}
+
+/// Offsets (m) that agree to this fraction of the pitch stand at the same place on a position
+/// grid that divides the pitch ([`static_grid`]): far below a length that matters, above the
+/// rounding of decimal offsets.
+const SAME_PLACE: f64 = 1e-12;
+
+/// A position grid `j step` aligned to a train: `step` divides a pitch of its axles, and axle
+/// `a` stands `shift[a]` steps behind the front, in offset class `class[a]` (whose offset
+/// modulo the step is `remainder[class]`).
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct StaticGrid {
+    pub(super) step: f64,
+    pub(super) remainder: Vec<f64>,
+    pub(super) class: Vec<usize>,
+    pub(super) shift: Vec<usize>,
+}
+
+/// The grid of [`StaticGrid`] with steps no longer than `dx` over `xmax` of travel on a
+/// bridge `total` long that costs least (influence-line evaluations: classes x the bridge's
+/// steps, against a lookup per axle and position), or `None` when none beats evaluating
+/// every axle at each of `direct` positions.
+pub(super) fn static_grid(
+    offsets: &[f64],
+    dx: f64,
+    xmax: f64,
+    total: f64,
+    direct: usize,
+) -> Option<StaticGrid> {
+    if offsets.len() < 4 || !(dx > 0.0 && xmax > 0.0) || offsets.iter().any(|&o| o < 0.0) {
+        return None;
+    }
+    // An evaluation of an influence line costs about as much as 50 lookups.
+    let direct_cost = (direct * offsets.len()) as f64;
+    let mut best: Option<(f64, f64, usize)> = None;
+    for &(pitch, classes) in pitch_table(offsets).iter() {
+        let step = pitch / (pitch / dx).ceil();
+        let cost = classes as f64 * (total / step + 2.0)
+            + offsets.len() as f64 * (xmax / step + 1.0) / 50.0;
+        if step > 0.0 && cost < 0.5 * direct_cost && best.is_none_or(|b| cost < b.0) {
+            best = Some((cost, pitch, classes));
+        }
+    }
+    let (_, pitch, _) = best?;
+    let step = pitch / (pitch / dx).ceil();
+    let tol = SAME_PLACE * pitch;
+    let mut remainder: Vec<f64> = Vec::new();
+    let mut class = Vec::with_capacity(offsets.len());
+    let mut shift = Vec::with_capacity(offsets.len());
+    for &o in offsets {
+        let whole = (o / step).floor();
+        let mut r = o - step * whole;
+        let mut whole = whole;
+        if r > step - tol {
+            r = 0.0;
+            whole += 1.0;
+        }
+        let c = match remainder.iter().position(|&q| (q - r).abs() <= tol) {
+            Some(c) => c,
+            None => {
+                remainder.push(r);
+                remainder.len() - 1
+            }
+        };
+        class.push(c);
+        shift.push(whole as usize);
+    }
+    Some(StaticGrid {
+        step,
+        remainder,
+        class,
+        shift,
+    })
 }

@@ -2,6 +2,7 @@
 //! system, the measuring points (modal values, exact influence lines), the marched modes, and
 //! the static maxima under a load (speed-independent, once per load).
 
+use super::grid::{StaticGrid, static_grid};
 use super::march::{Course, MarchState, Plan};
 use super::maxima::{Tolerance, Tracker, true_max};
 use super::modal::ModalSystem;
@@ -202,6 +203,48 @@ impl Prepared {
         s
     }
 
+    /// The exact static curves of every point under `axles` at the positions `j step` of the
+    /// aligned grid `g` (`j step` up to the first at or past `xmax`): each point's influence
+    /// line evaluated once per offset class and grid position, the curve a sum of lookups
+    /// (the axles of a class stand at whole steps from each other). `(positions, curves)`.
+    fn exact_curves(&self, axles: &[Axle], g: &StaticGrid, xmax: f64) -> (Vec<f64>, Vec<Vec<f64>>) {
+        let sys = &self.sys;
+        let n = (xmax / g.step).ceil() as usize + 1;
+        let xs: Vec<f64> = (0..n).map(|j| j as f64 * g.step).collect();
+        // Influence-line positions `i step - remainder` that fall on the bridge.
+        let len = (sys.total / g.step).ceil() as usize + 2;
+        let curves = self
+            .points
+            .iter()
+            .map(|pd| {
+                let table: Vec<Vec<f64>> = g
+                    .remainder
+                    .iter()
+                    .map(|&r| {
+                        (0..len)
+                            .map(|i| match sys.locate(i as f64 * g.step - r) {
+                                Some((sp, xi)) => pd.il.value(sp, xi * sys.span_length[sp]),
+                                None => 0.0,
+                            })
+                            .collect()
+                    })
+                    .collect();
+                let mut curve = vec![0.0; n];
+                for (a, axle) in axles.iter().enumerate() {
+                    let (t, k) = (&table[g.class[a]], g.shift[a]);
+                    for (j, c) in curve.iter_mut().enumerate().skip(k) {
+                        match t.get(j - k) {
+                            Some(v) => *c += axle.force * v,
+                            None => break,
+                        }
+                    }
+                }
+                curve
+            })
+            .collect();
+        (xs, curves)
+    }
+
     /// `V_m(x_r) / omega_m^2` of point `p`: the static modal curve is `sum_m c_m F_m`.
     pub(super) fn static_weights(&self, p: usize) -> Vec<f64> {
         let pd = &self.points[p];
@@ -242,7 +285,15 @@ impl Prepared {
             .collect();
         let mut trackers: Vec<Tracker<Arc<MarchState>>> =
             self.points.iter().map(|_| Tracker::new(1.0)).collect();
-        let mut exact: Vec<Vec<f64>> = vec![Vec::with_capacity(n); self.points.len()];
+        // The exact static curve: on a grid aligned to the train when that is cheaper (see
+        // `exact_curves`), else at the modal curve's positions.
+        let offsets: Vec<f64> = axles.iter().map(|a| a.offset).collect();
+        let aligned = static_grid(&offsets, dx, xmax, sys.total, n);
+        let mut exact: Vec<Vec<f64>> = if aligned.is_some() {
+            Vec::new()
+        } else {
+            vec![Vec::with_capacity(n); self.points.len()]
+        };
         let mut f = vec![[0.0; 3]; sys.n()];
         let mut state = course.start();
         let mut prev = Arc::new(state.clone());
@@ -259,9 +310,19 @@ impl Prepared {
                     g1 += c[m] * f[m][1];
                 }
                 trackers[p].push(x, g, g1, || prev.clone());
-                exact[p].push(self.static_exact_at(p, axles, x));
+                if aligned.is_none() {
+                    exact[p].push(self.static_exact_at(p, axles, x));
+                }
             }
         }
+        let exact_xs = match &aligned {
+            Some(g) => {
+                let (xe, curves) = self.exact_curves(axles, g, xmax);
+                exact = curves;
+                xe
+            }
+            None => xs.clone(),
+        };
         trackers
             .into_iter()
             .enumerate()
@@ -287,7 +348,7 @@ impl Prepared {
                     Tolerance::exact(tol),
                 );
                 let exact = true_max(
-                    &xs,
+                    &exact_xs,
                     &exact[p],
                     &mut |x| self.static_exact_at(p, axles, x),
                     tol,
