@@ -880,10 +880,11 @@ fn maxima_do_not_depend_on_the_sampling_density() {
 /// The exact static maximum of a 50-axle train (its curve tabulated on a grid aligned to the
 /// axles, the influence lines evaluated once per offset class) against the exact static curve
 /// evaluated axle by axle at 20,001 history positions: never below any of them, and above the
-/// largest by no more than the sampling's curvature error. HSLM-A1 on the paper's bridge in kN,
-/// 9 points.
+/// largest by no more than the sampling's curvature error. The same for the modal static
+/// maximum (its slope's kinks where axles cross the supports handled) against the modal static
+/// history of the forced march. HSLM-A1 on the paper's bridge in kN, 9 points.
 #[test]
-fn a_train_s_exact_static_maximum_bounds_its_sampled_curve() {
+fn a_train_s_static_maxima_bound_their_sampled_curves() {
     use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima_hslm_points, innoshima_kn};
     use bridge_dynamics::model::Connection;
     let b = innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
@@ -921,6 +922,16 @@ fn a_train_s_exact_static_maximum_bounds_its_sampled_curve() {
         assert!(
             e >= sampled - 1e-12 * sampled.abs() && e - sampled <= 1e-5 * sampled.abs(),
             "{:?}: exact maximum {e} against the sampled {sampled}",
+            p.point
+        );
+        let modal = h.static_modal[..r.forced_samples]
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max);
+        let m = p.static_max.value;
+        assert!(
+            m >= modal - 1e-12 * modal.abs() && m - modal <= 1e-5 * modal.abs(),
+            "{:?}: modal static maximum {m} against the sampled {modal}",
             p.point
         );
     }
