@@ -476,7 +476,11 @@ pub(super) fn respond(
                 steps: usize,
                 record: bool| {
         let t = phases[ph].time(j);
-        let inside = if ph == 0 { kinks_before(j) } else { 0..0 };
+        let inside = if ph == 0 && options.accelerations {
+            kinks_before(j)
+        } else {
+            0..0
+        };
         let ctx = || Ctx {
             ck: ck.clone(),
             steps,
