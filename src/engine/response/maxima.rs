@@ -603,3 +603,77 @@ pub(super) fn true_max(
     }
     best
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `f(t) = -10 (t - 1)^2 + 3 |t - 1| + 0.1 t`: a dip at the kink t = 1 (the slope jumps by
+    /// +6) between two peaks, at 1 - 0.145 and 1 + 0.155, the right one higher; `(f, f', f'')`.
+    fn dip(t: f64) -> (f64, f64, f64) {
+        let s = if t < 1.0 { -1.0 } else { 1.0 };
+        (
+            -10.0 * (t - 1.0).powi(2) + 3.0 * (t - 1.0).abs() + 0.1 * t,
+            -20.0 * (t - 1.0) + 3.0 * s + 0.1,
+            -20.0,
+        )
+    }
+
+    /// The exact maximum of `dip`: `t = 1 + 3.1 / 20`.
+    fn dip_max() -> (f64, f64) {
+        let t = 1.0 + 3.1 / 20.0;
+        (t, dip(t).0)
+    }
+
+    #[test]
+    fn the_kinked_estimate_is_exact_for_a_quadratic_with_a_ramp() {
+        // The interval [0.8, 1.2] holds both peaks and the kink; the smooth part is a
+        // quadratic, which the Hermite cubic reproduces.
+        let (t0, t1) = (0.8, 1.2);
+        let (y0, d0, _) = dip(t0);
+        let (y1, d1, _) = dip(t1);
+        let (t, v) = kinked_peak((t0, y0, d0), (t1, y1, d1), &[1.0], &[6.0], 1.0);
+        let (tm, vm) = dip_max();
+        assert!((t - tm).abs() < 1e-12 && (v - vm).abs() < 1e-12, "{t} {v}");
+        // Its bound is above it.
+        assert!(kinked_bound((t0, y0, d0), (t1, y1, d1), &[1.0], &[6.0], 1.0) >= v);
+    }
+
+    #[test]
+    fn a_peak_beside_a_kink_is_found_whatever_the_end_slopes() {
+        let (tm, vm) = dip_max();
+        // Samples 0.4 apart: the interval (0.8, 1.2] holds the kink and both peaks.
+        for shift in [0.0, 0.05, 0.13, 0.31] {
+            let mut tr: Tracker<()> = Tracker::new(1.0);
+            for k in 0..=6 {
+                let t = 0.4 * k as f64 - shift;
+                let t_prev = t - 0.4;
+                let (y, d, _) = dip(t);
+                let (kinks, jumps): (&[f64], &[f64]) = if k > 0 && t_prev <= 1.0 && 1.0 < t {
+                    (&[1.0], &[6.0])
+                } else {
+                    (&[], &[])
+                };
+                tr.push_across(t, y, d, kinks, jumps, || ());
+            }
+            let (t, v) = tr.finish(&mut |_, _, t| dip(t), Tolerance::exact(1e-12));
+            assert!(
+                (t - tm).abs() < 1e-9 && (v - vm).abs() < 1e-12,
+                "shift {shift}: {t} {v}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_hermite_bound_holds() {
+        for &(y0, d0, y1, d1, h) in &[
+            (0.0, 1.0, 0.0, -1.0, 1.0),
+            (1.0, 5.0, 0.2, -0.1, 0.3),
+            (-2.0, 0.1, -1.0, -7.0, 2.0),
+        ] {
+            let (_, v) = hermite_peak(y0, d0, y1, d1, h);
+            let bound = f64::max(y0, y1) + 4.0 / 27.0 * h * (d0 - d1);
+            assert!(v <= bound + 1e-15, "{v} > {bound}");
+        }
+    }
+}
