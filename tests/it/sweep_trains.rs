@@ -727,27 +727,28 @@ fn envelope_values_are_single_responses() {
     assert!(env.refinement.brackets > 0 && env.refinement.evaluations > 0);
 }
 
+/// The paper's bridge in kN (hinged girder, hinged saddles, the towers' axial force), the
+/// default theory, and its modes within `limit`.
+fn paper_bridge_in_kn(limit: ModeLimit) -> (Bridge, Theory, Vec<Mode>) {
+    use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima_kn};
+    use bridge_dynamics::model::Connection;
+    let b = innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
+    let th = Theory::default();
+    let modes = natural_modes(&b, th, limit).unwrap().modes;
+    (b, th, modes)
+}
+
 /// Without histories a train's crossing samples differently: the forced grid aligned to the
 /// train (events shared by the axles a pitch apart) and no history-sample minimum. With
 /// histories the grid is uniform. The refined maxima of both agree: HSLM-A1 on the paper's
 /// bridge in kN, 100 modes, 9 points, accelerations.
 #[test]
 fn maxima_do_not_depend_on_the_grid() {
-    use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima_hslm_points, innoshima_kn};
-    use bridge_dynamics::model::Connection;
-    let b = innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
-    let th = Theory::default();
-    let modes = natural_modes(
-        &b,
-        th,
-        ModeLimit {
-            max_modes: Some(100),
-            max_omega: None,
-        },
-    )
-    .unwrap()
-    .modes;
-    let pts = innoshima_hslm_points();
+    let (b, th, modes) = paper_bridge_in_kn(ModeLimit {
+        max_modes: Some(100),
+        max_omega: None,
+    });
+    let pts = bridge_dynamics::examples::innoshima_hslm_points();
     let train = builtin_for(&b, "HSLM-A1").unwrap();
     let load = MovingLoad {
         axles: train.axles.clone(),
@@ -788,21 +789,11 @@ fn maxima_do_not_depend_on_the_grid() {
 #[test]
 fn maxima_do_not_depend_on_the_sampling_density() {
     use bridge_dynamics::engine::response::SAMPLES_PER_PERIOD;
-    use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima_kn};
-    use bridge_dynamics::model::Connection;
     use rayon::prelude::*;
-    let b = innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
-    let th = Theory::default();
-    let modes = natural_modes(
-        &b,
-        th,
-        ModeLimit {
-            max_modes: None,
-            max_omega: Some(2.0 * PI * 30.0),
-        },
-    )
-    .unwrap()
-    .modes;
+    let (b, th, modes) = paper_bridge_in_kn(ModeLimit {
+        max_modes: None,
+        max_omega: Some(2.0 * PI * 30.0),
+    });
     assert!(modes.len() > 250, "{} modes", modes.len());
     let lengths: Vec<f64> = b.spans().iter().map(|s| s.length).collect();
     let pts: Vec<MeasuringPoint> = [
@@ -885,21 +876,11 @@ fn maxima_do_not_depend_on_the_sampling_density() {
 /// history of the forced march. HSLM-A1 on the paper's bridge in kN, 9 points.
 #[test]
 fn a_train_s_static_maxima_bound_their_sampled_curves() {
-    use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima_hslm_points, innoshima_kn};
-    use bridge_dynamics::model::Connection;
-    let b = innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
-    let th = Theory::default();
-    let modes = natural_modes(
-        &b,
-        th,
-        ModeLimit {
-            max_modes: Some(12),
-            max_omega: None,
-        },
-    )
-    .unwrap()
-    .modes;
-    let pts = innoshima_hslm_points();
+    let (b, th, modes) = paper_bridge_in_kn(ModeLimit {
+        max_modes: Some(12),
+        max_omega: None,
+    });
+    let pts = bridge_dynamics::examples::innoshima_hslm_points();
     let train = builtin_for(&b, "HSLM-A1").unwrap();
     let load = MovingLoad {
         axles: train.axles.clone(),

@@ -225,17 +225,17 @@ pub(super) fn static_grid(
     }
     // An evaluation of an influence line costs about as much as 50 lookups.
     let direct_cost = (direct * offsets.len()) as f64;
-    let mut best: Option<(f64, f64, usize)> = None;
+    // `(cost, pitch, step)`.
+    let mut best: Option<(f64, f64, f64)> = None;
     for &(pitch, classes) in pitch_table(offsets).iter() {
         let step = pitch / (pitch / dx).ceil();
         let cost = classes as f64 * (total / step + 2.0)
             + offsets.len() as f64 * (xmax / step + 1.0) / 50.0;
         if step > 0.0 && cost < 0.5 * direct_cost && best.is_none_or(|b| cost < b.0) {
-            best = Some((cost, pitch, classes));
+            best = Some((cost, pitch, step));
         }
     }
-    let (_, pitch, _) = best?;
-    let step = pitch / (pitch / dx).ceil();
+    let (_, pitch, step) = best?;
     let tol = SAME_PLACE * pitch;
     let mut remainder: Vec<f64> = Vec::new();
     let mut class = Vec::with_capacity(offsets.len());

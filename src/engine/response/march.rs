@@ -417,6 +417,26 @@ pub(super) struct Course<'a> {
     scratch: RefCell<EventPiece>,
 }
 
+/// The kinks of some curves of a course ([`Course::kinks`]): the events' times, sorted, and
+/// per curve the jump of its slope at each.
+pub(super) struct Kinks {
+    times: Vec<f64>,
+    jumps: Vec<Vec<f64>>,
+}
+
+impl Kinks {
+    /// The kinks the step from `a` to `b` meets, as the march does: from its start on,
+    /// before its end.
+    pub(super) fn in_step(&self, a: f64, b: f64) -> std::ops::Range<usize> {
+        self.times.partition_point(|&k| k < a)..self.times.partition_point(|&k| k < b)
+    }
+
+    /// The times and curve `p`'s jumps of the kinks `r`.
+    pub(super) fn of(&self, p: usize, r: std::ops::Range<usize>) -> (&[f64], &[f64]) {
+        (&self.times[r.clone()], &self.jumps[p][r])
+    }
+}
+
 /// Which side of an event: an axle leaving a span or entering it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 enum Side {
@@ -1253,13 +1273,33 @@ impl<'a> Course<'a> {
     }
 
     /// The modal system.
-    /// The axles' events (an axle crossing a span boundary), sorted by time: `(time, force,
-    /// boundary)` (boundary 0: the bridge's left end). The modal forces' rates jump there.
-    pub(super) fn events(&self) -> Vec<(f64, f64, usize)> {
-        self.events
+    /// The kinks of the curves `sum_m w_m F_m^(k)` (a modal force's `k`-th rate weighted by
+    /// `weights[p]`, one curve per entry, indexed by mode): at each axle event (an axle of force
+    /// `P` crossing a span boundary) the modal forces' rates jump by `P v [dV_m/dx]`
+    /// ([`ModalSystem::slope_jump`]), so the curve's slope jumps by `P v sum_m w_m [dV_m/dx]`.
+    pub(super) fn kinks(&self, weights: &[&[f64]]) -> Kinks {
+        let sys = self.sys;
+        let active = &self.plan.active;
+        let slope: Vec<Vec<f64>> = (0..=sys.span_length.len())
+            .map(|b| active.iter().map(|&m| sys.slope_jump(m, b)).collect())
+            .collect();
+        let jumps = weights
             .iter()
-            .map(|e| (e.t, self.axles[e.axle].1, e.boundary))
-            .collect()
+            .map(|w| {
+                let at: Vec<f64> = slope
+                    .iter()
+                    .map(|sl| active.iter().zip(sl).map(|(&m, s)| w[m] * s).sum())
+                    .collect();
+                self.events
+                    .iter()
+                    .map(|e| self.axles[e.axle].1 * self.v * at[e.boundary])
+                    .collect()
+            })
+            .collect();
+        Kinks {
+            times: self.events.iter().map(|e| e.t).collect(),
+            jumps,
+        }
     }
 
     /// The modal system.

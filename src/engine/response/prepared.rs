@@ -294,26 +294,16 @@ impl Prepared {
         } else {
             vec![Vec::with_capacity(n); self.points.len()]
         };
-        // The modal static curve's kinks: its slope jumps where an axle crosses a span
-        // boundary, by `P sum_m c_m [dV_m/dx]` (see `Tracker::push_across`).
-        let events = course.events();
-        let kinks: Vec<f64> = events.iter().map(|e| e.0).collect();
-        let jumps: Vec<Vec<f64>> = weights
-            .iter()
-            .map(|c| {
-                let at: Vec<f64> = (0..=sys.span_length.len())
-                    .map(|b| active.iter().map(|&m| c[m] * sys.slope_jump(m, b)).sum())
-                    .collect();
-                events.iter().map(|&(_, f, b)| f * at[b]).collect()
-            })
-            .collect();
+        // The modal static curve's kinks (see `Tracker::push_across`; unit speed).
+        let curves: Vec<&[f64]> = weights.iter().map(|w| &w[..]).collect();
+        let kinks = course.kinks(&curves);
         let mut f = vec![[0.0; 3]; sys.n()];
         let mut state = course.start();
         let mut prev = Arc::new(state.clone());
         for (j, &x) in xs.iter().enumerate() {
             // The events the step to `x` meets (from its start on, before its end).
             let inside = if j > 0 {
-                kinks.partition_point(|&k| k < xs[j - 1])..kinks.partition_point(|&k| k < x)
+                kinks.in_step(xs[j - 1], x)
             } else {
                 0..0
             };
@@ -328,7 +318,7 @@ impl Prepared {
                     g += c[m] * f[m][0];
                     g1 += c[m] * f[m][1];
                 }
-                let (k, jp) = (&kinks[inside.clone()], &jumps[p][inside.clone()]);
+                let (k, jp) = kinks.of(p, inside.clone());
                 trackers[p].push_across(x, g, g1, k, jp, || prev.clone());
                 if aligned.is_none() {
                     exact[p].push(self.static_exact_at(p, axles, x));

@@ -433,36 +433,12 @@ pub(super) fn respond(
         },
     ];
     let mut last_y = vec![(0.0, 0.0); np];
-    // The accelerations' kinks: the modal forces' rates jump at the axles' events, so the
-    // accelerations' rates jump there, by `P v sum_m V_m(x_r) [dV_m/dx]` at each point.
-    let events = course.events();
-    let kinks: Vec<f64> = events.iter().map(|e| e.0).collect();
-    let jumps: Vec<Vec<f64>> = if options.accelerations {
-        let ns = sys.span_length.len();
-        let slope: Vec<Vec<f64>> = (0..=ns)
-            .map(|b| active.iter().map(|&m| sys.slope_jump(m, b)).collect())
-            .collect();
-        prep.points
-            .iter()
-            .map(|pd| {
-                let at: Vec<f64> = slope
-                    .iter()
-                    .map(|sl| active.iter().zip(sl).map(|(&m, s)| pd.v[m] * s).sum())
-                    .collect();
-                events.iter().map(|&(_, f, b)| f * v * at[b]).collect()
-            })
-            .collect()
+    // The accelerations' kinks, `sum_m V_m(x_r) q_m'''` jumping with the modal forces' rates.
+    let kinks = if options.accelerations {
+        let v: Vec<&[f64]> = prep.points.iter().map(|pd| &pd.v[..]).collect();
+        course.kinks(&v)
     } else {
-        Vec::new()
-    };
-    // The kinks of the forced phase's interval before sample `j`: the events the march meets
-    // in that step (from its start on, before its end).
-    let kinks_before = |j: usize| -> std::ops::Range<usize> {
-        if j == 0 {
-            return 0..0;
-        }
-        let (a, b) = (phases[0].time(j - 1), phases[0].time(j));
-        kinks.partition_point(|&k| k < a)..kinks.partition_point(|&k| k < b)
+        course.kinks(&[])
     };
     // Feeds sample `c` of the current block (sample `j` of phase `ph`) to the trackers.
     let feed = |out: &Outputs,
@@ -476,8 +452,9 @@ pub(super) fn respond(
                 steps: usize,
                 record: bool| {
         let t = phases[ph].time(j);
-        let inside = if ph == 0 && options.accelerations {
-            kinks_before(j)
+        // The kinks of the forced phase's step before sample `j`.
+        let inside = if ph == 0 && j > 0 && options.accelerations {
+            kinks.in_step(phases[0].time(j - 1), t)
         } else {
             0..0
         };
@@ -512,7 +489,7 @@ pub(super) fn respond(
             if let (Some(at), Some(o)) = (&mut pt.acceleration, out.layout.acc) {
                 let (a, da) = Outputs::pair(&out.yv, p, o, c);
                 ya = a;
-                let (k, jp) = (&kinks[inside.clone()], &jumps[p][inside.clone()]);
+                let (k, jp) = kinks.of(p, inside.clone());
                 at[0].push_across(t, a, da, k, jp, ctx);
                 at[1].push_across(t, a, da, k, jp, ctx);
             }
