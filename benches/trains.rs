@@ -52,6 +52,7 @@ fn crossings(c: &mut Criterion) {
     let pts = points();
     let opts = options();
     let train = MovingLoad {
+        patch: None,
         axles: builtin_for(&b, "HSLM-A1").unwrap().axles,
         speed: 60.0,
     };

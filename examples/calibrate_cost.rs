@@ -34,6 +34,7 @@ fn main() {
             ] {
                 for &(v, acc) in &[(40.0, true), (60.0, true), (100.0, false)] {
                     let load = MovingLoad {
+                        patch: None,
                         axles: axles.clone(),
                         speed: v,
                     };

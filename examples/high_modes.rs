@@ -241,6 +241,7 @@ fn main() {
         let axles = builtin_for(&b, t).expect("built-in train").axles;
         for v in SPEEDS {
             let load = MovingLoad {
+                patch: None,
                 axles: axles.clone(),
                 speed: v,
             };

@@ -1,7 +1,8 @@
 //! Times the `innoshima-hslm-envelope` computation through the engine (modes included):
-//! `profile_envelope [max_modes|0 for all to 30 Hz] [speed step]`.
+//! `profile_envelope [max_modes|0 for all to 30 Hz] [speed step] [rail support spacing|0]
+//! [patch length|0]` (the last two: the track's load distribution of EN 1991-2 6.3.6).
 use bridge_dynamics::engine::response::{Damping, ResponseOptions};
-use bridge_dynamics::engine::trains::{builtin_for, builtin_names, envelope};
+use bridge_dynamics::engine::trains::{Distribution, builtin_for, builtin_names, envelope};
 use bridge_dynamics::engine::{ModeLimit, natural_modes};
 use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima_kn};
 use bridge_dynamics::model::{Connection, Girder, Theory};
@@ -15,6 +16,15 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let n: usize = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(0);
     let step: f64 = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(1.0);
+    let length = |i: usize| {
+        args.get(i)
+            .and_then(|a| a.parse::<f64>().ok())
+            .filter(|&l| l > 0.0)
+    };
+    let distribution = Distribution {
+        rail_support_spacing: length(3),
+        patch_length: length(4),
+    };
     let t0 = Instant::now();
     let b = innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
     let th = Theory::default();
@@ -34,7 +44,7 @@ fn main() {
     let pts = bridge_dynamics::examples::innoshima_hslm_points();
     let trains: Vec<_> = builtin_names()
         .iter()
-        .map(|n| builtin_for(&b, n).unwrap())
+        .map(|n| distribution.train(&builtin_for(&b, n).unwrap()).unwrap())
         .collect();
     let count = ((100.0 - 40.0) / step).round() as usize + 1;
     let speeds: Vec<f64> = (0..count).map(|k| 40.0 + step * k as f64).collect();
@@ -45,13 +55,7 @@ fn main() {
         cost_limit: f64::INFINITY,
         ..Default::default()
     };
-    let loads: Vec<_> = trains
-        .iter()
-        .map(|t| bridge_dynamics::engine::response::MovingLoad {
-            axles: t.axles.clone(),
-            speed: speeds[0],
-        })
-        .collect();
+    let loads: Vec<_> = trains.iter().map(|t| t.at(speeds[0])).collect();
     let est = bridge_dynamics::engine::response::envelope_seconds(
         &b,
         &modes,

@@ -1,9 +1,11 @@
 //! Times one train crossing against one single force on the paper's bridge in kN with every
-//! mode to 30 Hz and 9 points: `profile_trains [modes] [speed] [reps]`.
+//! mode to 30 Hz and 9 points, and the same train with the track's load distributions of
+//! EN 1991-2 6.3.6 (rail supports 0.6 m apart, patches of 0.6 m, both):
+//! `profile_trains [modes] [speed] [reps]`.
 use bridge_dynamics::engine::response::{
     Damping, MovingLoad, ResponseOptions, moving_load_response,
 };
-use bridge_dynamics::engine::trains::builtin_for;
+use bridge_dynamics::engine::trains::{Distribution, builtin_for};
 use bridge_dynamics::engine::{ModeLimit, natural_modes};
 use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima_kn};
 use bridge_dynamics::model::{Connection, Girder, Theory};
@@ -42,14 +44,22 @@ fn main() {
         ..Default::default()
     };
     let train = builtin_for(&b, "HSLM-A1").unwrap();
+    let spread = |rail: Option<f64>, patch: Option<f64>| {
+        Distribution {
+            rail_support_spacing: rail,
+            patch_length: patch,
+        }
+        .load(&train.axles, v)
+        .unwrap()
+    };
     for (name, load) in [
         ("single", MovingLoad::single(195.0, v)),
+        ("HSLM-A1", spread(None, None)),
+        ("HSLM-A1, rail 0.6 m", spread(Some(0.6), None)),
+        ("HSLM-A1, patch 0.6 m", spread(None, Some(0.6))),
         (
-            "HSLM-A1",
-            MovingLoad {
-                axles: train.axles.clone(),
-                speed: v,
-            },
+            "HSLM-A1, rail 0.6 m + patch 0.6 m",
+            spread(Some(0.6), Some(0.6)),
         ),
     ] {
         let mut best = f64::INFINITY;

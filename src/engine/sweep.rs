@@ -10,7 +10,7 @@
 use super::modes::Mode;
 use super::response::{
     MeasuringPoint, MovingLoad, Prepared, Response, ResponseError, ResponseOptions, check_axles,
-    maxima_at_speed, sweep_seconds,
+    check_patch, maxima_at_speed, sweep_seconds,
 };
 use crate::model::{Bridge, Theory};
 use rayon::prelude::*;
@@ -185,6 +185,7 @@ pub fn sweep(
     options: &ResponseOptions,
 ) -> Result<Sweep, ResponseError> {
     check_axles(&load.axles)?;
+    check_patch(load.patch)?;
     let (speeds, alphas, alpha_span, aps) = grid_speeds(bridge, theory, modes, grid)?;
     let cost = sweep_seconds(bridge, modes, points.len(), load, &speeds, options)?;
     if cost > options.cost_limit {
@@ -194,7 +195,7 @@ pub fn sweep(
         });
     }
     let prep = Prepared::new(bridge, theory, modes, points, &options.damping)?;
-    let statics = prep.static_maxima(&load.axles, prep.static_samples().max(options.samples));
+    let statics = prep.static_maxima(load, prep.static_samples().max(options.samples));
     options
         .progress
         .plan(speeds.iter().filter(|&&v| v != 0.0).count() as u64);

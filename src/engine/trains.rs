@@ -8,7 +8,7 @@
 use super::modes::Mode;
 use super::response::{
     Axle, MeasuringPoint, MovingLoad, Prepared, Response, ResponseError, ResponseOptions,
-    brent_min, check_axles, envelope_seconds, maxima_at_speed,
+    brent_min, check_axles, check_patch, envelope_seconds, maxima_at_speed,
 };
 use crate::model::{Bridge, Theory};
 use rayon::prelude::*;
@@ -79,6 +79,80 @@ pub struct Train {
     pub name: String,
     /// Axles, first at offset 0.
     pub axles: Vec<Axle>,
+    /// The length each axle's force is spread over uniformly (see [`MovingLoad::patch`]).
+    pub patch: Option<f64>,
+}
+
+impl Train {
+    /// The train at speed `v`.
+    pub fn at(&self, v: f64) -> MovingLoad {
+        MovingLoad {
+            axles: self.axles.clone(),
+            speed: v,
+            patch: self.patch,
+        }
+    }
+}
+
+/// The longitudinal distribution of axle loads by the track (EN 1991-2 6.3.6): what reaches
+/// the girder of a point force on the rails. Each part is optional; none is the paper's point
+/// force.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Distribution {
+    /// By the rail (6.3.6.1, Fig. 6.4): each axle's force `P` over three rail supports `a`
+    /// apart, `P/4, P/2, P/4` (length, > 0).
+    pub rail_support_spacing: Option<f64>,
+    /// By sleepers and ballast (6.3.6.2, Fig. 6.5): each force (each rail support's, with the
+    /// rail distribution) spread uniformly over this length (> 0), for example a sleeper's
+    /// width plus half the ballast's depth below it (4:1 on either side).
+    pub patch_length: Option<f64>,
+}
+
+impl Distribution {
+    /// The axles as they reach the girder and the patch length each is spread over. With the
+    /// rail distribution the load's front is the first rail support's force, `a` ahead of the
+    /// leading axle (offsets are from the front).
+    pub fn apply(&self, axles: &[Axle]) -> Result<(Vec<Axle>, Option<f64>), ResponseError> {
+        check_patch(self.patch_length)?;
+        let Some(a) = self.rail_support_spacing else {
+            return Ok((axles.to_vec(), self.patch_length));
+        };
+        if !(a.is_finite() && a > 0.0) {
+            return Err(ResponseError::InvalidLoad(format!(
+                "the rail support spacing must be a finite number > 0, got {a}"
+            )));
+        }
+        let rail = axles
+            .iter()
+            .flat_map(|x| {
+                [(0.0, 0.25), (a, 0.5), (2.0 * a, 0.25)].map(|(d, share)| Axle {
+                    offset: x.offset + d,
+                    force: share * x.force,
+                })
+            })
+            .collect();
+        Ok((rail, self.patch_length))
+    }
+
+    /// A load of `axles` at speed `v` as it reaches the girder.
+    pub fn load(&self, axles: &[Axle], v: f64) -> Result<MovingLoad, ResponseError> {
+        let (axles, patch) = self.apply(axles)?;
+        Ok(MovingLoad {
+            axles,
+            speed: v,
+            patch,
+        })
+    }
+
+    /// A train as it reaches the girder.
+    pub fn train(&self, t: &Train) -> Result<Train, ResponseError> {
+        let (axles, patch) = self.apply(&t.axles)?;
+        Ok(Train {
+            name: t.name.clone(),
+            axles,
+            patch,
+        })
+    }
 }
 
 /// The names of the built-in trains: "HSLM-A1" .. "HSLM-A10".
@@ -107,6 +181,7 @@ fn hslm_table() -> &'static Vec<Train> {
                 trains.push(Train {
                     name: name.to_string(),
                     axles: Vec::new(),
+                    patch: None,
                 });
             }
             trains.last_mut().expect("pushed").axles.push(Axle {
@@ -280,10 +355,7 @@ impl Evaluations<'_> {
             return Ok(r.clone());
         }
         self.options.progress.plan(1);
-        let load = MovingLoad {
-            axles: self.trains[t].axles.clone(),
-            speed: v,
-        };
+        let load = self.trains[t].at(v);
         let r = Arc::new(maxima_at_speed(
             self.prep,
             &load,
@@ -365,17 +437,12 @@ pub fn envelope(
     }
     for t in trains {
         check_axles(&t.axles)?;
+        check_patch(t.patch)?;
     }
     if let Some(v) = speeds.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
         return Err(ResponseError::InvalidSpeed(*v));
     }
-    let loads: Vec<MovingLoad> = trains
-        .iter()
-        .map(|t| MovingLoad {
-            axles: t.axles.clone(),
-            speed: speeds[0],
-        })
-        .collect();
+    let loads: Vec<MovingLoad> = trains.iter().map(|t| t.at(speeds[0])).collect();
     let cost = envelope_seconds(bridge, modes, points.len(), &loads, speeds, options)?;
     if cost > options.cost_limit {
         return Err(ResponseError::TooExpensive {
@@ -390,9 +457,9 @@ pub fn envelope(
     };
     let prep = Prepared::new(bridge, theory, modes, points, &options.damping)?;
     // The static maxima of every train (speed-independent), in parallel like the crossings.
-    let statics: Vec<_> = trains
+    let statics: Vec<_> = loads
         .par_iter()
-        .map(|t| prep.static_maxima(&t.axles, prep.static_samples().max(options.samples)))
+        .map(|l| prep.static_maxima(l, prep.static_samples().max(options.samples)))
         .collect();
     let jobs: Vec<(usize, usize)> = (0..trains.len())
         .flat_map(|t| (0..speeds.len()).map(move |k| (t, k)))
@@ -401,10 +468,7 @@ pub fn envelope(
     let results: Vec<Result<Response, ResponseError>> = jobs
         .par_iter()
         .map(|&(t, k)| {
-            let load = MovingLoad {
-                axles: trains[t].axles.clone(),
-                speed: speeds[k],
-            };
+            let load = loads[t].at_speed(speeds[k]);
             maxima_at_speed(&prep, &load, options, &statics[t])
         })
         .collect();

@@ -223,6 +223,7 @@ fn load_of(bridge: &Bridge, load: &LoadDto, speed: f64) -> Result<MovingLoad, Pr
     }
     if let Some(axles) = &load.axles {
         return Ok(MovingLoad {
+            patch: None,
             axles: axles
                 .iter()
                 .map(|a| resp::Axle {
@@ -245,6 +246,7 @@ fn load_of(bridge: &Bridge, load: &LoadDto, speed: f64) -> Result<MovingLoad, Pr
         other => response_error(other),
     })?;
     Ok(MovingLoad {
+        patch: None,
         axles: t.axles,
         speed,
     })
@@ -796,6 +798,7 @@ fn trains_of(bridge: &Bridge, e: &EnvelopeDto) -> Result<Vec<trains::Train>, Pro
                     force: a.force,
                 })
                 .collect(),
+            patch: None,
         });
     }
     Ok(out)

@@ -16,6 +16,7 @@ mod hardening;
 mod modes_cost;
 mod modes_engine;
 mod moving_load;
+mod patch_loads;
 mod properties;
 mod second_spectrum;
 mod spec_drift;

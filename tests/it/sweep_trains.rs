@@ -144,6 +144,7 @@ fn two_axle_train_is_superposition() {
     let uh = &u.points[0].history.as_ref().unwrap().dynamic;
     // Train: forced [0, 2 L / v] in 2k steps, free window L / v in k steps.
     let train = MovingLoad {
+        patch: None,
         axles: vec![
             Axle {
                 offset: 0.0,
@@ -253,6 +254,7 @@ fn envelope_critical_speed_is_the_grid_argmax() {
     assert_eq!(ep.max_acceleration, best_acc.0);
     assert_eq!(ep.acceleration_speed, speeds[best_acc.2]);
     let load = MovingLoad {
+        patch: None,
         axles: trains[best.1].axles.clone(),
         speed: speeds[best.2],
     };
@@ -338,6 +340,7 @@ fn envelope_refines_the_critical_speed_between_grid_speeds() {
         for j in 0..=n {
             let v = lo + step * j as f64;
             let load = MovingLoad {
+                patch: None,
                 axles: train.axles.clone(),
                 speed: v,
             };
@@ -363,6 +366,7 @@ fn envelope_refines_the_critical_speed_between_grid_speeds() {
         );
         // And the refined value is what a single call at the refined speed gives.
         let load = MovingLoad {
+            patch: None,
             axles: train.axles.clone(),
             speed: crit.speed,
         };
@@ -605,6 +609,7 @@ fn check_superposition(
     )
     .unwrap();
     let train = MovingLoad {
+        patch: None,
         axles: offsets
             .iter()
             .zip(forces)
@@ -701,6 +706,7 @@ fn envelope_values_are_single_responses() {
     for (t, train) in trains.iter().enumerate() {
         for (k, &v) in speeds.iter().enumerate() {
             let load = MovingLoad {
+                patch: None,
                 axles: train.axles.clone(),
                 speed: v,
             };
@@ -751,6 +757,7 @@ fn maxima_do_not_depend_on_the_grid() {
     let pts = bridge_dynamics::examples::innoshima_hslm_points();
     let train = builtin_for(&b, "HSLM-A1").unwrap();
     let load = MovingLoad {
+        patch: None,
         axles: train.axles.clone(),
         speed: 61.3,
     };
@@ -828,6 +835,7 @@ fn maxima_do_not_depend_on_the_sampling_density() {
     cases.par_iter().for_each(|&(name, speed)| {
         let train = builtin_for(&b, name).unwrap();
         let load = MovingLoad {
+            patch: None,
             axles: train.axles.clone(),
             speed,
         };
@@ -883,6 +891,7 @@ fn a_train_s_static_maxima_bound_their_sampled_curves() {
     let pts = bridge_dynamics::examples::innoshima_hslm_points();
     let train = builtin_for(&b, "HSLM-A1").unwrap();
     let load = MovingLoad {
+        patch: None,
         axles: train.axles.clone(),
         speed: 50.0,
     };

@@ -141,6 +141,7 @@ fn innoshima_continuous_closed_form_matches_newmark() {
 #[test]
 fn damped_two_axle_train_matches_newmark() {
     let load = MovingLoad {
+        patch: None,
         axles: vec![
             Axle {
                 offset: 0.0,
@@ -178,6 +179,7 @@ fn hslm_a1_fifty_axles_match_newmark() {
         &b,
         Theory::default(),
         MovingLoad {
+            patch: None,
             axles: train.axles,
             speed: 45.0,
         },

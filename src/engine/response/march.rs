@@ -533,8 +533,10 @@ impl<'a> Course<'a> {
         ax.sort_by(|a, b| a.0.total_cmp(&b.0));
         let ns = sys.span_length.len();
         let mut events = Vec::with_capacity(ax.len() * (ns + 1));
+        // The track beyond the bridge (a uniform load's edges) is never left.
+        let last = if sys.beyond { ns - 1 } else { ns };
         for (a, &(delay, _)) in ax.iter().enumerate() {
-            for b in 0..=ns {
+            for b in 0..=last {
                 let x = if b == ns {
                     sys.total
                 } else {
@@ -1776,8 +1778,17 @@ mod tests {
     fn aggregates_match_per_axle_closed_form() {
         // 24 modes; and every mode to 58 rad/s, past the main span's basis edge near 53 rad/s
         // (b^2 r^2 s^2 = 1), where shape terms become polynomials (generic modes).
-        check_aggregates(Some(24), None, 900, false, &IRREGULAR, false);
-        check_aggregates(None, Some(58.0), 300, true, &IRREGULAR, false);
+        check_aggregates(Some(24), None, 900, false, &IRREGULAR, false, None);
+        check_aggregates(None, Some(58.0), 300, true, &IRREGULAR, false, None);
+    }
+
+    /// The same for patch loads: their edges marched in the integrated system (running
+    /// integrals of the modes, polynomial parts in every mode, the track beyond the bridge),
+    /// against the per-axle closed form of that system.
+    #[test]
+    fn patch_edges_match_per_axle_closed_form() {
+        check_aggregates(Some(24), None, 900, true, &IRREGULAR, false, Some(0.6));
+        check_aggregates(None, Some(58.0), 300, true, &IRREGULAR, false, Some(7.5));
     }
 
     /// The same on a grid aligned to a train of coaches (see `grid`), the events' pieces
@@ -1790,8 +1801,8 @@ mod tests {
             let x = 15.4 + 18.0 * c as f64;
             train.extend([(x, 0.8), (x + 2.0, 0.8)]);
         }
-        check_aggregates(Some(24), None, 900, false, &train, true);
-        check_aggregates(None, Some(58.0), 300, true, &train, true);
+        check_aggregates(Some(24), None, 900, false, &train, true, None);
+        check_aggregates(None, Some(58.0), 300, true, &train, true, None);
     }
 
     /// The runs between events (chunk by chunk of modes through all their steps) against
@@ -1889,6 +1900,7 @@ mod tests {
         generic: bool,
         axles: &[(f64, f64)],
         aligned: bool,
+        patch: Option<f64>,
     ) {
         let b = innoshima(Girder::Hinged, Connection::Hinged, 10455.6);
         let th = Theory::default();
@@ -1903,7 +1915,22 @@ mod tests {
         .unwrap()
         .modes;
         let zeta = vec![0.02; modes.len()];
-        let sys = ModalSystem::new(&b, &modes, &zeta);
+        // A patch load: its edges (see `MovingLoad::marched`) in the integrated system.
+        let (sys, edges);
+        let axles = match patch {
+            None => {
+                sys = ModalSystem::new(&b, &modes, &zeta);
+                axles
+            }
+            Some(len) => {
+                sys = ModalSystem::new(&b, &modes, &zeta).integrated();
+                edges = axles
+                    .iter()
+                    .flat_map(|&(o, p)| [(o, p / len), (o + len, -p / len)])
+                    .collect::<Vec<_>>();
+                &edges[..]
+            }
+        };
         let plan = Plan::new(&sys, (0..modes.len()).collect());
         assert_eq!(
             plan.layouts.iter().any(|l| !l.generic.is_empty()),

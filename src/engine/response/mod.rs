@@ -40,7 +40,7 @@ mod respond;
 pub use cost::{CrossingWork, envelope_seconds, response_seconds, statics_seconds, sweep_seconds};
 pub use damping::{BridgeType, Damping, en1991_damping_ratio};
 pub(crate) use maxima::brent_min;
-pub(crate) use prepared::{Prepared, StaticMaxima, check_axles};
+pub(crate) use prepared::{Prepared, StaticMaxima, check_axles, check_patch};
 
 use super::modes::Mode;
 use crate::model::{Bridge, Theory};
@@ -104,6 +104,11 @@ pub struct MovingLoad {
     pub axles: Vec<Axle>,
     /// Speed `v > 0`.
     pub speed: f64,
+    /// Each axle's force spread uniformly over this length (m, `> 0`), centred on the axle:
+    /// the distribution through sleepers and ballast of EN 1991-2 6.3.6.2 (Fig. 6.5). `None`:
+    /// point forces, as in the paper. With a patch, time counts from the first patch's front
+    /// edge reaching the bridge, and a reported position is that edge's.
+    pub patch: Option<f64>,
 }
 
 impl MovingLoad {
@@ -112,6 +117,7 @@ impl MovingLoad {
         MovingLoad {
             axles: vec![Axle { offset: 0.0, force }],
             speed,
+            patch: None,
         }
     }
 
@@ -120,12 +126,30 @@ impl MovingLoad {
         MovingLoad {
             axles: self.axles.clone(),
             speed,
+            patch: self.patch,
         }
     }
 
-    /// Distance from the first to the last axle.
+    /// Distance from the front of the load to its back: from the first to the last axle, plus
+    /// a patch's length.
     pub fn length(&self) -> f64 {
-        self.axles.iter().map(|a| a.offset).fold(0.0, f64::max)
+        self.axles.iter().map(|a| a.offset).fold(0.0, f64::max) + self.patch.unwrap_or(0.0)
+    }
+
+    /// What the march carries, `(offset, force)` from the front of the load: the axles, or,
+    /// for a patch of length `b`, each patch's two edges, `+P / b` at its front and `-P / b`
+    /// at its back (the system of [`modal::ModalSystem::integrated`], in which an edge exerts
+    /// its weight times the running integral of the mode: the difference of the two is the
+    /// patch's exact modal force).
+    pub(crate) fn marched(&self) -> Vec<(f64, f64)> {
+        match self.patch {
+            None => self.axles.iter().map(|a| (a.offset, a.force)).collect(),
+            Some(b) => self
+                .axles
+                .iter()
+                .flat_map(|a| [(a.offset, a.force / b), (a.offset + b, -a.force / b)])
+                .collect(),
+        }
     }
 }
 
@@ -377,6 +401,7 @@ pub(super) fn check_crossing(
     if !(v.is_finite() && v > 0.0) {
         return Err(ResponseError::InvalidSpeed(v));
     }
+    check_patch(load.patch)?;
     if options.samples < 2 || options.free_samples < 2 {
         return Err(ResponseError::InvalidOptions(
             "samples and free_samples must be >= 2".into(),
@@ -434,6 +459,7 @@ pub fn moving_load_response(
     options: &ResponseOptions,
 ) -> Result<Response, ResponseError> {
     check_axles(&load.axles)?;
+    check_patch(load.patch)?;
     if !(load.speed.is_finite() && load.speed > 0.0) {
         return Err(ResponseError::InvalidSpeed(load.speed));
     }
@@ -444,7 +470,7 @@ pub fn moving_load_response(
     options.progress.plan(1);
     options.progress.check()?;
     let prep = Prepared::new(bridge, theory, modes, points, &options.damping)?;
-    let statics = prep.static_maxima(&load.axles, prep.static_samples().max(options.samples));
+    let statics = prep.static_maxima(load, prep.static_samples().max(options.samples));
     let r = respond::respond(&prep, load, options, &statics, options.histories, true)?;
     options.progress.advance(1);
     if !all_finite(&r) {

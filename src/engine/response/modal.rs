@@ -77,8 +77,9 @@ impl ExpTerm {
     }
 }
 
-/// Largest length of the polynomial part of a span force (`2 TAYLOR_ORDER + 2`).
-pub(super) const POLY_MAX: usize = 2 * TAYLOR_ORDER + 2;
+/// Largest length of the polynomial part of a span force: `2 TAYLOR_ORDER + 2` for a mode's
+/// deflection, one more for its running integral ([`ModalSystem::integrated`]).
+pub(super) const POLY_MAX: usize = 2 * TAYLOR_ORDER + 3;
 
 /// A mode's deflection on one span as exponentials plus a polynomial in `xi = x / L`.
 #[derive(Debug, Clone, Default)]
@@ -190,6 +191,40 @@ impl SpanForce {
     }
 }
 
+/// The running integral `g0 + L int_0^xi F` of a span force `F` on a span of length `l`, and
+/// its value at the span's end (see [`ModalSystem::integrated`]).
+fn integral(f: &SpanForce, l: f64, g0: f64) -> (SpanForce, f64) {
+    let mut constant = g0;
+    let mut at_end = g0;
+    let exps: Vec<ExpTerm> = f
+        .exps
+        .iter()
+        .map(|e| {
+            let a = e.a * l / e.z;
+            // The term's integral from 0: `(a / z) exp(z (xi - xi_ref))` less its value at 0.
+            let start = (a * (-e.z * e.xi_ref).exp()).re;
+            let end = (a * (e.z * (1.0 - e.xi_ref)).exp()).re;
+            constant -= start;
+            at_end += end - start;
+            ExpTerm {
+                a,
+                z: e.z,
+                xi_ref: e.xi_ref,
+            }
+        })
+        .collect();
+    let mut poly = vec![constant];
+    for (k, p) in f.poly.iter().enumerate() {
+        let c = l * p / (k + 1) as f64;
+        poly.push(c);
+        at_end += c;
+    }
+    while poly.last() == Some(&0.0) {
+        poly.pop();
+    }
+    (SpanForce { exps, poly }, at_end)
+}
+
 /// `Re[a b]`.
 #[inline(always)]
 pub(super) fn re_mul(a: C64, b: C64) -> f64 {
@@ -215,6 +250,10 @@ pub(super) struct ModalSystem {
     pub(super) block: Vec<(usize, usize)>,
     /// `[s * n + m]`: the polynomial part when it is a constant (or nothing: 0), else `None`.
     pub(super) poly_const: Vec<Option<f64>>,
+    /// Whether the last span is the track beyond the bridge's right end, of unbounded length
+    /// (the [`ModalSystem::integrated`] system of a uniform load's edges): a load on it stays,
+    /// it is left by no event, and it is not part of the bridge (`total` ends before it).
+    pub(super) beyond: bool,
 }
 
 impl ModalSystem {
@@ -244,18 +283,32 @@ impl ModalSystem {
                     .collect()
             })
             .collect();
+        let omega: Vec<f64> = modes.iter().map(|m| m.omega).collect();
+        ModalSystem::from_forces(&omega, zeta, force, span_start, span_length, acc, false)
+    }
+
+    /// The system of the same modes under forces `force[mode][span]`, with the derived lists.
+    fn from_forces(
+        omega: &[f64],
+        zeta: &[f64],
+        force: Vec<Vec<SpanForce>>,
+        span_start: Vec<f64>,
+        span_length: Vec<f64>,
+        total: f64,
+        beyond: bool,
+    ) -> Self {
         let poly_len = force
             .iter()
             .flatten()
             .map(|f| f.poly.len())
             .max()
             .unwrap_or(0);
-        let wd: Vec<f64> = modes
+        let wd: Vec<f64> = omega
             .iter()
             .zip(zeta)
-            .map(|(m, z)| m.omega * (1.0 - z * z).sqrt())
+            .map(|(w, z)| w * (1.0 - z * z).sqrt())
             .collect();
-        let n = modes.len();
+        let n = omega.len();
         let mut term = Vec::new();
         let mut block = vec![(0, 0); n * span_length.len()];
         for s in 0..span_length.len() {
@@ -276,24 +329,75 @@ impl ModalSystem {
             }
         }
         ModalSystem {
-            omega: modes.iter().map(|m| m.omega).collect(),
+            omega: omega.to_vec(),
             zeta: zeta.to_vec(),
-            p1: modes
+            p1: omega
                 .iter()
                 .zip(zeta)
                 .zip(&wd)
-                .map(|((m, z), w)| C64::new(-z * m.omega, *w))
+                .map(|((w, z), d)| C64::new(-z * w, *d))
                 .collect(),
             wd,
             force,
             span_start,
             span_length,
-            total: acc,
+            total,
             poly_len,
             term,
             block,
             poly_const,
+            beyond,
         }
+    }
+
+    /// The system of a uniform load's *edges* ([`super::patch`]): the same modes, each span's
+    /// force the running integral of the mode along the girder from the bridge's left end,
+    /// `G_m(x) = int_0^x V_m(s) ds`, so that an edge of weight `w` at `x` exerts `w G_m(x)` and
+    /// a patch of intensity `w` from `x_r` to `x_f` exerts `w (G_m(x_f) - G_m(x_r))`, its exact
+    /// modal force. Past the bridge's right end the integral keeps its total, `G_m(L)`: one more
+    /// span, of unbounded length ([`ModalSystem::beyond`]), whose force is that constant.
+    ///
+    /// On a span of length `L` with `V = sum Re[a exp(z (xi - xi_ref))] + sum_k p_k xi^k`,
+    /// `G(xi) = G(0) + L sum Re[(a / z) (exp(z (xi - xi_ref)) - exp(-z xi_ref))]
+    /// + L sum_k p_k xi^(k + 1) / (k + 1)`: the same exponentials (`|z| >= 0.1`, the smaller
+    /// ones are polynomials, [`KAPPA_POLY`]) and a polynomial one degree higher.
+    pub(super) fn integrated(&self) -> ModalSystem {
+        let ns = self.span_length.len();
+        let force: Vec<Vec<SpanForce>> = self
+            .force
+            .iter()
+            .map(|spans| {
+                let mut at_start = 0.0;
+                let mut out = Vec::with_capacity(ns + 1);
+                for (f, &l) in spans.iter().zip(&self.span_length) {
+                    let (g, total) = integral(f, l, at_start);
+                    out.push(g);
+                    at_start = total;
+                }
+                out.push(SpanForce {
+                    exps: Vec::new(),
+                    poly: if at_start != 0.0 {
+                        vec![at_start]
+                    } else {
+                        Vec::new()
+                    },
+                });
+                out
+            })
+            .collect();
+        let mut span_start = self.span_start.clone();
+        span_start.push(self.total);
+        let mut span_length = self.span_length.clone();
+        span_length.push(f64::INFINITY);
+        ModalSystem::from_forces(
+            &self.omega,
+            &self.zeta,
+            force,
+            span_start,
+            span_length,
+            self.total,
+            true,
+        )
     }
 
     pub(super) fn n(&self) -> usize {
@@ -305,9 +409,15 @@ impl ModalSystem {
         self.span_start[s] + self.span_length[s]
     }
 
-    /// Span index and `xi` of a position `x` on the bridge (`None` off the bridge).
+    /// Span index and `xi` of a position `x` on the bridge (`None` off the bridge; past its
+    /// right end, the track beyond when the system has it, at `xi = 0`).
     pub(super) fn locate(&self, x: f64) -> Option<(usize, f64)> {
-        if !(x > 0.0 && x < self.total) {
+        let end = if self.beyond {
+            f64::INFINITY
+        } else {
+            self.total
+        };
+        if !(x > 0.0 && x < end) {
             return None;
         }
         let mut s = self
@@ -378,7 +488,12 @@ impl ModalSystem {
     ) {
         let x0 = v * (t - delay);
         let x1 = v * (t + h - delay);
-        if x1 <= 0.0 || x0 >= self.total {
+        let end = if self.beyond {
+            f64::INFINITY
+        } else {
+            self.total
+        };
+        if x1 <= 0.0 || x0 >= end {
             return;
         }
         for s in 0..self.span_length.len() {
@@ -525,5 +640,100 @@ impl ModalSystem {
             rk *= r;
         }
         (q, qd)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::quadrature;
+    use crate::engine::{ModeLimit, natural_modes};
+    use crate::examples::innoshima;
+    use crate::model::{Connection, Girder, Theory};
+
+    /// `int_x0^x1 V_m` of the point system, by Gauss-Legendre on each span's part (8 panels of
+    /// 16 points): the reference of the integrated system, sharing none of its algebra.
+    fn integral_by_quadrature(sys: &ModalSystem, m: usize, x0: f64, x1: f64) -> f64 {
+        let mut sum = 0.0;
+        for s in 0..sys.span_length.len() {
+            let (a, b) = (x0.max(sys.span_start[s]), x1.min(sys.span_end(s)));
+            if b <= a {
+                continue;
+            }
+            let l = sys.span_length[s];
+            let (xa, xb) = ((a - sys.span_start[s]) / l, (b - sys.span_start[s]) / l);
+            let f = &sys.force[m][s];
+            sum += (b - a) * quadrature::integrate(8, |u| f.value3(xa + u * (xb - xa)).0);
+        }
+        sum
+    }
+
+    /// The edges of a patch in the integrated system exert the patch's modal force, its
+    /// integral over the mode's deflection: patches of 0.6 m to 60 m entering the bridge,
+    /// inside a span, across each tower and leaving the bridge (the front edge on the track
+    /// beyond), for every mode to 58 rad/s of the paper's bridge (generic modes included), to
+    /// 1e-12 of `|V|max b`.
+    #[test]
+    fn integrated_edges_exert_the_patch_integral() {
+        let b = innoshima(Girder::Hinged, Connection::Hinged, 10455.6);
+        let limit = ModeLimit {
+            max_modes: None,
+            max_omega: Some(58.0),
+        };
+        let modes = natural_modes(&b, Theory::default(), limit).unwrap().modes;
+        let sys = ModalSystem::new(&b, &modes, &vec![0.01; modes.len()]);
+        let edges = sys.integrated();
+        assert!(edges.beyond && !sys.beyond);
+        assert_eq!(edges.span_length.len(), sys.span_length.len() + 1);
+        assert!(
+            (0..sys.span_length.len())
+                .any(|s| (0..sys.n()).any(|m| edges.poly_const[s * sys.n() + m].is_none())),
+            "the integrals of the constant terms are polynomials"
+        );
+        let all: Vec<usize> = (0..sys.n()).collect();
+        let total = sys.total;
+        let towers = [sys.span_start[1], sys.span_start[2]];
+        let (mut checked, mut worst) = (0, 0.0f64);
+        for &len in &[0.6, 2.5, 60.0] {
+            let fronts = [
+                0.3 * len,
+                len,
+                200.0,
+                towers[0] + 0.4 * len,
+                towers[1] + 0.9 * len,
+                total - 0.2 * len,
+                total + 0.5 * len,
+                total + 0.999 * len,
+            ];
+            for &xf in &fronts {
+                let mut out = vec![[0.0; 3]; sys.n()];
+                // Unit speed: the delay is the offset; the front edge at `xf` at `t = xf`.
+                edges.forcing3(
+                    &all,
+                    1.0,
+                    &[(0.0, 1.0 / len), (len, -1.0 / len)],
+                    xf,
+                    &mut out,
+                );
+                for (m, got) in out.iter().enumerate() {
+                    let got = got[0];
+                    let want = integral_by_quadrature(&sys, m, xf - len, xf) / len;
+                    let vmax = (0..=64)
+                        .map(|k| k as f64 / 64.0 * total)
+                        .filter_map(|x| sys.locate(x))
+                        .map(|(s, xi)| sys.force[m][s].value3(xi).0.abs())
+                        .fold(0.0, f64::max);
+                    worst = worst.max((got - want).abs() / vmax);
+                    assert!(
+                        (got - want).abs() <= 1e-12 * vmax * (1.0 + total / len * 1e-3),
+                        "mode {m}, patch {len} m, front at {xf}: {} vs {want} (|V| {vmax})",
+                        got
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 1000, "{checked}");
+        println!("{checked} patch forces, worst error {worst:.1e} of |V|max");
     }
 }

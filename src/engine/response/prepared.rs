@@ -6,11 +6,13 @@ use super::grid::{StaticGrid, static_grid};
 use super::march::{Course, MarchState, Plan};
 use super::maxima::{Tolerance, Tracker, true_max};
 use super::modal::ModalSystem;
-use super::{Axle, Damping, FreeWindow, MAXIMUM_TIME_TOLERANCE, MeasuringPoint, ResponseError};
+use super::{
+    Axle, Damping, FreeWindow, MAXIMUM_TIME_TOLERANCE, MeasuringPoint, MovingLoad, ResponseError,
+};
 use crate::engine::modes::Mode;
 use crate::engine::statics::InfluenceLine;
 use crate::model::{Bridge, Theory};
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 /// Modes whose static weight at a point is below this fraction of the total do not set the
 /// resolution of the maximum search (they still enter every value exactly).
@@ -49,6 +51,27 @@ pub(crate) struct Prepared {
     pub(super) plan_vm: Arc<Plan>,
     /// Every mode (for the exit state).
     pub(super) plan_all: Arc<Plan>,
+    /// The edges' system of patch loads and its plans (built on first use).
+    edges: OnceLock<Arc<Edges>>,
+}
+
+/// The system of the edges of patch loads ([`ModalSystem::integrated`]) and its plans of the
+/// same modes as the point system's.
+#[derive(Debug)]
+struct Edges {
+    sys: ModalSystem,
+    plans: [Plan; 3],
+}
+
+/// Which modes a march carries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Carried {
+    /// The modes with a deflection at some point.
+    Deflection,
+    /// The modes with a deflection or a moment at some point.
+    DeflectionAndMoment,
+    /// Every mode.
+    All,
 }
 
 pub(super) fn check_points(
@@ -72,6 +95,16 @@ pub(super) fn check_points(
         }
     }
     Ok(())
+}
+
+/// A patch length is a finite number > 0 (or none: point forces).
+pub(crate) fn check_patch(patch: Option<f64>) -> Result<(), ResponseError> {
+    match patch {
+        Some(b) if !(b.is_finite() && b > 0.0) => Err(ResponseError::InvalidLoad(format!(
+            "the patch length must be a finite number > 0, got {b}"
+        ))),
+        _ => Ok(()),
+    }
 }
 
 pub(crate) fn check_axles(axles: &[Axle]) -> Result<(), ResponseError> {
@@ -183,60 +216,152 @@ impl Prepared {
             plan_v,
             plan_vm,
             plan_all,
+            edges: OnceLock::new(),
         })
+    }
+
+    /// The system a load is marched in and the plan of the modes `carried`: the modes'
+    /// own for point forces, the edges' for a patch load (see [`MovingLoad::marched`]).
+    pub(super) fn marched(&self, load: &MovingLoad, carried: Carried) -> (&ModalSystem, &Plan) {
+        let i = carried as usize;
+        if load.patch.is_none() {
+            let plan = [&self.plan_v, &self.plan_vm, &self.plan_all][i];
+            return (&self.sys, plan);
+        }
+        let edges = self.edges.get_or_init(|| {
+            let sys = self.sys.integrated();
+            let plans = [&self.plan_v, &self.plan_vm, &self.plan_all]
+                .map(|p| Plan::new(&sys, p.active.clone()));
+            Arc::new(Edges { sys, plans })
+        });
+        (&edges.sys, &edges.plans[i])
     }
 
     pub(super) fn free_window(&self, w: &FreeWindow) -> Result<f64, ResponseError> {
         w.seconds(self.omega1)
     }
 
-    /// The exact static curve of point `p` under the axles, as a function of the leading
-    /// axle's position `x`.
-    pub(super) fn static_exact_at(&self, p: usize, axles: &[Axle], x: f64) -> f64 {
+    /// The exact static curve of point `p` under the load, as a function of the position `x`
+    /// of its front (the leading axle, or the leading patch's front edge).
+    pub(super) fn static_exact_at(&self, p: usize, load: &MovingLoad, x: f64) -> f64 {
         let pd = &self.points[p];
         let mut s = 0.0;
-        for a in axles {
-            if let Some((sp, xi)) = self.sys.locate(x - a.offset) {
-                s += a.force * pd.il.value(sp, xi * self.sys.span_length[sp]);
+        match load.patch {
+            None => {
+                for a in &load.axles {
+                    if let Some((sp, xi)) = self.sys.locate(x - a.offset) {
+                        s += a.force * pd.il.value(sp, xi * self.sys.span_length[sp]);
+                    }
+                }
+            }
+            Some(b) => {
+                for a in &load.axles {
+                    let front = x - a.offset;
+                    s += a.force / b * self.influence_integral(p, front - b, front);
+                }
             }
         }
         s
     }
 
-    /// The exact static curves of every point under `axles` at the positions `j step` of the
+    /// `int_x0^x1 eta_p(s) ds`, the integral of point `p`'s influence line over `[x0, x1]`
+    /// (zero off the bridge), by Gauss-Legendre on each piece between the line's kinks (the
+    /// supports and the point itself). The line is analytic between them and varies over
+    /// metres, so on a patch (a metre or two) the rule is exact to rounding.
+    fn influence_integral(&self, p: usize, x0: f64, x1: f64) -> f64 {
+        let sys = &self.sys;
+        let (a, b) = (x0.max(0.0), x1.min(sys.total));
+        if b <= a {
+            return 0.0;
+        }
+        let pd = &self.points[p];
+        let at = sys.span_start[pd.point.span] + pd.point.x;
+        let mut cuts: Vec<f64> = sys
+            .span_start
+            .iter()
+            .copied()
+            .chain([at])
+            .filter(|&c| c > a && c < b)
+            .collect();
+        cuts.sort_unstable_by(f64::total_cmp);
+        let mut sum = 0.0;
+        let mut lo = a;
+        for hi in cuts.into_iter().chain([b]) {
+            // The piece's span, from its middle (the ends may be supports).
+            let mid = 0.5 * (lo + hi);
+            let sp = (sys.span_start.partition_point(|&st| st <= mid))
+                .saturating_sub(1)
+                .min(sys.span_length.len() - 1);
+            let (start, l) = (sys.span_start[sp], sys.span_length[sp]);
+            let w = hi - lo;
+            for &(t, g) in crate::engine::quadrature::rule() {
+                let x = (lo + t * w - start).clamp(0.0, l);
+                sum += g * w * pd.il.value(sp, x);
+            }
+            lo = hi;
+        }
+        sum
+    }
+
+    /// The exact static curves of every point under the load at the positions `j step` of the
     /// aligned grid `g` (`j step` up to the first at or past `xmax`): each point's influence
     /// line evaluated once per offset class and grid position, the curve a sum of lookups
-    /// (the axles of a class stand at whole steps from each other). `(positions, curves)`.
-    fn exact_curves(&self, axles: &[Axle], g: &StaticGrid, xmax: f64) -> (Vec<f64>, Vec<Vec<f64>>) {
+    /// (the axles of a class stand at whole steps from each other). For a patch load the
+    /// classes are its edges' (see [`MovingLoad::marched`]) and the table holds the line's
+    /// running integral from the bridge's left end, accumulated from one position to the next
+    /// ([`Prepared::influence_integral`]): a patch's value is the difference at its edges.
+    /// `(positions, curves)`.
+    fn exact_curves(
+        &self,
+        load: &MovingLoad,
+        g: &StaticGrid,
+        xmax: f64,
+    ) -> (Vec<f64>, Vec<Vec<f64>>) {
         let sys = &self.sys;
         let n = (xmax / g.step).ceil() as usize + 1;
         let xs: Vec<f64> = (0..n).map(|j| j as f64 * g.step).collect();
         // Influence-line positions `i step - remainder` that fall on the bridge.
         let len = (sys.total / g.step).ceil() as usize + 2;
-        let curves = self
-            .points
-            .iter()
-            .map(|pd| {
+        let forces = load.marched();
+        let curves = (0..self.points.len())
+            .map(|p| {
+                let pd = &self.points[p];
                 let table: Vec<Vec<f64>> = g
                     .remainder
                     .iter()
                     .map(|&r| {
-                        (0..len)
-                            .map(|i| match sys.locate(i as f64 * g.step - r) {
-                                Some((sp, xi)) => pd.il.value(sp, xi * sys.span_length[sp]),
-                                None => 0.0,
-                            })
-                            .collect()
+                        let x = |i: usize| i as f64 * g.step - r;
+                        match load.patch {
+                            None => (0..len)
+                                .map(|i| match sys.locate(x(i)) {
+                                    Some((sp, xi)) => pd.il.value(sp, xi * sys.span_length[sp]),
+                                    None => 0.0,
+                                })
+                                .collect(),
+                            Some(_) => {
+                                let mut acc = 0.0;
+                                (0..len)
+                                    .map(|i| {
+                                        let from =
+                                            if i == 0 { f64::NEG_INFINITY } else { x(i - 1) };
+                                        acc += self.influence_integral(p, from, x(i));
+                                        acc
+                                    })
+                                    .collect()
+                            }
+                        }
                     })
                     .collect();
+                // Past the table (the bridge), an edge's value stays the line's whole integral.
+                let beyond = match load.patch {
+                    None => 0.0,
+                    Some(_) => self.influence_integral(p, 0.0, sys.total),
+                };
                 let mut curve = vec![0.0; n];
-                for (a, axle) in axles.iter().enumerate() {
+                for (a, &(_, force)) in forces.iter().enumerate() {
                     let (t, k) = (&table[g.class[a]], g.shift[a]);
                     for (j, c) in curve.iter_mut().enumerate().skip(k) {
-                        match t.get(j - k) {
-                            Some(v) => *c += axle.force * v,
-                            None => break,
-                        }
+                        *c += force * t.get(j - k).copied().unwrap_or(beyond);
                     }
                 }
                 curve
@@ -256,12 +381,10 @@ impl Prepared {
     /// Maxima of the static modal and exact curves over the leading axle's position, each
     /// `(position, value)`, on `n` samples, refined on the closed form (the modal curve by
     /// Newton on its derivative, the exact one by Brent). Independent of the speed.
-    pub(crate) fn static_maxima(&self, axles: &[Axle], n: usize) -> Vec<StaticMaxima> {
-        let sys = &self.sys;
-        let plan = &self.plan_v;
+    pub(crate) fn static_maxima(&self, load: &MovingLoad, n: usize) -> Vec<StaticMaxima> {
+        let (sys, plan) = self.marched(load, Carried::Deflection);
         let active = &plan.active;
-        let len = axles.iter().map(|a| a.offset).fold(0.0, f64::max);
-        let xmax = sys.total + len;
+        let xmax = sys.total + load.length();
         // An axle meets at most one support per step (see `march`).
         let shortest = sys
             .span_length
@@ -277,8 +400,7 @@ impl Prepared {
             .collect();
         let tol = MAXIMUM_TIME_TOLERANCE * xmax;
         // With unit speed the time of the force march is the leading axle's position.
-        let ax: Vec<(f64, f64)> = axles.iter().map(|a| (a.offset, a.force)).collect();
-        let course = Course::new(sys, plan, 1.0, &ax);
+        let course = Course::new(sys, plan, 1.0, &load.marched());
         let kern = course.kernels(dx, false, None);
         let weights: Vec<Vec<f64>> = (0..self.points.len())
             .map(|p| self.static_weights(p))
@@ -287,8 +409,11 @@ impl Prepared {
             self.points.iter().map(|_| Tracker::new(1.0)).collect();
         // The exact static curve: on a grid aligned to the train when that is cheaper (see
         // `exact_curves`), else at the modal curve's positions.
-        let offsets: Vec<f64> = axles.iter().map(|a| a.offset).collect();
-        let aligned = static_grid(&offsets, dx, xmax, sys.total, n);
+        // A patch's classes are its edges'; evaluating a patch directly costs a Gauss rule
+        // (16 evaluations of the line per piece), about 8 per edge.
+        let offsets: Vec<f64> = load.marched().iter().map(|f| f.0).collect();
+        let direct = if load.patch.is_some() { 8 * n } else { n };
+        let aligned = static_grid(&offsets, dx, xmax, sys.total, direct);
         let mut exact: Vec<Vec<f64>> = if aligned.is_some() {
             Vec::new()
         } else {
@@ -321,13 +446,13 @@ impl Prepared {
                 let (k, jp) = kinks.of(p, inside.clone());
                 trackers[p].push_across(x, g, g1, k, jp, || prev.clone());
                 if aligned.is_none() {
-                    exact[p].push(self.static_exact_at(p, axles, x));
+                    exact[p].push(self.static_exact_at(p, load, x));
                 }
             }
         }
         let exact_xs = match &aligned {
             Some(g) => {
-                let (xe, curves) = self.exact_curves(axles, g, xmax);
+                let (xe, curves) = self.exact_curves(load, g, xmax);
                 exact = curves;
                 xe
             }
@@ -360,7 +485,7 @@ impl Prepared {
                 let exact = true_max(
                     &exact_xs,
                     &exact[p],
-                    &mut |x| self.static_exact_at(p, axles, x),
+                    &mut |x| self.static_exact_at(p, load, x),
                     tol,
                 );
                 (modal, exact)

@@ -16,7 +16,7 @@ use super::grid::{ForcedGrid, forced_grid};
 use super::march::{Columns, Course, MarchState, StepKernels};
 use super::maxima::{ExactEval, Tolerance, Tracker};
 use super::modal::{ModalSystem, derivatives};
-use super::prepared::{Prepared, StaticMaxima};
+use super::prepared::{Carried, Prepared, StaticMaxima};
 use super::{
     AccelerationExtrema, Extremum, MAXIMUM_TIME_TOLERANCE, MomentExtrema, MovingLoad, PointHistory,
     PointResponse, Response, ResponseError, ResponseOptions,
@@ -365,18 +365,20 @@ pub(super) fn respond(
     let density = options.samples_per_period;
     let (nf, kf, nw, kw) =
         phase_samples(tf, window, omega_q, v, shortest, least_f, least_w, density);
-    let plan = if exit {
-        &prep.plan_all
+    let carried = if exit {
+        Carried::All
     } else if options.moments {
-        &prep.plan_vm
+        Carried::DeflectionAndMoment
     } else {
-        &prep.plan_v
+        Carried::Deflection
     };
+    // The system the load is marched in: the modes' own, or a patch load's edges'.
+    let (marched, plan) = prep.marched(load, carried);
+    let forces_marched = load.marched();
     let active = &plan.active;
     let layout = Layout::new(histories || options.moments, options.accelerations);
     let need_forces = options.accelerations || options.moments || histories;
-    let ax: Vec<(f64, f64)> = load.axles.iter().map(|a| (a.offset, a.force)).collect();
-    let course = Course::new(sys, plan, v, &ax);
+    let course = Course::new(marched, plan, v, &forces_marched);
     let mut tr: Vec<PointTrackers> = (0..np)
         .map(|_| PointTrackers {
             forced: Tracker::new(1.0),
@@ -407,7 +409,7 @@ pub(super) fn respond(
     let grid = if histories {
         ForcedGrid::uniform(tf, nf)
     } else {
-        let offsets: Vec<f64> = load.axles.iter().map(|a| a.offset).collect();
+        let offsets: Vec<f64> = forces_marched.iter().map(|f| f.0).collect();
         forced_grid(tf, nf, v, &offsets)
     };
     let phases = [
@@ -677,7 +679,7 @@ pub(super) fn respond(
             let [dynamic, static_modal, ms, acc] = std::mem::take(&mut hist[p]);
             let static_exact = times
                 .iter()
-                .map(|&t| prep.static_exact_at(p, &load.axles, v * t))
+                .map(|&t| prep.static_exact_at(p, load, v * t))
                 .collect();
             Some(PointHistory {
                 dynamic,
