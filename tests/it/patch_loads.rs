@@ -94,6 +94,25 @@ fn a_patch_is_the_limit_of_point_forces_spread_over_it() {
     assert_eq!(r.time, fine.time);
     let limit = |c: f64, f: f64| (4.0 * f - c) / 3.0;
     for p in 0..pts.len() {
+        // The refined maxima: the largest deflection and the moment's extremes, smooth in the
+        // cell length like their histories.
+        let (x, c, f) = (&r.points[p], &coarse.points[p], &fine.points[p]);
+        let (xm, cm, fm) = (x.moment.unwrap(), c.moment.unwrap(), f.moment.unwrap());
+        for (what, got, (lc, lf)) in [
+            (
+                "deflection",
+                x.dynamic_max.value,
+                (c.dynamic_max.value, f.dynamic_max.value),
+            ),
+            ("largest moment", xm.max.value, (cm.max.value, fm.max.value)),
+            ("least moment", xm.min.value, (cm.min.value, fm.min.value)),
+        ] {
+            let want = limit(lc, lf);
+            assert!(
+                (got - want).abs() <= 1e-9 * want.abs(),
+                "point {p} {what}: {got} vs {want}"
+            );
+        }
         let (h, hcc, hc, hf) = (
             r.points[p].history.as_ref().unwrap(),
             coarsest.points[p].history.as_ref().unwrap(),

@@ -7,7 +7,9 @@ use bridge_dynamics::engine::response::{
     ResponseOptions, moving_load_response,
 };
 use bridge_dynamics::engine::sweep::{SpeedGrid, sweep};
-use bridge_dynamics::engine::trains::{Critical, Train, builtin_for, builtin_kn, envelope};
+use bridge_dynamics::engine::trains::{
+    Critical, Distribution, Train, builtin_for, builtin_kn, envelope,
+};
 use bridge_dynamics::engine::{Mode, ModeLimit, natural_modes};
 use bridge_dynamics::model::{Bridge, BridgeInput, Girder, Span, Theory};
 use std::f64::consts::PI;
@@ -670,8 +672,18 @@ fn check_superposition(
 /// The envelope's value for a train and a speed is the single response's for that train and
 /// speed (largest deflection over both phases, acceleration magnitude), although the envelope
 /// skips the free window where a bound proves it cannot matter; on the paper's bridge in kN.
+/// So is every refined critical value, at its train and speed. With point axles and with the
+/// track's load distribution (rail supports and patches, EN 1991-2 6.3.6).
 #[test]
 fn envelope_values_are_single_responses() {
+    check_envelope_values(Distribution::default());
+    check_envelope_values(Distribution {
+        rail_support_spacing: Some(0.6),
+        patch_length: Some(0.6),
+    });
+}
+
+fn check_envelope_values(distribution: Distribution) {
     use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima_kn};
     use bridge_dynamics::model::Connection;
     let b = innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
@@ -688,7 +700,7 @@ fn envelope_values_are_single_responses() {
     .modes;
     let trains: Vec<Train> = ["HSLM-A1", "HSLM-A5"]
         .iter()
-        .map(|n| builtin_for(&b, n).unwrap())
+        .map(|n| distribution.train(&builtin_for(&b, n).unwrap()).unwrap())
         .collect();
     let speeds = [45.0, 63.0, 88.0];
     let pts = [
@@ -705,11 +717,7 @@ fn envelope_values_are_single_responses() {
     let env = envelope(&b, &th, &ms, &trains, &speeds, &pts, &opts).unwrap();
     for (t, train) in trains.iter().enumerate() {
         for (k, &v) in speeds.iter().enumerate() {
-            let load = MovingLoad {
-                patch: None,
-                axles: train.axles.clone(),
-                speed: v,
-            };
+            let load = train.at(v);
             let r = moving_load_response(&b, &th, &ms, &load, &pts, &opts).unwrap();
             for p in 0..pts.len() {
                 let pr = &r.points[p];
@@ -731,6 +739,25 @@ fn envelope_values_are_single_responses() {
         }
     }
     assert!(env.refinement.brackets > 0 && env.refinement.evaluations > 0);
+    for (p, ep) in env.points.iter().enumerate() {
+        for c in [&ep.critical_deflection, &ep.critical_acceleration] {
+            let train = trains.iter().find(|t| t.name == c.train).unwrap();
+            let r = moving_load_response(&b, &th, &ms, &train.at(c.speed), &pts, &opts).unwrap();
+            let pr = &r.points[p];
+            let single = if std::ptr::eq(c, &ep.critical_deflection) {
+                pr.dynamic_max.value.max(pr.free_max.value)
+            } else {
+                pr.acceleration.unwrap().peak
+            };
+            assert!(
+                (c.value - single).abs() <= 1e-9 * single.abs(),
+                "point {p}: critical {} at {} ({}) vs {single}",
+                c.value,
+                c.speed,
+                c.train
+            );
+        }
+    }
 }
 
 /// The paper's bridge in kN (hinged girder, hinged saddles, the towers' axial force), the

@@ -1,6 +1,7 @@
 //! An independent check of the closed form: Newmark's average-acceleration integration of the
 //! same modal equations (q'' + 2 zeta omega q' + omega^2 q = sum_a P_a V_m(x_a(t))), with the
-//! modal force evaluated directly from `Mode::deflection` (not from the engine's term split).
+//! modal force evaluated directly from `Mode::deflection` (not from the engine's term split;
+//! for a patch load, by Gauss-Legendre over each patch's part on each span).
 
 use bridge_dynamics::engine::response::{
     Axle, Damping, MeasuringPoint, MovingLoad, ResponseOptions, moving_load_response,
@@ -20,6 +21,30 @@ fn locate(b: &Bridge, x: f64) -> Option<(usize, f64)> {
     None
 }
 
+/// `int_x0^x1 f` over the bridge, 8-point Gauss-Legendre on each span's part (the shapes are
+/// smooth within a span and the parts are at most a patch long).
+fn patch_integral(b: &Bridge, f: impl Fn(f64) -> f64, x0: f64, x1: f64) -> f64 {
+    const NODES: [(f64, f64); 4] = [
+        (0.183_434_642_495_649_8, 0.362_683_783_378_362),
+        (0.525_532_409_916_329, 0.313_706_645_877_887_3),
+        (0.796_666_477_413_626_7, 0.222_381_034_453_374_5),
+        (0.960_289_856_497_536_3, 0.101_228_536_290_376_3),
+    ];
+    let mut sum = 0.0;
+    let mut start = 0.0;
+    for s in b.spans() {
+        let (lo, hi) = (x0.max(start), x1.min(start + s.length));
+        if hi > lo {
+            let (c, r) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+            for (x, w) in NODES {
+                sum += w * r * (f(c - r * x) + f(c + r * x));
+            }
+        }
+        start += s.length;
+    }
+    sum
+}
+
 /// Deflection history at `pt` on the times `k h m` by Newmark (gamma = 1/2, beta = 1/4) with
 /// step `h`, for `steps` steps.
 #[allow(clippy::too_many_arguments)]
@@ -33,13 +58,29 @@ fn newmark(
     steps: usize,
     every: usize,
 ) -> Vec<f64> {
+    let point = |m: &Mode, x: f64| locate(b, x).map_or(0.0, |(s, x)| m.deflection(s, x));
     let force = |m: &Mode, t: f64| -> f64 {
-        load.axles
-            .iter()
-            .filter_map(|a| {
-                locate(b, load.speed * t - a.offset).map(|(s, x)| a.force * m.deflection(s, x))
-            })
-            .sum()
+        let front = load.speed * t;
+        match load.patch {
+            None => load
+                .axles
+                .iter()
+                .map(|a| a.force * point(m, front - a.offset))
+                .sum(),
+            Some(len) => load
+                .axles
+                .iter()
+                .map(|a| {
+                    a.force / len
+                        * patch_integral(
+                            b,
+                            |x| point(m, x),
+                            front - a.offset - len,
+                            front - a.offset,
+                        )
+                })
+                .sum(),
+        }
     };
     let vr: Vec<f64> = modes.iter().map(|m| m.deflection(pt.span, pt.x)).collect();
     let mut out = vec![0.0; steps / every + 1];
@@ -69,7 +110,7 @@ fn newmark(
     out
 }
 
-fn compare(b: &Bridge, th: Theory, load: MovingLoad, damping: Damping, label: &str) {
+fn compare(b: &Bridge, th: Theory, load: MovingLoad, damping: Damping, label: &str) -> f64 {
     let modes = natural_modes(
         b,
         th,
@@ -114,6 +155,7 @@ fn compare(b: &Bridge, th: Theory, load: MovingLoad, damping: Damping, label: &s
     // Plotting accuracy: 1e-3 of the peak. Newmark's period error (omega h)^2 / 12 with
     // omega_12 h < 0.03 accumulates below 2e-4 rad per cycle of the fastest mode.
     assert!(err < 1e-3 * scale, "{label}: {err} vs {scale}");
+    scale
 }
 
 #[test]
@@ -186,4 +228,47 @@ fn hslm_a1_fifty_axles_match_newmark() {
         Damping::Ratio(0.005),
         "HSLM-A1",
     );
+}
+
+/// Two axles spread over 60 m patches (the load's front at the first patch's front edge): the
+/// patch's closed form (its edges in the integrated system) against Newmark with the modal
+/// force integrated over each patch. The same axles as point forces peak 1.8 % higher, more than
+/// ten times Newmark's tolerance: the check tells a patch from its axles.
+#[test]
+fn patch_load_matches_newmark() {
+    let axles = vec![
+        Axle {
+            offset: 0.0,
+            force: 1.0,
+        },
+        Axle {
+            offset: 60.0,
+            force: 0.7,
+        },
+    ];
+    let b = innoshima(Girder::Hinged, Connection::Hinged, 0.0);
+    let patch = compare(
+        &b,
+        Theory::default(),
+        MovingLoad {
+            axles: axles.clone(),
+            speed: 20.0,
+            patch: Some(60.0),
+        },
+        Damping::Ratio(0.02),
+        "patch train",
+    );
+    let points = compare(
+        &b,
+        Theory::default(),
+        MovingLoad {
+            axles,
+            speed: 20.0,
+            patch: None,
+        },
+        Damping::Ratio(0.02),
+        "point train",
+    );
+    println!("peak deflection: patches {patch:.6e}, points {points:.6e}");
+    assert!(points > 1.01 * patch, "{points} vs {patch}");
 }
