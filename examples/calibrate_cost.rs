@@ -3,7 +3,7 @@
 use bridge_dynamics::engine::response::{
     Damping, MovingLoad, ResponseOptions, moving_load_response, response_seconds,
 };
-use bridge_dynamics::engine::trains::builtin_for;
+use bridge_dynamics::engine::trains::{Distribution, builtin_for};
 use bridge_dynamics::engine::{ModeLimit, natural_modes};
 use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima_kn};
 use bridge_dynamics::model::{Connection, Girder, Theory};
@@ -28,16 +28,27 @@ fn main() {
     for &n in &[12usize, 50, 100, 267] {
         let modes = &all[..n];
         for &np in &[1usize, 9] {
-            for (name, axles) in [
-                ("single", vec![train.axles[0]]),
-                ("HSLM-A1", train.axles.clone()),
+            let spread = |rail: Option<f64>, patch: Option<f64>| Distribution {
+                rail_support_spacing: rail,
+                patch_length: patch,
+            };
+            for (name, axles, track) in [
+                ("single", vec![train.axles[0]], spread(None, None)),
+                ("HSLM-A1", train.axles.clone(), spread(None, None)),
+                ("HSLM-A1/rail", train.axles.clone(), spread(Some(0.6), None)),
+                (
+                    "HSLM-A1/patch",
+                    train.axles.clone(),
+                    spread(None, Some(0.6)),
+                ),
+                (
+                    "HSLM-A1/both",
+                    train.axles.clone(),
+                    spread(Some(0.6), Some(0.6)),
+                ),
             ] {
                 for &(v, acc) in &[(40.0, true), (60.0, true), (100.0, false)] {
-                    let load = MovingLoad {
-                        patch: None,
-                        axles: axles.clone(),
-                        speed: v,
-                    };
+                    let load: MovingLoad = track.load(&axles, v).unwrap();
                     let opts = ResponseOptions {
                         histories: false,
                         accelerations: acc,

@@ -448,6 +448,31 @@ pub struct FreeWindowDto {
     pub seconds: Option<f64>,
 }
 
+/// The longitudinal distribution of axle loads by the track (EN 1991-2 6.3.6), applied to every
+/// axle of the load (or of every train of an envelope). Either part may be given; with both,
+/// each axle's force goes to three rail supports and each of those is spread over its patch.
+/// The response stays the closed form: three point forces per axle, and a uniform patch as the
+/// difference of its edges under the running integral of each mode. With a distribution, time
+/// counts from the front of the distributed load reaching the bridge (`rail_support_spacing`
+/// plus half a `patch_length` ahead of the leading axle), and positions are that front's.
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(as = LoadDistribution)]
+pub struct LoadDistributionDto {
+    /// By the rail (EN 1991-2 6.3.6.1, Fig. 6.4): each axle's force `P` over three rail
+    /// supports (sleepers) this far apart [length], > 0, as `P/4, P/2, P/4`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, maximum = 1000.0, example = 0.6)]
+    pub rail_support_spacing: Option<f64>,
+    /// By sleepers and ballast (EN 1991-2 6.3.6.2, Fig. 6.5): each force (each rail support's,
+    /// with `rail_support_spacing`) spread uniformly over this length [length], > 0, centred
+    /// on it; for example a sleeper's width plus half the ballast's depth below it (4:1 on
+    /// either side).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, maximum = 1000.0, example = 0.6)]
+    pub patch_length: Option<f64>,
+}
+
 /// The response to one moving load at the given points (Eqs. 29-33).
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
@@ -469,6 +494,10 @@ pub struct ResponseRequest {
     /// The moving load (with its speed): a force, axles or a built-in train.
     #[schema(value_type = ResponseLoad)]
     pub load: LoadDto,
+    /// The track's distribution of the load's axle forces along the girder (default: point
+    /// forces, as in the paper).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub load_distribution: Option<LoadDistributionDto>,
     /// Measuring points, at least one.
     #[schema(min_items = 1, max_items = 100)]
     pub points: Vec<PointDto>,
@@ -842,6 +871,10 @@ pub struct SweepRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(value_type = Option<SweepLoad>)]
     pub load: Option<LoadDto>,
+    /// The track's distribution of the axle forces of the load, or of every train of the
+    /// envelope, along the girder (default: point forces, as in the paper). Not with `study`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub load_distribution: Option<LoadDistributionDto>,
     /// The envelope over trains, instead of `load`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub envelope: Option<EnvelopeDto>,

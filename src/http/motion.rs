@@ -217,6 +217,32 @@ fn modes_for(
     Ok((spectrum.modes, used))
 }
 
+/// The track's distribution of the axle forces (EN 1991-2 6.3.6; none: point forces).
+fn distribution_of(d: &Option<LoadDistributionDto>) -> trains::Distribution {
+    d.map_or_else(trains::Distribution::default, |d| trains::Distribution {
+        rail_support_spacing: d.rail_support_spacing,
+        patch_length: d.patch_length,
+    })
+}
+
+/// A distribution's error, at its field.
+fn distribution_error(e: ResponseError) -> Problem {
+    Problem::validation(vec![fp("/load_distribution", e.to_string())])
+}
+
+/// The load of a request as the track spreads it along the girder.
+fn distributed_load_of(
+    bridge: &Bridge,
+    load: &LoadDto,
+    distribution: &Option<LoadDistributionDto>,
+    speed: f64,
+) -> Result<MovingLoad, Problem> {
+    let bare = load_of(bridge, load, speed)?;
+    distribution_of(distribution)
+        .load(&bare.axles, bare.speed)
+        .map_err(distribution_error)
+}
+
 fn load_of(bridge: &Bridge, load: &LoadDto, speed: f64) -> Result<MovingLoad, Problem> {
     if let Some(f) = load.force {
         return Ok(MovingLoad::single(f, speed));
@@ -370,7 +396,8 @@ fn response_job(
         limits,
         progress,
     )?;
-    let load = load_of(bridge, &req.load, req.load.speed.unwrap_or(0.0))?;
+    let speed = req.load.speed.unwrap_or(0.0);
+    let load = distributed_load_of(bridge, &req.load, &req.load_distribution, speed)?;
     let points = points_of(&req.points);
     let options = ResponseOptions {
         damping: damping_of(&req.damping),
@@ -616,6 +643,7 @@ fn check_sweep(
         Some(s) => {
             for k in [
                 "load",
+                "load_distribution",
                 "envelope",
                 "points",
                 "speeds",
@@ -859,7 +887,7 @@ fn sweep_job(
     let Some(load) = &req.load else {
         return Err(Problem::internal("sweep without load"));
     };
-    let moving = load_of(bridge, load, 1.0)?;
+    let moving = distributed_load_of(bridge, load, &req.load_distribution, 1.0)?;
     let mpoints = points_of(points);
     let options = ResponseOptions {
         damping: damping_of(&req.damping),
@@ -931,7 +959,12 @@ fn envelope_job(
     let theory: Theory = req.theory.into();
     let points = req.points.as_deref().unwrap_or_default();
     let mpoints = points_of(points);
-    let trains = trains_of(bridge, env)?;
+    let distribution = distribution_of(&req.load_distribution);
+    let trains = trains_of(bridge, env)?
+        .iter()
+        .map(|t| distribution.train(t))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(distribution_error)?;
     let accelerations = env.accelerations.unwrap_or(true);
     let (speeds, _, _, _) =
         sweep::grid_speeds(bridge, &theory, modes, grid).map_err(response_error)?;

@@ -1380,3 +1380,156 @@ async fn the_deadline_cancels_the_job_plain_or_streaming() {
     let ok = post_json(&app, "/modes", &example("innoshima-hinged-hinged-n")).await;
     assert_eq!(ok.status, StatusCode::OK, "{}", ok.text());
 }
+
+/// The track's load distribution (EN 1991-2 6.3.6) through both routes: the envelope of the
+/// railway example with rail supports and patches equals the library's envelope of the
+/// distributed trains and lies below the point axles' acceleration; `/response` equals the
+/// library's response to the distributed load; bad distributions are 422s at their field.
+#[tokio::test]
+async fn the_track_s_load_distribution_on_both_routes() {
+    use bridge_dynamics::engine::response::{
+        Axle, Damping, MeasuringPoint, ResponseOptions, moving_load_response,
+    };
+    use bridge_dynamics::engine::trains::{Distribution, builtin_for, builtin_names, envelope};
+    use bridge_dynamics::engine::{ModeLimit, natural_modes};
+    use bridge_dynamics::model::{Bridge, GirderModel, Theory};
+    let app = app();
+    let spread = json!({"rail_support_spacing": 0.6, "patch_length": 0.6});
+    let track = Distribution {
+        rail_support_spacing: Some(0.6),
+        patch_length: Some(0.6),
+    };
+    let bare = example("railway-span-hslm-envelope");
+    let mut body = bare.clone();
+    body["load_distribution"] = spread.clone();
+    let a = post_json(&app, "/sweep", &body).await;
+    assert_eq!(a.status, StatusCode::OK, "{}", a.text());
+    let p = &a.json()["envelope"]["points"][0];
+    let b0 = post_json(&app, "/sweep", &bare).await.json();
+    let acc = p["acceleration"]["value"].as_f64().unwrap();
+    let acc0 = b0["envelope"]["points"][0]["acceleration"]["value"]
+        .as_f64()
+        .unwrap();
+    assert!(acc < acc0, "{acc} vs point axles {acc0}");
+    let dto: bridge_dynamics::http::api::BridgeDto =
+        serde_json::from_value(body["bridge"].clone()).unwrap();
+    let bridge = Bridge::new((&dto).into()).unwrap();
+    let theory = Theory {
+        shear_deformation: false,
+        rotary_inertia: false,
+        model: GirderModel::Exact,
+    };
+    let limit = ModeLimit {
+        max_modes: Some(3),
+        max_omega: None,
+    };
+    let modes = natural_modes(&bridge, theory, limit).unwrap().modes;
+    let trains: Vec<_> = builtin_names()
+        .iter()
+        .map(|n| track.train(&builtin_for(&bridge, n).unwrap()).unwrap())
+        .collect();
+    let grid: Vec<f64> = (0..31).map(|k| 40.0 + 2.0 * k as f64).collect();
+    let opts = ResponseOptions {
+        damping: Damping::Ratio(0.02),
+        histories: false,
+        accelerations: true,
+        ..Default::default()
+    };
+    let pt = [MeasuringPoint { span: 0, x: 12.5 }];
+    let lib = envelope(&bridge, &theory, &modes, &trains, &grid, &pt, &opts).unwrap();
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs();
+    assert!(close(acc, lib.points[0].critical_acceleration.value));
+    assert!(close(
+        p["deflection"]["value"].as_f64().unwrap(),
+        lib.points[0].critical_deflection.value
+    ));
+    // `/response`: two axles, spread.
+    let mut r = example("innoshima-response");
+    r["histories"] = json!(false);
+    r["load"] = json!({"axles": [{"offset": 0.0, "force": 1.0}, {"offset": 10.0, "force": 0.5}], "speed": 30.0});
+    r["load_distribution"] = json!({"patch_length": 8.0});
+    let a = post_json(&app, "/response", &r).await;
+    assert_eq!(a.status, StatusCode::OK, "{}", a.text());
+    let got = a.json()["points"][0]["dynamic_max"].as_f64().unwrap();
+    let dto: bridge_dynamics::http::api::BridgeDto =
+        serde_json::from_value(r["bridge"].clone()).unwrap();
+    let bridge = Bridge::new((&dto).into()).unwrap();
+    let th = Theory::default();
+    let max_modes = r["max_modes"].as_u64().map(|m| m as usize);
+    let modes = natural_modes(
+        &bridge,
+        th,
+        ModeLimit {
+            max_modes,
+            max_omega: None,
+        },
+    )
+    .unwrap()
+    .modes;
+    let axles = [
+        Axle {
+            offset: 0.0,
+            force: 1.0,
+        },
+        Axle {
+            offset: 10.0,
+            force: 0.5,
+        },
+    ];
+    let load = Distribution {
+        rail_support_spacing: None,
+        patch_length: Some(8.0),
+    }
+    .load(&axles, 30.0)
+    .unwrap();
+    let pts: Vec<MeasuringPoint> = r["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|q| MeasuringPoint {
+            span: q["span"].as_u64().unwrap() as usize - 1,
+            x: q["x"].as_f64().unwrap(),
+        })
+        .collect();
+    let opts = ResponseOptions {
+        histories: false,
+        ..Default::default()
+    };
+    let want = moving_load_response(&bridge, &th, &modes, &load, &pts, &opts).unwrap();
+    assert!(
+        close(got, want.points[0].dynamic_max.value),
+        "{got} vs {:?}",
+        want.points[0].dynamic_max
+    );
+    // Errors, at their fields.
+    for (bad, at) in [
+        (
+            json!({"patch_length": 0.0}),
+            "/load_distribution/patch_length",
+        ),
+        (
+            json!({"rail_support_spacing": -1.0}),
+            "/load_distribution/rail_support_spacing",
+        ),
+        (json!({"sleepers": 0.6}), "/load_distribution/sleepers"),
+        (json!(0.6), "/load_distribution"),
+    ] {
+        r["load_distribution"] = bad.clone();
+        let p = post_json(&app, "/response", &r).await;
+        p.problem(422);
+        assert!(
+            p.pointers().contains(&at.to_string()),
+            "{bad}: {}",
+            p.text()
+        );
+    }
+    let mut st = example("innoshima-section-study");
+    st["load_distribution"] = spread;
+    let p = post_json(&app, "/sweep", &st).await;
+    p.problem(422);
+    assert!(
+        p.pointers().contains(&"/load_distribution".to_string()),
+        "{}",
+        p.text()
+    );
+}

@@ -36,6 +36,15 @@ const FIXED: f64 = 300e-6;
 const EVENT_FIXED: f64 = 5e-6;
 /// Seconds per point of a computation's preparation (its influence line and modal values).
 const PREPARE_POINT: f64 = 0.15e-3;
+/// A patch load's march against a point load's of as many axles, per step: every mode has
+/// a polynomial part (the running integral of its constant term), marched per mode.
+const PATCH_SPAN_PASS: f64 = 2.5;
+/// A patch load's event (an edge's piece) against a point axle's: the polynomial part's
+/// zero-state integrals per mode.
+const PATCH_EVENT: f64 = 3.0;
+/// Influence-line evaluations of a patch's exact static value against a point axle's one (a
+/// Gauss rule on each piece, partly tabulated).
+const PATCH_STATIC: f64 = 16.0;
 
 /// The least sample counts of the two phases, `(forced, free)`: the history samples asked for,
 /// or, without histories, none beyond what the maximum search needs ([`phase_samples`]: eight
@@ -106,8 +115,10 @@ pub struct CrossingWork {
     pub quantities: usize,
     /// Mean number of spans an axle is on over the forced phase.
     pub occupied_spans: f64,
-    /// Axle events (an axle entering or leaving a span).
+    /// Axle events (an axle, or a patch's edge, entering or leaving a span).
     pub events: usize,
+    /// Whether the load is spread over patches (its edges marched, [`MovingLoad::patch`]).
+    pub patch: bool,
 }
 
 impl CrossingWork {
@@ -146,7 +157,8 @@ impl CrossingWork {
             points,
             quantities,
             occupied_spans: (total + lengths.len() as f64 * len) / (total + len),
-            events: load.axles.len() * (lengths.len() + 1),
+            events: load.marched().len() * (lengths.len() + 1),
+            patch: load.patch.is_some(),
         })
     }
 
@@ -158,11 +170,16 @@ impl CrossingWork {
             self.quantities as f64,
         );
         let samples = self.forced_samples as f64 + self.free_samples as f64;
+        let (pass, event) = if self.patch {
+            (SPAN_PASS * PATCH_SPAN_PASS, EVENT * PATCH_EVENT)
+        } else {
+            (SPAN_PASS, EVENT)
+        };
         FIXED
-            + self.forced_samples as f64 * m * self.occupied_spans * SPAN_PASS
+            + self.forced_samples as f64 * m * self.occupied_spans * pass
             + samples
                 * (m * (MODE_SAMPLE + q * MODE_QUANTITY) + m * p * q * PRODUCT + p * q * TRACKER)
-            + self.events as f64 * (m * EVENT + EVENT_FIXED)
+            + self.events as f64 * (m * event + EVENT_FIXED)
             + p * q * m * REFINE
     }
 }
@@ -193,7 +210,12 @@ pub fn statics_seconds(bridge: &Bridge, modes: &[Mode], points: usize, load: &Mo
     let omega = modes.iter().map(|m| m.omega).fold(0.0, f64::max);
     let n = 64.0 * bridge.spans().len() as f64 + 16.0 * (omega / omega1).sqrt();
     let n = n.min(20_000.0);
-    n * points as f64 * (load.axles.len() as f64 * STATIC_CURVE + modes.len() as f64 * 2e-9)
+    let per_axle = if load.patch.is_some() {
+        PATCH_STATIC * STATIC_CURVE
+    } else {
+        STATIC_CURVE
+    };
+    n * points as f64 * (load.axles.len() as f64 * per_axle + modes.len() as f64 * 2e-9)
         + points as f64 * PREPARE_POINT
 }
 
