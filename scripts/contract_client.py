@@ -13,15 +13,32 @@ import math
 import sys
 
 import httpx
+import jsonschema
 
 from bridge_client import models
 from bridge_client.client import Client
 
-# route -> (generated operation module, request model, response model)
+# route -> (generated operation module, request models, response model). `/sweep`'s request is
+# a union (SweepRequest: one of three jobs, two of them over `speeds` or `alpha`): the generated
+# client has a model per kind, and an example is read into the one kind that takes it.
 ROUTES = {
-    "/modes": ("bridge_client.api.analysis.compute_modes", "ModesRequest", "ModesResponse"),
-    "/response": ("bridge_client.api.analysis.compute_response", "ResponseRequest", "ResponseResult"),
-    "/sweep": ("bridge_client.api.analysis.compute_sweep", "SweepRequest", None),
+    "/modes": ("bridge_client.api.analysis.compute_modes", ["ModesRequest"], "ModesResponse"),
+    "/response": (
+        "bridge_client.api.analysis.compute_response",
+        ["ResponseRequest"],
+        "ResponseResult",
+    ),
+    "/sweep": (
+        "bridge_client.api.analysis.compute_sweep",
+        [
+            "SpeedSweepBySpeeds",
+            "SpeedSweepByAlpha",
+            "EnvelopeSweepBySpeeds",
+            "EnvelopeSweepByAlpha",
+            "StudySweepRequest",
+        ],
+        None,
+    ),
 }
 
 
@@ -43,18 +60,57 @@ def same(a, b, path="$"):
         assert a == b, f"{path}: {a!r} != {b!r}"
 
 
+def request_schema(spec, route):
+    return spec["paths"][route]["post"]["requestBody"]["content"]["application/json"]["schema"]
+
+
+def response_schema(spec, route):
+    return spec["paths"][route]["post"]["responses"]["200"]["content"]["application/json"]["schema"]
+
+
+def check_schema(spec, schema, value, what):
+    """`value` is valid against `schema` (a `$ref` into the spec's components)."""
+    validator = jsonschema.Draft202012Validator({**schema, "components": spec["components"]})
+    errors = sorted(validator.iter_errors(value), key=lambda e: list(e.absolute_path))
+    assert not errors, f"{what}: " + "; ".join(
+        f"/{'/'.join(map(str, e.absolute_path))}: {e.message[:200]}" for e in errors[:5]
+    )
+
+
+def read_request(names, body, name):
+    """The example read into the one generated request model that takes it and writes it back
+    unchanged: nothing of the example is lost."""
+    taken = []
+    for n in names:
+        try:
+            request = getattr(models, n).from_dict(body)
+            same(request.to_dict(), body, f"{name} request as {n}")
+        except (KeyError, TypeError, ValueError, AssertionError):
+            continue
+        taken.append((n, request))
+    assert len(taken) == 1, f"{name}: read by {[n for n, _ in taken]} of {names}"
+    return taken[0][1]
+
+
 def main(base: str) -> int:
+    spec = httpx.get(f"{base}/openapi.json", timeout=30).json()
     client = Client(base_url=base, timeout=httpx.Timeout(120.0), raise_on_unexpected_status=True)
     listing = httpx.get(f"{base}/examples", timeout=30).json()["examples"]
     failures = 0
     for ex in listing:
         name, route = ex["name"], ex["route"]
-        module, req_name, resp_name = ROUTES[route]
+        module, req_names, resp_name = ROUTES[route]
         op = importlib.import_module(module)
         body = httpx.get(f"{base}/examples/{name}", timeout=30).json()
-        request = getattr(models, req_name).from_dict(body)
-        # The generated model writes back what it read: nothing of the example is lost.
-        same(request.to_dict(), body, f"{name} request")
+        try:
+            # A standard JSON Schema 2020-12 evaluator (`oneOf`: exactly one kind) agrees that
+            # the example is valid.
+            check_schema(spec, request_schema(spec, route), body, f"{name} request")
+            request = read_request(req_names, body, name)
+        except AssertionError as e:
+            failures += 1
+            print(f"FAIL {name} ({route}): {e}")
+            continue
         r = op.sync_detailed(client=client, body=request)
         try:
             assert r.status_code == 200, f"status {r.status_code}: {r.content[:300]!r}"
@@ -64,6 +120,7 @@ def main(base: str) -> int:
                 assert isinstance(parsed, getattr(models, resp_name)), type(parsed).__name__
             assert parsed is not None and hasattr(parsed, "to_dict"), f"not parsed: {parsed!r}"
             same(parsed.to_dict(), raw, f"{name} response")
+            check_schema(spec, response_schema(spec, route), raw, f"{name} response")
             print(f"ok   {name} ({route}): {type(parsed).__name__}")
         except AssertionError as e:
             failures += 1

@@ -817,11 +817,12 @@ pub struct RefinementDto {
     pub crossings: usize,
 }
 
-/// A sweep: Eq. (33) against speed or alpha (give `load`, `points` and exactly one of `speeds`
-/// and `alpha`), the envelope over trains (give `envelope` instead of `load`), or the section
-/// study of Figs. 5-7 (give `study` alone).
+/// A sweep as a body is read: every field of the three jobs, each optional. The schema states
+/// the jobs apart (see [`SweepRequestUnion`], shown in the spec as `SweepRequest`); this type's
+/// own schema is not in the spec, only the source of its jobs' properties.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(as = SweepRequestFields)]
 pub struct SweepRequest {
     /// The bridge.
     pub bridge: BridgeDto,
@@ -866,6 +867,259 @@ pub struct SweepRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub study: Option<StudyDto>,
 }
+
+// ---------------------------------------------------------------------------------------------
+// The sweep's request as the schema states it
+// ---------------------------------------------------------------------------------------------
+//
+// A body is read into the flat `SweepRequest`; the types below exist for the spec only. A sweep
+// is one of three jobs, told apart by the property each requires, as every body was before (no
+// tag): a speed sweep gives `load`, an envelope `envelope`, the section study `study`. A speed
+// sweep and an envelope run over exactly one of `speeds` and `alpha`, again told apart by the
+// property given, so each is itself a union of two. Each kind lists the other kinds' own
+// properties as null only (null is absent). Every kind's properties are the flat type's, with
+// the same schemas, so that the kinds and the body that is read cannot drift apart. The schema
+// check (`validate`) enforces the kinds before serde reads the body and keeps the error
+// pointers per field by checking a body against the kind whose property it gives.
+
+/// The flat request's schema as JSON, the source of every kind's properties.
+fn sweep_fields() -> serde_json::Value {
+    serde_json::to_value(<SweepRequest as utoipa::PartialSchema>::schema()).unwrap_or_default()
+}
+
+/// A property's schema without its `null`: a nullable `$ref` as the `$ref` (keeping the
+/// description), a type list without `"null"`.
+fn not_null(p: &serde_json::Value) -> serde_json::Value {
+    use serde_json::Value;
+    let mut p = p.clone();
+    if let Some(alts) = p.get("oneOf").and_then(Value::as_array) {
+        let rest: Vec<&Value> = alts.iter().filter(|a| a["type"] != "null").collect();
+        if let [one] = rest.as_slice() {
+            let mut one = (*one).clone();
+            if let Some(d) = p.get("description") {
+                one["description"] = d.clone();
+            }
+            return one;
+        }
+    }
+    if let Some(Value::Array(types)) = p.get("type") {
+        let rest: Vec<Value> = types.iter().filter(|t| *t != "null").cloned().collect();
+        p["type"] = match rest.as_slice() {
+            [one] => one.clone(),
+            _ => Value::Array(rest),
+        };
+    }
+    p
+}
+
+/// One kind of sweep request: the flat request's properties, `own` required (and not null),
+/// `absent` (the other kinds' properties) null only, saying why; `notes` appended to the
+/// descriptions of properties this kind accepts but does not use.
+fn sweep_kind(
+    description: &str,
+    own: &[&str],
+    absent: &[(&str, &str)],
+    notes: &[(&str, &str)],
+) -> RefOr<Schema> {
+    use serde_json::{Value, json};
+    let mut s = sweep_fields();
+    s["description"] = json!(description);
+    if let Some(props) = s.get_mut("properties").and_then(Value::as_object_mut) {
+        for k in own {
+            if let Some(p) = props.get_mut(*k) {
+                *p = not_null(p);
+            }
+        }
+        for (k, why) in absent {
+            props.insert(
+                k.to_string(),
+                json!({"type": "null", "description": format!("{why}: leave it out (null is accepted as absent).")}),
+            );
+        }
+        for (k, note) in notes {
+            let Some(p) = props.get_mut(*k) else { continue };
+            // A nullable object's description is still inside its alternative here (the
+            // document moves it up later: `openapi::hoist_descriptions`).
+            let inner = p
+                .get_mut("oneOf")
+                .and_then(Value::as_array_mut)
+                .and_then(|alts| {
+                    alts.iter_mut()
+                        .find_map(|a| a.as_object_mut().and_then(|a| a.remove("description")))
+                });
+            let d = inner.or_else(|| p.get("description").cloned());
+            p["description"] = json!(format!(
+                "{} {note}",
+                d.as_ref().and_then(Value::as_str).unwrap_or_default()
+            ));
+        }
+    }
+    let mut required = vec!["bridge"];
+    required.extend_from_slice(own);
+    s["required"] = json!(required);
+    serde_json::from_value(s).unwrap_or_default()
+}
+
+/// A union of request kinds, told apart by the property each requires.
+fn sweep_union(description: &str, kinds: &[&str]) -> RefOr<Schema> {
+    let refs: Vec<serde_json::Value> = kinds
+        .iter()
+        .map(|k| serde_json::json!({"$ref": format!("#/components/schemas/{k}")}))
+        .collect();
+    serde_json::from_value(serde_json::json!({"description": description, "oneOf": refs}))
+        .unwrap_or_default()
+}
+
+/// A type of the spec only, its schema given by an expression; its components are the flat
+/// request's (`Bridge`, `SweepLoad`, `Range`, ...).
+macro_rules! spec_only {
+    ($(#[$doc:meta])* $ty:ident = $name:literal, $schema:expr) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy)]
+        pub struct $ty;
+
+        impl utoipa::PartialSchema for $ty {
+            fn schema() -> RefOr<Schema> {
+                $schema
+            }
+        }
+
+        impl ToSchema for $ty {
+            fn name() -> Cow<'static, str> {
+                Cow::Borrowed($name)
+            }
+
+            fn schemas(out: &mut Vec<(String, RefOr<Schema>)>) {
+                <SweepRequest as ToSchema>::schemas(out);
+            }
+        }
+    };
+}
+
+const NOT_A_SPEED_SWEEP: &str = "Belongs to a speed sweep (`load`), not to this job";
+const NOT_AN_ENVELOPE: &str = "Belongs to an envelope (`envelope`), not to this job";
+const NOT_A_STUDY: &str = "Belongs to the section study (`study`), not to this job";
+const NOT_WITH_SPEEDS: &str = "Not with `speeds`: a sweep runs over `speeds` or over `alpha`";
+const NOT_WITH_ALPHA: &str = "Not with `alpha`: a sweep runs over `speeds` or over `alpha`";
+const NOT_IN_A_STUDY: &str = "Not in the section study, which runs no load";
+
+spec_only!(
+    /// `/sweep`'s request: one of three jobs, told apart by the property each requires.
+    SweepRequestUnion = "SweepRequest",
+    sweep_union(
+        "A sweep: one of three jobs, told apart by the property each requires (no tag): a speed \
+         sweep (Eq. 33 against speed or alpha) gives `load`, the envelope over trains gives \
+         `envelope`, the section study of Figs. 5-7 gives `study`. What the schema cannot state \
+         (a point beyond its span's end, `from <= to`, a buckling tower, work over the server's \
+         limit) is a 422 naming the field.",
+        &["SpeedSweepRequest", "EnvelopeSweepRequest", "StudySweepRequest"],
+    )
+);
+
+spec_only!(
+    /// A speed sweep: over `speeds` or over `alpha`.
+    SpeedSweepRequest = "SpeedSweepRequest",
+    sweep_union(
+        "A speed sweep: Eq. (33) at the given points for one load against speed (give \
+         `speeds`) or against alpha (give `alpha`), exactly one of the two.",
+        &["SpeedSweepBySpeeds", "SpeedSweepByAlpha"],
+    )
+);
+
+spec_only!(
+    /// An envelope over trains: over `speeds` or over `alpha`.
+    EnvelopeSweepRequest = "EnvelopeSweepRequest",
+    sweep_union(
+        "The envelope over trains and speeds (EN 1991-2 6.4.6) at the given points, over \
+         `speeds` or over `alpha` (alpha > 0), exactly one of the two.",
+        &["EnvelopeSweepBySpeeds", "EnvelopeSweepByAlpha"],
+    )
+);
+
+spec_only!(
+    /// A speed sweep over `speeds`.
+    SpeedSweepBySpeeds = "SpeedSweepBySpeeds",
+    sweep_kind(
+        "A speed sweep over `speeds`: Eq. (33) at `points` for `load` at every speed of the grid.",
+        &["load", "points", "speeds"],
+        &[
+            ("alpha", NOT_WITH_SPEEDS),
+            ("envelope", NOT_AN_ENVELOPE),
+            ("study", NOT_A_STUDY),
+        ],
+        &[],
+    )
+);
+
+spec_only!(
+    /// A speed sweep over `alpha`.
+    SpeedSweepByAlpha = "SpeedSweepByAlpha",
+    sweep_kind(
+        "A speed sweep over `alpha`: Eq. (33) at `points` for `load` at every speed parameter \
+         of the grid (Eq. 34, in `alpha_span`).",
+        &["load", "points", "alpha"],
+        &[
+            ("speeds", NOT_WITH_ALPHA),
+            ("envelope", NOT_AN_ENVELOPE),
+            ("study", NOT_A_STUDY),
+        ],
+        &[],
+    )
+);
+
+spec_only!(
+    /// An envelope over `speeds`.
+    EnvelopeSweepBySpeeds = "EnvelopeSweepBySpeeds",
+    sweep_kind(
+        "The envelope over trains at `points`, over the speeds of `speeds`.",
+        &["envelope", "points", "speeds"],
+        &[
+            ("alpha", NOT_WITH_SPEEDS),
+            ("load", NOT_A_SPEED_SWEEP),
+            ("study", NOT_A_STUDY),
+        ],
+        &[],
+    )
+);
+
+spec_only!(
+    /// An envelope over `alpha`.
+    EnvelopeSweepByAlpha = "EnvelopeSweepByAlpha",
+    sweep_kind(
+        "The envelope over trains at `points`, over the speed parameters of `alpha` (Eq. 34, \
+         in `alpha_span`; `alpha.from` > 0: alpha = 0 is the static case, where no train runs, \
+         a 422).",
+        &["envelope", "points", "alpha"],
+        &[
+            ("speeds", NOT_WITH_ALPHA),
+            ("load", NOT_A_SPEED_SWEEP),
+            ("study", NOT_A_STUDY),
+        ],
+        &[],
+    )
+);
+
+spec_only!(
+    /// The section study.
+    StudySweepRequest = "StudySweepRequest",
+    sweep_kind(
+        "The section study of Figs. 5-7: omega*/omega against r for a given pi, no load.",
+        &["study"],
+        &[
+            ("load", NOT_A_SPEED_SWEEP),
+            ("envelope", NOT_AN_ENVELOPE),
+            ("points", NOT_IN_A_STUDY),
+            ("speeds", NOT_IN_A_STUDY),
+            ("alpha", NOT_IN_A_STUDY),
+            ("alpha_span", NOT_IN_A_STUDY),
+        ],
+        &[
+            ("max_modes", "Accepted and checked, not used by the study (see `study.modes_per_family`)."),
+            ("max_frequency", "Accepted and checked, not used by the study."),
+            ("damping", "Accepted and checked, not used by the study."),
+        ],
+    )
+);
 
 /// One point along a speed sweep.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]

@@ -563,8 +563,10 @@ fn response_svg(bridge: &Bridge, r: &ResponseResponse) -> String {
 #[utoipa::path(post, path = "/sweep", tag = "analysis", operation_id = "computeSweep",
     params(("format" = Option<FormatParam>, Query,
         description = "`json` (default), `csv` (the delta-alpha table) or `svg` (the delta-alpha diagram); overrides Accept")),
-    request_body(content = SweepRequest, content_type = "application/json",
-        description = "The bridge, the load, the points and the speed grid; or the study"),
+    request_body(content = SweepRequestUnion, content_type = "application/json",
+        description = "One of three jobs, told apart by the property each requires: a speed sweep (`load`, \
+`points`, and `speeds` or `alpha`), the envelope over trains (`envelope`, `points`, and `speeds` or `alpha`) or the \
+section study (`study`)"),
     responses(
         (status = 200, description = "The sweep. With `Accept: application/x-ndjson`: a stream of \
 newline-delimited JSON, one `SweepStreamLine` per line: `progress` lines (the first within 0.5 s, then every \
@@ -610,6 +612,22 @@ fn check_sweep(
 ) {
     check_common(req.max_modes, limits.max_response_modes, errs);
     check_damping(&req.damping, errs);
+    let jobs = [
+        ("/load", req.load.is_some()),
+        ("/envelope", req.envelope.is_some()),
+        ("/study", req.study.is_some()),
+    ];
+    if jobs.iter().filter(|(_, given)| *given).count() > 1 {
+        // The schema's rule (a sweep is one of three jobs), at each job's field; the checks of
+        // a job do not apply to a body of two.
+        for (at, _) in jobs.iter().filter(|(_, given)| *given) {
+            errs.push(fp(
+                *at,
+                "give exactly one of `load`, `envelope` and `study`",
+            ));
+        }
+        return;
+    }
     match &req.study {
         Some(s) => {
             for k in [
@@ -620,7 +638,7 @@ fn check_sweep(
                 "alpha",
                 "alpha_span",
             ] {
-                if value.get(k).is_some() {
+                if value.get(k).is_some_and(|v| !v.is_null()) {
                     errs.push(fp(format!("/{k}"), "not allowed together with `study`"));
                 }
             }
@@ -643,12 +661,8 @@ fn check_sweep(
         }
         None => {
             match (&req.load, &req.envelope) {
-                (Some(l), None) => check_load(l, "/load", false, errs),
+                (Some(l), _) => check_load(l, "/load", false, errs),
                 (None, Some(e)) => check_envelope(e, bridge, &req.alpha, errs),
-                (Some(_), Some(_)) => errs.push(fp(
-                    "/envelope",
-                    "give either `load` or `envelope`, not both",
-                )),
                 (None, None) => {
                     errs.push(fp("/load", "is required (or give `envelope` or `study`)"))
                 }

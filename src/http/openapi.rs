@@ -38,7 +38,9 @@ Deflections and loads are positive downward. Every error is application/problem+
         handlers::metrics,
     ),
     components(schemas(
-        ModesRequest, ModesResponse, ResponseRequest, ResponseResponse, SweepRequest,
+        ModesRequest, ModesResponse, ResponseRequest, ResponseResponse, SweepRequestUnion,
+        SpeedSweepRequest, EnvelopeSweepRequest, SpeedSweepBySpeeds, SpeedSweepByAlpha,
+        EnvelopeSweepBySpeeds, EnvelopeSweepByAlpha, StudySweepRequest,
         SweepResultUnion, SpeedSweepResult, EnvelopeSweepResult, StudySweepResult,
         ProblemDto, FieldProblem, FormatParam
     )),

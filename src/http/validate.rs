@@ -133,32 +133,53 @@ fn article(t: &str) -> &str {
     }
 }
 
+/// The properties an object of `schema` surely has: an object's `required`, or for a union of
+/// such (a sweep's speed sweep, over `speeds` or `alpha`) those every alternative requires. None
+/// when `schema` is neither.
+fn required_of(schema: &Value) -> Option<Vec<String>> {
+    let s = resolve(schema);
+    if s.get("type").and_then(Value::as_str) == Some("object") {
+        return Some(
+            s.get("required")
+                .and_then(Value::as_array)
+                .map(|r| {
+                    r.iter()
+                        .filter_map(Value::as_str)
+                        .map(str::to_string)
+                        .collect()
+                })
+                .unwrap_or_default(),
+        );
+    }
+    let alts = s.get("oneOf").and_then(Value::as_array)?;
+    let mut all: Option<Vec<String>> = None;
+    for a in alts {
+        let r = required_of(a)?;
+        all = Some(match all {
+            None => r,
+            Some(prev) => prev.into_iter().filter(|p| r.contains(p)).collect(),
+        });
+    }
+    all
+}
+
 /// For a union of object kinds told apart by the properties each requires (no tag): each
-/// kind's own required properties, those not required by every kind (a load's `force`, `axles`
-/// or `train`; its `speed` is required by all). None when the alternatives are not such kinds.
+/// kind's own required properties, those no other kind requires (a load's `force`, `axles` or
+/// `train`, its `speed` being required by all; a sweep's `load`, `envelope` or `study`, its
+/// `points` being required by two). None when the alternatives are not such kinds.
 fn keyed_kinds(alts: &[&Value]) -> Option<Vec<Vec<String>>> {
-    let required: Vec<Vec<String>> = alts
-        .iter()
-        .map(|a| {
-            let a = resolve(a);
-            (a.get("type").and_then(Value::as_str) == Some("object")).then(|| {
-                a.get("required")
-                    .and_then(Value::as_array)
-                    .map(|r| {
-                        r.iter()
-                            .filter_map(Value::as_str)
-                            .map(str::to_string)
-                            .collect()
-                    })
-                    .unwrap_or_default()
-            })
-        })
-        .collect::<Option<_>>()?;
+    let required: Vec<Vec<String>> = alts.iter().map(|a| required_of(a)).collect::<Option<_>>()?;
     let own: Vec<Vec<String>> = required
         .iter()
-        .map(|r| {
+        .enumerate()
+        .map(|(i, r)| {
             r.iter()
-                .filter(|p| !required.iter().all(|other| other.contains(p)))
+                .filter(|p| {
+                    required
+                        .iter()
+                        .enumerate()
+                        .all(|(j, other)| j == i || !other.contains(p))
+                })
                 .cloned()
                 .collect::<Vec<_>>()
         })
@@ -168,7 +189,9 @@ fn keyed_kinds(alts: &[&Value]) -> Option<Vec<Vec<String>>> {
 
 /// Checks an object against the kind of a keyed union whose own properties it gives (null is
 /// absent), so that its problems point at its fields (`/load/force`), not at the union; a value
-/// that gives no kind's properties, or more than one kind's, is one problem at the union.
+/// that gives no kind's properties, or more than one kind's, is one problem at the union, or,
+/// when the union is the whole body (whose pointer names no field), at the kinds' properties:
+/// at the first kind's when none is given, at each given kind's when several are.
 fn choose_kind(
     alts: &[&Value],
     kinds: &[Vec<String>],
@@ -199,22 +222,32 @@ fn choose_kind(
         }
     };
     let all: Vec<usize> = (0..kinds.len()).collect();
-    match chosen.as_slice() {
-        [one] => walk(alts[*one], v, ptr, errs, ints),
-        [] => push(
-            errs,
-            ptr,
+    let at = |ks: &[usize]| -> Vec<String> {
+        if ptr.is_empty() {
+            ks.iter()
+                .map(|&i| format!("/{}", escape(&kinds[i][0])))
+                .collect()
+        } else {
+            vec![ptr.to_string()]
+        }
+    };
+    let (pointers, detail) = match chosen.as_slice() {
+        [one] => return walk(alts[*one], v, ptr, errs, ints),
+        [] => (
+            at(&[0]),
             format!("must give exactly one of {}, not none of them", named(&all)),
         ),
-        many => push(
-            errs,
-            ptr,
+        many => (
+            at(many),
             format!(
                 "must give exactly one of {}, not {}",
                 named(&all),
                 named(many)
             ),
         ),
+    };
+    for p in pointers {
+        push(errs, &p, detail.clone());
     }
 }
 

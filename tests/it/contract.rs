@@ -3,7 +3,7 @@
 //! Schema's integers (`2.0` is the integer 2).
 
 use crate::support::http::*;
-use bridge_dynamics::http::openapi;
+use bridge_dynamics::http::{examples, openapi, validate};
 use serde_json::{Value, json};
 
 /// The request schemas of the POST routes.
@@ -118,10 +118,10 @@ fn every_optional_request_field_accepts_null_in_the_spec() {
 /// are not optional, and a field under an absent parent is not there to null).
 fn optional_pointers(all: &Value, schema: &Value, value: &Value, ptr: &str, out: &mut Vec<String>) {
     let s = resolve(all, schema);
-    if let Some(alts) = s.get("oneOf").and_then(Value::as_array) {
-        let non_null: Vec<&Value> = alts.iter().filter(|a| a["type"] != "null").collect();
-        if non_null.len() == 1 {
-            optional_pointers(all, non_null[0], value, ptr, out);
+    if s.get("oneOf").is_some() {
+        // A nullable schema's one alternative, or the kind of a union that `value` is.
+        if let Some(kind) = kind_of(all, s, value) {
+            optional_pointers(all, kind, value, ptr, out);
         }
         return;
     }
@@ -150,6 +150,50 @@ fn optional_pointers(all: &Value, schema: &Value, value: &Value, ptr: &str, out:
             }
         }
         _ => {}
+    }
+}
+
+/// The object schemas a union stands for, nested unions flattened (a nullable schema's null
+/// alternative left out).
+fn leaves<'a>(all: &'a Value, schema: &'a Value, out: &mut Vec<&'a Value>) {
+    let s = resolve(all, schema);
+    match s.get("oneOf").and_then(Value::as_array) {
+        Some(alts) => {
+            for a in alts.iter().filter(|a| a["type"] != "null") {
+                leaves(all, a, out);
+            }
+        }
+        None => out.push(s),
+    }
+}
+
+/// The one object schema of the union `schema` that an object `value` is of by its properties:
+/// every property the kind requires given (not null), every property it has as null only left
+/// out or null. None when there is not exactly one.
+fn kind_of<'a>(all: &'a Value, schema: &'a Value, value: &Value) -> Option<&'a Value> {
+    let mut ls = Vec::new();
+    leaves(all, schema, &mut ls);
+    if ls.len() == 1 {
+        return Some(ls[0]);
+    }
+    let fits = |l: &&&Value| {
+        let required = l["required"].as_array().into_iter().flatten();
+        let absent = l["properties"]
+            .as_object()
+            .into_iter()
+            .flatten()
+            .filter(|(_, p)| p["type"] == "null")
+            .map(|(k, _)| k);
+        required
+            .into_iter()
+            .all(|r| value.get(r.as_str().unwrap()).is_some_and(|v| !v.is_null()))
+            && absent
+                .into_iter()
+                .all(|k| value.get(k).is_none_or(Value::is_null))
+    };
+    match ls.iter().filter(fits).collect::<Vec<_>>().as_slice() {
+        [one] => Some(**one),
+        _ => None,
     }
 }
 
@@ -627,4 +671,312 @@ async fn a_vanishing_speed_is_over_the_work_limit_not_a_server_error() {
     s["alpha"] = json!({"from": 5e-324, "to": 5e-324, "step": 1.0});
     let a = post_json(&app, "/sweep", &s).await;
     assert!(a.status.is_client_error(), "{} {}", a.status, a.text());
+}
+
+/// The leaf kinds of `/sweep`'s request, by name.
+const SWEEP_KINDS: [&str; 5] = [
+    "SpeedSweepBySpeeds",
+    "SpeedSweepByAlpha",
+    "EnvelopeSweepBySpeeds",
+    "EnvelopeSweepByAlpha",
+    "StudySweepRequest",
+];
+
+/// The names of a union's alternatives.
+fn alternatives(all: &Value, union: &str) -> Vec<String> {
+    all[union]["oneOf"]
+        .as_array()
+        .unwrap_or_else(|| panic!("{union} is no oneOf: {}", all[union]))
+        .iter()
+        .map(|a| {
+            a["$ref"]
+                .as_str()
+                .unwrap()
+                .trim_start_matches("#/components/schemas/")
+                .to_string()
+        })
+        .collect()
+}
+
+/// The spec states `/sweep`'s three jobs as a union, two of them unions over `speeds` or
+/// `alpha`; the kinds exclude each other: of any two, one requires a property that the other
+/// has as null only, so no body is of two kinds (JSON Schema's `oneOf`).
+#[test]
+fn the_spec_states_the_sweep_jobs() {
+    let all = schemas();
+    assert_eq!(
+        alternatives(&all, "SweepRequest"),
+        [
+            "SpeedSweepRequest",
+            "EnvelopeSweepRequest",
+            "StudySweepRequest"
+        ]
+    );
+    assert_eq!(
+        alternatives(&all, "SpeedSweepRequest"),
+        ["SpeedSweepBySpeeds", "SpeedSweepByAlpha"]
+    );
+    assert_eq!(
+        alternatives(&all, "EnvelopeSweepRequest"),
+        ["EnvelopeSweepBySpeeds", "EnvelopeSweepByAlpha"]
+    );
+    let required = |k: &str| -> Vec<String> {
+        all[k]["required"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r.as_str().unwrap().to_string())
+            .collect()
+    };
+    let null_only = |k: &str, p: &str| all[k]["properties"][p]["type"] == "null";
+    let fields = |k: &str| -> Vec<String> {
+        all[k]["properties"]
+            .as_object()
+            .unwrap()
+            .keys()
+            .cloned()
+            .collect()
+    };
+    for (k, own) in SWEEP_KINDS.iter().zip([
+        &["load", "points", "speeds"][..],
+        &["load", "points", "alpha"],
+        &["envelope", "points", "speeds"],
+        &["envelope", "points", "alpha"],
+        &["study"],
+    ]) {
+        assert_eq!(all[k]["type"], "object", "{k}");
+        assert_eq!(all[k]["additionalProperties"], false, "{k}");
+        let mut want: Vec<String> = own.iter().map(|s| s.to_string()).collect();
+        want.insert(0, "bridge".into());
+        assert_eq!(required(k), want, "{k}");
+        for p in own.iter() {
+            assert!(
+                !accepts_null(&all, &all[k]["properties"][p]),
+                "{k}.{p} takes null"
+            );
+        }
+        // Every kind lists the same fields (the flat body's), its own or null only.
+        assert_eq!(fields(k), fields(SWEEP_KINDS[0]), "{k}");
+    }
+    for (i, a) in SWEEP_KINDS.iter().enumerate() {
+        for b in &SWEEP_KINDS[i + 1..] {
+            let apart = required(a).iter().any(|p| null_only(b, p))
+                || required(b).iter().any(|p| null_only(a, p));
+            assert!(apart, "{a} and {b} do not exclude each other");
+        }
+    }
+    // A sweep's load has no speed (each kind of `SweepLoad`).
+    for k in alternatives(&all, "SweepLoad") {
+        assert!(null_only(&k, "speed"), "{k}.speed");
+    }
+}
+
+/// The pointers of the schema check of `body` against the component `schema`, sorted.
+fn schema_pointers(schema: &str, body: &Value) -> Vec<String> {
+    let mut b = body.clone();
+    let mut p: Vec<String> = validate::check(schema, &mut b)
+        .into_iter()
+        .map(|e| e.pointer)
+        .collect();
+    p.sort();
+    p.dedup();
+    p
+}
+
+/// Every served example fits its route's schema, and a `/sweep` example exactly one of its
+/// leaf kinds (each checked as a schema of its own, without the union's choice of a kind).
+#[test]
+fn every_served_example_fits_its_schema_and_one_kind() {
+    let mut sweeps = 0;
+    for e in examples::all() {
+        let schema = match e.route {
+            "/modes" => "ModesRequest",
+            "/response" => "ResponseRequest",
+            _ => "SweepRequest",
+        };
+        assert_eq!(
+            schema_pointers(schema, &e.body),
+            Vec::<String>::new(),
+            "{}",
+            e.name
+        );
+        if e.route == "/sweep" {
+            let fits: Vec<&str> = SWEEP_KINDS
+                .iter()
+                .copied()
+                .filter(|k| schema_pointers(k, &e.body).is_empty())
+                .collect();
+            assert_eq!(fits.len(), 1, "{}: fits {fits:?}", e.name);
+            sweeps += 1;
+        }
+    }
+    assert_eq!(sweeps, 4);
+}
+
+/// A sweep is one job: a body of no job, or of two, or over both `speeds` and `alpha`, is
+/// refused by the schema (no leaf kind takes it) and by the server with the same pointers,
+/// each a field; a problem inside a kind points at its field.
+#[tokio::test]
+async fn a_sweep_is_one_job_and_its_problems_point_at_its_fields() {
+    let app = app();
+    let speed = example("innoshima-sweep-alpha");
+    let envelope = example("railway-span-hslm-envelope");
+    let study = example("innoshima-section-study");
+    let with = |base: &Value, k: &str, v: Value| {
+        let mut b = base.clone();
+        b[k] = v;
+        b
+    };
+    let without = |base: &Value, k: &str| {
+        let mut b = base.clone();
+        b.as_object_mut().unwrap().remove(k);
+        b
+    };
+    let grid = json!({"from": 10.0, "to": 20.0, "step": 5.0});
+    for (what, body, want) in [
+        (
+            "speeds and alpha",
+            with(&speed, "speeds", grid.clone()),
+            &["/alpha", "/speeds"][..],
+        ),
+        ("no grid", without(&speed, "alpha"), &["/speeds"]),
+        (
+            "no grid, speeds null",
+            with(&without(&speed, "alpha"), "speeds", Value::Null),
+            &["/speeds"],
+        ),
+        (
+            "envelope over both",
+            with(
+                &envelope,
+                "alpha",
+                json!({"from": 0.1, "to": 0.2, "step": 0.1}),
+            ),
+            &["/alpha", "/speeds"],
+        ),
+        (
+            "load and envelope",
+            with(&speed, "envelope", json!({})),
+            &["/envelope", "/load"],
+        ),
+        (
+            "study and load",
+            with(&study, "load", json!({"force": 1.0})),
+            &["/load", "/study"],
+        ),
+        ("no job", without(&speed, "load"), &["/load"]),
+        (
+            "no job, load null",
+            with(&speed, "load", Value::Null),
+            &["/load"],
+        ),
+        (
+            "study with points",
+            with(&study, "points", json!([{"span": 2, "x": 385.0}])),
+            &["/points"],
+        ),
+        (
+            "study with alpha_span",
+            with(&study, "alpha_span", json!(2)),
+            &["/alpha_span"],
+        ),
+        (
+            "speed sweep without points",
+            without(&speed, "points"),
+            &["/points"],
+        ),
+        (
+            "envelope with a study",
+            with(&envelope, "study", study["study"].clone()),
+            &["/envelope", "/study"],
+        ),
+        (
+            "bad force",
+            with(&speed, "load", json!({"force": "heavy"})),
+            &["/load/force"],
+        ),
+        (
+            "load of two kinds",
+            with(&speed, "load", json!({"force": 1.0, "train": "HSLM-A1"})),
+            &["/load"],
+        ),
+        (
+            "unknown train",
+            with(&envelope, "envelope", json!({"trains": ["HSLM-A11"]})),
+            &["/envelope/trains/0"],
+        ),
+        (
+            "bad r",
+            with(&study, "study", json!({"r_values": [0.01], "pi": -1.0})),
+            &["/study/pi"],
+        ),
+        (
+            "bad alpha step",
+            with(
+                &speed,
+                "alpha",
+                json!({"from": 0.0, "to": 0.4, "step": 0.0}),
+            ),
+            &["/alpha/step"],
+        ),
+        ("not an object", json!([speed.clone()]), &[""]),
+    ] {
+        let want: Vec<String> = want.iter().map(|p| p.to_string()).collect();
+        assert_eq!(
+            schema_pointers("SweepRequest", &body),
+            want,
+            "{what}: the schema"
+        );
+        let fits: Vec<&str> = SWEEP_KINDS
+            .iter()
+            .copied()
+            .filter(|k| schema_pointers(k, &body).is_empty())
+            .collect();
+        assert!(fits.is_empty(), "{what}: a body of {fits:?}");
+        let a = post_json(&app, "/sweep", &body).await;
+        a.problem(422);
+        let mut got = a.pointers();
+        got.sort();
+        got.dedup();
+        assert_eq!(got, want, "{what}: {}", a.text());
+    }
+}
+
+/// The other jobs' properties given as null are absent: the answer is that of the body
+/// without them (the section study refused `"load": null` before the jobs were a union).
+#[tokio::test]
+async fn a_sweep_takes_the_other_jobs_fields_as_null() {
+    let app = app();
+    for (name, nulls) in [
+        (
+            "innoshima-section-study",
+            &[
+                "load",
+                "envelope",
+                "points",
+                "speeds",
+                "alpha",
+                "alpha_span",
+            ][..],
+        ),
+        ("innoshima-sweep-alpha", &["speeds", "envelope", "study"]),
+        ("railway-span-hslm-envelope", &["alpha", "load", "study"]),
+    ] {
+        let body = example(name);
+        let plain = post_json(&app, "/sweep", &body).await;
+        assert_eq!(plain.status, 200, "{name}: {}", plain.text());
+        let mut b = body.clone();
+        for k in nulls {
+            assert!(b.get(*k).is_none(), "{name} has {k}");
+            b[*k] = Value::Null;
+        }
+        assert_eq!(
+            schema_pointers("SweepRequest", &b),
+            Vec::<String>::new(),
+            "{name}"
+        );
+        let a = post_json(&app, "/sweep", &b).await;
+        assert_eq!(a.status, 200, "{name}: {}", a.text());
+        assert!(a.body == plain.body, "{name}: null differs from absent");
+    }
 }
