@@ -661,14 +661,31 @@ pub struct ResponseResponse {
 #[serde(deny_unknown_fields)]
 #[schema(as = Range)]
 pub struct RangeDto {
-    /// First value, >= 0 (speeds: > 0) [length/s for `speeds`, - for `alpha`].
+    /// First value, >= 0 [-] (alpha = 0 is the static case: delta = 0 there).
     #[schema(minimum = 0.0, example = 0.0)]
     pub from: f64,
-    /// Last value, >= from [length/s for `speeds`, - for `alpha`].
+    /// Last value, >= from [-].
     #[schema(minimum = 0.0, example = 0.4)]
     pub to: f64,
-    /// Step, > 0 [length/s for `speeds`, - for `alpha`].
+    /// Step, > 0 [-].
     #[schema(exclusive_minimum = 0.0, example = 0.0025)]
+    pub step: f64,
+}
+
+/// A closed range of positive values `from, from + step, ..., to` (both included): a sweep's
+/// `speeds`, an envelope's `alpha`. The schema of such a range only: a body's range is read as
+/// a [`RangeDto`].
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PositiveRange {
+    /// First value, > 0 [length/s for `speeds`, - for `alpha`].
+    #[schema(exclusive_minimum = 0.0, example = 40.0)]
+    pub from: f64,
+    /// Last value, >= from [length/s for `speeds`, - for `alpha`].
+    #[schema(exclusive_minimum = 0.0, example = 100.0)]
+    pub to: f64,
+    /// Step, > 0 [length/s for `speeds`, - for `alpha`].
+    #[schema(exclusive_minimum = 0.0, example = 2.0)]
     pub step: f64,
 }
 
@@ -852,6 +869,7 @@ pub struct SweepRequest {
     pub points: Option<Vec<PointDto>>,
     /// Speeds [length/s], every speed > 0.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<PositiveRange>)]
     pub speeds: Option<RangeDto>,
     /// Speed parameters alpha of Eq. (34) [-] (from may be 0: delta = 0 there).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -921,10 +939,24 @@ fn sweep_kind(
     absent: &[(&str, &str)],
     notes: &[(&str, &str)],
 ) -> RefOr<Schema> {
+    sweep_kind_with(description, own, absent, notes, &[])
+}
+
+/// [`sweep_kind`] with some properties' schemas replaced (`replaced`: name and schema).
+fn sweep_kind_with(
+    description: &str,
+    own: &[&str],
+    absent: &[(&str, &str)],
+    notes: &[(&str, &str)],
+    replaced: &[(&str, serde_json::Value)],
+) -> RefOr<Schema> {
     use serde_json::{Value, json};
     let mut s = sweep_fields();
     s["description"] = json!(description);
     if let Some(props) = s.get_mut("properties").and_then(Value::as_object_mut) {
+        for (k, schema) in replaced {
+            props.insert(k.to_string(), schema.clone());
+        }
         for k in own {
             if let Some(p) = props.get_mut(*k) {
                 *p = not_null(p);
@@ -1085,10 +1117,9 @@ spec_only!(
 spec_only!(
     /// An envelope over `alpha`.
     EnvelopeSweepByAlpha = "EnvelopeSweepByAlpha",
-    sweep_kind(
+    sweep_kind_with(
         "The envelope over trains at `points`, over the speed parameters of `alpha` (Eq. 34, \
-         in `alpha_span`; `alpha.from` > 0: alpha = 0 is the static case, where no train runs, \
-         a 422).",
+         in `alpha_span`).",
         &["envelope", "points", "alpha"],
         &[
             ("speeds", NOT_WITH_ALPHA),
@@ -1096,6 +1127,14 @@ spec_only!(
             ("study", NOT_A_STUDY),
         ],
         &[],
+        &[(
+            "alpha",
+            serde_json::json!({
+                "$ref": "#/components/schemas/PositiveRange",
+                "description": "Speed parameters alpha of Eq. (34) [-], every one > 0 (alpha = 0 \
+                                is the static case, where no train runs)."
+            }),
+        )],
     )
 );
 

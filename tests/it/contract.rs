@@ -765,6 +765,27 @@ fn the_spec_states_the_sweep_jobs() {
             assert!(apart, "{a} and {b} do not exclude each other");
         }
     }
+    // Speeds are > 0, and so are an envelope's alphas; a speed sweep's alpha may be 0.
+    let range = |k: &str, p: &str| {
+        let r = &all[k]["properties"][p]["$ref"];
+        r.as_str()
+            .unwrap_or_default()
+            .trim_start_matches("#/components/schemas/")
+            .to_string()
+    };
+    for (k, p, want) in [
+        ("SpeedSweepBySpeeds", "speeds", "PositiveRange"),
+        ("EnvelopeSweepBySpeeds", "speeds", "PositiveRange"),
+        ("EnvelopeSweepByAlpha", "alpha", "PositiveRange"),
+        ("SpeedSweepByAlpha", "alpha", "Range"),
+    ] {
+        assert_eq!(range(k, p), want, "{k}.{p}");
+    }
+    assert_eq!(
+        all["PositiveRange"]["properties"]["from"]["exclusiveMinimum"],
+        0
+    );
+    assert_eq!(all["Range"]["properties"]["from"]["minimum"], 0);
     // A sweep's load has no speed (each kind of `SweepLoad`).
     for k in alternatives(&all, "SweepLoad") {
         assert!(null_only(&k, "speed"), "{k}.speed");
@@ -918,6 +939,24 @@ async fn a_sweep_is_one_job_and_its_problems_point_at_its_fields() {
                 json!({"from": 0.0, "to": 0.4, "step": 0.0}),
             ),
             &["/alpha/step"],
+        ),
+        (
+            "a speed of 0",
+            with(
+                &envelope,
+                "speeds",
+                json!({"from": 0.0, "to": 100.0, "step": 2.0}),
+            ),
+            &["/speeds/from"],
+        ),
+        (
+            "an envelope at alpha 0",
+            with(
+                &without(&envelope, "speeds"),
+                "alpha",
+                json!({"from": 0.0, "to": 0.2, "step": 0.1}),
+            ),
+            &["/alpha/from"],
         ),
         ("not an object", json!([speed.clone()]), &[""]),
     ] {
