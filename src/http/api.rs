@@ -502,7 +502,8 @@ pub struct ModeDto {
     #[schema(example = 1)]
     pub family_order: usize,
     /// Modes of equal frequency (relative 1e-8) share a group id (1-based); null when single.
-    #[schema(example = json!(null))]
+    /// Always written (the one response field that is ever null).
+    #[schema(required = true, minimum = 1, example = json!(null))]
     pub group: Option<usize>,
     /// Additional horizontal cable tension `H_p` per cable segment for the returned shape
     /// [force]: 1 entry for a roller connection, n for hinged, none without a cable.

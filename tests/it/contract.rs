@@ -1019,3 +1019,98 @@ async fn a_sweep_takes_the_other_jobs_fields_as_null() {
         assert!(a.body == plain.body, "{name}: null differs from absent");
     }
 }
+
+/// The object schema of a response value: a nullable schema's one alternative, a result union's
+/// kind by its `kind` tag.
+fn response_kind<'a>(all: &'a Value, schema: &'a Value, value: &Value) -> &'a Value {
+    let s = resolve(all, schema);
+    if s.get("oneOf").is_none() {
+        return s;
+    }
+    let mut ls = Vec::new();
+    leaves(all, s, &mut ls);
+    ls.iter()
+        .copied()
+        .find(|l| {
+            ls.len() == 1
+                || l["properties"]["kind"]["enum"]
+                    .as_array()
+                    .is_some_and(|e| e.contains(&value["kind"]))
+        })
+        .unwrap_or_else(|| panic!("no kind of {s} for the value"))
+}
+
+/// Walks a response with its schema: every null written is a field the schema requires and
+/// lets be null; every field the schema requires is there. Returns the nulls seen.
+fn walk_response(all: &Value, schema: &Value, value: &Value, ptr: &str) -> usize {
+    let s = response_kind(all, schema, value);
+    match value {
+        Value::Object(o) => {
+            let required: Vec<&str> = s["required"]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .filter_map(Value::as_str)
+                .collect();
+            for r in &required {
+                assert!(o.contains_key(*r), "{ptr}: no {r}");
+            }
+            let mut nulls = 0;
+            for (k, v) in o {
+                let p = format!("{ptr}/{k}");
+                let ps = &s["properties"][k];
+                assert!(!ps.is_null(), "{p}: not in the schema");
+                if v.is_null() {
+                    assert!(required.contains(&k.as_str()), "{p}: null, not required");
+                    assert!(accepts_null(all, ps), "{p}: null, not nullable");
+                    nulls += 1;
+                } else {
+                    nulls += walk_response(all, ps, v, &p);
+                }
+            }
+            nulls
+        }
+        Value::Array(a) => a
+            .iter()
+            .enumerate()
+            .map(|(i, v)| walk_response(all, &s["items"], v, &format!("{ptr}/{i}")))
+            .sum(),
+        _ => 0,
+    }
+}
+
+/// One rule for null in responses: a value that does not apply is left out (a history not
+/// asked for); the one field written as null (a single mode's `group`) is required and
+/// nullable, so a generated type has it always and optional nowhere.
+#[tokio::test]
+async fn responses_leave_out_what_is_absent_and_write_null_only_where_required() {
+    let app = app();
+    let all = schemas();
+    let mut nulls = 0;
+    for (route, name, schema) in [
+        ("/modes", "innoshima-hinged-roller", "ModesResponse"),
+        ("/response", "innoshima-response", "ResponseResult"),
+        ("/sweep", "innoshima-sweep-alpha", "SweepResult"),
+        ("/sweep", "railway-span-hslm-envelope", "SweepResult"),
+        ("/sweep", "innoshima-section-study", "SweepResult"),
+    ] {
+        let a = post_json(&app, route, &example(name)).await;
+        assert_eq!(a.status, 200, "{name}: {}", a.text());
+        let r = a.json();
+        nulls += walk_response(
+            &all,
+            &json!({ "$ref": format!("#/components/schemas/{schema}") }),
+            &r,
+            "",
+        );
+    }
+    // The single modes of the example write `group: null`.
+    assert!(nulls > 0, "no null seen: the walk proves nothing");
+    let group = &all["Mode"];
+    assert!(
+        group["required"]
+            .as_array()
+            .unwrap()
+            .contains(&json!("group"))
+    );
+}
