@@ -985,6 +985,14 @@ fn modes_job(
     }
 }
 
+/// The columns of `/modes`'s CSV, as the spec describes them (written by `modes_csv`).
+pub const MODES_CSV: &str = "As `text/csv` (`format=csv`): a header row, then one row per mode in \
+the order of `modes`. Columns: `order` (1-based over all modes), `omega_rad_s` (circular \
+frequency [rad/s]), `frequency_hz` ([Hz]), `period_s` ([s]), `symmetry` (`symmetric`, \
+`antisymmetric` or `none`), `family_order` (1-based within the family), `group` (the group id \
+of equal frequencies; empty when single), `modal_mass` (M_m of the returned shape [mass times \
+shape unit squared]).";
+
 fn modes_csv(r: &ModesResponse) -> String {
     let mut c = Csv::with_header(&[
         "order",

@@ -454,6 +454,17 @@ fn response_job(
     }
 }
 
+/// The columns of `/response`'s CSV, as the spec describes them (written by `response_csv`).
+pub const RESPONSE_CSV: &str = "As `text/csv` (`format=csv`): the histories, a header row, then \
+one row per sample time (forced phase, then free window; no rows with `histories: false`). \
+Columns: `time_s` (time since the leading axle entered span 1 [s]), `position` (leading-axle \
+position from the bridge's left end [length]), `phase` (`forced` or `free`), then per \
+requested point k (1-based, in order) at span s, x: `p{k}_span{s}_x{x}_dynamic` (dynamic \
+deflection, positive downward [length]), `p{k}_span{s}_x{x}_static` (static deflection with \
+the same modes [length]), `p{k}_span{s}_x{x}_static_exact` (exact static deflection \
+[length]), `p{k}_span{s}_x{x}_moment` (bending moment [force length], with `moments`), \
+`p{k}_span{s}_x{x}_acceleration` (acceleration [length/s^2], with `accelerations`).";
+
 /// The histories as CSV, row by row into `w`.
 fn response_csv(r: &ResponseResponse, w: &mut dyn std::io::Write) -> std::io::Result<()> {
     let mut cols = vec![
@@ -1143,6 +1154,19 @@ fn sym_name(s: SymmetryDto) -> &'static str {
         SymmetryDto::None => "none",
     }
 }
+
+/// The columns of `/sweep`'s CSV, per job, as the spec describes them (written by `sweep_csv`).
+pub const SWEEP_CSV: &str = "As `text/csv` (`format=csv`), a header row, then: for a speed \
+sweep, one row per point and speed, columns `point` (1-based, in request order), `span` \
+(1-based), `x` ([length]), `speed` ([length/s]), `alpha` (Eq. 34 [-]), \
+`amplification_percent` (Eq. 33 [percent]), `dynamic_max` (forced-phase maximum deflection \
+[length]), `free_max` (free-window maximum [length]), `static_max` (static maximum with the \
+same modes [length]), `static_exact_max` (exact static maximum [length]); for an envelope, \
+one row per point, train and grid speed, columns `point`, `span`, `x` ([length]), `train`, \
+`speed` ([length/s]), `dynamic_max` (that train's dynamic maximum at that speed [length]), \
+`acceleration_peak` (its acceleration peak [length/s^2]; empty without accelerations); for \
+the section study, one row per r, columns `r` ([-]) and one per curve, \
+`{symmetry}_{family_order}_ratio` (omega*/omega [-], e.g. `symmetric_1_ratio`).";
 
 fn envelope_csv(e: &EnvelopeResultDto) -> String {
     let mut csv = Csv::with_header(&[

@@ -71,6 +71,7 @@ pub const NOT_IN_SPEC: &[&str] = &["innoshima-hslm-envelope"];
 /// - a `405` with its `Allow` header (every route answers a wrong method so);
 /// - a `default` problem response (any other status is a problem too);
 /// - `Retry-After` on every `503` and `504` that an operation declares;
+/// - on each POST's `200` with a `text/csv` representation, its columns and their units;
 /// - every property's description where generators read it (see [`hoist_descriptions`]);
 /// - in each POST's `requestBody`, the served examples of its route as named `examples` (the
 ///   bodies of `GET /examples/{name}`, so a client can try each as is), but [`NOT_IN_SPEC`].
@@ -88,6 +89,19 @@ fn complete(doc: &mut Value) {
         return;
     };
     for (path, item) in paths.iter_mut() {
+        let csv = match path.as_str() {
+            "/modes" => Some(handlers::MODES_CSV),
+            "/response" => Some(motion::RESPONSE_CSV),
+            "/sweep" => Some(motion::SWEEP_CSV),
+            _ => None,
+        };
+        if let Some(csv) = csv
+            && let Some(ok) = item.pointer_mut("/post/responses/200")
+            && ok.pointer("/content/text~1csv").is_some()
+        {
+            let d = ok["description"].as_str().unwrap_or_default();
+            ok["description"] = json!(format!("{d}\n\n{csv}"));
+        }
         if let Some(body) = item.pointer_mut("/post/requestBody/content/application~1json") {
             let named: serde_json::Map<String, Value> = super::examples::all()
                 .iter()

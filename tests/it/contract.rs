@@ -1114,3 +1114,61 @@ async fn responses_leave_out_what_is_absent_and_write_null_only_where_required()
             .contains(&json!("group"))
     );
 }
+
+/// A CSV column as the spec names it: a point's columns with its number, span and x as
+/// `p{k}_span{s}_x{x}_...`, a study's curves as `{symmetry}_{family_order}_ratio`.
+fn column_pattern(c: &str) -> String {
+    let parts: Vec<&str> = c.splitn(4, '_').collect();
+    if let [p, s, x, rest] = parts.as_slice()
+        && p.starts_with('p')
+        && s.starts_with("span")
+        && x.starts_with('x')
+    {
+        return format!("p{{k}}_span{{s}}_x{{x}}_{rest}");
+    }
+    if let Some(family) = c.strip_suffix("_ratio")
+        && let Some((sym, order)) = family.rsplit_once('_')
+        && ["symmetric", "antisymmetric", "none"].contains(&sym)
+        && order.parse::<usize>().is_ok()
+    {
+        return "{symmetry}_{family_order}_ratio".to_string();
+    }
+    c.to_string()
+}
+
+/// Each CSV answer's columns are named, with their units, in the description of its route's
+/// 200 response: every column of every kind of answer.
+#[tokio::test]
+async fn every_csv_column_is_described_in_the_spec() {
+    let app = app();
+    let spec = openapi::spec_value();
+    let mut response = example("innoshima-response");
+    response["moments"] = json!(true);
+    response["accelerations"] = json!(true);
+    let mut seen = 0;
+    for (route, body) in [
+        ("/modes", example("innoshima-hinged-roller")),
+        ("/response", response),
+        ("/sweep", example("innoshima-sweep-alpha")),
+        ("/sweep", example("railway-span-hslm-envelope")),
+        ("/sweep", example("innoshima-section-study")),
+    ] {
+        let ok = &spec["paths"][route]["post"]["responses"]["200"];
+        assert!(ok["content"]["text/csv"].is_object(), "{route}: no CSV");
+        let description = ok["description"].as_str().unwrap();
+        let a = post_json(&app, &format!("{route}?format=csv"), &body).await;
+        assert_eq!(a.status, 200, "{route}: {}", a.text());
+        assert!(a.content_type().starts_with("text/csv"), "{route}");
+        let text = a.text();
+        let header = text.lines().next().unwrap();
+        for c in header.split(',') {
+            let want = format!("`{}`", column_pattern(c));
+            assert!(
+                description.contains(&want),
+                "{route}: {c} ({want}) not described"
+            );
+            seen += 1;
+        }
+    }
+    assert!(seen > 30, "only {seen} columns");
+}
