@@ -89,6 +89,73 @@ impl ToSchema for TrainName {
     }
 }
 
+/// The schema of an envelope's `trains`: built-in train names, each at most once, at most ten,
+/// or null.
+fn train_names() -> RefOr<Schema> {
+    serde_json::from_value(serde_json::json!({
+        "type": ["array", "null"],
+        "items": {"$ref": "#/components/schemas/TrainName"},
+        "maxItems": 10,
+        "uniqueItems": true,
+        "description": "Built-in trains by name (`HSLM-A1` .. `HSLM-A10`, kN and m: the bridge must \
+                        state its `force_unit`). Default: all ten, unless `custom_trains` are \
+                        given. Each at most once."
+    }))
+    .unwrap_or_default()
+}
+
+/// A ratio of critical damping [-], `0 <= ratio < 1`.
+#[derive(Debug, Clone, Copy)]
+pub struct DampingRatio;
+
+impl utoipa::PartialSchema for DampingRatio {
+    fn schema() -> RefOr<Schema> {
+        ObjectBuilder::new()
+            .schema_type(SchemaType::Type(Type::Number))
+            .format(Some(utoipa::openapi::SchemaFormat::KnownFormat(
+                utoipa::openapi::KnownFormat::Double,
+            )))
+            .minimum(Some(0.0))
+            .exclusive_maximum(Some(1.0))
+            .description(Some("A ratio of critical damping [-], `0 <= ratio < 1`."))
+            .examples([serde_json::json!(0.01)])
+            .into()
+    }
+}
+
+impl ToSchema for DampingRatio {
+    fn name() -> Cow<'static, str> {
+        Cow::Borrowed("DampingRatio")
+    }
+}
+
+/// The section study's `r = sqrt(I_ref / (A L_ref^2))` [-], > 0.
+#[derive(Debug, Clone, Copy)]
+pub struct SlendernessRatio;
+
+impl utoipa::PartialSchema for SlendernessRatio {
+    fn schema() -> RefOr<Schema> {
+        ObjectBuilder::new()
+            .schema_type(SchemaType::Type(Type::Number))
+            .format(Some(utoipa::openapi::SchemaFormat::KnownFormat(
+                utoipa::openapi::KnownFormat::Double,
+            )))
+            .exclusive_minimum(Some(0.0))
+            .description(Some(
+                "The section study's slenderness `r = sqrt(I_ref / (A L_ref^2))` [-], > 0 (the \
+                 paper: 0.002 to 0.05).",
+            ))
+            .examples([serde_json::json!(0.01)])
+            .into()
+    }
+}
+
+impl ToSchema for SlendernessRatio {
+    fn name() -> Cow<'static, str> {
+        Cow::Borrowed("SlendernessRatio")
+    }
+}
+
 /// The schema of a property that belongs to another kind of load: only `null` (= absent).
 fn absent() -> ObjectBuilder {
     ObjectBuilder::new()
@@ -424,8 +491,9 @@ pub struct DampingDto {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(minimum = 0.0, exclusive_maximum = 1.0, example = 0.01)]
     pub ratio: Option<f64>,
-    /// One ratio per mode, in mode order (as many as modes used) [-].
+    /// One ratio per mode, in mode order (as many as modes used) [-], each `0 <= ratio < 1`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<Vec<DampingRatio>>)]
     pub per_mode: Option<Vec<f64>>,
     /// EN 1991-2 Table 6.6 lower bound.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -697,7 +765,7 @@ pub struct PositiveRange {
 #[schema(as = Study)]
 pub struct StudyDto {
     /// Values of `r` [-], each > 0 (the paper: 0.002 to 0.05); at most 100.
-    #[schema(min_items = 1, max_items = 100)]
+    #[schema(value_type = Vec<SlendernessRatio>, min_items = 1, max_items = 100)]
     pub r_values: Vec<f64>,
     /// `pi = k G / E` [-], > 0 (the paper: 0.1, 0.2, 0.4).
     #[schema(exclusive_minimum = 0.0, example = 0.2)]
@@ -734,9 +802,9 @@ pub struct CustomTrainDto {
 #[schema(as = Envelope)]
 pub struct EnvelopeDto {
     /// Built-in trains by name (`HSLM-A1` .. `HSLM-A10`, kN and m: the bridge must state its
-    /// `force_unit`). Default: all ten, unless `custom_trains` are given.
+    /// `force_unit`). Default: all ten, unless `custom_trains` are given. Each at most once.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(value_type = Option<Vec<TrainName>>, max_items = 10)]
+    #[schema(schema_with = train_names)]
     pub trains: Option<Vec<String>>,
     /// User trains, in the bridge's own units.
     #[serde(default, skip_serializing_if = "Option::is_none")]

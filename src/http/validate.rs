@@ -4,7 +4,8 @@
 //!
 //! It understands the subset of JSON Schema that utoipa emits: `$ref`, `oneOf`/`anyOf`/`allOf`,
 //! `type` (one or a list), `enum`, `properties`/`required`/`additionalProperties: false`,
-//! `items`/`minItems`/`maxItems`, `minimum`/`maximum`/`exclusiveMinimum`/`exclusiveMaximum`.
+//! `items`/`minItems`/`maxItems`/`uniqueItems`,
+//! `minimum`/`maximum`/`exclusiveMinimum`/`exclusiveMaximum`.
 //!
 //! An `integer` is what JSON Schema 2020-12 says it is: a number with no fractional part, so
 //! `2.0` and `2e0` are integers. serde's integer types take only an integer literal, so
@@ -456,6 +457,17 @@ fn walk(
             if let Some(items) = schema.get("items") {
                 for (i, item) in a.iter().enumerate() {
                     walk(items, item, &format!("{ptr}/{i}"), errs, ints);
+                }
+            }
+            if schema.get("uniqueItems") == Some(&Value::Bool(true)) {
+                for (i, item) in a.iter().enumerate() {
+                    if let Some(j) = a[..i].iter().position(|x| x == item) {
+                        push(
+                            errs,
+                            &format!("{ptr}/{i}"),
+                            format!("must not repeat item {j}, {}", short(item)),
+                        );
+                    }
                 }
             }
         }

@@ -958,6 +958,25 @@ async fn a_sweep_is_one_job_and_its_problems_point_at_its_fields() {
             ),
             &["/alpha/from"],
         ),
+        (
+            "a train twice",
+            with(
+                &envelope,
+                "envelope",
+                json!({"trains": ["HSLM-A1", "HSLM-A2", "HSLM-A1"]}),
+            ),
+            &["/envelope/trains/2"],
+        ),
+        (
+            "r = 0",
+            with(&study, "study", json!({"r_values": [0.01, 0.0], "pi": 0.2})),
+            &["/study/r_values/1"],
+        ),
+        (
+            "a mode's damping of 1",
+            with(&speed, "damping", json!({"per_mode": [0.01, 1.0]})),
+            &["/damping/per_mode/1"],
+        ),
         ("not an object", json!([speed.clone()]), &[""]),
     ] {
         let want: Vec<String> = want.iter().map(|p| p.to_string()).collect();
