@@ -483,6 +483,17 @@ fn response_job(
     }
 }
 
+/// The columns of `/response`'s CSV, as the spec describes them (written by `response_csv`).
+pub const RESPONSE_CSV: &str = "As `text/csv` (`format=csv`): the histories, a header row, then \
+one row per sample time (forced phase, then free window; no rows with `histories: false`). \
+Columns: `time_s` (time since the leading axle entered span 1 [s]), `position` (leading-axle \
+position from the bridge's left end [length]), `phase` (`forced` or `free`), then per \
+requested point k (1-based, in order) at span s, x: `p{k}_span{s}_x{x}_dynamic` (dynamic \
+deflection, positive downward [length]), `p{k}_span{s}_x{x}_static` (static deflection with \
+the same modes [length]), `p{k}_span{s}_x{x}_static_exact` (exact static deflection \
+[length]), `p{k}_span{s}_x{x}_moment` (bending moment [force length], with `moments`), \
+`p{k}_span{s}_x{x}_acceleration` (acceleration [length/s^2], with `accelerations`).";
+
 /// The histories as CSV, row by row into `w`.
 fn response_csv(r: &ResponseResponse, w: &mut dyn std::io::Write) -> std::io::Result<()> {
     let mut cols = vec![
@@ -592,8 +603,10 @@ fn response_svg(bridge: &Bridge, r: &ResponseResponse) -> String {
 #[utoipa::path(post, path = "/sweep", tag = "analysis", operation_id = "computeSweep",
     params(("format" = Option<FormatParam>, Query,
         description = "`json` (default), `csv` (the delta-alpha table) or `svg` (the delta-alpha diagram); overrides Accept")),
-    request_body(content = SweepRequest, content_type = "application/json",
-        description = "The bridge, the load, the points and the speed grid; or the study"),
+    request_body(content = SweepRequestUnion, content_type = "application/json",
+        description = "One of three jobs, told apart by the property each requires: a speed sweep (`load`, \
+`points`, and `speeds` or `alpha`), the envelope over trains (`envelope`, `points`, and `speeds` or `alpha`) or the \
+section study (`study`)"),
     responses(
         (status = 200, description = "The sweep. With `Accept: application/x-ndjson`: a stream of \
 newline-delimited JSON, one `SweepStreamLine` per line: `progress` lines (the first within 0.5 s, then every \
@@ -639,6 +652,22 @@ fn check_sweep(
 ) {
     check_common(req.max_modes, limits.max_response_modes, errs);
     check_damping(&req.damping, errs);
+    let jobs = [
+        ("/load", req.load.is_some()),
+        ("/envelope", req.envelope.is_some()),
+        ("/study", req.study.is_some()),
+    ];
+    if jobs.iter().filter(|(_, given)| *given).count() > 1 {
+        // The schema's rule (a sweep is one of three jobs), at each job's field; the checks of
+        // a job do not apply to a body of two.
+        for (at, _) in jobs.iter().filter(|(_, given)| *given) {
+            errs.push(fp(
+                *at,
+                "give exactly one of `load`, `envelope` and `study`",
+            ));
+        }
+        return;
+    }
     match &req.study {
         Some(s) => {
             for k in [
@@ -650,7 +679,7 @@ fn check_sweep(
                 "alpha",
                 "alpha_span",
             ] {
-                if value.get(k).is_some() {
+                if value.get(k).is_some_and(|v| !v.is_null()) {
                     errs.push(fp(format!("/{k}"), "not allowed together with `study`"));
                 }
             }
@@ -673,12 +702,8 @@ fn check_sweep(
         }
         None => {
             match (&req.load, &req.envelope) {
-                (Some(l), None) => check_load(l, "/load", false, errs),
+                (Some(l), _) => check_load(l, "/load", false, errs),
                 (None, Some(e)) => check_envelope(e, bridge, &req.alpha, errs),
-                (Some(_), Some(_)) => errs.push(fp(
-                    "/envelope",
-                    "give either `load` or `envelope`, not both",
-                )),
                 (None, None) => {
                     errs.push(fp("/load", "is required (or give `envelope` or `study`)"))
                 }
@@ -1165,6 +1190,19 @@ fn sym_name(s: SymmetryDto) -> &'static str {
         SymmetryDto::None => "none",
     }
 }
+
+/// The columns of `/sweep`'s CSV, per job, as the spec describes them (written by `sweep_csv`).
+pub const SWEEP_CSV: &str = "As `text/csv` (`format=csv`), a header row, then: for a speed \
+sweep, one row per point and speed, columns `point` (1-based, in request order), `span` \
+(1-based), `x` ([length]), `speed` ([length/s]), `alpha` (Eq. 34 [-]), \
+`amplification_percent` (Eq. 33 [percent]), `dynamic_max` (forced-phase maximum deflection \
+[length]), `free_max` (free-window maximum [length]), `static_max` (static maximum with the \
+same modes [length]), `static_exact_max` (exact static maximum [length]); for an envelope, \
+one row per point, train and grid speed, columns `point`, `span`, `x` ([length]), `train`, \
+`speed` ([length/s]), `dynamic_max` (that train's dynamic maximum at that speed [length]), \
+`acceleration_peak` (its acceleration peak [length/s^2]; empty without accelerations); for \
+the section study, one row per r, columns `r` ([-]) and one per curve, \
+`{symmetry}_{family_order}_ratio` (omega*/omega [-], e.g. `symmetric_1_ratio`).";
 
 fn envelope_csv(e: &EnvelopeResultDto) -> String {
     let mut csv = Csv::with_header(&[
