@@ -41,7 +41,7 @@ const PREPARE_POINT: f64 = 0.15e-3;
 const PATCH_SPAN_PASS: f64 = 2.5;
 /// A patch load's event (an edge's piece) against a point axle's: the polynomial part's
 /// zero-state integrals per mode.
-const PATCH_EVENT: f64 = 3.0;
+const PATCH_EVENT: f64 = 2.0;
 /// Influence-line evaluations of a patch's exact static value against a point axle's one (a
 /// Gauss rule on each piece, partly tabulated).
 const PATCH_STATIC: f64 = 16.0;
@@ -199,6 +199,12 @@ pub(super) fn check(estimate: f64, limit: f64) -> Result<(), ResponseError> {
 /// Seconds per point, axle and position sample of the exact static curve (an influence line
 /// evaluation).
 const STATIC_CURVE: f64 = 0.1e-6;
+/// Seconds per point, axle and position of a lookup in a tabulated static curve (the grid
+/// aligned to the train, `grid::static_grid`).
+const STATIC_LOOKUP: f64 = 2e-9;
+/// Evaluations of the exact static curve per point and axle in the refinement of its maximum
+/// (Brent's method on the closed form).
+const STATIC_REFINE: f64 = 40.0;
 /// Refinement crossings per point and criterion of an envelope (the coarse speeds of its
 /// candidates' brackets, shared, and Brent's method).
 const REFINEMENT_CROSSINGS: f64 = 9.0;
@@ -210,13 +216,34 @@ pub fn statics_seconds(bridge: &Bridge, modes: &[Mode], points: usize, load: &Mo
     let omega = modes.iter().map(|m| m.omega).fold(0.0, f64::max);
     let n = 64.0 * bridge.spans().len() as f64 + 16.0 * (omega / omega1).sqrt();
     let n = n.min(20_000.0);
-    let per_axle = if load.patch.is_some() {
+    let per_eval = if load.patch.is_some() {
         PATCH_STATIC * STATIC_CURVE
     } else {
         STATIC_CURVE
     };
-    n * points as f64 * (load.axles.len() as f64 * per_axle + modes.len() as f64 * 2e-9)
-        + points as f64 * PREPARE_POINT
+    // The exact curve as the engine computes it: on the grid aligned to the train when that
+    // is cheaper (its offset classes' tables and a lookup per axle and position), else every
+    // axle at every position; then the refinement.
+    let total: f64 = bridge.spans().iter().map(|s| s.length).sum();
+    let xmax = total + load.length();
+    let offsets: Vec<f64> = load.marched().iter().map(|f| f.0).collect();
+    let samples = (n as usize).max(8 * bridge.spans().len() + 2);
+    let dx = xmax / (samples - 1) as f64;
+    let direct = if load.patch.is_some() {
+        8 * samples
+    } else {
+        samples
+    };
+    let axles = load.axles.len() as f64;
+    let curve = match super::grid::static_grid(&offsets, dx, xmax, total, direct) {
+        Some(g) => {
+            g.remainder.len() as f64 * (total / g.step + 2.0) * per_eval
+                + offsets.len() as f64 * (xmax / g.step + 1.0) * STATIC_LOOKUP
+        }
+        None => samples as f64 * axles * per_eval,
+    };
+    points as f64
+        * (curve + STATIC_REFINE * axles * per_eval + n * modes.len() as f64 * 2e-9 + PREPARE_POINT)
 }
 
 /// Core-seconds of [`super::moving_load_response`].
