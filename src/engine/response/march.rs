@@ -715,7 +715,7 @@ impl<'a> Course<'a> {
             };
             for m in generic {
                 let (p1, wd) = (sys.p1[m], sys.wd[m]);
-                for (j, ph) in poly_kernel(p1, h, sys.poly_len).iter().enumerate() {
+                for (j, ph) in poly_kernel(p1, h, sys.mode_poly_len[m]).iter().enumerate() {
                     k.poly_q[m * sys.poly_len + j] = ph.im / wd;
                     k.poly_v[m * sys.poly_len + j] = (p1 * ph).im / wd;
                 }

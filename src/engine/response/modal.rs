@@ -243,7 +243,11 @@ pub(super) struct ModalSystem {
     pub(super) span_start: Vec<f64>,
     pub(super) span_length: Vec<f64>,
     pub(super) total: f64,
+    /// The longest polynomial part of any span force (the stride of per-mode polynomial lists).
     pub(super) poly_len: usize,
+    /// Per mode: the longest polynomial part of its span forces (the march's polynomial kernels
+    /// need no more: 2 for most modes of an integrated system, against `poly_len` of up to 15).
+    pub(super) mode_poly_len: Vec<usize>,
     /// The exponential terms of every span force, flattened span by span and, within a span,
     /// mode by mode: `block[s * n + m]` is the range of mode `m` on span `s`.
     pub(super) term: Vec<ExpTerm>,
@@ -303,6 +307,10 @@ impl ModalSystem {
             .map(|f| f.poly.len())
             .max()
             .unwrap_or(0);
+        let mode_poly_len = force
+            .iter()
+            .map(|spans| spans.iter().map(|f| f.poly.len()).max().unwrap_or(0))
+            .collect();
         let wd: Vec<f64> = omega
             .iter()
             .zip(zeta)
@@ -343,6 +351,7 @@ impl ModalSystem {
             span_length,
             total,
             poly_len,
+            mode_poly_len,
             term,
             block,
             poly_const,
