@@ -10,7 +10,7 @@
 use super::modes::Mode;
 use super::response::{
     MeasuringPoint, MovingLoad, Prepared, Response, ResponseError, ResponseOptions, check_axles,
-    check_patch, maxima_at_speed, sweep_seconds,
+    check_patch_on, maxima_at_speed, sweep_seconds,
 };
 use crate::model::{Bridge, Theory};
 use rayon::prelude::*;
@@ -185,7 +185,7 @@ pub fn sweep(
     options: &ResponseOptions,
 ) -> Result<Sweep, ResponseError> {
     check_axles(&load.axles)?;
-    check_patch(load.patch)?;
+    check_patch_on(bridge, load.patch)?;
     let (speeds, alphas, alpha_span, aps) = grid_speeds(bridge, theory, modes, grid)?;
     let cost = sweep_seconds(bridge, modes, points.len(), load, &speeds, options)?;
     if cost > options.cost_limit {

@@ -8,7 +8,7 @@
 use super::modes::Mode;
 use super::response::{
     Axle, MeasuringPoint, MovingLoad, Prepared, Response, ResponseError, ResponseOptions,
-    brent_min, check_axles, check_patch, envelope_seconds, maxima_at_speed,
+    brent_min, check_axles, check_patch, check_patch_on, envelope_seconds, maxima_at_speed,
 };
 use crate::model::{Bridge, Theory};
 use rayon::prelude::*;
@@ -437,7 +437,7 @@ pub fn envelope(
     }
     for t in trains {
         check_axles(&t.axles)?;
-        check_patch(t.patch)?;
+        check_patch_on(bridge, t.patch)?;
     }
     if let Some(v) = speeds.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
         return Err(ResponseError::InvalidSpeed(*v));

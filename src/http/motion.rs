@@ -230,6 +230,24 @@ fn distribution_error(e: ResponseError) -> Problem {
     Problem::validation(vec![fp("/load_distribution", e.to_string())])
 }
 
+/// A distribution the bridge can take: a patch not too short for it
+/// ([`resp::LEAST_PATCH`] of its length).
+fn check_distribution(bridge: &Bridge, d: &trains::Distribution) -> Result<(), Problem> {
+    if let Some(b) = d.patch_length {
+        let least = resp::LEAST_PATCH * bridge.spans().iter().map(|s| s.length).sum::<f64>();
+        if b < least {
+            return Err(Problem::validation(vec![fp(
+                "/load_distribution/patch_length",
+                format!(
+                    "must be at least {least:e} ({:e} of the bridge's length), not {b}",
+                    resp::LEAST_PATCH
+                ),
+            )]));
+        }
+    }
+    Ok(())
+}
+
 /// The load of a request as the track spreads it along the girder.
 fn distributed_load_of(
     bridge: &Bridge,
@@ -238,9 +256,9 @@ fn distributed_load_of(
     speed: f64,
 ) -> Result<MovingLoad, Problem> {
     let bare = load_of(bridge, load, speed)?;
-    distribution_of(distribution)
-        .load(&bare.axles, bare.speed)
-        .map_err(distribution_error)
+    let d = distribution_of(distribution);
+    check_distribution(bridge, &d)?;
+    d.load(&bare.axles, bare.speed).map_err(distribution_error)
 }
 
 fn load_of(bridge: &Bridge, load: &LoadDto, speed: f64) -> Result<MovingLoad, Problem> {
@@ -985,6 +1003,7 @@ fn envelope_job(
     let points = req.points.as_deref().unwrap_or_default();
     let mpoints = points_of(points);
     let distribution = distribution_of(&req.load_distribution);
+    check_distribution(bridge, &distribution)?;
     let trains = trains_of(bridge, env)?
         .iter()
         .map(|t| distribution.train(t))

@@ -1511,6 +1511,11 @@ async fn the_track_s_load_distribution_on_both_routes() {
             json!({"rail_support_spacing": -1.0}),
             "/load_distribution/rail_support_spacing",
         ),
+        // Shorter than 1e-6 of the bridge: its edges' integrals would cancel.
+        (
+            json!({"patch_length": 1e-9}),
+            "/load_distribution/patch_length",
+        ),
         (json!({"sleepers": 0.6}), "/load_distribution/sleepers"),
         (json!(0.6), "/load_distribution"),
     ] {

@@ -40,7 +40,8 @@ mod respond;
 pub use cost::{CrossingWork, envelope_seconds, response_seconds, statics_seconds, sweep_seconds};
 pub use damping::{BridgeType, Damping, en1991_damping_ratio};
 pub(crate) use maxima::brent_min;
-pub(crate) use prepared::{Prepared, StaticMaxima, check_axles, check_patch};
+pub use prepared::LEAST_PATCH;
+pub(crate) use prepared::{Prepared, StaticMaxima, check_axles, check_patch, check_patch_on};
 
 use super::modes::Mode;
 use crate::model::{Bridge, Theory};
@@ -459,7 +460,7 @@ pub fn moving_load_response(
     options: &ResponseOptions,
 ) -> Result<Response, ResponseError> {
     check_axles(&load.axles)?;
-    check_patch(load.patch)?;
+    check_patch_on(bridge, load.patch)?;
     if !(load.speed.is_finite() && load.speed > 0.0) {
         return Err(ResponseError::InvalidSpeed(load.speed));
     }

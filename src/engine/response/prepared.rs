@@ -97,11 +97,30 @@ pub(super) fn check_points(
     Ok(())
 }
 
+/// The shortest patch, as a fraction of the bridge's length: a patch is marched as its two
+/// edges, whose running integrals of a mode (up to the bridge's length times the mode's
+/// deflection) cancel to the patch's force, so a patch this short keeps all but six digits.
+pub const LEAST_PATCH: f64 = 1e-6;
+
 /// A patch length is a finite number > 0 (or none: point forces).
 pub(crate) fn check_patch(patch: Option<f64>) -> Result<(), ResponseError> {
     match patch {
         Some(b) if !(b.is_finite() && b > 0.0) => Err(ResponseError::InvalidLoad(format!(
             "the patch length must be a finite number > 0, got {b}"
+        ))),
+        _ => Ok(()),
+    }
+}
+
+/// [`check_patch`], and a patch at least [`LEAST_PATCH`] of the bridge's length.
+pub(crate) fn check_patch_on(bridge: &Bridge, patch: Option<f64>) -> Result<(), ResponseError> {
+    check_patch(patch)?;
+    let total: f64 = bridge.spans().iter().map(|s| s.length).sum();
+    match patch {
+        Some(b) if b < LEAST_PATCH * total => Err(ResponseError::InvalidLoad(format!(
+            "the patch length must be at least {LEAST_PATCH:e} of the bridge's length \
+             ({:e}), got {b}: shorter, its edges' integrals would cancel to fewer digits",
+            LEAST_PATCH * total
         ))),
         _ => Ok(()),
     }
