@@ -1803,6 +1803,8 @@ mod tests {
         }
         check_aggregates(Some(24), None, 900, false, &train, true, None);
         check_aggregates(None, Some(58.0), 300, true, &train, true, None);
+        // A patch load's edges on the grid aligned to them.
+        check_aggregates(Some(24), None, 900, true, &train, true, Some(0.6));
     }
 
     /// The runs between events (chunk by chunk of modes through all their steps) against
