@@ -370,6 +370,54 @@ fn loads_on_span(
     out
 }
 
+/// Residuals of the compatibility equations (bending slope continuity at the `nx` towers of a
+/// continuous girder, then the `nh` cable equations) for the load `lf` at `load` and the
+/// unknowns `u` (tower moments, then cable forces).
+fn residual(
+    bridge: &Bridge,
+    statics: &[SpanStatic],
+    nx: usize,
+    nh: usize,
+    load: &MeasuringPoint,
+    lf: f64,
+    u: &[f64],
+) -> Vec<f64> {
+    let n = bridge.spans().len();
+    let nu = nx + nh;
+    let f = bridge.cable_flexibility_matrix();
+    let hw = bridge.cable_tension();
+    let (xm, hc) = (&u[..nx], &u[nx..]);
+    let pieces: Vec<Vec<(Piece, f64)>> = (0..n)
+        .map(|i| loads_on_span(bridge, i, load, lf, xm, hc))
+        .collect();
+    let mut r = vec![0.0; nu];
+    for j in 0..nx {
+        let tl: f64 = pieces[j]
+            .iter()
+            .map(|(p, c)| c * statics[j].theta_ends(*p).1)
+            .sum();
+        let tr: f64 = pieces[j + 1]
+            .iter()
+            .map(|(p, c)| c * statics[j + 1].theta_ends(*p).0)
+            .sum();
+        r[j] = tl - tr;
+    }
+    for c in 0..nh {
+        let mut v: f64 = (0..nh).map(|d| f[c * nh + d] * hc[d]).sum();
+        for i in 0..n {
+            if bridge.cable_unknown_of_span(i) == Some(c) {
+                let w = bridge.spans()[i].dead_load / hw;
+                v -= w * pieces[i]
+                    .iter()
+                    .map(|(p, k)| k * statics[i].integral(*p))
+                    .sum::<f64>();
+            }
+        }
+        r[nx + c] = v;
+    }
+    r
+}
+
 /// The exact static deflection under a force `force` at `x` of span `span` (0-based): solves
 /// the compatibility equations (bending slope continuity at the towers of a continuous girder,
 /// cable equations 6-9) for the tower moments and cable forces.
@@ -401,41 +449,7 @@ pub fn point_load(
         });
     }
     let statics: Vec<SpanStatic> = (0..n).map(|i| SpanStatic::new(bridge, theory, i)).collect();
-    let f = bridge.cable_flexibility();
-    let hw = bridge.cable_tension();
-    // Residuals of the compatibility equations for a load factor and the unknowns.
-    let residual = |lf: f64, u: &[f64]| -> Vec<f64> {
-        let (xm, hc) = (&u[..nx], &u[nx..]);
-        let pieces: Vec<Vec<(Piece, f64)>> = (0..n)
-            .map(|i| loads_on_span(bridge, i, &load, lf, xm, hc))
-            .collect();
-        let mut r = vec![0.0; nu];
-        for j in 0..nx {
-            let tl: f64 = pieces[j]
-                .iter()
-                .map(|(p, c)| c * statics[j].theta_ends(*p).1)
-                .sum();
-            let tr: f64 = pieces[j + 1]
-                .iter()
-                .map(|(p, c)| c * statics[j + 1].theta_ends(*p).0)
-                .sum();
-            r[j] = tl - tr;
-        }
-        for c in 0..nh {
-            let mut v: f64 = (0..nh).map(|d| f[c * nh + d] * hc[d]).sum();
-            for i in 0..n {
-                if bridge.cable_unknown_of_span(i) == Some(c) {
-                    let w = bridge.spans()[i].dead_load / hw;
-                    v -= w * pieces[i]
-                        .iter()
-                        .map(|(p, k)| k * statics[i].integral(*p))
-                        .sum::<f64>();
-                }
-            }
-            r[nx + c] = v;
-        }
-        r
-    };
+    let residual = |lf: f64, u: &[f64]| residual(bridge, &statics, nx, nh, &load, lf, u);
     let zero = vec![0.0; nu];
     let b = residual(force, &zero);
     let mut a = DMatrix::<f64>::zeros(nu, nu);
@@ -465,6 +479,115 @@ pub fn point_load(
         tower_moments: u.iter().take(nx).copied().collect(),
         cable_forces: u.iter().skip(nx).copied().collect(),
     })
+}
+
+/// The influence lines of the additional horizontal cable forces `H_p` (Eqs. 4-9), one per
+/// cable unknown (the whole cable for roller saddles, each span's segment for hinged ones),
+/// exact: no modal truncation. The compatibility system of [`point_load`] is inverted once; a
+/// unit load at `a` of span `s` enters it through the span's end slopes `Theta(0)`, `Theta(L)`
+/// (continuous girder) and its cable equation's `int eta dx`, which by Maxwell's reciprocity is
+/// the span's deflection at `a` under a uniform unit load (closed form). So a value costs a few
+/// closed forms, and [`point_load`] (the same system solved with the integral by quadrature)
+/// is an independent check of it.
+#[derive(Debug, Clone)]
+pub struct CableInfluence {
+    statics: Vec<SpanStatic>,
+    nx: usize,
+    /// Rows of the cable unknowns of the inverse compatibility matrix (`nh x (nx + nh)`).
+    g: DMatrix<f64>,
+    /// Per span: `w_i / H_w` and the cable unknown acting on it.
+    weight: Vec<(f64, usize)>,
+}
+
+impl CableInfluence {
+    /// The influence lines of `bridge`'s cable forces; `None` without a cable.
+    pub fn new(bridge: &Bridge, theory: &Theory) -> Result<Option<Self>, StaticsError> {
+        let n = bridge.spans().len();
+        let nh = bridge.cable_unknowns();
+        if nh == 0 {
+            return Ok(None);
+        }
+        let nx = if bridge.girder() == Girder::Continuous {
+            n - 1
+        } else {
+            0
+        };
+        let nu = nx + nh;
+        let statics: Vec<SpanStatic> = (0..n).map(|i| SpanStatic::new(bridge, theory, i)).collect();
+        let here = MeasuringPoint { span: 0, x: 0.0 };
+        let mut a = DMatrix::<f64>::zeros(nu, nu);
+        for k in 0..nu {
+            let mut e = vec![0.0; nu];
+            e[k] = 1.0;
+            for (r, v) in residual(bridge, &statics, nx, nh, &here, 0.0, &e)
+                .iter()
+                .enumerate()
+            {
+                a[(r, k)] = *v;
+            }
+        }
+        // Rows scaled to a largest entry of 1 (as in `point_load`): A^-1 = (D A)^-1 D.
+        let scale: Vec<f64> = (0..nu)
+            .map(|r| {
+                let s = a.row(r).amax();
+                if s > 0.0 { 1.0 / s } else { 1.0 }
+            })
+            .collect();
+        for (r, s) in scale.iter().enumerate() {
+            a.row_mut(r).scale_mut(*s);
+        }
+        let mut inv = a.try_inverse().ok_or(StaticsError::Singular)?;
+        for (c, s) in scale.iter().enumerate() {
+            inv.column_mut(c).scale_mut(*s);
+        }
+        if !inv.iter().all(|v| v.is_finite()) {
+            return Err(StaticsError::Singular);
+        }
+        let hw = bridge.cable_tension();
+        let weight = (0..n)
+            .map(|i| {
+                (
+                    bridge.spans()[i].dead_load / hw,
+                    bridge
+                        .cable_unknown_of_span(i)
+                        .expect("a cable acts on every span"),
+                )
+            })
+            .collect();
+        Ok(Some(CableInfluence {
+            statics,
+            nx,
+            g: inv.rows(nx, nh).into_owned(),
+            weight,
+        }))
+    }
+
+    /// Number of cable unknowns (lines).
+    pub fn unknowns(&self) -> usize {
+        self.g.nrows()
+    }
+
+    /// `H_p` of cable unknown `c` per unit load (downward) at `x` of span `span`.
+    pub fn value(&self, c: usize, span: usize, x: f64) -> f64 {
+        let st = &self.statics[span];
+        let x = x.clamp(0.0, st.l);
+        let piece = Piece::Point(x);
+        // The residuals of the unit load alone (see `residual`); the unknowns are -A^-1 r.
+        let mut h = 0.0;
+        if self.nx > 0 {
+            let (t0, t1) = st.theta_ends(piece);
+            if span < self.nx {
+                h -= self.g[(c, span)] * t1;
+            }
+            if span > 0 {
+                h += self.g[(c, span - 1)] * t0;
+            }
+        }
+        let (w, u) = self.weight[span];
+        // int_0^L eta dx under the point load = eta(x) under a uniform unit load (Maxwell).
+        h += self.g[(c, self.nx + u)] * w * st.deflection(Piece::Uniform, x);
+        h
+    }
 }
 
 /// The influence line of deflection at a measuring point: by Maxwell's reciprocity, the
