@@ -108,7 +108,8 @@ pub struct CrossingWork {
     pub free_samples: usize,
     /// Marched modes (at most the modes given).
     pub modes: usize,
-    /// Measuring points.
+    /// Output rows of the dense products: the measuring points, plus one per cable unknown
+    /// with [`ResponseOptions::cable_force`] (each a deflection-like row with its trackers).
     pub points: usize,
     /// Quantities per point and sample (deflection and its rate, 2 more with accelerations,
     /// 3 more with moments, 1 more for static curves).
@@ -154,7 +155,7 @@ impl CrossingWork {
             forced_samples: nf,
             free_samples: nw,
             modes: modes.len(),
-            points,
+            points: points + cable_rows(bridge, options),
             quantities,
             occupied_spans: (total + lengths.len() as f64 * len) / (total + len),
             events: load.marched().len() * (lengths.len() + 1),
@@ -181,6 +182,15 @@ impl CrossingWork {
                 * (m * (MODE_SAMPLE + q * MODE_QUANTITY) + m * p * q * PRODUCT + p * q * TRACKER)
             + self.events as f64 * (m * event + EVENT_FIXED)
             + p * q * m * REFINE
+    }
+}
+
+/// The cable-force outputs of a computation: one per cable unknown when asked for.
+fn cable_rows(bridge: &Bridge, options: &ResponseOptions) -> usize {
+    if options.cable_force {
+        bridge.cable_unknowns()
+    } else {
+        0
     }
 }
 
@@ -228,7 +238,9 @@ pub fn response_seconds(
     options: &ResponseOptions,
 ) -> Result<f64, ResponseError> {
     let w = CrossingWork::new(bridge, modes, points, load, options, options.histories)?;
-    Ok(w.core_seconds() + statics_seconds(bridge, modes, points, load))
+    // A cable force's statics are two curves (its maximum and its minimum).
+    let curves = points + 2 * cable_rows(bridge, options);
+    Ok(w.core_seconds() + statics_seconds(bridge, modes, curves, load))
 }
 
 /// Core-seconds of a sweep of `load` over `speeds` (0 is the static case: free).

@@ -215,6 +215,9 @@ pub struct ResponseOptions {
     /// cannot exceed what was found (checked before every block of samples; the high modes
     /// decay within seconds); `free_max` is then the largest deflection over both phases.
     pub free_extremes: bool,
+    /// The additional horizontal cable force `H_p(t)` of every cable unknown (extremes,
+    /// statics and histories, [`Response::cable_force`]); ignored without a cable.
+    pub cable_force: bool,
     /// Samples per period of the fastest mode in the maximum search (at least 3; by default,
     /// `None`, [`SAMPLES_PER_PERIOD`] or [`SAMPLES_PER_PERIOD_FEW`]). The maxima do not depend
     /// on it: every candidate is refined on the closed form. Tests raise it to check that.
@@ -234,6 +237,7 @@ impl Default for ResponseOptions {
             cost_limit: DEFAULT_COST_LIMIT,
             progress: Default::default(),
             free_extremes: true,
+            cable_force: false,
             samples_per_period: None,
         }
     }
@@ -313,9 +317,41 @@ pub struct PointResponse {
     pub history: Option<PointHistory>,
 }
 
+/// The additional horizontal cable force `H_p(t)` of one cable unknown (Eqs. 4-9): the whole
+/// cable for roller saddles (Eq. 6), one span's segment for hinged ones (Eq. 7). With the
+/// mass-normalised modes it is `sum_m H_p,m q_m(t)`, `H_p,m` the modes' `cable_force`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CableForceResponse {
+    /// The cable unknown (0-based): 0 for roller saddles, the span index for hinged ones.
+    pub unknown: usize,
+    /// Largest `H_p` over the forced phase and the free window.
+    pub max: Extremum,
+    /// Smallest `H_p` over the forced phase and the free window.
+    pub min: Extremum,
+    /// Largest static `H_p` with the same modes (`v -> 0`): `sum_m H_p,m F_m / omega_m^2`
+    /// (`position` is the leading axle's; `time` is it over the speed).
+    pub static_max: Extremum,
+    /// Smallest static `H_p` with the same modes.
+    pub static_min: Extremum,
+    /// Largest exact static `H_p` (influence line, no modal truncation).
+    pub static_exact_max: Extremum,
+    /// Smallest exact static `H_p`.
+    pub static_exact_min: Extremum,
+    /// Eq. (33) on the side (max or min) of the larger static magnitude,
+    /// `100 (max - static_max) / static_max` (or the same of the minima), in percent; `None`
+    /// where that static extreme is 0.
+    pub amplification: Option<f64>,
+    /// Histories (`dynamic`, `static_modal`, `static_exact`; no moment or acceleration), when
+    /// asked for.
+    pub history: Option<PointHistory>,
+}
+
 /// The response of the bridge to one moving load.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Response {
+    /// The cable forces, one per cable unknown, when asked for ([`ResponseOptions::cable_force`]);
+    /// empty otherwise and without a cable.
+    pub cable_force: Vec<CableForceResponse>,
     /// Sample times (s): `samples` over the forced phase `[0, forced_duration]`, then
     /// `free_samples - 1` over the free window (its first time is the end of the forced phase).
     /// Empty without histories.
@@ -445,6 +481,26 @@ fn all_finite(r: &Response) -> bool {
         .exit_state
         .iter()
         .all(|s| s[0].is_finite() && s[1].is_finite())
+        && r.cable_force.iter().all(|c| {
+            [
+                &c.max,
+                &c.min,
+                &c.static_max,
+                &c.static_min,
+                &c.static_exact_max,
+                &c.static_exact_min,
+            ]
+            .into_iter()
+            .all(ex)
+                && c.amplification.is_none_or(f64::is_finite)
+                && c.history.as_ref().is_none_or(|h| {
+                    h.dynamic
+                        .iter()
+                        .chain(&h.static_modal)
+                        .chain(&h.static_exact)
+                        .all(|x| x.is_finite())
+                })
+        })
 }
 
 /// Response of the bridge to a moving load at the measuring points (Eqs. 29-33), with the modes
@@ -469,9 +525,22 @@ pub fn moving_load_response(
     )?;
     options.progress.plan(1);
     options.progress.check()?;
-    let prep = Prepared::new(bridge, theory, modes, points, &options.damping)?;
-    let statics = prep.static_maxima(load, prep.static_samples().max(options.samples));
-    let r = respond::respond(&prep, load, options, &statics, options.histories, true)?;
+    let mut prep = Prepared::new(bridge, theory, modes, points, &options.damping)?;
+    if options.cable_force {
+        prep = prep.with_cable_force(bridge, theory, modes)?;
+    }
+    let samples = prep.static_samples().max(options.samples);
+    let statics = prep.static_maxima(load, samples);
+    let cable_statics = prep.cable_statics(load, samples);
+    let r = respond::respond(
+        &prep,
+        load,
+        options,
+        &statics,
+        &cable_statics,
+        options.histories,
+        true,
+    )?;
     options.progress.advance(1);
     if !all_finite(&r) {
         return Err(ResponseError::InvalidOptions(
@@ -489,7 +558,7 @@ pub(crate) fn maxima_at_speed(
     statics: &[StaticMaxima],
 ) -> Result<Response, ResponseError> {
     options.progress.check()?;
-    let r = respond::respond(prep, load, options, statics, false, false)?;
+    let r = respond::respond(prep, load, options, statics, &[], false, false)?;
     options.progress.advance(1);
     if !all_finite(&r) {
         return Err(ResponseError::InvalidOptions(

@@ -10,7 +10,7 @@ use super::{
     Axle, Damping, FreeWindow, MAXIMUM_TIME_TOLERANCE, MeasuringPoint, MovingLoad, ResponseError,
 };
 use crate::engine::modes::Mode;
-use crate::engine::statics::InfluenceLine;
+use crate::engine::statics::{CableInfluence, InfluenceLine};
 use crate::model::{Bridge, Theory};
 use std::sync::{Arc, OnceLock};
 
@@ -23,22 +23,46 @@ const SIGNIFICANCE: f64 = 1e-6;
 /// nothing above rounding there and is not marched.
 const NODE: f64 = 1e-13;
 
-/// Per measuring point: modal values and the exact influence line.
+/// Per measuring point (or cable force): modal values and the exact influence line.
 #[derive(Debug, Clone)]
 pub(super) struct PointData {
     pub(super) point: MeasuringPoint,
-    /// `V_m(x_r)` per mode.
+    /// `V_m(x_r)` per mode (for a cable force, `H_p,m`).
     pub(super) v: Vec<f64>,
-    /// `E I Theta_m'(x_r)` per mode.
+    /// `E I Theta_m'(x_r)` per mode (empty for a cable force).
     pub(super) m: Vec<f64>,
-    il: InfluenceLine,
+    il: Line,
 }
+
+/// The exact influence line of an output.
+#[derive(Debug, Clone)]
+enum Line {
+    /// Deflection at a measuring point (kinked there).
+    Deflection(InfluenceLine),
+    /// The additional horizontal force `H_p` of a cable unknown (kinked at the supports only).
+    Cable(Arc<CableInfluence>, usize),
+}
+
+impl Line {
+    fn value(&self, span: usize, x: f64) -> f64 {
+        match self {
+            Line::Deflection(il) => il.value(span, x),
+            Line::Cable(cl, c) => cl.value(*c, span, x),
+        }
+    }
+}
+
+/// The static extremes of one cable force: `[max, min]`, each as [`StaticMaxima`] (values in
+/// the curve's own sign).
+pub(crate) type CableStatics = [StaticMaxima; 2];
 
 /// Everything that does not depend on the speed.
 #[derive(Debug, Clone)]
 pub(crate) struct Prepared {
     pub(super) sys: ModalSystem,
     pub(super) points: Vec<PointData>,
+    /// The cable forces `H_p` (one per cable unknown) when asked for ([`Prepared::with_cable_force`]).
+    pub(super) cables: Vec<PointData>,
     /// Lowest circular frequency.
     pub(crate) omega1: f64,
     /// Fastest mode that matters for the deflection at some point.
@@ -189,7 +213,7 @@ impl Prepared {
                 point: *p,
                 v,
                 m: mo,
-                il,
+                il: Line::Deflection(il),
             });
         }
         let omega1 = modes.iter().map(|m| m.omega).fold(f64::INFINITY, f64::min);
@@ -210,6 +234,7 @@ impl Prepared {
         Ok(Prepared {
             sys,
             points: pts,
+            cables: Vec::new(),
             omega1,
             search_omega,
             max_omega,
@@ -218,6 +243,35 @@ impl Prepared {
             plan_all,
             edges: OnceLock::new(),
         })
+    }
+
+    /// Adds the cable forces `H_p` (one per cable unknown) as outputs: modal values `H_p,m`
+    /// (the modes' `cable_force`) and the exact influence lines of [`CableInfluence`]. A
+    /// bridge without a cable has none.
+    pub(crate) fn with_cable_force(
+        mut self,
+        bridge: &Bridge,
+        theory: &Theory,
+        modes: &[Mode],
+    ) -> Result<Self, ResponseError> {
+        let Some(cl) = CableInfluence::new(bridge, theory)
+            .map_err(|e| ResponseError::Statics(e.to_string()))?
+        else {
+            return Ok(self);
+        };
+        let cl = Arc::new(cl);
+        self.cables = (0..cl.unknowns())
+            .map(|c| PointData {
+                point: MeasuringPoint { span: 0, x: 0.0 },
+                v: modes
+                    .iter()
+                    .map(|m| m.cable_force.get(c).copied().unwrap_or(0.0))
+                    .collect(),
+                m: Vec::new(),
+                il: Line::Cable(cl.clone(), c),
+            })
+            .collect();
+        Ok(self)
     }
 
     /// The system a load is marched in and the plan of the modes `carried`: the modes'
@@ -244,7 +298,15 @@ impl Prepared {
     /// The exact static curve of point `p` under the load, as a function of the position `x`
     /// of its front (the leading axle, or the leading patch's front edge).
     pub(super) fn static_exact_at(&self, p: usize, load: &MovingLoad, x: f64) -> f64 {
-        let pd = &self.points[p];
+        self.static_exact_of(&self.points[p], load, x)
+    }
+
+    /// [`Prepared::static_exact_at`] of cable force `c`.
+    pub(super) fn cable_static_exact_at(&self, c: usize, load: &MovingLoad, x: f64) -> f64 {
+        self.static_exact_of(&self.cables[c], load, x)
+    }
+
+    fn static_exact_of(&self, pd: &PointData, load: &MovingLoad, x: f64) -> f64 {
         let mut s = 0.0;
         match load.patch {
             None => {
@@ -257,7 +319,7 @@ impl Prepared {
             Some(b) => {
                 for a in &load.axles {
                     let front = x - a.offset;
-                    s += a.force / b * self.influence_integral(p, front - b, front);
+                    s += a.force / b * self.influence_integral(pd, front - b, front);
                 }
             }
         }
@@ -268,19 +330,22 @@ impl Prepared {
     /// (zero off the bridge), by Gauss-Legendre on each piece between the line's kinks (the
     /// supports and the point itself). The line is analytic between them and varies over
     /// metres, so on a patch (a metre or two) the rule is exact to rounding.
-    fn influence_integral(&self, p: usize, x0: f64, x1: f64) -> f64 {
+    fn influence_integral(&self, pd: &PointData, x0: f64, x1: f64) -> f64 {
         let sys = &self.sys;
         let (a, b) = (x0.max(0.0), x1.min(sys.total));
         if b <= a {
             return 0.0;
         }
-        let pd = &self.points[p];
-        let at = sys.span_start[pd.point.span] + pd.point.x;
+        // A deflection line's kink at its point (a cable force's line has none inside a span).
+        let at = match pd.il {
+            Line::Deflection(_) => Some(sys.span_start[pd.point.span] + pd.point.x),
+            Line::Cable(..) => None,
+        };
         let mut cuts: Vec<f64> = sys
             .span_start
             .iter()
             .copied()
-            .chain([at])
+            .chain(at)
             .filter(|&c| c > a && c < b)
             .collect();
         cuts.sort_unstable_by(f64::total_cmp);
@@ -303,7 +368,7 @@ impl Prepared {
         sum
     }
 
-    /// The exact static curves of every point under the load at the positions `j step` of the
+    /// The exact static curves of the outputs `outs` (each with its sign) under the load at the positions `j step` of the
     /// aligned grid `g` (`j step` up to the first at or past `xmax`): each point's influence
     /// line evaluated once per offset class and grid position, the curve a sum of lookups
     /// (the axles of a class stand at whole steps from each other). For a patch load the
@@ -313,6 +378,7 @@ impl Prepared {
     /// `(positions, curves)`.
     fn exact_curves(
         &self,
+        outs: &[(&PointData, f64)],
         load: &MovingLoad,
         g: &StaticGrid,
         xmax: f64,
@@ -323,9 +389,9 @@ impl Prepared {
         // Influence-line positions `i step - remainder` that fall on the bridge.
         let len = (sys.total / g.step).ceil() as usize + 2;
         let forces = load.marched();
-        let curves = (0..self.points.len())
-            .map(|p| {
-                let pd = &self.points[p];
+        let curves = outs
+            .iter()
+            .map(|&(pd, sign)| {
                 let table: Vec<Vec<f64>> = g
                     .remainder
                     .iter()
@@ -344,7 +410,7 @@ impl Prepared {
                                     .map(|i| {
                                         let from =
                                             if i == 0 { f64::NEG_INFINITY } else { x(i - 1) };
-                                        acc += self.influence_integral(p, from, x(i));
+                                        acc += self.influence_integral(pd, from, x(i));
                                         acc
                                     })
                                     .collect()
@@ -355,13 +421,13 @@ impl Prepared {
                 // Past the table (the bridge), an edge's value stays the line's whole integral.
                 let beyond = match load.patch {
                     None => 0.0,
-                    Some(_) => self.influence_integral(p, 0.0, sys.total),
+                    Some(_) => self.influence_integral(pd, 0.0, sys.total),
                 };
                 let mut curve = vec![0.0; n];
                 for (a, &(_, force)) in forces.iter().enumerate() {
                     let (t, k) = (&table[g.class[a]], g.shift[a]);
                     for (j, c) in curve.iter_mut().enumerate().skip(k) {
-                        *c += force * t.get(j - k).copied().unwrap_or(beyond);
+                        *c += sign * force * t.get(j - k).copied().unwrap_or(beyond);
                     }
                 }
                 curve
@@ -370,11 +436,10 @@ impl Prepared {
         (xs, curves)
     }
 
-    /// `V_m(x_r) / omega_m^2` of point `p`: the static modal curve is `sum_m c_m F_m`.
-    pub(super) fn static_weights(&self, p: usize) -> Vec<f64> {
-        let pd = &self.points[p];
+    /// `sign V_m(x_r) / omega_m^2` of an output: its static modal curve is `sign sum_m c_m F_m`.
+    fn weights_of(&self, pd: &PointData, sign: f64) -> Vec<f64> {
         (0..self.sys.n())
-            .map(|m| pd.v[m] / (self.sys.omega[m] * self.sys.omega[m]))
+            .map(|m| sign * pd.v[m] / (self.sys.omega[m] * self.sys.omega[m]))
             .collect()
     }
 
@@ -382,7 +447,36 @@ impl Prepared {
     /// `(position, value)`, on `n` samples, refined on the closed form (the modal curve by
     /// Newton on its derivative, the exact one by Brent). Independent of the speed.
     pub(crate) fn static_maxima(&self, load: &MovingLoad, n: usize) -> Vec<StaticMaxima> {
-        let (sys, plan) = self.marched(load, Carried::Deflection);
+        let outs: Vec<(&PointData, f64)> = self.points.iter().map(|pd| (pd, 1.0)).collect();
+        self.static_extrema(&outs, Carried::Deflection, load, n)
+    }
+
+    /// The static maxima and minima of every cable force ([`Prepared::with_cable_force`]),
+    /// as [`Prepared::static_maxima`] (every mode carried: a mode's `H_p,m` does not vanish
+    /// where its deflection does at the points).
+    pub(crate) fn cable_statics(&self, load: &MovingLoad, n: usize) -> Vec<CableStatics> {
+        if self.cables.is_empty() {
+            return Vec::new();
+        }
+        let outs: Vec<(&PointData, f64)> = self
+            .cables
+            .iter()
+            .flat_map(|pd| [(pd, 1.0), (pd, -1.0)])
+            .collect();
+        let e = self.static_extrema(&outs, Carried::All, load, n);
+        let neg = |((xs, vs), (xe, ve)): StaticMaxima| ((xs, -vs), (xe, -ve));
+        e.chunks(2).map(|c| [c[0], neg(c[1])]).collect()
+    }
+
+    /// The maxima of `sign` times the static curves of the outputs `outs`.
+    fn static_extrema(
+        &self,
+        outs: &[(&PointData, f64)],
+        carried: Carried,
+        load: &MovingLoad,
+        n: usize,
+    ) -> Vec<StaticMaxima> {
+        let (sys, plan) = self.marched(load, carried);
         let active = &plan.active;
         let xmax = sys.total + load.length();
         // An axle meets at most one support per step (see `march`).
@@ -402,11 +496,12 @@ impl Prepared {
         // With unit speed the time of the force march is the leading axle's position.
         let course = Course::new(sys, plan, 1.0, &load.marched());
         let kern = course.kernels(dx, false, None);
-        let weights: Vec<Vec<f64>> = (0..self.points.len())
-            .map(|p| self.static_weights(p))
+        let weights: Vec<Vec<f64>> = outs
+            .iter()
+            .map(|&(pd, sign)| self.weights_of(pd, sign))
             .collect();
         let mut trackers: Vec<Tracker<Arc<MarchState>>> =
-            self.points.iter().map(|_| Tracker::new(1.0)).collect();
+            outs.iter().map(|_| Tracker::new(1.0)).collect();
         // The exact static curve: on a grid aligned to the train when that is cheaper (see
         // `exact_curves`), else at the modal curve's positions.
         // A patch's classes are its edges'; evaluating a patch directly costs a Gauss rule
@@ -417,7 +512,7 @@ impl Prepared {
         let mut exact: Vec<Vec<f64>> = if aligned.is_some() {
             Vec::new()
         } else {
-            vec![Vec::with_capacity(n); self.points.len()]
+            vec![Vec::with_capacity(n); outs.len()]
         };
         // The modal static curve's kinks (see `Tracker::push_across`; unit speed).
         let curves: Vec<&[f64]> = weights.iter().map(|w| &w[..]).collect();
@@ -446,13 +541,14 @@ impl Prepared {
                 let (k, jp) = kinks.of(p, inside.clone());
                 trackers[p].push_across(x, g, g1, k, jp, || prev.clone());
                 if aligned.is_none() {
-                    exact[p].push(self.static_exact_at(p, load, x));
+                    let (pd, sign) = outs[p];
+                    exact[p].push(sign * self.static_exact_of(pd, load, x));
                 }
             }
         }
         let exact_xs = match &aligned {
             Some(g) => {
-                let (xe, curves) = self.exact_curves(load, g, xmax);
+                let (xe, curves) = self.exact_curves(outs, load, g, xmax);
                 exact = curves;
                 xe
             }
@@ -482,10 +578,11 @@ impl Prepared {
                     },
                     Tolerance::exact(tol),
                 );
+                let (pd, sign) = outs[p];
                 let exact = true_max(
                     &exact_xs,
                     &exact[p],
-                    &mut |x| self.static_exact_at(p, load, x),
+                    &mut |x| sign * self.static_exact_of(pd, load, x),
                     tol,
                 );
                 (modal, exact)

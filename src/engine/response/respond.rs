@@ -16,10 +16,10 @@ use super::grid::{ForcedGrid, forced_grid};
 use super::march::{Columns, Course, MarchState, StepKernels};
 use super::maxima::{ExactEval, Tolerance, Tracker};
 use super::modal::{ModalSystem, derivatives};
-use super::prepared::{Carried, Prepared, StaticMaxima};
+use super::prepared::{CableStatics, Carried, Prepared, StaticMaxima};
 use super::{
-    AccelerationExtrema, Extremum, MAXIMUM_TIME_TOLERANCE, MomentExtrema, MovingLoad, PointHistory,
-    PointResponse, Response, ResponseError, ResponseOptions,
+    AccelerationExtrema, CableForceResponse, Extremum, MAXIMUM_TIME_TOLERANCE, MomentExtrema,
+    MovingLoad, PointHistory, PointResponse, Response, ResponseError, ResponseOptions,
 };
 use nalgebra::DMatrix;
 use std::sync::Arc;
@@ -180,7 +180,8 @@ struct Outputs {
     layout: Layout,
     /// (modes x nq BLOCK), column-major: the march writes one column per quantity and sample.
     x: DMatrix<f64>,
-    /// (points x nq BLOCK): deflection-weighted products.
+    /// ((points + cable forces) x nq BLOCK): deflection-weighted products (the cable forces'
+    /// rows, `H_p,m` weighted, after the points').
     yv: DMatrix<f64>,
     /// (points x (2 or 3) BLOCK): moment-weighted products.
     ym: Option<DMatrix<f64>>,
@@ -191,12 +192,16 @@ struct Outputs {
 impl Outputs {
     fn new(prep: &Prepared, active: &[usize], layout: Layout, moments: bool) -> Outputs {
         let (np, na) = (prep.points.len(), active.len());
-        let v = DMatrix::from_fn(np, na, |p, i| prep.points[p].v[active[i]]);
+        let rows = np + prep.cables.len();
+        let v = DMatrix::from_fn(rows, na, |p, i| match prep.points.get(p) {
+            Some(pd) => pd.v[active[i]],
+            None => prep.cables[p - np].v[active[i]],
+        });
         let mcols = if layout.fs.is_some() { 3 } else { 2 };
         Outputs {
             layout,
             x: DMatrix::zeros(na, layout.nq * BLOCK),
-            yv: DMatrix::zeros(np, layout.nq * BLOCK),
+            yv: DMatrix::zeros(rows, layout.nq * BLOCK),
             ym: moments.then(|| DMatrix::zeros(np, mcols * BLOCK)),
             m: moments.then(|| DMatrix::from_fn(np, na, |p, i| prep.points[p].m[active[i]])),
             v,
@@ -332,17 +337,21 @@ fn free_window_bounded(
     })
 }
 
-/// The core of a response at one speed; `statics` from [`Prepared::static_maxima`]. The exact
+/// The core of a response at one speed; `statics` from [`Prepared::static_maxima`], and
+/// `cable_statics` from [`Prepared::cable_statics`] (one per cable force of `prep`). The exact
 /// exit state of every mode is computed when `exit` (the march then carries every mode; else
-/// only the modes that matter at the points).
+/// only the modes that matter at the points, or every mode with cable forces).
 pub(super) fn respond(
     prep: &Prepared,
     load: &MovingLoad,
     options: &ResponseOptions,
     statics: &[StaticMaxima],
+    cable_statics: &[CableStatics],
     histories: bool,
     exit: bool,
 ) -> Result<Response, ResponseError> {
+    let nc = prep.cables.len();
+    assert_eq!(cable_statics.len(), nc, "one static result per cable force");
     super::check_crossing(load, options)?;
     let v = load.speed;
     let sys = &prep.sys;
@@ -365,7 +374,7 @@ pub(super) fn respond(
     let density = options.samples_per_period;
     let (nf, kf, nw, kw) =
         phase_samples(tf, window, omega_q, v, shortest, least_f, least_w, density);
-    let carried = if exit {
+    let carried = if exit || nc > 0 {
         Carried::All
     } else if options.moments {
         Carried::DeflectionAndMoment
@@ -395,6 +404,18 @@ pub(super) fn respond(
     // Histories: [point] -> (dynamic, static modal, moment, acceleration).
     let mut hist: Vec<[Vec<f64>; 4]> = if histories {
         (0..np)
+            .map(|_| std::array::from_fn(|_| Vec::with_capacity(out_f + out_w + 1)))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    // The cable forces' (max, min) trackers over both phases, and their histories (dynamic,
+    // static modal).
+    let mut cable_tr: Vec<[Tracker<Ctx>; 2]> = (0..nc)
+        .map(|_| [Tracker::new(1.0), Tracker::new(-1.0)])
+        .collect();
+    let mut cable_hist: Vec<[Vec<f64>; 2]> = if histories {
+        (0..nc)
             .map(|_| std::array::from_fn(|_| Vec::with_capacity(out_f + out_w + 1)))
             .collect()
     } else {
@@ -446,6 +467,8 @@ pub(super) fn respond(
     let feed = |out: &Outputs,
                 tr: &mut [PointTrackers],
                 hist: &mut [[Vec<f64>; 4]],
+                cable_tr: &mut [[Tracker<Ctx>; 2]],
+                cable_hist: &mut [[Vec<f64>; 2]],
                 last_y: &mut [(f64, f64)],
                 ph: usize,
                 j: usize,
@@ -506,6 +529,19 @@ pub(super) fn respond(
                 h[3].push(ya);
             }
         }
+        for (k, ct) in cable_tr.iter_mut().enumerate() {
+            let (y, dy) = Outputs::pair(&out.yv, np + k, 0, c);
+            ct[0].push(t, y, dy, ctx);
+            ct[1].push(t, y, dy, ctx);
+            if record {
+                let h = &mut cable_hist[k];
+                h[0].push(y);
+                h[1].push(match (ph, out.layout.fs) {
+                    (0, Some(o)) => out.yv[(np + k, o * BLOCK + c)],
+                    _ => 0.0,
+                });
+            }
+        }
     };
     // Sample 0 of the forced phase: the bridge at rest.
     let ck0 = Arc::new(state.clone());
@@ -518,6 +554,8 @@ pub(super) fn respond(
         &out,
         &mut tr,
         &mut hist,
+        &mut cable_tr,
+        &mut cable_hist,
         &mut last_y,
         0,
         0,
@@ -533,7 +571,8 @@ pub(super) fn respond(
     let mut exit_state = Vec::new();
     // Where the free window was cut (its first sample not marched), if it was.
     let mut free_cut = None;
-    let may_cut = !options.free_extremes && !options.moments;
+    // (The bound covers the points' deflections and accelerations, not the cable forces.)
+    let may_cut = !options.free_extremes && !options.moments && nc == 0;
     for (ph, phase) in phases.iter().enumerate() {
         if ph == 1 {
             course.leave_all(&mut state);
@@ -549,6 +588,10 @@ pub(super) fn respond(
                     t[0].new_phase();
                     t[1].new_phase();
                 }
+            }
+            for t in cable_tr.iter_mut() {
+                t[0].new_phase();
+                t[1].new_phase();
             }
             forces.iter_mut().for_each(|f| *f = [0.0; 3]);
         }
@@ -598,6 +641,8 @@ pub(super) fn respond(
                     &out,
                     &mut tr,
                     &mut hist,
+                    &mut cable_tr,
+                    &mut cable_hist,
                     &mut last_y,
                     ph,
                     j + c,
@@ -703,8 +748,50 @@ pub(super) fn respond(
             history,
         });
     }
+    let mut cable_force = Vec::with_capacity(nc);
+    for (k, pair) in cable_tr.into_iter().enumerate() {
+        options.progress.check()?;
+        let w = &prep.cables[k].v;
+        let mut eval = |c: &Ctx, _: f64, t: f64| ev.eval(c, t, w, Quantity::Deflection);
+        let ((t1, y1), (t2, y2)) = refine_pair(pair, &mut eval, tol_all, false);
+        let [((xs, vs), (xe, ve)), ((xs2, vs2), (xe2, ve2))] = cable_statics[k];
+        // Eq. (33) on the side of the larger static magnitude.
+        let amplification = if vs.abs() >= vs2.abs() {
+            (vs != 0.0).then(|| 100.0 * (y1 - vs) / vs)
+        } else {
+            (vs2 != 0.0).then(|| 100.0 * (y2 - vs2) / vs2)
+        };
+        let history = if histories {
+            let [dynamic, static_modal] = std::mem::take(&mut cable_hist[k]);
+            let static_exact = times
+                .iter()
+                .map(|&t| prep.cable_static_exact_at(k, load, v * t))
+                .collect();
+            Some(PointHistory {
+                dynamic,
+                static_modal,
+                static_exact,
+                moment: None,
+                acceleration: None,
+            })
+        } else {
+            None
+        };
+        cable_force.push(CableForceResponse {
+            unknown: k,
+            max: extremum(y1, t1, v),
+            min: extremum(y2, t2, v),
+            static_max: extremum(vs, xs / v, v),
+            static_min: extremum(vs2, xs2 / v, v),
+            static_exact_max: extremum(ve, xe / v, v),
+            static_exact_min: extremum(ve2, xe2 / v, v),
+            amplification,
+            history,
+        });
+    }
     let position = times.iter().map(|t| t * v).collect();
     Ok(Response {
+        cable_force,
         forced_samples: if histories { out_f + 1 } else { 0 },
         time: times,
         position,
