@@ -595,6 +595,12 @@ pub struct ResponseRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(default = false)]
     pub accelerations: Option<bool>,
+    /// The additional horizontal cable force `H_p(t)` (Eqs. 4-9) in the answer's
+    /// `cable_force` (default false). Refused (422 at `/cable_force`) for a bridge without a
+    /// cable.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(default = false)]
+    pub cable_force: Option<bool>,
 }
 
 /// Where an extreme value occurs.
@@ -721,6 +727,67 @@ pub struct PointResponseDto {
     pub history: Option<HistoryDto>,
 }
 
+/// Histories of a cable force, on the response's `time`.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = CableForceHistory)]
+pub struct CableHistoryDto {
+    /// Dynamic additional horizontal cable force `H_p`, positive in tension [force].
+    pub dynamic: Vec<f64>,
+    /// Static `H_p` with the same modes (v -> 0) [force].
+    #[serde(rename = "static")]
+    pub static_: Vec<f64>,
+    /// Exact static `H_p` (influence line, no modal truncation) [force].
+    pub static_exact: Vec<f64>,
+}
+
+/// The additional horizontal cable force `H_p(t)` (Eqs. 4-9) of a cable (roller saddles,
+/// Eq. 6) or of one span's cable segment (hinged saddles, Eq. 7), positive in tension
+/// [force]: `sum_m H_p,m q_m(t)` with the modes' `cable_force` per mode. Dynamic extremes over
+/// the forced phase and the free window.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = CableForceValues)]
+pub struct CableForceValuesDto {
+    /// Largest `H_p` [force].
+    pub max: f64,
+    /// Where `max` occurs.
+    pub max_at: AtDto,
+    /// Smallest `H_p` [force].
+    pub min: f64,
+    /// Where `min` occurs.
+    pub min_at: AtDto,
+    /// Largest static `H_p` with the same modes (v -> 0) [force].
+    pub static_max: f64,
+    /// Smallest static `H_p` with the same modes (v -> 0) [force].
+    pub static_min: f64,
+    /// Largest exact static `H_p` (influence line, no modal truncation) [force].
+    pub static_exact_max: f64,
+    /// Smallest exact static `H_p` (influence line, no modal truncation) [force].
+    pub static_exact_min: f64,
+    /// Eq. (33) on the side of the larger static magnitude: `100 (max - static_max) /
+    /// static_max`, or the same of the minima [percent]; omitted where that static extreme
+    /// is 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub amplification: Option<f64>,
+    /// Histories, when asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub history: Option<CableHistoryDto>,
+}
+
+/// The cable's additional horizontal force: one set of values for roller saddles (one `H_p`
+/// in the whole cable), or `spans`, one per span's cable segment, for hinged saddles.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(untagged)]
+#[schema(as = CableForce)]
+pub enum CableForceDto {
+    /// Hinged saddles: one `H_p,i` per span.
+    Hinged {
+        /// One entry per span, in span order (span 1 first).
+        spans: Vec<CableForceValuesDto>,
+    },
+    /// Roller saddles: one `H_p` for the whole cable.
+    Roller(CableForceValuesDto),
+}
+
 /// The response of the bridge to one moving load.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[schema(as = ResponseResult)]
@@ -749,6 +816,9 @@ pub struct ResponseResponse {
     pub position: Vec<f64>,
     /// One entry per requested point, in order.
     pub points: Vec<PointResponseDto>,
+    /// The additional horizontal cable force, when `cable_force` was asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cable_force: Option<CableForceDto>,
     /// Things accepted but ignored.
     pub warnings: Vec<String>,
 }

@@ -27,7 +27,13 @@ const PER_POINT_SCALARS: u64 = 32;
 /// The output values of a `/response` answer in this representation.
 pub fn response_values(req: &ResponseRequest, format: Format) -> u64 {
     let points = req.points.len() as u64;
-    let scalars = 16 + points * PER_POINT_SCALARS;
+    // The cable forces: one per span at most (hinged saddles), each like a point's deflection.
+    let cables = if req.cable_force.unwrap_or(false) {
+        req.bridge.spans.len() as u64
+    } else {
+        0
+    };
+    let scalars = 16 + (points + cables) * PER_POINT_SCALARS;
     // The histories are what grows; CSV and SVG are drawn from them, so they always come.
     let histories = req.histories.unwrap_or(true) || format != Format::Json;
     if !histories {
@@ -37,8 +43,13 @@ pub fn response_values(req: &ResponseRequest, format: Format) -> u64 {
         + req.free_samples.unwrap_or(DEFAULT_FREE_SAMPLES) as u64;
     let per_point =
         3 + u64::from(req.moments.unwrap_or(false)) + u64::from(req.accelerations.unwrap_or(false));
-    // time and position (and the CSV's phase column), then the series of every point.
-    samples.saturating_mul(3 + points.saturating_mul(per_point)) + scalars
+    // time and position (and the CSV's phase column), then the series of every point and
+    // the three of every cable force.
+    samples.saturating_mul(
+        3 + points
+            .saturating_mul(per_point)
+            .saturating_add(cables.saturating_mul(3)),
+    ) + scalars
 }
 
 /// The output values of a `/sweep` answer over `speeds` grid speeds in this representation.

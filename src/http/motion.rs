@@ -15,7 +15,7 @@ use crate::engine::response::{
     self as resp, MeasuringPoint, MovingLoad, ResponseError, ResponseOptions,
 };
 use crate::engine::{self, ModeLimit, study, sweep, trains};
-use crate::model::{Bridge, Theory};
+use crate::model::{Bridge, Connection, Theory};
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
 use axum::extract::{RawQuery, State};
@@ -365,6 +365,12 @@ fn check_response(
     }
     if let Some(b) = bridge {
         errs.extend(check_points(b, &req.points, "/points"));
+        if req.cable_force == Some(true) && b.cable().is_none() {
+            errs.push(fp(
+                "/cable_force",
+                "the bridge has no cable: there is no cable force to report",
+            ));
+        }
     }
 }
 
@@ -377,6 +383,37 @@ fn check_common(max_modes: Option<usize>, limit: usize, errs: &mut Vec<FieldProb
             format!("must be <= {limit} (server limit for moving loads), got {k}"),
         ));
     }
+}
+
+/// The answer's `cable_force`: none when not computed, one set of values for roller saddles,
+/// `spans` for hinged ones.
+fn cable_force_dto(bridge: &Bridge, cables: &[resp::CableForceResponse]) -> Option<CableForceDto> {
+    let values = |c: &resp::CableForceResponse| CableForceValuesDto {
+        max: c.max.value,
+        max_at: c.max.into(),
+        min: c.min.value,
+        min_at: c.min.into(),
+        static_max: c.static_max.value,
+        static_min: c.static_min.value,
+        static_exact_max: c.static_exact_max.value,
+        static_exact_min: c.static_exact_min.value,
+        amplification: c.amplification,
+        history: c.history.as_ref().map(|h| CableHistoryDto {
+            dynamic: h.dynamic.clone(),
+            static_: h.static_modal.clone(),
+            static_exact: h.static_exact.clone(),
+        }),
+    };
+    let connection = bridge.cable()?.connection;
+    if cables.is_empty() {
+        return None;
+    }
+    Some(match connection {
+        Connection::Roller => CableForceDto::Roller(values(&cables[0])),
+        Connection::Hinged => CableForceDto::Hinged {
+            spans: cables.iter().map(values).collect(),
+        },
+    })
 }
 
 fn response_job(
@@ -415,6 +452,7 @@ fn response_job(
         histories: req.histories.unwrap_or(true) || format != Format::Json,
         moments: req.moments.unwrap_or(false),
         accelerations: req.accelerations.unwrap_or(false),
+        cable_force: req.cable_force.unwrap_or(false),
         cost_limit: limits.work_limit(),
         progress: progress.clone(),
         free_extremes: true,
@@ -469,6 +507,7 @@ fn response_job(
                 }),
             })
             .collect(),
+        cable_force: cable_force_dto(bridge, &r.cable_force),
         warnings: bridge.warnings().to_vec(),
     };
     // Never a NaN: serde_json would write null.
