@@ -7,6 +7,7 @@ mod support;
 
 mod api;
 mod bad_inputs;
+mod cable_force;
 mod closed_forms;
 mod connections;
 mod contract;
