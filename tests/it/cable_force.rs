@@ -382,3 +382,34 @@ async fn cable_force_without_a_cable_is_refused() {
     let a = post_json(&app, "/response", &body).await;
     assert!(a.status.is_client_error(), "{}", a.status);
 }
+
+/// The cable forces enter the work estimate (rows of the product, trackers, two static curves
+/// each) and the output-size estimate (three series each with histories).
+#[test]
+fn cable_force_is_counted_in_the_estimates() {
+    use bridge_dynamics::engine::response::response_seconds;
+    use bridge_dynamics::http::api_motion::ResponseRequest;
+    use bridge_dynamics::http::handlers::Format;
+    use bridge_dynamics::http::limits::response_values;
+    let theory = paper(true, true);
+    let bridge = innoshima(Girder::Hinged, Connection::Hinged, 0.0);
+    let ms = modes(&bridge, theory, 12);
+    let load = MovingLoad::single(1.0, 20.0);
+    let off = ResponseOptions::default();
+    let on = ResponseOptions {
+        cable_force: true,
+        ..Default::default()
+    };
+    let without = response_seconds(&bridge, &ms, 1, &load, &off).unwrap();
+    let with = response_seconds(&bridge, &ms, 1, &load, &on).unwrap();
+    // Three cable unknowns next to one point: at least twice the work.
+    assert!(with > 2.0 * without, "{with} vs {without}");
+    let mut body = example("innoshima-response");
+    let req: ResponseRequest = serde_json::from_value(body.clone()).unwrap();
+    let (a, samples) = (response_values(&req, Format::Json), 401 + 101);
+    body["cable_force"] = json!(true);
+    let req: ResponseRequest = serde_json::from_value(body).unwrap();
+    let b = response_values(&req, Format::Json);
+    // Three spans, three series of every sample each.
+    assert!(b >= a + 3 * 3 * samples, "{b} vs {a}");
+}
