@@ -88,6 +88,31 @@ pub struct Sweep {
     pub alpha_definition: &'static str,
     /// One entry per point, in order.
     pub points: Vec<SweepPoint>,
+    /// One entry per cable unknown with [`ResponseOptions::cable_force`] (else empty).
+    pub cable_force: Vec<SweepCable>,
+}
+
+/// One cable force's results along the sweep (see [`super::response::CableForceResponse`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepCable {
+    /// The cable unknown (0-based): 0 for roller saddles, the span index for hinged ones.
+    pub unknown: usize,
+    /// Largest `H_p` at each speed, over the forced phase and the free window (the static
+    /// modal maximum at speed 0).
+    pub max: Vec<f64>,
+    /// Smallest `H_p` at each speed (the static modal minimum at speed 0).
+    pub min: Vec<f64>,
+    /// Eq. (33) in percent at each speed on the side of the larger static magnitude (0 at
+    /// speed 0); `None` where that static extreme is 0.
+    pub amplification: Option<Vec<f64>>,
+    /// Static modal maximum and minimum (same modes).
+    pub static_max: f64,
+    /// See `static_max`.
+    pub static_min: f64,
+    /// Exact static maximum and minimum (influence line).
+    pub static_exact_max: f64,
+    /// See `static_exact_max`.
+    pub static_exact_min: f64,
 }
 
 /// `mu_r(omega_1) / (L_r omega_1)`: alpha per unit speed (Eq. 34) in span `span` (0-based).
@@ -194,8 +219,13 @@ pub fn sweep(
             limit: options.cost_limit,
         });
     }
-    let prep = Prepared::new(bridge, theory, modes, points, &options.damping)?;
-    let statics = prep.static_maxima(load, prep.static_samples().max(options.samples));
+    let mut prep = Prepared::new(bridge, theory, modes, points, &options.damping)?;
+    if options.cable_force {
+        prep = prep.with_cable_force(bridge, theory, modes)?;
+    }
+    let samples = prep.static_samples().max(options.samples);
+    let statics = prep.static_maxima(load, samples);
+    let cable_statics = prep.cable_statics(load, samples);
     options
         .progress
         .plan(speeds.iter().filter(|&&v| v != 0.0).count() as u64);
@@ -205,7 +235,8 @@ pub fn sweep(
             if v == 0.0 {
                 Ok(None)
             } else {
-                maxima_at_speed(&prep, &load.at_speed(v), options, &statics).map(Some)
+                maxima_at_speed(&prep, &load.at_speed(v), options, &statics, &cable_statics)
+                    .map(Some)
             }
         })
         .collect();
@@ -221,6 +252,24 @@ pub fn sweep(
             static_exact_max: *se,
         })
         .collect();
+    let mut cables: Vec<SweepCable> = cable_statics
+        .iter()
+        .enumerate()
+        .map(|(c, [((_, smax), (_, emax)), ((_, smin), (_, emin))])| {
+            let side = smax.abs() >= smin.abs();
+            let static_side = if side { *smax } else { *smin };
+            SweepCable {
+                unknown: c,
+                max: Vec::with_capacity(speeds.len()),
+                min: Vec::with_capacity(speeds.len()),
+                amplification: (static_side != 0.0).then(|| Vec::with_capacity(speeds.len())),
+                static_max: *smax,
+                static_min: *smin,
+                static_exact_max: *emax,
+                static_exact_min: *emin,
+            }
+        })
+        .collect();
     for r in results {
         match r? {
             None => {
@@ -229,12 +278,26 @@ pub fn sweep(
                     sp.dynamic_max.push(sp.static_max);
                     sp.free_max.push(0.0);
                 }
+                for c in &mut cables {
+                    c.max.push(c.static_max);
+                    c.min.push(c.static_min);
+                    if let Some(a) = &mut c.amplification {
+                        a.push(0.0);
+                    }
+                }
             }
             Some(resp) => {
                 for (sp, pr) in out.iter_mut().zip(&resp.points) {
                     sp.amplification.push(pr.amplification);
                     sp.dynamic_max.push(pr.dynamic_max.value);
                     sp.free_max.push(pr.free_max.value);
+                }
+                for (c, cr) in cables.iter_mut().zip(&resp.cable_force) {
+                    c.max.push(cr.max.value);
+                    c.min.push(cr.min.value);
+                    if let (Some(a), Some(v)) = (&mut c.amplification, cr.amplification) {
+                        a.push(v);
+                    }
                 }
             }
         }
@@ -246,5 +309,6 @@ pub fn sweep(
         alpha_per_speed: aps,
         alpha_definition: ALPHA_DEFINITION,
         points: out,
+        cable_force: cables,
     })
 }

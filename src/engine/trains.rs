@@ -361,6 +361,7 @@ impl Evaluations<'_> {
             &load,
             self.options,
             &self.statics[t],
+            &[],
         )?);
         self.done
             .lock()
@@ -469,7 +470,7 @@ pub fn envelope(
         .par_iter()
         .map(|&(t, k)| {
             let load = loads[t].at_speed(speeds[k]);
-            maxima_at_speed(&prep, &load, options, &statics[t])
+            maxima_at_speed(&prep, &load, options, &statics[t], &[])
         })
         .collect();
     let np = points.len();

@@ -252,7 +252,8 @@ pub fn sweep_seconds(
     speeds: &[f64],
     options: &ResponseOptions,
 ) -> Result<f64, ResponseError> {
-    let mut total = statics_seconds(bridge, modes, points, load);
+    let curves = points + 2 * cable_rows(bridge, options);
+    let mut total = statics_seconds(bridge, modes, curves, load);
     for &v in speeds.iter().filter(|&&v| v != 0.0) {
         total += CrossingWork::new(bridge, modes, points, &load.at_speed(v), options, false)?
             .core_seconds();

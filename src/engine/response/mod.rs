@@ -40,7 +40,7 @@ mod respond;
 pub use cost::{CrossingWork, envelope_seconds, response_seconds, statics_seconds, sweep_seconds};
 pub use damping::{BridgeType, Damping, en1991_damping_ratio};
 pub(crate) use maxima::brent_min;
-pub(crate) use prepared::{Prepared, StaticMaxima, check_axles, check_patch};
+pub(crate) use prepared::{CableStatics, Prepared, StaticMaxima, check_axles, check_patch};
 
 use super::modes::Mode;
 use crate::model::{Bridge, Theory};
@@ -550,15 +550,17 @@ pub fn moving_load_response(
     Ok(r)
 }
 
-/// Maxima only (no histories, no exit state) at one speed, for sweeps and envelopes.
+/// Maxima only (no histories, no exit state) at one speed, for sweeps and envelopes;
+/// `cable_statics` one per cable force of `prep` ([`Prepared::cable_statics`]).
 pub(crate) fn maxima_at_speed(
     prep: &Prepared,
     load: &MovingLoad,
     options: &ResponseOptions,
     statics: &[StaticMaxima],
+    cable_statics: &[CableStatics],
 ) -> Result<Response, ResponseError> {
     options.progress.check()?;
-    let r = respond::respond(prep, load, options, statics, &[], false, false)?;
+    let r = respond::respond(prep, load, options, statics, cable_statics, false, false)?;
     options.progress.advance(1);
     if !all_finite(&r) {
         return Err(ResponseError::InvalidOptions(
