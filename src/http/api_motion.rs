@@ -381,6 +381,9 @@ pub struct SpeedSweepResult {
     pub alpha_definition: String,
     /// Per point.
     pub points: Vec<SweepPointDto>,
+    /// The additional horizontal cable force, when `cable_force` was asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cable_force: Option<SweepCableForceDto>,
     /// Things accepted but ignored.
     pub warnings: Vec<String>,
 }
@@ -1052,6 +1055,12 @@ pub struct SweepRequest {
     /// Damping (default none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub damping: Option<DampingDto>,
+    /// The additional horizontal cable force `H_p` (Eqs. 4-9) along the sweep in the answer's
+    /// `cable_force` (default false; speed sweeps only). Refused (422 at `/cable_force`) for a
+    /// bridge without a cable.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(default = false)]
+    pub cable_force: Option<bool>,
     /// The section study instead of a speed sweep.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub study: Option<StudyDto>,
@@ -1279,6 +1288,7 @@ spec_only!(
         &[
             ("alpha", NOT_WITH_SPEEDS),
             ("load", NOT_A_SPEED_SWEEP),
+            ("cable_force", NOT_A_SPEED_SWEEP),
             ("study", NOT_A_STUDY),
         ],
         &[],
@@ -1295,6 +1305,7 @@ spec_only!(
         &[
             ("speeds", NOT_WITH_ALPHA),
             ("load", NOT_A_SPEED_SWEEP),
+            ("cable_force", NOT_A_SPEED_SWEEP),
             ("study", NOT_A_STUDY),
         ],
         &[],
@@ -1317,6 +1328,7 @@ spec_only!(
         &["study"],
         &[
             ("load", NOT_A_SPEED_SWEEP),
+            ("cable_force", NOT_A_SPEED_SWEEP),
             ("envelope", NOT_AN_ENVELOPE),
             ("points", NOT_IN_A_STUDY),
             ("speeds", NOT_IN_A_STUDY),
@@ -1355,6 +1367,47 @@ pub struct SweepPointDto {
     pub static_max: f64,
     /// Exact static maximum (influence line) [length].
     pub static_exact_max: f64,
+}
+
+/// The additional horizontal cable force `H_p` (Eqs. 4-9) of a cable (roller saddles) or of one
+/// span's cable segment (hinged saddles) along a speed sweep, positive in tension [force]; on
+/// the sweep's speeds (those of its points).
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = SweepCableForceValues)]
+pub struct SweepCableValuesDto {
+    /// Largest `H_p` per speed, over the forced phase and the free window (the static maximum
+    /// at speed 0) [force].
+    pub max: Vec<f64>,
+    /// Smallest `H_p` per speed (the static minimum at speed 0) [force].
+    pub min: Vec<f64>,
+    /// Largest static `H_p` with the same modes (v -> 0) [force].
+    pub static_max: f64,
+    /// Smallest static `H_p` with the same modes (v -> 0) [force].
+    pub static_min: f64,
+    /// Largest exact static `H_p` (influence line, no modal truncation) [force].
+    pub static_exact_max: f64,
+    /// Smallest exact static `H_p` (influence line, no modal truncation) [force].
+    pub static_exact_min: f64,
+    /// Eq. (33) per speed on the side of the larger static magnitude (`max` against
+    /// `static_max`, or `min` against `static_min`) [percent], 0 at speed 0; omitted where that
+    /// static extreme is 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub amplification: Option<Vec<f64>>,
+}
+
+/// A speed sweep's cable force: one set of values for roller saddles, or `spans`, one per
+/// span's cable segment, for hinged saddles.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(untagged)]
+#[schema(as = SweepCableForce)]
+pub enum SweepCableForceDto {
+    /// Hinged saddles: one `H_p,i` per span.
+    Hinged {
+        /// One entry per span, in span order (span 1 first).
+        spans: Vec<SweepCableValuesDto>,
+    },
+    /// Roller saddles: one `H_p` for the whole cable.
+    Roller(SweepCableValuesDto),
 }
 
 /// One curve of the section study.
@@ -1428,6 +1481,9 @@ pub struct SweepResponse {
     pub alpha_definition: Option<String>,
     /// Per point (speed sweeps).
     pub points: Vec<SweepPointDto>,
+    /// The additional horizontal cable force, when `cable_force` was asked for (speed sweeps).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cable_force: Option<SweepCableForceDto>,
     /// The section study, when asked for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub study: Option<StudyResultDto>,

@@ -69,9 +69,17 @@ pub fn sweep_values(req: &SweepRequest, speeds: u64, format: Format) -> u64 {
         return rows.saturating_mul(cells) + speeds + scalars;
     }
     // Per point: speed, alpha, amplification, dynamic_max and free_max at every speed (CSV:
-    // a row of 10 cells per point and speed).
+    // a row of 10 cells per point and speed). Per cable force (one per span at most): max, min
+    // and amplification at every speed, and its scalars.
     let per = if format == Format::Csv { 10 } else { 5 };
-    points.saturating_mul(speeds).saturating_mul(per) + scalars
+    let cables = if req.cable_force.unwrap_or(false) {
+        req.bridge.spans.len() as u64
+    } else {
+        0
+    };
+    points.saturating_mul(speeds).saturating_mul(per)
+        + cables.saturating_mul(speeds.saturating_mul(3) + PER_POINT_SCALARS)
+        + scalars
 }
 
 /// Refuses an answer estimated over the server's output limit: 422 naming the limit and the

@@ -717,6 +717,7 @@ fn check_sweep(
                 "speeds",
                 "alpha",
                 "alpha_span",
+                "cable_force",
             ] {
                 if value.get(k).is_some_and(|v| !v.is_null()) {
                     errs.push(fp(format!("/{k}"), "not allowed together with `study`"));
@@ -742,7 +743,15 @@ fn check_sweep(
         None => {
             match (&req.load, &req.envelope) {
                 (Some(l), _) => check_load(l, "/load", false, errs),
-                (None, Some(e)) => check_envelope(e, bridge, &req.alpha, errs),
+                (None, Some(e)) => {
+                    check_envelope(e, bridge, &req.alpha, errs);
+                    if req.cable_force.is_some() {
+                        errs.push(fp(
+                            "/cable_force",
+                            "belongs to a speed sweep (`load`), not to an envelope",
+                        ));
+                    }
+                }
                 (None, None) => {
                     errs.push(fp("/load", "is required (or give `envelope` or `study`)"))
                 }
@@ -768,6 +777,16 @@ fn check_sweep(
                 errs.push(fp(
                     "/alpha_span",
                     format!("must be a span number 1..={}, got {s}", b.spans().len()),
+                ));
+            }
+            if let Some(b) = bridge
+                && req.load.is_some()
+                && req.cable_force == Some(true)
+                && b.cable().is_none()
+            {
+                errs.push(fp(
+                    "/cable_force",
+                    "the bridge has no cable: there is no cable force to report",
                 ));
             }
         }
@@ -956,6 +975,7 @@ fn sweep_job(
     let options = ResponseOptions {
         damping: damping_of(&req.damping),
         histories: false,
+        cable_force: req.cable_force.unwrap_or(false),
         cost_limit: limits.work_limit(),
         progress: progress.clone(),
         ..ResponseOptions::default()
@@ -986,11 +1006,39 @@ fn sweep_job(
                 static_exact_max: p.static_exact_max,
             })
             .collect(),
+        cable_force: sweep_cable_force_dto(bridge, &s.cable_force),
         study: None,
         envelope: None,
         warnings: bridge.warnings().to_vec(),
     };
     finish_sweep(dto, bridge, format)
+}
+
+/// A speed sweep's `cable_force`: none when not computed, one set of values for roller
+/// saddles, `spans` for hinged ones.
+fn sweep_cable_force_dto(
+    bridge: &Bridge,
+    cables: &[sweep::SweepCable],
+) -> Option<SweepCableForceDto> {
+    let values = |c: &sweep::SweepCable| SweepCableValuesDto {
+        max: c.max.clone(),
+        min: c.min.clone(),
+        static_max: c.static_max,
+        static_min: c.static_min,
+        static_exact_max: c.static_exact_max,
+        static_exact_min: c.static_exact_min,
+        amplification: c.amplification.clone(),
+    };
+    let connection = bridge.cable()?.connection;
+    if cables.is_empty() {
+        return None;
+    }
+    Some(match connection {
+        Connection::Roller => SweepCableForceDto::Roller(values(&cables[0])),
+        Connection::Hinged => SweepCableForceDto::Hinged {
+            spans: cables.iter().map(values).collect(),
+        },
+    })
 }
 
 /// The speed grid of a sweep request (alpha in `alpha_span`, by default the first point's span).
@@ -1112,6 +1160,7 @@ fn envelope_job(
         alpha_per_speed: None,
         alpha_definition: None,
         points: Vec::new(),
+        cable_force: None,
         study: None,
         envelope: Some(result),
         warnings: bridge.warnings().to_vec(),
@@ -1188,6 +1237,7 @@ fn study_job(
         alpha_per_speed: None,
         alpha_definition: None,
         points: vec![],
+        cable_force: None,
         envelope: None,
         study: Some(StudyResultDto {
             r_values: s.r_values.clone(),
