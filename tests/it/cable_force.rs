@@ -15,6 +15,17 @@ use bridge_dynamics::model::{Bridge, Connection, Girder, Theory};
 use nalgebra::DVector;
 use serde_json::json;
 
+/// Every key of `value` is a property of the spec's schema `schema`.
+fn keys_in_schema(value: &serde_json::Value, schema: &str) {
+    let spec = bridge_dynamics::http::openapi::spec_value();
+    let props = spec["components"]["schemas"][schema]["properties"]
+        .as_object()
+        .unwrap_or_else(|| panic!("no schema {schema}"));
+    for k in value.as_object().unwrap().keys() {
+        assert!(props.contains_key(k), "{k} is not in {schema}");
+    }
+}
+
 /// The four cable variants checked: hinged and continuous girders, roller and hinged saddles.
 fn variants() -> Vec<(&'static str, Bridge)> {
     vec![
@@ -314,7 +325,10 @@ async fn response_cable_force_roller_and_hinged() {
     let r = a.json();
     let spans = r["cable_force"]["spans"].as_array().expect("spans");
     assert_eq!(spans.len(), 3);
+    keys_in_schema(&r, "ResponseResult");
     for s in spans {
+        keys_in_schema(s, "CableForceValues");
+        keys_in_schema(&s["history"], "CableForceHistory");
         for k in [
             "max",
             "min",
@@ -412,4 +426,112 @@ fn cable_force_is_counted_in_the_estimates() {
     let b = response_values(&req, Format::Json);
     // Three spans, three series of every sample each.
     assert!(b >= a + 3 * 3 * samples, "{b} vs {a}");
+}
+
+/// A speed sweep's cable forces are the single responses' at each speed (the same closed form,
+/// maxima refined to the time tolerance): to 1e-9 of the peak; at alpha = 0 they are the statics.
+#[test]
+fn sweep_cable_force_equals_single_responses() {
+    use bridge_dynamics::engine::sweep::{SpeedGrid, sweep};
+    let theory = paper(true, true);
+    for (name, bridge) in variants().into_iter().take(2) {
+        let ms = modes(&bridge, theory, 12);
+        let point = MeasuringPoint { span: 1, x: 385.0 };
+        let opts = ResponseOptions {
+            cable_force: true,
+            histories: false,
+            ..Default::default()
+        };
+        let grid = SpeedGrid::Speeds {
+            from: 10.0,
+            to: 50.0,
+            step: 20.0,
+        };
+        let load = MovingLoad::single(1.0, 1.0);
+        let s = sweep(&bridge, &theory, &ms, &grid, &load, &[point], &opts).unwrap();
+        assert_eq!(s.cable_force.len(), bridge.cable_unknowns(), "{name}");
+        for (k, &v) in s.speed.iter().enumerate() {
+            let r = moving_load_response(
+                &bridge,
+                &theory,
+                &ms,
+                &MovingLoad::single(1.0, v),
+                &[point],
+                &opts,
+            )
+            .unwrap();
+            for (sc, rc) in s.cable_force.iter().zip(&r.cable_force) {
+                let peak = rc.max.value.abs().max(rc.min.value.abs());
+                assert!(
+                    (sc.max[k] - rc.max.value).abs() <= 1e-9 * peak,
+                    "{name} v {v}"
+                );
+                assert!(
+                    (sc.min[k] - rc.min.value).abs() <= 1e-9 * peak,
+                    "{name} v {v}"
+                );
+                assert_eq!(sc.static_exact_max, rc.static_exact_max.value);
+                assert_eq!(sc.amplification.as_ref().map(|a| a[k]), rc.amplification);
+            }
+        }
+        let zero = SpeedGrid::Alpha {
+            from: 0.0,
+            to: 0.0,
+            step: 0.1,
+            span: 1,
+        };
+        let s0 = sweep(&bridge, &theory, &ms, &zero, &load, &[point], &opts).unwrap();
+        for c in &s0.cable_force {
+            assert_eq!((c.max[0], c.min[0]), (c.static_max, c.static_min));
+        }
+    }
+}
+
+#[tokio::test]
+async fn sweep_cable_force_over_http_and_its_refusals() {
+    let app = app();
+    let mut body = example("innoshima-sweep-alpha");
+    body["alpha"] = json!({"from": 0.0, "to": 0.1, "step": 0.05});
+    body["cable_force"] = json!(true);
+    let a = post_json(&app, "/sweep", &body).await;
+    assert_eq!(a.status, 200, "{}", a.text());
+    let r = a.json();
+    let spans = r["cable_force"]["spans"].as_array().expect("spans");
+    assert_eq!(spans.len(), 3);
+    keys_in_schema(&r, "SpeedSweepResult");
+    for s in spans {
+        keys_in_schema(s, "SweepCableForceValues");
+        for k in ["max", "min", "amplification"] {
+            assert_eq!(s[k].as_array().unwrap().len(), 3, "{k}: {s}");
+        }
+        assert_eq!(s["max"][0], s["static_max"]);
+        assert!(s["static_exact_max"].is_number() && s["static_exact_min"].is_number());
+    }
+    // Not asked: not there.
+    body["cable_force"] = json!(false);
+    let a = post_json(&app, "/sweep", &body).await;
+    assert_eq!(a.status, 200, "{}", a.text());
+    assert!(a.json().get("cable_force").is_none());
+    // No cable: refused at the field.
+    let mut nocable = body.clone();
+    nocable["cable_force"] = json!(true);
+    nocable["bridge"].as_object_mut().unwrap().remove("cable");
+    nocable["bridge"].as_object_mut().unwrap().remove("towers");
+    let a = post_json(&app, "/sweep", &nocable).await;
+    a.problem(422);
+    assert!(
+        a.pointers().contains(&"/cable_force".to_string()),
+        "{}",
+        a.text()
+    );
+    // An envelope has no cable force.
+    let mut env = example("innoshima-hslm-envelope");
+    env["cable_force"] = json!(true);
+    let a = post_json(&app, "/sweep", &env).await;
+    assert!(a.status.is_client_error(), "{}", a.status);
+    assert!(
+        a.pointers().contains(&"/cable_force".to_string()),
+        "{}",
+        a.text()
+    );
 }
