@@ -352,6 +352,8 @@ async fn response_cable_force_roller_and_hinged() {
             s["min"].as_f64().unwrap(),
             s["static_min"].as_f64().unwrap(),
         );
+        // A static minimum of 0 (the load off the bridge) is written 0.0, not -0.0.
+        assert!(sn < 0.0 || sn.is_sign_positive(), "{sn}");
         let want = if st.abs() >= sn.abs() {
             100.0 * (d - st) / st
         } else {

@@ -464,7 +464,8 @@ impl Prepared {
             .flat_map(|pd| [(pd, 1.0), (pd, -1.0)])
             .collect();
         let e = self.static_extrema(&outs, Carried::All, load, n);
-        let neg = |((xs, vs), (xe, ve)): StaticMaxima| ((xs, -vs), (xe, -ve));
+        // Back to the curve's own sign (`0 - v`: a zero minimum is +0, not -0).
+        let neg = |((xs, vs), (xe, ve)): StaticMaxima| ((xs, 0.0 - vs), (xe, 0.0 - ve));
         e.chunks(2).map(|c| [c[0], neg(c[1])]).collect()
     }
 
