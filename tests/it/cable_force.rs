@@ -537,3 +537,99 @@ async fn sweep_cable_force_over_http_and_its_refusals() {
         a.text()
     );
 }
+
+/// `sum_m H_p,m q_m(t)` with `q_m` integrated by Newmark (average acceleration, the modal force
+/// `P V_m(v t)` from `Mode::deflection`) on the forced-phase samples, with `m` steps between
+/// samples of spacing `dt`.
+fn newmark_cable_force(
+    bridge: &Bridge,
+    ms: &[bridge_dynamics::engine::Mode],
+    c: usize,
+    v: f64,
+    dt: f64,
+    samples: usize,
+    m: usize,
+) -> Vec<f64> {
+    let lengths: Vec<f64> = bridge.spans().iter().map(|s| s.length).collect();
+    let shape = |mode: &bridge_dynamics::engine::Mode, x: f64| {
+        let mut start = 0.0;
+        for (i, &l) in lengths.iter().enumerate() {
+            if x > start && x < start + l {
+                return mode.deflection(i, x - start);
+            }
+            start += l;
+        }
+        0.0
+    };
+    let h = dt / m as f64;
+    let mut out = vec![0.0; samples];
+    for mode in ms {
+        let w2 = mode.omega * mode.omega;
+        let k = w2 + 4.0 / (h * h);
+        let (mut q, mut dq, mut a) = (0.0, 0.0, shape(mode, 0.0));
+        for (j, o) in out.iter_mut().enumerate().skip(1) {
+            for s in 1..=m {
+                let t = ((j - 1) * m + s) as f64 * h;
+                let f = shape(mode, v * t);
+                let q1 = (f + 4.0 / (h * h) * q + 4.0 / h * dq + a) / k;
+                let dq1 = 2.0 * (q1 - q) / h - dq;
+                a = 4.0 * (q1 - q) / (h * h) - 4.0 * dq / h - a;
+                (q, dq) = (q1, dq1);
+            }
+            *o += mode.cable_force[c] * q;
+        }
+    }
+    out
+}
+
+/// The forced phase: `H_p(t)` against Newmark's integration of the same modal equations, an
+/// independent method. Newmark is second order: if it converges to the closed form, its error at
+/// step `h / 2` is about a third of the difference between steps `h` and `h / 2` (measured: 0.33),
+/// so the closed form must lie within half that difference of the finer integration at every
+/// forced sample.
+#[test]
+fn forced_cable_force_matches_newmark() {
+    let theory = paper(true, true);
+    let bridge = innoshima(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
+    let ms = modes(&bridge, theory, 12);
+    let v = 20.0;
+    let opts = ResponseOptions {
+        cable_force: true,
+        ..Default::default()
+    };
+    let point = MeasuringPoint { span: 1, x: 385.0 };
+    let r = moving_load_response(
+        &bridge,
+        &theory,
+        &ms,
+        &MovingLoad::single(1.0, v),
+        &[point],
+        &opts,
+    )
+    .unwrap();
+    let nf = r.forced_samples;
+    let dt = r.time[1] - r.time[0];
+    for (c, cf) in r.cable_force.iter().enumerate() {
+        let h = &cf.history.as_ref().unwrap().dynamic;
+        let coarse = newmark_cable_force(&bridge, &ms, c, v, dt, nf, 20);
+        let fine = newmark_cable_force(&bridge, &ms, c, v, dt, nf, 40);
+        let spread = coarse
+            .iter()
+            .zip(&fine)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        let gap = h[..nf]
+            .iter()
+            .zip(&fine)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        let peak = cf.max.value.abs();
+        eprintln!(
+            "H_p,{c}: closed form vs Newmark {:e}, Newmark h vs h/2 {:e} (of the peak)",
+            gap / peak,
+            spread / peak
+        );
+        assert!(spread < 1e-3 * peak, "{c}: {spread}");
+        assert!(gap < 0.5 * spread, "{c}: {gap} vs {spread}");
+    }
+}
