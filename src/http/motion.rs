@@ -15,7 +15,7 @@ use crate::engine::response::{
     self as resp, MeasuringPoint, MovingLoad, ResponseError, ResponseOptions,
 };
 use crate::engine::{self, ModeLimit, study, sweep, trains};
-use crate::model::{Bridge, Theory};
+use crate::model::{Bridge, Connection, Theory};
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
 use axum::extract::{RawQuery, State};
@@ -383,6 +383,12 @@ fn check_response(
     }
     if let Some(b) = bridge {
         errs.extend(check_points(b, &req.points, "/points"));
+        if req.cable_force == Some(true) && b.cable().is_none() {
+            errs.push(fp(
+                "/cable_force",
+                "the bridge has no cable: there is no cable force to report",
+            ));
+        }
     }
 }
 
@@ -395,6 +401,37 @@ fn check_common(max_modes: Option<usize>, limit: usize, errs: &mut Vec<FieldProb
             format!("must be <= {limit} (server limit for moving loads), got {k}"),
         ));
     }
+}
+
+/// The answer's `cable_force`: none when not computed, one set of values for roller saddles,
+/// `spans` for hinged ones.
+fn cable_force_dto(bridge: &Bridge, cables: &[resp::CableForceResponse]) -> Option<CableForceDto> {
+    let values = |c: &resp::CableForceResponse| CableForceValuesDto {
+        max: c.max.value,
+        max_at: c.max.into(),
+        min: c.min.value,
+        min_at: c.min.into(),
+        static_max: c.static_max.value,
+        static_min: c.static_min.value,
+        static_exact_max: c.static_exact_max.value,
+        static_exact_min: c.static_exact_min.value,
+        amplification: c.amplification,
+        history: c.history.as_ref().map(|h| CableHistoryDto {
+            dynamic: h.dynamic.clone(),
+            static_: h.static_modal.clone(),
+            static_exact: h.static_exact.clone(),
+        }),
+    };
+    let connection = bridge.cable()?.connection;
+    if cables.is_empty() {
+        return None;
+    }
+    Some(match connection {
+        Connection::Roller => CableForceDto::Roller(values(&cables[0])),
+        Connection::Hinged => CableForceDto::Hinged {
+            spans: cables.iter().map(values).collect(),
+        },
+    })
 }
 
 fn response_job(
@@ -433,6 +470,7 @@ fn response_job(
         histories: req.histories.unwrap_or(true) || format != Format::Json,
         moments: req.moments.unwrap_or(false),
         accelerations: req.accelerations.unwrap_or(false),
+        cable_force: req.cable_force.unwrap_or(false),
         cost_limit: limits.work_limit(),
         progress: progress.clone(),
         free_extremes: true,
@@ -487,6 +525,7 @@ fn response_job(
                 }),
             })
             .collect(),
+        cable_force: cable_force_dto(bridge, &r.cable_force),
         warnings: bridge.warnings().to_vec(),
     };
     // Never a NaN: serde_json would write null.
@@ -696,6 +735,7 @@ fn check_sweep(
                 "speeds",
                 "alpha",
                 "alpha_span",
+                "cable_force",
             ] {
                 if value.get(k).is_some_and(|v| !v.is_null()) {
                     errs.push(fp(format!("/{k}"), "not allowed together with `study`"));
@@ -721,7 +761,15 @@ fn check_sweep(
         None => {
             match (&req.load, &req.envelope) {
                 (Some(l), _) => check_load(l, "/load", false, errs),
-                (None, Some(e)) => check_envelope(e, bridge, &req.alpha, errs),
+                (None, Some(e)) => {
+                    check_envelope(e, bridge, &req.alpha, errs);
+                    if req.cable_force.is_some() {
+                        errs.push(fp(
+                            "/cable_force",
+                            "belongs to a speed sweep (`load`), not to an envelope",
+                        ));
+                    }
+                }
                 (None, None) => {
                     errs.push(fp("/load", "is required (or give `envelope` or `study`)"))
                 }
@@ -747,6 +795,16 @@ fn check_sweep(
                 errs.push(fp(
                     "/alpha_span",
                     format!("must be a span number 1..={}, got {s}", b.spans().len()),
+                ));
+            }
+            if let Some(b) = bridge
+                && req.load.is_some()
+                && req.cable_force == Some(true)
+                && b.cable().is_none()
+            {
+                errs.push(fp(
+                    "/cable_force",
+                    "the bridge has no cable: there is no cable force to report",
                 ));
             }
         }
@@ -935,6 +993,7 @@ fn sweep_job(
     let options = ResponseOptions {
         damping: damping_of(&req.damping),
         histories: false,
+        cable_force: req.cable_force.unwrap_or(false),
         cost_limit: limits.work_limit(),
         progress: progress.clone(),
         ..ResponseOptions::default()
@@ -965,11 +1024,39 @@ fn sweep_job(
                 static_exact_max: p.static_exact_max,
             })
             .collect(),
+        cable_force: sweep_cable_force_dto(bridge, &s.cable_force),
         study: None,
         envelope: None,
         warnings: bridge.warnings().to_vec(),
     };
     finish_sweep(dto, bridge, format)
+}
+
+/// A speed sweep's `cable_force`: none when not computed, one set of values for roller
+/// saddles, `spans` for hinged ones.
+fn sweep_cable_force_dto(
+    bridge: &Bridge,
+    cables: &[sweep::SweepCable],
+) -> Option<SweepCableForceDto> {
+    let values = |c: &sweep::SweepCable| SweepCableValuesDto {
+        max: c.max.clone(),
+        min: c.min.clone(),
+        static_max: c.static_max,
+        static_min: c.static_min,
+        static_exact_max: c.static_exact_max,
+        static_exact_min: c.static_exact_min,
+        amplification: c.amplification.clone(),
+    };
+    let connection = bridge.cable()?.connection;
+    if cables.is_empty() {
+        return None;
+    }
+    Some(match connection {
+        Connection::Roller => SweepCableForceDto::Roller(values(&cables[0])),
+        Connection::Hinged => SweepCableForceDto::Hinged {
+            spans: cables.iter().map(values).collect(),
+        },
+    })
 }
 
 /// The speed grid of a sweep request (alpha in `alpha_span`, by default the first point's span).
@@ -1092,6 +1179,7 @@ fn envelope_job(
         alpha_per_speed: None,
         alpha_definition: None,
         points: Vec::new(),
+        cable_force: None,
         study: None,
         envelope: Some(result),
         warnings: bridge.warnings().to_vec(),
@@ -1168,6 +1256,7 @@ fn study_job(
         alpha_per_speed: None,
         alpha_definition: None,
         points: vec![],
+        cable_force: None,
         envelope: None,
         study: Some(StudyResultDto {
             r_values: s.r_values.clone(),
