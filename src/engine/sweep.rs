@@ -9,8 +9,8 @@
 
 use super::modes::Mode;
 use super::response::{
-    MeasuringPoint, MovingLoad, Prepared, Response, ResponseError, ResponseOptions, check_axles,
-    check_patch_on, maxima_at_speed, sweep_seconds,
+    MeasuringPoint, MovingLoad, Response, ResponseError, ResponseOptions, check_axles,
+    check_patch_on, maxima_at_speed, prepare_load, sweep_seconds,
 };
 use crate::model::{Bridge, Theory};
 use rayon::prelude::*;
@@ -219,13 +219,8 @@ pub fn sweep(
             limit: options.cost_limit,
         });
     }
-    let mut prep = Prepared::new(bridge, theory, modes, points, &options.damping)?;
-    if options.cable_force {
-        prep = prep.with_cable_force(bridge, theory, modes)?;
-    }
-    let samples = prep.static_samples().max(options.samples);
-    let statics = prep.static_maxima(load, samples);
-    let cable_statics = prep.cable_statics(load, samples);
+    let (prep, statics, cable_statics) =
+        prepare_load(bridge, theory, modes, load, points, options)?;
     options
         .progress
         .plan(speeds.iter().filter(|&&v| v != 0.0).count() as u64);

@@ -230,22 +230,12 @@ fn distribution_error(e: ResponseError) -> Problem {
     Problem::validation(vec![fp("/load_distribution", e.to_string())])
 }
 
-/// A distribution the bridge can take: a patch not too short for it
-/// ([`resp::LEAST_PATCH`] of its length).
+/// A distribution the bridge can take: the engine's check of its patch (not too short for
+/// the bridge, [`resp::LEAST_PATCH`]), reported at the patch's field.
 fn check_distribution(bridge: &Bridge, d: &trains::Distribution) -> Result<(), Problem> {
-    if let Some(b) = d.patch_length {
-        let least = resp::LEAST_PATCH * bridge.spans().iter().map(|s| s.length).sum::<f64>();
-        if b < least {
-            return Err(Problem::validation(vec![fp(
-                "/load_distribution/patch_length",
-                format!(
-                    "must be at least {least:e} ({:e} of the bridge's length), not {b}",
-                    resp::LEAST_PATCH
-                ),
-            )]));
-        }
-    }
-    Ok(())
+    resp::check_patch_on(bridge, d.patch_length).map_err(|e| {
+        Problem::validation(vec![fp("/load_distribution/patch_length", e.to_string())])
+    })
 }
 
 /// The load of a request as the track spreads it along the girder.

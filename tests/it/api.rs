@@ -432,10 +432,7 @@ async fn sweep_alpha_speeds_and_study() {
 /// missing force unit and `load` with `envelope` are 422s naming the field.
 #[tokio::test]
 async fn sweep_envelope_over_hslm_trains() {
-    use bridge_dynamics::engine::response::{Damping, MeasuringPoint, ResponseOptions};
-    use bridge_dynamics::engine::trains::{builtin_for, builtin_names, envelope};
-    use bridge_dynamics::engine::{ModeLimit, natural_modes};
-    use bridge_dynamics::model::{Bridge, GirderModel, Theory};
+    use bridge_dynamics::engine::trains::Distribution;
     let app = app();
     let body = example("railway-span-hslm-envelope");
     let a = post_json(&app, "/sweep", &body).await;
@@ -464,37 +461,7 @@ async fn sweep_envelope_over_hslm_trains() {
     let acc = p["acceleration"]["value"].as_f64().unwrap();
     assert_eq!(p["acceleration_exceeds_limit"], json!(acc > 3.5));
     // The same envelope computed by the library.
-    let dto: bridge_dynamics::http::api::BridgeDto =
-        serde_json::from_value(body["bridge"].clone()).unwrap();
-    let bridge = Bridge::new((&dto).into()).unwrap();
-    let theory = Theory {
-        shear_deformation: false,
-        rotary_inertia: false,
-        model: GirderModel::Exact,
-    };
-    let modes = natural_modes(
-        &bridge,
-        theory,
-        ModeLimit {
-            max_modes: Some(3),
-            max_omega: None,
-        },
-    )
-    .unwrap()
-    .modes;
-    let trains: Vec<_> = builtin_names()
-        .iter()
-        .map(|n| builtin_for(&bridge, n).unwrap())
-        .collect();
-    let grid: Vec<f64> = (0..31).map(|k| 40.0 + 2.0 * k as f64).collect();
-    let opts = ResponseOptions {
-        damping: Damping::Ratio(0.02),
-        histories: false,
-        accelerations: true,
-        ..Default::default()
-    };
-    let pt = [MeasuringPoint { span: 0, x: 12.5 }];
-    let lib = envelope(&bridge, &theory, &modes, &trains, &grid, &pt, &opts).unwrap();
+    let lib = railway_envelope_by_library(&body, Distribution::default());
     let lp = &lib.points[0];
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs();
     assert!(close(
@@ -1388,11 +1355,11 @@ async fn the_deadline_cancels_the_job_plain_or_streaming() {
 #[tokio::test]
 async fn the_track_s_load_distribution_on_both_routes() {
     use bridge_dynamics::engine::response::{
-        Axle, Damping, MeasuringPoint, ResponseOptions, moving_load_response,
+        Axle, MeasuringPoint, ResponseOptions, moving_load_response,
     };
-    use bridge_dynamics::engine::trains::{Distribution, builtin_for, builtin_names, envelope};
+    use bridge_dynamics::engine::trains::Distribution;
     use bridge_dynamics::engine::{ModeLimit, natural_modes};
-    use bridge_dynamics::model::{Bridge, GirderModel, Theory};
+    use bridge_dynamics::model::{Bridge, Theory};
     let app = app();
     let spread = json!({"rail_support_spacing": 0.6, "patch_length": 0.6});
     let track = Distribution {
@@ -1411,32 +1378,7 @@ async fn the_track_s_load_distribution_on_both_routes() {
         .as_f64()
         .unwrap();
     assert!(acc < acc0, "{acc} vs point axles {acc0}");
-    let dto: bridge_dynamics::http::api::BridgeDto =
-        serde_json::from_value(body["bridge"].clone()).unwrap();
-    let bridge = Bridge::new((&dto).into()).unwrap();
-    let theory = Theory {
-        shear_deformation: false,
-        rotary_inertia: false,
-        model: GirderModel::Exact,
-    };
-    let limit = ModeLimit {
-        max_modes: Some(3),
-        max_omega: None,
-    };
-    let modes = natural_modes(&bridge, theory, limit).unwrap().modes;
-    let trains: Vec<_> = builtin_names()
-        .iter()
-        .map(|n| track.train(&builtin_for(&bridge, n).unwrap()).unwrap())
-        .collect();
-    let grid: Vec<f64> = (0..31).map(|k| 40.0 + 2.0 * k as f64).collect();
-    let opts = ResponseOptions {
-        damping: Damping::Ratio(0.02),
-        histories: false,
-        accelerations: true,
-        ..Default::default()
-    };
-    let pt = [MeasuringPoint { span: 0, x: 12.5 }];
-    let lib = envelope(&bridge, &theory, &modes, &trains, &grid, &pt, &opts).unwrap();
+    let lib = railway_envelope_by_library(&body, track);
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs();
     assert!(close(acc, lib.points[0].critical_acceleration.value));
     assert!(close(
@@ -1537,4 +1479,44 @@ async fn the_track_s_load_distribution_on_both_routes() {
         "{}",
         p.text()
     );
+}
+
+/// The envelope of a `railway-span-hslm-envelope` body computed by the library directly (the
+/// independent path of the envelope tests): its bridge, the exact model without shear or rotary
+/// inertia, 3 modes, all ten HSLM-A trains as `track` distributes them, 40-100 m/s in 2 m/s
+/// steps, 2 % damping, accelerations, at x = 12.5 m.
+fn railway_envelope_by_library(
+    body: &Value,
+    track: bridge_dynamics::engine::trains::Distribution,
+) -> bridge_dynamics::engine::trains::Envelope {
+    use bridge_dynamics::engine::response::{Damping, MeasuringPoint, ResponseOptions};
+    use bridge_dynamics::engine::trains::{builtin_for, builtin_names, envelope};
+    use bridge_dynamics::engine::{ModeLimit, natural_modes};
+    use bridge_dynamics::model::{Bridge, GirderModel, Theory};
+    let dto: bridge_dynamics::http::api::BridgeDto =
+        serde_json::from_value(body["bridge"].clone()).unwrap();
+    let bridge = Bridge::new((&dto).into()).unwrap();
+    let theory = Theory {
+        shear_deformation: false,
+        rotary_inertia: false,
+        model: GirderModel::Exact,
+    };
+    let limit = ModeLimit {
+        max_modes: Some(3),
+        max_omega: None,
+    };
+    let modes = natural_modes(&bridge, theory, limit).unwrap().modes;
+    let trains: Vec<_> = builtin_names()
+        .iter()
+        .map(|n| track.train(&builtin_for(&bridge, n).unwrap()).unwrap())
+        .collect();
+    let grid: Vec<f64> = (0..31).map(|k| 40.0 + 2.0 * k as f64).collect();
+    let opts = ResponseOptions {
+        damping: Damping::Ratio(0.02),
+        histories: false,
+        accelerations: true,
+        ..Default::default()
+    };
+    let pt = [MeasuringPoint { span: 0, x: 12.5 }];
+    envelope(&bridge, &theory, &modes, &trains, &grid, &pt, &opts).unwrap()
 }

@@ -236,19 +236,14 @@ pub fn statics_seconds(bridge: &Bridge, modes: &[Mode], points: usize, load: &Mo
     // axle at every position; then the refinement.
     let total: f64 = bridge.spans().iter().map(|s| s.length).sum();
     let xmax = total + load.length();
-    let offsets: Vec<f64> = load.marched().iter().map(|f| f.0).collect();
-    let samples = (n as usize).max(8 * bridge.spans().len() + 2);
+    let lengths: Vec<f64> = bridge.spans().iter().map(|s| s.length).collect();
+    let samples = super::grid::static_positions(n as usize, &lengths, xmax);
     let dx = xmax / (samples - 1) as f64;
-    let direct = if load.patch.is_some() {
-        8 * samples
-    } else {
-        samples
-    };
     let axles = load.axles.len() as f64;
-    let curve = match super::grid::static_grid(&offsets, dx, xmax, total, direct) {
+    let curve = match super::grid::load_static_grid(load, dx, xmax, total, samples) {
         Some(g) => {
             g.remainder.len() as f64 * (total / g.step + 2.0) * per_eval
-                + offsets.len() as f64 * (xmax / g.step + 1.0) * STATIC_LOOKUP
+                + g.class.len() as f64 * (xmax / g.step + 1.0) * STATIC_LOOKUP
         }
         None => samples as f64 * axles * per_eval,
     };

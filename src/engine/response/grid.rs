@@ -209,6 +209,31 @@ pub(super) struct StaticGrid {
     pub(super) shift: Vec<usize>,
 }
 
+/// The positions of a load's static curves over `xmax` of travel on spans `spans` long: the
+/// `n` asked for, at least eight per span, and two steps per crossing of the shortest span (an
+/// axle meets at most one support per step, see `march`).
+pub(super) fn static_positions(n: usize, spans: &[f64], xmax: f64) -> usize {
+    let shortest = spans.iter().copied().fold(f64::INFINITY, f64::min);
+    n.max(8 * spans.len() + 2)
+        .max((2.0 * xmax / shortest).ceil() as usize + 2)
+}
+
+/// The grid aligned to `load` ([`static_grid`]) for its exact static curve over `n` positions
+/// `dx` apart, or `None`. A patch load's classes are its edges' (see
+/// [`super::MovingLoad::marched`]), and evaluating a patch directly costs a Gauss rule (16
+/// evaluations of the line per piece), about eight per edge.
+pub(super) fn load_static_grid(
+    load: &super::MovingLoad,
+    dx: f64,
+    xmax: f64,
+    total: f64,
+    n: usize,
+) -> Option<StaticGrid> {
+    let offsets: Vec<f64> = load.marched().iter().map(|f| f.0).collect();
+    let direct = if load.patch.is_some() { 8 * n } else { n };
+    static_grid(&offsets, dx, xmax, total, direct)
+}
+
 /// The grid of [`StaticGrid`] with steps no longer than `dx` over `xmax` of travel on a
 /// bridge `total` long that costs least (influence-line evaluations: classes x the bridge's
 /// steps, against a lookup per axle and position), or `None` when none beats evaluating

@@ -506,6 +506,27 @@ fn all_finite(r: &Response) -> bool {
         })
 }
 
+/// What every crossing of `load` shares, whatever its speed: the prepared computation (with its
+/// cable forces when `options.cable_force`), the load's static maxima at the points and those
+/// of the cable forces.
+pub(crate) fn prepare_load(
+    bridge: &Bridge,
+    theory: &Theory,
+    modes: &[Mode],
+    load: &MovingLoad,
+    points: &[MeasuringPoint],
+    options: &ResponseOptions,
+) -> Result<(Prepared, Vec<StaticMaxima>, Vec<CableStatics>), ResponseError> {
+    let mut prep = Prepared::new(bridge, theory, modes, points, &options.damping)?;
+    if options.cable_force {
+        prep = prep.with_cable_force(bridge, theory, modes)?;
+    }
+    let samples = prep.static_samples().max(options.samples);
+    let statics = prep.static_maxima(load, samples);
+    let cable_statics = prep.cable_statics(load, samples);
+    Ok((prep, statics, cable_statics))
+}
+
 /// Response of the bridge to a moving load at the measuring points (Eqs. 29-33), with the modes
 /// given (mass-normalised, as [`super::natural_modes`] returns them) and the theory they were
 /// computed with (for the exact static influence line of [`super::statics`]).
@@ -528,13 +549,8 @@ pub fn moving_load_response(
     )?;
     options.progress.plan(1);
     options.progress.check()?;
-    let mut prep = Prepared::new(bridge, theory, modes, points, &options.damping)?;
-    if options.cable_force {
-        prep = prep.with_cable_force(bridge, theory, modes)?;
-    }
-    let samples = prep.static_samples().max(options.samples);
-    let statics = prep.static_maxima(load, samples);
-    let cable_statics = prep.cable_statics(load, samples);
+    let (prep, statics, cable_statics) =
+        prepare_load(bridge, theory, modes, load, points, options)?;
     let r = respond::respond(
         &prep,
         load,

@@ -2,7 +2,7 @@
 //! system, the measuring points (modal values, exact influence lines), the marched modes, and
 //! the static maxima under a load (speed-independent, once per load).
 
-use super::grid::{StaticGrid, static_grid};
+use super::grid::{StaticGrid, load_static_grid, static_positions};
 use super::march::{Course, MarchState, Plan};
 use super::maxima::{Tolerance, Tracker, true_max};
 use super::modal::ModalSystem;
@@ -297,14 +297,13 @@ impl Prepared {
     /// own for point forces, the edges' for a patch load (see [`MovingLoad::marched`]).
     pub(super) fn marched(&self, load: &MovingLoad, carried: Carried) -> (&ModalSystem, &Plan) {
         let i = carried as usize;
+        let plans = [&self.plan_v, &self.plan_vm, &self.plan_all];
         if load.patch.is_none() {
-            let plan = [&self.plan_v, &self.plan_vm, &self.plan_all][i];
-            return (&self.sys, plan);
+            return (&self.sys, plans[i]);
         }
         let edges = self.edges.get_or_init(|| {
             let sys = self.sys.integrated();
-            let plans = [&self.plan_v, &self.plan_vm, &self.plan_all]
-                .map(|p| Plan::new(&sys, p.active.clone()));
+            let plans = plans.map(|p| Plan::new(&sys, p.active.clone()));
             Arc::new(Edges { sys, plans })
         });
         (&edges.sys, &edges.plans[i])
@@ -499,15 +498,8 @@ impl Prepared {
         let (sys, plan) = self.marched(load, carried);
         let active = &plan.active;
         let xmax = sys.total + load.length();
-        // An axle meets at most one support per step (see `march`).
-        let shortest = sys
-            .span_length
-            .iter()
-            .copied()
-            .fold(f64::INFINITY, f64::min);
-        let n = n
-            .max(8 * sys.span_length.len() + 2)
-            .max((2.0 * xmax / shortest).ceil() as usize + 2);
+        // The bridge's spans (the marched system of a patch has the track beyond too).
+        let n = static_positions(n, &self.sys.span_length, xmax);
         let dx = xmax / (n - 1) as f64;
         let xs: Vec<f64> = (0..n)
             .map(|k| if k + 1 == n { xmax } else { dx * k as f64 })
@@ -524,11 +516,7 @@ impl Prepared {
             outs.iter().map(|_| Tracker::new(1.0)).collect();
         // The exact static curve: on a grid aligned to the train when that is cheaper (see
         // `exact_curves`), else at the modal curve's positions.
-        // A patch's classes are its edges'; evaluating a patch directly costs a Gauss rule
-        // (16 evaluations of the line per piece), about 8 per edge.
-        let offsets: Vec<f64> = load.marched().iter().map(|f| f.0).collect();
-        let direct = if load.patch.is_some() { 8 * n } else { n };
-        let aligned = static_grid(&offsets, dx, xmax, sys.total, direct);
+        let aligned = load_static_grid(load, dx, xmax, sys.total, n);
         let mut exact: Vec<Vec<f64>> = if aligned.is_some() {
             Vec::new()
         } else {
