@@ -29,6 +29,7 @@
 
 mod cost;
 mod damping;
+mod free_bound;
 mod grid;
 mod kernels;
 mod march;

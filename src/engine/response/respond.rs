@@ -12,6 +12,7 @@
 //! marching from there to its interval and evaluating inside it with kernels of any length.
 
 use super::cost::{least_samples, phase_samples};
+use super::free_bound::FreeBound;
 use super::grid::{ForcedGrid, forced_grid};
 use super::march::{Columns, Course, MarchState, StepKernels};
 use super::maxima::{ExactEval, Tolerance, Tracker};
@@ -301,39 +302,23 @@ fn refine_pair(
 }
 
 /// Whether the rest of the free vibration provably stays within the extremes found so far at
-/// every point: with `q_m = Re[c_m exp(p1 (t - t0))]` from the state at `t0` (no force), the
-/// deflection is at most `sum_m |V_m(x_r)| |c_m|` and the acceleration at most
-/// `sum_m |V_m(x_r)| omega_m^2 |c_m|` (`|p1| = omega`; both only decay), against the largest
+/// every point: its deflection and acceleration bounds ([`FreeBound`]) against the largest
 /// samples so far (lower bounds of the maxima). Checked before every block of the free window:
 /// the high modes, which carry the accelerations, decay within seconds.
 fn free_window_bounded(
+    bound: &FreeBound,
     prep: &Prepared,
     active: &[usize],
     state: &MarchState,
     tr: &[PointTrackers],
 ) -> bool {
-    let sys = &prep.sys;
-    let amp: Vec<(usize, f64)> = active
-        .iter()
-        .map(|&m| {
-            let [q, v] = state.st[m];
-            let im = (v - sys.p1[m].re * q) / sys.wd[m];
-            // Far from overflow: the plain root (hypot is several times dearer).
-            (m, (q * q + im * im).sqrt())
-        })
-        .collect();
     tr.iter().enumerate().all(|(p, pt)| {
-        let vr = &prep.points[p].v;
-        let deflection: f64 = amp.iter().map(|&(m, a)| vr[m].abs() * a).sum();
+        let [deflection, acceleration] = bound.at(prep, active, state.t, &state.st, p);
         let fits = deflection <= pt.forced.best_sample().max(pt.free.best_sample());
-        fits && pt.acceleration.as_ref().is_none_or(|[mx, mn]| {
-            let peak = mx.best_sample().max(mn.best_sample());
-            let acc: f64 = amp
-                .iter()
-                .map(|&(m, a)| vr[m].abs() * sys.omega[m] * sys.omega[m] * a)
-                .sum();
-            acc <= peak
-        })
+        fits && pt
+            .acceleration
+            .as_ref()
+            .is_none_or(|[mx, mn]| acceleration <= mx.best_sample().max(mn.best_sample()))
     })
 }
 
@@ -571,6 +556,7 @@ pub(super) fn respond(
     let mut exit_state = Vec::new();
     // Where the free window was cut (its first sample not marched), if it was.
     let mut free_cut = None;
+    let mut free_bound: Option<FreeBound> = None;
     // (The bound covers the points' deflections and accelerations, not the cable forces.)
     let may_cut = !options.free_extremes && !options.moments && nc == 0;
     for (ph, phase) in phases.iter().enumerate() {
@@ -599,9 +585,14 @@ pub(super) fn respond(
         let mut j = 1;
         while j <= phase.n {
             // The rest of the free window, when it provably cannot exceed what was found.
-            if ph == 1 && may_cut && free_window_bounded(prep, active, &state, &tr) {
-                free_cut = Some(j);
-                break;
+            if ph == 1 && may_cut {
+                let bound = free_bound.get_or_insert_with(|| {
+                    FreeBound::new(prep, active, state.t, &state.st, tf + window)
+                });
+                if free_window_bounded(bound, prep, active, &state, &tr) {
+                    free_cut = Some(j);
+                    break;
+                }
             }
             blocks += 1;
             if blocks.is_multiple_of(CANCEL_EVERY) {
