@@ -220,10 +220,10 @@ mod tests {
                 for j in first..=samples {
                     let tau = window * j as f64 / samples as f64;
                     let (mut d, mut a) = (0.0, 0.0);
-                    for m in 0..n {
+                    for (m, &w) in vr.iter().enumerate() {
                         let [q, _, q2] = free(m, tau);
-                        d += vr[m] * q;
-                        a += vr[m] * q2;
+                        d += w * q;
+                        a += w * q2;
                     }
                     yd = yd.max(d.abs());
                     ya = ya.max(a.abs());
