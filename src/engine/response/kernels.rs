@@ -98,7 +98,23 @@ pub(super) fn poly_kernel(p1: C64, h: f64, n: usize) -> Vec<C64> {
     ph
 }
 
-/// Free (damped) vibration over `t` from `(q, v)`.
+/// The free vibration's transition over `t`, `[a, b, c, d]` with `(q, v) -> (a q + b v,
+/// c q + d v)` ([`free_step`] of the unit states), and `exp(p1 t)`, from one exponential and
+/// one sine-cosine pair (the marched modes' part of every step's kernels).
+pub(super) fn free_transition(omega: f64, zeta: f64, wd: f64, t: f64) -> ([f64; 4], C64) {
+    let e = (-zeta * omega * t).exp();
+    let (sn, cs) = (wd * t).sin_cos();
+    let (es, ec) = (e * sn / wd, e * cs);
+    let zw = zeta * omega;
+    (
+        [ec + zw * es, es, -omega * omega * es, ec - zw * es],
+        C64::new(e * cs, e * sn),
+    )
+}
+
+/// Free (damped) vibration over `t` from `(q, v)` (the tests' per-axle closed form, and the
+/// check of [`free_transition`]).
+#[cfg(test)]
 pub(super) fn free_step(omega: f64, zeta: f64, wd: f64, t: f64, q: f64, v: f64) -> (f64, f64) {
     let e = (-zeta * omega * t).exp();
     let (sn, cs) = (wd * t).sin_cos();
@@ -274,6 +290,18 @@ mod tests {
                 (q - fq).abs() < 1e-14 && (v - fv).abs() < 1e-13,
                 "{q} {fq} {v} {fv}"
             );
+            // The transition of the marched modes: the free steps of the unit states, and
+            // `exp(p1 d)`.
+            let w = p.im.hypot(p.re);
+            let ([a, b, c, e], ep1) = free_transition(w, -p.re / w, p.im, d);
+            let ((a0, c0), (b0, e0)) = (
+                free_step(w, -p.re / w, p.im, d, 1.0, 0.0),
+                free_step(w, -p.re / w, p.im, d, 0.0, 1.0),
+            );
+            for (x, y) in [(a, a0), (b, b0), (c, c0), (e, e0)] {
+                assert!((x - y).abs() < 1e-14 * (1.0 + y.abs()), "{x} {y}");
+            }
+            assert!((ep1 - ep).norm() < 1e-15, "{ep1} {ep}");
         }
     }
 }

@@ -27,7 +27,7 @@
 // The term loops index several parallel lists (amplitudes, kernels, rates, gaps) at once.
 #![allow(clippy::needless_range_loop)]
 
-use super::kernels::{Gap, free_step, poly_kernel};
+use super::kernels::{Gap, free_transition, poly_kernel};
 use super::modal::{ExpTerm, ModalSystem, POLY_MAX, poly3, re_mul, taylor_shift};
 use num_complex::Complex64 as C64;
 use std::cell::RefCell;
@@ -95,6 +95,8 @@ pub(super) struct Plan {
     /// Per plan mode: `omega^2` and `2 zeta omega` (Eq. 32).
     omega2: Vec<f64>,
     damp: Vec<f64>,
+    /// The modes with polynomial terms on some span (generic), sorted.
+    generic: Vec<usize>,
 }
 
 impl Plan {
@@ -117,7 +119,7 @@ impl Plan {
                 _ => (spans, spans, 0),
             }
         });
-        let layouts = (0..sys.span_length.len())
+        let layouts: Vec<SpanLayout> = (0..sys.span_length.len())
             .map(|s| {
                 let split: Vec<(Vec<ExpTerm>, Vec<ExpTerm>)> = active
                     .iter()
@@ -194,11 +196,18 @@ impl Plan {
             .iter()
             .map(|&m| 2.0 * sys.zeta[m] * sys.omega[m])
             .collect();
+        let mut generic: Vec<usize> = layouts
+            .iter()
+            .flat_map(|l| l.generic.iter().copied())
+            .collect();
+        generic.sort_unstable();
+        generic.dedup();
         Plan {
             active,
             layouts,
             omega2,
             damp,
+            generic,
         }
     }
 }
@@ -681,11 +690,7 @@ impl<'a> Course<'a> {
         let mut free = vec![[0.0; 4]; n];
         if dynamic {
             for &m in &self.plan.active {
-                let (w, z, wd) = (sys.omega[m], sys.zeta[m], sys.wd[m]);
-                let (a, c) = free_step(w, z, wd, h, 1.0, 0.0);
-                let (b, d) = free_step(w, z, wd, h, 0.0, 1.0);
-                free[m] = [a, b, c, d];
-                ep[m] = sys.poles(m).exp(h);
+                (free[m], ep[m]) = free_transition(sys.omega[m], sys.zeta[m], sys.wd[m], h);
             }
         }
         let mut k = StepKernels {
@@ -699,21 +704,10 @@ impl<'a> Course<'a> {
             poly_v: Vec::new(),
         };
         let ep = &k.ep;
-        if dynamic {
+        if dynamic && !self.plan.generic.is_empty() {
             k.poly_q = vec![0.0; n * sys.poly_len];
             k.poly_v = vec![0.0; n * sys.poly_len];
-            let generic: Vec<usize> = {
-                let mut g: Vec<usize> = self
-                    .plan
-                    .layouts
-                    .iter()
-                    .flat_map(|l| l.generic.iter().copied())
-                    .collect();
-                g.sort_unstable();
-                g.dedup();
-                g
-            };
-            for m in generic {
+            for &m in &self.plan.generic {
                 let (p1, wd) = (sys.p1[m], sys.wd[m]);
                 for (j, ph) in poly_kernel(p1, h, sys.mode_poly_len[m]).iter().enumerate() {
                     k.poly_q[m * sys.poly_len + j] = ph.im / wd;
