@@ -1,13 +1,16 @@
-//! The work estimate (core-seconds) against the measured time of single crossings on one core:
-//! `calibrate_cost` prints one row per case, `estimate / measured` last.
+//! The work estimate (core-seconds) against the measured time of single crossings on one core,
+//! and of train envelopes (all ten HSLM-A trains, the refinement of the critical speeds
+//! included) run on a pool of one thread: `calibrate_cost` prints one row per case,
+//! `estimate / measured` last. The time measured is the computing thread's CPU time (the best
+//! of three for a crossing), so that other work on the machine does not inflate it.
 use bridge_dynamics::engine::response::{
-    Damping, MovingLoad, ResponseOptions, moving_load_response, response_seconds,
+    Damping, MovingLoad, ResponseOptions, envelope_seconds, moving_load_response, response_seconds,
 };
-use bridge_dynamics::engine::trains::{Distribution, builtin_for};
+use bridge_dynamics::engine::trains::{Distribution, builtin_for, builtin_names, envelope};
 use bridge_dynamics::engine::{ModeLimit, natural_modes};
 use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima_kn};
 use bridge_dynamics::model::{Connection, Girder, Theory};
-use std::time::Instant;
+use cpu_time::ThreadTime;
 
 fn main() {
     let b = innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
@@ -59,7 +62,7 @@ fn main() {
                     let est = response_seconds(&b, modes, np, &load, &opts).unwrap();
                     let mut best = f64::INFINITY;
                     for _ in 0..3 {
-                        let t = Instant::now();
+                        let t = ThreadTime::now();
                         moving_load_response(&b, &th, modes, &load, &nine[..np], &opts).unwrap();
                         best = best.min(t.elapsed().as_secs_f64());
                     }
@@ -70,5 +73,36 @@ fn main() {
                 }
             }
         }
+    }
+    // Envelopes: HSLM-A1..A10 over 40-100 m/s in 10 m/s steps, 9 points, accelerations.
+    let trains: Vec<_> = builtin_names()
+        .iter()
+        .map(|t| builtin_for(&b, t).unwrap())
+        .collect();
+    let speeds: Vec<f64> = (0..7).map(|k| 40.0 + 10.0 * k as f64).collect();
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    for &n in &[12usize, 50, 100, 267] {
+        let modes = &all[..n];
+        let opts = ResponseOptions {
+            histories: false,
+            accelerations: true,
+            damping: Damping::Ratio(0.005),
+            cost_limit: f64::INFINITY,
+            ..Default::default()
+        };
+        let loads: Vec<MovingLoad> = trains.iter().map(|t| t.at(speeds[0])).collect();
+        let est = envelope_seconds(&b, modes, nine.len(), &loads, &speeds, &opts).unwrap();
+        let took = one.install(|| {
+            let t = ThreadTime::now();
+            envelope(&b, &th, modes, &trains, &speeds, &nine, &opts).unwrap();
+            t.elapsed().as_secs_f64()
+        });
+        println!(
+            "{n} 9 envelope 40-100 true | {est:.4} | {took:.4} | {:.2}",
+            est / took
+        );
     }
 }

@@ -26,14 +26,14 @@ const PRODUCT: f64 = 0.15e-9;
 /// Seconds per point, quantity and sample (the trackers).
 const TRACKER: f64 = 6.0e-9;
 /// Seconds per marched mode and axle event (an axle's piece over part of a step).
-const EVENT: f64 = 0.3e-6;
+const EVENT: f64 = 0.1e-6;
 /// Seconds per point and quantity of refinement (Newton on the closed form from a checkpoint).
 const REFINE: f64 = 0.6e-6;
 /// Seconds per crossing, whatever its size (kernels, set-up).
 const FIXED: f64 = 300e-6;
 /// Seconds per axle event whatever the modes (the event's step taken alone, the shared
 /// pieces looked up).
-const EVENT_FIXED: f64 = 5e-6;
+const EVENT_FIXED: f64 = 6e-6;
 /// Seconds per point of a computation's preparation (its influence line and modal values).
 const PREPARE_POINT: f64 = 0.15e-3;
 /// A patch load's march against a point load's of as many axles, per step: every mode has
@@ -42,6 +42,10 @@ const PATCH_SPAN_PASS: f64 = 2.5;
 /// A patch load's event (an edge's piece) against a point axle's: the polynomial part's
 /// zero-state integrals per mode.
 const PATCH_EVENT: f64 = 2.0;
+/// The share of the free window an envelope marches: only the largest values over both phases
+/// matter there, and the free window's bound (`free_bound`) proves most of it cannot hold them
+/// (on the paper's bridge with every mode to 30 Hz, 36 % of its samples are marched).
+const FREE_WINDOW_MARCHED: f64 = 0.4;
 /// Influence-line evaluations of a patch's exact static value against a point axle's one (a
 /// Gauss rule on each piece, partly tabulated).
 const PATCH_STATIC: f64 = 16.0;
@@ -104,7 +108,7 @@ pub(super) fn intervals_for(duration: f64, omega: f64, minimum: usize, density: 
 pub struct CrossingWork {
     /// Forced-phase samples of the march.
     pub forced_samples: usize,
-    /// Free-window samples.
+    /// Free-window samples marched (for an envelope, the share it is expected to march).
     pub free_samples: usize,
     /// Marched modes (at most the modes given).
     pub modes: usize,
@@ -151,6 +155,13 @@ impl CrossingWork {
             + if options.accelerations { 2 } else { 0 }
             + if options.moments { 3 } else { 0 }
             + usize::from(histories || options.moments);
+        // The free window is cut where it provably cannot hold the maxima (see `respond`).
+        let may_cut = !options.free_extremes && !options.moments && !options.cable_force;
+        let nw = if may_cut {
+            (nw as f64 * FREE_WINDOW_MARCHED).ceil() as usize
+        } else {
+            nw
+        };
         Ok(CrossingWork {
             forced_samples: nf,
             free_samples: nw,
@@ -293,6 +304,12 @@ pub fn envelope_seconds(
     speeds: &[f64],
     options: &ResponseOptions,
 ) -> Result<f64, ResponseError> {
+    // An envelope's crossings look for the largest values over both phases only (see
+    // `trains::envelope`): their free windows are cut.
+    let options = &ResponseOptions {
+        free_extremes: false,
+        ..options.clone()
+    };
     let mut total = 0.0;
     let mut crossings = 0usize;
     for t in trains {
