@@ -1,7 +1,7 @@
 //! `max_frequency` as a number (Hz) or as the rule `"en1990"`, and the `mode_cutoff` object in
 //! which every response states the cut-off it used.
 
-use super::handlers::modes_error;
+use super::routes::modes::modes_error;
 use super::problem::Problem;
 use crate::engine::cutoff::{en1990_cutoff, en1990_seconds};
 use crate::engine::{self, modes::Solver};

@@ -11,8 +11,8 @@
 //! samples, 3 series each).
 
 use super::Config;
-use super::api_motion::{ResponseRequest, SweepRequest};
-use super::handlers::Format;
+use super::dto::sweep::{ResponseRequest, SweepRequest};
+use super::routes::modes::Format;
 use super::problem::Problem;
 use crate::engine::response::{DEFAULT_FREE_SAMPLES, DEFAULT_SAMPLES};
 use crate::engine::trains;

@@ -1,28 +1,26 @@
 //! The HTTP layer (axum): thin. Parse, validate, run on the bounded pool, render.
 //!
-//! * [`api`]: request/response types (serde + utoipa) and their conversion to the model;
+//! * [`dto`]: request/response types (serde + utoipa) and their conversion to the model;
 //! * [`validate`]: field-level checks of a body against the generated schema (every field);
-//! * [`handlers`]: one function per route; [`jobs`]: the bounded blocking pool;
+//! * [`routes`]: one function per route; [`jobs`]: the bounded blocking pool;
 //! * [`problem`]: RFC 9457 errors; [`metrics`]: Prometheus text; [`render`]: SVG and CSV;
 //! * [`examples`]: the built-in requests; [`openapi`]: the generated and committed spec;
 //! * [`cutoff`]: `max_frequency` (Hz or `"en1990"`) and the `mode_cutoff` of every response;
 //! * [`stream`]: `application/x-ndjson` progress streams of `/response` and `/sweep`.
 
 pub mod answer;
-pub mod api;
-pub mod api_motion;
 pub mod cutoff;
+pub mod dto;
 pub mod examples;
 pub mod finite;
 pub mod guards;
-pub mod handlers;
 pub mod jobs;
 pub mod limits;
 pub mod metrics;
-pub mod motion;
 pub mod openapi;
 pub mod problem;
 pub mod render;
+pub mod routes;
 pub mod server;
 pub mod stream;
 pub mod validate;
@@ -157,16 +155,16 @@ pub fn router(state: Arc<AppState>) -> Router {
     let swagger = utoipa_swagger_ui::SwaggerUi::new("/docs")
         .config(utoipa_swagger_ui::Config::new(["/openapi.json"]));
     Router::new()
-        .route("/modes", post(handlers::modes))
-        .route("/response", post(motion::response))
-        .route("/sweep", post(motion::sweep))
-        .route("/examples", get(handlers::examples_list))
-        .route("/examples/{name}", get(handlers::example_get))
-        .route("/problems/{type}", get(handlers::problem_type_get))
-        .route("/openapi.json", get(handlers::openapi_json))
-        .route("/healthz", get(handlers::healthz))
-        .route("/readyz", get(handlers::readyz))
-        .route("/metrics", get(handlers::metrics))
+        .route("/modes", post(routes::modes::modes))
+        .route("/response", post(routes::sweep::response))
+        .route("/sweep", post(routes::sweep::sweep))
+        .route("/examples", get(routes::modes::examples_list))
+        .route("/examples/{name}", get(routes::modes::example_get))
+        .route("/problems/{type}", get(routes::modes::problem_type_get))
+        .route("/openapi.json", get(routes::modes::openapi_json))
+        .route("/healthz", get(routes::modes::healthz))
+        .route("/readyz", get(routes::modes::readyz))
+        .route("/metrics", get(routes::modes::metrics))
         .merge(swagger)
         .fallback(fallback)
         .method_not_allowed_fallback(method_not_allowed)

@@ -3,9 +3,9 @@
 //! `tests/it/spec_drift.rs` fails when they differ (regenerate with
 //! `UPDATE_OPENAPI=1 cargo test --test it spec_drift`).
 
-use super::api::*;
-use super::api_motion::*;
-use super::{handlers, motion};
+use super::dto::bridge::*;
+use super::dto::sweep::*;
+use super::routes::{modes as handlers, sweep as motion};
 use serde_json::{Value, json};
 use utoipa::OpenApi;
 

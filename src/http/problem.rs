@@ -1,6 +1,6 @@
 //! One error type for the whole HTTP layer, rendered as RFC 9457 `application/problem+json`.
 
-use super::api::{FieldProblem, ProblemDto};
+use super::dto::bridge::{FieldProblem, ProblemDto};
 use crate::model::ValidationErrors;
 use axum::http::{HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};

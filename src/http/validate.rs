@@ -12,7 +12,7 @@
 //! [`check`] rewrites such a number, where the schema asks for an integer, as the integer it is
 //! before the body is deserialised.
 
-use super::api::FieldProblem;
+use super::dto::bridge::FieldProblem;
 use super::problem::bounded;
 use serde_json::{Map, Value};
 use std::sync::OnceLock;

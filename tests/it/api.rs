@@ -989,7 +989,7 @@ async fn max_frequency_must_be_a_positive_number_or_en1990() {
 async fn innoshima_hslm_envelope_example_is_the_kn_bridge_and_validates() {
     use bridge_dynamics::engine::{ModeLimit, natural_modes};
     use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima_kn};
-    use bridge_dynamics::http::api::BridgeDto;
+    use bridge_dynamics::http::dto::bridge::BridgeDto;
     use bridge_dynamics::model::{Bridge, Connection, Girder, Theory};
     let body = example("innoshima-hslm-envelope");
     let dto: BridgeDto = serde_json::from_value(body["bridge"].clone()).unwrap();
@@ -1393,7 +1393,7 @@ async fn the_track_s_load_distribution_on_both_routes() {
     let a = post_json(&app, "/response", &r).await;
     assert_eq!(a.status, StatusCode::OK, "{}", a.text());
     let got = a.json()["points"][0]["dynamic_max"].as_f64().unwrap();
-    let dto: bridge_dynamics::http::api::BridgeDto =
+    let dto: bridge_dynamics::http::dto::bridge::BridgeDto =
         serde_json::from_value(r["bridge"].clone()).unwrap();
     let bridge = Bridge::new((&dto).into()).unwrap();
     let th = Theory::default();
@@ -1493,7 +1493,7 @@ fn railway_envelope_by_library(
     use bridge_dynamics::engine::trains::{builtin_for, builtin_names, envelope};
     use bridge_dynamics::engine::{ModeLimit, natural_modes};
     use bridge_dynamics::model::{Bridge, GirderModel, Theory};
-    let dto: bridge_dynamics::http::api::BridgeDto =
+    let dto: bridge_dynamics::http::dto::bridge::BridgeDto =
         serde_json::from_value(body["bridge"].clone()).unwrap();
     let bridge = Bridge::new((&dto).into()).unwrap();
     let theory = Theory {

@@ -161,7 +161,7 @@ fn extreme_magnitudes_are_refused_by_the_model() {
         ),
     ];
     for (json, pointer) in cases {
-        let dto: bridge_dynamics::http::api::BridgeDto = serde_json::from_str(json).unwrap();
+        let dto: bridge_dynamics::http::dto::bridge::BridgeDto = serde_json::from_str(json).unwrap();
         let input: BridgeInput = (&dto).into();
         let err = Bridge::new(input).expect_err(pointer);
         assert!(
@@ -680,7 +680,7 @@ fn examples_pass_the_oracle_in_every_representation() {
 #[test]
 fn structured_oracle_on_the_example_bridge() {
     let body = modes_body();
-    let dto: bridge_dynamics::http::api::BridgeDto =
+    let dto: bridge_dynamics::http::dto::bridge::BridgeDto =
         serde_json::from_value(body["bridge"].clone()).unwrap();
     let bridge = Bridge::new(BridgeInput::from(&dto)).unwrap();
     check_spectrum(&bridge, Theory::default(), 6);

@@ -1,7 +1,7 @@
 //! Request and response types of `POST /response` and `POST /sweep` (moving loads), and their
 //! conversion to the engine's types.
 
-use super::api::{BridgeDto, PointDto, TheoryDto};
+use crate::http::dto::bridge::{BridgeDto, PointDto, TheoryDto};
 use crate::engine::response as resp;
 use crate::engine::trains;
 use serde::{Deserialize, Serialize};
@@ -369,7 +369,7 @@ pub struct SpeedSweepResult {
     /// Modes used in the superposition.
     pub modes_used: usize,
     /// The mode cut-off used: its rule, frequency [Hz] and mode count.
-    pub mode_cutoff: super::cutoff::ModeCutoffDto,
+    pub mode_cutoff: crate::http::cutoff::ModeCutoffDto,
     /// Lowest circular frequency of the modes used [rad/s].
     pub omega_1: f64,
     /// Span in which alpha is defined, 1-based.
@@ -397,7 +397,7 @@ pub struct EnvelopeSweepResult {
     /// Modes used in the superposition.
     pub modes_used: usize,
     /// The mode cut-off used: its rule, frequency [Hz] and mode count.
-    pub mode_cutoff: super::cutoff::ModeCutoffDto,
+    pub mode_cutoff: crate::http::cutoff::ModeCutoffDto,
     /// Lowest circular frequency of the modes used [rad/s].
     pub omega_1: f64,
     /// Always empty: the envelope's points are in `envelope.points`.
@@ -551,7 +551,7 @@ pub struct ResponseRequest {
     /// The bridge.
     pub bridge: BridgeDto,
     /// The girder theory (defaults as in `/modes`; null is the default).
-    #[serde(default, deserialize_with = "super::api::null_as_default")]
+    #[serde(default, deserialize_with = "crate::http::dto::bridge::null_as_default")]
     #[schema(nullable)]
     pub theory: TheoryDto,
     /// Modes in the superposition (default 12 when neither limit is given).
@@ -561,7 +561,7 @@ pub struct ResponseRequest {
     /// Only modes up to this frequency: a number [Hz], > 0, or `"en1990"` (every mode up to
     /// max(30 Hz, 1.5 f1, f3), EN 1990 A2.4.4.2.1(4)P).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max_frequency: Option<super::cutoff::MaxFrequencyDto>,
+    pub max_frequency: Option<crate::http::cutoff::MaxFrequencyDto>,
     /// The moving load (with its speed): a force, axles or a built-in train.
     #[schema(value_type = ResponseLoad)]
     pub load: LoadDto,
@@ -798,7 +798,7 @@ pub struct ResponseResponse {
     /// Modes used in the superposition.
     pub modes_used: usize,
     /// The mode cut-off used: its rule, frequency [Hz] and mode count.
-    pub mode_cutoff: super::cutoff::ModeCutoffDto,
+    pub mode_cutoff: crate::http::cutoff::ModeCutoffDto,
     /// Lowest circular frequency of the modes used [rad/s].
     pub omega_1: f64,
     /// The speed [length/s].
@@ -1015,7 +1015,7 @@ pub struct SweepRequest {
     pub bridge: BridgeDto,
     /// The girder theory (defaults as in `/modes`; null is the default; the study uses its
     /// `model` only).
-    #[serde(default, deserialize_with = "super::api::null_as_default")]
+    #[serde(default, deserialize_with = "crate::http::dto::bridge::null_as_default")]
     #[schema(nullable)]
     pub theory: TheoryDto,
     /// Modes in the superposition (default 12 when neither limit is given).
@@ -1025,7 +1025,7 @@ pub struct SweepRequest {
     /// Only modes up to this frequency: a number [Hz], > 0, or `"en1990"` (every mode up to
     /// max(30 Hz, 1.5 f1, f3), EN 1990 A2.4.4.2.1(4)P).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max_frequency: Option<super::cutoff::MaxFrequencyDto>,
+    pub max_frequency: Option<crate::http::cutoff::MaxFrequencyDto>,
     /// The moving load, without `speed`: a force, axles or a built-in train.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(value_type = Option<SweepLoad>)]
@@ -1415,7 +1415,7 @@ pub enum SweepCableForceDto {
 #[schema(as = StudyCurve)]
 pub struct StudyCurveDto {
     /// The family.
-    pub symmetry: super::api::SymmetryDto,
+    pub symmetry: crate::http::dto::bridge::SymmetryDto,
     /// 1-based order within the family.
     pub family_order: usize,
     /// Bernoulli-Euler circular frequency omega [rad/s] (independent of r).
@@ -1466,7 +1466,7 @@ pub struct SweepResponse {
     /// The mode cut-off used: its rule, frequency [Hz] and mode count (speed sweeps and
     /// envelopes; the section study has none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub mode_cutoff: Option<super::cutoff::ModeCutoffDto>,
+    pub mode_cutoff: Option<crate::http::cutoff::ModeCutoffDto>,
     /// Lowest circular frequency of the modes used [rad/s] (speed sweeps).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub omega_1: Option<f64>,

@@ -1,15 +1,15 @@
 //! `POST /response` and `POST /sweep`: moving loads. Parse -> validate -> modes and response on
 //! the pool -> JSON, CSV or SVG.
 
-use super::AppState;
-use super::answer::Rendered;
-use super::api::{FieldProblem, FormatParam, PointDto, SymmetryDto};
-use super::api_motion::*;
-use super::cutoff::{self, MaxFrequencyDto, ModeCutoffDto};
-use super::handlers::{Endpoint, Format, check_points, compute, expected_modes, modes_error};
-use super::problem::{Problem, bounded};
-use super::render::csv::{self, Csv};
-use super::render::svg;
+use crate::http::AppState;
+use crate::http::answer::Rendered;
+use crate::http::dto::bridge::{FieldProblem, FormatParam, PointDto, SymmetryDto};
+use crate::http::dto::sweep::*;
+use crate::http::cutoff::{self, MaxFrequencyDto, ModeCutoffDto};
+use crate::http::routes::modes::{Endpoint, Format, check_points, compute, expected_modes, modes_error};
+use crate::http::problem::{Problem, bounded};
+use crate::http::render::csv::{self, Csv};
+use crate::http::render::svg;
 use crate::engine::progress::ProgressHandle;
 use crate::engine::response::{
     self as resp, MeasuringPoint, MovingLoad, ResponseError, ResponseOptions,
@@ -175,7 +175,7 @@ fn modes_for(
     theory: Theory,
     max_modes: Option<usize>,
     max_frequency: Option<MaxFrequencyDto>,
-    limits: &super::Config,
+    limits: &crate::http::Config,
     progress: &ProgressHandle,
 ) -> Result<(Vec<engine::Mode>, ModeCutoffDto), Problem> {
     let limit = limits.max_response_modes;
@@ -326,14 +326,14 @@ stream started, the deadline included). Problems found before the stream starts 
             (ResponseResponse = "application/json"),
             (String = "text/csv"),
             (String = "image/svg+xml"),
-            (super::stream::ResponseStreamLine = "application/x-ndjson"))),
-        (status = 400, description = "Not JSON, or a bad query", body = super::api::ProblemDto, content_type = "application/problem+json"),
-        (status = 406, description = "No acceptable representation", body = super::api::ProblemDto, content_type = "application/problem+json"),
-        (status = 413, description = "Body over the size limit", body = super::api::ProblemDto, content_type = "application/problem+json"),
-        (status = 415, description = "Not application/json", body = super::api::ProblemDto, content_type = "application/problem+json"),
-        (status = 422, description = "Invalid fields (all listed) or over a server limit", body = super::api::ProblemDto, content_type = "application/problem+json"),
-        (status = 503, description = "Busy: retry after `Retry-After` seconds", body = super::api::ProblemDto, content_type = "application/problem+json"),
-        (status = 504, description = "Past the deadline", body = super::api::ProblemDto, content_type = "application/problem+json")))]
+            (crate::http::stream::ResponseStreamLine = "application/x-ndjson"))),
+        (status = 400, description = "Not JSON, or a bad query", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json"),
+        (status = 406, description = "No acceptable representation", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json"),
+        (status = 413, description = "Body over the size limit", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json"),
+        (status = 415, description = "Not application/json", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json"),
+        (status = 422, description = "Invalid fields (all listed) or over a server limit", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json"),
+        (status = 503, description = "Busy: retry after `Retry-After` seconds", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json"),
+        (status = 504, description = "Past the deadline", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json")))]
 pub async fn response(
     State(st): State<Arc<AppState>>,
     RawQuery(query): RawQuery,
@@ -357,7 +357,7 @@ fn check_response(
     req: &ResponseRequest,
     bridge: Option<&Bridge>,
     _: &serde_json::Value,
-    limits: &super::Config,
+    limits: &crate::http::Config,
     errs: &mut Vec<FieldProblem>,
 ) {
     check_common(req.max_modes, limits.max_response_modes, errs);
@@ -427,11 +427,11 @@ fn cable_force_dto(bridge: &Bridge, cables: &[resp::CableForceResponse]) -> Opti
 fn response_job(
     req: &ResponseRequest,
     bridge: &Bridge,
-    limits: &super::Config,
+    limits: &crate::http::Config,
     format: Format,
     progress: &ProgressHandle,
 ) -> Result<Rendered, Problem> {
-    super::limits::check_response(req, format, limits)?;
+    crate::http::limits::check_response(req, format, limits)?;
     let theory: Theory = req.theory.into();
     let (modes, mode_cutoff) = modes_for(
         bridge,
@@ -519,12 +519,12 @@ fn response_job(
         warnings: bridge.warnings().to_vec(),
     };
     // Never a NaN: serde_json would write null.
-    let n = super::finite::scalars(&dto).map_err(|_| non_finite())?;
+    let n = crate::http::finite::scalars(&dto).map_err(|_| non_finite())?;
     if !omega_1.is_finite() {
         return Err(non_finite());
     }
     match format {
-        Format::Json | Format::Ndjson => Rendered::text(n, super::answer::json_writer(dto)),
+        Format::Json | Format::Ndjson => Rendered::text(n, crate::http::answer::json_writer(dto)),
         Format::Csv => Rendered::text(n, Box::new(move |w| response_csv(&dto, w))),
         Format::Svg => Ok(Rendered::Whole(response_svg(bridge, &dto).into_bytes())),
     }
@@ -663,14 +663,14 @@ deadline included). Problems found before the stream starts are ordinary problem
             (SweepResultUnion = "application/json"),
             (String = "text/csv"),
             (String = "image/svg+xml"),
-            (super::stream::SweepStreamLine = "application/x-ndjson"))),
-        (status = 400, description = "Not JSON, or a bad query", body = super::api::ProblemDto, content_type = "application/problem+json"),
-        (status = 406, description = "No acceptable representation", body = super::api::ProblemDto, content_type = "application/problem+json"),
-        (status = 413, description = "Body over the size limit", body = super::api::ProblemDto, content_type = "application/problem+json"),
-        (status = 415, description = "Not application/json", body = super::api::ProblemDto, content_type = "application/problem+json"),
-        (status = 422, description = "Invalid fields (all listed) or over a server limit", body = super::api::ProblemDto, content_type = "application/problem+json"),
-        (status = 503, description = "Busy: retry after `Retry-After` seconds", body = super::api::ProblemDto, content_type = "application/problem+json"),
-        (status = 504, description = "Past the deadline", body = super::api::ProblemDto, content_type = "application/problem+json")))]
+            (crate::http::stream::SweepStreamLine = "application/x-ndjson"))),
+        (status = 400, description = "Not JSON, or a bad query", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json"),
+        (status = 406, description = "No acceptable representation", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json"),
+        (status = 413, description = "Body over the size limit", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json"),
+        (status = 415, description = "Not application/json", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json"),
+        (status = 422, description = "Invalid fields (all listed) or over a server limit", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json"),
+        (status = 503, description = "Busy: retry after `Retry-After` seconds", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json"),
+        (status = 504, description = "Past the deadline", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json")))]
 pub async fn sweep(
     State(st): State<Arc<AppState>>,
     RawQuery(query): RawQuery,
@@ -694,7 +694,7 @@ fn check_sweep(
     req: &SweepRequest,
     bridge: Option<&Bridge>,
     value: &serde_json::Value,
-    limits: &super::Config,
+    limits: &crate::http::Config,
     errs: &mut Vec<FieldProblem>,
 ) {
     check_common(req.max_modes, limits.max_response_modes, errs);
@@ -950,11 +950,11 @@ fn check_range(r: &RangeDto, at: &str, speeds: bool, max: usize, errs: &mut Vec<
 fn sweep_job(
     req: &SweepRequest,
     bridge: &Bridge,
-    limits: &super::Config,
+    limits: &crate::http::Config,
     format: Format,
     progress: &ProgressHandle,
 ) -> Result<Rendered, Problem> {
-    super::limits::check_sweep(req, format, limits)?;
+    crate::http::limits::check_sweep(req, format, limits)?;
     let theory: Theory = req.theory.into();
     if let Some(s) = &req.study {
         return study_job(s, bridge, theory, format, limits, progress);
@@ -1074,7 +1074,7 @@ fn envelope_job(
     bridge: &Bridge,
     (modes, mode_cutoff): (&[engine::Mode], ModeCutoffDto),
     grid: &sweep::SpeedGrid,
-    (limits, format, progress): (&super::Config, Format, &ProgressHandle),
+    (limits, format, progress): (&crate::http::Config, Format, &ProgressHandle),
 ) -> Result<Rendered, Problem> {
     let theory: Theory = req.theory.into();
     let points = req.points.as_deref().unwrap_or_default();
@@ -1182,7 +1182,7 @@ fn study_job(
     bridge: &Bridge,
     theory: Theory,
     format: Format,
-    limits: &super::Config,
+    limits: &crate::http::Config,
     progress: &ProgressHandle,
 ) -> Result<Rendered, Problem> {
     let reference_span = match s.reference_span {
@@ -1270,9 +1270,9 @@ fn study_job(
 
 /// A sweep's answer in `format` (never a NaN: serde_json would write null).
 fn finish_sweep(dto: SweepResponse, bridge: &Bridge, format: Format) -> Result<Rendered, Problem> {
-    let n = super::finite::scalars(&dto).map_err(|_| non_finite())?;
+    let n = crate::http::finite::scalars(&dto).map_err(|_| non_finite())?;
     match format {
-        Format::Json | Format::Ndjson => Rendered::text(n, super::answer::json_writer(dto)),
+        Format::Json | Format::Ndjson => Rendered::text(n, crate::http::answer::json_writer(dto)),
         Format::Csv => Rendered::text(
             n,
             Box::new(move |w| w.write_all(sweep_csv(&dto).as_bytes())),

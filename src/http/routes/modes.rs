@@ -1,13 +1,13 @@
 //! One small function per route: parse -> validate -> run on the pool -> render.
 
-use super::AppState;
-use super::answer::{Encoded, Rendered};
-use super::api::*;
-use super::jobs::Ticket;
-use super::problem::{Problem, bounded};
-use super::render::csv::Csv;
-use super::render::svg;
-use super::validate;
+use crate::http::AppState;
+use crate::http::answer::{Encoded, Rendered};
+use crate::http::dto::bridge::*;
+use crate::http::jobs::Ticket;
+use crate::http::problem::{Problem, bounded};
+use crate::http::render::csv::Csv;
+use crate::http::render::svg;
+use crate::http::validate;
 use crate::engine::progress::ProgressHandle;
 use crate::engine::{self, ModeLimit, ModesError};
 use crate::model::{Bridge, Theory};
@@ -43,7 +43,7 @@ impl Format {
             Format::Json => "application/json",
             Format::Svg => "image/svg+xml",
             Format::Csv => "text/csv; charset=utf-8",
-            Format::Ndjson => super::stream::NDJSON,
+            Format::Ndjson => crate::http::stream::NDJSON,
         }
     }
     fn name(self) -> &'static str {
@@ -129,7 +129,7 @@ pub fn negotiate(
             }
             "image/svg+xml" | "image/*" => Some(Format::Svg),
             "text/csv" | "text/*" => Some(Format::Csv),
-            super::stream::NDJSON => Some(Format::Ndjson),
+            crate::http::stream::NDJSON => Some(Format::Ndjson),
             _ => None,
         };
         if let Some(f) = f
@@ -255,25 +255,25 @@ pub struct Endpoint<R> {
 
 /// The route's own cross-field checks: the typed request, its bridge if valid, the raw body,
 /// the limits; problems are appended.
-pub type Checks<R> = fn(&R, Option<&Bridge>, &Value, &super::Config, &mut Vec<FieldProblem>);
+pub type Checks<R> = fn(&R, Option<&Bridge>, &Value, &crate::http::Config, &mut Vec<FieldProblem>);
 
 /// The route's computation on the pool: the request, its validated bridge, the limits, the
 /// representation (never `Ndjson`: a stream runs the job for `Json`) and the job's progress
 /// handle (for the engine's options: counts crossings, carries cancellation); the body, whole
-/// or to be streamed (see [`super::answer`]).
+/// or to be streamed (see [`crate::http::answer`]).
 pub type Job<R> = fn(
     &R,
     &Bridge,
-    &super::Config,
+    &crate::http::Config,
     Format,
     &ProgressHandle,
-) -> Result<super::answer::Rendered, Problem>;
+) -> Result<crate::http::answer::Rendered, Problem>;
 
 /// The one pipeline of every compute route: negotiate the representation, parse the body and
 /// check it against the schema, validate the bridge (every model rule), the route's own checks,
 /// and only then the job on the bounded pool. Every problem of a request is listed at once.
 /// With `Accept: application/x-ndjson` the job's result comes as a stream (see
-/// [`super::stream`]). Dropping this future (the client went away) cancels the job.
+/// [`crate::http::stream`]). Dropping this future (the client went away) cancels the job.
 pub async fn compute<R: DeserializeOwned + Send + 'static>(
     st: &Arc<AppState>,
     ep: Endpoint<R>,
@@ -326,11 +326,11 @@ pub async fn compute<R: DeserializeOwned + Send + 'static>(
                 })
                 .await
         };
-        return super::stream::respond(ticket, run).await;
+        return crate::http::stream::respond(ticket, run).await;
     }
     // Serialised and, when asked, gzip'd on the pool within the deadline, or streamed when
     // large (see `answer`).
-    let gzip = super::answer::wants_gzip(headers);
+    let gzip = crate::http::answer::wants_gzip(headers);
     let encoded = st
         .jobs
         .run_with(route, ticket, move || {
@@ -344,19 +344,19 @@ pub async fn compute<R: DeserializeOwned + Send + 'static>(
             let room = st.output.reserve(body.len(), left, deadline).await?;
             let mut resp = respond(format, body);
             if gzipped {
-                super::answer::mark_gzip(&mut resp);
+                crate::http::answer::mark_gzip(&mut resp);
             }
-            Ok(super::answer::hold(resp, room))
+            Ok(crate::http::answer::hold(resp, room))
         }
         Encoded::Stream { held, write, gzip } => {
-            let need = held.saturating_add(super::answer::STREAM_BUFFERS);
+            let need = held.saturating_add(crate::http::answer::STREAM_BUFFERS);
             let room = st.output.reserve(need, left, deadline).await?;
-            let body = super::answer::stream_body(write, gzip, start + deadline);
+            let body = crate::http::answer::stream_body(write, gzip, start + deadline);
             let mut resp = respond_body(format, Body::new(body));
             if gzip {
-                super::answer::mark_gzip(&mut resp);
+                crate::http::answer::mark_gzip(&mut resp);
             }
-            Ok(super::answer::hold(resp, room))
+            Ok(crate::http::answer::hold(resp, room))
         }
     }
 }
@@ -468,7 +468,7 @@ pub async fn metrics(State(st): State<Arc<AppState>>) -> Response {
 #[utoipa::path(get, path = "/openapi.json", tag = "documentation", operation_id = "getOpenApi",
     responses((status = 200, description = "The OpenAPI document", body = Object)))]
 pub async fn openapi_json() -> Response {
-    let mut r = super::openapi::COMMITTED.into_response();
+    let mut r = crate::http::openapi::COMMITTED.into_response();
     r.headers_mut().insert(
         header::CONTENT_TYPE,
         HeaderValue::from_static("application/json"),
@@ -485,7 +485,7 @@ pub async fn openapi_json() -> Response {
     responses((status = 200, description = "The examples", body = ExampleList)))]
 pub async fn examples_list() -> axum::Json<ExampleList> {
     axum::Json(ExampleList {
-        examples: super::examples::all()
+        examples: crate::http::examples::all()
             .iter()
             .map(|e| ExampleSummary {
                 name: e.name.to_string(),
@@ -508,7 +508,7 @@ pub async fn examples_list() -> axum::Json<ExampleList> {
 pub async fn problem_type_get(
     Path(slug): Path<String>,
 ) -> Result<axum::Json<ProblemTypeDoc>, Problem> {
-    use super::problem::{PROBLEM_TYPES, TYPE_BASE, problem_type};
+    use crate::http::problem::{PROBLEM_TYPES, TYPE_BASE, problem_type};
     problem_type(&slug)
         .map(|t| {
             axum::Json(ProblemTypeDoc {
@@ -538,10 +538,10 @@ pub async fn problem_type_get(
         (status = 404, description = "No such example", body = ProblemDto,
             content_type = "application/problem+json")))]
 pub async fn example_get(Path(name): Path<String>) -> Result<axum::Json<Value>, Problem> {
-    super::examples::get(&name)
+    crate::http::examples::get(&name)
         .map(|e| axum::Json(e.body.clone()))
         .ok_or_else(|| {
-            let names: Vec<&str> = super::examples::all().iter().map(|e| e.name).collect();
+            let names: Vec<&str> = crate::http::examples::all().iter().map(|e| e.name).collect();
             Problem::not_found(format!(
                 "no example `{}`; there are: {}",
                 bounded(&name),
@@ -599,7 +599,7 @@ fn check_modes(
     req: &ModesRequest,
     bridge: Option<&Bridge>,
     _: &Value,
-    limits: &super::Config,
+    limits: &crate::http::Config,
     errs: &mut Vec<FieldProblem>,
 ) {
     if req.max_modes.is_none() && req.max_frequency.is_none() {
@@ -797,7 +797,7 @@ fn check_modes_work(
     req: &ModesRequest,
     samples: &[(usize, f64)],
     dense_pts: &[(usize, f64)],
-    limits: &super::Config,
+    limits: &crate::http::Config,
 ) -> Result<(), Problem> {
     if expected == usize::MAX && max_omega.is_none() {
         // No limit at all: the solve refuses it (NoLimit) without working.
@@ -821,14 +821,14 @@ fn check_modes_work(
 fn modes_job(
     req: &ModesRequest,
     bridge: &Bridge,
-    limits: &super::Config,
+    limits: &crate::http::Config,
     format: Format,
     progress: &ProgressHandle,
 ) -> Result<Rendered, Problem> {
     let theory: Theory = req.theory.into();
     let solver = engine::modes::Solver::new(bridge, theory).with_progress(progress.clone());
     let samples = samples_of(bridge, req);
-    let frequency = super::cutoff::resolve(&solver, req.max_frequency, limits.serial_work_limit())?;
+    let frequency = crate::http::cutoff::resolve(&solver, req.max_frequency, limits.serial_work_limit())?;
     let max_omega = frequency.map(|f| omega_of(f.hz));
     let expected = expected_modes(
         bridge,
@@ -961,7 +961,7 @@ fn modes_job(
                 }
             },
         },
-        mode_cutoff: super::cutoff::report(frequency, req.max_modes, &spectrum.modes),
+        mode_cutoff: crate::http::cutoff::report(frequency, req.max_modes, &spectrum.modes),
         samples: Samples {
             span: samples.iter().map(|s| s.0 + 1).collect(),
             x: samples.iter().map(|s| s.1).collect(),

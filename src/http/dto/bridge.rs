@@ -418,7 +418,7 @@ pub struct ModesRequest {
     /// to max(30 Hz, 1.5 f1, f3), EN 1990 A2.4.4.2.1(4)P). The implied mode count must stay
     /// within the server's mode limit.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max_frequency: Option<super::cutoff::MaxFrequencyDto>,
+    pub max_frequency: Option<crate::http::cutoff::MaxFrequencyDto>,
     /// Scaling of the returned shapes; default `mass` (also for null).
     #[serde(default, deserialize_with = "null_as_default")]
     #[schema(nullable)]
@@ -556,7 +556,7 @@ pub struct ModesResponse {
     /// Where the shapes are sampled.
     pub samples: Samples,
     /// The mode cut-off used: its rule, frequency [Hz] and mode count.
-    pub mode_cutoff: super::cutoff::ModeCutoffDto,
+    pub mode_cutoff: crate::http::cutoff::ModeCutoffDto,
     /// The modes.
     pub modes: Vec<ModeDto>,
     /// Per family, the independent count at the top of the searched range.
@@ -621,7 +621,7 @@ pub struct FieldProblem {
 
 /// The schema of a problem's `type`: the registry's URIs as an `enum`, each described.
 fn problem_type_schema() -> utoipa::openapi::schema::Object {
-    use super::problem::{PROBLEM_TYPES, TYPE_BASE};
+    use crate::http::problem::{PROBLEM_TYPES, TYPE_BASE};
     use utoipa::openapi::schema::{ObjectBuilder, SchemaType, Type};
     let mut description = String::from(
         "URI reference (relative to the service) naming the problem type; `GET` it for a \
