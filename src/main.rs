@@ -39,7 +39,7 @@ struct Args {
     max_modes: usize,
     /// Largest answer one request may produce, in output values (numbers: JSON array entries,
     /// CSV cells); about 80 bytes each at the peak while the answer is built.
-    #[arg(long, env = "BRIDGE_DYNAMICS_MAX_OUTPUT_VALUES", default_value_t = http::limits::DEFAULT_MAX_OUTPUT_VALUES)]
+    #[arg(long, env = "BRIDGE_DYNAMICS_MAX_OUTPUT_VALUES", default_value_t = http::state::DEFAULT_MAX_OUTPUT_VALUES)]
     max_output_values: u64,
     /// MiB of answers built and not yet taken by their clients, over all requests; an answer
     /// that finds no room within 5 s is a 503.

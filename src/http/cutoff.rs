@@ -1,104 +1,14 @@
-//! `max_frequency` as a number (Hz) or as the rule `"en1990"`, and the `mode_cutoff` object in
-//! which every response states the cut-off it used.
+//! The modes a request asks for: `max_frequency` resolved to Hz (a number as given, `"en1990"`
+//! from the bridge's first natural frequencies), the expected mode count checked against the
+//! server's limit before anything expensive runs, the `mode_cutoff` that every response reports,
+//! and the mode solve's errors as problems.
 
-use super::routes::modes::modes_error;
+use super::dto::cutoff::{CutoffRuleDto, FrequencyRuleDto, MaxFrequencyDto, ModeCutoffDto};
+use super::dto::problem::FieldProblem;
 use super::problem::Problem;
 use crate::engine::cutoff::{en1990_cutoff, en1990_seconds};
-use crate::engine::{self, modes::Solver};
-use serde::{Deserialize, Serialize};
-use std::borrow::Cow;
-use utoipa::ToSchema;
-use utoipa::openapi::schema::{ObjectBuilder, OneOfBuilder, Schema, Type};
-use utoipa::openapi::{RefOr, schema::SchemaType};
-
-/// Description of `max_frequency` in the spec (shared by every request that takes it).
-const MAX_FREQUENCY_DOC: &str = "Only modes up to this frequency: a number [Hz], > 0, or \
-`\"en1990\"`: every mode up to max(30 Hz, 1.5 f1, f3) (EN 1990 A2.4.4.2.1(4)P), f1 and f3 the \
-first and third natural frequencies of the bridge as computed (members of a group of equal \
-frequencies counted one by one). A group of equal frequencies is never split.";
-
-/// `max_frequency`: a frequency in Hz or a named rule.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(untagged)]
-pub enum MaxFrequencyDto {
-    /// A frequency [Hz], > 0.
-    Hz(f64),
-    /// A rule.
-    Rule(FrequencyRuleDto),
-}
-
-/// The named rules of `max_frequency`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum FrequencyRuleDto {
-    /// max(30 Hz, 1.5 f1, f3), EN 1990 A2.4.4.2.1(4)P.
-    En1990,
-}
-
-impl utoipa::PartialSchema for MaxFrequencyDto {
-    fn schema() -> RefOr<Schema> {
-        let number = ObjectBuilder::new()
-            .schema_type(SchemaType::Type(Type::Number))
-            .exclusive_minimum(Some(0.0))
-            .description(Some("A frequency [Hz], > 0."))
-            .examples([serde_json::json!(30.0)]);
-        let rule = ObjectBuilder::new()
-            .schema_type(SchemaType::Type(Type::String))
-            .enum_values(Some(["en1990"]))
-            .description(Some(
-                "`en1990`: max(30 Hz, 1.5 f1, f3) of EN 1990 A2.4.4.2.1(4)P [Hz].",
-            ));
-        OneOfBuilder::new()
-            .item(number)
-            .item(rule)
-            .description(Some(MAX_FREQUENCY_DOC))
-            .into()
-    }
-}
-
-impl ToSchema for MaxFrequencyDto {
-    fn name() -> Cow<'static, str> {
-        Cow::Borrowed("MaxFrequency")
-    }
-}
-
-/// The rule that bounded the modes used.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
-#[serde(rename_all = "snake_case")]
-#[schema(as = CutoffRule)]
-pub enum CutoffRuleDto {
-    /// `max_frequency: "en1990"`: every mode up to max(30 Hz, 1.5 f1, f3).
-    En1990,
-    /// `max_frequency` given as a number: every mode up to it.
-    MaxFrequency,
-    /// `max_modes` (or the default mode count): the first modes, groups kept whole.
-    MaxModes,
-}
-
-/// The mode cut-off a response used.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-#[schema(as = ModeCutoff)]
-pub struct ModeCutoffDto {
-    /// What bounded the modes: `en1990` (`max_frequency: "en1990"`), `max_frequency` (a number)
-    /// or `max_modes` (the count, given or the default, was reached first).
-    pub rule: CutoffRuleDto,
-    /// The cut-off frequency [Hz]: for `en1990` and `max_frequency` the limit (every mode up to
-    /// it is used, groups of equal frequencies whole); for `max_modes` the frequency of the
-    /// highest mode used.
-    #[schema(example = 30.0)]
-    pub frequency: f64,
-    /// The number of modes used, counted with multiplicity [-].
-    #[schema(example = 267)]
-    pub modes: usize,
-    /// The first natural frequency f1 [Hz] (rule `en1990` only).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub f1: Option<f64>,
-    /// The third natural frequency f3 [Hz], members of a group of equal frequencies counted one
-    /// by one (rule `en1990` only).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub f3: Option<f64>,
-}
+use crate::engine::{self, ModesError, modes::Solver};
+use crate::model::Bridge;
 
 /// A frequency limit, resolved to Hz.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -166,4 +76,108 @@ pub fn report(
             f3: None,
         },
     }
+}
+
+/// Maps an engine error to a problem.
+pub fn modes_error(e: ModesError) -> Problem {
+    match e {
+        ModesError::NoLimit => Problem::validation(vec![FieldProblem {
+            pointer: "/max_modes".into(),
+            detail: e.to_string(),
+        }]),
+        ModesError::TooLarge { limit, estimate } => Problem::over_limit(
+            format!(
+                "the requested range holds about {estimate} span frequencies, over the engine's limit \
+                 of {limit}; lower max_modes or max_frequency"
+            ),
+            None,
+            limit as f64,
+            estimate as f64,
+        ),
+        ModesError::WorkLimit { .. } => Problem::unsolvable(format!(
+            "{e}; check the bridge's proportions or lower max_modes / max_frequency"
+        )),
+        ModesError::Unphysical { span, ref detail } => Problem::validation(vec![FieldProblem {
+            pointer: format!("/bridge/spans/{span}"),
+            detail: detail.clone(),
+        }]),
+        ModesError::Inconsistent { .. } => Problem::unsolvable(format!(
+            "{e}; this happens only for extreme inputs: check the bridge's proportions"
+        )),
+        ModesError::TooExpensive { cost, limit } => Problem::over_limit(
+            format!(
+                "the request's estimated work of {cost:.3} core-seconds exceeds the server's limit of \
+                 {limit:.3} core-seconds for the mode solve (its deadline on the one core the solve \
+                 uses); lower max_modes or max_frequency, or use fewer spans"
+            ),
+            None,
+            limit,
+            cost,
+        ),
+        // Only the server cancels (a client gone, a deadline passed): nobody reads this.
+        ModesError::Cancelled => Problem::internal("the computation was cancelled"),
+    }
+}
+
+/// Circular frequency for a limit in Hz.
+pub fn omega_of(hz: f64) -> f64 {
+    2.0 * std::f64::consts::PI * hz
+}
+
+/// A cheap lower bound of the number of modes below `omega` (rad/s): per span, the simply
+/// supported frequencies of a Bernoulli-Euler beam under the cable's tension,
+/// `m omega_k^2 = E I k^4 + H_w k^2` with `k = j pi / L`, lie above the Timoshenko girder's, and
+/// the cable forces and tower couplings move the count by at most one per constraint.
+pub fn mode_count_lower_bound(bridge: &Bridge, omega: f64) -> f64 {
+    let h = bridge.cable_tension();
+    let mut total = 0.0;
+    for (i, s) in bridge.spans().iter().enumerate() {
+        let ei = s.bending_stiffness();
+        let m = bridge.mass_per_length(i);
+        let w2 = m * omega * omega;
+        let k2 = 2.0 * w2 / (h + (h * h + 4.0 * ei * w2).sqrt());
+        let n = (s.length * k2.sqrt() / std::f64::consts::PI).floor();
+        total += if n.is_finite() { n } else { f64::MAX };
+    }
+    let constraints = (bridge.cable_unknowns() + 2 * bridge.spans().len()) as f64;
+    (total - constraints).max(0.0)
+}
+
+/// The number of modes a request will get, checked against the server's mode limit before
+/// anything expensive runs (`max_modes` is assumed already checked against it).
+pub fn expected_modes(
+    bridge: &Bridge,
+    solver: &engine::modes::Solver<'_>,
+    max_modes: Option<usize>,
+    max_frequency: Option<f64>,
+    limit: usize,
+) -> Result<usize, Problem> {
+    let expected = max_modes.unwrap_or(usize::MAX);
+    let (Some(hz), None) = (max_frequency, max_modes) else {
+        return Ok(expected);
+    };
+    let w = omega_of(hz);
+    let bound = mode_count_lower_bound(bridge, w).min(1e18);
+    let n = if bound > limit as f64 {
+        bound
+    } else {
+        solver.count_below(w).map_err(modes_error)? as f64
+    };
+    if n > limit as f64 {
+        return Err(Problem::over_limit(
+            format!(
+                "max_frequency = {hz:e} Hz holds {}{n:.0} modes, over the server's limit of {limit} modes; \
+                 lower max_frequency or give max_modes",
+                if bound > limit as f64 {
+                    "at least "
+                } else {
+                    ""
+                }
+            ),
+            Some("/max_frequency"),
+            limit as f64,
+            n,
+        ));
+    }
+    Ok(n as usize)
 }

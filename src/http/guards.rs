@@ -8,8 +8,8 @@
 //!   body is refused rather than parsed as garbage (400) or, with plain JSON under a stated
 //!   coding, silently accepted.
 
-use super::AppState;
 use super::problem::Problem;
+use super::state::AppState;
 use axum::extract::{Request, State};
 use axum::http::{HeaderValue, StatusCode, header};
 use axum::middleware::Next;

@@ -5,20 +5,18 @@
 //! a few times at once: in the engine's result (8 bytes), in the response DTO (8), as a
 //! `serde_json::Value` for the finiteness check (about 32 with its array), as JSON text (up to
 //! 24) and, gzip'd, once more in part. That is about 80 bytes per value at the peak, so the
-//! default limit of [`DEFAULT_MAX_OUTPUT_VALUES`] (2 million values, a JSON answer of at most
+//! default limit of [`DEFAULT_MAX_OUTPUT_VALUES`](super::state::DEFAULT_MAX_OUTPUT_VALUES) (2 million values, a JSON answer of at most
 //! about 45 MB) keeps one request's peak under about 170 MB above the idle process, inside a
 //! 256 MiB budget per request. `/modes` is bounded apart by `max_shape_values` (modes x shape
 //! samples, 3 series each).
 
-use super::Config;
-use super::dto::sweep::{ResponseRequest, SweepRequest};
-use super::routes::modes::Format;
+use super::dto::response::ResponseRequest;
+use super::dto::sweep::SweepRequest;
+use super::pipeline::Format;
 use super::problem::Problem;
+use super::state::Config;
 use crate::engine::response::{DEFAULT_FREE_SAMPLES, DEFAULT_SAMPLES};
 use crate::engine::trains;
-
-/// Output values one answer may hold by default (see the module documentation).
-pub const DEFAULT_MAX_OUTPUT_VALUES: u64 = 2_000_000;
 
 /// Scalars per point that do not grow with the samples (maxima, their times and positions,
 /// moments, accelerations), counted generously.

@@ -1,11 +1,15 @@
 //! The HTTP layer (axum): thin. Parse, validate, run on the bounded pool, render.
 //!
-//! * [`dto`]: request/response types (serde + utoipa) and their conversion to the model;
+//! Imports run one way: [`routes`] (one file per route: its handler, its own checks, its job)
+//! -> [`pipeline`] (the one compute pipeline: negotiate, parse, check, run, answer) -> [`dto`]
+//! (request/response types per route, serde + utoipa, and their conversion to the model).
+//!
 //! * [`validate`]: field-level checks of a body against the generated schema (every field);
-//! * [`routes`]: one function per route; [`jobs`]: the bounded blocking pool;
+//! * [`jobs`]: the bounded blocking pool; [`state`]: the configuration and shared state;
 //! * [`problem`]: RFC 9457 errors; [`metrics`]: Prometheus text; [`render`]: SVG and CSV;
 //! * [`examples`]: the built-in requests; [`openapi`]: the generated and committed spec;
-//! * [`cutoff`]: `max_frequency` (Hz or `"en1990"`) and the `mode_cutoff` of every response;
+//! * [`cutoff`]: `max_frequency` (Hz or `"en1990"`), the expected mode count and the
+//!   `mode_cutoff` of every response;
 //! * [`stream`]: `application/x-ndjson` progress streams of `/response` and `/sweep`.
 
 pub mod answer;
@@ -18,10 +22,12 @@ pub mod jobs;
 pub mod limits;
 pub mod metrics;
 pub mod openapi;
+pub mod pipeline;
 pub mod problem;
 pub mod render;
 pub mod routes;
 pub mod server;
+pub mod state;
 pub mod stream;
 pub mod validate;
 
@@ -32,6 +38,7 @@ use axum::middleware::{self, Next};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
 use problem::Problem;
+pub use state::{AppState, Config};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use tower_http::compression::CompressionLayer;
@@ -39,104 +46,10 @@ use tower_http::compression::predicate::{DefaultPredicate, NotForContentType, Pr
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
 use tower_http::trace::TraceLayer;
 
-/// Server limits and pool configuration.
-#[derive(Debug, Clone)]
-pub struct Config {
-    /// Compute workers (concurrent engine jobs).
-    pub workers: usize,
-    /// Jobs that may wait for a worker; beyond, 503 at once.
-    pub queue: usize,
-    /// Per-request deadline of a job (waiting included).
-    pub deadline: Duration,
-    /// Largest accepted request body in bytes.
-    pub body_limit: usize,
-    /// Largest number of modes one request may ask for (directly or through max_frequency).
-    pub max_modes: usize,
-    /// Largest number of shape values (modes x samples) one /modes response may carry.
-    pub max_shape_values: usize,
-    /// Largest number of modes in a moving-load superposition (/response, /sweep).
-    pub max_response_modes: usize,
-    /// Largest number of speeds in one sweep.
-    pub max_speeds: usize,
-    /// Largest estimated work of one moving-load request in core-seconds (the engine's
-    /// estimate, `engine::response::cost`); `None`: the deadline times the cores one job may
-    /// use (a job runs on one worker and uses rayon's pool, one thread per core, inside it).
-    pub work_limit: Option<f64>,
-    /// Largest answer, in output values (numbers), one request may produce (see [`limits`]).
-    pub max_output_values: u64,
-    /// Bytes of answers built and not yet taken by their clients, at most (all requests).
-    pub output_budget_bytes: u64,
-    /// Origins allowed to call the service from a browser (CORS); empty: none.
-    pub cors_allow_origins: Vec<String>,
-}
-
-impl Config {
-    /// The work limit in core-seconds.
-    pub fn work_limit(&self) -> f64 {
-        self.work_limit.unwrap_or_else(|| {
-            let cores = rayon::current_num_threads().max(1);
-            self.deadline.as_secs_f64() * cores as f64
-        })
-    }
-
-    /// The work limit of a computation that runs on one core (the mode solve, which is
-    /// serial), in core-seconds: [`Self::work_limit`] over the cores a job may use, the
-    /// deadline by default, so that what is accepted alone finishes within the deadline.
-    pub fn serial_work_limit(&self) -> f64 {
-        self.work_limit() / rayon::current_num_threads().max(1) as f64
-    }
-}
-
-impl Default for Config {
-    fn default() -> Self {
-        let cores = std::thread::available_parallelism().map_or(2, |n| n.get());
-        Config {
-            workers: cores,
-            queue: 2 * cores,
-            deadline: Duration::from_secs(30),
-            body_limit: 1 << 20,
-            max_modes: 2000,
-            max_shape_values: 200_000,
-            max_response_modes: 500,
-            max_speeds: 2001,
-            work_limit: None,
-            max_output_values: limits::DEFAULT_MAX_OUTPUT_VALUES,
-            output_budget_bytes: 256 << 20,
-            cors_allow_origins: Vec::new(),
-        }
-    }
-}
-
-/// Shared state of the service.
-#[derive(Debug)]
-pub struct AppState {
-    /// The limits.
-    pub config: Config,
-    /// The compute pool.
-    pub jobs: jobs::Jobs,
-    /// The metrics.
-    pub metrics: Arc<metrics::Metrics>,
-    /// Answer bytes in flight.
-    pub output: answer::OutputBudget,
-}
-
 impl AppState {
-    /// State for a configuration.
+    /// State for a configuration, its bodies checked against the service's OpenAPI document.
     pub fn new(config: Config) -> Arc<Self> {
-        let metrics = Arc::new(metrics::Metrics::default());
-        let jobs = jobs::Jobs::new(
-            config.workers,
-            config.queue,
-            config.deadline,
-            metrics.clone(),
-        );
-        let output = answer::OutputBudget::new(config.output_budget_bytes, Duration::from_secs(5));
-        Arc::new(AppState {
-            config,
-            jobs,
-            metrics,
-            output,
-        })
+        AppState::with_validator(config, openapi::validator())
     }
 }
 
@@ -156,15 +69,15 @@ pub fn router(state: Arc<AppState>) -> Router {
         .config(utoipa_swagger_ui::Config::new(["/openapi.json"]));
     Router::new()
         .route("/modes", post(routes::modes::modes))
-        .route("/response", post(routes::sweep::response))
+        .route("/response", post(routes::response::response))
         .route("/sweep", post(routes::sweep::sweep))
-        .route("/examples", get(routes::modes::examples_list))
-        .route("/examples/{name}", get(routes::modes::example_get))
-        .route("/problems/{type}", get(routes::modes::problem_type_get))
-        .route("/openapi.json", get(routes::modes::openapi_json))
-        .route("/healthz", get(routes::modes::healthz))
-        .route("/readyz", get(routes::modes::readyz))
-        .route("/metrics", get(routes::modes::metrics))
+        .route("/examples", get(routes::examples::examples_list))
+        .route("/examples/{name}", get(routes::examples::example_get))
+        .route("/problems/{type}", get(routes::ops::problem_type_get))
+        .route("/openapi.json", get(routes::ops::openapi_json))
+        .route("/healthz", get(routes::ops::healthz))
+        .route("/readyz", get(routes::ops::readyz))
+        .route("/metrics", get(routes::ops::metrics))
         .merge(swagger)
         .fallback(fallback)
         .method_not_allowed_fallback(method_not_allowed)

@@ -3,14 +3,23 @@
 //! `tests/it/spec_drift.rs` fails when they differ (regenerate with
 //! `UPDATE_OPENAPI=1 cargo test --test it spec_drift`).
 
-use super::dto::bridge::*;
-use super::dto::sweep::*;
-use super::routes::{modes as handlers, sweep as motion};
+use super::dto::common::FormatParam;
+use super::dto::modes::{ModesRequest, ModesResponse};
+use super::dto::problem::{FieldProblem, ProblemDto};
+use super::dto::response::{ResponseRequest, ResponseResponse};
+use super::dto::sweep::{
+    EnvelopeSweepByAlpha, EnvelopeSweepBySpeeds, EnvelopeSweepRequest, EnvelopeSweepResult,
+    SpeedSweepByAlpha, SpeedSweepBySpeeds, SpeedSweepRequest, SpeedSweepResult, StudySweepRequest,
+    StudySweepResult, SweepRequestUnion, SweepResultUnion,
+};
+use super::routes::{examples, modes, ops, response, sweep};
+use super::validate::Validator;
 use serde_json::{Value, json};
+use std::sync::OnceLock;
 use utoipa::OpenApi;
 
-/// The committed document, served as is.
-pub const COMMITTED: &str = include_str!("../../openapi/openapi.json");
+/// The committed document, served as is (by [`ops::openapi_json`]).
+pub use super::routes::ops::COMMITTED;
 
 /// The API document.
 #[derive(OpenApi)]
@@ -26,16 +35,16 @@ Deflections and loads are positive downward. Every error is application/problem+
     ),
     servers((url = "/", description = "The service itself, wherever it is served from")),
     paths(
-        handlers::modes,
-        motion::response,
-        motion::sweep,
-        handlers::examples_list,
-        handlers::example_get,
-        handlers::problem_type_get,
-        handlers::openapi_json,
-        handlers::healthz,
-        handlers::readyz,
-        handlers::metrics,
+        modes::modes,
+        response::response,
+        sweep::sweep,
+        examples::examples_list,
+        examples::example_get,
+        ops::problem_type_get,
+        ops::openapi_json,
+        ops::healthz,
+        ops::readyz,
+        ops::metrics,
     ),
     components(schemas(
         ModesRequest, ModesResponse, ResponseRequest, ResponseResponse, SweepRequestUnion,
@@ -58,6 +67,12 @@ pub fn spec_value() -> serde_json::Value {
     let mut doc = serde_json::to_value(ApiDoc::openapi()).unwrap_or_default();
     complete(&mut doc);
     doc
+}
+
+/// The checks of request bodies against this document's schemas, made once.
+pub fn validator() -> &'static Validator {
+    static V: OnceLock<Validator> = OnceLock::new();
+    V.get_or_init(|| Validator::new(&spec_value()))
 }
 
 /// Served examples left out of the spec's named `examples`: `innoshima-hslm-envelope` takes
@@ -90,9 +105,9 @@ fn complete(doc: &mut Value) {
     };
     for (path, item) in paths.iter_mut() {
         let csv = match path.as_str() {
-            "/modes" => Some(handlers::MODES_CSV),
-            "/response" => Some(motion::RESPONSE_CSV),
-            "/sweep" => Some(motion::SWEEP_CSV),
+            "/modes" => Some(modes::MODES_CSV),
+            "/response" => Some(response::RESPONSE_CSV),
+            "/sweep" => Some(sweep::SWEEP_CSV),
             _ => None,
         };
         if let Some(csv) = csv

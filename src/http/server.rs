@@ -23,7 +23,7 @@
 //! at most `drain` (the job deadline), after which every connection still open is closed. So
 //! [`serve_with`] returns within `drain` plus a tick of the signal, whatever the clients do.
 
-use super::AppState;
+use super::state::AppState;
 use axum::Router;
 use axum::body::{Body, Bytes, HttpBody};
 use axum::extract::Request;

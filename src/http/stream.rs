@@ -15,8 +15,9 @@
 //! client reads slowly; dropping the stream (the client went away) aborts that task, which
 //! drops the job's future, which cancels the job.
 
-use super::dto::bridge::ProblemDto;
-use super::dto::sweep::{ResponseResponse, SweepResponse};
+use super::dto::problem::ProblemDto;
+use super::dto::response::ResponseResponse;
+use super::dto::sweep::{SweepResponse, SweepResultUnion};
 use super::jobs::Ticket;
 use super::problem::Problem;
 use axum::body::{Body, Bytes};
@@ -91,7 +92,7 @@ pub struct ResponseResultLine {
 #[derive(Debug, Clone, Serialize, ToSchema)]
 pub struct SweepResultLine {
     /// Exactly the body of the `application/json` response.
-    #[schema(value_type = super::dto::sweep::SweepResultUnion)]
+    #[schema(value_type = SweepResultUnion)]
     pub result: SweepResponse,
 }
 

@@ -9,50 +9,58 @@
 //!
 //! An `integer` is what JSON Schema 2020-12 says it is: a number with no fractional part, so
 //! `2.0` and `2e0` are integers. serde's integer types take only an integer literal, so
-//! [`check`] rewrites such a number, where the schema asks for an integer, as the integer it is
+//! [`Validator::check`] rewrites such a number, where the schema asks for an integer, as the integer it is
 //! before the body is deserialised.
 
-use super::dto::bridge::FieldProblem;
+use super::dto::problem::FieldProblem;
 use super::problem::bounded;
 use serde_json::{Map, Value};
-use std::sync::OnceLock;
 
 /// At most this many field errors are listed in one response.
 pub const MAX_ERRORS: usize = 1000;
 
-fn schemas() -> &'static Map<String, Value> {
-    static S: OnceLock<Map<String, Value>> = OnceLock::new();
-    S.get_or_init(|| {
-        let doc = super::openapi::spec_value();
-        doc.pointer("/components/schemas")
-            .and_then(Value::as_object)
-            .cloned()
-            .unwrap_or_default()
-    })
+/// The component schemas of one OpenAPI document, against which bodies are checked.
+#[derive(Debug, Clone, Default)]
+pub struct Validator {
+    schemas: Map<String, Value>,
 }
 
-/// Checks `value` against the component schema `name`; every problem found, with its pointer.
-/// A number with no fractional part where the schema asks for an integer (`2.0`) is rewritten
-/// in `value` as that integer (`2`), so that serde reads it as the schema does.
-pub fn check(name: &str, value: &mut Value) -> Vec<FieldProblem> {
-    let mut errs = Vec::new();
-    let mut ints = Vec::new();
-    match schemas().get(name) {
-        Some(schema) => walk(schema, value, "", &mut errs, &mut ints),
-        None => errs.push(FieldProblem {
-            pointer: String::new(),
-            detail: format!("no schema {name}"),
-        }),
-    }
-    for ptr in ints {
-        if let Some(v) = value.pointer_mut(&ptr)
-            && let Some(i) = integral(v)
-        {
-            *v = i;
+impl Validator {
+    /// A validator of the component schemas of `doc` (an OpenAPI document as JSON).
+    pub fn new(doc: &Value) -> Self {
+        Validator {
+            schemas: doc
+                .pointer("/components/schemas")
+                .and_then(Value::as_object)
+                .cloned()
+                .unwrap_or_default(),
         }
     }
-    errs.truncate(MAX_ERRORS);
-    errs
+
+    /// Checks `value` against the component schema `name`; every problem found, with its
+    /// pointer. A number with no fractional part where the schema asks for an integer (`2.0`)
+    /// is rewritten in `value` as that integer (`2`), so that serde reads it as the schema does.
+    pub fn check(&self, name: &str, value: &mut Value) -> Vec<FieldProblem> {
+        let mut errs = Vec::new();
+        let mut ints = Vec::new();
+        let defs = &self.schemas;
+        match defs.get(name) {
+            Some(schema) => walk(defs, schema, value, "", &mut errs, &mut ints),
+            None => errs.push(FieldProblem {
+                pointer: String::new(),
+                detail: format!("no schema {name}"),
+            }),
+        }
+        for ptr in ints {
+            if let Some(v) = value.pointer_mut(&ptr)
+                && let Some(i) = integral(v)
+            {
+                *v = i;
+            }
+        }
+        errs.truncate(MAX_ERRORS);
+        errs
+    }
 }
 
 /// The largest magnitude up to which every integer is a double: beyond it `2^53 + 1.0` is not
@@ -137,8 +145,8 @@ fn article(t: &str) -> &str {
 /// The properties an object of `schema` surely has: an object's `required`, or for a union of
 /// such (a sweep's speed sweep, over `speeds` or `alpha`) those every alternative requires. None
 /// when `schema` is neither.
-fn required_of(schema: &Value) -> Option<Vec<String>> {
-    let s = resolve(schema);
+fn required_of(defs: &Map<String, Value>, schema: &Value) -> Option<Vec<String>> {
+    let s = resolve(defs, schema);
     if s.get("type").and_then(Value::as_str) == Some("object") {
         return Some(
             s.get("required")
@@ -155,7 +163,7 @@ fn required_of(schema: &Value) -> Option<Vec<String>> {
     let alts = s.get("oneOf").and_then(Value::as_array)?;
     let mut all: Option<Vec<String>> = None;
     for a in alts {
-        let r = required_of(a)?;
+        let r = required_of(defs, a)?;
         all = Some(match all {
             None => r,
             Some(prev) => prev.into_iter().filter(|p| r.contains(p)).collect(),
@@ -168,8 +176,11 @@ fn required_of(schema: &Value) -> Option<Vec<String>> {
 /// kind's own required properties, those no other kind requires (a load's `force`, `axles` or
 /// `train`, its `speed` being required by all; a sweep's `load`, `envelope` or `study`, its
 /// `points` being required by two). None when the alternatives are not such kinds.
-fn keyed_kinds(alts: &[&Value]) -> Option<Vec<Vec<String>>> {
-    let required: Vec<Vec<String>> = alts.iter().map(|a| required_of(a)).collect::<Option<_>>()?;
+fn keyed_kinds(defs: &Map<String, Value>, alts: &[&Value]) -> Option<Vec<Vec<String>>> {
+    let required: Vec<Vec<String>> = alts
+        .iter()
+        .map(|a| required_of(defs, a))
+        .collect::<Option<_>>()?;
     let own: Vec<Vec<String>> = required
         .iter()
         .enumerate()
@@ -194,6 +205,7 @@ fn keyed_kinds(alts: &[&Value]) -> Option<Vec<Vec<String>>> {
 /// when the union is the whole body (whose pointer names no field), at the kinds' properties:
 /// at the first kind's when none is given, at each given kind's when several are.
 fn choose_kind(
+    defs: &Map<String, Value>,
     alts: &[&Value],
     kinds: &[Vec<String>],
     v: &Value,
@@ -233,7 +245,7 @@ fn choose_kind(
         }
     };
     let (pointers, detail) = match chosen.as_slice() {
-        [one] => return walk(alts[*one], v, ptr, errs, ints),
+        [one] => return walk(defs, alts[*one], v, ptr, errs, ints),
         [] => (
             at(&[0]),
             format!("must give exactly one of {}, not none of them", named(&all)),
@@ -275,13 +287,13 @@ fn push(errs: &mut Vec<FieldProblem>, ptr: &str, detail: String) {
     }
 }
 
-fn resolve(schema: &Value) -> &Value {
+fn resolve<'a>(defs: &'a Map<String, Value>, schema: &'a Value) -> &'a Value {
     let mut s = schema;
     for _ in 0..16 {
         match s.get("$ref").and_then(Value::as_str) {
             Some(r) => match r
                 .strip_prefix("#/components/schemas/")
-                .and_then(|n| schemas().get(n))
+                .and_then(|n| defs.get(n))
             {
                 Some(t) => s = t,
                 None => return s,
@@ -295,6 +307,7 @@ fn resolve(schema: &Value) -> &Value {
 /// Checks `v` at `ptr` against `schema`: problems go to `errs`, the pointers of integers written
 /// with a fraction (`2.0`) to `ints`.
 fn walk(
+    defs: &Map<String, Value>,
     schema: &Value,
     v: &Value,
     ptr: &str,
@@ -304,10 +317,10 @@ fn walk(
     if errs.len() > MAX_ERRORS {
         return;
     }
-    let schema = resolve(schema);
+    let schema = resolve(defs, schema);
     if let Some(all) = schema.get("allOf").and_then(Value::as_array) {
         for s in all {
-            walk(s, v, ptr, errs, ints);
+            walk(defs, s, v, ptr, errs, ints);
         }
     }
     if let Some(alts) = schema
@@ -323,13 +336,13 @@ fn walk(
             return;
         }
         if non_null.len() == 1 {
-            walk(non_null[0], v, ptr, errs, ints);
+            walk(defs, non_null[0], v, ptr, errs, ints);
             return;
         }
-        if let Some(kinds) = keyed_kinds(&non_null)
+        if let Some(kinds) = keyed_kinds(defs, &non_null)
             && v.is_object()
         {
-            choose_kind(&non_null, &kinds, v, ptr, errs, ints);
+            choose_kind(defs, &non_null, &kinds, v, ptr, errs, ints);
             return;
         }
         // None fits: report the alternative of the value's own type (a string against the
@@ -340,12 +353,12 @@ fn walk(
             let mut e = Vec::new();
             // The integers of the alternative that fits, only.
             let mut i = Vec::new();
-            walk(a, v, ptr, &mut e, &mut i);
+            walk(defs, a, v, ptr, &mut e, &mut i);
             if e.is_empty() {
                 ints.extend(i);
                 return;
             }
-            let declared = resolve(a).get("type").and_then(Value::as_str);
+            let declared = resolve(defs, a).get("type").and_then(Value::as_str);
             if same_type.is_none() && declared.is_some_and(|t| matches_type(t, v)) {
                 same_type = Some(e.clone());
             }
@@ -456,7 +469,7 @@ fn walk(
             }
             if let Some(items) = schema.get("items") {
                 for (i, item) in a.iter().enumerate() {
-                    walk(items, item, &format!("{ptr}/{i}"), errs, ints);
+                    walk(defs, items, item, &format!("{ptr}/{i}"), errs, ints);
                 }
             }
             if schema.get("uniqueItems") == Some(&Value::Bool(true)) {
@@ -488,7 +501,7 @@ fn walk(
             for (k, val) in o {
                 let p = format!("{ptr}/{}", escape(k));
                 match props.and_then(|p| p.get(k)) {
-                    Some(s) => walk(s, val, &p, errs, ints),
+                    Some(s) => walk(defs, s, val, &p, errs, ints),
                     None if closed => {
                         // A client's key is quoted (and pointed at) by a bounded prefix.
                         let p = format!("{ptr}/{}", escape(&bounded(k)));

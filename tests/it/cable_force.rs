@@ -404,9 +404,9 @@ async fn cable_force_without_a_cable_is_refused() {
 #[test]
 fn cable_force_is_counted_in_the_estimates() {
     use bridge_dynamics::engine::response::response_seconds;
-    use bridge_dynamics::http::dto::sweep::ResponseRequest;
-    use bridge_dynamics::http::routes::modes::Format;
+    use bridge_dynamics::http::dto::response::ResponseRequest;
     use bridge_dynamics::http::limits::response_values;
+    use bridge_dynamics::http::pipeline::Format;
     let theory = paper(true, true);
     let bridge = innoshima(Girder::Hinged, Connection::Hinged, 0.0);
     let ms = modes(&bridge, theory, 12);

@@ -3,7 +3,7 @@
 //! Schema's integers (`2.0` is the integer 2).
 
 use crate::support::http::*;
-use bridge_dynamics::http::{examples, openapi, validate};
+use bridge_dynamics::http::{examples, openapi};
 use serde_json::{Value, json};
 
 /// The request schemas of the POST routes.
@@ -795,7 +795,8 @@ fn the_spec_states_the_sweep_jobs() {
 /// The pointers of the schema check of `body` against the component `schema`, sorted.
 fn schema_pointers(schema: &str, body: &Value) -> Vec<String> {
     let mut b = body.clone();
-    let mut p: Vec<String> = validate::check(schema, &mut b)
+    let mut p: Vec<String> = openapi::validator()
+        .check(schema, &mut b)
         .into_iter()
         .map(|e| e.pointer)
         .collect();

@@ -161,7 +161,8 @@ fn extreme_magnitudes_are_refused_by_the_model() {
         ),
     ];
     for (json, pointer) in cases {
-        let dto: bridge_dynamics::http::dto::bridge::BridgeDto = serde_json::from_str(json).unwrap();
+        let dto: bridge_dynamics::http::dto::bridge::BridgeDto =
+            serde_json::from_str(json).unwrap();
         let input: BridgeInput = (&dto).into();
         let err = Bridge::new(input).expect_err(pointer);
         assert!(

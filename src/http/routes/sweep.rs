@@ -1,20 +1,29 @@
-//! `POST /response` and `POST /sweep`: moving loads. Parse -> validate -> modes and response on
-//! the pool -> JSON, CSV or SVG.
+//! `POST /sweep`: a speed sweep, the envelope over trains or the section study. Its handler, its
+//! own checks, the three jobs and their CSV and SVG.
 
-use crate::http::AppState;
-use crate::http::answer::Rendered;
-use crate::http::dto::bridge::{FieldProblem, FormatParam, PointDto, SymmetryDto};
-use crate::http::dto::sweep::*;
-use crate::http::cutoff::{self, MaxFrequencyDto, ModeCutoffDto};
-use crate::http::routes::modes::{Endpoint, Format, check_points, compute, expected_modes, modes_error};
-use crate::http::problem::{Problem, bounded};
-use crate::http::render::csv::{self, Csv};
-use crate::http::render::svg;
-use crate::engine::progress::ProgressHandle;
-use crate::engine::response::{
-    self as resp, MeasuringPoint, MovingLoad, ResponseError, ResponseOptions,
+use super::checks::{check_common, check_damping, check_load, check_points, fp};
+use super::moving::{
+    check_distribution, distributed_load_of, distribution_error, modes_for, non_finite,
+    response_error,
 };
-use crate::engine::{self, ModeLimit, study, sweep, trains};
+use crate::engine::progress::ProgressHandle;
+use crate::engine::response::{self as resp, ResponseError, ResponseOptions};
+use crate::engine::{self, study, sweep, trains};
+use crate::http::answer::{self, Rendered};
+use crate::http::cutoff::modes_error;
+use crate::http::dto::common::{FormatParam, PointDto, SymmetryDto, points_of};
+use crate::http::dto::cutoff::ModeCutoffDto;
+use crate::http::dto::envelope::*;
+use crate::http::dto::load::{damping_of, distribution_of};
+use crate::http::dto::problem::{FieldProblem, ProblemDto};
+use crate::http::dto::study::*;
+use crate::http::dto::sweep::*;
+use crate::http::pipeline::{Endpoint, Format, compute};
+use crate::http::problem::{Problem, bounded};
+use crate::http::render::csv::Csv;
+use crate::http::render::svg;
+use crate::http::state::{AppState, Config};
+use crate::http::{finite, limits, stream};
 use crate::model::{Bridge, Connection, Theory};
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
@@ -22,624 +31,6 @@ use axum::extract::{RawQuery, State};
 use axum::http::HeaderMap;
 use axum::response::Response;
 use std::sync::Arc;
-
-/// Default number of modes in a superposition when no limit is given.
-pub const DEFAULT_RESPONSE_MODES: usize = 12;
-
-fn fp(pointer: impl Into<String>, detail: impl Into<String>) -> FieldProblem {
-    FieldProblem {
-        pointer: pointer.into(),
-        detail: detail.into(),
-    }
-}
-
-/// Checks a load: exactly one of force / axles / train; speed required or forbidden.
-fn check_load(load: &LoadDto, at: &str, speed_required: bool, errs: &mut Vec<FieldProblem>) {
-    let given = [
-        load.force.is_some(),
-        load.axles.is_some(),
-        load.train.is_some(),
-    ]
-    .iter()
-    .filter(|b| **b)
-    .count();
-    if given != 1 {
-        errs.push(fp(
-            at,
-            format!("give exactly one of `force`, `axles` and `train`, got {given}"),
-        ));
-    }
-    if let Some(f) = load.force
-        && !f.is_finite()
-    {
-        errs.push(fp(format!("{at}/force"), "must be a finite number"));
-    }
-    if let Some(axles) = &load.axles {
-        if axles.is_empty() {
-            errs.push(fp(format!("{at}/axles"), "must hold at least one axle"));
-        }
-        for (i, a) in axles.iter().enumerate() {
-            if !(a.offset.is_finite() && a.offset >= 0.0) {
-                errs.push(fp(
-                    format!("{at}/axles/{i}/offset"),
-                    format!("must be >= 0, got {}", a.offset),
-                ));
-            }
-        }
-    }
-    if let Some(t) = &load.train
-        && trains::builtin_kn(t).is_none()
-    {
-        errs.push(fp(
-            format!("{at}/train"),
-            format!(
-                "unknown train `{}`; built in: {}",
-                bounded(t),
-                trains::builtin_names().join(", ")
-            ),
-        ));
-    }
-    match (speed_required, load.speed) {
-        (true, None) => errs.push(fp(format!("{at}/speed"), "is required")),
-        (false, Some(_)) => errs.push(fp(
-            format!("{at}/speed"),
-            "not allowed in a sweep: give `speeds` or `alpha` at the top level",
-        )),
-        _ => {}
-    }
-}
-
-fn check_damping(d: &Option<DampingDto>, errs: &mut Vec<FieldProblem>) {
-    let Some(d) = d else { return };
-    let given = [d.ratio.is_some(), d.per_mode.is_some(), d.en1991.is_some()]
-        .iter()
-        .filter(|b| **b)
-        .count();
-    if given > 1 {
-        errs.push(fp(
-            "/damping",
-            "give at most one of `ratio`, `per_mode` and `en1991`",
-        ));
-    }
-    if let Some(v) = &d.per_mode {
-        for (i, z) in v.iter().enumerate() {
-            if !(z.is_finite() && (0.0..1.0).contains(z)) {
-                errs.push(fp(
-                    format!("/damping/per_mode/{i}"),
-                    format!("must be in [0, 1), got {z}"),
-                ));
-            }
-        }
-    }
-}
-
-fn damping_of(d: &Option<DampingDto>) -> resp::Damping {
-    match d {
-        None => resp::Damping::None,
-        Some(d) => {
-            if let Some(z) = d.ratio {
-                resp::Damping::Ratio(z)
-            } else if let Some(v) = &d.per_mode {
-                resp::Damping::PerMode(v.clone())
-            } else if let Some(e) = d.en1991 {
-                resp::Damping::En1991 {
-                    bridge_type: match e.bridge_type {
-                        BridgeTypeDto::SteelComposite => resp::BridgeType::SteelComposite,
-                        BridgeTypeDto::PrestressedConcrete => resp::BridgeType::PrestressedConcrete,
-                        BridgeTypeDto::FillerBeamReinforcedConcrete => {
-                            resp::BridgeType::FillerBeamReinforcedConcrete
-                        }
-                    },
-                    span_length: e.span_length,
-                }
-            } else {
-                resp::Damping::None
-            }
-        }
-    }
-}
-
-/// Maps an engine error of a moving-load computation to a problem.
-pub fn response_error(e: ResponseError) -> Problem {
-    let v = |p: &str, d: String| Problem::validation(vec![fp(p, d)]);
-    match e {
-        ResponseError::TooExpensive { cost, limit } => Problem::over_limit(
-            format!(
-                "the request's estimated work of {cost:.3} core-seconds exceeds the server's limit of \
-                 {limit:.3} core-seconds (its deadline times the cores one job may use); use fewer \
-                 modes, speeds, trains, points or samples, or higher speeds"
-            ),
-            None,
-            limit,
-            cost,
-        ),
-        ResponseError::InvalidSpeed(s) => v(
-            "/load/speed",
-            format!("speed must be finite and > 0, got {s}"),
-        ),
-        ResponseError::InvalidPoint { index, detail } => v(&format!("/points/{index}"), detail),
-        ResponseError::InvalidLoad(d) => v("/load", d),
-        ResponseError::InvalidDamping(d) => v("/damping", d),
-        ResponseError::Units(d) => v("/bridge/force_unit", d),
-        ResponseError::InvalidOptions(d) => Problem::unsolvable(d),
-        ResponseError::NoModes => Problem::unsolvable(e.to_string()),
-        ResponseError::Statics(d) => Problem::unsolvable(format!("static solution: {d}")),
-        // Only the server cancels (a client gone, a deadline passed): nobody reads this.
-        ResponseError::Cancelled => Problem::internal("the computation was cancelled"),
-    }
-}
-
-/// The modes of a moving-load request and the cut-off that bounded them.
-fn modes_for(
-    bridge: &Bridge,
-    theory: Theory,
-    max_modes: Option<usize>,
-    max_frequency: Option<MaxFrequencyDto>,
-    limits: &crate::http::Config,
-    progress: &ProgressHandle,
-) -> Result<(Vec<engine::Mode>, ModeCutoffDto), Problem> {
-    let limit = limits.max_response_modes;
-    let solver = engine::modes::Solver::new(bridge, theory).with_progress(progress.clone());
-    let max_modes = match (max_modes, max_frequency) {
-        (None, None) => Some(DEFAULT_RESPONSE_MODES),
-        (m, _) => m,
-    };
-    let frequency = cutoff::resolve(&solver, max_frequency, limits.serial_work_limit())?;
-    let hz = frequency.map(|f| f.hz);
-    let expected = expected_modes(bridge, &solver, max_modes, hz, limit)?;
-    // The mode solve is serial: it must fit the deadline on one core by itself (its estimate
-    // is not part of the moving-load estimate, which prices the superposition only).
-    let max_omega = hz.map(|f| 2.0 * std::f64::consts::PI * f);
-    let estimate = engine::modes::cost::modes_seconds(
-        bridge,
-        theory,
-        ModeLimit {
-            max_modes: (expected != usize::MAX).then_some(expected),
-            max_omega,
-        },
-        0,
-    )
-    .map_err(modes_error)?;
-    engine::modes::cost::check(estimate, limits.serial_work_limit()).map_err(modes_error)?;
-    let spectrum = solver
-        .solve(ModeLimit {
-            max_modes,
-            max_omega,
-        })
-        .map_err(modes_error)?;
-    if spectrum.modes.is_empty() {
-        return Err(Problem::validation(vec![fp(
-            "/max_frequency",
-            "no mode lies below max_frequency: the superposition needs at least one",
-        )]));
-    }
-    let used = cutoff::report(frequency, max_modes, &spectrum.modes);
-    Ok((spectrum.modes, used))
-}
-
-/// The track's distribution of the axle forces (EN 1991-2 6.3.6; none: point forces).
-fn distribution_of(d: &Option<LoadDistributionDto>) -> trains::Distribution {
-    d.map_or_else(trains::Distribution::default, |d| trains::Distribution {
-        rail_support_spacing: d.rail_support_spacing,
-        patch_length: d.patch_length,
-    })
-}
-
-/// A distribution's error, at its field.
-fn distribution_error(e: ResponseError) -> Problem {
-    Problem::validation(vec![fp("/load_distribution", e.to_string())])
-}
-
-/// A distribution the bridge can take: the engine's check of its patch (not too short for
-/// the bridge, [`resp::LEAST_PATCH`]), reported at the patch's field.
-fn check_distribution(bridge: &Bridge, d: &trains::Distribution) -> Result<(), Problem> {
-    resp::check_patch_on(bridge, d.patch_length).map_err(|e| {
-        Problem::validation(vec![fp("/load_distribution/patch_length", e.to_string())])
-    })
-}
-
-/// The load of a request as the track spreads it along the girder.
-fn distributed_load_of(
-    bridge: &Bridge,
-    load: &LoadDto,
-    distribution: &Option<LoadDistributionDto>,
-    speed: f64,
-) -> Result<MovingLoad, Problem> {
-    let bare = load_of(bridge, load, speed)?;
-    let d = distribution_of(distribution);
-    check_distribution(bridge, &d)?;
-    d.load(&bare.axles, bare.speed).map_err(distribution_error)
-}
-
-fn load_of(bridge: &Bridge, load: &LoadDto, speed: f64) -> Result<MovingLoad, Problem> {
-    if let Some(f) = load.force {
-        return Ok(MovingLoad::single(f, speed));
-    }
-    if let Some(axles) = &load.axles {
-        return Ok(MovingLoad {
-            patch: None,
-            axles: axles
-                .iter()
-                .map(|a| resp::Axle {
-                    offset: a.offset,
-                    force: a.force,
-                })
-                .collect(),
-            speed,
-        });
-    }
-    let name = load.train.as_deref().unwrap_or("");
-    let t = trains::builtin_for(bridge, name).map_err(|e| match e {
-        ResponseError::Units(d) => Problem::validation(vec![
-            fp("/bridge/force_unit", d.clone()),
-            fp(
-                "/load/train",
-                format!("the built-in train is in kN and m: {d}"),
-            ),
-        ]),
-        other => response_error(other),
-    })?;
-    Ok(MovingLoad {
-        patch: None,
-        axles: t.axles,
-        speed,
-    })
-}
-
-fn points_of(points: &[PointDto]) -> Vec<MeasuringPoint> {
-    points
-        .iter()
-        .map(|p| MeasuringPoint {
-            span: p.span - 1,
-            x: p.x,
-        })
-        .collect()
-}
-
-fn non_finite() -> Problem {
-    Problem::unsolvable(
-        "the engine produced a non-finite value for this input; the bridge or load is probably \
-         outside the range the method handles",
-    )
-}
-
-// ---------------------------------------------------------------------------------------------
-// POST /response
-// ---------------------------------------------------------------------------------------------
-
-/// The response to one moving load.
-///
-/// Eqs. 29-33: maxima, amplification, free vibration, histories; trains, damping, moments and
-/// accelerations optional. What the schema cannot state (a point beyond its span's end, a
-/// buckling tower, a built-in train on a bridge without a `force_unit`, work over the server's
-/// limit) is a 422 naming the field.
-#[utoipa::path(post, path = "/response", tag = "analysis", operation_id = "computeResponse",
-    params(("format" = Option<FormatParam>, Query,
-        description = "`json` (default), `csv` (histories) or `svg` (history curves with the static line, as Fig. 8); overrides Accept")),
-    request_body(content = ResponseRequest, content_type = "application/json",
-        description = "The bridge, the load, the points"),
-    responses(
-        (status = 200, description = "The response. With `Accept: application/x-ndjson`: a stream of \
-newline-delimited JSON, one `ResponseStreamLine` per line: `progress` lines (the first within 0.5 s, then every \
-0.25 s), then one `result` line (exactly the application/json body) or one `error` line (a problem after the \
-stream started, the deadline included). Problems found before the stream starts are ordinary problem responses.", content(
-            (ResponseResponse = "application/json"),
-            (String = "text/csv"),
-            (String = "image/svg+xml"),
-            (crate::http::stream::ResponseStreamLine = "application/x-ndjson"))),
-        (status = 400, description = "Not JSON, or a bad query", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json"),
-        (status = 406, description = "No acceptable representation", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json"),
-        (status = 413, description = "Body over the size limit", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json"),
-        (status = 415, description = "Not application/json", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json"),
-        (status = 422, description = "Invalid fields (all listed) or over a server limit", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json"),
-        (status = 503, description = "Busy: retry after `Retry-After` seconds", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json"),
-        (status = 504, description = "Past the deadline", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json")))]
-pub async fn response(
-    State(st): State<Arc<AppState>>,
-    RawQuery(query): RawQuery,
-    headers: HeaderMap,
-    body: Result<Bytes, BytesRejection>,
-) -> Result<Response, Problem> {
-    let ep = Endpoint {
-        route: "/response",
-        schema: "ResponseRequest",
-        formats: &[Format::Json, Format::Csv, Format::Svg, Format::Ndjson],
-        bridge: |r: &ResponseRequest| &r.bridge,
-        checks: check_response,
-        job: response_job,
-    };
-    compute(&st, ep, query.as_deref(), &headers, body).await
-}
-
-/// `/response`'s own checks: modes within the limit, one load with its speed, damping, the free
-/// window, points on the bridge.
-fn check_response(
-    req: &ResponseRequest,
-    bridge: Option<&Bridge>,
-    _: &serde_json::Value,
-    limits: &crate::http::Config,
-    errs: &mut Vec<FieldProblem>,
-) {
-    check_common(req.max_modes, limits.max_response_modes, errs);
-    check_load(&req.load, "/load", true, errs);
-    check_damping(&req.damping, errs);
-    if let Some(w) = &req.free_window
-        && w.periods.is_some() == w.seconds.is_some()
-    {
-        errs.push(fp(
-            "/free_window",
-            "give exactly one of `periods` and `seconds`",
-        ));
-    }
-    if let Some(b) = bridge {
-        errs.extend(check_points(b, &req.points, "/points"));
-        if req.cable_force == Some(true) && b.cable().is_none() {
-            errs.push(fp(
-                "/cable_force",
-                "the bridge has no cable: there is no cable force to report",
-            ));
-        }
-    }
-}
-
-fn check_common(max_modes: Option<usize>, limit: usize, errs: &mut Vec<FieldProblem>) {
-    if let Some(k) = max_modes
-        && k > limit
-    {
-        errs.push(fp(
-            "/max_modes",
-            format!("must be <= {limit} (server limit for moving loads), got {k}"),
-        ));
-    }
-}
-
-/// The answer's `cable_force`: none when not computed, one set of values for roller saddles,
-/// `spans` for hinged ones.
-fn cable_force_dto(bridge: &Bridge, cables: &[resp::CableForceResponse]) -> Option<CableForceDto> {
-    let values = |c: &resp::CableForceResponse| CableForceValuesDto {
-        max: c.max.value,
-        max_at: c.max.into(),
-        min: c.min.value,
-        min_at: c.min.into(),
-        static_max: c.static_max.value,
-        static_min: c.static_min.value,
-        static_exact_max: c.static_exact_max.value,
-        static_exact_min: c.static_exact_min.value,
-        amplification: c.amplification,
-        history: c.history.as_ref().map(|h| CableHistoryDto {
-            dynamic: h.dynamic.clone(),
-            static_: h.static_modal.clone(),
-            static_exact: h.static_exact.clone(),
-        }),
-    };
-    let connection = bridge.cable()?.connection;
-    if cables.is_empty() {
-        return None;
-    }
-    Some(match connection {
-        Connection::Roller => CableForceDto::Roller(values(&cables[0])),
-        Connection::Hinged => CableForceDto::Hinged {
-            spans: cables.iter().map(values).collect(),
-        },
-    })
-}
-
-fn response_job(
-    req: &ResponseRequest,
-    bridge: &Bridge,
-    limits: &crate::http::Config,
-    format: Format,
-    progress: &ProgressHandle,
-) -> Result<Rendered, Problem> {
-    crate::http::limits::check_response(req, format, limits)?;
-    let theory: Theory = req.theory.into();
-    let (modes, mode_cutoff) = modes_for(
-        bridge,
-        theory,
-        req.max_modes,
-        req.max_frequency,
-        limits,
-        progress,
-    )?;
-    let speed = req.load.speed.unwrap_or(0.0);
-    let load = distributed_load_of(bridge, &req.load, &req.load_distribution, speed)?;
-    let points = points_of(&req.points);
-    let options = ResponseOptions {
-        damping: damping_of(&req.damping),
-        samples: req.samples.unwrap_or(resp::DEFAULT_SAMPLES),
-        free_samples: req.free_samples.unwrap_or(resp::DEFAULT_FREE_SAMPLES),
-        free_window: match req.free_window {
-            Some(FreeWindowDto {
-                seconds: Some(s), ..
-            }) => resp::FreeWindow::Seconds(s),
-            Some(FreeWindowDto {
-                periods: Some(p), ..
-            }) => resp::FreeWindow::Periods(p),
-            _ => resp::FreeWindow::default(),
-        },
-        histories: req.histories.unwrap_or(true) || format != Format::Json,
-        moments: req.moments.unwrap_or(false),
-        accelerations: req.accelerations.unwrap_or(false),
-        cable_force: req.cable_force.unwrap_or(false),
-        cost_limit: limits.work_limit(),
-        progress: progress.clone(),
-        free_extremes: true,
-        ..Default::default()
-    };
-    let r = resp::moving_load_response(bridge, &theory, &modes, &load, &points, &options)
-        .map_err(response_error)?;
-    let omega_1 = modes.iter().map(|m| m.omega).fold(f64::INFINITY, f64::min);
-    let dto = ResponseResponse {
-        modes_used: modes.len(),
-        mode_cutoff,
-        omega_1,
-        speed: load.speed,
-        forced_duration: r.forced_duration,
-        free_window: r.free_window,
-        forced_samples: r.forced_samples,
-        damping_ratios: r.damping_ratios.clone(),
-        maximum_time_tolerance: r.maximum_time_tolerance,
-        time: r.time.clone(),
-        position: r.position.clone(),
-        points: r
-            .points
-            .iter()
-            .map(|p| PointResponseDto {
-                span: p.point.span + 1,
-                x: p.point.x,
-                dynamic_max: p.dynamic_max.value,
-                dynamic_max_at: p.dynamic_max.into(),
-                static_max: p.static_max.value,
-                static_max_at: p.static_max.into(),
-                static_exact_max: p.static_exact_max.value,
-                static_exact_max_at: p.static_exact_max.into(),
-                amplification: p.amplification,
-                free_max: p.free_max.value,
-                free_max_at: p.free_max.into(),
-                moment: p.moment.map(|m| MomentDto {
-                    max: m.max.into(),
-                    min: m.min.into(),
-                    static_extreme: m.static_extreme,
-                }),
-                acceleration: p.acceleration.map(|a| AccelerationDto {
-                    max: a.max.into(),
-                    min: a.min.into(),
-                    peak: a.peak,
-                }),
-                history: p.history.as_ref().map(|h| HistoryDto {
-                    dynamic: h.dynamic.clone(),
-                    static_: h.static_modal.clone(),
-                    static_exact: h.static_exact.clone(),
-                    moment: h.moment.clone(),
-                    acceleration: h.acceleration.clone(),
-                }),
-            })
-            .collect(),
-        cable_force: cable_force_dto(bridge, &r.cable_force),
-        warnings: bridge.warnings().to_vec(),
-    };
-    // Never a NaN: serde_json would write null.
-    let n = crate::http::finite::scalars(&dto).map_err(|_| non_finite())?;
-    if !omega_1.is_finite() {
-        return Err(non_finite());
-    }
-    match format {
-        Format::Json | Format::Ndjson => Rendered::text(n, crate::http::answer::json_writer(dto)),
-        Format::Csv => Rendered::text(n, Box::new(move |w| response_csv(&dto, w))),
-        Format::Svg => Ok(Rendered::Whole(response_svg(bridge, &dto).into_bytes())),
-    }
-}
-
-/// The columns of `/response`'s CSV, as the spec describes them (written by `response_csv`).
-pub const RESPONSE_CSV: &str = "As `text/csv` (`format=csv`): the histories, a header row, then \
-one row per sample time (forced phase, then free window; no rows with `histories: false`). \
-Columns: `time_s` (time since the leading axle entered span 1 [s]), `position` (leading-axle \
-position from the bridge's left end [length]), `phase` (`forced` or `free`), then per \
-requested point k (1-based, in order) at span s, x: `p{k}_span{s}_x{x}_dynamic` (dynamic \
-deflection, positive downward [length]), `p{k}_span{s}_x{x}_static` (static deflection with \
-the same modes [length]), `p{k}_span{s}_x{x}_static_exact` (exact static deflection \
-[length]), `p{k}_span{s}_x{x}_moment` (bending moment [force length], with `moments`), \
-`p{k}_span{s}_x{x}_acceleration` (acceleration [length/s^2], with `accelerations`).";
-
-/// The histories as CSV, row by row into `w`.
-fn response_csv(r: &ResponseResponse, w: &mut dyn std::io::Write) -> std::io::Result<()> {
-    let mut cols = vec![
-        "time_s".to_string(),
-        "position".to_string(),
-        "phase".to_string(),
-    ];
-    for (k, p) in r.points.iter().enumerate() {
-        let tag = format!("p{}_span{}_x{}", k + 1, p.span, p.x);
-        cols.push(format!("{tag}_dynamic"));
-        cols.push(format!("{tag}_static"));
-        cols.push(format!("{tag}_static_exact"));
-        if let Some(h) = &p.history {
-            if h.moment.is_some() {
-                cols.push(format!("{tag}_moment"));
-            }
-            if h.acceleration.is_some() {
-                cols.push(format!("{tag}_acceleration"));
-            }
-        }
-    }
-    csv::write_row(w, cols)?;
-    for i in 0..r.time.len() {
-        let mut row = vec![
-            r.time[i].to_string(),
-            r.position.get(i).copied().unwrap_or(0.0).to_string(),
-            if i < r.forced_samples {
-                "forced"
-            } else {
-                "free"
-            }
-            .to_string(),
-        ];
-        for p in &r.points {
-            if let Some(h) = &p.history {
-                let at = |v: &Vec<f64>| v.get(i).copied().unwrap_or(0.0).to_string();
-                row.push(at(&h.dynamic));
-                row.push(at(&h.static_));
-                row.push(at(&h.static_exact));
-                if let Some(m) = &h.moment {
-                    row.push(at(m));
-                }
-                if let Some(a) = &h.acceleration {
-                    row.push(at(a));
-                }
-            }
-        }
-        csv::write_row(w, row)?;
-    }
-    Ok(())
-}
-
-fn response_svg(bridge: &Bridge, r: &ResponseResponse) -> String {
-    let panels: Vec<svg::Panel> = r
-        .points
-        .iter()
-        .filter_map(|p| {
-            let h = p.history.as_ref()?;
-            Some(svg::Panel {
-                title: format!(
-                    "Span {}, x = {}: dynamic max {:.4e}, static max {:.4e}, delta = {:.2} %",
-                    p.span, p.x, p.dynamic_max, p.static_max, p.amplification
-                ),
-                series: vec![
-                    svg::Series {
-                        label: "dynamic".into(),
-                        x: r.time.clone(),
-                        y: h.dynamic.clone(),
-                        dashed: false,
-                    },
-                    svg::Series {
-                        label: "static (same modes)".into(),
-                        x: r.time.clone(),
-                        y: h.static_.clone(),
-                        dashed: true,
-                    },
-                ],
-                vlines: vec![r.forced_duration],
-                y_down: true,
-                x_label: "time t [s] (dotted: load leaves the bridge)".into(),
-                y_label: "deflection (down)".into(),
-            })
-        })
-        .collect();
-    svg::figure(
-        &format!(
-            "{}: moving load at v = {} ({} modes)",
-            bridge.name().unwrap_or("Deflection histories"),
-            r.speed,
-            r.modes_used
-        ),
-        &panels,
-        1,
-    )
-}
-
-// ---------------------------------------------------------------------------------------------
-// POST /sweep
-// ---------------------------------------------------------------------------------------------
 
 /// A speed sweep, a train envelope or the section study.
 ///
@@ -663,14 +54,14 @@ deadline included). Problems found before the stream starts are ordinary problem
             (SweepResultUnion = "application/json"),
             (String = "text/csv"),
             (String = "image/svg+xml"),
-            (crate::http::stream::SweepStreamLine = "application/x-ndjson"))),
-        (status = 400, description = "Not JSON, or a bad query", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json"),
-        (status = 406, description = "No acceptable representation", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json"),
-        (status = 413, description = "Body over the size limit", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json"),
-        (status = 415, description = "Not application/json", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json"),
-        (status = 422, description = "Invalid fields (all listed) or over a server limit", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json"),
-        (status = 503, description = "Busy: retry after `Retry-After` seconds", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json"),
-        (status = 504, description = "Past the deadline", body = crate::http::dto::bridge::ProblemDto, content_type = "application/problem+json")))]
+            (stream::SweepStreamLine = "application/x-ndjson"))),
+        (status = 400, description = "Not JSON, or a bad query", body = ProblemDto, content_type = "application/problem+json"),
+        (status = 406, description = "No acceptable representation", body = ProblemDto, content_type = "application/problem+json"),
+        (status = 413, description = "Body over the size limit", body = ProblemDto, content_type = "application/problem+json"),
+        (status = 415, description = "Not application/json", body = ProblemDto, content_type = "application/problem+json"),
+        (status = 422, description = "Invalid fields (all listed) or over a server limit", body = ProblemDto, content_type = "application/problem+json"),
+        (status = 503, description = "Busy: retry after `Retry-After` seconds", body = ProblemDto, content_type = "application/problem+json"),
+        (status = 504, description = "Past the deadline", body = ProblemDto, content_type = "application/problem+json")))]
 pub async fn sweep(
     State(st): State<Arc<AppState>>,
     RawQuery(query): RawQuery,
@@ -694,7 +85,7 @@ fn check_sweep(
     req: &SweepRequest,
     bridge: Option<&Bridge>,
     value: &serde_json::Value,
-    limits: &crate::http::Config,
+    limits: &Config,
     errs: &mut Vec<FieldProblem>,
 ) {
     check_common(req.max_modes, limits.max_response_modes, errs);
@@ -950,11 +341,11 @@ fn check_range(r: &RangeDto, at: &str, speeds: bool, max: usize, errs: &mut Vec<
 fn sweep_job(
     req: &SweepRequest,
     bridge: &Bridge,
-    limits: &crate::http::Config,
+    limits: &Config,
     format: Format,
     progress: &ProgressHandle,
 ) -> Result<Rendered, Problem> {
-    crate::http::limits::check_sweep(req, format, limits)?;
+    limits::check_sweep(req, format, limits)?;
     let theory: Theory = req.theory.into();
     if let Some(s) = &req.study {
         return study_job(s, bridge, theory, format, limits, progress);
@@ -1074,7 +465,7 @@ fn envelope_job(
     bridge: &Bridge,
     (modes, mode_cutoff): (&[engine::Mode], ModeCutoffDto),
     grid: &sweep::SpeedGrid,
-    (limits, format, progress): (&crate::http::Config, Format, &ProgressHandle),
+    (limits, format, progress): (&Config, Format, &ProgressHandle),
 ) -> Result<Rendered, Problem> {
     let theory: Theory = req.theory.into();
     let points = req.points.as_deref().unwrap_or_default();
@@ -1182,7 +573,7 @@ fn study_job(
     bridge: &Bridge,
     theory: Theory,
     format: Format,
-    limits: &crate::http::Config,
+    limits: &Config,
     progress: &ProgressHandle,
 ) -> Result<Rendered, Problem> {
     let reference_span = match s.reference_span {
@@ -1270,9 +661,9 @@ fn study_job(
 
 /// A sweep's answer in `format` (never a NaN: serde_json would write null).
 fn finish_sweep(dto: SweepResponse, bridge: &Bridge, format: Format) -> Result<Rendered, Problem> {
-    let n = crate::http::finite::scalars(&dto).map_err(|_| non_finite())?;
+    let n = finite::scalars(&dto).map_err(|_| non_finite())?;
     match format {
-        Format::Json | Format::Ndjson => Rendered::text(n, crate::http::answer::json_writer(dto)),
+        Format::Json | Format::Ndjson => Rendered::text(n, answer::json_writer(dto)),
         Format::Csv => Rendered::text(
             n,
             Box::new(move |w| w.write_all(sweep_csv(&dto).as_bytes())),

@@ -1,0 +1,386 @@
+//! `POST /response`: its request (one moving load) and response types, and the conversion of the
+//! engine's extremes.
+
+use super::bridge::{BridgeDto, TheoryDto};
+use super::common::PointDto;
+use super::cutoff::{MaxFrequencyDto, ModeCutoffDto};
+use super::load::{AxleDto, DampingDto, LoadDistributionDto, LoadDto, TrainName, absent};
+use crate::engine::response as resp;
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+/// A single force `P` moving at `speed` (the paper's load).
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"force": 1.0, "speed": 20.0}))]
+pub struct ForceLoad {
+    /// The force `P`, positive downward [force], finite.
+    #[schema(example = 1.0)]
+    pub force: f64,
+    /// Speed `v` [length/s], > 0.
+    #[schema(exclusive_minimum = 0.0, example = 20.0)]
+    pub speed: f64,
+    /// Not with `force`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(schema_with = absent)]
+    pub axles: Option<()>,
+    /// Not with `force`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(schema_with = absent)]
+    pub train: Option<()>,
+}
+
+/// A train of axles moving at `speed`.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"axles": [{"offset": 0.0, "force": 1.0}, {"offset": 10.0, "force": 1.0}], "speed": 20.0}))]
+pub struct AxlesLoad {
+    /// The axles, each its offset behind the leading axle [length] and its force [force]; at
+    /// least one, at most 1000.
+    #[schema(min_items = 1, max_items = 1000)]
+    pub axles: Vec<AxleDto>,
+    /// Speed `v` [length/s], > 0.
+    #[schema(exclusive_minimum = 0.0, example = 20.0)]
+    pub speed: f64,
+    /// Not with `axles`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(schema_with = absent)]
+    pub force: Option<()>,
+    /// Not with `axles`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(schema_with = absent)]
+    pub train: Option<()>,
+}
+
+/// A built-in train moving at `speed`.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"train": "HSLM-A1", "speed": 70.0}))]
+pub struct TrainLoad {
+    /// The built-in train.
+    #[schema(value_type = TrainName)]
+    pub train: String,
+    /// Speed `v` [length/s], > 0.
+    #[schema(exclusive_minimum = 0.0, example = 70.0)]
+    pub speed: f64,
+    /// Not with `train`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(schema_with = absent)]
+    pub force: Option<()>,
+    /// Not with `train`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(schema_with = absent)]
+    pub axles: Option<()>,
+}
+
+/// `/response`'s moving load: a single force, axles or a built-in train, told apart by the
+/// property each requires, with its speed. It enters span 1 at t = 0 with the bridge at rest
+/// and moves left to right.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(untagged)]
+pub enum ResponseLoad {
+    /// A single force.
+    Force(ForceLoad),
+    /// Axles.
+    Axles(AxlesLoad),
+    /// A built-in train.
+    Train(TrainLoad),
+}
+
+/// The free-vibration window after the last axle has left: at most one field (default 3
+/// fundamental periods).
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(as = FreeWindow)]
+pub struct FreeWindowDto {
+    /// Number of fundamental periods `2 pi / omega_1` [-], > 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, maximum = 1000.0, example = 3.0)]
+    pub periods: Option<f64>,
+    /// Duration [s], > 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, maximum = 100000.0)]
+    pub seconds: Option<f64>,
+}
+
+/// The response to one moving load at the given points (Eqs. 29-33).
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ResponseRequest {
+    /// The bridge.
+    pub bridge: BridgeDto,
+    /// The girder theory (defaults as in `/modes`; null is the default).
+    #[serde(default, deserialize_with = "super::common::null_as_default")]
+    #[schema(nullable)]
+    pub theory: TheoryDto,
+    /// Modes in the superposition (default 12 when neither limit is given).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 1, example = 12)]
+    pub max_modes: Option<usize>,
+    /// Only modes up to this frequency: a number [Hz], > 0, or `"en1990"` (every mode up to
+    /// max(30 Hz, 1.5 f1, f3), EN 1990 A2.4.4.2.1(4)P).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_frequency: Option<MaxFrequencyDto>,
+    /// The moving load (with its speed): a force, axles or a built-in train.
+    #[schema(value_type = ResponseLoad)]
+    pub load: LoadDto,
+    /// The track's distribution of the load's axle forces along the girder (default: point
+    /// forces, as in the paper).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub load_distribution: Option<LoadDistributionDto>,
+    /// Measuring points, at least one.
+    #[schema(min_items = 1, max_items = 100)]
+    pub points: Vec<PointDto>,
+    /// Damping (default none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping: Option<DampingDto>,
+    /// History samples over the forced phase, both ends included (default 401, 2..=20001).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 2, maximum = 20001, default = 401)]
+    pub samples: Option<usize>,
+    /// History samples over the free window (default 101, 2..=20001).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 2, maximum = 20001, default = 101)]
+    pub free_samples: Option<usize>,
+    /// The free-vibration window (default 3 fundamental periods).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub free_window: Option<FreeWindowDto>,
+    /// Return the histories (default true).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(default = true)]
+    pub histories: Option<bool>,
+    /// Bending moments `E I Theta'` at the points (default false).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(default = false)]
+    pub moments: Option<bool>,
+    /// Vertical accelerations at the points (default false).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(default = false)]
+    pub accelerations: Option<bool>,
+    /// The additional horizontal cable force `H_p(t)` (Eqs. 4-9) in the answer's
+    /// `cable_force` (default false). Refused (422 at `/cable_force`) for a bridge without a
+    /// cable.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(default = false)]
+    pub cable_force: Option<bool>,
+}
+
+/// Where an extreme value occurs.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+#[schema(as = Occurrence)]
+pub struct AtDto {
+    /// Time since the first axle entered span 1 [s].
+    pub time: f64,
+    /// Position of the leading axle from the bridge's left end [length], `v t`.
+    pub position: f64,
+}
+
+impl From<resp::Extremum> for AtDto {
+    fn from(e: resp::Extremum) -> Self {
+        AtDto {
+            time: e.time,
+            position: e.position,
+        }
+    }
+}
+
+/// A signed extreme value and where it occurs.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+#[schema(as = Extremum)]
+pub struct ExtremumDto {
+    /// The value, in the unit of its quantity: [force length] for a moment, [length/s^2] for an
+    /// acceleration.
+    pub value: f64,
+    /// Time [s].
+    pub time: f64,
+    /// Leading-axle position [length].
+    pub position: f64,
+}
+
+impl From<resp::Extremum> for ExtremumDto {
+    fn from(e: resp::Extremum) -> Self {
+        ExtremumDto {
+            value: e.value,
+            time: e.time,
+            position: e.position,
+        }
+    }
+}
+
+/// Bending-moment extrema at a point.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+#[schema(as = MomentExtrema)]
+pub struct MomentDto {
+    /// Largest moment [force length].
+    pub max: ExtremumDto,
+    /// Smallest moment [force length].
+    pub min: ExtremumDto,
+    /// Largest magnitude of the static modal moment, signed [force length].
+    pub static_extreme: f64,
+}
+
+/// Acceleration extrema at a point.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+#[schema(as = AccelerationExtrema)]
+pub struct AccelerationDto {
+    /// Largest downward acceleration [length/s^2].
+    pub max: ExtremumDto,
+    /// Largest upward acceleration (most negative) [length/s^2].
+    pub min: ExtremumDto,
+    /// Largest magnitude [length/s^2].
+    pub peak: f64,
+}
+
+/// Histories at one point, on the response's `time`.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = History)]
+pub struct HistoryDto {
+    /// Dynamic deflection, positive downward [length] (Eq. 29).
+    pub dynamic: Vec<f64>,
+    /// Static deflection with the same modes (v -> 0), the paper's broken line [length].
+    #[serde(rename = "static")]
+    pub static_: Vec<f64>,
+    /// Exact static deflection (influence line, no modal truncation) [length].
+    pub static_exact: Vec<f64>,
+    /// Bending moment, when asked for [force length].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub moment: Option<Vec<f64>>,
+    /// Acceleration, when asked for [length/s^2].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub acceleration: Option<Vec<f64>>,
+}
+
+/// The response at one point.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = PointResponse)]
+pub struct PointResponseDto {
+    /// Span number, 1-based.
+    #[schema(minimum = 1)]
+    pub span: usize,
+    /// Distance from the span's left end [length].
+    pub x: f64,
+    /// Maximum deflection while the load is on the bridge (forced phase), signed, positive in
+    /// the load's direction [length].
+    pub dynamic_max: f64,
+    /// Where `dynamic_max` occurs.
+    pub dynamic_max_at: AtDto,
+    /// Maximum of the static (v -> 0) response with the same modes [length].
+    pub static_max: f64,
+    /// Where `static_max` occurs.
+    pub static_max_at: AtDto,
+    /// Exact static maximum (influence line, no modal truncation) [length].
+    pub static_exact_max: f64,
+    /// Where `static_exact_max` occurs.
+    pub static_exact_max_at: AtDto,
+    /// Eq. (33): `100 (dynamic_max - static_max) / static_max` [percent] (0 when static_max is 0).
+    pub amplification: f64,
+    /// Maximum after the load has left, over the free window `free_window` [length].
+    pub free_max: f64,
+    /// Where `free_max` occurs.
+    pub free_max_at: AtDto,
+    /// Bending-moment extrema, when asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub moment: Option<MomentDto>,
+    /// Acceleration extrema, when asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub acceleration: Option<AccelerationDto>,
+    /// Histories, when asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub history: Option<HistoryDto>,
+}
+
+/// Histories of a cable force, on the response's `time`.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = CableForceHistory)]
+pub struct CableHistoryDto {
+    /// Dynamic additional horizontal cable force `H_p`, positive in tension [force].
+    pub dynamic: Vec<f64>,
+    /// Static `H_p` with the same modes (v -> 0) [force].
+    #[serde(rename = "static")]
+    pub static_: Vec<f64>,
+    /// Exact static `H_p` (influence line, no modal truncation) [force].
+    pub static_exact: Vec<f64>,
+}
+
+/// The additional horizontal cable force `H_p(t)` (Eqs. 4-9) of a cable (roller saddles,
+/// Eq. 6) or of one span's cable segment (hinged saddles, Eq. 7), positive in tension
+/// [force]: `sum_m H_p,m q_m(t)` with the modes' `cable_force` per mode. Dynamic extremes over
+/// the forced phase and the free window.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = CableForceValues)]
+pub struct CableForceValuesDto {
+    /// Largest `H_p` [force].
+    pub max: f64,
+    /// Where `max` occurs.
+    pub max_at: AtDto,
+    /// Smallest `H_p` [force].
+    pub min: f64,
+    /// Where `min` occurs.
+    pub min_at: AtDto,
+    /// Largest static `H_p` with the same modes (v -> 0) [force].
+    pub static_max: f64,
+    /// Smallest static `H_p` with the same modes (v -> 0) [force].
+    pub static_min: f64,
+    /// Largest exact static `H_p` (influence line, no modal truncation) [force].
+    pub static_exact_max: f64,
+    /// Smallest exact static `H_p` (influence line, no modal truncation) [force].
+    pub static_exact_min: f64,
+    /// Eq. (33) on the side of the larger static magnitude: `100 (max - static_max) /
+    /// static_max`, or the same of the minima [percent]; omitted where that static extreme
+    /// is 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub amplification: Option<f64>,
+    /// Histories, when asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub history: Option<CableHistoryDto>,
+}
+
+/// The cable's additional horizontal force: one set of values for roller saddles (one `H_p`
+/// in the whole cable), or `spans`, one per span's cable segment, for hinged saddles.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(untagged)]
+#[schema(as = CableForce)]
+pub enum CableForceDto {
+    /// Hinged saddles: one `H_p,i` per span.
+    Hinged {
+        /// One entry per span, in span order (span 1 first).
+        spans: Vec<CableForceValuesDto>,
+    },
+    /// Roller saddles: one `H_p` for the whole cable.
+    Roller(CableForceValuesDto),
+}
+
+/// The response of the bridge to one moving load.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = ResponseResult)]
+pub struct ResponseResponse {
+    /// Modes used in the superposition.
+    pub modes_used: usize,
+    /// The mode cut-off used: its rule, frequency [Hz] and mode count.
+    pub mode_cutoff: ModeCutoffDto,
+    /// Lowest circular frequency of the modes used [rad/s].
+    pub omega_1: f64,
+    /// The speed [length/s].
+    pub speed: f64,
+    /// Duration of the forced phase, (bridge length + train length) / v [s].
+    pub forced_duration: f64,
+    /// Duration of the free window after it [s].
+    pub free_window: f64,
+    /// Samples of `time` that belong to the forced phase.
+    pub forced_samples: usize,
+    /// Damping ratio used per mode [-].
+    pub damping_ratios: Vec<f64>,
+    /// Relative time tolerance of the refined maxima.
+    pub maximum_time_tolerance: f64,
+    /// Sample times [s] (empty without histories).
+    pub time: Vec<f64>,
+    /// Leading-axle position at each sample time [length].
+    pub position: Vec<f64>,
+    /// One entry per requested point, in order.
+    pub points: Vec<PointResponseDto>,
+    /// The additional horizontal cable force, when `cable_force` was asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cable_force: Option<CableForceDto>,
+    /// Things accepted but ignored.
+    pub warnings: Vec<String>,
+}
