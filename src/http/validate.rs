@@ -175,7 +175,8 @@ fn required_of(defs: &Map<String, Value>, schema: &Value) -> Option<Vec<String>>
 /// For a union of object kinds told apart by the properties each requires (no tag): each
 /// kind's own required properties, those no other kind requires (a load's `force`, `axles` or
 /// `train`, its `speed` being required by all; a sweep's `load`, `envelope` or `study`, its
-/// `points` being required by two). None when the alternatives are not such kinds.
+/// `points` being required by two). One kind may require nothing of its own (no damping): the
+/// union is then "at most one". None when the alternatives are not such kinds.
 fn keyed_kinds(defs: &Map<String, Value>, alts: &[&Value]) -> Option<Vec<Vec<String>>> {
     let required: Vec<Vec<String>> = alts
         .iter()
@@ -196,14 +197,16 @@ fn keyed_kinds(defs: &Map<String, Value>, alts: &[&Value]) -> Option<Vec<Vec<Str
                 .collect::<Vec<_>>()
         })
         .collect();
-    own.iter().all(|o| !o.is_empty()).then_some(own)
+    let open = own.iter().filter(|o| o.is_empty()).count();
+    (open <= 1 && own.len() > open).then_some(own)
 }
 
 /// Checks an object against the kind of a keyed union whose own properties it gives (null is
 /// absent), so that its problems point at its fields (`/load/force`), not at the union; a value
 /// that gives no kind's properties, or more than one kind's, is one problem at the union, or,
 /// when the union is the whole body (whose pointer names no field), at the kinds' properties:
-/// at the first kind's when none is given, at each given kind's when several are.
+/// at the first kind's when none is given, at each given kind's when several are. A value that
+/// gives none is of the kind that requires nothing of its own, if the union has one.
 fn choose_kind(
     defs: &Map<String, Value>,
     alts: &[&Value],
@@ -214,8 +217,10 @@ fn choose_kind(
     ints: &mut Vec<String>,
 ) {
     let given = |k: &String| v.get(k).is_some_and(|x| !x.is_null());
+    // The kind that requires nothing of its own, if any ("at most one").
+    let open = kinds.iter().position(Vec::is_empty);
     let chosen: Vec<usize> = (0..kinds.len())
-        .filter(|&i| kinds[i].iter().all(given))
+        .filter(|&i| Some(i) != open && kinds[i].iter().all(given))
         .collect();
     let named = |ks: &[usize]| {
         let names: Vec<String> = ks
@@ -234,7 +239,12 @@ fn choose_kind(
             None => String::new(),
         }
     };
-    let all: Vec<usize> = (0..kinds.len()).collect();
+    let all: Vec<usize> = (0..kinds.len()).filter(|&i| Some(i) != open).collect();
+    let rule = if open.is_some() {
+        "at most one"
+    } else {
+        "exactly one"
+    };
     let at = |ks: &[usize]| -> Vec<String> {
         if ptr.is_empty() {
             ks.iter()
@@ -246,17 +256,16 @@ fn choose_kind(
     };
     let (pointers, detail) = match chosen.as_slice() {
         [one] => return walk(defs, alts[*one], v, ptr, errs, ints),
-        [] => (
-            at(&[0]),
-            format!("must give exactly one of {}, not none of them", named(&all)),
-        ),
+        [] => match open {
+            Some(o) => return walk(defs, alts[o], v, ptr, errs, ints),
+            None => (
+                at(&all[..1]),
+                format!("must give exactly one of {}, not none of them", named(&all)),
+            ),
+        },
         many => (
             at(many),
-            format!(
-                "must give exactly one of {}, not {}",
-                named(&all),
-                named(many)
-            ),
+            format!("must give {rule} of {}, not {}", named(&all), named(many)),
         ),
     };
     for p in pointers {

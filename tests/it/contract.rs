@@ -480,6 +480,171 @@ fn the_spec_states_the_unions_and_the_enums() {
     assert_eq!(all["ForceUnit"]["enum"], json!(["N", "kN", "MN", "tf"]));
 }
 
+/// The spec states damping's forms (at most one of `ratio`, `per_mode` and `en1991`) and the
+/// free window's (exactly one of `periods` and `seconds`) as unions: each form requires its own
+/// property and has the others as null only, and the undamped form requires nothing, so no
+/// body is of two forms (JSON Schema's `oneOf`).
+#[test]
+fn the_spec_states_damping_and_the_free_window_as_unions() {
+    let all = schemas();
+    let own = ["ratio", "per_mode", "en1991"];
+    for (union, kinds, props) in [
+        (
+            "Damping",
+            vec![
+                ("DampingByRatio", Some("ratio")),
+                ("DampingPerMode", Some("per_mode")),
+                ("DampingByEn1991", Some("en1991")),
+                ("NoDamping", None),
+            ],
+            own.as_slice(),
+        ),
+        (
+            "FreeWindow",
+            vec![
+                ("FreeWindowByPeriods", Some("periods")),
+                ("FreeWindowBySeconds", Some("seconds")),
+            ],
+            ["periods", "seconds"].as_slice(),
+        ),
+    ] {
+        let names: Vec<&str> = kinds.iter().map(|k| k.0).collect();
+        assert_eq!(alternatives(&all, union), names, "{union}");
+        assert!(all[union]["description"].as_str().is_some(), "{union}");
+        for (k, mine) in &kinds {
+            let s = &all[*k];
+            assert_eq!(s["type"], "object", "{k}");
+            assert_eq!(s["additionalProperties"], false, "{k}");
+            let required = s["required"].as_array().cloned().unwrap_or_default();
+            assert_eq!(
+                required,
+                mine.map(|m| vec![json!(m)]).unwrap_or_default(),
+                "{k}"
+            );
+            for p in props {
+                let schema = &s["properties"][*p];
+                if Some(*p) == *mine {
+                    assert!(!accepts_null(&all, schema), "{k}.{p} is its own: not null");
+                } else {
+                    assert_eq!(schema["type"], "null", "{k}.{p}: null only");
+                    assert!(schema["description"].as_str().is_some(), "{k}.{p}");
+                }
+            }
+        }
+    }
+    // Where the requests take them.
+    for (request, field, union) in [
+        ("ResponseRequest", "damping", "Damping"),
+        ("ResponseRequest", "free_window", "FreeWindow"),
+        ("SpeedSweepBySpeeds", "damping", "Damping"),
+        ("EnvelopeSweepByAlpha", "damping", "Damping"),
+    ] {
+        let p = all[request]["properties"][field].to_string();
+        assert!(
+            p.contains(&format!("#/components/schemas/{union}\"")),
+            "{request}.{field}: {p}"
+        );
+    }
+    // The schema check alone tells the forms apart, at the fields.
+    let mut body = example("innoshima-response");
+    for (damping, want) in [
+        (json!({"ratio": 0.01, "per_mode": [0.01]}), vec!["/damping"]),
+        (
+            json!({"ratio": 0.01, "per_mode": null, "en1991": null}),
+            vec![],
+        ),
+        (json!({}), vec![]),
+        (json!({"ratio": null}), vec![]),
+        (
+            json!({"per_mode": [0.01, 1.0]}),
+            vec!["/damping/per_mode/1"],
+        ),
+        (json!({"ratio": 1.5}), vec!["/damping/ratio"]),
+        (
+            json!({"en1991": {"bridge_type": "wood"}}),
+            vec!["/damping/en1991/bridge_type"],
+        ),
+        (json!({"ratio": 0.01, "typo": 1}), vec!["/damping/typo"]),
+    ] {
+        body["damping"] = damping.clone();
+        assert_eq!(schema_pointers("ResponseRequest", &body), want, "{damping}");
+    }
+    body.as_object_mut().unwrap().remove("damping");
+    for (window, want) in [
+        (
+            json!({"periods": 1.0, "seconds": 2.0}),
+            vec!["/free_window"],
+        ),
+        (json!({}), vec!["/free_window"]),
+        (json!({"periods": null, "seconds": 2.0}), vec![]),
+        (json!({"seconds": -1.0}), vec!["/free_window/seconds"]),
+    ] {
+        body["free_window"] = window.clone();
+        assert_eq!(schema_pointers("ResponseRequest", &body), want, "{window}");
+    }
+}
+
+/// At most one form of damping and exactly one of the free window's, through the routes: two
+/// forms are one problem at `/damping` (at `/free_window`), saying the rule; the other forms'
+/// properties as null are absent, and an empty `damping` is no damping.
+#[tokio::test]
+async fn damping_is_at_most_one_form_and_a_free_window_exactly_one() {
+    let app = app();
+    let mut body = example("innoshima-response");
+    body["histories"] = json!(false);
+    let plain = post_json(&app, "/response", &body).await;
+    assert_eq!(plain.status, 200, "{}", plain.text());
+    for empty in [
+        json!({}),
+        json!({"ratio": null, "per_mode": null, "en1991": null}),
+    ] {
+        body["damping"] = empty;
+        let a = post_json(&app, "/response", &body).await;
+        assert_eq!(a.status, 200, "{}", a.text());
+        assert!(a.body == plain.body, "an empty damping is none");
+    }
+    body["damping"] = json!({"ratio": 0.02});
+    let ratio = post_json(&app, "/response", &body).await;
+    assert_eq!(ratio.status, 200, "{}", ratio.text());
+    body["damping"] = json!({"ratio": 0.02, "per_mode": null});
+    let a = post_json(&app, "/response", &body).await;
+    assert!(a.body == ratio.body, "{}", a.text());
+    body["damping"] = json!({"ratio": 0.02, "en1991": {"bridge_type": "steel_composite"}});
+    let a = post_json(&app, "/response", &body).await;
+    let p = a.problem(422);
+    assert_eq!(a.pointers(), vec!["/damping"], "{}", a.text());
+    assert_eq!(
+        p["errors"][0]["detail"],
+        "must give at most one of `ratio`, `per_mode` and `en1991`, not `ratio` and `en1991`"
+    );
+    body.as_object_mut().unwrap().remove("damping");
+    for (window, ok) in [
+        (json!({"periods": 2.0, "seconds": 3.0}), false),
+        (json!({}), false),
+        (json!({"periods": 2.0, "seconds": null}), true),
+    ] {
+        body["free_window"] = window.clone();
+        let a = post_json(&app, "/response", &body).await;
+        if ok {
+            assert_eq!(a.status, 200, "{window}: {}", a.text());
+        } else {
+            a.problem(422);
+            assert_eq!(a.pointers(), vec!["/free_window"], "{window}: {}", a.text());
+            assert!(
+                a.text().contains("exactly one of `periods` and `seconds`"),
+                "{}",
+                a.text()
+            );
+        }
+    }
+    // /sweep takes the same damping.
+    let mut s = example("innoshima-sweep-alpha");
+    s["damping"] = json!({"per_mode": [0.01], "en1991": {"bridge_type": "steel_composite"}});
+    let a = post_json(&app, "/sweep", &s).await;
+    a.problem(422);
+    assert_eq!(a.pointers(), vec!["/damping"], "{}", a.text());
+}
+
 /// A force unit outside the list is refused on every route, `/modes` included, at its field.
 #[tokio::test]
 async fn an_unknown_force_unit_is_refused_everywhere() {

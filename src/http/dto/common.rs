@@ -4,7 +4,10 @@
 use crate::engine::Symmetry;
 use crate::engine::response::MeasuringPoint;
 use serde::{Deserialize, Deserializer, Serialize};
+use serde_json::{Value, json};
 use utoipa::ToSchema;
+use utoipa::openapi::RefOr;
+use utoipa::openapi::schema::Schema;
 
 // One rule for null in every request: an optional field given as `null` means the same as the
 // field left out. `Option` fields get that from serde; a field with a default other than
@@ -78,4 +81,87 @@ pub enum FormatParam {
     Svg,
     /// `text/csv`: a table.
     Csv,
+}
+
+// ---------------------------------------------------------------------------------------------
+// Unions of object kinds, as the schema states them
+// ---------------------------------------------------------------------------------------------
+//
+// A body is read into a flat type whose fields are each optional. Where the fields exclude each
+// other (a load's `force`, `axles`, `train`; a sweep's jobs; damping's forms; a free window's
+// `periods` or `seconds`), the spec shows a union of kinds in the flat type's place, told apart
+// by the property each requires, as every body was before (no tag): each kind has the other
+// kinds' properties as null only (null is absent). A kind that requires nothing of its own (no
+// damping) makes the union "at most one". The schema check (`validate`) keeps the error
+// pointers per field by checking a value against the kind whose property it gives.
+
+/// A property's schema without its `null`: a nullable `$ref` as the `$ref` (keeping the
+/// description), a type list without `"null"`.
+pub(crate) fn not_null(p: &Value) -> Value {
+    let mut p = p.clone();
+    if let Some(alts) = p.get("oneOf").and_then(Value::as_array) {
+        let rest: Vec<&Value> = alts.iter().filter(|a| a["type"] != "null").collect();
+        if let [one] = rest.as_slice() {
+            let mut one = (*one).clone();
+            if let Some(d) = p.get("description") {
+                one["description"] = d.clone();
+            }
+            return one;
+        }
+    }
+    if let Some(Value::Array(types)) = p.get("type") {
+        let rest: Vec<Value> = types.iter().filter(|t| *t != "null").cloned().collect();
+        p["type"] = match rest.as_slice() {
+            [one] => one.clone(),
+            _ => Value::Array(rest),
+        };
+    }
+    p
+}
+
+/// A union of object kinds, told apart by the property each requires (`kinds`: their
+/// component names).
+pub(crate) fn keyed_union(description: &str, kinds: &[&str]) -> RefOr<Schema> {
+    let refs: Vec<serde_json::Value> = kinds
+        .iter()
+        .map(|k| serde_json::json!({"$ref": format!("#/components/schemas/{k}")}))
+        .collect();
+    serde_json::from_value(serde_json::json!({"description": description, "oneOf": refs}))
+        .unwrap_or_default()
+}
+
+/// One kind of a union of object kinds: the flat type's schema `fields` (as JSON), described
+/// by `description`, with `own` (if any) required and not null and every other property null
+/// only, `why` saying why ("Not with `ratio`"), so that no body is of two kinds.
+pub(crate) fn object_kind(
+    fields: &Value,
+    description: &str,
+    own: Option<&str>,
+    why: &str,
+) -> RefOr<Schema> {
+    let mut s = fields.clone();
+    s["description"] = json!(description);
+    if let Some(props) = s.get_mut("properties").and_then(Value::as_object_mut) {
+        for (k, p) in props.iter_mut() {
+            *p = if Some(k.as_str()) == own {
+                not_null(p)
+            } else {
+                json!({
+                    "type": "null",
+                    "description": format!("{why}: leave it out (null is accepted as absent).")
+                })
+            };
+        }
+    }
+    if let Some(o) = s.as_object_mut() {
+        match own {
+            Some(k) => {
+                o.insert("required".to_string(), json!([k]));
+            }
+            None => {
+                o.remove("required");
+            }
+        }
+    }
+    serde_json::from_value(s).unwrap_or_default()
 }

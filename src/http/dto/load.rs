@@ -1,6 +1,7 @@
 //! The moving load as `/response` and `/sweep` read it, and what both take with it (damping, the
 //! track's distribution of the axle forces), with their conversion to the engine's types.
 
+use super::common::{keyed_union, object_kind};
 use crate::engine::response as resp;
 use crate::engine::trains;
 use serde::{Deserialize, Serialize};
@@ -150,10 +151,12 @@ pub struct En1991Dto {
     pub span_length: Option<f64>,
 }
 
-/// Viscous modal damping: at most one of the fields (none: undamped, as in the paper).
+/// Viscous modal damping as a body is read: at most one of the fields (none: undamped, as in
+/// the paper). The spec shows [`DampingUnion`] (`Damping`) in its place, a union of its forms;
+/// this type's own schema is not in the spec, only the source of theirs.
 #[derive(Debug, Clone, Default, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
-#[schema(as = Damping)]
+#[schema(as = DampingFields)]
 pub struct DampingDto {
     /// One ratio of critical damping for every mode [-], `0 <= ratio < 1`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -166,6 +169,70 @@ pub struct DampingDto {
     /// EN 1991-2 Table 6.6 lower bound.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub en1991: Option<En1991Dto>,
+}
+
+/// The forms of damping: their component names, the property each gives (none: undamped) and
+/// their descriptions.
+const DAMPING_FORMS: [(&str, Option<&str>, &str); 4] = [
+    (
+        "DampingByRatio",
+        Some("ratio"),
+        "One ratio of critical damping for every mode.",
+    ),
+    (
+        "DampingPerMode",
+        Some("per_mode"),
+        "One ratio of critical damping per mode, in mode order.",
+    ),
+    (
+        "DampingByEn1991",
+        Some("en1991"),
+        "The EN 1991-2 Table 6.6 lower bound by span length.",
+    ),
+    (
+        "NoDamping",
+        None,
+        "No damping given (an empty object, as `damping` left out): undamped, as in the paper.",
+    ),
+];
+
+/// `damping` as the schema states it: at most one of `ratio`, `per_mode` and `en1991`, a union
+/// of the forms, told apart by the property each gives (a body is read as a [`DampingDto`]).
+#[derive(Debug, Clone, Copy)]
+pub struct DampingUnion;
+
+impl utoipa::PartialSchema for DampingUnion {
+    fn schema() -> RefOr<Schema> {
+        keyed_union(
+            "Viscous modal damping: at most one of `ratio`, `per_mode` and `en1991`, told apart \
+             by the property given (none: undamped, as in the paper).",
+            &DAMPING_FORMS.map(|(name, _, _)| name),
+        )
+    }
+}
+
+impl ToSchema for DampingUnion {
+    fn name() -> Cow<'static, str> {
+        Cow::Borrowed("Damping")
+    }
+
+    fn schemas(out: &mut Vec<(String, RefOr<Schema>)>) {
+        <DampingDto as ToSchema>::schemas(out);
+        let fields = serde_json::to_value(<DampingDto as utoipa::PartialSchema>::schema())
+            .unwrap_or_default();
+        for (name, own, description) in DAMPING_FORMS {
+            let why = match own {
+                Some(k) => {
+                    format!("Not with `{k}` (at most one of `ratio`, `per_mode` and `en1991`)")
+                }
+                None => "Undamped, no form given".to_string(),
+            };
+            out.push((
+                name.to_string(),
+                object_kind(&fields, description, own, &why),
+            ));
+        }
+    }
 }
 
 /// The engine's damping of a request's `damping` (none: undamped, as in the paper).

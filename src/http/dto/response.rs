@@ -2,12 +2,17 @@
 //! engine's extremes.
 
 use super::bridge::{BridgeDto, TheoryDto};
-use super::common::PointDto;
+use super::common::{PointDto, keyed_union, object_kind};
 use super::cutoff::{MaxFrequencyDto, ModeCutoffDto};
-use super::load::{AxleDto, DampingDto, LoadDistributionDto, LoadDto, TrainName, absent};
+use super::load::{
+    AxleDto, DampingDto, DampingUnion, LoadDistributionDto, LoadDto, TrainName, absent,
+};
 use crate::engine::response as resp;
 use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 use utoipa::ToSchema;
+use utoipa::openapi::RefOr;
+use utoipa::openapi::schema::Schema;
 
 /// A single force `P` moving at `speed` (the paper's load).
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
@@ -87,11 +92,13 @@ pub enum ResponseLoad {
     Train(TrainLoad),
 }
 
-/// The free-vibration window after the last axle has left: at most one field (default 3
-/// fundamental periods).
+/// The free-vibration window after the last axle has left, as a body is read: exactly one of
+/// the fields (`free_window` left out: 3 fundamental periods). The spec shows
+/// [`FreeWindowUnion`] (`FreeWindow`) in its place, a union of the two; this type's own schema
+/// is not in the spec, only the source of theirs.
 #[derive(Debug, Clone, Copy, Default, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
-#[schema(as = FreeWindow)]
+#[schema(as = FreeWindowFields)]
 pub struct FreeWindowDto {
     /// Number of fundamental periods `2 pi / omega_1` [-], > 0.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -101,6 +108,56 @@ pub struct FreeWindowDto {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(exclusive_minimum = 0.0, maximum = 100000.0)]
     pub seconds: Option<f64>,
+}
+
+/// The forms of a free window: their component names, the property each gives and their
+/// descriptions.
+const FREE_WINDOW_FORMS: [(&str, &str, &str); 2] = [
+    (
+        "FreeWindowByPeriods",
+        "periods",
+        "The free window in fundamental periods.",
+    ),
+    (
+        "FreeWindowBySeconds",
+        "seconds",
+        "The free window in seconds.",
+    ),
+];
+
+/// `free_window` as the schema states it: exactly one of `periods` and `seconds`, a union of
+/// the two told apart by the property given (a body is read as a [`FreeWindowDto`]).
+#[derive(Debug, Clone, Copy)]
+pub struct FreeWindowUnion;
+
+impl utoipa::PartialSchema for FreeWindowUnion {
+    fn schema() -> RefOr<Schema> {
+        keyed_union(
+            "The free-vibration window after the last axle has left: exactly one of `periods` \
+             and `seconds`, told apart by the property given (`free_window` left out: 3 \
+             fundamental periods).",
+            &FREE_WINDOW_FORMS.map(|(name, _, _)| name),
+        )
+    }
+}
+
+impl ToSchema for FreeWindowUnion {
+    fn name() -> Cow<'static, str> {
+        Cow::Borrowed("FreeWindow")
+    }
+
+    fn schemas(out: &mut Vec<(String, RefOr<Schema>)>) {
+        <FreeWindowDto as ToSchema>::schemas(out);
+        let fields = serde_json::to_value(<FreeWindowDto as utoipa::PartialSchema>::schema())
+            .unwrap_or_default();
+        for (name, own, description) in FREE_WINDOW_FORMS {
+            let why = format!("Not with `{own}` (exactly one of `periods` and `seconds`)");
+            out.push((
+                name.to_string(),
+                object_kind(&fields, description, Some(own), &why),
+            ));
+        }
+    }
 }
 
 /// The response to one moving load at the given points (Eqs. 29-33).
@@ -133,6 +190,7 @@ pub struct ResponseRequest {
     pub points: Vec<PointDto>,
     /// Damping (default none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<DampingUnion>)]
     pub damping: Option<DampingDto>,
     /// History samples over the forced phase, both ends included (default 401, 2..=20001).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -144,6 +202,7 @@ pub struct ResponseRequest {
     pub free_samples: Option<usize>,
     /// The free-vibration window (default 3 fundamental periods).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<FreeWindowUnion>)]
     pub free_window: Option<FreeWindowDto>,
     /// Return the histories (default true).
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -3,9 +3,12 @@
 
 use super::bridge::{BridgeDto, TheoryDto};
 use super::common::PointDto;
+use super::common::{keyed_union, not_null};
 use super::cutoff::{MaxFrequencyDto, ModeCutoffDto};
 use super::envelope::{EnvelopeDto, EnvelopeResultDto};
-use super::load::{AxleDto, DampingDto, LoadDistributionDto, LoadDto, TrainName, absent};
+use super::load::{
+    AxleDto, DampingDto, DampingUnion, LoadDistributionDto, LoadDto, TrainName, absent,
+};
 use super::study::{StudyDto, StudyResultDto};
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
@@ -312,6 +315,7 @@ pub struct SweepRequest {
     pub alpha_span: Option<usize>,
     /// Damping (default none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<DampingUnion>)]
     pub damping: Option<DampingDto>,
     /// The additional horizontal cable force `H_p` (Eqs. 4-9) along the sweep in the answer's
     /// `cable_force` (default false; speed sweeps only). Refused (422 at `/cable_force`) for a
@@ -341,31 +345,6 @@ pub struct SweepRequest {
 /// The flat request's schema as JSON, the source of every kind's properties.
 fn sweep_fields() -> serde_json::Value {
     serde_json::to_value(<SweepRequest as utoipa::PartialSchema>::schema()).unwrap_or_default()
-}
-
-/// A property's schema without its `null`: a nullable `$ref` as the `$ref` (keeping the
-/// description), a type list without `"null"`.
-fn not_null(p: &serde_json::Value) -> serde_json::Value {
-    use serde_json::Value;
-    let mut p = p.clone();
-    if let Some(alts) = p.get("oneOf").and_then(Value::as_array) {
-        let rest: Vec<&Value> = alts.iter().filter(|a| a["type"] != "null").collect();
-        if let [one] = rest.as_slice() {
-            let mut one = (*one).clone();
-            if let Some(d) = p.get("description") {
-                one["description"] = d.clone();
-            }
-            return one;
-        }
-    }
-    if let Some(Value::Array(types)) = p.get("type") {
-        let rest: Vec<Value> = types.iter().filter(|t| *t != "null").cloned().collect();
-        p["type"] = match rest.as_slice() {
-            [one] => one.clone(),
-            _ => Value::Array(rest),
-        };
-    }
-    p
 }
 
 /// One kind of sweep request: the flat request's properties, `own` required (and not null),
@@ -430,16 +409,6 @@ fn sweep_kind_with(
     serde_json::from_value(s).unwrap_or_default()
 }
 
-/// A union of request kinds, told apart by the property each requires.
-fn sweep_union(description: &str, kinds: &[&str]) -> RefOr<Schema> {
-    let refs: Vec<serde_json::Value> = kinds
-        .iter()
-        .map(|k| serde_json::json!({"$ref": format!("#/components/schemas/{k}")}))
-        .collect();
-    serde_json::from_value(serde_json::json!({"description": description, "oneOf": refs}))
-        .unwrap_or_default()
-}
-
 /// A type of the spec only, its schema given by an expression; its components are the flat
 /// request's (`Bridge`, `SweepLoad`, `Range`, ...).
 macro_rules! spec_only {
@@ -476,7 +445,7 @@ const NOT_IN_A_STUDY: &str = "Not in the section study, which runs no load";
 spec_only!(
     /// `/sweep`'s request: one of three jobs, told apart by the property each requires.
     SweepRequestUnion = "SweepRequest",
-    sweep_union(
+    keyed_union(
         "A sweep: one of three jobs, told apart by the property each requires (no tag): a speed \
          sweep (Eq. 33 against speed or alpha) gives `load`, the envelope over trains gives \
          `envelope`, the section study of Figs. 5-7 gives `study`. What the schema cannot state \
@@ -489,7 +458,7 @@ spec_only!(
 spec_only!(
     /// A speed sweep: over `speeds` or over `alpha`.
     SpeedSweepRequest = "SpeedSweepRequest",
-    sweep_union(
+    keyed_union(
         "A speed sweep: Eq. (33) at the given points for one load against speed (give \
          `speeds`) or against alpha (give `alpha`), exactly one of the two.",
         &["SpeedSweepBySpeeds", "SpeedSweepByAlpha"],
@@ -499,7 +468,7 @@ spec_only!(
 spec_only!(
     /// An envelope over trains: over `speeds` or over `alpha`.
     EnvelopeSweepRequest = "EnvelopeSweepRequest",
-    sweep_union(
+    keyed_union(
         "The envelope over trains and speeds (EN 1991-2 6.4.6) at the given points, over \
          `speeds` or over `alpha` (alpha > 0), exactly one of the two.",
         &["EnvelopeSweepBySpeeds", "EnvelopeSweepByAlpha"],
