@@ -520,6 +520,48 @@ async fn sweep_envelope_over_hslm_trains() {
     );
 }
 
+/// Custom trains of an envelope are named uniquely: a second train of a name already taken is
+/// a 422 at its `name` (the first keeps its own), since JSON Schema's `uniqueItems` compares
+/// whole trains, not their names.
+#[tokio::test]
+async fn custom_train_names_are_unique() {
+    let app = app();
+    let mut body = example("railway-span-hslm-envelope");
+    let axles = json!([{"offset": 0.0, "force": 100.0}, {"offset": 3.0, "force": 100.0}]);
+    let other = json!([{"offset": 0.0, "force": 50.0}]);
+    body["envelope"] = json!({"custom_trains": [
+        {"name": "my train", "axles": axles},
+        {"name": "other", "axles": other},
+        {"name": "my train", "axles": other},
+    ]});
+    let p = post_json(&app, "/sweep", &body).await;
+    p.problem(422);
+    assert_eq!(
+        p.pointers(),
+        vec!["/envelope/custom_trains/2/name".to_string()],
+        "{}",
+        p.text()
+    );
+    assert!(
+        p.text()
+            .contains("`my train` is already a train of this envelope"),
+        "{}",
+        p.text()
+    );
+    // The same name as a built-in train that the envelope runs.
+    body["envelope"] = json!({"trains": ["HSLM-A1"], "custom_trains": [
+        {"name": "HSLM-A1", "axles": axles},
+    ]});
+    let p = post_json(&app, "/sweep", &body).await;
+    p.problem(422);
+    assert_eq!(
+        p.pointers(),
+        vec!["/envelope/custom_trains/0/name".to_string()],
+        "{}",
+        p.text()
+    );
+}
+
 #[tokio::test]
 async fn sweep_errors() {
     let app = app();
