@@ -15,6 +15,7 @@ use axum::http::{HeaderValue, StatusCode, header};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 /// Refuses, before anything reads the body, a request whose `Content-Length` exceeds the body
 /// limit (413) or whose body is content-encoded (415).
@@ -203,14 +204,13 @@ pub fn on_failure(
 ) {
     use std::sync::Mutex;
     use tower_http::classify::ServerErrorsFailureClass as C;
-    static SHED: Mutex<Option<super::server::RateLimited>> = Mutex::new(None);
+    static SHED: Mutex<Option<RateLimited>> = Mutex::new(None);
     let ms = latency.as_secs_f64() * 1e3;
     match class {
         C::StatusCode(StatusCode::SERVICE_UNAVAILABLE) => {
             let mut g = SHED.lock().unwrap_or_else(|e| e.into_inner());
-            let limiter = g.get_or_insert_with(|| {
-                super::server::RateLimited::new(std::time::Duration::from_secs(1))
-            });
+            let limiter =
+                g.get_or_insert_with(|| RateLimited::new(std::time::Duration::from_secs(1)));
             if let Some(skipped) = limiter.allow() {
                 tracing::warn!(
                     status = 503,
@@ -224,5 +224,37 @@ pub fn on_failure(
             tracing::error!(status = s.as_u16(), latency_ms = ms, "response failed")
         }
         C::Error(e) => tracing::error!(error = %e, latency_ms = ms, "response failed"),
+    }
+}
+
+/// Lets an event through at most once per period; tells how many were held back meanwhile.
+#[derive(Debug)]
+pub struct RateLimited {
+    period: Duration,
+    last: Option<Instant>,
+    skipped: u64,
+}
+
+impl RateLimited {
+    /// A limiter of one event per `period`.
+    pub fn new(period: Duration) -> Self {
+        RateLimited {
+            period,
+            last: None,
+            skipped: 0,
+        }
+    }
+    /// `Some(skipped since the last one)` when this event may be logged.
+    pub fn allow(&mut self) -> Option<u64> {
+        let now = Instant::now();
+        if self
+            .last
+            .is_some_and(|t| now.duration_since(t) < self.period)
+        {
+            self.skipped += 1;
+            return None;
+        }
+        self.last = Some(now);
+        Some(std::mem::take(&mut self.skipped))
     }
 }

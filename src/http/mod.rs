@@ -207,18 +207,3 @@ async fn observe(State(st): State<Arc<AppState>>, req: Request, next: Next) -> R
         .or_insert(HeaderValue::from_static("no-store"));
     resp
 }
-
-/// Serves until `shutdown` resolves with the default connection limits ([`server::serve_with`]
-/// for others); then refuses new jobs, closes idle connections and lets in-flight requests
-/// finish within the job deadline.
-pub async fn serve(
-    listener: tokio::net::TcpListener,
-    state: Arc<AppState>,
-    shutdown: impl std::future::Future<Output = ()> + Send + 'static,
-) -> std::io::Result<()> {
-    let options = server::ServerOptions {
-        drain: state.config.deadline,
-        ..server::ServerOptions::default()
-    };
-    server::serve_with(listener, state, options, shutdown).await
-}

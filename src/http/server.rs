@@ -23,6 +23,7 @@
 //! at most `drain` (the job deadline), after which every connection still open is closed. So
 //! [`serve_with`] returns within `drain` plus a tick of the signal, whatever the clients do.
 
+use super::guards::RateLimited;
 use super::state::AppState;
 use axum::Router;
 use axum::body::{Body, Bytes, HttpBody};
@@ -117,6 +118,21 @@ enum Phase {
     Serving,
     Draining,
     Closing,
+}
+
+/// Serves until `shutdown` resolves with the default connection limits ([`serve_with`] for
+/// others); then refuses new jobs, closes idle connections and lets in-flight requests
+/// finish within the job deadline.
+pub async fn serve(
+    listener: tokio::net::TcpListener,
+    state: Arc<AppState>,
+    shutdown: impl std::future::Future<Output = ()> + Send + 'static,
+) -> std::io::Result<()> {
+    let options = ServerOptions {
+        drain: state.config.deadline,
+        ..ServerOptions::default()
+    };
+    serve_with(listener, state, options, shutdown).await
 }
 
 /// Serves `app`'s state until `shutdown` resolves, then drains (see the module documentation).
@@ -548,36 +564,4 @@ async fn connection(
         }
     }
     state.metrics.connection_closed();
-}
-
-/// Lets an event through at most once per period; tells how many were held back meanwhile.
-#[derive(Debug)]
-pub struct RateLimited {
-    period: Duration,
-    last: Option<Instant>,
-    skipped: u64,
-}
-
-impl RateLimited {
-    /// A limiter of one event per `period`.
-    pub fn new(period: Duration) -> Self {
-        RateLimited {
-            period,
-            last: None,
-            skipped: 0,
-        }
-    }
-    /// `Some(skipped since the last one)` when this event may be logged.
-    pub fn allow(&mut self) -> Option<u64> {
-        let now = Instant::now();
-        if self
-            .last
-            .is_some_and(|t| now.duration_since(t) < self.period)
-        {
-            self.skipped += 1;
-            return None;
-        }
-        self.last = Some(now);
-        Some(std::mem::take(&mut self.skipped))
-    }
 }

@@ -825,9 +825,13 @@ async fn serves_on_a_random_port_and_shuts_down_gracefully() {
     let addr = listener.local_addr().unwrap();
     let (tx, rx) = tokio::sync::oneshot::channel::<()>();
     let st = state(Config::default());
-    let server = tokio::spawn(bridge_dynamics::http::serve(listener, st, async move {
-        let _ = rx.await;
-    }));
+    let server = tokio::spawn(bridge_dynamics::http::server::serve(
+        listener,
+        st,
+        async move {
+            let _ = rx.await;
+        },
+    ));
     let mut stream = tokio::net::TcpStream::connect(addr).await.unwrap();
     use tokio::io::{AsyncReadExt, AsyncWriteExt};
     stream
