@@ -30,7 +30,8 @@ pub struct CustomTrainDto {
     /// Its name in the results (unique, not a built-in name).
     #[schema(min_length = 1, max_length = 64, example = "my train")]
     pub name: String,
-    /// Its axles [length, force].
+    /// Its axles, each its offset behind the leading axle [length] and its force [force]; at
+    /// least one, at most 1000.
     #[schema(min_items = 1, max_items = 1000)]
     pub axles: Vec<AxleDto>,
 }
