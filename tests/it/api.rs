@@ -520,6 +520,48 @@ async fn sweep_envelope_over_hslm_trains() {
     );
 }
 
+/// Custom trains of an envelope are named uniquely: a second train of a name already taken is
+/// a 422 at its `name` (the first keeps its own), since JSON Schema's `uniqueItems` compares
+/// whole trains, not their names.
+#[tokio::test]
+async fn custom_train_names_are_unique() {
+    let app = app();
+    let mut body = example("railway-span-hslm-envelope");
+    let axles = json!([{"offset": 0.0, "force": 100.0}, {"offset": 3.0, "force": 100.0}]);
+    let other = json!([{"offset": 0.0, "force": 50.0}]);
+    body["envelope"] = json!({"custom_trains": [
+        {"name": "my train", "axles": axles},
+        {"name": "other", "axles": other},
+        {"name": "my train", "axles": other},
+    ]});
+    let p = post_json(&app, "/sweep", &body).await;
+    p.problem(422);
+    assert_eq!(
+        p.pointers(),
+        vec!["/envelope/custom_trains/2/name".to_string()],
+        "{}",
+        p.text()
+    );
+    assert!(
+        p.text()
+            .contains("`my train` is already a train of this envelope"),
+        "{}",
+        p.text()
+    );
+    // The same name as a built-in train that the envelope runs.
+    body["envelope"] = json!({"trains": ["HSLM-A1"], "custom_trains": [
+        {"name": "HSLM-A1", "axles": axles},
+    ]});
+    let p = post_json(&app, "/sweep", &body).await;
+    p.problem(422);
+    assert_eq!(
+        p.pointers(),
+        vec!["/envelope/custom_trains/0/name".to_string()],
+        "{}",
+        p.text()
+    );
+}
+
 #[tokio::test]
 async fn sweep_errors() {
     let app = app();
@@ -783,9 +825,13 @@ async fn serves_on_a_random_port_and_shuts_down_gracefully() {
     let addr = listener.local_addr().unwrap();
     let (tx, rx) = tokio::sync::oneshot::channel::<()>();
     let st = state(Config::default());
-    let server = tokio::spawn(bridge_dynamics::http::serve(listener, st, async move {
-        let _ = rx.await;
-    }));
+    let server = tokio::spawn(bridge_dynamics::http::server::serve(
+        listener,
+        st,
+        async move {
+            let _ = rx.await;
+        },
+    ));
     let mut stream = tokio::net::TcpStream::connect(addr).await.unwrap();
     use tokio::io::{AsyncReadExt, AsyncWriteExt};
     stream
@@ -989,7 +1035,7 @@ async fn max_frequency_must_be_a_positive_number_or_en1990() {
 async fn innoshima_hslm_envelope_example_is_the_kn_bridge_and_validates() {
     use bridge_dynamics::engine::{ModeLimit, natural_modes};
     use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima_kn};
-    use bridge_dynamics::http::api::BridgeDto;
+    use bridge_dynamics::http::dto::bridge::BridgeDto;
     use bridge_dynamics::model::{Bridge, Connection, Girder, Theory};
     let body = example("innoshima-hslm-envelope");
     let dto: BridgeDto = serde_json::from_value(body["bridge"].clone()).unwrap();
@@ -1393,7 +1439,7 @@ async fn the_track_s_load_distribution_on_both_routes() {
     let a = post_json(&app, "/response", &r).await;
     assert_eq!(a.status, StatusCode::OK, "{}", a.text());
     let got = a.json()["points"][0]["dynamic_max"].as_f64().unwrap();
-    let dto: bridge_dynamics::http::api::BridgeDto =
+    let dto: bridge_dynamics::http::dto::bridge::BridgeDto =
         serde_json::from_value(r["bridge"].clone()).unwrap();
     let bridge = Bridge::new((&dto).into()).unwrap();
     let th = Theory::default();
@@ -1493,7 +1539,7 @@ fn railway_envelope_by_library(
     use bridge_dynamics::engine::trains::{builtin_for, builtin_names, envelope};
     use bridge_dynamics::engine::{ModeLimit, natural_modes};
     use bridge_dynamics::model::{Bridge, GirderModel, Theory};
-    let dto: bridge_dynamics::http::api::BridgeDto =
+    let dto: bridge_dynamics::http::dto::bridge::BridgeDto =
         serde_json::from_value(body["bridge"].clone()).unwrap();
     let bridge = Bridge::new((&dto).into()).unwrap();
     let theory = Theory {
