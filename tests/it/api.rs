@@ -388,6 +388,62 @@ async fn response_options_and_train() {
     assert_eq!(ok.status, StatusCode::OK, "{}", ok.text());
 }
 
+/// Every bending moment the service returns is sagging positive, `M = -E I Theta'` (issue 10,
+/// item 2): where a mode shape's deflection (positive downward) peaks inside the main span, its
+/// moment has the deflection's sign (the girder curves away from the load, `Theta' ~ V''` of
+/// the other sign), and the static moment at the main span's middle under a force crossing it
+/// is positive, at the largest sagging moment of the crossing.
+#[tokio::test]
+async fn moments_are_sagging_positive() {
+    let app = app();
+    let mut body = example("innoshima-hinged-hinged-n");
+    body["max_modes"] = json!(12);
+    let xs: Vec<f64> = (1..40).map(|k| 770.0 * k as f64 / 40.0).collect();
+    body["points"] = Value::Array(xs.iter().map(|&x| json!({"span": 2, "x": x})).collect());
+    let r = post_json(&app, "/modes", &body).await;
+    assert_eq!(r.status, StatusCode::OK, "{}", r.text());
+    // Per mode: its largest main-span deflection, and the moment there.
+    let peaks: Vec<(f64, f64, f64)> = r.json()["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| {
+            let v: Vec<f64> = serde_json::from_value(m["shape"]["v"].clone()).unwrap();
+            let mo: Vec<f64> = serde_json::from_value(m["shape"]["moment"].clone()).unwrap();
+            let k = (0..v.len())
+                .max_by(|&a, &b| v[a].abs().total_cmp(&v[b].abs()))
+                .unwrap();
+            (v[k], mo[k], xs[k])
+        })
+        .collect();
+    let largest = peaks.iter().fold(0.0f64, |a, p| a.max(p.0.abs()));
+    let mut checked = 0;
+    // The modes that move the main span (a side-span mode barely does).
+    for (i, &(v, m, x)) in peaks.iter().enumerate() {
+        if v.abs() > 0.05 * largest {
+            assert!(v * m > 0.0, "mode {}: V {v} and M {m} at x = {x}", i + 1);
+            checked += 1;
+        }
+    }
+    assert!(checked >= 6, "{checked} modes checked");
+    let mut body = example("innoshima-response");
+    body["moments"] = json!(true);
+    body["histories"] = json!(false);
+    body["points"] = json!([{"span": 2, "x": 385.0}]);
+    let r = post_json(&app, "/response", &body).await;
+    assert_eq!(r.status, StatusCode::OK, "{}", r.text());
+    let m = &r.json()["points"][0]["moment"];
+    let (st, max, min) = (
+        m["static_extreme"].as_f64().unwrap(),
+        m["max"]["value"].as_f64().unwrap(),
+        m["min"]["value"].as_f64().unwrap(),
+    );
+    assert!(
+        st > 0.0 && max > 0.0 && max > min.abs(),
+        "static {st}, max {max}, min {min}"
+    );
+}
+
 #[tokio::test]
 async fn sweep_alpha_speeds_and_study() {
     let app = app();

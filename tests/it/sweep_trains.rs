@@ -431,9 +431,9 @@ fn acceleration_is_second_derivative_of_deflection() {
     assert_eq!(ae.peak, ae.max.value.abs().max(ae.min.value.abs()));
 }
 
-/// The static modal moment at mid-span under the load at mid-span is `-P L / 4` (paper's sign,
-/// `E I Theta'`, negative in sagging) up to the modal truncation: with `M_n V_n / omega_n^2 =
-/// -(2 L / pi^2) / n^2` for odd n, the relative error with N modes is exactly
+/// The static modal moment at mid-span under the load at mid-span is `+P L / 4` (sagging
+/// positive, `M = -E I Theta'`) up to the modal truncation: with `M_n V_n / omega_n^2 =
+/// (2 L / pi^2) / n^2` for odd n, the relative error with N modes is exactly
 /// `1 - (8 / pi^2) sum_{odd n <= N} n^-2 ~ 4 / (pi^2 N)` (1/n^2: slower than the deflection's
 /// 1/n^4). Asserted to 1e-6 of that tail formula, and the deflection's truncation error is
 /// checked to be far smaller.
@@ -461,8 +461,8 @@ fn static_moment_converges_to_pl_over_4() {
                     .step_by(2)
                     .map(|k| 1.0 / (k * k) as f64)
                     .sum::<f64>();
-        let rel = (m - (-L / 4.0)) / (L / 4.0);
-        assert!(m < 0.0, "sagging moment is negative in the paper's sign");
+        let rel = (m - L / 4.0) / (L / 4.0);
+        assert!(m > 0.0, "a sagging moment is positive");
         assert!(
             (rel.abs() - tail).abs() < 1e-6,
             "{n} modes: relative error {rel:e} vs tail {tail:e}"

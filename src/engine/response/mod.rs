@@ -203,7 +203,8 @@ pub struct ResponseOptions {
     pub free_window: FreeWindow,
     /// Return the histories (otherwise only the maxima).
     pub histories: bool,
-    /// Bending moments `E I Theta'` at the points (histories and extrema).
+    /// Bending moments `M = -E I Theta'` (sagging positive) at the points (histories and
+    /// extrema).
     pub moments: bool,
     /// Vertical accelerations at the points (histories and extrema).
     pub accelerations: bool,
@@ -268,7 +269,7 @@ pub struct PointHistory {
     pub static_modal: Vec<f64>,
     /// Exact static deflection (influence line, no modal truncation).
     pub static_exact: Vec<f64>,
-    /// Bending moment `E I Theta'` (paper's sign), when asked for.
+    /// Bending moment `M = -E I Theta'` (sagging positive), when asked for.
     pub moment: Option<Vec<f64>>,
     /// Vertical acceleration, positive downward, when asked for.
     pub acceleration: Option<Vec<f64>>,

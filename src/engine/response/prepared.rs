@@ -29,7 +29,8 @@ pub(super) struct PointData {
     pub(super) point: MeasuringPoint,
     /// `V_m(x_r)` per mode (for a cable force, `H_p,m`).
     pub(super) v: Vec<f64>,
-    /// `E I Theta_m'(x_r)` per mode (empty for a cable force).
+    /// The sagging moment `M_m(x_r) = -E I Theta_m'(x_r)` per mode (empty for a cable force):
+    /// with the deflection positive downward, positive where the girder sags.
     pub(super) m: Vec<f64>,
     il: Line,
 }
@@ -207,7 +208,7 @@ impl Prepared {
             let v: Vec<f64> = modes.iter().map(|m| m.deflection(p.span, p.x)).collect();
             let mo: Vec<f64> = modes
                 .iter()
-                .map(|m| m.spans[p.span].moment(p.x / l))
+                .map(|m| -m.spans[p.span].moment(p.x / l))
                 .collect();
             for i in 0..modes.len() {
                 on_v[i] |= v[i].abs() > NODE * vmax[i];

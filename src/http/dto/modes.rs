@@ -76,7 +76,8 @@ pub struct ShapeDto {
     /// Bending slope `Theta` [1/length times the unit of V]: with shear deformation it differs
     /// from `dV/dx` by the shear angle.
     pub theta: Vec<f64>,
-    /// Bending moment `E I Theta'` of this shape [force length, per unit of the shape's scale].
+    /// Bending moment `M = -E I Theta'` of this shape, sagging positive (deflection positive
+    /// downward) [force length, per unit of the shape's scale].
     pub moment: Vec<f64>,
 }
 

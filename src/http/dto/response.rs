@@ -208,7 +208,7 @@ pub struct ResponseRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(default = true)]
     pub histories: Option<bool>,
-    /// Bending moments `E I Theta'` at the points (default false).
+    /// Bending moments `M = -E I Theta'` at the points, sagging positive (default false).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(default = false)]
     pub moments: Option<bool>,
@@ -301,7 +301,7 @@ pub struct HistoryDto {
     pub static_: Vec<f64>,
     /// Exact static deflection (influence line, no modal truncation) [length].
     pub static_exact: Vec<f64>,
-    /// Bending moment, when asked for [force length].
+    /// Bending moment `M = -E I Theta'`, sagging positive, when asked for [force length].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub moment: Option<Vec<f64>>,
     /// Acceleration, when asked for [length/s^2].

@@ -259,7 +259,8 @@ fn modes_job(
                 let (a, b, c) = s.fields((x / s.basis.length).clamp(0.0, 1.0));
                 v.push(a * scale);
                 theta.push(b * scale);
-                moment.push(c * scale);
+                // Sagging positive, `M = -E I Theta'` (the engine keeps the paper's `E I Theta'`).
+                moment.push(-c * scale);
             }
             ShapeDto { v, theta, moment }
         });

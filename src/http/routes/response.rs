@@ -244,7 +244,7 @@ position from the bridge's left end [length]), `phase` (`forced` or `free`), the
 requested point k (1-based, in order) at span s, x: `p{k}_span{s}_x{x}_dynamic` (dynamic \
 deflection, positive downward [length]), `p{k}_span{s}_x{x}_static` (static deflection with \
 the same modes [length]), `p{k}_span{s}_x{x}_static_exact` (exact static deflection \
-[length]), `p{k}_span{s}_x{x}_moment` (bending moment [force length], with `moments`), \
+[length]), `p{k}_span{s}_x{x}_moment` (bending moment, sagging positive [force length], with `moments`), \
 `p{k}_span{s}_x{x}_acceleration` (acceleration [length/s^2], with `accelerations`).";
 
 /// The histories as CSV, row by row into `w`.
