@@ -73,6 +73,176 @@ impl StaticSolution {
     }
 }
 
+impl StaticSolution {
+    /// A girder quantity (deflection positive downward, sagging moment `-E I Theta'`, shear
+    /// `k A G (eta' - Theta)`) at `x` of span `span`.
+    pub fn quantity(
+        &self,
+        bridge: &Bridge,
+        theory: &Theory,
+        q: GirderQuantity,
+        span: usize,
+        x: f64,
+    ) -> f64 {
+        let st = SpanStatic::new(bridge, theory, span);
+        loads_on_span(
+            bridge,
+            span,
+            &self.load,
+            self.force,
+            &self.tower_moments,
+            &self.cable_forces,
+        )
+        .iter()
+        .map(|(piece, c)| c * st.quantity(q, *piece, x))
+        .sum()
+    }
+}
+
+/// A static quantity of the girder at a section.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GirderQuantity {
+    /// Deflection `eta`, positive downward.
+    Deflection,
+    /// Bending moment `M = -E I Theta'`, sagging positive.
+    Moment,
+    /// Shear force `Q = k A G (eta' - Theta)` (Eq. 11), `dM/dx` in the static case.
+    Shear,
+}
+
+/// The exact influence line of a girder quantity at a section (no modal truncation): the
+/// compatibility system of [`point_load`] inverted once; a unit load at `a` of span `s` enters
+/// it through the span's end slopes (continuous girder) and its cable equation's `int eta dx`
+/// (by Maxwell, the span's deflection at `a` under a uniform unit load), which give the tower
+/// moments and cable forces `X(a) = -A^-1 r(a)`; the quantity at the section is then the sum
+/// of its pieces there (the load itself when on the section's span, the end moments, the cable's
+/// uplift). The deflection's line is also [`InfluenceLine`] (by Maxwell, another route).
+#[derive(Debug, Clone)]
+pub struct SectionInfluence {
+    bridge: Bridge,
+    statics: Vec<SpanStatic>,
+    nx: usize,
+    /// The inverse compatibility matrix (`A^-1`, `(nx + nh)^2`).
+    inv: DMatrix<f64>,
+    section: MeasuringPoint,
+    quantity: GirderQuantity,
+}
+
+impl SectionInfluence {
+    /// The line of `quantity` at `section` (0-based span, `0 <= x <= L`).
+    pub fn new(
+        bridge: &Bridge,
+        theory: &Theory,
+        section: MeasuringPoint,
+        quantity: GirderQuantity,
+    ) -> Result<Self, StaticsError> {
+        let n = bridge.spans().len();
+        if section.span >= n
+            || !(section.x.is_finite()
+                && section.x >= 0.0
+                && section.x <= bridge.spans()[section.span].length)
+        {
+            return Err(StaticsError::OffBridge {
+                span: section.span,
+                x: section.x,
+            });
+        }
+        let nx = if bridge.girder() == Girder::Continuous {
+            n - 1
+        } else {
+            0
+        };
+        let nh = bridge.cable_unknowns();
+        let statics: Vec<SpanStatic> = (0..n).map(|i| SpanStatic::new(bridge, theory, i)).collect();
+        let inv = compatibility_inverse(bridge, &statics, nx, nh)?;
+        Ok(SectionInfluence {
+            bridge: bridge.clone(),
+            statics,
+            nx,
+            inv,
+            section,
+            quantity,
+        })
+    }
+
+    /// The quantity at the section per unit load (downward) at `x` of span `span`.
+    pub fn value(&self, span: usize, x: f64) -> f64 {
+        let st = &self.statics[span];
+        let x = x.clamp(0.0, st.l);
+        let piece = Piece::Point(x);
+        let nu = self.inv.nrows();
+        // The residuals of the unit load alone (see `residual`).
+        let mut r = vec![0.0; nu];
+        if self.nx > 0 {
+            let (t0, t1) = st.theta_ends(piece);
+            if span < self.nx {
+                r[span] += t1;
+            }
+            if span > 0 {
+                r[span - 1] -= t0;
+            }
+        }
+        if let Some(c) = self.bridge.cable_unknown_of_span(span) {
+            let w = self.bridge.spans()[span].dead_load / self.bridge.cable_tension();
+            r[self.nx + c] -= w * st.deflection(Piece::Uniform, x);
+        }
+        let u: Vec<f64> = (0..nu)
+            .map(|i| -(0..nu).map(|j| self.inv[(i, j)] * r[j]).sum::<f64>())
+            .collect();
+        let load = MeasuringPoint { span, x };
+        let s = self.section.span;
+        let here = &self.statics[s];
+        loads_on_span(&self.bridge, s, &load, 1.0, &u[..self.nx], &u[self.nx..])
+            .iter()
+            .map(|(p, c)| c * here.quantity(self.quantity, *p, self.section.x))
+            .sum()
+    }
+}
+
+/// `A^-1` of the compatibility system (rows scaled to a largest entry of 1 before inverting,
+/// as in [`point_load`]); empty without unknowns.
+fn compatibility_inverse(
+    bridge: &Bridge,
+    statics: &[SpanStatic],
+    nx: usize,
+    nh: usize,
+) -> Result<DMatrix<f64>, StaticsError> {
+    let nu = nx + nh;
+    let here = MeasuringPoint { span: 0, x: 0.0 };
+    let mut a = DMatrix::<f64>::zeros(nu, nu);
+    for k in 0..nu {
+        let mut e = vec![0.0; nu];
+        e[k] = 1.0;
+        for (r, v) in residual(bridge, statics, nx, nh, &here, 0.0, &e)
+            .iter()
+            .enumerate()
+        {
+            a[(r, k)] = *v;
+        }
+    }
+    let scale: Vec<f64> = (0..nu)
+        .map(|r| {
+            let s = a.row(r).amax();
+            if s > 0.0 { 1.0 / s } else { 1.0 }
+        })
+        .collect();
+    for (r, s) in scale.iter().enumerate() {
+        a.row_mut(r).scale_mut(*s);
+    }
+    let mut inv = if nu == 0 {
+        a
+    } else {
+        a.try_inverse().ok_or(StaticsError::Singular)?
+    };
+    for (c, s) in scale.iter().enumerate() {
+        inv.column_mut(c).scale_mut(*s);
+    }
+    if !inv.iter().all(|v| v.is_finite()) {
+        return Err(StaticsError::Singular);
+    }
+    Ok(inv)
+}
+
 /// The static parameters of one span (see the module documentation).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct SpanStatic {
@@ -338,6 +508,125 @@ impl SpanStatic {
                 left + right
             }
             _ => l * quadrature::integrate(panels, |t| self.deflection(piece, l * t)),
+        }
+    }
+}
+
+impl SpanStatic {
+    /// `sinh(K u) sinh(K w) / (K sinh(K L))` for `u, w >= 0`, `u + w <= L`: the moment-like
+    /// Green's function of `d^2/dx^2 - K^2` (the simple beam's `u w / L` at `K = 0`).
+    fn g_k(&self, u: f64, w: f64) -> f64 {
+        let (k, l) = (self.k, self.l);
+        if self.small() {
+            self.sh(u) * self.sh(w) / self.sh(l)
+        } else if k * l < 30.0 {
+            (k * u).sinh() * (k * w).sinh() / (k * (k * l).sinh())
+        } else {
+            (k * (u + w - l)).exp() * (-(-2.0 * k * u).exp_m1()) * (-(-2.0 * k * w).exp_m1())
+                / (2.0 * k * (-(-2.0 * k * l).exp_m1()))
+        }
+    }
+
+    /// `cosh(K u) sinh(K w) / sinh(K L)` for `u, w >= 0`, `u + w <= L`: `d g_k / du` (the
+    /// simple beam's `w / L` at `K = 0`).
+    fn dg_k(&self, u: f64, w: f64) -> f64 {
+        let (k, l) = (self.k, self.l);
+        if self.small() {
+            (k * u).cosh() * self.sh(w) / self.sh(l)
+        } else if k * l < 30.0 {
+            (k * u).cosh() * (k * w).sinh() / (k * l).sinh()
+        } else {
+            (k * (u + w - l)).exp() * (1.0 + (-2.0 * k * u).exp()) * (-(-2.0 * k * w).exp_m1())
+                / (2.0 * (-(-2.0 * k * l).exp_m1()))
+        }
+    }
+
+    /// `K cosh(K u) / sinh(K L)` for `0 <= u <= L` (`1 / L` at `K = 0`).
+    fn end_shear(&self, u: f64) -> f64 {
+        let (k, l) = (self.k, self.l);
+        if self.small() {
+            (k * u).cosh() / self.sh(l)
+        } else if k * l < 30.0 {
+            k * (k * u).cosh() / (k * l).sinh()
+        } else {
+            k * (k * (u - l)).exp() * (1.0 + (-2.0 * k * u).exp()) / (-(-2.0 * k * l).exp_m1())
+        }
+    }
+
+    /// The sagging bending moment `M = -E I Theta'` of a piece at `x`. Away from a point load
+    /// the static girder equation gives `E I Theta' = E I eps eta''` (and under the uniform
+    /// load `eps E I eta'' + E I phi q`), so from the deflections above: a point load at `a`
+    /// `g_K(x, a) / eps` (the simple beam's `x (L - a) / L` at `K = 0`), an end moment
+    /// `-sinh(K x) / sinh(K L)` from the right end, the uniform load
+    /// `(1 - cosh(K y) / cosh(K L / 2)) / (K^2 eps)` with `y = x - L / 2` (`L^2 / 8` at
+    /// mid-span when `K = 0`).
+    fn moment(&self, piece: Piece, x: f64) -> f64 {
+        let (l, eps) = (self.l, self.eps);
+        let x = x.clamp(0.0, l);
+        match piece {
+            Piece::Point(a) => {
+                let (u, w) = if x <= a { (x, l - a) } else { (a, l - x) };
+                self.g_k(u, w) / eps
+            }
+            Piece::Right => -sinh_ratio(self.k, x, l),
+            Piece::Left => -sinh_ratio(self.k, l - x, l),
+            Piece::Uniform => {
+                let (h, y) = (0.5 * l, x - 0.5 * l);
+                // (cosh(K h) - cosh(K y)) / (K^2 cosh(K h)), through the series below K L = 1.
+                let v = if self.small() {
+                    (self.chm(h) - self.chm(y)) / (1.0 + self.k * self.k * self.chm(h))
+                } else {
+                    let k = self.k;
+                    let ya = y.abs();
+                    let cr = (k * (ya - h)).exp() * (1.0 + (-2.0 * k * ya).exp())
+                        / (1.0 + (-2.0 * k * h).exp());
+                    (1.0 - cr) / (k * k)
+                };
+                v / eps
+            }
+        }
+    }
+
+    /// The shear force `Q = k A G (eta' - Theta) = dM/dx` (Eq. 11, static: `E I Theta'' + Q =
+    /// 0`) of a piece at `x`, with `M` the sagging moment of [`SpanStatic::moment`]. Under a
+    /// point load at `a` it jumps by -1 there: `x = a` takes the value just left of it.
+    fn shear(&self, piece: Piece, x: f64) -> f64 {
+        let (l, eps) = (self.l, self.eps);
+        let x = x.clamp(0.0, l);
+        match piece {
+            Piece::Point(a) => {
+                if x <= a {
+                    self.dg_k(x, l - a) / eps
+                } else {
+                    -self.dg_k(l - x, a) / eps
+                }
+            }
+            Piece::Right => -self.end_shear(x),
+            Piece::Left => self.end_shear(l - x),
+            Piece::Uniform => {
+                let (h, y) = (0.5 * l, x - 0.5 * l);
+                let k = self.k;
+                // -sinh(K y) / (K cosh(K h)).
+                let v = if self.small() {
+                    -self.sh(y) / (k * h).cosh()
+                } else if k * l < 30.0 {
+                    -(k * y).sinh() / (k * (k * h).cosh())
+                } else {
+                    let ya = y.abs();
+                    -y.signum() * (k * (ya - h)).exp() * (-(-2.0 * k * ya).exp_m1())
+                        / (k * (1.0 + (-2.0 * k * h).exp()))
+                };
+                v / eps
+            }
+        }
+    }
+
+    /// A girder quantity of a piece at `x`.
+    fn quantity(&self, q: GirderQuantity, piece: Piece, x: f64) -> f64 {
+        match q {
+            GirderQuantity::Deflection => self.deflection(piece, x),
+            GirderQuantity::Moment => self.moment(piece, x),
+            GirderQuantity::Shear => self.shear(piece, x),
         }
     }
 }

@@ -21,6 +21,7 @@ mod patch_loads;
 mod properties;
 mod second_spectrum;
 mod spec_drift;
+mod static_lines;
 mod sweep_trains;
 mod table3;
 mod time_integration;
