@@ -200,3 +200,82 @@ fn moment_and_shear_against_the_deflection_curve() {
         }
     }
 }
+
+/// The moment line against the independent finite-element model (exact girder model,
+/// Bernoulli-Euler: Hermite cubics; the moment `-E I eta''` at a node as the mean of its two
+/// elements' end curvatures, error O(h^2)), on the paper's bridge in its four forms, a section
+/// in each span and loads at the other spans' quarter points: under each halving of the mesh
+/// the gap shrinks by more than 3 (the order is 2: a factor 4), and the Richardson limit of
+/// the two finest meshes is within 1e-5 of the line's peak (9e-7 here).
+#[test]
+fn moment_line_against_the_finite_element_model() {
+    use crate::support::fe::FeModel;
+    use nalgebra::DVector;
+    let th = exact(false, false);
+    for (name, b) in variants() {
+        let n = b.spans().len();
+        // Sections at nodes of every mesh: 3/8 of each span; loads at quarter points.
+        let sections: Vec<(usize, usize)> = (0..n).map(|i| (i, 3)).collect();
+        let loads: Vec<(usize, usize)> = (0..n).flat_map(|i| [(i, 2), (i, 6)]).collect();
+        let mut fe_values: Vec<Vec<f64>> = Vec::new();
+        let meshes = [16usize, 32, 64, 128];
+        for &per_span in &meshes {
+            let fe = FeModel::new(&b, &th, &vec![per_span; n]);
+            let (k, _) = fe.dense();
+            let lu = k.lu();
+            let eighth = per_span / 8;
+            let mut vals = Vec::new();
+            for &(ls, lq) in &loads {
+                let mut rhs = DVector::zeros(fe.ndof);
+                rhs[fe.spans[ls].eta[lq * eighth].expect("free")] = 1.0;
+                let u = lu.solve(&rhs).unwrap();
+                let at = |s: usize, node: usize| {
+                    (
+                        fe.spans[s].eta[node].map_or(0.0, |d| u[d]),
+                        u[fe.spans[s].theta[node]],
+                    )
+                };
+                for &(s, q) in &sections {
+                    let node = q * eighth;
+                    let h = b.spans()[s].length / per_span as f64;
+                    let ((e0, t0), (e1, t1), (e2, t2)) =
+                        (at(s, node - 1), at(s, node), at(s, node + 1));
+                    // eta'' at the node's right end of the left element and left end of the
+                    // right element (Hermite cubics).
+                    let left = (6.0 * e0 + 2.0 * h * t0 - 6.0 * e1 + 4.0 * h * t1) / (h * h);
+                    let right = (-6.0 * e1 - 4.0 * h * t1 + 6.0 * e2 - 2.0 * h * t2) / (h * h);
+                    vals.push(-b.spans()[s].bending_stiffness() * 0.5 * (left + right));
+                }
+            }
+            fe_values.push(vals);
+        }
+        let mut exact_values = Vec::new();
+        for &(ls, lq) in &loads {
+            for &(s, q) in &sections {
+                let x = b.spans()[s].length * q as f64 / 8.0;
+                let lx = b.spans()[ls].length * lq as f64 / 8.0;
+                exact_values.push(line(&b, &th, s, x, GirderQuantity::Moment).value(ls, lx));
+            }
+        }
+        let peak = exact_values.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let gap = |v: &[f64]| {
+            v.iter()
+                .zip(&exact_values)
+                .fold(0.0f64, |a, (f, e)| a.max((f - e).abs()))
+        };
+        let gaps: Vec<f64> = fe_values.iter().map(|v| gap(v)).collect();
+        let richardson: Vec<f64> = fe_values[2]
+            .iter()
+            .zip(&fe_values[3])
+            .map(|(c, f)| (4.0 * f - c) / 3.0)
+            .collect();
+        let rg = gap(&richardson);
+        let gaps_text: Vec<String> = gaps.iter().map(|g| format!("{g:.2e}")).collect();
+        eprintln!("{name}: FE moment gaps {gaps_text:?}, Richardson {rg:.1e}, of peak {peak:.3e}");
+        assert!(
+            gaps.windows(2).all(|w| w[1] < w[0] / 3.0),
+            "{name}: {gaps:?}"
+        );
+        assert!(rg < 1e-5 * peak, "{name}: Richardson {rg:e} of {peak:e}");
+    }
+}
