@@ -1,5 +1,6 @@
-//! The exact static deflection of the bridge under a point load, independent of the modes: the
-//! influence line of deflection (Maxwell), with no modal truncation.
+//! The exact static response of the bridge to a point load, independent of the modes, with no
+//! modal truncation: the influence lines of deflection (Maxwell), of the cable forces and of
+//! the girder's moment, shear, slope and rotation at any section ([`SectionInfluence`]).
 //!
 //! Flexibility method. Each span is simply supported and carries, in closed form,
 //! * the point load (if on it),
@@ -108,6 +109,10 @@ pub enum GirderQuantity {
     Moment,
     /// Shear force `Q = k A G (eta' - Theta)` (Eq. 11), `dM/dx` in the static case.
     Shear,
+    /// The track's slope `eta'` (EN 1990 A2.4.4.2.3 limits its rotation at the supports).
+    Slope,
+    /// The bending rotation `Theta` (`eta'` less the shear strain).
+    Rotation,
 }
 
 /// The exact influence line of a girder quantity at a section (no modal truncation): the
@@ -621,12 +626,84 @@ impl SpanStatic {
         }
     }
 
+    /// The track's slope `eta'` of a piece at `x`: the derivatives of the deflections above
+    /// (through the series below `K L = 1`, where the closed forms would cancel). Under a point
+    /// load at `a` it is continuous (a kink of `eta`).
+    fn slope(&self, piece: Piece, x: f64) -> f64 {
+        let (k, l, ei, eps, phi) = (self.k, self.l, self.ei, self.eps, self.phi);
+        let x = x.clamp(0.0, l);
+        match piece {
+            Piece::Point(a) => {
+                // D' and g0' (the simple beam's slope) on either side of the load.
+                let (dd, g0) = if self.small() {
+                    let den = l * self.sh(l);
+                    if x <= a {
+                        let b = l - a;
+                        (
+                            (b * self.shm(l)
+                                - l * self.shm(b)
+                                - l * b * self.chm(x)
+                                - l * k * k * self.chm(x) * self.shm(b))
+                                / den,
+                            b / l,
+                        )
+                    } else {
+                        let b = l - x;
+                        (
+                            -(a * self.shm(l)
+                                - l * a * self.chm(b)
+                                - l * self.shm(a)
+                                - l * k * k * self.shm(a) * self.chm(b))
+                                / den,
+                            -a / l,
+                        )
+                    }
+                } else if x <= a {
+                    let g0 = (l - a) / l;
+                    ((g0 - self.dg_k(x, l - a)) / (k * k), g0)
+                } else {
+                    let g0 = -a / l;
+                    ((g0 + self.dg_k(l - x, a)) / (k * k), g0)
+                };
+                dd / (eps * eps * ei) + phi * g0 / eps
+            }
+            Piece::Right => self.e_slope(x) / (ei * eps),
+            Piece::Left => -self.e_slope(l - x) / (ei * eps),
+            Piece::Uniform => {
+                let (h, y) = (0.5 * l, x - 0.5 * l);
+                let w = if self.small() {
+                    (self.shm(y) - y * self.chm(h)) / (1.0 + k * k * self.chm(h))
+                } else {
+                    let ya = y.abs();
+                    // sinh(K y) / (K cosh(K h)), exponentially scaled.
+                    let sr = y.signum() * (k * (ya - h)).exp() * (-(-2.0 * k * ya).exp_m1())
+                        / (k * (1.0 + (-2.0 * k * h).exp()));
+                    (sr - y) / (k * k)
+                };
+                w / (ei * eps * eps) + phi * (l - 2.0 * x) / (2.0 * eps)
+            }
+        }
+    }
+
+    /// `E'(x)` (see [`SpanStatic::e_moment`]).
+    fn e_slope(&self, x: f64) -> f64 {
+        let (k, l) = (self.k, self.l);
+        if self.small() {
+            (l * self.chm(x) - self.shm(l)) / (l * self.sh(l))
+        } else {
+            (self.end_shear(x) - 1.0 / l) / (k * k)
+        }
+    }
+
     /// A girder quantity of a piece at `x`.
     fn quantity(&self, q: GirderQuantity, piece: Piece, x: f64) -> f64 {
         match q {
             GirderQuantity::Deflection => self.deflection(piece, x),
             GirderQuantity::Moment => self.moment(piece, x),
             GirderQuantity::Shear => self.shear(piece, x),
+            GirderQuantity::Slope => self.slope(piece, x),
+            // Theta = eta' - Q / (k A G) (Eq. 11).
+            GirderQuantity::Rotation => self.slope(piece, x) - self.phi * self.shear(piece, x),
         }
     }
 }
@@ -925,5 +1002,88 @@ impl InfluenceLine {
             .iter()
             .map(|(piece, c)| c * st.deflection(*piece, x))
             .sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Spans in the three regimes of the closed forms: `K L` below 1 (series), between 1 and
+    /// 30, and above (exponentially scaled), with and without shear flexibility.
+    fn spans() -> Vec<SpanStatic> {
+        let mut out = Vec::new();
+        for kl in [1e-3, 0.7, 4.0, 45.0] {
+            for phi in [0.0, 2e-3] {
+                let (l, ei) = (100.0, 3.0);
+                let k = kl / l;
+                let hw = k * k * ei;
+                let eps = 1.0 + hw * phi;
+                out.push(SpanStatic {
+                    l,
+                    ei,
+                    eps,
+                    phi,
+                    k: (hw / (ei * eps)).sqrt(),
+                });
+            }
+        }
+        out
+    }
+
+    fn pieces(l: f64) -> [Piece; 5] {
+        [
+            Piece::Point(0.3 * l),
+            Piece::Point(0.85 * l),
+            Piece::Left,
+            Piece::Right,
+            Piece::Uniform,
+        ]
+    }
+
+    /// The slope and rotation closed forms against the others: `Theta` at both ends equals
+    /// `theta_ends` (the compatibility equations' own forms), `eta'` the deflection's sixth-order
+    /// central difference and `Q` the moment's, along the span, in every regime.
+    #[test]
+    fn slopes_agree_with_the_deflections_and_the_end_rotations() {
+        for st in spans() {
+            let l = st.l;
+            for p in pieces(l) {
+                let (t0, t1) = st.theta_ends(p);
+                let r0 = st.quantity(GirderQuantity::Rotation, p, 0.0);
+                let r1 = st.quantity(GirderQuantity::Rotation, p, l);
+                let scale = t0.abs().max(t1.abs());
+                assert!(
+                    (r0 - t0).abs() <= 1e-9 * scale && (r1 - t1).abs() <= 1e-9 * scale,
+                    "{st:?} {p:?}: {r0} {t0} / {r1} {t1}"
+                );
+                let h = 1e-3 * l;
+                let diff = |f: &dyn Fn(f64) -> f64, x: f64| {
+                    (-f(x - 3.0 * h) + 9.0 * f(x - 2.0 * h) - 45.0 * f(x - h) + 45.0 * f(x + h)
+                        - 9.0 * f(x + 2.0 * h)
+                        + f(x + 3.0 * h))
+                        / (60.0 * h)
+                };
+                let (mut ws, mut ps, mut wq, mut pq) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+                for j in 1..20 {
+                    let x = l * (j as f64 + 0.37) / 21.0;
+                    if let Piece::Point(a) = p
+                        && (x - a).abs() < 4.0 * h
+                    {
+                        continue;
+                    }
+                    let s = st.slope(p, x);
+                    let ds = diff(&|x| st.deflection(p, x), x);
+                    ws = ws.max((s - ds).abs());
+                    ps = ps.max(s.abs());
+                    let q = st.shear(p, x);
+                    let dq = diff(&|x| st.moment(p, x), x);
+                    wq = wq.max((q - dq).abs());
+                    pq = pq.max(q.abs());
+                }
+                assert!(ws <= 1e-7 * ps, "{st:?} {p:?}: slope {ws:e} of {ps:e}");
+                assert!(wq <= 1e-7 * pq, "{st:?} {p:?}: shear {wq:e} of {pq:e}");
+            }
+        }
     }
 }

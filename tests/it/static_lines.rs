@@ -1,7 +1,8 @@
-//! The exact static influence lines of the girder's moment and shear at a section
-//! (`engine::statics::SectionInfluence`, issue 10 item 6): closed forms on a simply supported
-//! span, a second route for the deflection (Maxwell's line), and on the paper's bridge the
-//! moment and shear against the deflection curve itself, differentiated numerically.
+//! The exact static influence lines of the girder's moment, shear, slope and rotation at a
+//! section (`engine::statics::SectionInfluence`, issue 10 item 6): closed forms on a simply
+//! supported span, a second route for the deflection (Maxwell's line), on the paper's bridge
+//! the moment and shear against the deflection curve itself, differentiated numerically, and
+//! the moment against the independent finite-element model.
 
 use crate::support::model::{exact, paper};
 use bridge_dynamics::engine::response::MeasuringPoint;
@@ -71,6 +72,44 @@ fn simply_supported_span_moment_and_shear_are_the_textbook_ones() {
         assert!((mid.value(0, L / 2.0) - L / 4.0).abs() < 1e-12 * L);
         let end = line(&b, &th, 0, 0.0, GirderQuantity::Shear);
         assert!((end.value(0, L / 2.0) - 0.5).abs() < 1e-12);
+    }
+}
+
+/// The end rotations of a simply supported span without a cable (EN 1990 A2.4.4.2.3's
+/// quantity): under a unit load at `a` the bending rotation at the left end is the textbook
+/// `a (L - a) (2 L - a) / (6 E I L)` whatever the shear deformation, and the track's slope adds
+/// the shear strain `Q / (k A G) = (L - a) / (L k A G)`; at the right end `-a (L^2 - a^2) /
+/// (6 E I L)`. To rounding.
+#[test]
+fn simply_supported_span_end_rotations_are_the_textbook_ones() {
+    let b = beam();
+    let sp = &b.spans()[0];
+    let (ei, kag) = (sp.bending_stiffness(), sp.shear_stiffness());
+    for (th, shear) in [
+        (Theory::bernoulli_euler(), 0.0),
+        (Theory::default(), 1.0 / kag),
+    ] {
+        let rot0 = line(&b, &th, 0, 0.0, GirderQuantity::Rotation);
+        let rot1 = line(&b, &th, 0, L, GirderQuantity::Rotation);
+        let slope0 = line(&b, &th, 0, 0.0, GirderQuantity::Slope);
+        for k in 1..40 {
+            let a = L * k as f64 / 40.0;
+            let t0 = a * (L - a) * (2.0 * L - a) / (6.0 * ei * L);
+            let t1 = -a * (L * L - a * a) / (6.0 * ei * L);
+            assert!(
+                (rot0.value(0, a) - t0).abs() < 1e-12 * t0.abs(),
+                "Theta(0), load {a}"
+            );
+            assert!(
+                (rot1.value(0, a) - t1).abs() < 1e-12 * t1.abs(),
+                "Theta(L), load {a}"
+            );
+            let s0 = t0 + shear * (L - a) / L;
+            assert!(
+                (slope0.value(0, a) - s0).abs() < 1e-12 * s0.abs(),
+                "eta'(0), load {a}"
+            );
+        }
     }
 }
 
