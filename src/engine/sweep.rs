@@ -90,6 +90,39 @@ pub struct Sweep {
     pub points: Vec<SweepPoint>,
     /// One entry per cable unknown with [`ResponseOptions::cable_force`] (else empty).
     pub cable_force: Vec<SweepCable>,
+    /// One entry per tower with [`ResponseOptions::tower_tops`] (else empty).
+    pub tower_tops: Vec<SweepTower>,
+}
+
+/// One tower top's results along the sweep (see [`super::response::TowerTopResponse`]): each
+/// quantity as a [`SweepCable`] (`unknown` the tower, 0-based).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepTower {
+    /// The tower (0-based): between spans `tower` and `tower + 1`.
+    pub tower: usize,
+    /// Horizontal displacement of the top, positive towards span `tower + 1`.
+    pub displacement: SweepCable,
+    /// Horizontal force on the top, `H_p,j+1 - H_p,j`, positive towards span `tower + 1`.
+    pub force: SweepCable,
+    /// Base moment, signed as the force.
+    pub base_moment: SweepCable,
+}
+
+impl SweepCable {
+    /// `s` times the values (`s > 0`; the amplification stays).
+    fn scaled(&self, unknown: usize, s: f64) -> SweepCable {
+        let times = |v: &[f64]| v.iter().map(|y| y * s).collect();
+        SweepCable {
+            unknown,
+            max: times(&self.max),
+            min: times(&self.min),
+            amplification: self.amplification.clone(),
+            static_max: self.static_max * s,
+            static_min: self.static_min * s,
+            static_exact_max: self.static_exact_max * s,
+            static_exact_min: self.static_exact_min * s,
+        }
+    }
 }
 
 /// One cable force's results along the sweep (see [`super::response::CableForceResponse`]).
@@ -297,6 +330,21 @@ pub fn sweep(
             }
         }
     }
+    // The towers' force rows follow the cable forces' (see `prepare_load`).
+    let tower_tops = cables
+        .split_off(prep.towers_from)
+        .iter()
+        .enumerate()
+        .map(|(j, c)| {
+            let t = &bridge.towers()[j];
+            SweepTower {
+                tower: j,
+                displacement: c.scaled(j, t.flexibility()),
+                force: c.scaled(j, 1.0),
+                base_moment: c.scaled(j, t.moment_arm()),
+            }
+        })
+        .collect();
     Ok(Sweep {
         speed: speeds,
         alpha: alphas,
@@ -305,5 +353,6 @@ pub fn sweep(
         alpha_definition: ALPHA_DEFINITION,
         points: out,
         cable_force: cables,
+        tower_tops,
     })
 }

@@ -160,6 +160,14 @@ impl Tower {
         }
     }
 
+    /// The tower-base moment per unit horizontal force at the top: `L` without axial force
+    /// (Eq. 8's cantilever); with `N` the second-order cantilever of Eq. (9), `M = F L + N delta`
+    /// with `delta = f F`, so `L + N f = L tan(K L) / (K L)` (the same [`Self::flexibility`] the
+    /// cable equations use).
+    pub fn moment_arm(&self) -> f64 {
+        self.height + self.axial_force * self.flexibility()
+    }
+
     /// `K_i L_t,i` of Eq. (9): the tower buckles at `pi/2`.
     pub fn buckling_parameter(&self) -> f64 {
         (self.axial_force / (self.youngs_modulus * self.moment_of_inertia)).sqrt() * self.height
@@ -455,6 +463,10 @@ mod tests {
             ..t0
         };
         assert!(n.flexibility() > t0.flexibility());
+        // The base moment's arm: L without N, L tan(u)/u with it.
+        assert_eq!(t0.moment_arm(), t0.height);
+        let u = n.buckling_parameter();
+        assert!((n.moment_arm() / (n.height * u.tan() / u) - 1.0).abs() < 1e-12);
         // Just below and above the series switch the two formulas agree.
         let ei = 2.1e7 * 6.640;
         let n_switch = (1e-3 / 135.9491_f64).powi(2) * ei;

@@ -196,13 +196,15 @@ impl CrossingWork {
     }
 }
 
-/// The cable-force outputs of a computation: one per cable unknown when asked for.
+/// The cable-force outputs of a computation: one per cable unknown when asked for, and one
+/// per tower (its top force, a row like a cable force's) with tower tops.
 fn cable_rows(bridge: &Bridge, options: &ResponseOptions) -> usize {
-    if options.cable_force {
+    let cables = if options.cable_force {
         bridge.cable_unknowns()
     } else {
         0
-    }
+    };
+    cables + usize::from(options.tower_tops) * bridge.towers().len()
 }
 
 /// Refuses a job whose estimate exceeds the limit (both in core-seconds).

@@ -37,6 +37,7 @@ mod maxima;
 mod modal;
 mod prepared;
 mod respond;
+mod towers;
 
 pub use cost::{CrossingWork, envelope_seconds, response_seconds, statics_seconds, sweep_seconds};
 pub use damping::{BridgeType, Damping, en1991_damping_ratio};
@@ -45,6 +46,7 @@ pub use prepared::LEAST_PATCH;
 pub(crate) use prepared::{
     CableStatics, Prepared, StaticMaxima, check_axles, check_patch, check_patch_on,
 };
+pub use towers::{TowerQuantity, TowerTopResponse};
 
 use super::modes::Mode;
 use crate::model::{Bridge, Theory};
@@ -223,6 +225,10 @@ pub struct ResponseOptions {
     /// The additional horizontal cable force `H_p(t)` of every cable unknown (extremes,
     /// statics and histories, [`Response::cable_force`]); ignored without a cable.
     pub cable_force: bool,
+    /// The tower tops (hinged saddles only; [`Response::tower_tops`]): the horizontal force
+    /// `H_p,j+1 - H_p,j` on each, its displacement and the base moment (Eqs. 7-9, see
+    /// [`towers`](self::towers)). Refused for roller saddles and without a cable.
+    pub tower_tops: bool,
     /// Samples per period of the fastest mode in the maximum search (at least 3; by default,
     /// `None`, [`SAMPLES_PER_PERIOD`] or [`SAMPLES_PER_PERIOD_FEW`]). The maxima do not depend
     /// on it: every candidate is refined on the closed form. Tests raise it to check that.
@@ -243,6 +249,7 @@ impl Default for ResponseOptions {
             progress: Default::default(),
             free_extremes: true,
             cable_force: false,
+            tower_tops: false,
             samples_per_period: None,
         }
     }
@@ -357,6 +364,9 @@ pub struct Response {
     /// The cable forces, one per cable unknown, when asked for ([`ResponseOptions::cable_force`]);
     /// empty otherwise and without a cable.
     pub cable_force: Vec<CableForceResponse>,
+    /// The tower tops, one per tower in order, when asked for ([`ResponseOptions::tower_tops`]);
+    /// empty otherwise.
+    pub tower_tops: Vec<TowerTopResponse>,
     /// Sample times (s): `samples` over the forced phase `[0, forced_duration]`, then
     /// `free_samples - 1` over the free window (its first time is the end of the forced phase).
     /// Empty without histories.
@@ -509,8 +519,9 @@ fn all_finite(r: &Response) -> bool {
 }
 
 /// What every crossing of `load` shares, whatever its speed: the prepared computation (with its
-/// cable forces when `options.cable_force`), the load's static maxima at the points and those
-/// of the cable forces.
+/// cable forces when `options.cable_force`, then its towers' top forces when
+/// `options.tower_tops`), the load's static maxima at the points and those of the cable forces
+/// and tower forces (in `prep.cables`' order).
 pub(crate) fn prepare_load(
     bridge: &Bridge,
     theory: &Theory,
@@ -519,14 +530,42 @@ pub(crate) fn prepare_load(
     points: &[MeasuringPoint],
     options: &ResponseOptions,
 ) -> Result<(Prepared, Vec<StaticMaxima>, Vec<CableStatics>), ResponseError> {
+    check_tower_tops(bridge, options)?;
     let mut prep = Prepared::new(bridge, theory, modes, points, &options.damping)?;
     if options.cable_force {
         prep = prep.with_cable_force(bridge, theory, modes)?;
+    }
+    if options.tower_tops {
+        prep = prep.with_tower_tops(bridge, theory, modes)?;
     }
     let samples = prep.static_samples().max(options.samples);
     let statics = prep.static_maxima(load, samples);
     let cable_statics = prep.cable_statics(load, samples);
     Ok((prep, statics, cable_statics))
+}
+
+/// Tower tops need towers in the cable equations: hinged saddles.
+fn check_tower_tops(bridge: &Bridge, options: &ResponseOptions) -> Result<(), ResponseError> {
+    let hinged = bridge
+        .cable()
+        .is_some_and(|c| c.connection == crate::model::Connection::Hinged);
+    if options.tower_tops && !hinged {
+        return Err(ResponseError::InvalidOptions(
+            "tower_tops needs hinged saddles (with roller saddles no tower takes a horizontal \
+             force)"
+                .into(),
+        ));
+    }
+    Ok(())
+}
+
+/// Splits the towers' force rows (after `prep.towers_from`) off a result's cable forces into
+/// its tower tops.
+pub(crate) fn split_tower_tops(bridge: &Bridge, prep: &Prepared, r: &mut Response) {
+    if r.cable_force.len() > prep.towers_from {
+        let rows = r.cable_force.split_off(prep.towers_from);
+        r.tower_tops = towers::tower_tops(bridge, rows);
+    }
 }
 
 /// Response of the bridge to a moving load at the measuring points (Eqs. 29-33), with the modes
@@ -553,7 +592,7 @@ pub fn moving_load_response(
     options.progress.check()?;
     let (prep, statics, cable_statics) =
         prepare_load(bridge, theory, modes, load, points, options)?;
-    let r = respond::respond(
+    let mut r = respond::respond(
         &prep,
         load,
         options,
@@ -568,11 +607,14 @@ pub fn moving_load_response(
             "the response is not finite (numerical failure); please report".into(),
         ));
     }
+    split_tower_tops(bridge, &prep, &mut r);
     Ok(r)
 }
 
 /// Maxima only (no histories, no exit state) at one speed, for sweeps and envelopes;
-/// `cable_statics` one per cable force of `prep` ([`Prepared::cable_statics`]).
+/// `cable_statics` one per cable force of `prep` ([`Prepared::cable_statics`]). The towers'
+/// force rows stay in the result's `cable_force`, after `prep.towers_from`
+/// ([`split_tower_tops`]).
 pub(crate) fn maxima_at_speed(
     prep: &Prepared,
     load: &MovingLoad,

@@ -42,6 +42,9 @@ enum Line {
     Deflection(InfluenceLine),
     /// The additional horizontal force `H_p` of a cable unknown (kinked at the supports only).
     Cable(Arc<CableInfluence>, usize),
+    /// The horizontal force on the top of tower `j`, `H_p,j+1 - H_p,j` (hinged saddles; kinked
+    /// at the supports only).
+    Tower(Arc<CableInfluence>, usize),
 }
 
 impl Line {
@@ -49,6 +52,7 @@ impl Line {
         match self {
             Line::Deflection(il) => il.value(span, x),
             Line::Cable(cl, c) => cl.value(*c, span, x),
+            Line::Tower(cl, j) => cl.value(*j + 1, span, x) - cl.value(*j, span, x),
         }
     }
 }
@@ -62,8 +66,12 @@ pub(crate) type CableStatics = [StaticMaxima; 2];
 pub(crate) struct Prepared {
     pub(super) sys: ModalSystem,
     pub(super) points: Vec<PointData>,
-    /// The cable forces `H_p` (one per cable unknown) when asked for ([`Prepared::with_cable_force`]).
+    /// The cable forces `H_p` (one per cable unknown) when asked for ([`Prepared::with_cable_force`]),
+    /// then the towers' top forces ([`Prepared::with_tower_tops`]): outputs linear in the
+    /// `H_p`, each a deflection-like row of the dense product.
     pub(super) cables: Vec<PointData>,
+    /// Where the towers' rows start in `cables` (its length without towers).
+    pub(crate) towers_from: usize,
     /// Lowest circular frequency.
     pub(crate) omega1: f64,
     /// Fastest mode that matters for the deflection at some point.
@@ -255,6 +263,7 @@ impl Prepared {
             sys,
             points: pts,
             cables: Vec::new(),
+            towers_from: 0,
             omega1,
             search_omega,
             max_omega,
@@ -291,6 +300,39 @@ impl Prepared {
                 il: Line::Cable(cl.clone(), c),
             })
             .collect();
+        self.towers_from = self.cables.len();
+        Ok(self)
+    }
+
+    /// Adds the horizontal forces on the tower tops (hinged saddles; after
+    /// [`Prepared::with_cable_force`], if that is called): tower `j`, between spans `j` and
+    /// `j + 1`, takes `H_p,j+1 - H_p,j`, positive towards span `j + 1` (Eqs. 7-8). Its modal
+    /// values are the same difference of the modes' `cable_force`, its exact line the same
+    /// difference of the [`CableInfluence`] lines. A bridge without towers has none.
+    pub(crate) fn with_tower_tops(
+        mut self,
+        bridge: &Bridge,
+        theory: &Theory,
+        modes: &[Mode],
+    ) -> Result<Self, ResponseError> {
+        let towers = bridge.towers().len();
+        if towers == 0 || bridge.cable_unknowns() != bridge.spans().len() {
+            return Ok(self);
+        }
+        let Some(cl) = CableInfluence::new(bridge, theory)
+            .map_err(|e| ResponseError::Statics(e.to_string()))?
+        else {
+            return Ok(self);
+        };
+        let cl = Arc::new(cl);
+        let h = |m: &Mode, c: usize| m.cable_force.get(c).copied().unwrap_or(0.0);
+        self.cables.truncate(self.towers_from);
+        self.cables.extend((0..towers).map(|j| PointData {
+            point: MeasuringPoint { span: 0, x: 0.0 },
+            v: modes.iter().map(|m| h(m, j + 1) - h(m, j)).collect(),
+            m: Vec::new(),
+            il: Line::Tower(cl.clone(), j),
+        }));
         Ok(self)
     }
 
@@ -358,7 +400,7 @@ impl Prepared {
         // A deflection line's kink at its point (a cable force's line has none inside a span).
         let at = match pd.il {
             Line::Deflection(_) => Some(sys.span_start[pd.point.span] + pd.point.x),
-            Line::Cable(..) => None,
+            Line::Cable(..) | Line::Tower(..) => None,
         };
         let mut cuts: Vec<f64> = sys
             .span_start

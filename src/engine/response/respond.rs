@@ -783,6 +783,7 @@ pub(super) fn respond(
     let position = times.iter().map(|t| t * v).collect();
     Ok(Response {
         cable_force,
+        tower_tops: Vec::new(),
         forced_samples: if histories { out_f + 1 } else { 0 },
         time: times,
         position,
