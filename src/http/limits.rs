@@ -22,6 +22,15 @@ use crate::engine::trains;
 /// moments, accelerations), counted generously.
 const PER_POINT_SCALARS: u64 = 32;
 
+/// Tower tops count as three cable forces per tower (displacement, force, base moment).
+fn tower_series(asked: Option<bool>, bridge: &crate::http::dto::bridge::BridgeDto) -> u64 {
+    if asked.unwrap_or(false) {
+        3 * bridge.spans.len().saturating_sub(1) as u64
+    } else {
+        0
+    }
+}
+
 /// The output values of a `/response` answer in this representation.
 pub fn response_values(req: &ResponseRequest, format: Format) -> u64 {
     let points = req.points.len() as u64;
@@ -30,7 +39,7 @@ pub fn response_values(req: &ResponseRequest, format: Format) -> u64 {
         req.bridge.spans.len() as u64
     } else {
         0
-    };
+    } + tower_series(req.tower_tops, &req.bridge);
     let scalars = 16 + (points + cables) * PER_POINT_SCALARS;
     // The histories are what grows; CSV and SVG are drawn from them, so they always come.
     let histories = req.histories.unwrap_or(true) || format != Format::Json;
@@ -74,7 +83,7 @@ pub fn sweep_values(req: &SweepRequest, speeds: u64, format: Format) -> u64 {
         req.bridge.spans.len() as u64
     } else {
         0
-    };
+    } + tower_series(req.tower_tops, &req.bridge);
     points.saturating_mul(speeds).saturating_mul(per)
         + cables.saturating_mul(speeds.saturating_mul(3) + PER_POINT_SCALARS)
         + scalars

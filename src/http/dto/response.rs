@@ -222,6 +222,13 @@ pub struct ResponseRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(default = false)]
     pub cable_force: Option<bool>,
+    /// The tower tops in the answer's `tower_tops` (default false): per tower, the horizontal
+    /// force on its top (`H_p,i+1 - H_p,i`), its displacement and the tower-base moment
+    /// (Eqs. 7-9). Hinged saddles only: refused (422 at `/tower_tops`) for roller saddles or
+    /// without a cable.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(default = false)]
+    pub tower_tops: Option<bool>,
 }
 
 /// Where an extreme value occurs.
@@ -409,6 +416,80 @@ pub enum CableForceDto {
     Roller(CableForceValuesDto),
 }
 
+/// Histories of a tower-top quantity, on the response's `time`, in the quantity's unit.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = TowerTopHistory)]
+pub struct TowerHistoryDto {
+    /// Dynamic value.
+    pub dynamic: Vec<f64>,
+    /// Static value with the same modes (v -> 0).
+    #[serde(rename = "static")]
+    pub static_: Vec<f64>,
+    /// Exact static value (the `H_p` influence lines, no modal truncation).
+    pub static_exact: Vec<f64>,
+}
+
+/// One quantity of a tower top (displacement [length], force [force] or base moment [force
+/// length], see `TowerTop`), signed positive towards the tower's right-hand span (span
+/// `tower + 1`). The three quantities of a tower are the force times positive constants, so their
+/// extremes occur at the same times and their amplifications are equal. Dynamic extremes over
+/// the forced phase and the free window.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = TowerTopValues)]
+pub struct TowerValuesDto {
+    /// Largest value [the quantity's unit].
+    pub max: f64,
+    /// Where `max` occurs.
+    pub max_at: AtDto,
+    /// Smallest value [the quantity's unit].
+    pub min: f64,
+    /// Where `min` occurs.
+    pub min_at: AtDto,
+    /// Largest static value with the same modes (v -> 0).
+    pub static_max: f64,
+    /// Smallest static value with the same modes (v -> 0).
+    pub static_min: f64,
+    /// Largest exact static value (the `H_p` influence lines, no modal truncation).
+    pub static_exact_max: f64,
+    /// Smallest exact static value (the `H_p` influence lines, no modal truncation).
+    pub static_exact_min: f64,
+    /// Eq. (33) on the side of the larger static magnitude: `100 (max - static_max) /
+    /// static_max`, or the same of the minima [percent]; omitted where that static extreme
+    /// is 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub amplification: Option<f64>,
+    /// Histories, when asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub history: Option<TowerHistoryDto>,
+}
+
+/// The top of one tower (hinged saddles, Eqs. 7-9). Tower `i` stands between spans `i` and
+/// `i + 1`; its cable segments pull its top with `H_p,i` towards span `i` and `H_p,i+1`
+/// towards span `i + 1`. Every quantity is positive towards span `i + 1` (to the right).
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = TowerTop)]
+pub struct TowerTopDto {
+    /// The tower, 1-based: between spans `tower` and `tower + 1`.
+    #[schema(minimum = 1)]
+    pub tower: usize,
+    /// `f_i`, the top's horizontal flexibility [length/force]: `L_t^3 / (3 E_t I_t)` (Eq. 8),
+    /// or `(L_t / N) (tan(K L_t) / (K L_t) - 1)` with `K = sqrt(N / (E_t I_t))` and an axial
+    /// force `N` (Eq. 9); the flexibility of the cable equations (7) behind the modes.
+    pub flexibility: f64,
+    /// The base moment per unit top force [length]: `L_t`, or `L_t tan(K L_t) / (K L_t)`
+    /// with `N` (`L_t + N f_i`, the second-order cantilever).
+    pub moment_arm: f64,
+    /// Horizontal displacement of the top [length], `delta_i = f_i F_i` (Eqs. 8-9), positive
+    /// towards span `tower + 1`.
+    pub displacement: TowerValuesDto,
+    /// Horizontal force on the top [force], `F_i = H_p,i+1 - H_p,i` (the right-hand span's
+    /// `H_p` minus the left-hand span's), positive towards span `tower + 1`.
+    pub force: TowerValuesDto,
+    /// Tower-base bending moment [force length], `F_i L_t + N delta_i` (Eq. 8; with `N` the
+    /// second-order cantilever of Eq. 9), signed as the force.
+    pub base_moment: TowerValuesDto,
+}
+
 /// The response of the bridge to one moving load.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[schema(as = ResponseResult)]
@@ -440,6 +521,9 @@ pub struct ResponseResponse {
     /// The additional horizontal cable force, when `cable_force` was asked for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cable_force: Option<CableForceDto>,
+    /// The tower tops, one per tower in order, when `tower_tops` was asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tower_tops: Option<Vec<TowerTopDto>>,
     /// Things accepted but ignored.
     pub warnings: Vec<String>,
 }

@@ -157,6 +157,9 @@ pub struct SpeedSweepResult {
     /// The additional horizontal cable force, when `cable_force` was asked for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cable_force: Option<SweepCableForceDto>,
+    /// The tower tops, one per tower in order, when `tower_tops` was asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tower_tops: Option<Vec<SweepTowerTopDto>>,
     /// Things accepted but ignored.
     pub warnings: Vec<String>,
 }
@@ -323,6 +326,13 @@ pub struct SweepRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(default = false)]
     pub cable_force: Option<bool>,
+    /// The tower tops along the sweep in the answer's `tower_tops` (default false; speed
+    /// sweeps only): per tower, the horizontal force on its top, its displacement and the
+    /// tower-base moment (Eqs. 7-9). Hinged saddles only: refused (422 at `/tower_tops`) for
+    /// roller saddles or without a cable.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(default = false)]
+    pub tower_tops: Option<bool>,
     /// The section study instead of a speed sweep.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub study: Option<StudyDto>,
@@ -516,6 +526,7 @@ spec_only!(
             ("alpha", NOT_WITH_SPEEDS),
             ("load", NOT_A_SPEED_SWEEP),
             ("cable_force", NOT_A_SPEED_SWEEP),
+            ("tower_tops", NOT_A_SPEED_SWEEP),
             ("study", NOT_A_STUDY),
         ],
         &[],
@@ -533,6 +544,7 @@ spec_only!(
             ("speeds", NOT_WITH_ALPHA),
             ("load", NOT_A_SPEED_SWEEP),
             ("cable_force", NOT_A_SPEED_SWEEP),
+            ("tower_tops", NOT_A_SPEED_SWEEP),
             ("study", NOT_A_STUDY),
         ],
         &[],
@@ -556,6 +568,7 @@ spec_only!(
         &[
             ("load", NOT_A_SPEED_SWEEP),
             ("cable_force", NOT_A_SPEED_SWEEP),
+            ("tower_tops", NOT_A_SPEED_SWEEP),
             ("envelope", NOT_AN_ENVELOPE),
             ("points", NOT_IN_A_STUDY),
             ("speeds", NOT_IN_A_STUDY),
@@ -637,6 +650,48 @@ pub enum SweepCableForceDto {
     Roller(SweepCableValuesDto),
 }
 
+/// One quantity of a tower top along a speed sweep (displacement [length], force [force] or
+/// base moment [force length], see `SweepTowerTop`), positive towards span `tower + 1`; on the
+/// sweep's speeds.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = SweepTowerTopValues)]
+pub struct SweepTowerValuesDto {
+    /// Largest value per speed, over the forced phase and the free window (the static maximum
+    /// at speed 0).
+    pub max: Vec<f64>,
+    /// Smallest value per speed (the static minimum at speed 0).
+    pub min: Vec<f64>,
+    /// Largest static value with the same modes (v -> 0).
+    pub static_max: f64,
+    /// Smallest static value with the same modes (v -> 0).
+    pub static_min: f64,
+    /// Largest exact static value (the `H_p` influence lines, no modal truncation).
+    pub static_exact_max: f64,
+    /// Smallest exact static value (the `H_p` influence lines, no modal truncation).
+    pub static_exact_min: f64,
+    /// Eq. (33) per speed on the side of the larger static magnitude [percent], 0 at speed 0;
+    /// omitted where that static extreme is 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub amplification: Option<Vec<f64>>,
+}
+
+/// The top of one tower along a speed sweep (hinged saddles, Eqs. 7-9; see `TowerTop` for
+/// the definitions and signs).
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[schema(as = SweepTowerTop)]
+pub struct SweepTowerTopDto {
+    /// The tower, 1-based: between spans `tower` and `tower + 1`.
+    #[schema(minimum = 1)]
+    pub tower: usize,
+    /// Horizontal displacement of the top [length], positive towards span `tower + 1`.
+    pub displacement: SweepTowerValuesDto,
+    /// Horizontal force on the top, `H_p,i+1 - H_p,i` [force], positive towards span
+    /// `tower + 1`.
+    pub force: SweepTowerValuesDto,
+    /// Tower-base bending moment [force length], signed as the force.
+    pub base_moment: SweepTowerValuesDto,
+}
+
 /// Which of the three jobs of `/sweep` a result is (its `kind` tag).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
 #[serde(rename_all = "snake_case")]
@@ -680,6 +735,9 @@ pub struct SweepResponse {
     /// The additional horizontal cable force, when `cable_force` was asked for (speed sweeps).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cable_force: Option<SweepCableForceDto>,
+    /// The tower tops, when `tower_tops` was asked for (speed sweeps).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tower_tops: Option<Vec<SweepTowerTopDto>>,
     /// The section study, when asked for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub study: Option<StudyResultDto>,

@@ -6,7 +6,7 @@ use crate::http::dto::common::PointDto;
 use crate::http::dto::load::{DampingDto, LoadDto};
 use crate::http::dto::problem::FieldProblem;
 use crate::http::problem::bounded;
-use crate::model::Bridge;
+use crate::model::{Bridge, Connection};
 
 /// A problem at the field `pointer`.
 pub fn fp(pointer: impl Into<String>, detail: impl Into<String>) -> FieldProblem {
@@ -129,5 +129,24 @@ pub fn check_damping(d: &Option<DampingDto>, errs: &mut Vec<FieldProblem>) {
                 ));
             }
         }
+    }
+}
+
+/// `tower_tops` needs towers in the cable equations: hinged saddles (Eqs. 7-9).
+pub fn check_tower_tops(asked: Option<bool>, b: &Bridge, errs: &mut Vec<FieldProblem>) {
+    if asked != Some(true) {
+        return;
+    }
+    match b.cable().map(|c| c.connection) {
+        Some(Connection::Hinged) => {}
+        Some(Connection::Roller) => errs.push(fp(
+            "/tower_tops",
+            "needs saddles hinged to the towers (`bridge.cable.connection` \"hinged\"): on \
+             roller saddles the towers take no horizontal force",
+        )),
+        None => errs.push(fp(
+            "/tower_tops",
+            "the bridge has no cable: no horizontal force acts on the tower tops",
+        )),
     }
 }

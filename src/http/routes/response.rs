@@ -1,7 +1,7 @@
 //! `POST /response`: the response to one moving load. Its handler, its own checks, the job and
 //! its CSV and SVG.
 
-use super::checks::{check_common, check_damping, check_load, check_points, fp};
+use super::checks::{check_common, check_damping, check_load, check_points, check_tower_tops, fp};
 use super::moving::{distributed_load_of, modes_for, non_finite, response_error};
 use crate::engine::progress::ProgressHandle;
 use crate::engine::response::{self as resp, ResponseOptions};
@@ -96,7 +96,41 @@ fn check_response(
                 "the bridge has no cable: there is no cable force to report",
             ));
         }
+        check_tower_tops(req.tower_tops, b, errs);
     }
+}
+
+/// The answer's `tower_tops`: none when not computed.
+fn tower_tops_dto(towers: &[resp::TowerTopResponse]) -> Option<Vec<TowerTopDto>> {
+    let values = |q: &resp::TowerQuantity| TowerValuesDto {
+        max: q.max.value,
+        max_at: q.max.into(),
+        min: q.min.value,
+        min_at: q.min.into(),
+        static_max: q.static_max.value,
+        static_min: q.static_min.value,
+        static_exact_max: q.static_exact_max.value,
+        static_exact_min: q.static_exact_min.value,
+        amplification: q.amplification,
+        history: q.history.as_ref().map(|h| TowerHistoryDto {
+            dynamic: h.dynamic.clone(),
+            static_: h.static_modal.clone(),
+            static_exact: h.static_exact.clone(),
+        }),
+    };
+    (!towers.is_empty()).then(|| {
+        towers
+            .iter()
+            .map(|t| TowerTopDto {
+                tower: t.tower + 1,
+                flexibility: t.flexibility,
+                moment_arm: t.moment_arm,
+                displacement: values(&t.displacement),
+                force: values(&t.force),
+                base_moment: values(&t.base_moment),
+            })
+            .collect()
+    })
 }
 
 /// The answer's `cable_force`: none when not computed, one set of values for roller saddles,
@@ -167,6 +201,7 @@ fn response_job(
         moments: req.moments.unwrap_or(false),
         accelerations: req.accelerations.unwrap_or(false),
         cable_force: req.cable_force.unwrap_or(false),
+        tower_tops: req.tower_tops.unwrap_or(false),
         cost_limit: limits.work_limit(),
         progress: progress.clone(),
         free_extremes: true,
@@ -222,6 +257,7 @@ fn response_job(
             })
             .collect(),
         cable_force: cable_force_dto(bridge, &r.cable_force),
+        tower_tops: tower_tops_dto(&r.tower_tops),
         warnings: bridge.warnings().to_vec(),
     };
     // Never a NaN: serde_json would write null.

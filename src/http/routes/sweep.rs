@@ -1,7 +1,7 @@
 //! `POST /sweep`: a speed sweep, the envelope over trains or the section study. Its handler, its
 //! own checks, the three jobs and their CSV and SVG.
 
-use super::checks::{check_common, check_damping, check_load, check_points, fp};
+use super::checks::{check_common, check_damping, check_load, check_points, check_tower_tops, fp};
 use super::moving::{
     check_distribution, distributed_load_of, distribution_error, modes_for, non_finite,
     response_error,
@@ -117,6 +117,7 @@ fn check_sweep(
                 "alpha",
                 "alpha_span",
                 "cable_force",
+                "tower_tops",
             ] {
                 if value.get(k).is_some_and(|v| !v.is_null()) {
                     errs.push(fp(format!("/{k}"), "not allowed together with `study`"));
@@ -147,6 +148,12 @@ fn check_sweep(
                     if req.cable_force.is_some() {
                         errs.push(fp(
                             "/cable_force",
+                            "belongs to a speed sweep (`load`), not to an envelope",
+                        ));
+                    }
+                    if req.tower_tops.is_some() {
+                        errs.push(fp(
+                            "/tower_tops",
                             "belongs to a speed sweep (`load`), not to an envelope",
                         ));
                     }
@@ -187,6 +194,11 @@ fn check_sweep(
                     "/cable_force",
                     "the bridge has no cable: there is no cable force to report",
                 ));
+            }
+            if let Some(b) = bridge
+                && req.load.is_some()
+            {
+                check_tower_tops(req.tower_tops, b, errs);
             }
         }
     }
@@ -375,6 +387,7 @@ fn sweep_job(
         damping: damping_of(&req.damping),
         histories: false,
         cable_force: req.cable_force.unwrap_or(false),
+        tower_tops: req.tower_tops.unwrap_or(false),
         cost_limit: limits.work_limit(),
         progress: progress.clone(),
         ..ResponseOptions::default()
@@ -406,6 +419,7 @@ fn sweep_job(
             })
             .collect(),
         cable_force: sweep_cable_force_dto(bridge, &s.cable_force),
+        tower_tops: sweep_tower_tops_dto(&s.tower_tops),
         study: None,
         envelope: None,
         warnings: bridge.warnings().to_vec(),
@@ -437,6 +451,30 @@ fn sweep_cable_force_dto(
         Connection::Hinged => SweepCableForceDto::Hinged {
             spans: cables.iter().map(values).collect(),
         },
+    })
+}
+
+/// A speed sweep's `tower_tops`: none when not computed.
+fn sweep_tower_tops_dto(towers: &[sweep::SweepTower]) -> Option<Vec<SweepTowerTopDto>> {
+    let values = |c: &sweep::SweepCable| SweepTowerValuesDto {
+        max: c.max.clone(),
+        min: c.min.clone(),
+        static_max: c.static_max,
+        static_min: c.static_min,
+        static_exact_max: c.static_exact_max,
+        static_exact_min: c.static_exact_min,
+        amplification: c.amplification.clone(),
+    };
+    (!towers.is_empty()).then(|| {
+        towers
+            .iter()
+            .map(|t| SweepTowerTopDto {
+                tower: t.tower + 1,
+                displacement: values(&t.displacement),
+                force: values(&t.force),
+                base_moment: values(&t.base_moment),
+            })
+            .collect()
     })
 }
 
@@ -561,6 +599,7 @@ fn envelope_job(
         alpha_definition: None,
         points: Vec::new(),
         cable_force: None,
+        tower_tops: None,
         study: None,
         envelope: Some(result),
         warnings: bridge.warnings().to_vec(),
@@ -638,6 +677,7 @@ fn study_job(
         alpha_definition: None,
         points: vec![],
         cable_force: None,
+        tower_tops: None,
         envelope: None,
         study: Some(StudyResultDto {
             r_values: s.r_values.clone(),
