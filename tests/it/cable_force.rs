@@ -541,7 +541,7 @@ async fn sweep_cable_force_over_http_and_its_refusals() {
 /// `sum_m H_p,m q_m(t)` with `q_m` integrated by Newmark (average acceleration, the modal force
 /// `P V_m(v t)` from `Mode::deflection`) on the forced-phase samples, with `m` steps between
 /// samples of spacing `dt`.
-fn newmark_cable_force(
+pub(crate) fn newmark_cable_force(
     bridge: &Bridge,
     ms: &[bridge_dynamics::engine::Mode],
     c: usize,

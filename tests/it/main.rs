@@ -24,3 +24,4 @@ mod spec_drift;
 mod sweep_trains;
 mod table3;
 mod time_integration;
+mod tower_tops;
