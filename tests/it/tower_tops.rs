@@ -709,3 +709,124 @@ async fn tower_tops_refusals() {
         a.text()
     );
 }
+
+/// The answer's tower displacements close the cable equations (7) of the modes: in the free
+/// window, with `int eta_i dx = sum_m q_m(t) int V_m,i dx` (the exit state's free vibration, the
+/// integrals by this crate's quadrature), `L_c,i/(E_c A_c) H_p,i - (w_i/H_w) int eta_i dx =
+/// -delta_i-1 + delta_i` (tower `i - 1` left of span `i`, tower `i` right of it; none beyond the
+/// anchorages) holds with the answer's `cable_force` and `displacement` histories, to 1e-8 of the
+/// equation's largest term over the window: the displacement is the one the modes were computed
+/// with (on this bridge the towers' displacements are most of `(w_i/H_w) int eta_i dx`, the
+/// cable's own stretch a few per cent of it, so a wrong flexibility fails by far).
+#[test]
+fn displacements_close_the_cable_equations_of_the_modes() {
+    let theory = paper(true, true);
+    for (name, bridge) in variants() {
+        let ms = engine_modes(&bridge, theory, 12);
+        let load = MovingLoad::single(1.0, 20.0);
+        let r = moving_load_response(
+            &bridge,
+            &theory,
+            &ms,
+            &load,
+            &[mid_main_span(&bridge)],
+            &options(),
+        )
+        .unwrap();
+        let cable = bridge.cable().unwrap();
+        let eca = cable.youngs_modulus * cable.area;
+        let hw = cable.horizontal_tension;
+        let n = bridge.spans().len();
+        let integrals: Vec<Vec<f64>> = ms
+            .iter()
+            .map(|m| {
+                (0..n)
+                    .map(|i| span_integral(&bridge, &theory, m.omega, i, &m.spans[i]))
+                    .collect()
+            })
+            .collect();
+        let (tf, nf) = (r.forced_duration, r.forced_samples);
+        let disp = |j: usize, k: usize| {
+            r.tower_tops[j]
+                .displacement
+                .history
+                .as_ref()
+                .unwrap()
+                .dynamic[k]
+        };
+        // Per span: the largest residual and the largest term over the window.
+        let (mut residual, mut scale) = (vec![0.0f64; n], vec![0.0f64; n]);
+        for (k, &time) in r.time.iter().enumerate().skip(nf - 1) {
+            let tau = time - tf;
+            for i in 0..n {
+                let eta: f64 = ms
+                    .iter()
+                    .zip(&r.exit_state)
+                    .zip(&integrals)
+                    .map(|((m, [q, dq]), int)| {
+                        let w = m.omega;
+                        int[i] * (q * (w * tau).cos() + dq / w * (w * tau).sin())
+                    })
+                    .sum();
+                let h = r.cable_force[i].history.as_ref().unwrap().dynamic[k];
+                let (stretch, sag) = (
+                    cable.segments[i].virtual_length / eca * h,
+                    bridge.spans()[i].dead_load / hw * eta,
+                );
+                let left = if i > 0 { disp(i - 1, k) } else { 0.0 };
+                let right = if i + 1 < n { disp(i, k) } else { 0.0 };
+                residual[i] = residual[i].max((stretch - sag - (right - left)).abs());
+                scale[i] = scale[i].max(stretch.abs()).max(sag.abs());
+            }
+        }
+        let worst = residual
+            .iter()
+            .zip(&scale)
+            .map(|(r, s)| r / s)
+            .fold(0.0, f64::max);
+        eprintln!(
+            "{name}: Eq. (7) with the answer's displacements, residual {worst:e} of its terms"
+        );
+        assert!(worst < 1e-8, "{name}: {worst:e}");
+    }
+}
+
+/// Slow crossings (exact model): as the speed falls and modes are added, the dynamic extremes of
+/// the tower force tend to the exact static ones (as the cable force's do), each step closer:
+/// 0.61, 1.1e-2, 9.0e-3, 5.4e-4 of the static peak from (2 modes, 1 m/s) to (20 modes, 0.04 m/s).
+#[test]
+fn slow_crossing_tends_to_the_exact_static_extremes() {
+    let theory = exact(true, true);
+    let bridge = innoshima(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
+    let opts = ResponseOptions {
+        tower_tops: true,
+        histories: false,
+        free_window: FreeWindow::Seconds(0.0),
+        ..Default::default()
+    };
+    let mut gaps = Vec::new();
+    for (k, v) in [(2usize, 1.0), (6, 0.25), (12, 0.1), (20, 0.04)] {
+        let ms = engine_modes(&bridge, theory, k);
+        let load = MovingLoad::single(1.0, v);
+        let r = moving_load_response(
+            &bridge,
+            &theory,
+            &ms,
+            &load,
+            &[mid_main_span(&bridge)],
+            &opts,
+        )
+        .unwrap();
+        let f = &r.tower_tops[0].force;
+        let peak = f.static_exact_max.value.max(-f.static_exact_min.value);
+        gaps.push(
+            ((f.max.value - f.static_exact_max.value)
+                .abs()
+                .max((f.min.value - f.static_exact_min.value).abs()))
+                / peak,
+        );
+    }
+    eprintln!("tower force slow crossing gaps {gaps:?}");
+    assert!(gaps.windows(2).all(|w| w[1] < w[0]), "{gaps:?}");
+    assert!(gaps[3] < 2e-3, "{gaps:?}");
+}
