@@ -830,3 +830,26 @@ fn slow_crossing_tends_to_the_exact_static_extremes() {
     assert!(gaps.windows(2).all(|w| w[1] < w[0]), "{gaps:?}");
     assert!(gaps[3] < 2e-3, "{gaps:?}");
 }
+
+/// The SVG answer draws the cable forces and the tower tops beside the points' histories.
+#[tokio::test]
+async fn tower_tops_in_the_svg() {
+    let app = app();
+    let mut body = example("innoshima-response");
+    body["tower_tops"] = json!(true);
+    body["cable_force"] = json!(true);
+    let s = post_json(&app, "/response?format=svg", &body).await;
+    assert_eq!(s.status, 200, "{}", s.text());
+    let t = s.text();
+    assert!(t.trim_end().ends_with("</svg>"));
+    for want in [
+        "Tower 1 top displacement",
+        "Tower 2 top displacement",
+        "Cable force H_p,3",
+    ] {
+        assert!(t.contains(want), "lacks {want}");
+    }
+    // Not asked: not drawn.
+    let plain = post_json(&app, "/response?format=svg", &example("innoshima-response")).await;
+    assert!(!plain.text().contains("Tower 1"));
+}

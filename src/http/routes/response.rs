@@ -32,7 +32,7 @@ use std::sync::Arc;
 /// limit) is a 422 naming the field.
 #[utoipa::path(post, path = "/response", tag = "analysis", operation_id = "computeResponse",
     params(("format" = Option<FormatParam>, Query,
-        description = "`json` (default), `csv` (histories) or `svg` (history curves with the static line, as Fig. 8); overrides Accept")),
+        description = "`json` (default), `csv` (histories) or `svg` (history curves with the static line, as Fig. 8; the cable forces and tower-top displacements beside them when asked for); overrides Accept")),
     request_body(content = ResponseRequest, content_type = "application/json",
         description = "The bridge, the load, the points"),
     responses(
@@ -367,6 +367,63 @@ fn response_svg(bridge: &Bridge, r: &ResponseResponse) -> String {
             })
         })
         .collect();
+    // Beside them, the cable forces and the tower tops (their dynamic and static histories).
+    let mut panels = panels;
+    let other = |title: String, dynamic: &[f64], static_: &[f64], y_label: &str| svg::Panel {
+        title,
+        series: vec![
+            svg::Series {
+                label: "dynamic".into(),
+                x: r.time.clone(),
+                y: dynamic.to_vec(),
+                dashed: false,
+            },
+            svg::Series {
+                label: "static (same modes)".into(),
+                x: r.time.clone(),
+                y: static_.to_vec(),
+                dashed: true,
+            },
+        ],
+        vlines: vec![r.forced_duration],
+        y_down: false,
+        x_label: "time t [s] (dotted: load leaves the bridge)".into(),
+        y_label: y_label.into(),
+    };
+    let cables: Vec<(String, &CableForceValuesDto)> = match &r.cable_force {
+        Some(CableForceDto::Roller(c)) => vec![("Cable force H_p".into(), c)],
+        Some(CableForceDto::Hinged { spans }) => spans
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (format!("Cable force H_p,{}", i + 1), c))
+            .collect(),
+        None => Vec::new(),
+    };
+    for (name, c) in cables {
+        if let Some(h) = &c.history {
+            panels.push(other(
+                format!("{name}: max {:.4e}, min {:.4e}", c.max, c.min),
+                &h.dynamic,
+                &h.static_,
+                "H_p [force] (tension +)",
+            ));
+        }
+    }
+    for t in r.tower_tops.iter().flatten() {
+        // (The force and the base moment are the displacement times constants.)
+        let d = &t.displacement;
+        if let Some(h) = &d.history {
+            panels.push(other(
+                format!(
+                    "Tower {} top displacement: max {:.4e}, min {:.4e}",
+                    t.tower, d.max, d.min
+                ),
+                &h.dynamic,
+                &h.static_,
+                "top displacement [length] (+ to the right)",
+            ));
+        }
+    }
     svg::figure(
         &format!(
             "{}: moving load at v = {} ({} modes)",
