@@ -1301,8 +1301,14 @@ async fn responses_leave_out_what_is_absent_and_write_null_only_where_required()
 }
 
 /// A CSV column as the spec names it: a point's columns with its number, span and x as
-/// `p{k}_span{s}_x{x}_...`, a study's curves as `{symmetry}_{family_order}_ratio`.
+/// `p{k}_span{s}_x{x}_...`, a tower's as `tower{t}_...`, a study's curves as
+/// `{symmetry}_{family_order}_ratio`.
 fn column_pattern(c: &str) -> String {
+    if let Some((t, rest)) = c.strip_prefix("tower").and_then(|s| s.split_once('_'))
+        && t.parse::<usize>().is_ok()
+    {
+        return format!("tower{{t}}_{rest}");
+    }
     let parts: Vec<&str> = c.splitn(4, '_').collect();
     if let [p, s, x, rest] = parts.as_slice()
         && p.starts_with('p')
@@ -1330,6 +1336,7 @@ async fn every_csv_column_is_described_in_the_spec() {
     let mut response = example("innoshima-response");
     response["moments"] = json!(true);
     response["accelerations"] = json!(true);
+    response["tower_tops"] = json!(true);
     let mut seen = 0;
     for (route, body) in [
         ("/modes", example("innoshima-hinged-roller")),

@@ -853,3 +853,48 @@ async fn tower_tops_in_the_svg() {
     let plain = post_json(&app, "/response?format=svg", &example("innoshima-response")).await;
     assert!(!plain.text().contains("Tower 1"));
 }
+
+/// The CSV answer carries each tower's nine series, equal to the JSON answer's histories (to the
+/// last digit).
+#[tokio::test]
+async fn tower_tops_in_the_csv() {
+    let app = app();
+    let mut body = example("innoshima-response");
+    body["tower_tops"] = json!(true);
+    let j = post_json(&app, "/response", &body).await.json();
+    let c = post_json(&app, "/response?format=csv", &body).await;
+    assert_eq!(c.status, 200, "{}", c.text());
+    let text = c.text();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let towers: Vec<&&str> = header.iter().filter(|h| h.starts_with("tower")).collect();
+    assert_eq!(towers.len(), 2 * 9, "{header:?}");
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| {
+            l.split(',')
+                .enumerate()
+                .filter(|(k, _)| header[*k].starts_with("tower"))
+                .map(|(_, v)| v.parse().unwrap())
+                .collect()
+        })
+        .collect();
+    assert_eq!(rows.len(), j["time"].as_array().unwrap().len());
+    for (k, name) in towers.iter().enumerate() {
+        let (t, rest) = name.strip_prefix("tower").unwrap().split_once('_').unwrap();
+        let t: usize = t.parse().unwrap();
+        let (q, series) = ["displacement", "force", "base_moment"]
+            .iter()
+            .find_map(|q| rest.strip_prefix(q).map(|s| (*q, &s[1..])))
+            .unwrap();
+        let want = &j["tower_tops"][t - 1][q]["history"][series];
+        for (i, row) in rows.iter().enumerate() {
+            // (serde_json's default parser may be an ulp off the written text.)
+            let w = want[i].as_f64().unwrap();
+            assert!(
+                (row[k] - w).abs() <= 4e-16 * w.abs(),
+                "{name} row {i}: {} vs {w}",
+                row[k]
+            );
+        }
+    }
+}

@@ -281,7 +281,31 @@ requested point k (1-based, in order) at span s, x: `p{k}_span{s}_x{x}_dynamic` 
 deflection, positive downward [length]), `p{k}_span{s}_x{x}_static` (static deflection with \
 the same modes [length]), `p{k}_span{s}_x{x}_static_exact` (exact static deflection \
 [length]), `p{k}_span{s}_x{x}_moment` (bending moment, sagging positive [force length], with `moments`), \
-`p{k}_span{s}_x{x}_acceleration` (acceleration [length/s^2], with `accelerations`).";
+`p{k}_span{s}_x{x}_acceleration` (acceleration [length/s^2], with `accelerations`); then, with \
+`tower_tops`, per tower t (1-based), every value positive towards span t + 1: \
+`tower{t}_displacement_dynamic`, `tower{t}_displacement_static`, `tower{t}_displacement_static_exact` \
+(horizontal top displacement: dynamic, static with the same modes, exact static [length]), \
+`tower{t}_force_dynamic`, `tower{t}_force_static`, `tower{t}_force_static_exact` (horizontal \
+force on the top, H_p,t+1 - H_p,t [force]), `tower{t}_base_moment_dynamic`, \
+`tower{t}_base_moment_static`, `tower{t}_base_moment_static_exact` (tower-base moment [force \
+length]).";
+
+/// The tower tops' CSV series: `(column suffix, values)` per quantity and series.
+fn tower_series(t: &TowerTopDto) -> Vec<(String, &[f64])> {
+    let mut out = Vec::new();
+    for (name, q) in [
+        ("displacement", &t.displacement),
+        ("force", &t.force),
+        ("base_moment", &t.base_moment),
+    ] {
+        if let Some(h) = &q.history {
+            out.push((format!("{name}_dynamic"), &h.dynamic[..]));
+            out.push((format!("{name}_static"), &h.static_[..]));
+            out.push((format!("{name}_static_exact"), &h.static_exact[..]));
+        }
+    }
+    out
+}
 
 /// The histories as CSV, row by row into `w`.
 fn response_csv(r: &ResponseResponse, w: &mut dyn std::io::Write) -> std::io::Result<()> {
@@ -303,6 +327,15 @@ fn response_csv(r: &ResponseResponse, w: &mut dyn std::io::Write) -> std::io::Re
                 cols.push(format!("{tag}_acceleration"));
             }
         }
+    }
+    let towers: Vec<(usize, Vec<(String, &[f64])>)> = r
+        .tower_tops
+        .iter()
+        .flatten()
+        .map(|t| (t.tower, tower_series(t)))
+        .collect();
+    for (t, series) in &towers {
+        cols.extend(series.iter().map(|(name, _)| format!("tower{t}_{name}")));
     }
     csv::write_row(w, cols)?;
     for i in 0..r.time.len() {
@@ -329,6 +362,13 @@ fn response_csv(r: &ResponseResponse, w: &mut dyn std::io::Write) -> std::io::Re
                     row.push(at(a));
                 }
             }
+        }
+        for (_, series) in &towers {
+            row.extend(
+                series
+                    .iter()
+                    .map(|(_, v)| v.get(i).copied().unwrap_or(0.0).to_string()),
+            );
         }
         csv::write_row(w, row)?;
     }
