@@ -25,3 +25,4 @@ mod static_lines;
 mod sweep_trains;
 mod table3;
 mod time_integration;
+mod tower_tops;

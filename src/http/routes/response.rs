@@ -1,7 +1,7 @@
 //! `POST /response`: the response to one moving load. Its handler, its own checks, the job and
 //! its CSV and SVG.
 
-use super::checks::{check_common, check_damping, check_load, check_points, fp};
+use super::checks::{check_common, check_damping, check_load, check_points, check_tower_tops, fp};
 use super::moving::{distributed_load_of, modes_for, non_finite, response_error};
 use crate::engine::progress::ProgressHandle;
 use crate::engine::response::{self as resp, ResponseOptions};
@@ -32,7 +32,7 @@ use std::sync::Arc;
 /// limit) is a 422 naming the field.
 #[utoipa::path(post, path = "/response", tag = "analysis", operation_id = "computeResponse",
     params(("format" = Option<FormatParam>, Query,
-        description = "`json` (default), `csv` (histories) or `svg` (history curves with the static line, as Fig. 8); overrides Accept")),
+        description = "`json` (default), `csv` (histories) or `svg` (history curves with the static line, as Fig. 8; the cable forces and tower-top displacements beside them when asked for); overrides Accept")),
     request_body(content = ResponseRequest, content_type = "application/json",
         description = "The bridge, the load, the points"),
     responses(
@@ -96,7 +96,41 @@ fn check_response(
                 "the bridge has no cable: there is no cable force to report",
             ));
         }
+        check_tower_tops(req.tower_tops, b, errs);
     }
+}
+
+/// The answer's `tower_tops`: none when not computed.
+fn tower_tops_dto(towers: &[resp::TowerTopResponse]) -> Option<Vec<TowerTopDto>> {
+    let values = |q: &resp::TowerQuantity| TowerValuesDto {
+        max: q.max.value,
+        max_at: q.max.into(),
+        min: q.min.value,
+        min_at: q.min.into(),
+        static_max: q.static_max.value,
+        static_min: q.static_min.value,
+        static_exact_max: q.static_exact_max.value,
+        static_exact_min: q.static_exact_min.value,
+        amplification: q.amplification,
+        history: q.history.as_ref().map(|h| TowerHistoryDto {
+            dynamic: h.dynamic.clone(),
+            static_: h.static_modal.clone(),
+            static_exact: h.static_exact.clone(),
+        }),
+    };
+    (!towers.is_empty()).then(|| {
+        towers
+            .iter()
+            .map(|t| TowerTopDto {
+                tower: t.tower + 1,
+                flexibility: t.flexibility,
+                moment_arm: t.moment_arm,
+                displacement: values(&t.displacement),
+                force: values(&t.force),
+                base_moment: values(&t.base_moment),
+            })
+            .collect()
+    })
 }
 
 /// The answer's `cable_force`: none when not computed, one set of values for roller saddles,
@@ -167,6 +201,7 @@ fn response_job(
         moments: req.moments.unwrap_or(false),
         accelerations: req.accelerations.unwrap_or(false),
         cable_force: req.cable_force.unwrap_or(false),
+        tower_tops: req.tower_tops.unwrap_or(false),
         cost_limit: limits.work_limit(),
         progress: progress.clone(),
         free_extremes: true,
@@ -222,6 +257,7 @@ fn response_job(
             })
             .collect(),
         cable_force: cable_force_dto(bridge, &r.cable_force),
+        tower_tops: tower_tops_dto(&r.tower_tops),
         warnings: bridge.warnings().to_vec(),
     };
     // Never a NaN: serde_json would write null.
@@ -245,7 +281,31 @@ requested point k (1-based, in order) at span s, x: `p{k}_span{s}_x{x}_dynamic` 
 deflection, positive downward [length]), `p{k}_span{s}_x{x}_static` (static deflection with \
 the same modes [length]), `p{k}_span{s}_x{x}_static_exact` (exact static deflection \
 [length]), `p{k}_span{s}_x{x}_moment` (bending moment, sagging positive [force length], with `moments`), \
-`p{k}_span{s}_x{x}_acceleration` (acceleration [length/s^2], with `accelerations`).";
+`p{k}_span{s}_x{x}_acceleration` (acceleration [length/s^2], with `accelerations`); then, with \
+`tower_tops`, per tower t (1-based), every value positive towards span t + 1: \
+`tower{t}_displacement_dynamic`, `tower{t}_displacement_static`, `tower{t}_displacement_static_exact` \
+(horizontal top displacement: dynamic, static with the same modes, exact static [length]), \
+`tower{t}_force_dynamic`, `tower{t}_force_static`, `tower{t}_force_static_exact` (horizontal \
+force on the top, H_p,t+1 - H_p,t [force]), `tower{t}_base_moment_dynamic`, \
+`tower{t}_base_moment_static`, `tower{t}_base_moment_static_exact` (tower-base moment [force \
+length]).";
+
+/// The tower tops' CSV series: `(column suffix, values)` per quantity and series.
+fn tower_series(t: &TowerTopDto) -> Vec<(String, &[f64])> {
+    let mut out = Vec::new();
+    for (name, q) in [
+        ("displacement", &t.displacement),
+        ("force", &t.force),
+        ("base_moment", &t.base_moment),
+    ] {
+        if let Some(h) = &q.history {
+            out.push((format!("{name}_dynamic"), &h.dynamic[..]));
+            out.push((format!("{name}_static"), &h.static_[..]));
+            out.push((format!("{name}_static_exact"), &h.static_exact[..]));
+        }
+    }
+    out
+}
 
 /// The histories as CSV, row by row into `w`.
 fn response_csv(r: &ResponseResponse, w: &mut dyn std::io::Write) -> std::io::Result<()> {
@@ -267,6 +327,15 @@ fn response_csv(r: &ResponseResponse, w: &mut dyn std::io::Write) -> std::io::Re
                 cols.push(format!("{tag}_acceleration"));
             }
         }
+    }
+    let towers: Vec<(usize, Vec<(String, &[f64])>)> = r
+        .tower_tops
+        .iter()
+        .flatten()
+        .map(|t| (t.tower, tower_series(t)))
+        .collect();
+    for (t, series) in &towers {
+        cols.extend(series.iter().map(|(name, _)| format!("tower{t}_{name}")));
     }
     csv::write_row(w, cols)?;
     for i in 0..r.time.len() {
@@ -293,6 +362,13 @@ fn response_csv(r: &ResponseResponse, w: &mut dyn std::io::Write) -> std::io::Re
                     row.push(at(a));
                 }
             }
+        }
+        for (_, series) in &towers {
+            row.extend(
+                series
+                    .iter()
+                    .map(|(_, v)| v.get(i).copied().unwrap_or(0.0).to_string()),
+            );
         }
         csv::write_row(w, row)?;
     }
@@ -331,6 +407,63 @@ fn response_svg(bridge: &Bridge, r: &ResponseResponse) -> String {
             })
         })
         .collect();
+    // Beside them, the cable forces and the tower tops (their dynamic and static histories).
+    let mut panels = panels;
+    let other = |title: String, dynamic: &[f64], static_: &[f64], y_label: &str| svg::Panel {
+        title,
+        series: vec![
+            svg::Series {
+                label: "dynamic".into(),
+                x: r.time.clone(),
+                y: dynamic.to_vec(),
+                dashed: false,
+            },
+            svg::Series {
+                label: "static (same modes)".into(),
+                x: r.time.clone(),
+                y: static_.to_vec(),
+                dashed: true,
+            },
+        ],
+        vlines: vec![r.forced_duration],
+        y_down: false,
+        x_label: "time t [s] (dotted: load leaves the bridge)".into(),
+        y_label: y_label.into(),
+    };
+    let cables: Vec<(String, &CableForceValuesDto)> = match &r.cable_force {
+        Some(CableForceDto::Roller(c)) => vec![("Cable force H_p".into(), c)],
+        Some(CableForceDto::Hinged { spans }) => spans
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (format!("Cable force H_p,{}", i + 1), c))
+            .collect(),
+        None => Vec::new(),
+    };
+    for (name, c) in cables {
+        if let Some(h) = &c.history {
+            panels.push(other(
+                format!("{name}: max {:.4e}, min {:.4e}", c.max, c.min),
+                &h.dynamic,
+                &h.static_,
+                "H_p [force] (tension +)",
+            ));
+        }
+    }
+    for t in r.tower_tops.iter().flatten() {
+        // (The force and the base moment are the displacement times constants.)
+        let d = &t.displacement;
+        if let Some(h) = &d.history {
+            panels.push(other(
+                format!(
+                    "Tower {} top displacement: max {:.4e}, min {:.4e}",
+                    t.tower, d.max, d.min
+                ),
+                &h.dynamic,
+                &h.static_,
+                "top displacement [length] (+ to the right)",
+            ));
+        }
+    }
     svg::figure(
         &format!(
             "{}: moving load at v = {} ({} modes)",
