@@ -3,9 +3,17 @@
 //! the first) and the spec and the checks cannot drift apart.
 //!
 //! It understands the subset of JSON Schema that utoipa emits: `$ref`, `oneOf`/`anyOf`/`allOf`,
-//! `type` (one or a list), `enum`, `properties`/`required`/`additionalProperties: false`,
+//! `not`, `type` (one or a list), `enum`, `properties`/`required`/`additionalProperties: false`,
 //! `items`/`minItems`/`maxItems`/`uniqueItems`,
 //! `minimum`/`maximum`/`exclusiveMinimum`/`exclusiveMaximum`.
+//!
+//! Three kinds of union get errors per field rather than at the union: a nullable schema (the
+//! one alternative that is not null), a union of object kinds told apart by the properties
+//! each requires (checked as the kind the value gives, see `choose_kind`), and an "at least
+//! one of" rule, an `anyOf` of requirements (`required` and property constraints only), which
+//! a value meeting none breaks once, at the field to give, in the words of the rule's
+//! `description` (see `at_least_one`). Any other union reports the alternative of the value's
+//! own type.
 //!
 //! An `integer` is what JSON Schema 2020-12 says it is: a number with no fractional part, so
 //! `2.0` and `2e0` are integers. serde's integer types take only an integer literal, so
@@ -273,6 +281,75 @@ fn choose_kind(
     }
 }
 
+/// Whether `alt` is a requirement on an object, as an "at least one of" rule's alternatives are
+/// (see `dto::common::at_least_one`): `required` properties and constraints on properties, no
+/// type or reference of its own.
+fn is_requirement(alt: &Value) -> bool {
+    alt.as_object().is_some_and(|o| {
+        !o.is_empty()
+            && o.keys()
+                .all(|k| matches!(k.as_str(), "required" | "properties" | "description"))
+    })
+}
+
+/// Checks an object against an "at least one of" rule (`anyOf` of requirements): when it meets
+/// none, one problem, in the words of the rule's `description` (a generated text without one),
+/// at the first property of the alternatives that the object gives (present and not null: a
+/// given one that fails its constraint, an empty `trains`), else at the first alternative's
+/// first required property (the one to give).
+fn at_least_one(
+    defs: &Map<String, Value>,
+    rule: &Value,
+    alts: &[Value],
+    v: &Value,
+    ptr: &str,
+    errs: &mut Vec<FieldProblem>,
+) {
+    let meets = |a: &Value| {
+        let mut e = Vec::new();
+        walk(defs, a, v, ptr, &mut e, &mut Vec::new());
+        e.is_empty()
+    };
+    if alts.iter().any(meets) {
+        return;
+    }
+    let named: Vec<&str> = alts
+        .iter()
+        .flat_map(|a| {
+            a.get("required")
+                .and_then(Value::as_array)
+                .into_iter()
+                .flatten()
+        })
+        .filter_map(Value::as_str)
+        .collect();
+    let Some(first) = named.first() else {
+        return;
+    };
+    let at = named
+        .iter()
+        .find(|k| v.get(**k).is_some_and(|x| !x.is_null()))
+        .unwrap_or(first);
+    let detail = match rule.get("description").and_then(Value::as_str) {
+        Some(d) => {
+            let d = d.trim().trim_end_matches('.');
+            let mut c = d.chars();
+            c.next().map_or_else(String::new, |f| {
+                f.to_lowercase().chain(c).collect::<String>()
+            })
+        }
+        None => {
+            let names: Vec<String> = named.iter().map(|k| format!("`{k}`")).collect();
+            let list = match names.split_last() {
+                Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
+                _ => names.concat(),
+            };
+            format!("must give at least one of {list}")
+        }
+    };
+    push(errs, &format!("{ptr}/{}", escape(at)), detail);
+}
+
 fn matches_type(t: &str, v: &Value) -> bool {
     match t {
         "null" => v.is_null(),
@@ -331,6 +408,25 @@ fn walk(
         for s in all {
             walk(defs, s, v, ptr, errs, ints);
         }
+    }
+    if let Some(n) = schema.get("not") {
+        let mut e = Vec::new();
+        walk(defs, n, v, ptr, &mut e, &mut Vec::new());
+        if e.is_empty() {
+            let what = match resolve(defs, n).get("type").and_then(Value::as_str) {
+                Some(t) => article(t).to_string(),
+                None => "of the excluded form".to_string(),
+            };
+            push(errs, ptr, format!("must not be {what}"));
+        }
+    }
+    if let Some(alts) = schema.get("anyOf").and_then(Value::as_array)
+        && alts.iter().all(is_requirement)
+    {
+        if v.is_object() {
+            at_least_one(defs, schema, alts, v, ptr, errs);
+        }
+        return;
     }
     if let Some(alts) = schema
         .get("oneOf")
@@ -544,4 +640,106 @@ pub fn merge(mut a: Vec<FieldProblem>, b: Vec<FieldProblem>) -> Vec<FieldProblem
     }
     a.truncate(MAX_ERRORS);
     a
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    /// A validator of one component `T`: an object with two optional limits, `a` (an integer)
+    /// and `b`, and the rule `rule` beside it.
+    fn validator(rule: Value) -> Validator {
+        Validator::new(&json!({"components": {"schemas": {"T": {
+            "type": "object",
+            "additionalProperties": false,
+            "properties": {
+                "a": {"type": ["integer", "null"], "minimum": 1},
+                "b": {"type": ["array", "null"], "items": {"type": "number"}}
+            },
+            "allOf": [rule]
+        }}}}))
+    }
+
+    fn problems(v: &Validator, body: Value) -> Vec<(String, String)> {
+        let mut body = body;
+        v.check("T", &mut body)
+            .into_iter()
+            .map(|p| (p.pointer, p.detail))
+            .collect()
+    }
+
+    fn given(k: &str) -> Value {
+        json!({"required": [k], "properties": {k: {"not": {"type": "null"}}}})
+    }
+
+    #[test]
+    fn an_at_least_one_rule_is_one_problem_at_the_field_in_its_own_words() {
+        let v = validator(json!({
+            "description": "Give `a` or `b` (or both).",
+            "anyOf": [given("a"), given("b")]
+        }));
+        for ok in [
+            json!({"a": 2}),
+            json!({"b": []}),
+            json!({"a": null, "b": [1]}),
+        ] {
+            assert!(problems(&v, ok.clone()).is_empty(), "{ok}");
+        }
+        let want = vec![("/a".to_string(), "give `a` or `b` (or both)".to_string())];
+        for bad in [json!({}), json!({"a": null}), json!({"a": null, "b": null})] {
+            assert_eq!(problems(&v, bad.clone()), want, "{bad}");
+        }
+        // The object's own checks still run, and a given field that fails them is not also
+        // missing: `a: 0` is one problem, its bound.
+        assert_eq!(
+            problems(&v, json!({"a": 0})),
+            vec![("/a".to_string(), "must be >= 1, not 0".to_string())]
+        );
+        assert_eq!(
+            problems(&v, json!({"c": 1}))
+                .into_iter()
+                .map(|p| p.0)
+                .collect::<Vec<_>>(),
+            vec!["/a", "/c"]
+        );
+    }
+
+    #[test]
+    fn an_at_least_one_rule_points_at_the_given_field_that_fails_it() {
+        // At least one item in `b`, or `b` left out with `a` given.
+        let v = validator(json!({
+            "anyOf": [
+                {"required": ["b"], "properties": {"b": {"type": "array", "minItems": 1}}},
+                {"required": ["a"], "properties": {"a": {"not": {"type": "null"}}, "b": {"type": "null"}}}
+            ]
+        }));
+        assert!(problems(&v, json!({"b": [1]})).is_empty());
+        assert!(problems(&v, json!({"a": 1})).is_empty());
+        // Without a description the text is generated; an empty `b` is the given field.
+        assert_eq!(
+            problems(&v, json!({"a": 1, "b": []})),
+            vec![(
+                "/b".to_string(),
+                "must give at least one of `b` and `a`".to_string()
+            )]
+        );
+        assert_eq!(problems(&v, json!({}))[0].0, "/b");
+    }
+
+    #[test]
+    fn not_refuses_what_its_schema_accepts() {
+        let v = Validator::new(&json!({"components": {"schemas": {"T": {
+            "not": {"type": "null"}
+        }}}}));
+        let mut ok = json!(1);
+        assert!(v.check("T", &mut ok).is_empty());
+        let mut null = Value::Null;
+        let e = v.check("T", &mut null);
+        assert_eq!(e.len(), 1);
+        assert_eq!(
+            (e[0].pointer.as_str(), e[0].detail.as_str()),
+            ("", "must not be null")
+        );
+    }
 }
