@@ -80,6 +80,15 @@ pub fn validator() -> &'static Validator {
 /// what every schema-driven tester posts first. It stays at `GET /examples/{name}`.
 pub const NOT_IN_SPEC: &[&str] = &["innoshima-hslm-envelope"];
 
+/// The "at least one of" rules the schema states beside an object's own schema (see
+/// [`super::dto::common::at_least_one`]), by component: each goes into the component's `allOf`.
+fn at_least_one_rules() -> [(&'static str, Value); 2] {
+    [
+        ("ModesRequest", super::dto::modes::limits_rule()),
+        ("Envelope", super::dto::envelope::trains_rule()),
+    ]
+}
+
 /// What every operation shares, stated once here rather than in each handler's attribute:
 /// - `security: []`: the service authenticates nobody itself (it sits behind a gateway that
 ///   does), stated so that a linter or a client generator need not guess;
@@ -89,10 +98,20 @@ pub const NOT_IN_SPEC: &[&str] = &["innoshima-hslm-envelope"];
 /// - on each POST's `200` with a `text/csv` representation, its columns and their units;
 /// - every property's description where generators read it (see [`hoist_descriptions`]);
 /// - in each POST's `requestBody`, the served examples of its route as named `examples` (the
-///   bodies of `GET /examples/{name}`, so a client can try each as is), but [`NOT_IN_SPEC`].
+///   bodies of `GET /examples/{name}`, so a client can try each as is), but [`NOT_IN_SPEC`];
+/// - the "at least one of" rules of [`at_least_one_rules`], which utoipa cannot attach to a
+///   derived object.
 fn complete(doc: &mut Value) {
     doc["security"] = json!([]);
     hoist_descriptions(doc);
+    for (name, rule) in at_least_one_rules() {
+        if let Some(schema) = doc
+            .pointer_mut(&format!("/components/schemas/{name}"))
+            .and_then(Value::as_object_mut)
+        {
+            schema.insert("allOf".to_string(), json!([rule]));
+        }
+    }
     let problem = json!({
         "application/problem+json": {"schema": {"$ref": "#/components/schemas/Problem"}}
     });

@@ -1357,3 +1357,173 @@ async fn every_csv_column_is_described_in_the_spec() {
     }
     assert!(seen > 30, "only {seen} columns");
 }
+
+/// The "at least one of" rules of a component: its `allOf` entries that are an `anyOf`, each as
+/// its description and its alternatives.
+fn at_least_one_rules(all: &Value, name: &str) -> Vec<(String, Vec<Value>)> {
+    all[name]["allOf"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter_map(|r| {
+            Some((
+                r["description"].as_str()?.to_string(),
+                r["anyOf"].as_array()?.clone(),
+            ))
+        })
+        .collect()
+}
+
+/// The spec states the "at least one of" rules beside the objects' own schemas (an `allOf` of
+/// an `anyOf` of requirements, so that a generated client keeps the object's model): `/modes`
+/// needs a mode limit, `max_modes` or `max_frequency` not null (null is absent), and an
+/// envelope needs a train, in `trains` or `custom_trains`, or both left out (all ten). The
+/// track's `load_distribution` has no such rule: `{}` is point forces, as it always was.
+#[test]
+fn the_spec_states_the_at_least_one_rules() {
+    let all = schemas();
+    let not_null = json!({"not": {"type": "null"}});
+    let limits = at_least_one_rules(&all, "ModesRequest");
+    assert_eq!(limits.len(), 1, "{}", all["ModesRequest"]);
+    let (description, alts) = &limits[0];
+    assert_eq!(
+        description,
+        "Give `max_modes` or `max_frequency` (or both)."
+    );
+    assert_eq!(
+        alts,
+        &vec![
+            json!({"required": ["max_modes"], "properties": {"max_modes": not_null}}),
+            json!({"required": ["max_frequency"], "properties": {"max_frequency": not_null}}),
+        ]
+    );
+    let trains = at_least_one_rules(&all, "Envelope");
+    assert_eq!(trains.len(), 1, "{}", all["Envelope"]);
+    let (description, alts) = &trains[0];
+    assert!(
+        description.starts_with("Name at least one train"),
+        "{description}"
+    );
+    let listed =
+        |k: &str| json!({"required": [k], "properties": {k: {"type": "array", "minItems": 1}}});
+    assert_eq!(
+        alts,
+        &vec![
+            listed("trains"),
+            listed("custom_trains"),
+            json!({"properties": {"trains": {"type": "null"}, "custom_trains": {"type": "null"}}}),
+        ]
+    );
+    // The objects keep their own schemas: a model for a client generator, not a union.
+    for name in ["ModesRequest", "Envelope"] {
+        assert_eq!(all[name]["type"], "object", "{name}");
+        assert!(all[name].get("anyOf").is_none(), "{name}");
+        assert!(all[name]["properties"].is_object(), "{name}");
+    }
+    assert!(all["LoadDistribution"].get("allOf").is_none());
+    assert!(all["LoadDistribution"]["required"].is_null());
+}
+
+/// `/modes` without a mode limit (neither `max_modes` nor `max_frequency`, or both null) is one
+/// problem, at `/max_modes`, saying the rule; either limit alone, or both, pass.
+#[tokio::test]
+async fn a_mode_limit_is_required_at_its_field() {
+    let app = app();
+    let body = example("innoshima-hinged-roller");
+    let mut none = body.clone();
+    none.as_object_mut().unwrap().remove("max_modes");
+    none.as_object_mut().unwrap().remove("max_frequency");
+    let mut nulls = none.clone();
+    nulls["max_modes"] = Value::Null;
+    nulls["max_frequency"] = Value::Null;
+    for bad in [none.clone(), nulls] {
+        let a = post_json(&app, "/modes", &bad).await;
+        let p = a.problem(422);
+        assert_eq!(a.pointers(), vec!["/max_modes"], "{}", a.text());
+        assert_eq!(
+            p["errors"][0]["detail"],
+            "give `max_modes` or `max_frequency` (or both)"
+        );
+    }
+    for limits in [
+        json!({"max_modes": 2}),
+        json!({"max_frequency": 0.2, "max_modes": null}),
+        json!({"max_modes": 2, "max_frequency": 0.2}),
+    ] {
+        let mut ok = none.clone();
+        for (k, v) in limits.as_object().unwrap() {
+            ok[k] = v.clone();
+        }
+        ok["points_per_span"] = json!(0);
+        let a = post_json(&app, "/modes", &ok).await;
+        assert_eq!(a.status, 200, "{limits}: {}", a.text());
+        assert!(
+            !a.json()["modes"].as_array().unwrap().is_empty(),
+            "{limits}"
+        );
+    }
+    // The rule does not hide the field's own problems: `max_modes: 0` is its bound only.
+    let mut zero = none;
+    zero["max_modes"] = json!(0);
+    let a = post_json(&app, "/modes", &zero).await;
+    a.problem(422);
+    assert_eq!(a.pointers(), vec!["/max_modes"], "{}", a.text());
+    assert!(a.text().contains("must be >= 1"), "{}", a.text());
+}
+
+/// An envelope without a train (`trains` empty with no custom train, `custom_trains` empty
+/// with `trains` left out, both empty) is one problem, at the list that is empty, saying the
+/// rule; a non-empty list beside an empty one, or both left out (all ten), pass the schema.
+#[tokio::test]
+async fn an_envelope_names_at_least_one_train_at_its_field() {
+    let app = app();
+    let body = example("railway-span-hslm-envelope");
+    let custom = json!([{"name": "mine", "axles": [{"offset": 0.0, "force": 100.0}]}]);
+    for (envelope, at) in [
+        (json!({"trains": []}), "/envelope/trains"),
+        (
+            json!({"trains": [], "custom_trains": null}),
+            "/envelope/trains",
+        ),
+        (json!({"custom_trains": []}), "/envelope/custom_trains"),
+        (
+            json!({"trains": null, "custom_trains": []}),
+            "/envelope/custom_trains",
+        ),
+        (
+            json!({"trains": [], "custom_trains": []}),
+            "/envelope/trains",
+        ),
+    ] {
+        let mut b = body.clone();
+        b["envelope"] = envelope.clone();
+        let a = post_json(&app, "/sweep", &b).await;
+        let p = a.problem(422);
+        assert_eq!(a.pointers(), vec![at], "{envelope}: {}", a.text());
+        assert_eq!(
+            p["errors"][0]["detail"],
+            "name at least one train, in `trains` or `custom_trains` (leave both out for all ten \
+             built-in trains)",
+            "{envelope}"
+        );
+    }
+    let v = openapi::validator();
+    for envelope in [
+        json!({}),
+        json!({"trains": null, "custom_trains": null}),
+        json!({"trains": ["HSLM-A1"]}),
+        json!({"trains": ["HSLM-A1"], "custom_trains": []}),
+        json!({"trains": [], "custom_trains": custom}),
+        json!({"custom_trains": custom}),
+    ] {
+        let mut b = body.clone();
+        b["envelope"] = envelope.clone();
+        let errs = v.check("SweepRequest", &mut b);
+        assert!(errs.is_empty(), "{envelope}: {errs:?}");
+    }
+    // One of them through the route: a custom train beside an empty `trains`.
+    let mut b = body.clone();
+    b["envelope"] = json!({"trains": [], "custom_trains": custom});
+    let a = post_json(&app, "/sweep", &b).await;
+    assert_eq!(a.status, 200, "{}", a.text());
+}

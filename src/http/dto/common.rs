@@ -165,3 +165,30 @@ pub(crate) fn object_kind(
     }
     serde_json::from_value(s).unwrap_or_default()
 }
+
+// ---------------------------------------------------------------------------------------------
+// "At least one of" rules, as the schema states them
+// ---------------------------------------------------------------------------------------------
+//
+// Some objects need one of a few optional properties (a mode limit: `max_modes` or
+// `max_frequency`, or both). The spec states such a rule as an `anyOf` of requirement
+// alternatives (`required` with the property not null, since null is absent), beside the
+// object's own schema in an `allOf`: an `anyOf` on the object itself would make a client
+// generator (openapi-python-client) read the object as a union and lose its model. The schema
+// check (`validate`) reports a body that meets no alternative once, at the field, in the
+// words of the rule's description.
+
+/// The requirement "`property` is given": present and not null.
+pub(crate) fn given(property: &str) -> Value {
+    json!({
+        "required": [property],
+        "properties": {property: {"not": {"type": "null"}}}
+    })
+}
+
+/// A rule that an object meets by meeting at least one of `alternatives` (see [`given`]),
+/// stated by `description`: one sentence, which the schema check also gives as the problem of
+/// a body that meets none.
+pub(crate) fn at_least_one(description: &str, alternatives: Vec<Value>) -> Value {
+    json!({"description": description, "anyOf": alternatives})
+}

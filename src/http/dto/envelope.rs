@@ -1,6 +1,7 @@
 //! The envelope over trains and speeds of `/sweep` (EN 1991-2 6.4.6): its request and result
 //! types.
 
+use super::common::at_least_one;
 use super::load::AxleDto;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
@@ -63,6 +64,31 @@ pub struct EnvelopeDto {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(exclusive_minimum = 0.0, example = 3.5)]
     pub acceleration_limit: Option<f64>,
+}
+
+/// An envelope's rule that the schema states beside [`EnvelopeDto`]'s own (see
+/// [`at_least_one`]): at least one train, so that `trains` and `custom_trains` may not both
+/// be empty, nor one empty and the other left out; both left out (or null) are all ten
+/// built-in trains.
+pub(crate) fn trains_rule() -> serde_json::Value {
+    let listed = |k: &str| {
+        serde_json::json!({
+            "required": [k],
+            "properties": {k: {"type": "array", "minItems": 1}}
+        })
+    };
+    at_least_one(
+        "Name at least one train, in `trains` or `custom_trains` (leave both out for all ten \
+         built-in trains).",
+        vec![
+            listed("trains"),
+            listed("custom_trains"),
+            serde_json::json!({"properties": {
+                "trains": {"type": "null"},
+                "custom_trains": {"type": "null"}
+            }}),
+        ],
+    )
 }
 
 /// A critical value of an envelope: on the grid, and refined between the grid speeds.

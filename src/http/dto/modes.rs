@@ -1,7 +1,7 @@
 //! `POST /modes`: its request and response types.
 
 use super::bridge::{BridgeDto, TheoryDto, TheoryUsed};
-use super::common::{PointDto, SymmetryDto, null_as_default};
+use super::common::{PointDto, SymmetryDto, at_least_one, given, null_as_default};
 use super::cutoff::{MaxFrequencyDto, ModeCutoffDto};
 use crate::engine;
 use serde::{Deserialize, Serialize};
@@ -118,6 +118,15 @@ pub struct ModeDto {
     /// The shape at `samples` (absent when no samples were asked for).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shape: Option<ShapeDto>,
+}
+
+/// `/modes`' rule that the schema states beside [`ModesRequest`]'s own (see
+/// [`at_least_one`]): a mode limit, `max_modes` or `max_frequency`, or both.
+pub(crate) fn limits_rule() -> serde_json::Value {
+    at_least_one(
+        "Give `max_modes` or `max_frequency` (or both).",
+        vec![given("max_modes"), given("max_frequency")],
+    )
 }
 
 /// The independent count behind the completeness of one family.

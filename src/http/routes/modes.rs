@@ -82,10 +82,11 @@ fn check_modes(
     limits: &Config,
     errs: &mut Vec<FieldProblem>,
 ) {
+    // The schema's rule (`limits_rule`), repeated.
     if req.max_modes.is_none() && req.max_frequency.is_none() {
         errs.push(FieldProblem {
             pointer: "/max_modes".into(),
-            detail: "give max_modes or max_frequency (or both)".into(),
+            detail: "give `max_modes` or `max_frequency` (or both)".into(),
         });
     }
     if let Some(k) = req.max_modes

@@ -201,6 +201,7 @@ fn check_envelope(
     errs: &mut Vec<FieldProblem>,
 ) {
     let mut names: Vec<String> = Vec::new();
+    // At least one train is the schema's rule (`trains_rule`), repeated here and below.
     if let Some(ts) = &e.trains {
         if ts.is_empty() && e.custom_trains.as_ref().is_none_or(Vec::is_empty) {
             errs.push(fp("/envelope/trains", "must name at least one train"));
