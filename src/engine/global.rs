@@ -38,6 +38,18 @@ impl SpanShape {
         let l = self.basis.length;
         self.basis.values(xi).moment.dot(&self.coefficients) * self.bending_stiffness / (l * l)
     }
+    /// The track's slope `eta' = V'` at `xi` (with shear deformation it differs from
+    /// [`Self::slope`], the bending slope `Theta`).
+    pub fn track_slope(&self, xi: f64) -> f64 {
+        self.basis.values(xi).track_slope.dot(&self.coefficients) / self.basis.length
+    }
+    /// Shear force `Q = k A G (eta' - Theta)` at `xi` (Eq. 11; without shear deformation its
+    /// limit, the moment balance `Q = -E I Theta'' - rho I omega^2 Theta`). With the sagging
+    /// moment `M = -E I Theta'`, `dM/dx = Q` wherever rotary inertia is off.
+    pub fn shear(&self, xi: f64) -> f64 {
+        let l = self.basis.length;
+        self.basis.values(xi).shear.dot(&self.coefficients) * self.bending_stiffness / (l * l * l)
+    }
     /// All three at once.
     pub fn fields(&self, xi: f64) -> (f64, f64, f64) {
         let b = self.basis.values(xi);
@@ -505,6 +517,97 @@ mod tests {
                     "mode {} mirror {mc}",
                     m.order
                 );
+            }
+        }
+    }
+
+    /// `df/dxi` by the fourth-order central difference inside, a second-order one-sided one at
+    /// the ends.
+    fn derivative(f: &dyn Fn(f64) -> f64, xi: f64, h: f64) -> f64 {
+        if xi < 2.0 * h {
+            (-3.0 * f(xi) + 4.0 * f(xi + h) - f(xi + 2.0 * h)) / (2.0 * h)
+        } else if xi > 1.0 - 2.0 * h {
+            (3.0 * f(xi) - 4.0 * f(xi - h) + f(xi - 2.0 * h)) / (2.0 * h)
+        } else {
+            (f(xi - 2.0 * h) - 8.0 * f(xi - h) + 8.0 * f(xi + h) - f(xi + 2.0 * h)) / (12.0 * h)
+        }
+    }
+
+    /// The track slope `eta'` is the derivative of the deflection, and the shear force is
+    /// `k A G (eta' - Theta)` and, in the exact model, the moment balance of Eq. (11),
+    /// `Q = -E I Theta'' - rho I omega^2 Theta`: each by central differences of the shape's own
+    /// deflection and moment, for the modes of the paper's bridge up to the second spectrum and
+    /// beyond, in every combination of shear deformation and rotary inertia.
+    #[test]
+    fn track_slope_and_shear_are_the_shapes_derivatives() {
+        let b = innoshima(Girder::Hinged, Connection::Hinged, 0.0);
+        for model in [GirderModel::Paper, GirderModel::Exact] {
+            for (shear_deformation, rotary_inertia) in
+                [(true, true), (true, false), (false, true), (false, false)]
+            {
+                let th = Theory {
+                    shear_deformation,
+                    rotary_inertia,
+                    model,
+                };
+                let s = natural_modes(
+                    &b,
+                    th,
+                    ModeLimit {
+                        max_modes: Some(60),
+                        max_omega: None,
+                    },
+                )
+                .unwrap();
+                for m in s.modes.iter().step_by(3) {
+                    // Scales over the whole mode (a span may be nearly still in it).
+                    let scale = |f: &dyn Fn(&SpanShape, f64) -> f64| {
+                        m.spans
+                            .iter()
+                            .flat_map(|sh| (0..=200).map(move |k| f(sh, k as f64 / 200.0).abs()))
+                            .fold(0.0, f64::max)
+                    };
+                    let slope_scale = scale(&|sh, xi| sh.track_slope(xi));
+                    let shear_scale = scale(&|sh, xi| sh.shear(xi));
+                    for (i, shape) in m.spans.iter().enumerate() {
+                        let span = &b.spans()[i];
+                        let l = span.length;
+                        let h: f64 = 1e-4;
+                        for xi in [0.0f64, 0.13, 0.5, 0.77, 1.0] {
+                            let dv = derivative(&|x| shape.deflection(x), xi, h) / l;
+                            let eta = shape.track_slope(xi);
+                            let tol = if xi == 0.0 || xi == 1.0 { 1e-4 } else { 1e-8 };
+                            assert!(
+                                (eta - dv).abs() <= tol * slope_scale,
+                                "{th:?} mode {} span {i} xi {xi}: eta' {eta} vs {dv}",
+                                m.order
+                            );
+                            let q = shape.shear(xi);
+                            if shear_deformation {
+                                let direct = span.shear_stiffness() * (eta - shape.slope(xi));
+                                assert!(
+                                    (q - direct).abs() <= 1e-6 * shear_scale,
+                                    "{th:?} mode {} span {i} xi {xi}: Q {q} vs kAG(eta' - Theta) {direct}",
+                                    m.order
+                                );
+                            }
+                            if model == GirderModel::Exact || !shear_deformation {
+                                let dm = derivative(&|x| shape.moment(x), xi, h) / l;
+                                let rho_i = if rotary_inertia {
+                                    b.mass_per_length(i) * span.moment_of_inertia / span.area
+                                } else {
+                                    0.0
+                                };
+                                let balance = -dm - rho_i * m.omega * m.omega * shape.slope(xi);
+                                assert!(
+                                    (q - balance).abs() <= tol * shear_scale,
+                                    "{th:?} mode {} span {i} xi {xi}: Q {q} vs the moment balance {balance}",
+                                    m.order
+                                );
+                            }
+                        }
+                    }
+                }
             }
         }
     }

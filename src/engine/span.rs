@@ -83,6 +83,12 @@ impl WaveParameters {
     pub fn slope_factor(&self, kappa: f64) -> f64 {
         (1.0 + self.c2 * self.s2) * kappa + self.b2 * self.s2
     }
+
+    /// `h(kappa) = c^2 kappa + b^2`: with `kappa - g(kappa) = -s^2 h(kappa)`, the factor of a basis
+    /// function's shear `Q L^3 / (E I)` ([`BasisValues::shear`]).
+    pub fn shear_factor(&self, kappa: f64) -> f64 {
+        self.c2 * kappa + self.b2
+    }
 }
 
 /// Checks that the characteristic equation of a span has a real pair of roots `kappa` at every
@@ -217,6 +223,16 @@ pub struct BasisValues {
     pub theta: BasisRow,
     /// `L^2 Theta'` (dimensionless bending moment `M L^2 / (E I)`).
     pub moment: BasisRow,
+    /// `L V'`: the dimensionless slope of the deflection, the track's slope `eta'` (with shear
+    /// deformation it differs from `Theta`).
+    pub track_slope: BasisRow,
+    /// `Q L^3 / (E I)`: the dimensionless shear force `Q = k A G (V' - Theta)` (Eq. 11). Each
+    /// basis function's `L V' - L Theta = (kappa - g(kappa)) (...)`, and `kappa - g = -s^2 h` with
+    /// `h = c^2 kappa + b^2`, so the row is `-h` times the function's `S`-like factor: no
+    /// cancellation of nearly equal slopes, and the limit `s^2 -> 0` (no shear deformation) is the
+    /// moment balance `Q = -E I Theta'' - rho I omega^2 Theta` (Eq. 11, the characteristic
+    /// equation of the exact model).
+    pub shear: BasisRow,
 }
 
 impl SpanBasis {
@@ -269,6 +285,11 @@ impl SpanBasis {
                     out.v.0[c1] = k * s;
                     out.theta.0[c1] = g * c;
                     out.moment.0[c1] = g * k * s;
+                    out.track_slope.0[c0] = k * s;
+                    out.track_slope.0[c1] = k * c;
+                    let h = self.wave.shear_factor(k);
+                    out.shear.0[c0] = -h * s;
+                    out.shear.0[c1] = -h * c;
                 }
                 PairKind::Exponential => {
                     let lam = k.sqrt();
@@ -280,6 +301,11 @@ impl SpanBasis {
                     out.v.0[c1] = e1;
                     out.theta.0[c1] = g / lam * e1;
                     out.moment.0[c1] = g * e1;
+                    out.track_slope.0[c0] = -lam * e0;
+                    out.track_slope.0[c1] = lam * e1;
+                    let h = self.wave.shear_factor(k) / lam;
+                    out.shear.0[c0] = h * e0;
+                    out.shear.0[c1] = -h * e1;
                 }
             }
         }
@@ -310,15 +336,22 @@ impl SpanBasis {
                     } else {
                         c - 1.0
                     };
+                    let h = self.wave.shear_factor(k);
                     a.v.0[p] = 1.0;
                     a.theta.0[q] = g;
                     a.moment.0[p] = g;
+                    a.track_slope.0[q] = k;
+                    a.shear.0[q] = -h;
                     b.v.0[p] = c;
                     b.theta.0[p] = g * s;
                     b.moment.0[p] = g * c;
                     b.v.0[q] = k * s;
                     b.theta.0[q] = g * c;
                     b.moment.0[q] = g * k * s;
+                    b.track_slope.0[p] = k * s;
+                    b.track_slope.0[q] = k * c;
+                    b.shear.0[p] = -h * s;
+                    b.shear.0[q] = -h * c;
                 }
                 PairKind::Exponential => {
                     let lam = k.sqrt();
@@ -326,6 +359,7 @@ impl SpanBasis {
                     let ie = (1.0 - e) / lam;
                     integral.0[p] = ie;
                     integral.0[q] = ie;
+                    let h = self.wave.shear_factor(k) / lam;
                     for (vals, e0, e1) in [(&mut a, 1.0, e), (&mut b, e, 1.0)] {
                         vals.v.0[p] = e0;
                         vals.theta.0[p] = -g / lam * e0;
@@ -333,6 +367,10 @@ impl SpanBasis {
                         vals.v.0[q] = e1;
                         vals.theta.0[q] = g / lam * e1;
                         vals.moment.0[q] = g * e1;
+                        vals.track_slope.0[p] = -lam * e0;
+                        vals.track_slope.0[q] = lam * e1;
+                        vals.shear.0[p] = h * e0;
+                        vals.shear.0[q] = -h * e1;
                     }
                 }
             }
