@@ -290,8 +290,11 @@ force on the top, H_p,t+1 - H_p,t [force]), `tower{t}_base_moment_dynamic`, \
 `tower{t}_base_moment_static`, `tower{t}_base_moment_static_exact` (tower-base moment [force \
 length]).";
 
+/// CSV series: `(column suffix, values)`.
+type Series<'a> = Vec<(String, &'a [f64])>;
+
 /// The tower tops' CSV series: `(column suffix, values)` per quantity and series.
-fn tower_series(t: &TowerTopDto) -> Vec<(String, &[f64])> {
+fn tower_series(t: &TowerTopDto) -> Series<'_> {
     let mut out = Vec::new();
     for (name, q) in [
         ("displacement", &t.displacement),
@@ -328,7 +331,7 @@ fn response_csv(r: &ResponseResponse, w: &mut dyn std::io::Write) -> std::io::Re
             }
         }
     }
-    let towers: Vec<(usize, Vec<(String, &[f64])>)> = r
+    let towers: Vec<(usize, Series)> = r
         .tower_tops
         .iter()
         .flatten()
