@@ -79,7 +79,8 @@ fn main() {
         .iter()
         .map(|t| builtin_for(&b, t).unwrap())
         .collect();
-    let speeds: Vec<f64> = (0..7).map(|k| 40.0 + 10.0 * k as f64).collect();
+    // The speeds of `innoshima-hslm-envelope`: 40-100 m/s in 1 m/s steps.
+    let speeds: Vec<f64> = (0..=60).map(|k| 40.0 + k as f64).collect();
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()

@@ -16,39 +16,39 @@ use crate::engine::modes::Mode;
 use crate::model::Bridge;
 
 /// Seconds per marched mode, occupied span and forced step (the aggregates' pass).
-const SPAN_PASS: f64 = 3.5e-9;
+const SPAN_PASS: f64 = 3.2e-9;
 /// Seconds per marched mode and sample (free transition, step overhead).
-const MODE_SAMPLE: f64 = 3.0e-9;
+const MODE_SAMPLE: f64 = 3.5e-9;
 /// Seconds per marched mode, quantity and sample (the output columns).
 const MODE_QUANTITY: f64 = 0.8e-9;
 /// Seconds per marched mode, point and quantity and sample (the dense products).
-const PRODUCT: f64 = 0.15e-9;
+const PRODUCT: f64 = 0.12e-9;
 /// Seconds per point, quantity and sample (the trackers).
-const TRACKER: f64 = 6.0e-9;
+const TRACKER: f64 = 5.5e-9;
 /// Seconds per marched mode and axle event (an axle's piece over part of a step).
-const EVENT: f64 = 0.1e-6;
+const EVENT: f64 = 0.13e-6;
 /// Seconds per point and quantity of refinement (Newton on the closed form from a checkpoint).
 const REFINE: f64 = 0.6e-6;
 /// Seconds per crossing, whatever its size (kernels, set-up).
-const FIXED: f64 = 300e-6;
+const FIXED: f64 = 200e-6;
 /// Seconds per axle event whatever the modes (the event's step taken alone, the shared
 /// pieces looked up).
-const EVENT_FIXED: f64 = 6e-6;
+const EVENT_FIXED: f64 = 2.5e-6;
 /// Seconds per point of a computation's preparation (its influence line and modal values).
-const PREPARE_POINT: f64 = 0.15e-3;
+const PREPARE_POINT: f64 = 0.05e-3;
 /// A patch load's march against a point load's of as many axles, per step: every mode has
 /// a polynomial part (the running integral of its constant term), marched per mode.
-const PATCH_SPAN_PASS: f64 = 2.5;
+const PATCH_SPAN_PASS: f64 = 2.0;
 /// A patch load's event (an edge's piece) against a point axle's: the polynomial part's
 /// zero-state integrals per mode.
-const PATCH_EVENT: f64 = 2.0;
+const PATCH_EVENT: f64 = 1.6;
 /// The share of the free window an envelope marches: only the largest values over both phases
 /// matter there, and the free window's bound (`free_bound`) proves most of it cannot hold them
 /// (on the paper's bridge with every mode to 30 Hz, 36 % of its samples are marched).
 const FREE_WINDOW_MARCHED: f64 = 0.4;
 /// Influence-line evaluations of a patch's exact static value against a point axle's one (a
 /// Gauss rule on each piece, partly tabulated).
-const PATCH_STATIC: f64 = 16.0;
+const PATCH_STATIC: f64 = 12.0;
 
 /// The least sample counts of the two phases, `(forced, free)`: the history samples asked for,
 /// or, without histories, none beyond what the maximum search needs ([`phase_samples`]: eight
@@ -228,6 +228,13 @@ const STATIC_LOOKUP: f64 = 2e-9;
 /// Evaluations of the exact static curve per point and axle in the refinement of its maximum
 /// (Brent's method on the closed form).
 const STATIC_REFINE: f64 = 40.0;
+/// An envelope's crossing against a single crossing of the same size, as measured
+/// (`calibrate_cost`: the ten HSLM-A trains at 61 speeds, 12-267 modes): it looks for the
+/// largest values over both phases only, so its trackers keep less and most of its free window
+/// is cut. Patch loads (whose crossings march every mode's polynomial part) keep their full
+/// estimate: the envelope of the ten trains on rail supports and patches measured 50 CPU-seconds
+/// against 47 estimated with this share applied.
+const ENVELOPE_CROSSING: f64 = 0.6;
 /// Refinement crossings per point and criterion of an envelope (the coarse speeds of its
 /// candidates' brackets, shared, and Brent's method).
 const REFINEMENT_CROSSINGS: f64 = 9.0;
@@ -320,6 +327,11 @@ pub fn envelope_seconds(
     }
     let criteria = if options.accelerations { 3.0 } else { 2.0 };
     let refinement = (criteria * points as f64 * REFINEMENT_CROSSINGS).min(crossings as f64);
-    let grid = total.max(0.0);
+    let share = if trains.iter().any(|t| t.patch.is_some()) {
+        1.0
+    } else {
+        ENVELOPE_CROSSING
+    };
+    let grid = share * total.max(0.0);
     Ok(grid + grid / crossings.max(1) as f64 * refinement)
 }
