@@ -92,6 +92,9 @@ pub struct Sweep {
     pub cable_force: Vec<SweepCable>,
     /// One entry per tower with [`ResponseOptions::tower_tops`] (else empty).
     pub tower_tops: Vec<SweepTower>,
+    /// One entry per support with [`ResponseOptions::support_rotations`] (else empty): each
+    /// quantity as a [`SweepCable`] (`unknown` its row in the dense product).
+    pub support_rotations: Vec<crate::engine::response::Support<SweepCable>>,
 }
 
 /// One tower top's results along the sweep (see [`super::response::TowerTopResponse`]): each
@@ -330,7 +333,14 @@ pub fn sweep(
             }
         }
     }
-    // The towers' force rows follow the cable forces' (see `prepare_load`).
+    // The support rotations' rows come last, the towers' force rows follow the cable forces'
+    // (see `prepare_load`).
+    let support_rotations = if prep.support_rows > 0 {
+        let rows = cables.split_off(cables.len() - prep.support_rows);
+        crate::engine::response::support_rotations(bridge.spans().len(), rows)
+    } else {
+        Vec::new()
+    };
     let tower_tops = cables
         .split_off(prep.towers_from)
         .iter()
@@ -354,5 +364,6 @@ pub fn sweep(
         points: out,
         cable_force: cables,
         tower_tops,
+        support_rotations,
     })
 }

@@ -156,7 +156,8 @@ impl CrossingWork {
             + if options.moments { 3 } else { 0 }
             + usize::from(histories || options.moments);
         // The free window is cut where it provably cannot hold the maxima (see `respond`).
-        let may_cut = !options.free_extremes && !options.moments && !options.cable_force;
+        let may_cut =
+            !options.free_extremes && !options.moments && cable_rows(bridge, options) == 0;
         let nw = if may_cut {
             (nw as f64 * FREE_WINDOW_MARCHED).ceil() as usize
         } else {
@@ -196,15 +197,18 @@ impl CrossingWork {
     }
 }
 
-/// The cable-force outputs of a computation: one per cable unknown when asked for, and one
-/// per tower (its top force, a row like a cable force's) with tower tops.
+/// The cable-force outputs of a computation: one per cable unknown when asked for, one per
+/// tower (its top force, a row like a cable force's) with tower tops, and the support
+/// rotations' rows ([`super::support_row_count`]).
 fn cable_rows(bridge: &Bridge, options: &ResponseOptions) -> usize {
     let cables = if options.cable_force {
         bridge.cable_unknowns()
     } else {
         0
     };
-    cables + usize::from(options.tower_tops) * bridge.towers().len()
+    cables
+        + usize::from(options.tower_tops) * bridge.towers().len()
+        + usize::from(options.support_rotations) * super::support_row_count(bridge.spans().len())
 }
 
 /// Refuses a job whose estimate exceeds the limit (both in core-seconds).

@@ -37,6 +37,7 @@ mod maxima;
 mod modal;
 mod prepared;
 mod respond;
+mod supports;
 mod towers;
 
 pub use cost::{CrossingWork, envelope_seconds, response_seconds, statics_seconds, sweep_seconds};
@@ -46,6 +47,8 @@ pub use prepared::LEAST_PATCH;
 pub(crate) use prepared::{
     CableStatics, Prepared, StaticMaxima, check_axles, check_patch, check_patch_on,
 };
+pub(crate) use supports::support_rotations;
+pub use supports::{Support, SupportRotationResponse, SupportSide, support_row_count};
 pub use towers::{TowerQuantity, TowerTopResponse};
 
 use super::modes::Mode;
@@ -229,6 +232,10 @@ pub struct ResponseOptions {
     /// `H_p,j+1 - H_p,j` on each, its displacement and the base moment (Eqs. 7-9, see
     /// [`towers`](self::towers)). Refused for roller saddles and without a cable.
     pub tower_tops: bool,
+    /// The support rotations ([`Response::support_rotations`]): the track's slope `eta'` and
+    /// the bending rotation `Theta` on either side of every support, and their kinks (see
+    /// [`supports`](self::supports)).
+    pub support_rotations: bool,
     /// Samples per period of the fastest mode in the maximum search (at least 3; by default,
     /// `None`, [`SAMPLES_PER_PERIOD`] or [`SAMPLES_PER_PERIOD_FEW`]). The maxima do not depend
     /// on it: every candidate is refined on the closed form. Tests raise it to check that.
@@ -250,6 +257,7 @@ impl Default for ResponseOptions {
             free_extremes: true,
             cable_force: false,
             tower_tops: false,
+            support_rotations: false,
             samples_per_period: None,
         }
     }
@@ -367,6 +375,9 @@ pub struct Response {
     /// The tower tops, one per tower in order, when asked for ([`ResponseOptions::tower_tops`]);
     /// empty otherwise.
     pub tower_tops: Vec<TowerTopResponse>,
+    /// The supports, one per support in order (0 the left abutment), when asked for
+    /// ([`ResponseOptions::support_rotations`]); empty otherwise.
+    pub support_rotations: Vec<SupportRotationResponse>,
     /// Sample times (s): `samples` over the forced phase `[0, forced_duration]`, then
     /// `free_samples - 1` over the free window (its first time is the end of the forced phase).
     /// Empty without histories.
@@ -538,6 +549,9 @@ pub(crate) fn prepare_load(
     if options.tower_tops {
         prep = prep.with_tower_tops(bridge, theory, modes)?;
     }
+    if options.support_rotations {
+        prep = prep.with_support_rotations(bridge, theory, modes)?;
+    }
     let samples = prep.static_samples().max(options.samples);
     let statics = prep.static_maxima(load, samples);
     let cable_statics = prep.cable_statics(load, samples);
@@ -559,9 +573,17 @@ fn check_tower_tops(bridge: &Bridge, options: &ResponseOptions) -> Result<(), Re
     Ok(())
 }
 
-/// Splits the towers' force rows (after `prep.towers_from`) off a result's cable forces into
-/// its tower tops.
+/// Splits the support rotations' rows (the last `prep.support_rows`) off a result's cable
+/// forces into its support rotations, then the towers' force rows (after `prep.towers_from`)
+/// into its tower tops.
 pub(crate) fn split_tower_tops(bridge: &Bridge, prep: &Prepared, r: &mut Response) {
+    if prep.support_rows > 0 {
+        let rows = r
+            .cable_force
+            .split_off(r.cable_force.len() - prep.support_rows);
+        let rows = rows.into_iter().map(supports::quantity).collect();
+        r.support_rotations = supports::support_rotations(bridge.spans().len(), rows);
+    }
     if r.cable_force.len() > prep.towers_from {
         let rows = r.cable_force.split_off(prep.towers_from);
         r.tower_tops = towers::tower_tops(bridge, rows);
@@ -613,8 +635,8 @@ pub fn moving_load_response(
 
 /// Maxima only (no histories, no exit state) at one speed, for sweeps and envelopes;
 /// `cable_statics` one per cable force of `prep` ([`Prepared::cable_statics`]). The towers'
-/// force rows stay in the result's `cable_force`, after `prep.towers_from`
-/// ([`split_tower_tops`]).
+/// force rows stay in the result's `cable_force`, after `prep.towers_from`, then the support
+/// rotations' (the last `prep.support_rows`; [`split_tower_tops`]).
 pub(crate) fn maxima_at_speed(
     prep: &Prepared,
     load: &MovingLoad,

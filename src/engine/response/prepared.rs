@@ -10,7 +10,7 @@ use super::{
     Axle, Damping, FreeWindow, MAXIMUM_TIME_TOLERANCE, MeasuringPoint, MovingLoad, ResponseError,
 };
 use crate::engine::modes::Mode;
-use crate::engine::statics::{CableInfluence, InfluenceLine};
+use crate::engine::statics::{CableInfluence, GirderQuantity, InfluenceLine, SectionInfluence};
 use crate::model::{Bridge, Theory};
 use std::sync::{Arc, OnceLock};
 
@@ -45,6 +45,10 @@ enum Line {
     /// The horizontal force on the top of tower `j`, `H_p,j+1 - H_p,j` (hinged saddles; kinked
     /// at the supports only).
     Tower(Arc<CableInfluence>, usize),
+    /// A sum of girder quantities at sections, each with its weight: a support's slope or
+    /// rotation on one side, or their kink (right less left; see [`super::supports`]). At a
+    /// span end the line jumps only where the load crosses that support.
+    Sections(Vec<(f64, Arc<SectionInfluence>)>),
 }
 
 impl Line {
@@ -53,6 +57,7 @@ impl Line {
             Line::Deflection(il) => il.value(span, x),
             Line::Cable(cl, c) => cl.value(*c, span, x),
             Line::Tower(cl, j) => cl.value(*j + 1, span, x) - cl.value(*j, span, x),
+            Line::Sections(terms) => terms.iter().map(|(w, si)| w * si.value(span, x)).sum(),
         }
     }
 }
@@ -72,6 +77,9 @@ pub(crate) struct Prepared {
     pub(super) cables: Vec<PointData>,
     /// Where the towers' rows start in `cables` (its length without towers).
     pub(crate) towers_from: usize,
+    /// The support rotations' rows at the end of `cables` ([`Prepared::with_support_rotations`];
+    /// 0 without).
+    pub(crate) support_rows: usize,
     /// Lowest circular frequency.
     pub(crate) omega1: f64,
     /// Fastest mode that matters for the deflection at some point.
@@ -264,6 +272,7 @@ impl Prepared {
             points: pts,
             cables: Vec::new(),
             towers_from: 0,
+            support_rows: 0,
             omega1,
             search_omega,
             max_omega,
@@ -336,6 +345,75 @@ impl Prepared {
         Ok(self)
     }
 
+    /// Adds the support rotations (last, after the cable forces and the towers): per support
+    /// the track's slope `eta'` and the bending rotation `Theta` just left and just right of
+    /// it and their kinks, in [`super::supports::support_rows`]' order. Modal values the shapes'
+    /// `track_slope` and `slope` at the span ends, exact lines the [`SectionInfluence`] of
+    /// [`GirderQuantity::Slope`] and [`GirderQuantity::Rotation`] there.
+    pub(crate) fn with_support_rotations(
+        mut self,
+        bridge: &Bridge,
+        theory: &Theory,
+        modes: &[Mode],
+    ) -> Result<Self, ResponseError> {
+        let n = bridge.spans().len();
+        let mut lines: std::collections::HashMap<(usize, bool, bool), Arc<SectionInfluence>> =
+            Default::default();
+        let rows = super::supports::support_rows(n);
+        self.cables.truncate(self.cables.len() - self.support_rows);
+        for row in &rows {
+            let slope = row.quantity == GirderQuantity::Slope;
+            let mut terms = Vec::new();
+            for (w, span, end) in row.terms(n) {
+                let key = (span, end, slope);
+                let si = match lines.get(&key) {
+                    Some(si) => si.clone(),
+                    None => {
+                        let x = if end {
+                            bridge.spans()[span].length
+                        } else {
+                            0.0
+                        };
+                        let si = SectionInfluence::new(
+                            bridge,
+                            theory,
+                            MeasuringPoint { span, x },
+                            row.quantity,
+                        )
+                        .map_err(|e| ResponseError::Statics(e.to_string()))?;
+                        lines.entry(key).or_insert(Arc::new(si)).clone()
+                    }
+                };
+                terms.push((w, span, end, si));
+            }
+            let v = modes
+                .iter()
+                .map(|m| {
+                    terms
+                        .iter()
+                        .map(|&(w, span, end, _)| {
+                            let xi = if end { 1.0 } else { 0.0 };
+                            let s = &m.spans[span];
+                            w * if slope {
+                                s.track_slope(xi)
+                            } else {
+                                s.slope(xi)
+                            }
+                        })
+                        .sum()
+                })
+                .collect();
+            self.cables.push(PointData {
+                point: MeasuringPoint { span: 0, x: 0.0 },
+                v,
+                m: Vec::new(),
+                il: Line::Sections(terms.into_iter().map(|(w, _, _, si)| (w, si)).collect()),
+            });
+        }
+        self.support_rows = rows.len();
+        Ok(self)
+    }
+
     /// The system a load is marched in and the plan of the modes `carried`: the modes'
     /// own for point forces, the edges' for a patch load (see [`MovingLoad::marched`]).
     pub(super) fn marched(&self, load: &MovingLoad, carried: Carried) -> (&ModalSystem, &Plan) {
@@ -400,7 +478,7 @@ impl Prepared {
         // A deflection line's kink at its point (a cable force's line has none inside a span).
         let at = match pd.il {
             Line::Deflection(_) => Some(sys.span_start[pd.point.span] + pd.point.x),
-            Line::Cable(..) | Line::Tower(..) => None,
+            Line::Cable(..) | Line::Tower(..) | Line::Sections(..) => None,
         };
         let mut cuts: Vec<f64> = sys
             .span_start

@@ -784,6 +784,7 @@ pub(super) fn respond(
     Ok(Response {
         cable_force,
         tower_tops: Vec::new(),
+        support_rotations: Vec::new(),
         forced_samples: if histories { out_f + 1 } else { 0 },
         time: times,
         position,
