@@ -31,6 +31,16 @@ fn tower_series(asked: Option<bool>, bridge: &crate::http::dto::bridge::BridgeDt
     }
 }
 
+/// Support rotations count as one cable force per row of the engine (per support and side and
+/// the kink, the slope and the rotation).
+fn support_series(asked: Option<bool>, bridge: &crate::http::dto::bridge::BridgeDto) -> u64 {
+    if asked.unwrap_or(false) {
+        crate::engine::response::support_row_count(bridge.spans.len()) as u64
+    } else {
+        0
+    }
+}
+
 /// The output values of a `/response` answer in this representation.
 pub fn response_values(req: &ResponseRequest, format: Format) -> u64 {
     let points = req.points.len() as u64;
@@ -39,7 +49,8 @@ pub fn response_values(req: &ResponseRequest, format: Format) -> u64 {
         req.bridge.spans.len() as u64
     } else {
         0
-    } + tower_series(req.tower_tops, &req.bridge);
+    } + tower_series(req.tower_tops, &req.bridge)
+        + support_series(req.support_rotations, &req.bridge);
     let scalars = 16 + (points + cables) * PER_POINT_SCALARS;
     // The histories are what grows; CSV and SVG are drawn from them, so they always come.
     let histories = req.histories.unwrap_or(true) || format != Format::Json;
@@ -83,7 +94,8 @@ pub fn sweep_values(req: &SweepRequest, speeds: u64, format: Format) -> u64 {
         req.bridge.spans.len() as u64
     } else {
         0
-    } + tower_series(req.tower_tops, &req.bridge);
+    } + tower_series(req.tower_tops, &req.bridge)
+        + support_series(req.support_rotations, &req.bridge);
     points.saturating_mul(speeds).saturating_mul(per)
         + cables.saturating_mul(speeds.saturating_mul(3) + PER_POINT_SCALARS)
         + scalars

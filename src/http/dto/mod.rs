@@ -14,4 +14,5 @@ pub mod ops;
 pub mod problem;
 pub mod response;
 pub mod study;
+pub mod supports;
 pub mod sweep;

@@ -229,6 +229,13 @@ pub struct ResponseRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(default = false)]
     pub tower_tops: Option<bool>,
+    /// The support rotations in the answer's `support_rotations` (default false): per support
+    /// (0 the left abutment ... n the right one), the track's slope `eta'` and the bending
+    /// rotation `Theta` just left and just right of it and their kink (right - left), each with
+    /// its dynamic extremes, its modal and exact statics and Eq. (33).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(default = false)]
+    pub support_rotations: Option<bool>,
 }
 
 /// Where an extreme value occurs.
@@ -524,6 +531,10 @@ pub struct ResponseResponse {
     /// The tower tops, one per tower in order, when `tower_tops` was asked for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tower_tops: Option<Vec<TowerTopDto>>,
+    /// The supports, one per support in order (0 the left abutment), when `support_rotations`
+    /// was asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub support_rotations: Option<Vec<super::supports::SupportRotationDto>>,
     /// Things accepted but ignored.
     pub warnings: Vec<String>,
 }

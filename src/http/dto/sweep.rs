@@ -160,6 +160,10 @@ pub struct SpeedSweepResult {
     /// The tower tops, one per tower in order, when `tower_tops` was asked for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tower_tops: Option<Vec<SweepTowerTopDto>>,
+    /// The supports, one per support in order (0 the left abutment), when
+    /// `support_rotations` was asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub support_rotations: Option<Vec<super::supports::SweepSupportRotationDto>>,
     /// Things accepted but ignored.
     pub warnings: Vec<String>,
 }
@@ -333,6 +337,12 @@ pub struct SweepRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(default = false)]
     pub tower_tops: Option<bool>,
+    /// The support rotations along the sweep in the answer's `support_rotations` (default
+    /// false; speed sweeps only): per support, the track's slope `eta'` and the bending
+    /// rotation `Theta` just left and just right of it and their kink (right - left).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(default = false)]
+    pub support_rotations: Option<bool>,
     /// The section study instead of a speed sweep.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub study: Option<StudyDto>,
@@ -527,6 +537,7 @@ spec_only!(
             ("load", NOT_A_SPEED_SWEEP),
             ("cable_force", NOT_A_SPEED_SWEEP),
             ("tower_tops", NOT_A_SPEED_SWEEP),
+            ("support_rotations", NOT_A_SPEED_SWEEP),
             ("study", NOT_A_STUDY),
         ],
         &[],
@@ -545,6 +556,7 @@ spec_only!(
             ("load", NOT_A_SPEED_SWEEP),
             ("cable_force", NOT_A_SPEED_SWEEP),
             ("tower_tops", NOT_A_SPEED_SWEEP),
+            ("support_rotations", NOT_A_SPEED_SWEEP),
             ("study", NOT_A_STUDY),
         ],
         &[],
@@ -569,6 +581,7 @@ spec_only!(
             ("load", NOT_A_SPEED_SWEEP),
             ("cable_force", NOT_A_SPEED_SWEEP),
             ("tower_tops", NOT_A_SPEED_SWEEP),
+            ("support_rotations", NOT_A_SPEED_SWEEP),
             ("envelope", NOT_AN_ENVELOPE),
             ("points", NOT_IN_A_STUDY),
             ("speeds", NOT_IN_A_STUDY),
@@ -738,6 +751,9 @@ pub struct SweepResponse {
     /// The tower tops, when `tower_tops` was asked for (speed sweeps).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tower_tops: Option<Vec<SweepTowerTopDto>>,
+    /// The supports, when `support_rotations` was asked for (speed sweeps).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub support_rotations: Option<Vec<super::supports::SweepSupportRotationDto>>,
     /// The section study, when asked for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub study: Option<StudyResultDto>,

@@ -10,6 +10,7 @@ use crate::http::dto::common::{FormatParam, points_of};
 use crate::http::dto::load::damping_of;
 use crate::http::dto::problem::{FieldProblem, ProblemDto};
 use crate::http::dto::response::*;
+use crate::http::dto::supports;
 use crate::http::pipeline::{Endpoint, Format, compute};
 use crate::http::problem::Problem;
 use crate::http::render::csv;
@@ -202,6 +203,7 @@ fn response_job(
         accelerations: req.accelerations.unwrap_or(false),
         cable_force: req.cable_force.unwrap_or(false),
         tower_tops: req.tower_tops.unwrap_or(false),
+        support_rotations: req.support_rotations.unwrap_or(false),
         cost_limit: limits.work_limit(),
         progress: progress.clone(),
         free_extremes: true,
@@ -258,6 +260,7 @@ fn response_job(
             .collect(),
         cable_force: cable_force_dto(bridge, &r.cable_force),
         tower_tops: tower_tops_dto(&r.tower_tops),
+        support_rotations: supports::support_rotations_dto(&r.support_rotations),
         warnings: bridge.warnings().to_vec(),
     };
     // Never a NaN: serde_json would write null.
@@ -288,7 +291,13 @@ the same modes [length]), `p{k}_span{s}_x{x}_static_exact` (exact static deflect
 `tower{t}_force_dynamic`, `tower{t}_force_static`, `tower{t}_force_static_exact` (horizontal \
 force on the top, H_p,t+1 - H_p,t [force]), `tower{t}_base_moment_dynamic`, \
 `tower{t}_base_moment_static`, `tower{t}_base_moment_static_exact` (tower-base moment [force \
-length]).";
+length]); then, with `support_rotations`, per support j (0 the left \
+abutment ... n the right one) and side (`left` and `right`, the girder just left and just right \
+of it, none beyond the abutments, then `kink`, right - left): `support{j}_{side}_slope_dynamic`, \
+`support{j}_{side}_slope_static`, `support{j}_{side}_slope_static_exact` (the track's slope \
+eta': dynamic, static with the same modes, exact static [rad]), `support{j}_{side}_theta_dynamic`, \
+`support{j}_{side}_theta_static`, `support{j}_{side}_theta_static_exact` (the bending rotation \
+Theta [rad]); positive where the deflection (down) grows with x.";
 
 /// CSV series: `(column suffix, values)`.
 type Series<'a> = Vec<(String, &'a [f64])>;
@@ -340,6 +349,8 @@ fn response_csv(r: &ResponseResponse, w: &mut dyn std::io::Write) -> std::io::Re
     for (t, series) in &towers {
         cols.extend(series.iter().map(|(name, _)| format!("tower{t}_{name}")));
     }
+    let support_cols = supports::csv_series(r.support_rotations.as_deref().unwrap_or(&[]));
+    cols.extend(support_cols.iter().map(|(name, _)| name.clone()));
     csv::write_row(w, cols)?;
     for i in 0..r.time.len() {
         let mut row = vec![
@@ -373,6 +384,11 @@ fn response_csv(r: &ResponseResponse, w: &mut dyn std::io::Write) -> std::io::Re
                     .map(|(_, v)| v.get(i).copied().unwrap_or(0.0).to_string()),
             );
         }
+        row.extend(
+            support_cols
+                .iter()
+                .map(|(_, v)| v.get(i).copied().unwrap_or(0.0).to_string()),
+        );
         csv::write_row(w, row)?;
     }
     Ok(())
@@ -466,6 +482,10 @@ fn response_svg(bridge: &Bridge, r: &ResponseResponse) -> String {
                 "top displacement [length] (+ to the right)",
             ));
         }
+    }
+    let supports = supports::svg_series(r.support_rotations.as_deref().unwrap_or(&[]));
+    for (title, dynamic, static_, y_label) in supports {
+        panels.push(other(title, dynamic, static_, y_label));
     }
     svg::figure(
         &format!(

@@ -17,6 +17,7 @@ use crate::http::dto::envelope::*;
 use crate::http::dto::load::{damping_of, distribution_of};
 use crate::http::dto::problem::{FieldProblem, ProblemDto};
 use crate::http::dto::study::*;
+use crate::http::dto::supports;
 use crate::http::dto::sweep::*;
 use crate::http::pipeline::{Endpoint, Format, compute};
 use crate::http::problem::{Problem, bounded};
@@ -118,6 +119,7 @@ fn check_sweep(
                 "alpha_span",
                 "cable_force",
                 "tower_tops",
+                "support_rotations",
             ] {
                 if value.get(k).is_some_and(|v| !v.is_null()) {
                     errs.push(fp(format!("/{k}"), "not allowed together with `study`"));
@@ -154,6 +156,12 @@ fn check_sweep(
                     if req.tower_tops.is_some() {
                         errs.push(fp(
                             "/tower_tops",
+                            "belongs to a speed sweep (`load`), not to an envelope",
+                        ));
+                    }
+                    if req.support_rotations.is_some() {
+                        errs.push(fp(
+                            "/support_rotations",
                             "belongs to a speed sweep (`load`), not to an envelope",
                         ));
                     }
@@ -389,6 +397,7 @@ fn sweep_job(
         histories: false,
         cable_force: req.cable_force.unwrap_or(false),
         tower_tops: req.tower_tops.unwrap_or(false),
+        support_rotations: req.support_rotations.unwrap_or(false),
         cost_limit: limits.work_limit(),
         progress: progress.clone(),
         ..ResponseOptions::default()
@@ -421,6 +430,7 @@ fn sweep_job(
             .collect(),
         cable_force: sweep_cable_force_dto(bridge, &s.cable_force),
         tower_tops: sweep_tower_tops_dto(&s.tower_tops),
+        support_rotations: supports::sweep_support_rotations_dto(&s.support_rotations),
         study: None,
         envelope: None,
         warnings: bridge.warnings().to_vec(),
@@ -601,6 +611,7 @@ fn envelope_job(
         points: Vec::new(),
         cable_force: None,
         tower_tops: None,
+        support_rotations: None,
         study: None,
         envelope: Some(result),
         warnings: bridge.warnings().to_vec(),
@@ -679,6 +690,7 @@ fn study_job(
         points: vec![],
         cable_force: None,
         tower_tops: None,
+        support_rotations: None,
         envelope: None,
         study: Some(StudyResultDto {
             r_values: s.r_values.clone(),
