@@ -1301,9 +1301,16 @@ async fn responses_leave_out_what_is_absent_and_write_null_only_where_required()
 }
 
 /// A CSV column as the spec names it: a point's columns with its number, span and x as
-/// `p{k}_span{s}_x{x}_...`, a tower's as `tower{t}_...`, a study's curves as
-/// `{symmetry}_{family_order}_ratio`.
+/// `p{k}_span{s}_x{x}_...`, a tower's as `tower{t}_...`, a support's as
+/// `support{j}_{side}_...`, a study's curves as `{symmetry}_{family_order}_ratio`.
 fn column_pattern(c: &str) -> String {
+    if let Some((j, rest)) = c.strip_prefix("support").and_then(|s| s.split_once('_'))
+        && j.parse::<usize>().is_ok()
+        && let Some((side, rest)) = rest.split_once('_')
+        && ["left", "right", "kink"].contains(&side)
+    {
+        return format!("support{{j}}_{{side}}_{rest}");
+    }
     if let Some((t, rest)) = c.strip_prefix("tower").and_then(|s| s.split_once('_'))
         && t.parse::<usize>().is_ok()
     {
@@ -1337,6 +1344,7 @@ async fn every_csv_column_is_described_in_the_spec() {
     response["moments"] = json!(true);
     response["accelerations"] = json!(true);
     response["tower_tops"] = json!(true);
+    response["support_rotations"] = json!(true);
     let mut seen = 0;
     for (route, body) in [
         ("/modes", example("innoshima-hinged-roller")),

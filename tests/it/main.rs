@@ -22,6 +22,7 @@ mod properties;
 mod second_spectrum;
 mod spec_drift;
 mod static_lines;
+mod support_rotations;
 mod sweep_trains;
 mod table3;
 mod time_integration;
