@@ -11,9 +11,10 @@
 //!
 //! and the `kink` of each, the right side's value less the left side's (a missing side counts
 //! as 0: at the abutments the track beyond is fixed): the angle through which the track turns
-//! over the support, positive where it turns downward-concave, i.e. both spans sagging: the sum
-//! of the two deck-end rotations between two decks (hinged girder) that EN 1991-2 6.5.4.5.2
-//! limits with EN 1990's end rotations. A continuous girder's `Theta` is continuous (its kink is
+//! over the support, positive where the track falls away on both sides (a crest over the
+//! support: both spans sagging): the sum of the two deck-end rotations between two decks
+//! (hinged girder) that EN 1991-2 6.5.4.5.2 limits with EN 1990's end rotations. Its extremes
+//! are those of the sum at each instant, not the sum of the sides' extremes. A continuous girder's `Theta` is continuous (its kink is
 //! 0), its `eta'` jumps by the reaction's shear strain.
 //!
 //! Every one is linear in the modal state: a row of the dense product with the cable forces
