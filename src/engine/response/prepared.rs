@@ -671,7 +671,16 @@ impl Prepared {
                 trackers[p].push_across(x, g, g1, k, jp, || prev.clone());
                 if aligned.is_none() {
                     let (pd, sign) = outs[p];
-                    exact[p].push(sign * self.static_exact_of(pd, load, x));
+                    // A line's curve with the other sign right before it (the maxima and minima
+                    // of `cable_statics`) is evaluated once.
+                    let twin = p
+                        .checked_sub(1)
+                        .filter(|&q| std::ptr::eq(outs[q].0, pd) && outs[q].1 == -sign);
+                    let y = match twin {
+                        Some(q) => -exact[q][j],
+                        None => sign * self.static_exact_of(pd, load, x),
+                    };
+                    exact[p].push(y);
                 }
             }
         }
