@@ -100,7 +100,9 @@ fn at_least_one_rules() -> [(&'static str, Value); 2] {
 /// - in each POST's `requestBody`, the served examples of its route as named `examples` (the
 ///   bodies of `GET /examples/{name}`, so a client can try each as is), but [`NOT_IN_SPEC`];
 /// - the "at least one of" rules of [`at_least_one_rules`], which utoipa cannot attach to a
-///   derived object.
+///   derived object;
+/// - the names of the examples and of the problem types as the `enum` of the path parameter
+///   that names one.
 fn complete(doc: &mut Value) {
     doc["security"] = json!([]);
     hoist_descriptions(doc);
@@ -147,6 +149,27 @@ fn complete(doc: &mut Value) {
                 .collect();
             if !named.is_empty() {
                 body["examples"] = Value::Object(named);
+            }
+        }
+        // The path parameters that name a listed thing take the list as their `enum`, so a
+        // generated client offers the names and a schema-valid request never meets a 404.
+        let names: Option<Vec<&str>> = match path.as_str() {
+            "/examples/{name}" => Some(super::examples::all().iter().map(|e| e.name).collect()),
+            "/problems/{type}" => Some(
+                super::dto::problem::PROBLEM_TYPES
+                    .iter()
+                    .map(|t| t.slug)
+                    .collect(),
+            ),
+            _ => None,
+        };
+        if let Some(names) = names
+            && let Some(params) = item
+                .pointer_mut("/get/parameters")
+                .and_then(Value::as_array_mut)
+        {
+            for param in params.iter_mut().filter(|p| p["in"] == "path") {
+                param["schema"]["enum"] = json!(names);
             }
         }
         let Some(item) = item.as_object_mut() else {

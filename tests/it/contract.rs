@@ -710,6 +710,61 @@ async fn problem_types_are_a_documented_registry() {
     );
 }
 
+/// The path parameters that name a listed thing state the list as their `enum`: every
+/// example `GET /examples` lists and every registered problem type, and each name serves a 200
+/// (a schema-valid request never meets a 404; an unlisted name still gets one).
+#[tokio::test]
+async fn named_path_parameters_are_enums_of_what_is_served() {
+    let app = app();
+    let spec = openapi::spec_value();
+    let param_enum = |path: &str| -> Vec<String> {
+        let params = spec["paths"][path]["get"]["parameters"].as_array().unwrap();
+        let p = params.iter().find(|p| p["in"] == "path").unwrap();
+        p["schema"]["enum"]
+            .as_array()
+            .unwrap_or_else(|| panic!("{path}: no enum"))
+            .iter()
+            .map(|v| v.as_str().unwrap().to_string())
+            .collect()
+    };
+    let names = param_enum("/examples/{name}");
+    let listed: Vec<String> = get(&app, "/examples").await.json()["examples"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["name"].as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(names, listed);
+    for n in &names {
+        assert_eq!(
+            get(&app, &format!("/examples/{n}")).await.status,
+            200,
+            "{n}"
+        );
+    }
+    let slugs = param_enum("/problems/{type}");
+    let registry: Vec<String> = schemas()["Problem"]["properties"]["type"]["enum"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| {
+            t.as_str()
+                .unwrap()
+                .trim_start_matches("/problems/")
+                .to_string()
+        })
+        .collect();
+    assert_eq!(slugs, registry);
+    for s in &slugs {
+        assert_eq!(
+            get(&app, &format!("/problems/{s}")).await.status,
+            200,
+            "{s}"
+        );
+    }
+    get(&app, "/examples/no-such-example").await.problem(404);
+}
+
 /// The metadata integrators' linters ask for, and what every operation declares.
 #[test]
 fn every_operation_is_described_and_declares_its_errors() {
