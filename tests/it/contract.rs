@@ -710,6 +710,52 @@ async fn problem_types_are_a_documented_registry() {
     );
 }
 
+/// The bridge's conditional rule is in the schema (`if` / `then`): a hinged cable over two or
+/// more spans needs `towers`. Without them (or with null) it is one 422 at `/bridge/towers` in
+/// the rule's words; a roller cable needs none; the count stays the model's check.
+#[tokio::test]
+async fn a_hinged_cable_over_several_spans_needs_towers_in_the_schema() {
+    let app = app();
+    let bridge = &schemas()["Bridge"];
+    assert_eq!(
+        bridge["if"]["properties"]["cable"]["properties"]["connection"]["enum"],
+        json!(["hinged"])
+    );
+    assert_eq!(bridge["then"]["required"], json!(["towers"]));
+    let hinged = example("innoshima-hinged-hinged-n");
+    assert!(hinged["bridge"]["towers"].is_array());
+    for towers in [None, Some(Value::Null)] {
+        let mut body = hinged.clone();
+        match &towers {
+            None => body["bridge"].as_object_mut().unwrap().remove("towers"),
+            Some(t) => body["bridge"]
+                .as_object_mut()
+                .unwrap()
+                .insert("towers".into(), t.clone()),
+        };
+        let p = post_json(&app, "/modes", &body).await.problem(422);
+        let errors = p["errors"].as_array().unwrap();
+        assert_eq!(errors.len(), 1, "{p}");
+        assert_eq!(errors[0]["pointer"], "/bridge/towers", "{p}");
+        assert!(
+            errors[0]["detail"]
+                .as_str()
+                .unwrap()
+                .starts_with("is required with a hinged cable connection over two or more spans"),
+            "{p}"
+        );
+    }
+    // The count is the model's: one tower too few.
+    let mut short = hinged.clone();
+    short["bridge"]["towers"].as_array_mut().unwrap().pop();
+    let p = post_json(&app, "/modes", &short).await.problem(422);
+    assert_eq!(p["errors"][0]["pointer"], "/bridge/towers", "{p}");
+    // A roller cable needs none.
+    let roller = example("innoshima-hinged-roller");
+    assert!(roller["bridge"].get("towers").is_none());
+    assert_eq!(post_json(&app, "/modes", &roller).await.status, 200);
+}
+
 /// The path parameters that name a listed thing state the list as their `enum`: every
 /// example `GET /examples` lists and every registered problem type, and each name serves a 200
 /// (a schema-valid request never meets a 404; an unlisted name still gets one).

@@ -206,6 +206,29 @@ pub struct BridgeDto {
     pub towers: Option<Vec<TowerDto>>,
 }
 
+/// The bridge's conditional rule, as JSON Schema's `if` and `then`: a hinged cable connection
+/// over two or more spans needs `towers` (an array, not null). How many, `n - 1`, stays the
+/// model's check (JSON Schema cannot count one array against another).
+pub fn towers_rule() -> (serde_json::Value, serde_json::Value) {
+    let cond = serde_json::json!({
+        "required": ["cable", "spans"],
+        "properties": {
+            "cable": {
+                "type": "object",
+                "required": ["connection"],
+                "properties": {"connection": {"enum": ["hinged"]}}
+            },
+            "spans": {"type": "array", "minItems": 2}
+        }
+    });
+    let then = serde_json::json!({
+        "description": "is required with a hinged cable connection over two or more spans: one tower per interior support",
+        "required": ["towers"],
+        "properties": {"towers": {"type": "array"}}
+    });
+    (cond, then)
+}
+
 fn default_gravity() -> f64 {
     9.81
 }

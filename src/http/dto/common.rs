@@ -29,8 +29,8 @@ where
 #[serde(deny_unknown_fields)]
 #[schema(as = Point)]
 pub struct PointDto {
-    /// Span number, 1-based (1..=n).
-    #[schema(minimum = 1, example = 2)]
+    /// Span number, 1-based (1..=n; a bridge has at most 100 spans).
+    #[schema(minimum = 1, maximum = 100, example = 2)]
     pub span: usize,
     /// Distance from the span's left end [length], `0 <= x <= L`.
     #[schema(minimum = 0.0, example = 385.0)]

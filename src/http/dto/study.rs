@@ -47,9 +47,10 @@ pub struct StudyDto {
     /// `pi = k G / E` [-], > 0 (the paper: 0.1, 0.2, 0.4).
     #[schema(exclusive_minimum = 0.0, example = 0.2)]
     pub pi: f64,
-    /// Span on which `r` is defined, 1-based (default: the longest span).
+    /// Span on which `r` is defined, 1-based (default: the longest span; a bridge has at most
+    /// 100 spans).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 1)]
+    #[schema(minimum = 1, maximum = 100)]
     pub reference_span: Option<usize>,
     /// Modes per symmetry family (default 5, at most 50).
     #[serde(default, skip_serializing_if = "Option::is_none")]

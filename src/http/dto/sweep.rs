@@ -316,9 +316,10 @@ pub struct SweepRequest {
     /// Speed parameters alpha of Eq. (34) [-] (from may be 0: delta = 0 there).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub alpha: Option<RangeDto>,
-    /// Span in which alpha is defined, 1-based (default the first point's span).
+    /// Span in which alpha is defined, 1-based (default the first point's span; a bridge has
+    /// at most 100 spans).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 1)]
+    #[schema(minimum = 1, maximum = 100)]
     pub alpha_span: Option<usize>,
     /// Damping (default none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
