@@ -27,6 +27,9 @@ use super::response::MeasuringPoint;
 use crate::model::{Bridge, Girder, GirderModel, Theory};
 use nalgebra::{DMatrix, DVector};
 
+mod lines;
+pub use lines::SectionLines;
+
 /// Why a static solution failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum StaticsError {

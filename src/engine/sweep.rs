@@ -9,8 +9,9 @@
 
 use super::modes::Mode;
 use super::response::{
-    MeasuringPoint, MovingLoad, Response, ResponseError, ResponseOptions, check_axles,
-    check_patch_on, maxima_at_speed, prepare_load, sweep_seconds,
+    Crossing, MeasuringPoint, MovingLoad, Response, ResponseError, ResponseOptions,
+    SectionEnvelope, check_axles, check_patch_on, maxima_at_speed, prepare_load,
+    sections_static_case, sweep_seconds,
 };
 use crate::model::{Bridge, Theory};
 use rayon::prelude::*;
@@ -92,6 +93,9 @@ pub struct Sweep {
     pub cable_force: Vec<SweepCable>,
     /// One entry per tower with [`ResponseOptions::tower_tops`] (else empty).
     pub tower_tops: Vec<SweepTower>,
+    /// The sections' envelopes over the speeds ([`ResponseOptions::sections`]; empty
+    /// without), with the speed of each extreme (`train` 0); speed 0 counts as the static case.
+    pub sections: SectionEnvelope,
 }
 
 /// One tower top's results along the sweep (see [`super::response::TowerTopResponse`]): each
@@ -280,7 +284,8 @@ pub fn sweep(
             static_exact_max: *se,
         })
         .collect();
-    let mut cables: Vec<SweepCable> = cable_statics
+    // The sections' rows follow the cable forces' and the towers' (see `prepare_load`).
+    let mut cables: Vec<SweepCable> = cable_statics[..prep.sections_from]
         .iter()
         .enumerate()
         .map(|(c, [((_, smax), (_, emax)), ((_, smin), (_, emin))])| {
@@ -298,8 +303,26 @@ pub fn sweep(
             }
         })
         .collect();
+    let results: Vec<Option<Response>> = results.into_iter().collect::<Result<_, _>>()?;
+    let mut sections = SectionEnvelope::default();
+    for (r, &v) in results.iter().zip(&speeds) {
+        if let Some(r) = r {
+            sections.add(&r.sections, Crossing { speed: v, train: 0 });
+        }
+    }
+    if let Some(first) = results.iter().flatten().next()
+        && results.iter().any(Option::is_none)
+    {
+        sections.add(
+            &sections_static_case(&first.sections),
+            Crossing {
+                speed: 0.0,
+                train: 0,
+            },
+        );
+    }
     for r in results {
-        match r? {
+        match r {
             None => {
                 for sp in &mut out {
                     sp.amplification.push(0.0);
@@ -354,5 +377,6 @@ pub fn sweep(
         points: out,
         cable_force: cables,
         tower_tops,
+        sections,
     })
 }

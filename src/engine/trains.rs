@@ -8,7 +8,7 @@
 use super::modes::Mode;
 use super::response::{
     Axle, MeasuringPoint, MovingLoad, Prepared, Response, ResponseError, ResponseOptions,
-    brent_min, check_axles, check_patch, check_patch_on, envelope_seconds, maxima_at_speed,
+    Crossing, SectionEnvelope, brent_min, check_axles, check_patch, check_patch_on, envelope_seconds, maxima_at_speed,
 };
 use crate::model::{Bridge, Theory};
 use rayon::prelude::*;
@@ -344,6 +344,7 @@ struct Evaluations<'a> {
     prep: &'a Prepared,
     trains: &'a [Train],
     statics: &'a [Vec<super::response::StaticMaxima>],
+    section_statics: &'a [Vec<super::response::CableStatics>],
     options: &'a ResponseOptions,
     done: Mutex<HashMap<(usize, u64), Arc<Response>>>,
 }
@@ -361,7 +362,7 @@ impl Evaluations<'_> {
             &load,
             self.options,
             &self.statics[t],
-            &[],
+            &self.section_statics[t],
         )?);
         self.done
             .lock()
@@ -407,6 +408,10 @@ pub struct Envelope {
     pub points: Vec<EnvelopePoint>,
     /// What the refinement of the critical speeds spent.
     pub refinement: Refinement,
+    /// The sections' envelopes over every train and grid speed
+    /// ([`ResponseOptions::sections`]; empty without), with the train and grid speed of each
+    /// extreme (not refined between the grid speeds).
+    pub sections: SectionEnvelope,
 }
 
 /// The refinement of an envelope's critical speeds.
@@ -456,11 +461,22 @@ pub fn envelope(
         free_extremes: false,
         ..options.clone()
     };
-    let prep = Prepared::new(bridge, theory, modes, points, &options.damping)?;
-    // The static maxima of every train (speed-independent), in parallel like the crossings.
+    let prep = Prepared::new(bridge, theory, modes, points, &options.damping)?.with_sections(
+        bridge,
+        theory,
+        modes,
+        &options.sections,
+    )?;
+    // The static maxima of every train (speed-independent), in parallel like the crossings,
+    // and those of the sections' rows.
+    let samples = prep.static_samples().max(options.samples);
     let statics: Vec<_> = loads
         .par_iter()
-        .map(|l| prep.static_maxima(l, prep.static_samples().max(options.samples)))
+        .map(|l| prep.static_maxima(l, samples))
+        .collect();
+    let section_statics: Vec<_> = loads
+        .par_iter()
+        .map(|l| prep.cable_statics(l, samples))
         .collect();
     let jobs: Vec<(usize, usize)> = (0..trains.len())
         .flat_map(|t| (0..speeds.len()).map(move |k| (t, k)))
@@ -470,15 +486,23 @@ pub fn envelope(
         .par_iter()
         .map(|&(t, k)| {
             let load = loads[t].at_speed(speeds[k]);
-            maxima_at_speed(&prep, &load, options, &statics[t], &[])
+            maxima_at_speed(&prep, &load, options, &statics[t], &section_statics[t])
         })
         .collect();
     let np = points.len();
     let mut deflection = vec![vec![vec![0.0; np]; speeds.len()]; trains.len()];
     let mut acceleration = vec![vec![vec![0.0; np]; speeds.len()]; trains.len()];
     let mut amplification = vec![vec![vec![0.0; np]; speeds.len()]; trains.len()];
+    let mut sections = SectionEnvelope::default();
     for (&(t, k), r) in jobs.iter().zip(results) {
         let r = r?;
+        sections.add(
+            &r.sections,
+            Crossing {
+                speed: speeds[k],
+                train: t,
+            },
+        );
         for p in 0..r.points.len() {
             deflection[t][k][p] = Criterion::Deflection.of(&r, p);
             amplification[t][k][p] = Criterion::Amplification.of(&r, p);
@@ -497,6 +521,7 @@ pub fn envelope(
         prep: &prep,
         trains,
         statics: &statics,
+        section_statics: &section_statics,
         options,
         done: Mutex::new(HashMap::new()),
     };
@@ -671,6 +696,7 @@ pub fn envelope(
         acceleration,
         points: pts,
         refinement,
+        sections,
     })
 }
 

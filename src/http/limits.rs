@@ -40,7 +40,7 @@ pub fn response_values(req: &ResponseRequest, format: Format) -> u64 {
     } else {
         0
     } + tower_series(req.tower_tops, &req.bridge);
-    let scalars = 16 + (points + cables) * PER_POINT_SCALARS;
+    let scalars = 16 + (points + cables) * PER_POINT_SCALARS + section_values(&req.bridge, &req.sections);
     // The histories are what grows; CSV and SVG are drawn from them, so they always come.
     let histories = req.histories.unwrap_or(true) || format != Format::Json;
     if !histories {
@@ -62,7 +62,7 @@ pub fn response_values(req: &ResponseRequest, format: Format) -> u64 {
 /// The output values of a `/sweep` answer over `speeds` grid speeds in this representation.
 pub fn sweep_values(req: &SweepRequest, speeds: u64, format: Format) -> u64 {
     let points = req.points.as_ref().map_or(0, Vec::len) as u64;
-    let scalars = 16 + points * PER_POINT_SCALARS;
+    let scalars = 16 + points * PER_POINT_SCALARS + section_values(&req.bridge, &req.sections);
     if let Some(e) = &req.envelope {
         let trains = match (&e.trains, &e.custom_trains) {
             (Some(t), c) => t.len() + c.as_ref().map_or(0, Vec::len),
@@ -89,9 +89,31 @@ pub fn sweep_values(req: &SweepRequest, speeds: u64, format: Format) -> u64 {
         + scalars
 }
 
+/// Values per section (its 12 extremes, 8 occurrences, 6 statics, 2 amplifications, span
+/// and x, and in a sweep the crossings of its extremes), counted generously.
+const PER_SECTION_VALUES: u64 = 48;
+
+/// The output values of a request's `sections`.
+fn section_values(
+    bridge: &crate::http::dto::bridge::BridgeDto,
+    sections: &Option<crate::http::dto::sections::SectionsDto>,
+) -> u64 {
+    crate::http::dto::sections::section_count(bridge, sections).saturating_mul(PER_SECTION_VALUES)
+}
+
 /// Refuses an answer estimated over the server's output limit: 422 naming the limit and the
 /// estimate.
 pub fn check_output(estimate: u64, what: &str, limits: &Config) -> Result<(), Problem> {
+    check_output_at(estimate, what, limits, None)
+}
+
+/// [`check_output`], the problem at `pointer` when given.
+fn check_output_at(
+    estimate: u64,
+    what: &str,
+    limits: &Config,
+    pointer: Option<&str>,
+) -> Result<(), Problem> {
     let limit = limits.max_output_values;
     if estimate <= limit {
         return Ok(());
@@ -101,10 +123,15 @@ pub fn check_output(estimate: u64, what: &str, limits: &Config) -> Result<(), Pr
             "the answer would hold about {estimate} values ({what}), over the server's output limit \
              of {limit} values; ask for fewer points, samples, speeds, trains or series"
         ),
-        None,
+        pointer,
         limit as f64,
         estimate as f64,
     ))
+}
+
+/// Where an over-limit answer is blamed: `/sections` when they hold most of it.
+fn blame(estimate: u64, sections: u64) -> Option<&'static str> {
+    (sections.saturating_mul(2) > estimate).then_some("/sections")
 }
 
 /// The number of speeds of a `from..=to` grid with `step` (as the sweep checks count them).
@@ -126,10 +153,12 @@ pub fn check_response(
     format: Format,
     limits: &Config,
 ) -> Result<(), Problem> {
-    check_output(
-        response_values(req, format),
-        "points x (samples + free_samples) x series",
+    let estimate = response_values(req, format);
+    check_output_at(
+        estimate,
+        "points x (samples + free_samples) x series, and sections",
         limits,
+        blame(estimate, section_values(&req.bridge, &req.sections)),
     )
 }
 
@@ -148,5 +177,11 @@ pub fn check_sweep(req: &SweepRequest, format: Format, limits: &Config) -> Resul
     } else {
         "points x speeds x series"
     };
-    check_output(sweep_values(req, speeds, format), what, limits)
+    let estimate = sweep_values(req, speeds, format);
+    check_output_at(
+        estimate,
+        what,
+        limits,
+        blame(estimate, section_values(&req.bridge, &req.sections)),
+    )
 }

@@ -134,7 +134,13 @@ fn complete(doc: &mut Value) {
             && ok.pointer("/content/text~1csv").is_some()
         {
             let d = ok["description"].as_str().unwrap_or_default();
-            ok["description"] = json!(format!("{d}\n\n{csv}"));
+            // Both with `sections`: the envelope along the girder, one row per section.
+            let sections = if path == "/modes" {
+                String::new()
+            } else {
+                format!("\n\n{}", super::dto::sections::SECTIONS_CSV)
+            };
+            ok["description"] = json!(format!("{d}\n\n{csv}{sections}"));
         }
         if let Some(body) = item.pointer_mut("/post/requestBody/content/application~1json") {
             let named: serde_json::Map<String, Value> = super::examples::all()

@@ -152,11 +152,18 @@ impl CrossingWork {
         let (nf, _, nw, _) =
             phase_samples(tf, window, omega, v, shortest, least_f, least_w, density);
         let quantities = 2
-            + if options.accelerations { 2 } else { 0 }
+            + if options.accelerations || !options.sections.is_empty() {
+                2
+            } else {
+                0
+            }
             + if options.moments { 3 } else { 0 }
             + usize::from(histories || options.moments);
         // The free window is cut where it provably cannot hold the maxima (see `respond`).
-        let may_cut = !options.free_extremes && !options.moments && !options.cable_force;
+        let may_cut = !options.free_extremes
+            && !options.moments
+            && !options.cable_force
+            && options.sections.is_empty();
         let nw = if may_cut {
             (nw as f64 * FREE_WINDOW_MARCHED).ceil() as usize
         } else {
@@ -204,7 +211,9 @@ fn cable_rows(bridge: &Bridge, options: &ResponseOptions) -> usize {
     } else {
         0
     };
-    cables + usize::from(options.tower_tops) * bridge.towers().len()
+    cables
+        + usize::from(options.tower_tops) * bridge.towers().len()
+        + super::sections::ROWS * options.sections.len()
 }
 
 /// Refuses a job whose estimate exceeds the limit (both in core-seconds).

@@ -37,6 +37,7 @@ mod maxima;
 mod modal;
 mod prepared;
 mod respond;
+mod sections;
 mod towers;
 
 pub use cost::{CrossingWork, envelope_seconds, response_seconds, statics_seconds, sweep_seconds};
@@ -46,6 +47,11 @@ pub use prepared::LEAST_PATCH;
 pub(crate) use prepared::{
     CableStatics, Prepared, StaticMaxima, check_axles, check_patch, check_patch_on,
 };
+pub use sections::{
+    Crossing, QuantityCritical, SectionCritical, SectionEnvelope, SectionQuantity,
+    SectionResponse, SectionSpacing, section_count, section_points,
+};
+pub(crate) use sections::static_case as sections_static_case;
 pub use towers::{TowerQuantity, TowerTopResponse};
 
 use super::modes::Mode;
@@ -229,6 +235,10 @@ pub struct ResponseOptions {
     /// `H_p,j+1 - H_p,j` on each, its displacement and the base moment (Eqs. 7-9, see
     /// [`towers`](self::towers)). Refused for roller saddles and without a cable.
     pub tower_tops: bool,
+    /// Sections along the girder ([`Response::sections`], see [`sections`](self::sections)):
+    /// their deflection, sagging moment, shear and acceleration extremes, exact statics and
+    /// Eq. (33); empty for none. [`section_points`] lays them out.
+    pub sections: Vec<MeasuringPoint>,
     /// Samples per period of the fastest mode in the maximum search (at least 3; by default,
     /// `None`, [`SAMPLES_PER_PERIOD`] or [`SAMPLES_PER_PERIOD_FEW`]). The maxima do not depend
     /// on it: every candidate is refined on the closed form. Tests raise it to check that.
@@ -250,6 +260,7 @@ impl Default for ResponseOptions {
             free_extremes: true,
             cable_force: false,
             tower_tops: false,
+            sections: Vec::new(),
             samples_per_period: None,
         }
     }
@@ -367,6 +378,9 @@ pub struct Response {
     /// The tower tops, one per tower in order, when asked for ([`ResponseOptions::tower_tops`]);
     /// empty otherwise.
     pub tower_tops: Vec<TowerTopResponse>,
+    /// The sections' envelopes, one per section of [`ResponseOptions::sections`] in order;
+    /// empty without.
+    pub sections: Vec<SectionResponse>,
     /// Sample times (s): `samples` over the forced phase `[0, forced_duration]`, then
     /// `free_samples - 1` over the free window (its first time is the end of the forced phase).
     /// Empty without histories.
@@ -496,6 +510,22 @@ fn all_finite(r: &Response) -> bool {
         .exit_state
         .iter()
         .all(|s| s[0].is_finite() && s[1].is_finite())
+        && r.sections.iter().all(|s| {
+            [&s.deflection, &s.moment, &s.shear].into_iter().all(|c| {
+                [
+                    &c.max,
+                    &c.min,
+                    &c.static_max,
+                    &c.static_min,
+                    &c.static_exact_max,
+                    &c.static_exact_min,
+                ]
+                .into_iter()
+                .all(ex)
+                    && c.amplification.is_none_or(f64::is_finite)
+            }) && ex(&s.acceleration.max)
+                && ex(&s.acceleration.min)
+        })
         && r.cable_force.iter().all(|c| {
             [
                 &c.max,
@@ -538,6 +568,7 @@ pub(crate) fn prepare_load(
     if options.tower_tops {
         prep = prep.with_tower_tops(bridge, theory, modes)?;
     }
+    prep = prep.with_sections(bridge, theory, modes, &options.sections)?;
     let samples = prep.static_samples().max(options.samples);
     let statics = prep.static_maxima(load, samples);
     let cable_statics = prep.cable_statics(load, samples);

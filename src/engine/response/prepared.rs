@@ -10,7 +10,7 @@ use super::{
     Axle, Damping, FreeWindow, MAXIMUM_TIME_TOLERANCE, MeasuringPoint, MovingLoad, ResponseError,
 };
 use crate::engine::modes::Mode;
-use crate::engine::statics::{CableInfluence, InfluenceLine};
+use crate::engine::statics::{CableInfluence, InfluenceLine, SectionLines};
 use crate::model::{Bridge, Theory};
 use std::sync::{Arc, OnceLock};
 
@@ -32,12 +32,12 @@ pub(super) struct PointData {
     /// The sagging moment `M_m(x_r) = -E I Theta_m'(x_r)` per mode (empty for a cable force):
     /// with the deflection positive downward, positive where the girder sags.
     pub(super) m: Vec<f64>,
-    il: Line,
+    pub(super) il: Line,
 }
 
 /// The exact influence line of an output.
 #[derive(Debug, Clone)]
-enum Line {
+pub(super) enum Line {
     /// Deflection at a measuring point (kinked there).
     Deflection(InfluenceLine),
     /// The additional horizontal force `H_p` of a cable unknown (kinked at the supports only).
@@ -45,6 +45,9 @@ enum Line {
     /// The horizontal force on the top of tower `j`, `H_p,j+1 - H_p,j` (hinged saddles; kinked
     /// at the supports only).
     Tower(Arc<CableInfluence>, usize),
+    /// Line `i` of a section's quantity (deflection, moment or shear; kinked or, the shear,
+    /// jumping at the section, see [`super::sections`]).
+    Section(Arc<SectionLines>, usize),
 }
 
 impl Line {
@@ -53,6 +56,7 @@ impl Line {
             Line::Deflection(il) => il.value(span, x),
             Line::Cable(cl, c) => cl.value(*c, span, x),
             Line::Tower(cl, j) => cl.value(*j + 1, span, x) - cl.value(*j, span, x),
+            Line::Section(sl, i) => sl.value(*i, span, x),
         }
     }
 }
@@ -72,6 +76,9 @@ pub(crate) struct Prepared {
     pub(super) cables: Vec<PointData>,
     /// Where the towers' rows start in `cables` (its length without towers).
     pub(crate) towers_from: usize,
+    /// Where the sections' rows start in `cables`, three per section, after the towers'
+    /// ([`Prepared::with_sections`]; its length without sections).
+    pub(crate) sections_from: usize,
     /// Lowest circular frequency.
     pub(crate) omega1: f64,
     /// Fastest mode that matters for the deflection at some point.
@@ -264,6 +271,7 @@ impl Prepared {
             points: pts,
             cables: Vec::new(),
             towers_from: 0,
+            sections_from: 0,
             omega1,
             search_omega,
             max_omega,
@@ -301,6 +309,7 @@ impl Prepared {
             })
             .collect();
         self.towers_from = self.cables.len();
+        self.sections_from = self.cables.len();
         Ok(self)
     }
 
@@ -333,6 +342,7 @@ impl Prepared {
             m: Vec::new(),
             il: Line::Tower(cl.clone(), j),
         }));
+        self.sections_from = self.cables.len();
         Ok(self)
     }
 
@@ -399,7 +409,9 @@ impl Prepared {
         }
         // A deflection line's kink at its point (a cable force's line has none inside a span).
         let at = match pd.il {
-            Line::Deflection(_) => Some(sys.span_start[pd.point.span] + pd.point.x),
+            Line::Deflection(_) | Line::Section(..) => {
+                Some(sys.span_start[pd.point.span] + pd.point.x)
+            }
             Line::Cable(..) | Line::Tower(..) => None,
         };
         let mut cuts: Vec<f64> = sys

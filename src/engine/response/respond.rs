@@ -342,9 +342,12 @@ pub(super) fn respond(
     let sys = &prep.sys;
     let n = sys.n();
     let np = prep.points.len();
+    // The sections' rows end the cable-like rows (three per section, see `sections`).
+    let (ns, sec0) = (prep.sections(), prep.sections_from);
+    let sections_on = ns > 0;
     let tf = (sys.total + load.length()) / v;
     let window = prep.free_window(&options.free_window)?;
-    let omega_q = if options.accelerations || options.moments {
+    let omega_q = if options.accelerations || options.moments || sections_on {
         prep.max_omega
     } else {
         prep.search_omega
@@ -370,8 +373,11 @@ pub(super) fn respond(
     let (marched, plan) = prep.marched(load, carried);
     let forces_marched = load.marched();
     let active = &plan.active;
-    let layout = Layout::new(histories || options.moments, options.accelerations);
-    let need_forces = options.accelerations || options.moments || histories;
+    let layout = Layout::new(
+        histories || options.moments,
+        options.accelerations || sections_on,
+    );
+    let need_forces = options.accelerations || options.moments || histories || sections_on;
     let course = Course::new(marched, plan, v, &forces_marched);
     let mut tr: Vec<PointTrackers> = (0..np)
         .map(|_| PointTrackers {
@@ -399,8 +405,12 @@ pub(super) fn respond(
     let mut cable_tr: Vec<[Tracker<Ctx>; 2]> = (0..nc)
         .map(|_| [Tracker::new(1.0), Tracker::new(-1.0)])
         .collect();
+    // The sections' acceleration (max, min) trackers (no histories for sections).
+    let mut section_acc: Vec<[Tracker<Ctx>; 2]> = (0..ns)
+        .map(|_| [Tracker::new(1.0), Tracker::new(-1.0)])
+        .collect();
     let mut cable_hist: Vec<[Vec<f64>; 2]> = if histories {
-        (0..nc)
+        (0..sec0)
             .map(|_| std::array::from_fn(|_| Vec::with_capacity(out_f + out_w + 1)))
             .collect()
     } else {
@@ -448,12 +458,20 @@ pub(super) fn respond(
     } else {
         course.kinks(&[])
     };
+    // The sections' accelerations' kinks (their deflection rows').
+    let section_kinks = {
+        let v: Vec<&[f64]> = (0..ns)
+            .map(|s| &prep.cables[sec0 + super::sections::ROWS * s].v[..])
+            .collect();
+        course.kinks(&v)
+    };
     // Feeds sample `c` of the current block (sample `j` of phase `ph`) to the trackers.
     let feed = |out: &Outputs,
                 tr: &mut [PointTrackers],
                 hist: &mut [[Vec<f64>; 4]],
                 cable_tr: &mut [[Tracker<Ctx>; 2]],
                 cable_hist: &mut [[Vec<f64>; 2]],
+                section_acc: &mut [[Tracker<Ctx>; 2]],
                 last_y: &mut [(f64, f64)],
                 ph: usize,
                 j: usize,
@@ -518,13 +536,26 @@ pub(super) fn respond(
             let (y, dy) = Outputs::pair(&out.yv, np + k, 0, c);
             ct[0].push(t, y, dy, ctx);
             ct[1].push(t, y, dy, ctx);
-            if record {
+            if record && k < sec0 {
                 let h = &mut cable_hist[k];
                 h[0].push(y);
                 h[1].push(match (ph, out.layout.fs) {
                     (0, Some(o)) => out.yv[(np + k, o * BLOCK + c)],
                     _ => 0.0,
                 });
+            }
+        }
+        if let (true, Some(o)) = (sections_on, out.layout.acc) {
+            let inside = if ph == 0 && j > 0 {
+                section_kinks.in_step(phases[0].time(j - 1), t)
+            } else {
+                0..0
+            };
+            for (s, at) in section_acc.iter_mut().enumerate() {
+                let (a, da) = Outputs::pair(&out.yv, np + sec0 + super::sections::ROWS * s, o, c);
+                let (k, jp) = section_kinks.of(s, inside.clone());
+                at[0].push_across(t, a, da, k, jp, ctx);
+                at[1].push_across(t, a, da, k, jp, ctx);
             }
         }
     };
@@ -541,6 +572,7 @@ pub(super) fn respond(
         &mut hist,
         &mut cable_tr,
         &mut cable_hist,
+        &mut section_acc,
         &mut last_y,
         0,
         0,
@@ -575,7 +607,7 @@ pub(super) fn respond(
                     t[1].new_phase();
                 }
             }
-            for t in cable_tr.iter_mut() {
+            for t in cable_tr.iter_mut().chain(section_acc.iter_mut()) {
                 t[0].new_phase();
                 t[1].new_phase();
             }
@@ -634,6 +666,7 @@ pub(super) fn respond(
                     &mut hist,
                     &mut cable_tr,
                     &mut cable_hist,
+                    &mut section_acc,
                     &mut last_y,
                     ph,
                     j + c,
@@ -752,7 +785,7 @@ pub(super) fn respond(
         } else {
             (vs2 != 0.0).then(|| 100.0 * (y2 - vs2) / vs2)
         };
-        let history = if histories {
+        let history = if histories && k < sec0 {
             let [dynamic, static_modal] = std::mem::take(&mut cable_hist[k]);
             let static_exact = times
                 .iter()
@@ -780,8 +813,22 @@ pub(super) fn respond(
             history,
         });
     }
+    let mut accelerations = Vec::with_capacity(ns);
+    for (s, pair) in section_acc.into_iter().enumerate() {
+        options.progress.check()?;
+        let w = &prep.cables[sec0 + super::sections::ROWS * s].v;
+        let mut eval = |c: &Ctx, _: f64, t: f64| ev.eval(c, t, w, Quantity::Acceleration);
+        let ((t1, y1), (t2, y2)) = refine_pair(pair, &mut eval, tol_all, false);
+        accelerations.push(AccelerationExtrema {
+            max: extremum(y1, t1, v),
+            min: extremum(y2, t2, v),
+            peak: y1.abs().max(y2.abs()),
+        });
+    }
+    let sections = super::sections::group(prep, cable_force.split_off(sec0), accelerations);
     let position = times.iter().map(|t| t * v).collect();
     Ok(Response {
+        sections,
         cable_force,
         tower_tops: Vec::new(),
         forced_samples: if histories { out_f + 1 } else { 0 },

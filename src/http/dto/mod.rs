@@ -13,5 +13,6 @@ pub mod modes;
 pub mod ops;
 pub mod problem;
 pub mod response;
+pub mod sections;
 pub mod study;
 pub mod sweep;

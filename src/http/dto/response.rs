@@ -229,6 +229,13 @@ pub struct ResponseRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(default = false)]
     pub tower_tops: Option<bool>,
+    /// Envelopes along the girder in the answer's `sections`: sections evenly spaced along
+    /// every span (`per_span` or `step`), each with its deflection, moment, shear and
+    /// acceleration extremes, exact static extremes and Eq. (33). Counted apart from
+    /// `points`. With `format=csv` the CSV is then one row per section, with `format=svg` the
+    /// figure the envelopes along the bridge.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sections: Option<super::sections::SectionsDto>,
 }
 
 /// Where an extreme value occurs.
@@ -524,6 +531,10 @@ pub struct ResponseResponse {
     /// The tower tops, one per tower in order, when `tower_tops` was asked for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tower_tops: Option<Vec<TowerTopDto>>,
+    /// The envelopes along the girder, one per section in span and x order, when `sections`
+    /// was asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sections: Option<Vec<super::sections::SectionDto>>,
     /// Things accepted but ignored.
     pub warnings: Vec<String>,
 }

@@ -160,6 +160,10 @@ pub struct SpeedSweepResult {
     /// The tower tops, one per tower in order, when `tower_tops` was asked for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tower_tops: Option<Vec<SweepTowerTopDto>>,
+    /// The envelopes along the girder over the speeds, one per section in span and x order,
+    /// when `sections` was asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sections: Option<Vec<super::sections::SectionDto>>,
     /// Things accepted but ignored.
     pub warnings: Vec<String>,
 }
@@ -181,6 +185,10 @@ pub struct EnvelopeSweepResult {
     pub points: Vec<SweepPointDto>,
     /// The envelope.
     pub envelope: EnvelopeResultDto,
+    /// The envelopes along the girder over the trains and speeds, one per section in span
+    /// and x order, when `sections` was asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sections: Option<Vec<super::sections::SectionDto>>,
     /// Things accepted but ignored.
     pub warnings: Vec<String>,
 }
@@ -336,6 +344,14 @@ pub struct SweepRequest {
     /// The section study instead of a speed sweep.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub study: Option<StudyDto>,
+    /// Envelopes along the girder in the answer's `sections` (speed sweeps and envelopes):
+    /// sections evenly spaced along every span (`per_span` or `step`), each with the extremes
+    /// of its deflection, moment, shear and acceleration over every speed (and train), where
+    /// each occurs (`critical`), the exact static extremes and Eq. (33). Counted apart from
+    /// `points`. With `format=csv` the CSV is then one row per section, with `format=svg` the
+    /// figure the envelopes along the bridge.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sections: Option<super::sections::SectionsDto>,
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -575,6 +591,7 @@ spec_only!(
             ("alpha", NOT_IN_A_STUDY),
             ("alpha_span", NOT_IN_A_STUDY),
             ("load_distribution", NOT_IN_A_STUDY),
+            ("sections", NOT_IN_A_STUDY),
         ],
         &[
             ("max_modes", "Accepted and checked, not used by the study (see `study.modes_per_family`)."),
@@ -738,6 +755,10 @@ pub struct SweepResponse {
     /// The tower tops, when `tower_tops` was asked for (speed sweeps).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tower_tops: Option<Vec<SweepTowerTopDto>>,
+    /// The envelopes along the girder, when `sections` was asked for (speed sweeps and
+    /// envelopes).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sections: Option<Vec<super::sections::SectionDto>>,
     /// The section study, when asked for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub study: Option<StudyResultDto>,

@@ -2,3 +2,4 @@
 
 pub mod csv;
 pub mod svg;
+pub mod sections_svg;

@@ -2,7 +2,7 @@
 //! its CSV and SVG.
 
 use super::checks::{check_common, check_damping, check_load, check_points, check_tower_tops, fp};
-use super::moving::{distributed_load_of, modes_for, non_finite, response_error};
+use super::moving::{distributed_load_of, modes_for, non_finite};
 use crate::engine::progress::ProgressHandle;
 use crate::engine::response::{self as resp, ResponseOptions};
 use crate::http::answer::{self, Rendered};
@@ -10,6 +10,8 @@ use crate::http::dto::common::{FormatParam, points_of};
 use crate::http::dto::load::damping_of;
 use crate::http::dto::problem::{FieldProblem, ProblemDto};
 use crate::http::dto::response::*;
+use crate::http::dto::sections::{sections_csv, sections_dto, sections_error, sections_of};
+use crate::http::render::sections_svg::sections_svg;
 use crate::http::pipeline::{Endpoint, Format, compute};
 use crate::http::problem::Problem;
 use crate::http::render::csv;
@@ -97,6 +99,9 @@ fn check_response(
             ));
         }
         check_tower_tops(req.tower_tops, b, errs);
+        if let Err(e) = sections_of(b, &req.sections) {
+            errs.extend(e);
+        }
     }
 }
 
@@ -184,6 +189,10 @@ fn response_job(
     let speed = req.load.speed.unwrap_or(0.0);
     let load = distributed_load_of(bridge, &req.load, &req.load_distribution, speed)?;
     let points = points_of(&req.points);
+    // (Checked before: `check_response`.)
+    let sections = sections_of(bridge, &req.sections).unwrap_or_default();
+    // With sections, the CSV and the SVG are the sections' (no histories needed).
+    let by_sections = req.sections.is_some() && matches!(format, Format::Csv | Format::Svg);
     let options = ResponseOptions {
         damping: damping_of(&req.damping),
         samples: req.samples.unwrap_or(resp::DEFAULT_SAMPLES),
@@ -197,18 +206,19 @@ fn response_job(
             }) => resp::FreeWindow::Periods(p),
             _ => resp::FreeWindow::default(),
         },
-        histories: req.histories.unwrap_or(true) || format != Format::Json,
+        histories: req.histories.unwrap_or(true) || (format != Format::Json && !by_sections),
         moments: req.moments.unwrap_or(false),
         accelerations: req.accelerations.unwrap_or(false),
         cable_force: req.cable_force.unwrap_or(false),
         tower_tops: req.tower_tops.unwrap_or(false),
+        sections,
         cost_limit: limits.work_limit(),
         progress: progress.clone(),
         free_extremes: true,
         ..Default::default()
     };
     let r = resp::moving_load_response(bridge, &theory, &modes, &load, &points, &options)
-        .map_err(response_error)?;
+        .map_err(|e| sections_error(e, req.sections.is_some()))?;
     let omega_1 = modes.iter().map(|m| m.omega).fold(f64::INFINITY, f64::min);
     let dto = ResponseResponse {
         modes_used: modes.len(),
@@ -258,6 +268,7 @@ fn response_job(
             .collect(),
         cable_force: cable_force_dto(bridge, &r.cable_force),
         tower_tops: tower_tops_dto(&r.tower_tops),
+        sections: req.sections.map(|_| sections_dto(&r.sections, None)),
         warnings: bridge.warnings().to_vec(),
     };
     // Never a NaN: serde_json would write null.
@@ -267,7 +278,29 @@ fn response_job(
     }
     match format {
         Format::Json | Format::Ndjson => Rendered::text(n, answer::json_writer(dto)),
+        Format::Csv if by_sections => {
+            let starts = span_starts(bridge);
+            Rendered::text(
+                n,
+                Box::new(move |w| sections_csv(dto.sections.as_deref().unwrap_or(&[]), &starts, w)),
+            )
+        }
         Format::Csv => Rendered::text(n, Box::new(move |w| response_csv(&dto, w))),
+        Format::Svg if by_sections => Ok(Rendered::Whole(
+            sections_svg(
+                bridge,
+                dto.sections.as_deref().unwrap_or(&[]),
+                req.bridge.force_unit.as_deref(),
+                None,
+                &format!(
+                    "{}: envelopes along the girder at v = {} ({} modes)",
+                    bridge.name().unwrap_or("Bridge"),
+                    dto.speed,
+                    dto.modes_used
+                ),
+            )
+            .into_bytes(),
+        )),
         Format::Svg => Ok(Rendered::Whole(response_svg(bridge, &dto).into_bytes())),
     }
 }
@@ -289,6 +322,17 @@ the same modes [length]), `p{k}_span{s}_x{x}_static_exact` (exact static deflect
 force on the top, H_p,t+1 - H_p,t [force]), `tower{t}_base_moment_dynamic`, \
 `tower{t}_base_moment_static`, `tower{t}_base_moment_static_exact` (tower-base moment [force \
 length]).";
+
+/// Where each span starts along the bridge [length].
+pub(crate) fn span_starts(bridge: &Bridge) -> Vec<f64> {
+    let mut starts = Vec::with_capacity(bridge.spans().len());
+    let mut at = 0.0;
+    for s in bridge.spans() {
+        starts.push(at);
+        at += s.length;
+    }
+    starts
+}
 
 /// CSV series: `(column suffix, values)`.
 type Series<'a> = Vec<(String, &'a [f64])>;

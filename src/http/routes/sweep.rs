@@ -2,6 +2,8 @@
 //! own checks, the three jobs and their CSV and SVG.
 
 use super::checks::{check_common, check_damping, check_load, check_points, check_tower_tops, fp};
+use crate::http::dto::sections::{sections_csv, sections_dto, sections_error, sections_of};
+use crate::http::render::sections_svg::sections_svg;
 use super::moving::{
     check_distribution, distributed_load_of, distribution_error, modes_for, non_finite,
     response_error,
@@ -118,6 +120,7 @@ fn check_sweep(
                 "alpha_span",
                 "cable_force",
                 "tower_tops",
+                "sections",
             ] {
                 if value.get(k).is_some_and(|v| !v.is_null()) {
                     errs.push(fp(format!("/{k}"), "not allowed together with `study`"));
@@ -199,6 +202,11 @@ fn check_sweep(
                 && req.load.is_some()
             {
                 check_tower_tops(req.tower_tops, b, errs);
+            }
+            if let Some(b) = bridge
+                && let Err(e) = sections_of(b, &req.sections)
+            {
+                errs.extend(e);
             }
         }
     }
@@ -389,12 +397,13 @@ fn sweep_job(
         histories: false,
         cable_force: req.cable_force.unwrap_or(false),
         tower_tops: req.tower_tops.unwrap_or(false),
+        sections: sections_of(bridge, &req.sections).unwrap_or_default(),
         cost_limit: limits.work_limit(),
         progress: progress.clone(),
         ..ResponseOptions::default()
     };
     let s = sweep::sweep(bridge, &theory, &modes, &grid, &moving, &mpoints, &options)
-        .map_err(response_error)?;
+        .map_err(|e| sections_error(e, req.sections.is_some()))?;
     let omega_1 = modes.iter().map(|m| m.omega).fold(f64::INFINITY, f64::min);
     let dto = SweepResponse {
         kind: SweepKind::SpeedSweep,
@@ -421,6 +430,9 @@ fn sweep_job(
             .collect(),
         cable_force: sweep_cable_force_dto(bridge, &s.cable_force),
         tower_tops: sweep_tower_tops_dto(&s.tower_tops),
+        sections: req
+            .sections
+            .map(|_| sections_dto(&s.sections.sections, Some((&s.sections.critical, None)))),
         study: None,
         envelope: None,
         warnings: bridge.warnings().to_vec(),
@@ -527,12 +539,13 @@ fn envelope_job(
         damping: damping_of(&req.damping),
         histories: false,
         accelerations,
+        sections: sections_of(bridge, &req.sections).unwrap_or_default(),
         cost_limit: limits.work_limit(),
         progress: progress.clone(),
         ..ResponseOptions::default()
     };
     let e = trains::envelope(bridge, &theory, modes, &trains, &speeds, &mpoints, &options)
-        .map_err(response_error)?;
+        .map_err(|e| sections_error(e, req.sections.is_some()))?;
     let critical = |c: &trains::Critical, grid_value: f64, grid_speed: f64| CriticalDto {
         train: c.train.clone(),
         value: c.value,
@@ -601,6 +614,12 @@ fn envelope_job(
         points: Vec::new(),
         cable_force: None,
         tower_tops: None,
+        sections: req.sections.map(|_| {
+            sections_dto(
+                &e.sections.sections,
+                Some((&e.sections.critical, Some(&e.trains[..]))),
+            )
+        }),
         study: None,
         envelope: Some(result),
         warnings: bridge.warnings().to_vec(),
@@ -679,6 +698,7 @@ fn study_job(
         points: vec![],
         cable_force: None,
         tower_tops: None,
+        sections: None,
         envelope: None,
         study: Some(StudyResultDto {
             r_values: s.r_values.clone(),
@@ -703,6 +723,33 @@ fn study_job(
 /// A sweep's answer in `format` (never a NaN: serde_json would write null).
 fn finish_sweep(dto: SweepResponse, bridge: &Bridge, format: Format) -> Result<Rendered, Problem> {
     let n = finite::scalars(&dto).map_err(|_| non_finite())?;
+    // With sections, the CSV and the SVG are the envelopes along the girder.
+    if let (Some(_), Format::Csv | Format::Svg) = (&dto.sections, format) {
+        let sections = dto.sections.unwrap_or_default();
+        if format == Format::Csv {
+            let starts = super::response::span_starts(bridge);
+            return Rendered::text(n, Box::new(move |w| sections_csv(&sections, &starts, w)));
+        }
+        let limit = dto.envelope.as_ref().and_then(|e| e.acceleration_limit);
+        let what = match dto.kind {
+            SweepKind::Envelope => "over the trains and speeds",
+            _ => "over the speeds",
+        };
+        return Ok(Rendered::Whole(
+            sections_svg(
+                bridge,
+                &sections,
+                bridge.force_unit(),
+                limit,
+                &format!(
+                    "{}: envelopes along the girder {what} ({} modes)",
+                    bridge.name().unwrap_or("Bridge"),
+                    dto.modes_used.unwrap_or(0)
+                ),
+            )
+            .into_bytes(),
+        ));
+    }
     match format {
         Format::Json | Format::Ndjson => Rendered::text(n, answer::json_writer(dto)),
         Format::Csv => Rendered::text(

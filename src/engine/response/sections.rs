@@ -1,0 +1,358 @@
+//! Envelopes along the girder (issue 10 item 1): the deflection, sagging moment, shear force
+//! and acceleration at a list of sections, each with its largest and smallest value over a
+//! crossing (forced phase and free window), the modal and the exact static extremes, and
+//! Eq. (33).
+//!
+//! A section is a measuring point with three rows in the dense product of the outputs that
+//! the cable forces use ([`super::Prepared::cables`], after the towers): the deflection
+//! `V_m(x)`, the sagging moment `M_m(x) = -E I Theta_m'(x)` and the shear force
+//! `Q_m(x) = k A G (V_m' - Theta_m)` (Eq. 11) of every mode, so every section and quantity
+//! costs one row of one matrix product per block of samples, and its extremes are tracked and
+//! refined on the closed form like a cable force's (never missed between samples). The
+//! acceleration is the deflection row's second derivative (`q_m''` in the same product). The
+//! exact static lines are [`SectionLines`] (deflection, moment and shear at every section from
+//! one compatibility inverse).
+//!
+//! In a sweep or an envelope, each value is the extreme over the crossings, with the speed
+//! and the train where it occurs ([`SectionEnvelope`]).
+
+use super::prepared::{Line, PointData, Prepared};
+use super::{AccelerationExtrema, CableForceResponse, Extremum, MeasuringPoint, ResponseError};
+use crate::engine::modes::Mode;
+use crate::engine::statics::{GirderQuantity, SectionLines};
+use crate::model::{Bridge, Theory};
+use std::sync::Arc;
+
+/// How the sections fall along every span (both span ends included; a support's section
+/// appears once per span, at the end of one and the start of the next).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SectionSpacing {
+    /// `N >= 2` sections per span, evenly spaced.
+    PerSpan(usize),
+    /// Each span in the fewest equal parts no longer than this length (`0 < step <=` the
+    /// shortest span).
+    Step(f64),
+}
+
+/// Largest number of parts of a span (a guard against a step of nearly 0; the caller's limit
+/// on the number of sections is far below).
+const MOST_PARTS: f64 = 1e7;
+
+/// The sections of `spacing`, in span and then `x` order.
+pub fn section_points(
+    bridge: &Bridge,
+    spacing: SectionSpacing,
+) -> Result<Vec<MeasuringPoint>, ResponseError> {
+    let lengths: Vec<f64> = bridge.spans().iter().map(|s| s.length).collect();
+    let per_span: Vec<usize> = match spacing {
+        SectionSpacing::PerSpan(n) => {
+            if n < 2 {
+                return Err(ResponseError::InvalidOptions(format!(
+                    "sections per span must be >= 2 (both span ends), got {n}"
+                )));
+            }
+            vec![n; lengths.len()]
+        }
+        SectionSpacing::Step(step) => {
+            let shortest = lengths.iter().copied().fold(f64::INFINITY, f64::min);
+            if !(step.is_finite() && step > 0.0 && step <= shortest) {
+                return Err(ResponseError::InvalidOptions(format!(
+                    "the section step must be > 0 and at most the shortest span ({shortest}), \
+                     got {step}"
+                )));
+            }
+            lengths
+                .iter()
+                // The fewest parts no longer than the step (a step dividing the span exactly,
+                // to rounding, gives its quotient).
+                .map(|l| ((l / step) * (1.0 - 1e-12)).ceil().clamp(1.0, MOST_PARTS) as usize + 1)
+                .collect()
+        }
+    };
+    Ok(per_span
+        .iter()
+        .zip(&lengths)
+        .enumerate()
+        .flat_map(|(span, (&n, &l))| {
+            (0..n).map(move |k| MeasuringPoint {
+                span,
+                x: if k + 1 == n {
+                    l
+                } else {
+                    l * k as f64 / (n - 1) as f64
+                },
+            })
+        })
+        .collect())
+}
+
+/// The number of sections of `spacing` without building them (for limits and estimates);
+/// `None` where [`section_points`] refuses the spacing.
+pub fn section_count(bridge: &Bridge, spacing: SectionSpacing) -> Option<usize> {
+    match spacing {
+        SectionSpacing::PerSpan(n) if n >= 2 => n.checked_mul(bridge.spans().len()),
+        SectionSpacing::PerSpan(_) => None,
+        SectionSpacing::Step(_) => section_points(bridge, spacing).ok().map(|p| p.len()),
+    }
+}
+
+/// One quantity at a section along a crossing: the shape of a cable force's result (no
+/// history): `max`, `min` (dynamic, both phases), `static_max`, `static_min` (modal, same
+/// modes), `static_exact_max`, `static_exact_min` (the exact influence line) and
+/// `amplification` (Eq. 33 on the side of the larger modal static magnitude; `None` where it
+/// is 0).
+pub type SectionQuantity = CableForceResponse;
+
+/// The envelope at one section along one crossing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SectionResponse {
+    /// The section (0-based span, `x` from its left end).
+    pub section: MeasuringPoint,
+    /// Deflection, positive downward.
+    pub deflection: SectionQuantity,
+    /// Bending moment `M = -E I Theta'`, sagging positive.
+    pub moment: SectionQuantity,
+    /// Shear force `Q = k A G (eta' - Theta)` (Eq. 11), `dM/dx` in the static case.
+    pub shear: SectionQuantity,
+    /// Vertical acceleration, positive downward (`peak` the larger magnitude).
+    pub acceleration: AccelerationExtrema,
+}
+
+/// The three rows of a section, in order.
+pub(super) const ROWS: usize = 3;
+const QUANTITIES: [GirderQuantity; ROWS] = [
+    GirderQuantity::Deflection,
+    GirderQuantity::Moment,
+    GirderQuantity::Shear,
+];
+
+impl Prepared {
+    /// Adds the sections' rows after every other cable-like row (cable forces, towers): per
+    /// section its deflection, sagging moment and shear rows, with the exact lines of one
+    /// [`SectionLines`]. Call it last.
+    pub(crate) fn with_sections(
+        mut self,
+        bridge: &Bridge,
+        theory: &Theory,
+        modes: &[Mode],
+        sections: &[MeasuringPoint],
+    ) -> Result<Self, ResponseError> {
+        self.sections_from = self.cables.len();
+        if sections.is_empty() {
+            return Ok(self);
+        }
+        super::prepared::check_points(bridge, sections)?;
+        let lines: Vec<(MeasuringPoint, GirderQuantity)> = sections
+            .iter()
+            .flat_map(|&p| QUANTITIES.map(|q| (p, q)))
+            .collect();
+        let sl = Arc::new(
+            SectionLines::new(bridge, theory, &lines)
+                .map_err(|e| ResponseError::Statics(e.to_string()))?,
+        );
+        for (i, &(p, q)) in lines.iter().enumerate() {
+            let l = bridge.spans()[p.span].length;
+            let xi = p.x / l;
+            let v = modes
+                .iter()
+                .map(|m| match q {
+                    GirderQuantity::Deflection => m.deflection(p.span, p.x),
+                    GirderQuantity::Moment => -m.spans[p.span].moment(xi),
+                    _ => m.spans[p.span].shear(xi),
+                })
+                .collect();
+            self.cables.push(PointData {
+                point: p,
+                v,
+                m: Vec::new(),
+                il: Line::Section(sl.clone(), i),
+            });
+        }
+        Ok(self)
+    }
+
+    /// Number of sections.
+    pub(super) fn sections(&self) -> usize {
+        (self.cables.len() - self.sections_from) / ROWS
+    }
+}
+
+/// Groups a crossing's section rows (cable-like results from `prep.sections_from` on, three
+/// per section) with their accelerations into sections.
+pub(super) fn group(
+    prep: &Prepared,
+    rows: Vec<CableForceResponse>,
+    accelerations: Vec<AccelerationExtrema>,
+) -> Vec<SectionResponse> {
+    let mut rows = rows.into_iter();
+    accelerations
+        .into_iter()
+        .enumerate()
+        .map(|(s, acceleration)| {
+            let mut next = || rows.next().expect("three rows per section");
+            let (deflection, moment, shear) = (next(), next(), next());
+            SectionResponse {
+                section: prep.cables[prep.sections_from + ROWS * s].point,
+                deflection,
+                moment,
+                shear,
+                acceleration,
+            }
+        })
+        .collect()
+}
+
+/// Where an extreme of an envelope occurs: the speed and the train (an index into the
+/// caller's list; 0 in a speed sweep of one load).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Crossing {
+    /// The speed.
+    pub speed: f64,
+    /// The train (0-based).
+    pub train: usize,
+}
+
+/// The crossings of one quantity's extremes.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct QuantityCritical {
+    /// Of the largest value.
+    pub max: Crossing,
+    /// Of the smallest value.
+    pub min: Crossing,
+    /// Of the largest amplification (Eq. 33).
+    pub amplification: Crossing,
+}
+
+/// Where each extreme of a section's envelope occurs.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SectionCritical {
+    /// Deflection.
+    pub deflection: QuantityCritical,
+    /// Moment.
+    pub moment: QuantityCritical,
+    /// Shear.
+    pub shear: QuantityCritical,
+    /// Acceleration (`amplification` unused).
+    pub acceleration: QuantityCritical,
+}
+
+/// The envelope at the sections over several crossings (speeds, trains): every value the
+/// extreme over them, with [`SectionCritical`] naming the crossing of each. The static
+/// extremes are the extremes over the trains (independent of the speed).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SectionEnvelope {
+    /// One entry per section, in order.
+    pub sections: Vec<SectionResponse>,
+    /// One entry per section.
+    pub critical: Vec<SectionCritical>,
+}
+
+fn merge_quantity(
+    a: &mut SectionQuantity,
+    c: &mut QuantityCritical,
+    b: &SectionQuantity,
+    at: Crossing,
+) {
+    if b.max.value > a.max.value {
+        a.max = b.max;
+        c.max = at;
+    }
+    if b.min.value < a.min.value {
+        a.min = b.min;
+        c.min = at;
+    }
+    if b.static_max.value > a.static_max.value {
+        a.static_max = b.static_max;
+    }
+    if b.static_min.value < a.static_min.value {
+        a.static_min = b.static_min;
+    }
+    if b.static_exact_max.value > a.static_exact_max.value {
+        a.static_exact_max = b.static_exact_max;
+    }
+    if b.static_exact_min.value < a.static_exact_min.value {
+        a.static_exact_min = b.static_exact_min;
+    }
+    match (a.amplification, b.amplification) {
+        (Some(x), Some(y)) if y > x => {
+            a.amplification = Some(y);
+            c.amplification = at;
+        }
+        (None, Some(y)) => {
+            a.amplification = Some(y);
+            c.amplification = at;
+        }
+        _ => {}
+    }
+}
+
+impl SectionEnvelope {
+    /// Adds one crossing's sections (in the same order as the ones before).
+    pub fn add(&mut self, sections: &[SectionResponse], at: Crossing) {
+        if self.sections.is_empty() {
+            self.sections = sections.to_vec();
+            self.critical = vec![
+                SectionCritical {
+                    deflection: QuantityCritical {
+                        max: at,
+                        min: at,
+                        amplification: at
+                    },
+                    moment: QuantityCritical {
+                        max: at,
+                        min: at,
+                        amplification: at
+                    },
+                    shear: QuantityCritical {
+                        max: at,
+                        min: at,
+                        amplification: at
+                    },
+                    acceleration: QuantityCritical {
+                        max: at,
+                        min: at,
+                        amplification: at
+                    },
+                };
+                sections.len()
+            ];
+            return;
+        }
+        for ((a, c), b) in self.sections.iter_mut().zip(&mut self.critical).zip(sections) {
+            merge_quantity(&mut a.deflection, &mut c.deflection, &b.deflection, at);
+            merge_quantity(&mut a.moment, &mut c.moment, &b.moment, at);
+            merge_quantity(&mut a.shear, &mut c.shear, &b.shear, at);
+            if b.acceleration.max.value > a.acceleration.max.value {
+                a.acceleration.max = b.acceleration.max;
+                c.acceleration.max = at;
+            }
+            if b.acceleration.min.value < a.acceleration.min.value {
+                a.acceleration.min = b.acceleration.min;
+                c.acceleration.min = at;
+            }
+            a.acceleration.peak = a.acceleration.max.value.abs().max(a.acceleration.min.value.abs());
+        }
+    }
+}
+
+/// The sections of the static case (speed 0 of a sweep): every dynamic extreme the modal
+/// static one (its time 0), no acceleration, no amplification beyond 0.
+pub(crate) fn static_case(sections: &[SectionResponse]) -> Vec<SectionResponse> {
+    let still = |e: Extremum| Extremum { time: 0.0, ..e };
+    let q = |c: &SectionQuantity| SectionQuantity {
+        max: still(c.static_max),
+        min: still(c.static_min),
+        amplification: c.amplification.map(|_| 0.0),
+        ..c.clone()
+    };
+    sections
+        .iter()
+        .map(|s| SectionResponse {
+            section: s.section,
+            deflection: q(&s.deflection),
+            moment: q(&s.moment),
+            shear: q(&s.shear),
+            acceleration: AccelerationExtrema::default(),
+        })
+        .collect()
+}
