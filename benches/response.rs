@@ -2,9 +2,10 @@
 //! the paper's 161-speed alpha sweep including the modes, and HSLM-A1..A10 over 100 speeds.
 
 use bridge_dynamics::engine::response::{
-    MeasuringPoint, MovingLoad, ResponseOptions, moving_load_response,
+    MeasuringPoint, MovingLoad, ResponseOptions, SectionSpacing, moving_load_response,
+    section_points,
 };
-use bridge_dynamics::engine::sweep::{paper_alpha_grid, sweep};
+use bridge_dynamics::engine::sweep::{SpeedGrid, paper_alpha_grid, sweep};
 use bridge_dynamics::engine::trains::{builtin_for, builtin_names, envelope};
 use bridge_dynamics::engine::{ModeLimit, natural_modes};
 use bridge_dynamics::examples::innoshima;
@@ -121,5 +122,57 @@ fn hslm(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, single_crossing, alpha_sweep, hslm);
+/// Issue 10's speed target: the paper's bridge, 12 modes, one force at 20 m/s, 41 sections per
+/// span (123), all quantities and the cable force; one crossing (statics included), and a
+/// sweep of 20 speeds (its statics shared: the cost per crossing).
+fn sections(c: &mut Criterion) {
+    let b = innoshima(Girder::Hinged, Connection::Roller, 0.0);
+    let th = Theory::default();
+    let modes = natural_modes(&b, th, twelve()).unwrap().modes;
+    let pt = [MeasuringPoint { span: 1, x: 385.0 }];
+    let opts = ResponseOptions {
+        histories: false,
+        moments: true,
+        accelerations: true,
+        cable_force: true,
+        sections: section_points(&b, SectionSpacing::PerSpan(41)).unwrap(),
+        ..Default::default()
+    };
+    let mut g = c.benchmark_group("sections");
+    g.sample_size(20);
+    g.bench_function("innoshima_12_modes_123_sections_one_crossing", |bch| {
+        bch.iter(|| {
+            moving_load_response(
+                &b,
+                &th,
+                black_box(&modes),
+                &MovingLoad::single(1.0, 20.0),
+                &pt,
+                &opts,
+            )
+            .unwrap()
+        })
+    });
+    g.bench_function("innoshima_12_modes_123_sections_20_speeds", |bch| {
+        bch.iter(|| {
+            sweep(
+                &b,
+                &th,
+                black_box(&modes),
+                &SpeedGrid::Speeds {
+                    from: 11.0,
+                    to: 30.0,
+                    step: 1.0,
+                },
+                &MovingLoad::single(1.0, 1.0),
+                &pt,
+                &opts,
+            )
+            .unwrap()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, single_crossing, alpha_sweep, hslm, sections);
 criterion_main!(benches);

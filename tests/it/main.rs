@@ -20,6 +20,7 @@ mod moving_load;
 mod patch_loads;
 mod properties;
 mod second_spectrum;
+mod sections;
 mod spec_drift;
 mod static_lines;
 mod sweep_trains;

@@ -509,6 +509,48 @@ impl Prepared {
         (xs, curves)
     }
 
+    /// The exact static values of the outputs `outs` (each with its sign) under the load with
+    /// its front at `x`, into `out`: the section lines of one [`SectionLines`] all at once
+    /// for point forces (one solve of the redundants per axle, [`SectionLines::values`]),
+    /// every other line once however many outputs share it (an output and its negative).
+    fn static_exact_all(
+        &self,
+        outs: &[(&PointData, f64)],
+        load: &MovingLoad,
+        x: f64,
+        buf: &mut Vec<f64>,
+        out: &mut [f64],
+    ) {
+        let shared = match load.patch {
+            None => outs.iter().find_map(|(pd, _)| match &pd.il {
+                Line::Section(sl, _) => Some(sl.clone()),
+                _ => None,
+            }),
+            Some(_) => None,
+        };
+        let mut sums = Vec::new();
+        if let Some(sl) = &shared {
+            buf.resize(sl.len(), 0.0);
+            sums.resize(sl.len(), 0.0);
+            for a in &load.axles {
+                if let Some((sp, xi)) = self.sys.locate(x - a.offset) {
+                    sl.values(sp, xi * self.sys.span_length[sp], buf);
+                    for (s, v) in sums.iter_mut().zip(buf.iter()) {
+                        *s += a.force * v;
+                    }
+                }
+            }
+        }
+        for p in 0..outs.len() {
+            let (pd, sign) = outs[p];
+            out[p] = match (&pd.il, &shared) {
+                (Line::Section(sl, i), Some(s)) if Arc::ptr_eq(sl, s) => sign * sums[*i],
+                _ if p > 0 && std::ptr::eq(outs[p - 1].0, pd) => out[p - 1] * outs[p - 1].1 * sign,
+                _ => sign * self.static_exact_of(pd, load, x),
+            };
+        }
+    }
+
     /// `sign V_m(x_r) / omega_m^2` of an output: its static modal curve is `sign sum_m c_m F_m`.
     fn weights_of(&self, pd: &PointData, sign: f64) -> Vec<f64> {
         (0..self.sys.n())
@@ -583,6 +625,7 @@ impl Prepared {
         let mut f = vec![[0.0; 3]; sys.n()];
         let mut state = course.start();
         let mut prev = Arc::new(state.clone());
+        let (mut lines_buf, mut exact_here) = (Vec::new(), vec![0.0; outs.len()]);
         for (j, &x) in xs.iter().enumerate() {
             // The events the step to `x` meets (from its start on, before its end).
             let inside = if j > 0 {
@@ -595,6 +638,9 @@ impl Prepared {
                 course.step(&kern, &mut state, x, None);
             }
             course.forces(&state, &mut f);
+            if aligned.is_none() {
+                self.static_exact_all(outs, load, x, &mut lines_buf, &mut exact_here);
+            }
             for (p, c) in weights.iter().enumerate() {
                 let (mut g, mut g1) = (0.0, 0.0);
                 for &m in active {
@@ -604,8 +650,7 @@ impl Prepared {
                 let (k, jp) = kinks.of(p, inside.clone());
                 trackers[p].push_across(x, g, g1, k, jp, || prev.clone());
                 if aligned.is_none() {
-                    let (pd, sign) = outs[p];
-                    exact[p].push(sign * self.static_exact_of(pd, load, x));
+                    exact[p].push(exact_here[p]);
                 }
             }
         }

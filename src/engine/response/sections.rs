@@ -177,6 +177,40 @@ impl Prepared {
     }
 }
 
+/// Below this fraction of the largest static magnitude of its quantity over all sections, a
+/// section's static extreme is a modal residue of a zero (a support's deflection, a hinged
+/// end's moment): Eq. (33) is left out there.
+const ZERO_STATIC: f64 = 1e-9;
+
+/// Eq. (33) of each quantity of the sections: `100 (max - static_max) / static_max` with the
+/// modal static (same modes, as for the points) on the side (max or min) of the larger exact
+/// static magnitude; `None` where that exact extreme is 0 or the modal one is a residue of a
+/// zero ([`ZERO_STATIC`]).
+fn amplifications(sections: &mut [SectionResponse]) {
+    type Pick = fn(&mut SectionResponse) -> &mut SectionQuantity;
+    let picks: [Pick; 3] = [|s| &mut s.deflection, |s| &mut s.moment, |s| &mut s.shear];
+    for pick in picks {
+        let scale = sections
+            .iter_mut()
+            .map(|s| {
+                let q = pick(s);
+                q.static_max.value.abs().max(q.static_min.value.abs())
+            })
+            .fold(0.0, f64::max);
+        for s in sections.iter_mut() {
+            let q = pick(s);
+            let max_side = q.static_exact_max.value.abs() >= q.static_exact_min.value.abs();
+            let (dynamic, modal, exact) = if max_side {
+                (q.max.value, q.static_max.value, q.static_exact_max.value)
+            } else {
+                (q.min.value, q.static_min.value, q.static_exact_min.value)
+            };
+            q.amplification = (exact != 0.0 && modal.abs() > ZERO_STATIC * scale)
+                .then(|| 100.0 * (dynamic - modal) / modal);
+        }
+    }
+}
+
 /// Groups a crossing's section rows (cable-like results from `prep.sections_from` on, three
 /// per section) with their accelerations into sections.
 pub(super) fn group(
@@ -185,7 +219,7 @@ pub(super) fn group(
     accelerations: Vec<AccelerationExtrema>,
 ) -> Vec<SectionResponse> {
     let mut rows = rows.into_iter();
-    accelerations
+    let mut sections: Vec<SectionResponse> = accelerations
         .into_iter()
         .enumerate()
         .map(|(s, acceleration)| {
@@ -199,7 +233,9 @@ pub(super) fn group(
                 acceleration,
             }
         })
-        .collect()
+        .collect();
+    amplifications(&mut sections);
+    sections
 }
 
 /// Where an extreme of an envelope occurs: the speed and the train (an index into the

@@ -100,33 +100,37 @@ impl SectionLines {
 
     /// The redundants `X(a)` of a unit load at `x` of span `span` (tower moments, then cable
     /// forces).
-    fn redundants(&self, span: usize, x: f64) -> Vec<f64> {
+    fn redundants(&self, span: usize, x: f64) -> Redundants {
         let st = &self.statics[span];
         let nu = self.inv.nrows();
-        let mut r = vec![0.0; nu];
+        let mut r = Redundants::zeros(nu);
+        let rr = r.as_mut();
         if self.nx > 0 {
             let (t0, t1) = st.theta_ends(Piece::Point(x));
             if span < self.nx {
-                r[span] += t1;
+                rr[span] += t1;
             }
             if span > 0 {
-                r[span - 1] -= t0;
+                rr[span - 1] -= t0;
             }
         }
         if let Some(c) = self.bridge.cable_unknown_of_span(span) {
             let w = self.bridge.spans()[span].dead_load / self.bridge.cable_tension();
-            r[self.nx + c] -= w * st.deflection(Piece::Uniform, x);
+            rr[self.nx + c] -= w * st.deflection(Piece::Uniform, x);
         }
-        (0..nu)
-            .map(|i| -(0..nu).map(|j| self.inv[(i, j)] * r[j]).sum::<f64>())
-            .collect()
+        let mut u = Redundants::zeros(nu);
+        let uu = u.as_mut();
+        for (i, ui) in uu.iter_mut().enumerate() {
+            *ui = -(0..nu).map(|j| self.inv[(i, j)] * rr[j]).sum::<f64>();
+        }
+        u
     }
 
     /// Line `i`'s value per unit load (downward) at `x` of span `span`.
     pub fn value(&self, i: usize, span: usize, x: f64) -> f64 {
         let x = x.clamp(0.0, self.statics[span].l);
-        let u = self.redundants(span, x);
-        self.value_with(i, span, x, &u)
+        let mut u = self.redundants(span, x);
+        self.value_with(i, span, x, u.as_mut())
     }
 
     fn value_with(&self, i: usize, span: usize, x: f64, u: &[f64]) -> f64 {
@@ -146,9 +150,34 @@ impl SectionLines {
     /// Every line's value per unit load at `x` of span `span`, into `out` (one per line).
     pub fn values(&self, span: usize, x: f64, out: &mut [f64]) {
         let x = x.clamp(0.0, self.statics[span].l);
-        let u = self.redundants(span, x);
+        let mut u = self.redundants(span, x);
+        let u = u.as_mut();
         for (i, o) in out.iter_mut().enumerate() {
-            *o = self.value_with(i, span, x, &u);
+            *o = self.value_with(i, span, x, u);
+        }
+    }
+}
+
+/// Redundants of one load position: on the stack for the usual few (a 100-span bridge has
+/// up to 199).
+enum Redundants {
+    Few([f64; 16], usize),
+    Many(Vec<f64>),
+}
+
+impl Redundants {
+    fn zeros(n: usize) -> Self {
+        if n <= 16 {
+            Redundants::Few([0.0; 16], n)
+        } else {
+            Redundants::Many(vec![0.0; n])
+        }
+    }
+
+    fn as_mut(&mut self) -> &mut [f64] {
+        match self {
+            Redundants::Few(a, n) => &mut a[..*n],
+            Redundants::Many(v) => v,
         }
     }
 }
