@@ -7,8 +7,9 @@
 
 use super::modes::Mode;
 use super::response::{
-    Axle, MeasuringPoint, MovingLoad, Prepared, Response, ResponseError, ResponseOptions,
-    Crossing, SectionEnvelope, brent_min, check_axles, check_patch, check_patch_on, envelope_seconds, maxima_at_speed,
+    Axle, Crossing, MeasuringPoint, MovingLoad, Prepared, Response, ResponseError, ResponseOptions,
+    SectionEnvelope, brent_min, check_axles, check_patch, check_patch_on, envelope_seconds,
+    maxima_at_speed,
 };
 use crate::model::{Bridge, Theory};
 use rayon::prelude::*;

@@ -40,7 +40,8 @@ pub fn response_values(req: &ResponseRequest, format: Format) -> u64 {
     } else {
         0
     } + tower_series(req.tower_tops, &req.bridge);
-    let scalars = 16 + (points + cables) * PER_POINT_SCALARS + section_values(&req.bridge, &req.sections);
+    let scalars =
+        16 + (points + cables) * PER_POINT_SCALARS + section_values(&req.bridge, &req.sections);
     // The histories are what grows; CSV and SVG are drawn from them, so they always come.
     let histories = req.histories.unwrap_or(true) || format != Format::Json;
     if !histories {

@@ -9,8 +9,7 @@ use crate::support::http::{app, example, post_json, send, state};
 use crate::support::model::{engine_modes, exact};
 use bridge_dynamics::engine::response::{
     FreeWindow, MeasuringPoint, MovingLoad, ResponseOptions, SectionQuantity, SectionResponse,
-    SectionSpacing,
-    moving_load_response, section_points,
+    SectionSpacing, moving_load_response, section_points,
 };
 use bridge_dynamics::engine::statics::{GirderQuantity, SectionLines};
 use bridge_dynamics::engine::sweep::{SpeedGrid, sweep};
@@ -62,10 +61,16 @@ fn sections_are_laid_out_per_span_with_both_ends() {
         assert_eq!(on[0].x, 0.0);
         assert_eq!(on[40].x, l);
         assert!((on[20].x - l / 2.0).abs() < 1e-12);
-        assert!(on.windows(2).all(|w| (w[1].x - w[0].x - l / 40.0).abs() < 1e-9));
+        assert!(
+            on.windows(2)
+                .all(|w| (w[1].x - w[0].x - l / 40.0).abs() < 1e-9)
+        );
     }
     // In span then x order.
-    assert!(s.windows(2).all(|w| (w[0].span, w[0].x) < (w[1].span, w[1].x)));
+    assert!(
+        s.windows(2)
+            .all(|w| (w[0].span, w[0].x) < (w[1].span, w[1].x))
+    );
     // A step of 100 m: 250 m in 3 parts (83.3 m), 770 m in 8 (96.25 m).
     let s = section_points(&b, SectionSpacing::Step(100.0)).unwrap();
     let count = |span| s.iter().filter(|p| p.span == span).count();
@@ -113,8 +118,15 @@ fn the_sections_envelope_equals_the_point_results_there() {
         sections: sections.clone(),
         ..Default::default()
     };
-    let r = moving_load_response(&b, &th, &modes, &MovingLoad::single(1.0, 20.0), &points, &opts)
-        .unwrap();
+    let r = moving_load_response(
+        &b,
+        &th,
+        &modes,
+        &MovingLoad::single(1.0, 20.0),
+        &points,
+        &opts,
+    )
+    .unwrap();
     assert_eq!(r.sections.len(), sections.len());
     let peak = |f: &dyn Fn(&SectionResponse) -> f64| {
         r.sections.iter().map(|s| f(s).abs()).fold(0.0, f64::max)
@@ -134,8 +146,16 @@ fn the_sections_envelope_equals_the_point_results_there() {
         let m = p.moment.unwrap();
         let a = p.acceleration.unwrap();
         let gaps = [
-            gap(s.deflection.max.value, p.dynamic_max.value.max(p.free_max.value), dv),
-            gap(s.deflection.static_exact_max.value, p.static_exact_max.value, dv),
+            gap(
+                s.deflection.max.value,
+                p.dynamic_max.value.max(p.free_max.value),
+                dv,
+            ),
+            gap(
+                s.deflection.static_exact_max.value,
+                p.static_exact_max.value,
+                dv,
+            ),
             gap(s.deflection.static_max.value, p.static_max.value, dv),
             gap(s.moment.max.value, m.max.value, mv),
             gap(s.moment.min.value, m.min.value, mv),
@@ -151,7 +171,11 @@ fn the_sections_envelope_equals_the_point_results_there() {
         // Eq. (33) as the point's.
         let da = s.deflection.amplification.unwrap();
         if p.dynamic_max.value >= p.free_max.value {
-            assert!((da - p.amplification).abs() < 1e-7, "{da} {}", p.amplification);
+            assert!(
+                (da - p.amplification).abs() < 1e-7,
+                "{da} {}",
+                p.amplification
+            );
         }
     }
     eprintln!("sections = points: worst gap {worst:e}");
@@ -190,7 +214,10 @@ fn static_envelopes_of_a_simply_supported_span_are_the_textbook_ones() {
             &th,
             &modes,
             &MovingLoad::single(1.0, 5.0),
-            &[MeasuringPoint { span: 0, x: L / 2.0 }],
+            &[MeasuringPoint {
+                span: 0,
+                x: L / 2.0,
+            }],
             &opts,
         )
         .unwrap();
@@ -208,7 +235,11 @@ fn static_envelopes_of_a_simply_supported_span_are_the_textbook_ones() {
                     textbook_max_deflection(x, ei, shear_flex),
                     L.powi(3) / (48.0 * ei),
                 ),
-                (sec.deflection.static_exact_min.value, 0.0, L.powi(3) / (48.0 * ei)),
+                (
+                    sec.deflection.static_exact_min.value,
+                    0.0,
+                    L.powi(3) / (48.0 * ei),
+                ),
             ];
             for (k, (got, want, scale)) in want.iter().enumerate() {
                 let g = gap(*got, *want, *scale);
@@ -284,14 +315,16 @@ fn static_moment_slope_is_the_static_shear() {
                 let m = |k: usize| v[2 * k];
                 let q = |k: usize| v[2 * k + 1];
                 let qmax = (0..=640).map(|k| q(k).abs()).fold(0.0, f64::max);
-                for k in 2..=638 {
-                    let x = xs[k];
+                for (k, &x) in xs.iter().enumerate().take(639).skip(2) {
                     if ls == span && (x - la).abs() < 3.0 * h {
                         continue;
                     }
                     let dm = (m(k - 2) - 8.0 * m(k - 1) + 8.0 * m(k + 1) - m(k + 2)) / (12.0 * h);
                     let g = gap(dm, q(k), qmax);
-                    assert!(g < 1e-8, "{girder:?} span {span} x {x} load {ls}/{la}: {g:e}");
+                    assert!(
+                        g < 1e-8,
+                        "{girder:?} span {span} x {x} load {ls}/{la}: {g:e}"
+                    );
                     worst = worst.max(g);
                 }
             }
@@ -338,7 +371,10 @@ fn slow_crossings_tend_to_the_exact_static_envelopes() {
                 .iter()
                 .map(|s| {
                     let q = pick(s);
-                    q.static_exact_max.value.abs().max(q.static_exact_min.value.abs())
+                    q.static_exact_max
+                        .value
+                        .abs()
+                        .max(q.static_exact_min.value.abs())
                 })
                 .fold(0.0, f64::max);
             r.sections
@@ -361,10 +397,16 @@ fn slow_crossings_tend_to_the_exact_static_envelopes() {
     eprintln!("slow crossings, (deflection, moment) gaps to the modal statics: {modal:?}");
     // The truncation: every step closer, the moment (a kinked line, its modal series
     // converging like 1/n) slower than the deflection; at 20 modes (measured) 1.1 % and 19 %.
-    assert!(gaps.windows(2).all(|w| w[1].0 < w[0].0 && w[1].1 < w[0].1), "{gaps:?}");
+    assert!(
+        gaps.windows(2).all(|w| w[1].0 < w[0].0 && w[1].1 < w[0].1),
+        "{gaps:?}"
+    );
     assert!(gaps[3].0 < 0.02 && gaps[3].1 < 0.25, "{gaps:?}");
     // The dynamics: the slow crossing tends to the static curve of the same modes.
-    assert!(modal.windows(2).all(|w| w[1].0 < w[0].0 && w[1].1 < w[0].1), "{modal:?}");
+    assert!(
+        modal.windows(2).all(|w| w[1].0 < w[0].0 && w[1].1 < w[0].1),
+        "{modal:?}"
+    );
     assert!(modal[3].0 < 1e-3 && modal[3].1 < 1e-3, "{modal:?}");
 }
 
@@ -462,18 +504,30 @@ fn envelope_sections_name_their_train_and_speed() {
     };
     let r = single(c.deflection.max.train, c.deflection.max.speed);
     assert!(
-        gap(r.sections[mid].deflection.max.value, sec.deflection.max.value, sec.deflection.max.value) < 1e-12,
+        gap(
+            r.sections[mid].deflection.max.value,
+            sec.deflection.max.value,
+            sec.deflection.max.value
+        ) < 1e-12,
         "{} vs {}",
         r.sections[mid].deflection.max.value,
         sec.deflection.max.value
     );
     let r = single(c.moment.min.train, c.moment.min.speed);
-    assert!(gap(r.sections[mid].moment.min.value, sec.moment.min.value, sec.moment.max.value) < 1e-12);
+    assert!(
+        gap(
+            r.sections[mid].moment.min.value,
+            sec.moment.min.value,
+            sec.moment.max.value
+        ) < 1e-12
+    );
     // Every other crossing stays within it.
     for t in 0..2 {
         for &v in &speeds {
             let r = single(t, v);
-            assert!(r.sections[mid].deflection.max.value <= sec.deflection.max.value * (1.0 + 1e-12));
+            assert!(
+                r.sections[mid].deflection.max.value <= sec.deflection.max.value * (1.0 + 1e-12)
+            );
         }
     }
 }
@@ -495,7 +549,10 @@ async fn the_answer_holds_the_sections() {
     let j = a.json();
     let s = j["sections"].as_array().unwrap();
     assert_eq!(s.len(), 15);
-    assert_eq!((s[0]["span"].as_u64(), s[14]["span"].as_u64()), (Some(1), Some(3)));
+    assert_eq!(
+        (s[0]["span"].as_u64(), s[14]["span"].as_u64()),
+        (Some(1), Some(3))
+    );
     let mid = &s[7];
     assert_eq!(mid["x"], json!(385.0));
     for k in ["deflection", "moment", "shear", "acceleration"] {
@@ -531,7 +588,12 @@ async fn the_answer_holds_the_sections() {
     let j = a.json();
     let s = j["sections"].as_array().unwrap();
     assert_eq!(s.len(), 9);
-    assert!(s[4]["critical"]["deflection"]["max"]["speed"].as_f64().unwrap() > 0.0);
+    assert!(
+        s[4]["critical"]["deflection"]["max"]["speed"]
+            .as_f64()
+            .unwrap()
+            > 0.0
+    );
     assert!(s[4]["critical"]["deflection"]["max"].get("train").is_none());
 
     let mut env = example("innoshima-hslm-envelope");
@@ -568,10 +630,15 @@ async fn sections_csv_and_svg() {
             assert!(d.contains(&format!("`{c}`")), "{route}: {c} not described");
         }
     }
-    let j = post_json(&app, "/response", &section_request()).await.json();
+    let j = post_json(&app, "/response", &section_request())
+        .await
+        .json();
     let row: Vec<&str> = text.lines().nth(8).unwrap().split(',').collect();
     let mid = &j["sections"][7];
-    assert_eq!(row[3].parse::<f64>().unwrap(), mid["deflection"]["max"].as_f64().unwrap());
+    assert_eq!(
+        row[3].parse::<f64>().unwrap(),
+        mid["deflection"]["max"].as_f64().unwrap()
+    );
     assert_eq!(row[2].parse::<f64>().unwrap(), 250.0 + 385.0);
 
     let s = post_json(&app, "/response?format=svg", &section_request()).await;
@@ -634,13 +701,20 @@ async fn bad_sections_are_refused_at_the_field() {
         sw["sections"] = sections.clone();
         let a = post_json(&app, "/sweep", &sw).await;
         assert!(a.status.is_client_error(), "sweep {sections}: {}", a.status);
-        assert!(a.pointers().iter().any(|p| p.starts_with(at)), "sweep {sections}");
+        assert!(
+            a.pointers().iter().any(|p| p.starts_with(at)),
+            "sweep {sections}"
+        );
     }
     let mut study = example("innoshima-section-study");
     study["sections"] = json!({"per_span": 3});
     let a = post_json(&app, "/sweep", &study).await;
     assert_eq!(a.status, 422);
-    assert!(a.pointers().contains(&"/sections".to_string()), "{}", a.text());
+    assert!(
+        a.pointers().contains(&"/sections".to_string()),
+        "{}",
+        a.text()
+    );
     // Over the work limit: a 422 naming the limit, at `/sections`.
     let tight = bridge_dynamics::http::router(state(Config {
         work_limit: Some(0.002),
@@ -658,6 +732,9 @@ async fn bad_sections_are_refused_at_the_field() {
     .await;
     assert_eq!(a.status, 422, "{}", a.text());
     let p = a.problem(422);
-    assert!(p["detail"].as_str().unwrap().contains("core-seconds"), "{p}");
+    assert!(
+        p["detail"].as_str().unwrap().contains("core-seconds"),
+        "{p}"
+    );
     assert!(a.pointers().contains(&"/sections".to_string()), "{p}");
 }

@@ -151,14 +151,13 @@ impl CrossingWork {
         let density = options.samples_per_period;
         let (nf, _, nw, _) =
             phase_samples(tf, window, omega, v, shortest, least_f, least_w, density);
-        let quantities = 2
-            + if options.accelerations || !options.sections.is_empty() {
+        let quantities =
+            2 + if options.accelerations || !options.sections.is_empty() {
                 2
             } else {
                 0
-            }
-            + if options.moments { 3 } else { 0 }
-            + usize::from(histories || options.moments);
+            } + if options.moments { 3 } else { 0 }
+                + usize::from(histories || options.moments);
         // The free window is cut where it provably cannot hold the maxima (see `respond`).
         let may_cut = !options.free_extremes
             && !options.moments

@@ -47,11 +47,11 @@ pub use prepared::LEAST_PATCH;
 pub(crate) use prepared::{
     CableStatics, Prepared, StaticMaxima, check_axles, check_patch, check_patch_on,
 };
-pub use sections::{
-    Crossing, QuantityCritical, SectionCritical, SectionEnvelope, SectionQuantity,
-    SectionResponse, SectionSpacing, section_count, section_points,
-};
 pub(crate) use sections::static_case as sections_static_case;
+pub use sections::{
+    Crossing, QuantityCritical, SectionCritical, SectionEnvelope, SectionQuantity, SectionResponse,
+    SectionSpacing, section_count, section_points,
+};
 pub use towers::{TowerQuantity, TowerTopResponse};
 
 use super::modes::Mode;

@@ -354,7 +354,12 @@ impl SectionEnvelope {
             ];
             return;
         }
-        for ((a, c), b) in self.sections.iter_mut().zip(&mut self.critical).zip(sections) {
+        for ((a, c), b) in self
+            .sections
+            .iter_mut()
+            .zip(&mut self.critical)
+            .zip(sections)
+        {
             merge_quantity(&mut a.deflection, &mut c.deflection, &b.deflection, at);
             merge_quantity(&mut a.moment, &mut c.moment, &b.moment, at);
             merge_quantity(&mut a.shear, &mut c.shear, &b.shear, at);
@@ -366,7 +371,12 @@ impl SectionEnvelope {
                 a.acceleration.min = b.acceleration.min;
                 c.acceleration.min = at;
             }
-            a.acceleration.peak = a.acceleration.max.value.abs().max(a.acceleration.min.value.abs());
+            a.acceleration.peak = a
+                .acceleration
+                .max
+                .value
+                .abs()
+                .max(a.acceleration.min.value.abs());
         }
     }
 }

@@ -63,7 +63,11 @@ pub fn sections_of(
         && step.is_finite()
         && step > 0.0
     {
-        let parts: f64 = bridge.spans().iter().map(|sp| (sp.length / step).ceil() + 1.0).sum();
+        let parts: f64 = bridge
+            .spans()
+            .iter()
+            .map(|sp| (sp.length / step).ceil() + 1.0)
+            .sum();
         if parts > MAX_SECTIONS as f64 {
             return Err(problem(
                 "/sections",

@@ -1,5 +1,5 @@
 //! Non-JSON representations: a small SVG plot writer and CSV.
 
 pub mod csv;
-pub mod svg;
 pub mod sections_svg;
+pub mod svg;

@@ -2,8 +2,6 @@
 //! own checks, the three jobs and their CSV and SVG.
 
 use super::checks::{check_common, check_damping, check_load, check_points, check_tower_tops, fp};
-use crate::http::dto::sections::{sections_csv, sections_dto, sections_error, sections_of};
-use crate::http::render::sections_svg::sections_svg;
 use super::moving::{
     check_distribution, distributed_load_of, distribution_error, modes_for, non_finite,
     response_error,
@@ -18,11 +16,13 @@ use crate::http::dto::cutoff::ModeCutoffDto;
 use crate::http::dto::envelope::*;
 use crate::http::dto::load::{damping_of, distribution_of};
 use crate::http::dto::problem::{FieldProblem, ProblemDto};
+use crate::http::dto::sections::{sections_csv, sections_dto, sections_error, sections_of};
 use crate::http::dto::study::*;
 use crate::http::dto::sweep::*;
 use crate::http::pipeline::{Endpoint, Format, compute};
 use crate::http::problem::{Problem, bounded};
 use crate::http::render::csv::Csv;
+use crate::http::render::sections_svg::sections_svg;
 use crate::http::render::svg;
 use crate::http::state::{AppState, Config};
 use crate::http::{finite, limits, stream};
