@@ -79,6 +79,9 @@ pub(crate) struct Prepared {
     /// Where the sections' rows start in `cables`, three per section, after the towers'
     /// ([`Prepared::with_sections`]; its length without sections).
     pub(crate) sections_from: usize,
+    /// The sections' extremes refined so far by the crossings of this computation (shared by
+    /// the crossings of a sweep or an envelope, see [`super::sections::Bounds`]).
+    pub(super) section_bounds: Arc<super::sections::Bounds>,
     /// Lowest circular frequency.
     pub(crate) omega1: f64,
     /// Fastest mode that matters for the deflection at some point.
@@ -272,6 +275,7 @@ impl Prepared {
             cables: Vec::new(),
             towers_from: 0,
             sections_from: 0,
+            section_bounds: Default::default(),
             omega1,
             search_omega,
             max_omega,
@@ -462,22 +466,64 @@ impl Prepared {
         // Influence-line positions `i step - remainder` that fall on the bridge.
         let len = (sys.total / g.step).ceil() as usize + 2;
         let forces = load.marched();
-        let curves = outs
-            .iter()
-            .map(|&(pd, sign)| {
+        // The section lines of one `SectionLines` for point forces: every line at every table
+        // position at once (`[class][position][line]`, one solve of the redundants each).
+        let shared = match load.patch {
+            None => outs.iter().find_map(|(pd, _)| match &pd.il {
+                Line::Section(sl, _) => Some(sl.clone()),
+                _ => None,
+            }),
+            Some(_) => None,
+        };
+        let shared_tables: Vec<Vec<Vec<f64>>> = match &shared {
+            Some(sl) => g
+                .remainder
+                .iter()
+                .map(|&r| {
+                    (0..len)
+                        .map(|i| {
+                            let mut v = vec![0.0; sl.len()];
+                            if let Some((sp, xi)) = sys.locate(i as f64 * g.step - r) {
+                                sl.values(sp, xi * sys.span_length[sp], &mut v);
+                            }
+                            v
+                        })
+                        .collect()
+                })
+                .collect(),
+            None => Vec::new(),
+        };
+        let mut curves: Vec<Vec<f64>> = Vec::with_capacity(outs.len());
+        for (p, &(pd, sign)) in outs.iter().enumerate() {
+            // An output and its negative share their curve.
+            if p > 0 && std::ptr::eq(outs[p - 1].0, pd) {
+                let f = sign * outs[p - 1].1;
+                let c = curves[p - 1].iter().map(|v| f * v).collect();
+                curves.push(c);
+                continue;
+            }
+            let line = match (&pd.il, &shared) {
+                (Line::Section(sl, i), Some(s)) if Arc::ptr_eq(sl, s) => Some(*i),
+                _ => None,
+            };
+            curves.push({
                 let table: Vec<Vec<f64>> = g
                     .remainder
                     .iter()
-                    .map(|&r| {
+                    .enumerate()
+                    .map(|(class, &r)| {
                         let x = |i: usize| i as f64 * g.step - r;
-                        match load.patch {
-                            None => (0..len)
+                        match (load.patch, line) {
+                            (None, Some(li)) => {
+                                shared_tables[class].iter().map(|v| v[li]).collect()
+                            }
+                            (None, None) => (0..len)
                                 .map(|i| match sys.locate(x(i)) {
                                     Some((sp, xi)) => pd.il.value(sp, xi * sys.span_length[sp]),
                                     None => 0.0,
                                 })
                                 .collect(),
-                            Some(_) => {
+                            (Some(_), _) => {
                                 let mut acc = 0.0;
                                 (0..len)
                                     .map(|i| {
@@ -504,8 +550,8 @@ impl Prepared {
                     }
                 }
                 curve
-            })
-            .collect();
+            });
+        }
         (xs, curves)
     }
 

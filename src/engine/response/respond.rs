@@ -94,7 +94,7 @@ impl Phase {
 /// Where a candidate maximum can be evaluated exactly: the march state at sample `j0 - steps`
 /// of phase `phase`, `steps` before the candidate's interval starts at sample `j0`.
 #[derive(Clone)]
-struct Ctx {
+pub(super) struct Ctx {
     ck: Arc<MarchState>,
     steps: usize,
     j0: usize,
@@ -777,8 +777,19 @@ pub(super) fn respond(
         options.progress.check()?;
         let w = &prep.cables[k].v;
         let mut eval = |c: &Ctx, _: f64, t: f64| ev.eval(c, t, w, Quantity::Deflection);
-        let ((t1, y1), (t2, y2)) = refine_pair(pair, &mut eval, tol_all, false);
         let [((xs, vs), (xe, ve)), ((xs2, vs2), (xe2, ve2))] = cable_statics[k];
+        let ((t1, y1), (t2, y2)) = if k >= sec0 {
+            // A section's row: refined only where it can count in an envelope.
+            let [mx, mn] = pair;
+            let b = &prep.section_bounds;
+            let r = 2 * (k - sec0);
+            (
+                b.refine(r, mx, 1.0, vs, &mut eval, tol_all),
+                b.refine(r + 1, mn, -1.0, vs2, &mut eval, tol_all),
+            )
+        } else {
+            refine_pair(pair, &mut eval, tol_all, false)
+        };
         // Eq. (33) on the side of the larger static magnitude.
         let amplification = if vs.abs() >= vs2.abs() {
             (vs != 0.0).then(|| 100.0 * (y1 - vs) / vs)
@@ -818,7 +829,12 @@ pub(super) fn respond(
         options.progress.check()?;
         let w = &prep.cables[sec0 + super::sections::ROWS * s].v;
         let mut eval = |c: &Ctx, _: f64, t: f64| ev.eval(c, t, w, Quantity::Acceleration);
-        let ((t1, y1), (t2, y2)) = refine_pair(pair, &mut eval, tol_all, false);
+        let [mx, mn] = pair;
+        let (b, r) = (&prep.section_bounds, 2 * (nc - sec0) + 2 * s);
+        let ((t1, y1), (t2, y2)) = (
+            b.refine(r, mx, 1.0, 0.0, &mut eval, tol_all),
+            b.refine(r + 1, mn, -1.0, 0.0, &mut eval, tol_all),
+        );
         accelerations.push(AccelerationExtrema {
             max: extremum(y1, t1, v),
             min: extremum(y2, t2, v),

@@ -16,12 +16,15 @@
 //! In a sweep or an envelope, each value is the extreme over the crossings, with the speed
 //! and the train where it occurs ([`SectionEnvelope`]).
 
+use super::maxima::{ExactEval, Tolerance, Tracker};
 use super::prepared::{Line, PointData, Prepared};
+use super::respond::Ctx;
 use super::{AccelerationExtrema, CableForceResponse, Extremum, MeasuringPoint, ResponseError};
 use crate::engine::modes::Mode;
 use crate::engine::statics::{GirderQuantity, SectionLines};
 use crate::model::{Bridge, Theory};
 use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// How the sections fall along every span (both span ends included; a support's section
 /// appears once per span, at the end of one and the start of the next).
@@ -142,6 +145,8 @@ impl Prepared {
             return Ok(self);
         }
         super::prepared::check_points(bridge, sections)?;
+        // Per row and side, then per section's acceleration and side.
+        self.section_bounds = Arc::new(Bounds::new(2 * ROWS * sections.len() + 2 * sections.len()));
         let lines: Vec<(MeasuringPoint, GirderQuantity)> = sections
             .iter()
             .flat_map(|&p| QUANTITIES.map(|q| (p, q)))
@@ -208,6 +213,68 @@ fn amplifications(sections: &mut [SectionResponse]) {
             q.amplification = (exact != 0.0 && modal.abs() > ZERO_STATIC * scale)
                 .then(|| 100.0 * (dynamic - modal) / modal);
         }
+    }
+}
+
+/// The largest refined value of each section extreme over the crossings of one computation
+/// (a sweep's speeds, an envelope's trains and speeds), raw and divided by the crossing's own
+/// modal static extreme on its side (Eq. 33's ratio, which orders the amplifications of one
+/// load's crossings like their extremes but not across trains), in each extreme's own sign
+/// (`-min` for a minimum). A crossing refines an extreme on the closed form only where its
+/// upper estimate ([`Tracker::upper`], the bound below which [`Tracker::finish`] refines
+/// nothing) reaches one of them: below both, the crossing cannot give the envelope's value or
+/// its largest Eq. (33) there, and it keeps its best sample, which is never the envelope's.
+/// Every value an envelope reports is therefore refined, whatever the order the crossings run
+/// in; a single response refines everything (the bounds start at minus infinity).
+#[derive(Debug, Default)]
+pub(crate) struct Bounds {
+    raw: Vec<AtomicU64>,
+    ratio: Vec<AtomicU64>,
+}
+
+fn raise(a: &AtomicU64, v: f64) {
+    let mut cur = a.load(Ordering::Relaxed);
+    while v > f64::from_bits(cur) {
+        match a.compare_exchange_weak(cur, v.to_bits(), Ordering::Relaxed, Ordering::Relaxed) {
+            Ok(_) => break,
+            Err(c) => cur = c,
+        }
+    }
+}
+
+impl Bounds {
+    fn new(n: usize) -> Bounds {
+        let inf = || AtomicU64::new(f64::NEG_INFINITY.to_bits());
+        Bounds {
+            raw: (0..n).map(|_| inf()).collect(),
+            ratio: (0..n).map(|_| inf()).collect(),
+        }
+    }
+
+    /// Extreme `i` of a crossing from its tracker (of sign `sign`: 1 a maximum, -1 a
+    /// minimum), `statics` the crossing's modal static extreme on its side (0: no ratio).
+    pub(super) fn refine(
+        &self,
+        i: usize,
+        tr: Tracker<Ctx>,
+        sign: f64,
+        statics: f64,
+        eval: &mut ExactEval<'_, Ctx>,
+        tol: Tolerance,
+    ) -> (f64, f64) {
+        let s = sign * statics;
+        let up = tr.upper();
+        let below = |a: &AtomicU64, v: f64| v < f64::from_bits(a.load(Ordering::Relaxed));
+        let skip = below(&self.raw[i], up) && (s <= 0.0 || below(&self.ratio[i], up / s));
+        if skip {
+            return tr.best();
+        }
+        let (t, y) = tr.finish(eval, tol);
+        raise(&self.raw[i], sign * y);
+        if s > 0.0 {
+            raise(&self.ratio[i], sign * y / s);
+        }
+        (t, y)
     }
 }
 
