@@ -96,6 +96,9 @@ pub struct Sweep {
     /// The sections' envelopes over the speeds ([`ResponseOptions::sections`]; empty
     /// without), with the speed of each extreme (`train` 0); speed 0 counts as the static case.
     pub sections: SectionEnvelope,
+    /// One entry per support with [`ResponseOptions::support_rotations`] (else empty): each
+    /// quantity as a [`SweepCable`] (`unknown` its row in the dense product).
+    pub support_rotations: Vec<crate::engine::response::Support<SweepCable>>,
 }
 
 /// One tower top's results along the sweep (see [`super::response::TowerTopResponse`]): each
@@ -285,7 +288,7 @@ pub fn sweep(
         })
         .collect();
     // The sections' rows follow the cable forces' and the towers' (see `prepare_load`).
-    let mut cables: Vec<SweepCable> = cable_statics[..prep.sections_from]
+    let mut cables: Vec<SweepCable> = cable_statics[..prep.sections_from()]
         .iter()
         .enumerate()
         .map(|(c, [((_, smax), (_, emax)), ((_, smin), (_, emin))])| {
@@ -353,7 +356,14 @@ pub fn sweep(
             }
         }
     }
-    // The towers' force rows follow the cable forces' (see `prepare_load`).
+    // The support rotations' rows come last, the towers' force rows follow the cable forces'
+    // (see `prepare_load`).
+    let support_rotations = if prep.support_rows > 0 {
+        let rows = cables.split_off(cables.len() - prep.support_rows);
+        crate::engine::response::support_rotations(bridge.spans().len(), rows)
+    } else {
+        Vec::new()
+    };
     let tower_tops = cables
         .split_off(prep.towers_from)
         .iter()
@@ -378,5 +388,6 @@ pub fn sweep(
         cable_force: cables,
         tower_tops,
         sections,
+        support_rotations,
     })
 }

@@ -343,7 +343,7 @@ pub(super) fn respond(
     let n = sys.n();
     let np = prep.points.len();
     // The sections' rows end the cable-like rows (three per section, see `sections`).
-    let (ns, sec0) = (prep.sections(), prep.sections_from);
+    let (ns, sec0) = (prep.sections(), prep.sections_from());
     let sections_on = ns > 0;
     let tf = (sys.total + load.length()) / v;
     let window = prep.free_window(&options.free_window)?;
@@ -847,6 +847,7 @@ pub(super) fn respond(
         sections,
         cable_force,
         tower_tops: Vec::new(),
+        support_rotations: Vec::new(),
         forced_samples: if histories { out_f + 1 } else { 0 },
         time: times,
         position,

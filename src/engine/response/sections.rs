@@ -140,10 +140,11 @@ impl Prepared {
         modes: &[Mode],
         sections: &[MeasuringPoint],
     ) -> Result<Self, ResponseError> {
-        self.sections_from = self.cables.len();
+        assert_eq!(self.section_count, 0, "sections are added once");
         if sections.is_empty() {
             return Ok(self);
         }
+        self.section_count = sections.len();
         super::prepared::check_points(bridge, sections)?;
         // Per row and side, then per section's acceleration and side.
         self.section_bounds = Arc::new(Bounds::new(2 * ROWS * sections.len() + 2 * sections.len()));
@@ -178,7 +179,12 @@ impl Prepared {
 
     /// Number of sections.
     pub(super) fn sections(&self) -> usize {
-        (self.cables.len() - self.sections_from) / ROWS
+        self.section_count
+    }
+
+    /// Where the sections' rows start in `cables` (they end it).
+    pub(crate) fn sections_from(&self) -> usize {
+        self.cables.len() - ROWS * self.section_count
     }
 }
 
@@ -278,7 +284,7 @@ impl Bounds {
     }
 }
 
-/// Groups a crossing's section rows (cable-like results from `prep.sections_from` on, three
+/// Groups a crossing's section rows (cable-like results from `prep.sections_from()` on, three
 /// per section) with their accelerations into sections.
 pub(super) fn group(
     prep: &Prepared,
@@ -293,7 +299,7 @@ pub(super) fn group(
             let mut next = || rows.next().expect("three rows per section");
             let (deflection, moment, shear) = (next(), next(), next());
             SectionResponse {
-                section: prep.cables[prep.sections_from + ROWS * s].point,
+                section: prep.cables[prep.sections_from() + ROWS * s].point,
                 deflection,
                 moment,
                 shear,

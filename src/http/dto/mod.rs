@@ -15,4 +15,5 @@ pub mod problem;
 pub mod response;
 pub mod sections;
 pub mod study;
+pub mod supports;
 pub mod sweep;

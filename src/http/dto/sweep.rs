@@ -164,6 +164,10 @@ pub struct SpeedSweepResult {
     /// when `sections` was asked for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sections: Option<Vec<super::sections::SectionDto>>,
+    /// The supports, one per support in order (0 the left abutment), when
+    /// `support_rotations` was asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub support_rotations: Option<Vec<super::supports::SweepSupportRotationDto>>,
     /// Things accepted but ignored.
     pub warnings: Vec<String>,
 }
@@ -341,6 +345,12 @@ pub struct SweepRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(default = false)]
     pub tower_tops: Option<bool>,
+    /// The support rotations along the sweep in the answer's `support_rotations` (default
+    /// false; speed sweeps only): per support, the track's slope `eta'` and the bending
+    /// rotation `Theta` just left and just right of it and their kink (right - left).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(default = false)]
+    pub support_rotations: Option<bool>,
     /// The section study instead of a speed sweep.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub study: Option<StudyDto>,
@@ -543,6 +553,7 @@ spec_only!(
             ("load", NOT_A_SPEED_SWEEP),
             ("cable_force", NOT_A_SPEED_SWEEP),
             ("tower_tops", NOT_A_SPEED_SWEEP),
+            ("support_rotations", NOT_A_SPEED_SWEEP),
             ("study", NOT_A_STUDY),
         ],
         &[],
@@ -561,6 +572,7 @@ spec_only!(
             ("load", NOT_A_SPEED_SWEEP),
             ("cable_force", NOT_A_SPEED_SWEEP),
             ("tower_tops", NOT_A_SPEED_SWEEP),
+            ("support_rotations", NOT_A_SPEED_SWEEP),
             ("study", NOT_A_STUDY),
         ],
         &[],
@@ -585,6 +597,7 @@ spec_only!(
             ("load", NOT_A_SPEED_SWEEP),
             ("cable_force", NOT_A_SPEED_SWEEP),
             ("tower_tops", NOT_A_SPEED_SWEEP),
+            ("support_rotations", NOT_A_SPEED_SWEEP),
             ("envelope", NOT_AN_ENVELOPE),
             ("points", NOT_IN_A_STUDY),
             ("speeds", NOT_IN_A_STUDY),
@@ -759,6 +772,9 @@ pub struct SweepResponse {
     /// envelopes).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sections: Option<Vec<super::sections::SectionDto>>,
+    /// The supports, when `support_rotations` was asked for (speed sweeps).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub support_rotations: Option<Vec<super::supports::SweepSupportRotationDto>>,
     /// The section study, when asked for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub study: Option<StudyResultDto>,

@@ -18,6 +18,7 @@ use crate::http::dto::load::{damping_of, distribution_of};
 use crate::http::dto::problem::{FieldProblem, ProblemDto};
 use crate::http::dto::sections::{sections_csv, sections_dto, sections_error, sections_of};
 use crate::http::dto::study::*;
+use crate::http::dto::supports;
 use crate::http::dto::sweep::*;
 use crate::http::pipeline::{Endpoint, Format, compute};
 use crate::http::problem::{Problem, bounded};
@@ -121,6 +122,7 @@ fn check_sweep(
                 "cable_force",
                 "tower_tops",
                 "sections",
+                "support_rotations",
             ] {
                 if value.get(k).is_some_and(|v| !v.is_null()) {
                     errs.push(fp(format!("/{k}"), "not allowed together with `study`"));
@@ -157,6 +159,12 @@ fn check_sweep(
                     if req.tower_tops.is_some() {
                         errs.push(fp(
                             "/tower_tops",
+                            "belongs to a speed sweep (`load`), not to an envelope",
+                        ));
+                    }
+                    if req.support_rotations.is_some() {
+                        errs.push(fp(
+                            "/support_rotations",
                             "belongs to a speed sweep (`load`), not to an envelope",
                         ));
                     }
@@ -398,6 +406,7 @@ fn sweep_job(
         cable_force: req.cable_force.unwrap_or(false),
         tower_tops: req.tower_tops.unwrap_or(false),
         sections: sections_of(bridge, &req.sections).unwrap_or_default(),
+        support_rotations: req.support_rotations.unwrap_or(false),
         cost_limit: limits.work_limit(),
         progress: progress.clone(),
         ..ResponseOptions::default()
@@ -433,6 +442,7 @@ fn sweep_job(
         sections: req
             .sections
             .map(|_| sections_dto(&s.sections.sections, Some((&s.sections.critical, None)))),
+        support_rotations: supports::sweep_support_rotations_dto(&s.support_rotations),
         study: None,
         envelope: None,
         warnings: bridge.warnings().to_vec(),
@@ -620,6 +630,7 @@ fn envelope_job(
                 Some((&e.sections.critical, Some(&e.trains[..]))),
             )
         }),
+        support_rotations: None,
         study: None,
         envelope: Some(result),
         warnings: bridge.warnings().to_vec(),
@@ -699,6 +710,7 @@ fn study_job(
         cable_force: None,
         tower_tops: None,
         sections: None,
+        support_rotations: None,
         envelope: None,
         study: Some(StudyResultDto {
             r_values: s.r_values.clone(),
