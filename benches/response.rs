@@ -123,7 +123,8 @@ fn hslm(c: &mut Criterion) {
 }
 
 /// Issue 10's speed target: the paper's bridge, 12 modes, one force at 20 m/s, 41 sections per
-/// span (123), all quantities and the cable force; one crossing (statics included), and a
+/// span (123), all quantities, the cable force and the support rotations; one crossing
+/// (statics included), and a
 /// sweep of 20 speeds (its statics shared: the cost per crossing).
 fn sections(c: &mut Criterion) {
     let b = innoshima(Girder::Hinged, Connection::Roller, 0.0);
@@ -135,6 +136,7 @@ fn sections(c: &mut Criterion) {
         moments: true,
         accelerations: true,
         cable_force: true,
+        support_rotations: true,
         sections: section_points(&b, SectionSpacing::PerSpan(41)).unwrap(),
         ..Default::default()
     };

@@ -738,3 +738,52 @@ async fn bad_sections_are_refused_at_the_field() {
     );
     assert!(a.pointers().contains(&"/sections".to_string()), "{p}");
 }
+
+/// `SectionLines` (all the sections' lines from one compatibility inverse) gives the values of
+/// `SectionInfluence` (one line each), for deflection, moment, shear, slope and rotation on
+/// the paper's bridge, hinged and continuous girders, roller and hinged saddles, loads on every
+/// span: to 1e-12 of each line's largest value.
+#[test]
+fn section_lines_are_the_section_influence_lines() {
+    use bridge_dynamics::engine::statics::SectionInfluence;
+    let th = exact(true, true);
+    let mut worst: f64 = 0.0;
+    for (girder, connection) in [
+        (Girder::Hinged, Connection::Roller),
+        (Girder::Continuous, Connection::Hinged),
+    ] {
+        let b = innoshima(girder, connection, INNOSHIMA_TOWER_FORCE);
+        let quantities = [
+            GirderQuantity::Deflection,
+            GirderQuantity::Moment,
+            GirderQuantity::Shear,
+            GirderQuantity::Slope,
+            GirderQuantity::Rotation,
+        ];
+        let sections = [(0usize, 0.0), (0, 80.0), (1, 385.0), (1, 770.0), (2, 200.0)];
+        let lines: Vec<(MeasuringPoint, GirderQuantity)> = sections
+            .iter()
+            .flat_map(|&(span, x)| quantities.map(|q| (MeasuringPoint { span, x }, q)))
+            .collect();
+        let sl = SectionLines::new(&b, &th, &lines).unwrap();
+        for (i, &(p, q)) in lines.iter().enumerate() {
+            let si = SectionInfluence::new(&b, &th, p, q).unwrap();
+            let loads: Vec<(usize, f64)> = (0..3)
+                .flat_map(|s| {
+                    let l = b.spans()[s].length;
+                    (0..=20).map(move |k| (s, l * k as f64 / 20.0 + if k == 7 { 0.3 } else { 0.0 }))
+                })
+                .collect();
+            let scale = loads
+                .iter()
+                .map(|&(s, a)| si.value(s, a).abs())
+                .fold(f64::MIN_POSITIVE, f64::max);
+            for &(s, a) in &loads {
+                let g = gap(sl.value(i, s, a), si.value(s, a), scale);
+                assert!(g < 1e-12, "{girder:?} {p:?} {q:?} load {s}/{a}: {g:e}");
+                worst = worst.max(g);
+            }
+        }
+    }
+    eprintln!("SectionLines = SectionInfluence: worst gap {worst:e}");
+}
