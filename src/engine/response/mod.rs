@@ -37,6 +37,7 @@ mod maxima;
 mod modal;
 mod prepared;
 mod respond;
+mod sections;
 mod supports;
 mod towers;
 
@@ -46,6 +47,11 @@ pub(crate) use maxima::brent_min;
 pub use prepared::LEAST_PATCH;
 pub(crate) use prepared::{
     CableStatics, Prepared, StaticMaxima, check_axles, check_patch, check_patch_on,
+};
+pub(crate) use sections::static_case as sections_static_case;
+pub use sections::{
+    Crossing, QuantityCritical, SectionCritical, SectionEnvelope, SectionQuantity, SectionResponse,
+    SectionSpacing, section_count, section_points,
 };
 pub(crate) use supports::support_rotations;
 pub use supports::{Support, SupportRotationResponse, SupportSide, support_row_count};
@@ -232,6 +238,10 @@ pub struct ResponseOptions {
     /// `H_p,j+1 - H_p,j` on each, its displacement and the base moment (Eqs. 7-9, see
     /// [`towers`](self::towers)). Refused for roller saddles and without a cable.
     pub tower_tops: bool,
+    /// Sections along the girder ([`Response::sections`], see [`sections`](self::sections)):
+    /// their deflection, sagging moment, shear and acceleration extremes, exact statics and
+    /// Eq. (33); empty for none. [`section_points`] lays them out.
+    pub sections: Vec<MeasuringPoint>,
     /// The support rotations ([`Response::support_rotations`]): the track's slope `eta'` and
     /// the bending rotation `Theta` on either side of every support, and their kinks (see
     /// [`supports`](self::supports)).
@@ -257,6 +267,7 @@ impl Default for ResponseOptions {
             free_extremes: true,
             cable_force: false,
             tower_tops: false,
+            sections: Vec::new(),
             support_rotations: false,
             samples_per_period: None,
         }
@@ -375,6 +386,9 @@ pub struct Response {
     /// The tower tops, one per tower in order, when asked for ([`ResponseOptions::tower_tops`]);
     /// empty otherwise.
     pub tower_tops: Vec<TowerTopResponse>,
+    /// The sections' envelopes, one per section of [`ResponseOptions::sections`] in order;
+    /// empty without.
+    pub sections: Vec<SectionResponse>,
     /// The supports, one per support in order (0 the left abutment), when asked for
     /// ([`ResponseOptions::support_rotations`]); empty otherwise.
     pub support_rotations: Vec<SupportRotationResponse>,
@@ -507,6 +521,22 @@ fn all_finite(r: &Response) -> bool {
         .exit_state
         .iter()
         .all(|s| s[0].is_finite() && s[1].is_finite())
+        && r.sections.iter().all(|s| {
+            [&s.deflection, &s.moment, &s.shear].into_iter().all(|c| {
+                [
+                    &c.max,
+                    &c.min,
+                    &c.static_max,
+                    &c.static_min,
+                    &c.static_exact_max,
+                    &c.static_exact_min,
+                ]
+                .into_iter()
+                .all(ex)
+                    && c.amplification.is_none_or(f64::is_finite)
+            }) && ex(&s.acceleration.max)
+                && ex(&s.acceleration.min)
+        })
         && r.cable_force.iter().all(|c| {
             [
                 &c.max,
@@ -552,6 +582,8 @@ pub(crate) fn prepare_load(
     if options.support_rotations {
         prep = prep.with_support_rotations(bridge, theory, modes)?;
     }
+    // The sections' rows end `cables` (see `sections`).
+    prep = prep.with_sections(bridge, theory, modes, &options.sections)?;
     let samples = prep.static_samples().max(options.samples);
     let statics = prep.static_maxima(load, samples);
     let cable_statics = prep.cable_statics(load, samples);

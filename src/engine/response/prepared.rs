@@ -10,7 +10,9 @@ use super::{
     Axle, Damping, FreeWindow, MAXIMUM_TIME_TOLERANCE, MeasuringPoint, MovingLoad, ResponseError,
 };
 use crate::engine::modes::Mode;
-use crate::engine::statics::{CableInfluence, GirderQuantity, InfluenceLine, SectionInfluence};
+use crate::engine::statics::{
+    CableInfluence, GirderQuantity, InfluenceLine, SectionInfluence, SectionLines,
+};
 use crate::model::{Bridge, Theory};
 use std::sync::{Arc, OnceLock};
 
@@ -32,12 +34,12 @@ pub(super) struct PointData {
     /// The sagging moment `M_m(x_r) = -E I Theta_m'(x_r)` per mode (empty for a cable force):
     /// with the deflection positive downward, positive where the girder sags.
     pub(super) m: Vec<f64>,
-    il: Line,
+    pub(super) il: Line,
 }
 
 /// The exact influence line of an output.
 #[derive(Debug, Clone)]
-enum Line {
+pub(super) enum Line {
     /// Deflection at a measuring point (kinked there).
     Deflection(InfluenceLine),
     /// The additional horizontal force `H_p` of a cable unknown (kinked at the supports only).
@@ -45,6 +47,9 @@ enum Line {
     /// The horizontal force on the top of tower `j`, `H_p,j+1 - H_p,j` (hinged saddles; kinked
     /// at the supports only).
     Tower(Arc<CableInfluence>, usize),
+    /// Line `i` of a section's quantity (deflection, moment or shear; kinked or, the shear,
+    /// jumping at the section, see [`super::sections`]).
+    Section(Arc<SectionLines>, usize),
     /// A sum of girder quantities at sections, each with its weight: a support's slope or
     /// rotation on one side, or their kink (right less left; see [`super::supports`]). At a
     /// span end the line jumps only where the load crosses that support.
@@ -57,6 +62,7 @@ impl Line {
             Line::Deflection(il) => il.value(span, x),
             Line::Cable(cl, c) => cl.value(*c, span, x),
             Line::Tower(cl, j) => cl.value(*j + 1, span, x) - cl.value(*j, span, x),
+            Line::Section(sl, i) => sl.value(*i, span, x),
             Line::Sections(terms) => terms.iter().map(|(w, si)| w * si.value(span, x)).sum(),
         }
     }
@@ -77,6 +83,12 @@ pub(crate) struct Prepared {
     pub(super) cables: Vec<PointData>,
     /// Where the towers' rows start in `cables` (its length without towers).
     pub(crate) towers_from: usize,
+    /// The number of sections ([`Prepared::with_sections`]): their rows, three per section,
+    /// end `cables`, after the support rotations'.
+    pub(crate) section_count: usize,
+    /// The sections' extremes refined so far by the crossings of this computation (shared by
+    /// the crossings of a sweep or an envelope, see [`super::sections::Bounds`]).
+    pub(super) section_bounds: Arc<super::sections::Bounds>,
     /// The support rotations' rows at the end of `cables` ([`Prepared::with_support_rotations`];
     /// 0 without).
     pub(crate) support_rows: usize,
@@ -272,6 +284,8 @@ impl Prepared {
             points: pts,
             cables: Vec::new(),
             towers_from: 0,
+            section_count: 0,
+            section_bounds: Default::default(),
             support_rows: 0,
             omega1,
             search_omega,
@@ -477,7 +491,9 @@ impl Prepared {
         }
         // A deflection line's kink at its point (a cable force's line has none inside a span).
         let at = match pd.il {
-            Line::Deflection(_) => Some(sys.span_start[pd.point.span] + pd.point.x),
+            Line::Deflection(_) | Line::Section(..) => {
+                Some(sys.span_start[pd.point.span] + pd.point.x)
+            }
             Line::Cable(..) | Line::Tower(..) | Line::Sections(..) => None,
         };
         let mut cuts: Vec<f64> = sys
@@ -528,22 +544,64 @@ impl Prepared {
         // Influence-line positions `i step - remainder` that fall on the bridge.
         let len = (sys.total / g.step).ceil() as usize + 2;
         let forces = load.marched();
-        let curves = outs
-            .iter()
-            .map(|&(pd, sign)| {
+        // The section lines of one `SectionLines` for point forces: every line at every table
+        // position at once (`[class][position][line]`, one solve of the redundants each).
+        let shared = match load.patch {
+            None => outs.iter().find_map(|(pd, _)| match &pd.il {
+                Line::Section(sl, _) => Some(sl.clone()),
+                _ => None,
+            }),
+            Some(_) => None,
+        };
+        let shared_tables: Vec<Vec<Vec<f64>>> = match &shared {
+            Some(sl) => g
+                .remainder
+                .iter()
+                .map(|&r| {
+                    (0..len)
+                        .map(|i| {
+                            let mut v = vec![0.0; sl.len()];
+                            if let Some((sp, xi)) = sys.locate(i as f64 * g.step - r) {
+                                sl.values(sp, xi * sys.span_length[sp], &mut v);
+                            }
+                            v
+                        })
+                        .collect()
+                })
+                .collect(),
+            None => Vec::new(),
+        };
+        let mut curves: Vec<Vec<f64>> = Vec::with_capacity(outs.len());
+        for (p, &(pd, sign)) in outs.iter().enumerate() {
+            // An output and its negative share their curve.
+            if p > 0 && std::ptr::eq(outs[p - 1].0, pd) {
+                let f = sign * outs[p - 1].1;
+                let c = curves[p - 1].iter().map(|v| f * v).collect();
+                curves.push(c);
+                continue;
+            }
+            let line = match (&pd.il, &shared) {
+                (Line::Section(sl, i), Some(s)) if Arc::ptr_eq(sl, s) => Some(*i),
+                _ => None,
+            };
+            curves.push({
                 let table: Vec<Vec<f64>> = g
                     .remainder
                     .iter()
-                    .map(|&r| {
+                    .enumerate()
+                    .map(|(class, &r)| {
                         let x = |i: usize| i as f64 * g.step - r;
-                        match load.patch {
-                            None => (0..len)
+                        match (load.patch, line) {
+                            (None, Some(li)) => {
+                                shared_tables[class].iter().map(|v| v[li]).collect()
+                            }
+                            (None, None) => (0..len)
                                 .map(|i| match sys.locate(x(i)) {
                                     Some((sp, xi)) => pd.il.value(sp, xi * sys.span_length[sp]),
                                     None => 0.0,
                                 })
                                 .collect(),
-                            Some(_) => {
+                            (Some(_), _) => {
                                 let mut acc = 0.0;
                                 (0..len)
                                     .map(|i| {
@@ -570,9 +628,51 @@ impl Prepared {
                     }
                 }
                 curve
-            })
-            .collect();
+            });
+        }
         (xs, curves)
+    }
+
+    /// The exact static values of the outputs `outs` (each with its sign) under the load with
+    /// its front at `x`, into `out`: the section lines of one [`SectionLines`] all at once
+    /// for point forces (one solve of the redundants per axle, [`SectionLines::values`]),
+    /// every other line once however many outputs share it (an output and its negative).
+    fn static_exact_all(
+        &self,
+        outs: &[(&PointData, f64)],
+        load: &MovingLoad,
+        x: f64,
+        buf: &mut Vec<f64>,
+        out: &mut [f64],
+    ) {
+        let shared = match load.patch {
+            None => outs.iter().find_map(|(pd, _)| match &pd.il {
+                Line::Section(sl, _) => Some(sl.clone()),
+                _ => None,
+            }),
+            Some(_) => None,
+        };
+        let mut sums = Vec::new();
+        if let Some(sl) = &shared {
+            buf.resize(sl.len(), 0.0);
+            sums.resize(sl.len(), 0.0);
+            for a in &load.axles {
+                if let Some((sp, xi)) = self.sys.locate(x - a.offset) {
+                    sl.values(sp, xi * self.sys.span_length[sp], buf);
+                    for (s, v) in sums.iter_mut().zip(buf.iter()) {
+                        *s += a.force * v;
+                    }
+                }
+            }
+        }
+        for p in 0..outs.len() {
+            let (pd, sign) = outs[p];
+            out[p] = match (&pd.il, &shared) {
+                (Line::Section(sl, i), Some(s)) if Arc::ptr_eq(sl, s) => sign * sums[*i],
+                _ if p > 0 && std::ptr::eq(outs[p - 1].0, pd) => out[p - 1] * outs[p - 1].1 * sign,
+                _ => sign * self.static_exact_of(pd, load, x),
+            };
+        }
     }
 
     /// `sign V_m(x_r) / omega_m^2` of an output: its static modal curve is `sign sum_m c_m F_m`.
@@ -649,6 +749,7 @@ impl Prepared {
         let mut f = vec![[0.0; 3]; sys.n()];
         let mut state = course.start();
         let mut prev = Arc::new(state.clone());
+        let (mut lines_buf, mut exact_here) = (Vec::new(), vec![0.0; outs.len()]);
         for (j, &x) in xs.iter().enumerate() {
             // The events the step to `x` meets (from its start on, before its end).
             let inside = if j > 0 {
@@ -661,6 +762,9 @@ impl Prepared {
                 course.step(&kern, &mut state, x, None);
             }
             course.forces(&state, &mut f);
+            if aligned.is_none() {
+                self.static_exact_all(outs, load, x, &mut lines_buf, &mut exact_here);
+            }
             for (p, c) in weights.iter().enumerate() {
                 let (mut g, mut g1) = (0.0, 0.0);
                 for &m in active {
@@ -670,17 +774,7 @@ impl Prepared {
                 let (k, jp) = kinks.of(p, inside.clone());
                 trackers[p].push_across(x, g, g1, k, jp, || prev.clone());
                 if aligned.is_none() {
-                    let (pd, sign) = outs[p];
-                    // A line's curve with the other sign right before it (the maxima and minima
-                    // of `cable_statics`) is evaluated once.
-                    let twin = p
-                        .checked_sub(1)
-                        .filter(|&q| std::ptr::eq(outs[q].0, pd) && outs[q].1 == -sign);
-                    let y = match twin {
-                        Some(q) => -exact[q][j],
-                        None => sign * self.static_exact_of(pd, load, x),
-                    };
-                    exact[p].push(y);
+                    exact[p].push(exact_here[p]);
                 }
             }
         }

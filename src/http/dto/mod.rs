@@ -13,6 +13,7 @@ pub mod modes;
 pub mod ops;
 pub mod problem;
 pub mod response;
+pub mod sections;
 pub mod study;
 pub mod supports;
 pub mod sweep;

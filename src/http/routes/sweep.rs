@@ -16,12 +16,14 @@ use crate::http::dto::cutoff::ModeCutoffDto;
 use crate::http::dto::envelope::*;
 use crate::http::dto::load::{damping_of, distribution_of};
 use crate::http::dto::problem::{FieldProblem, ProblemDto};
+use crate::http::dto::sections::{sections_csv, sections_dto, sections_error, sections_of};
 use crate::http::dto::study::*;
 use crate::http::dto::supports;
 use crate::http::dto::sweep::*;
 use crate::http::pipeline::{Endpoint, Format, compute};
 use crate::http::problem::{Problem, bounded};
 use crate::http::render::csv::Csv;
+use crate::http::render::sections_svg::sections_svg;
 use crate::http::render::svg;
 use crate::http::state::{AppState, Config};
 use crate::http::{finite, limits, stream};
@@ -119,6 +121,7 @@ fn check_sweep(
                 "alpha_span",
                 "cable_force",
                 "tower_tops",
+                "sections",
                 "support_rotations",
             ] {
                 if value.get(k).is_some_and(|v| !v.is_null()) {
@@ -207,6 +210,11 @@ fn check_sweep(
                 && req.load.is_some()
             {
                 check_tower_tops(req.tower_tops, b, errs);
+            }
+            if let Some(b) = bridge
+                && let Err(e) = sections_of(b, &req.sections)
+            {
+                errs.extend(e);
             }
         }
     }
@@ -397,13 +405,14 @@ fn sweep_job(
         histories: false,
         cable_force: req.cable_force.unwrap_or(false),
         tower_tops: req.tower_tops.unwrap_or(false),
+        sections: sections_of(bridge, &req.sections).unwrap_or_default(),
         support_rotations: req.support_rotations.unwrap_or(false),
         cost_limit: limits.work_limit(),
         progress: progress.clone(),
         ..ResponseOptions::default()
     };
     let s = sweep::sweep(bridge, &theory, &modes, &grid, &moving, &mpoints, &options)
-        .map_err(response_error)?;
+        .map_err(|e| sections_error(e, req.sections.is_some()))?;
     let omega_1 = modes.iter().map(|m| m.omega).fold(f64::INFINITY, f64::min);
     let dto = SweepResponse {
         kind: SweepKind::SpeedSweep,
@@ -430,6 +439,9 @@ fn sweep_job(
             .collect(),
         cable_force: sweep_cable_force_dto(bridge, &s.cable_force),
         tower_tops: sweep_tower_tops_dto(&s.tower_tops),
+        sections: req
+            .sections
+            .map(|_| sections_dto(&s.sections.sections, Some((&s.sections.critical, None)))),
         support_rotations: supports::sweep_support_rotations_dto(&s.support_rotations),
         study: None,
         envelope: None,
@@ -537,12 +549,13 @@ fn envelope_job(
         damping: damping_of(&req.damping),
         histories: false,
         accelerations,
+        sections: sections_of(bridge, &req.sections).unwrap_or_default(),
         cost_limit: limits.work_limit(),
         progress: progress.clone(),
         ..ResponseOptions::default()
     };
     let e = trains::envelope(bridge, &theory, modes, &trains, &speeds, &mpoints, &options)
-        .map_err(response_error)?;
+        .map_err(|e| sections_error(e, req.sections.is_some()))?;
     let critical = |c: &trains::Critical, grid_value: f64, grid_speed: f64| CriticalDto {
         train: c.train.clone(),
         value: c.value,
@@ -611,6 +624,12 @@ fn envelope_job(
         points: Vec::new(),
         cable_force: None,
         tower_tops: None,
+        sections: req.sections.map(|_| {
+            sections_dto(
+                &e.sections.sections,
+                Some((&e.sections.critical, Some(&e.trains[..]))),
+            )
+        }),
         support_rotations: None,
         study: None,
         envelope: Some(result),
@@ -690,6 +709,7 @@ fn study_job(
         points: vec![],
         cable_force: None,
         tower_tops: None,
+        sections: None,
         support_rotations: None,
         envelope: None,
         study: Some(StudyResultDto {
@@ -715,6 +735,33 @@ fn study_job(
 /// A sweep's answer in `format` (never a NaN: serde_json would write null).
 fn finish_sweep(dto: SweepResponse, bridge: &Bridge, format: Format) -> Result<Rendered, Problem> {
     let n = finite::scalars(&dto).map_err(|_| non_finite())?;
+    // With sections, the CSV and the SVG are the envelopes along the girder.
+    if let (Some(_), Format::Csv | Format::Svg) = (&dto.sections, format) {
+        let sections = dto.sections.unwrap_or_default();
+        if format == Format::Csv {
+            let starts = super::response::span_starts(bridge);
+            return Rendered::text(n, Box::new(move |w| sections_csv(&sections, &starts, w)));
+        }
+        let limit = dto.envelope.as_ref().and_then(|e| e.acceleration_limit);
+        let what = match dto.kind {
+            SweepKind::Envelope => "over the trains and speeds",
+            _ => "over the speeds",
+        };
+        return Ok(Rendered::Whole(
+            sections_svg(
+                bridge,
+                &sections,
+                bridge.force_unit(),
+                limit,
+                &format!(
+                    "{}: envelopes along the girder {what} ({} modes)",
+                    bridge.name().unwrap_or("Bridge"),
+                    dto.modes_used.unwrap_or(0)
+                ),
+            )
+            .into_bytes(),
+        ));
+    }
     match format {
         Format::Json | Format::Ndjson => Rendered::text(n, answer::json_writer(dto)),
         Format::Csv => Rendered::text(
