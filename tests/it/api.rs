@@ -1356,17 +1356,20 @@ async fn wait_for(cond: impl Fn() -> bool) {
     panic!("condition not reached within 60 s");
 }
 
-/// A sweep of many seconds (200 modes, 701 alphas), allowed by a server without work limits.
+/// A sweep of many seconds (200 modes, 7,001 alphas), allowed by a server without work limits.
 fn long_sweep() -> (Config, Value) {
+    // Long enough (about ten times the deadlines below on a fast machine) that no test sees it
+    // finish: 7,001 alphas with 200 modes.
     let config = Config {
         workers: 1,
         queue: 1,
         work_limit: Some(f64::INFINITY),
+        max_speeds: 20_001,
         ..Config::default()
     };
     let mut body = example("innoshima-sweep-alpha");
     body["max_modes"] = json!(200);
-    body["alpha"] = json!({"from": 0.05, "to": 0.4, "step": 0.0005});
+    body["alpha"] = json!({"from": 0.05, "to": 0.4, "step": 0.00005});
     (config, body)
 }
 
