@@ -14,7 +14,12 @@ use crate::engine::statics::{
     CableInfluence, GirderQuantity, InfluenceLine, SectionInfluence, SectionLines,
 };
 use crate::model::{Bridge, Theory};
+use nalgebra::DMatrix;
 use std::sync::{Arc, OnceLock};
+
+/// Positions of the static curves evaluated per block of dense products (bounds their memory:
+/// outputs x this, whatever the sample count).
+const STATIC_BLOCK: usize = 256;
 
 /// Modes whose static weight at a point is below this fraction of the total do not set the
 /// resolution of the maximum search (they still enter every value exactly).
@@ -750,31 +755,61 @@ impl Prepared {
         let mut state = course.start();
         let mut prev = Arc::new(state.clone());
         let (mut lines_buf, mut exact_here) = (Vec::new(), vec![0.0; outs.len()]);
-        for (j, &x) in xs.iter().enumerate() {
-            // The events the step to `x` meets (from its start on, before its end).
-            let inside = if j > 0 {
-                kinks.in_step(xs[j - 1], x)
-            } else {
-                0..0
-            };
-            if j > 0 {
-                prev = Arc::new(state.clone());
-                course.step(&kern, &mut state, x, None);
-            }
-            course.forces(&state, &mut f);
-            if aligned.is_none() {
-                self.static_exact_all(outs, load, x, &mut lines_buf, &mut exact_here);
-            }
-            for (p, c) in weights.iter().enumerate() {
-                let (mut g, mut g1) = (0.0, 0.0);
-                for &m in active {
-                    g += c[m] * f[m][0];
-                    g1 += c[m] * f[m][1];
+        // The curves and their slopes at a block of positions as two dense products, (outputs x
+        // marched modes) times (marched modes x positions), then each output's tracker over
+        // the block in order.
+        let w = DMatrix::from_fn(outs.len(), active.len(), |p, k| weights[p][active[k]]);
+        let block = STATIC_BLOCK.min(n);
+        let (mut f0, mut f1) = (
+            DMatrix::zeros(active.len(), block),
+            DMatrix::zeros(active.len(), block),
+        );
+        let (mut g0, mut g1) = (
+            DMatrix::zeros(outs.len(), block),
+            DMatrix::zeros(outs.len(), block),
+        );
+        let mut before: Vec<Arc<MarchState>> = Vec::with_capacity(block);
+        let mut insides = Vec::with_capacity(block);
+        for start in (0..n).step_by(block) {
+            let end = (start + block).min(n);
+            before.clear();
+            insides.clear();
+            for (b, j) in (start..end).enumerate() {
+                let x = xs[j];
+                // The events the step to `x` meets (from its start on, before its end).
+                insides.push(if j > 0 {
+                    kinks.in_step(xs[j - 1], x)
+                } else {
+                    0..0
+                });
+                if j > 0 {
+                    prev = Arc::new(state.clone());
+                    course.step(&kern, &mut state, x, None);
                 }
-                let (k, jp) = kinks.of(p, inside.clone());
-                trackers[p].push_across(x, g, g1, k, jp, || prev.clone());
+                before.push(prev.clone());
+                course.forces(&state, &mut f);
+                for (k, &m) in active.iter().enumerate() {
+                    f0[(k, b)] = f[m][0];
+                    f1[(k, b)] = f[m][1];
+                }
                 if aligned.is_none() {
-                    exact[p].push(exact_here[p]);
+                    self.static_exact_all(outs, load, x, &mut lines_buf, &mut exact_here);
+                    for (e, &v) in exact.iter_mut().zip(&exact_here) {
+                        e.push(v);
+                    }
+                }
+            }
+            let used = end - start;
+            g0.columns_mut(0, used)
+                .gemm(1.0, &w, &f0.columns(0, used), 0.0);
+            g1.columns_mut(0, used)
+                .gemm(1.0, &w, &f1.columns(0, used), 0.0);
+            for (p, tracker) in trackers.iter_mut().enumerate() {
+                for b in 0..used {
+                    let (k, jp) = kinks.of(p, insides[b].clone());
+                    tracker.push_across(xs[start + b], g0[(p, b)], g1[(p, b)], k, jp, || {
+                        before[b].clone()
+                    });
                 }
             }
         }
