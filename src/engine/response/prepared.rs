@@ -42,6 +42,15 @@ pub(super) struct PointData {
     pub(super) il: Line,
 }
 
+impl PointData {
+    /// Whether the output's modal static extremes are wanted: every output's but a section's
+    /// shear, whose static extremes the answer gives from its exact line only (and whose
+    /// Eq. (33) it does not give), so its modal static is left at 0 ("no ratio").
+    fn modal_static(&self) -> bool {
+        !matches!(&self.il, Line::Section(sl, i) if sl.quantity(*i) == GirderQuantity::Shear)
+    }
+}
+
 /// The exact influence line of an output.
 #[derive(Debug, Clone)]
 pub(super) enum Line {
@@ -758,6 +767,7 @@ impl Prepared {
         // The curves and their slopes at a block of positions as two dense products, (outputs x
         // marched modes) times (marched modes x positions), then each output's tracker over
         // the block in order.
+        let modal: Vec<bool> = outs.iter().map(|(pd, _)| pd.modal_static()).collect();
         let w = DMatrix::from_fn(outs.len(), active.len(), |p, k| weights[p][active[k]]);
         let block = STATIC_BLOCK.min(n);
         let (mut f0, mut f1) = (
@@ -805,6 +815,9 @@ impl Prepared {
             g1.columns_mut(0, used)
                 .gemm(1.0, &w, &f1.columns(0, used), 0.0);
             for (p, tracker) in trackers.iter_mut().enumerate() {
+                if !modal[p] {
+                    continue;
+                }
                 for b in 0..used {
                     let (k, jp) = kinks.of(p, insides[b].clone());
                     tracker.push_across(xs[start + b], g0[(p, b)], g1[(p, b)], k, jp, || {
@@ -827,24 +840,28 @@ impl Prepared {
             .map(|(p, tr)| {
                 let c = &weights[p];
                 let mut f3 = vec![[0.0; 3]; sys.n()];
-                let modal = tr.finish(
-                    &mut |s0: &Arc<MarchState>, x0, x| {
-                        let mut st = (**s0).clone();
-                        if x > x0 {
-                            let k = course.kernels(x - x0, false, Some(&st));
-                            course.step(&k, &mut st, x, None);
-                        }
-                        course.forces(&st, &mut f3);
-                        active.iter().fold((0.0, 0.0, 0.0), |acc, &m| {
-                            (
-                                acc.0 + c[m] * f3[m][0],
-                                acc.1 + c[m] * f3[m][1],
-                                acc.2 + c[m] * f3[m][2],
-                            )
-                        })
-                    },
-                    Tolerance::exact(tol),
-                );
+                let modal = if !modal[p] {
+                    (0.0, 0.0)
+                } else {
+                    tr.finish(
+                        &mut |s0: &Arc<MarchState>, x0, x| {
+                            let mut st = (**s0).clone();
+                            if x > x0 {
+                                let k = course.kernels(x - x0, false, Some(&st));
+                                course.step(&k, &mut st, x, None);
+                            }
+                            course.forces(&st, &mut f3);
+                            active.iter().fold((0.0, 0.0, 0.0), |acc, &m| {
+                                (
+                                    acc.0 + c[m] * f3[m][0],
+                                    acc.1 + c[m] * f3[m][1],
+                                    acc.2 + c[m] * f3[m][2],
+                                )
+                            })
+                        },
+                        Tolerance::exact(tol),
+                    )
+                };
                 let (pd, sign) = outs[p];
                 let exact = true_max(
                     &exact_xs,

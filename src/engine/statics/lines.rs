@@ -98,6 +98,11 @@ impl SectionLines {
         self.lines.is_empty()
     }
 
+    /// Line `i`'s quantity.
+    pub fn quantity(&self, i: usize) -> GirderQuantity {
+        self.lines[i].1
+    }
+
     /// The redundants `X(a)` of a unit load at `x` of span `span` (tower moments, then cable
     /// forces).
     fn redundants(&self, span: usize, x: f64) -> Redundants {
