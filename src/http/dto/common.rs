@@ -192,3 +192,22 @@ pub(crate) fn given(property: &str) -> Value {
 pub(crate) fn at_least_one(description: &str, alternatives: Vec<Value>) -> Value {
     json!({"description": description, "anyOf": alternatives})
 }
+
+/// Where an extreme value occurs.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
+#[schema(as = Occurrence)]
+pub struct AtDto {
+    /// Time since the first axle entered span 1 [s].
+    pub time: f64,
+    /// Position of the leading axle from the bridge's left end [length], `v t`.
+    pub position: f64,
+}
+
+impl From<crate::engine::response::Extremum> for AtDto {
+    fn from(e: crate::engine::response::Extremum) -> Self {
+        AtDto {
+            time: e.time,
+            position: e.position,
+        }
+    }
+}

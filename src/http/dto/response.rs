@@ -2,6 +2,7 @@
 //! engine's extremes.
 
 use super::bridge::{BridgeDto, TheoryDto};
+use super::common::AtDto;
 use super::common::{PointDto, keyed_union, object_kind};
 use super::cutoff::{MaxFrequencyDto, ModeCutoffDto};
 use super::load::{
@@ -243,25 +244,6 @@ pub struct ResponseRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(default = false)]
     pub support_rotations: Option<bool>,
-}
-
-/// Where an extreme value occurs.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, ToSchema)]
-#[schema(as = Occurrence)]
-pub struct AtDto {
-    /// Time since the first axle entered span 1 [s].
-    pub time: f64,
-    /// Position of the leading axle from the bridge's left end [length], `v t`.
-    pub position: f64,
-}
-
-impl From<resp::Extremum> for AtDto {
-    fn from(e: resp::Extremum) -> Self {
-        AtDto {
-            time: e.time,
-            position: e.position,
-        }
-    }
 }
 
 /// A signed extreme value and where it occurs.

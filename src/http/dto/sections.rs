@@ -1,7 +1,7 @@
 //! Envelopes along the girder (`sections`, issue 10 item 1): the request's spacing, the
 //! answer's one entry per section, and the conversion of the engine's sections.
 
-use super::response::AtDto;
+use super::common::AtDto;
 use crate::engine::response as resp;
 use crate::http::dto::problem::FieldProblem;
 use crate::model::Bridge;

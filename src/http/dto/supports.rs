@@ -2,7 +2,7 @@
 //! support, the track's slope `eta'` and the bending rotation `Theta` just left and just right
 //! of it and their kink, and the conversion from the engine's.
 
-use super::response::AtDto;
+use super::common::AtDto;
 use crate::engine::response as resp;
 use crate::engine::sweep::SweepCable;
 use serde::{Deserialize, Serialize};
