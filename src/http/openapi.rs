@@ -82,10 +82,11 @@ pub const NOT_IN_SPEC: &[&str] = &["innoshima-hslm-envelope"];
 
 /// The "at least one of" rules the schema states beside an object's own schema (see
 /// [`super::dto::common::at_least_one`]), by component: each goes into the component's `allOf`.
-fn at_least_one_rules() -> [(&'static str, Value); 2] {
+fn at_least_one_rules() -> [(&'static str, Value); 3] {
     [
         ("ModesRequest", super::dto::modes::limits_rule()),
         ("Envelope", super::dto::envelope::trains_rule()),
+        ("Bridge", super::dto::bridge::towers_rule()),
     ]
 }
 
@@ -101,21 +102,11 @@ fn at_least_one_rules() -> [(&'static str, Value); 2] {
 ///   bodies of `GET /examples/{name}`, so a client can try each as is), but [`NOT_IN_SPEC`];
 /// - the "at least one of" rules of [`at_least_one_rules`], which utoipa cannot attach to a
 ///   derived object;
-/// - the bridge's conditional rule that a hinged cable over two or more spans needs `towers`
-///   ([`super::dto::bridge::towers_rule`]);
 /// - the names of the examples and of the problem types as the `enum` of the path parameter
 ///   that names one.
 fn complete(doc: &mut Value) {
     doc["security"] = json!([]);
     hoist_descriptions(doc);
-    if let Some(bridge) = doc
-        .pointer_mut("/components/schemas/Bridge")
-        .and_then(Value::as_object_mut)
-    {
-        let (cond, then) = super::dto::bridge::towers_rule();
-        bridge.insert("if".to_string(), cond);
-        bridge.insert("then".to_string(), then);
-    }
     for (name, rule) in at_least_one_rules() {
         if let Some(schema) = doc
             .pointer_mut(&format!("/components/schemas/{name}"))

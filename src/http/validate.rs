@@ -3,7 +3,7 @@
 //! the first) and the spec and the checks cannot drift apart.
 //!
 //! It understands the subset of JSON Schema that utoipa emits: `$ref`, `oneOf`/`anyOf`/`allOf`,
-//! `not`, `if`/`then`, `type` (one or a list), `enum`, `properties`/`required`/`additionalProperties: false`,
+//! `not`, `type` (one or a list), `enum`, `properties`/`required`/`additionalProperties: false`,
 //! `items`/`minItems`/`maxItems`/`uniqueItems`,
 //! `minimum`/`maximum`/`exclusiveMinimum`/`exclusiveMaximum`.
 //!
@@ -292,31 +292,6 @@ fn is_requirement(alt: &Value) -> bool {
     })
 }
 
-/// Checks a value against a conditional rule (`if` / `then`): when it meets `if`, it must meet
-/// `then`, and each field `then` finds wrong is one problem in the words of `then`'s
-/// `description` (its own text without one).
-fn conditional(
-    defs: &Map<String, Value>,
-    cond: &Value,
-    then: &Value,
-    v: &Value,
-    ptr: &str,
-    errs: &mut Vec<FieldProblem>,
-) {
-    let mut e = Vec::new();
-    walk(defs, cond, v, ptr, &mut e, &mut Vec::new());
-    if !e.is_empty() {
-        return;
-    }
-    let mut found = Vec::new();
-    walk(defs, then, v, ptr, &mut found, &mut Vec::new());
-    let words = then.get("description").and_then(Value::as_str);
-    for f in found {
-        let detail = words.map_or(f.detail, |d| d.trim().trim_end_matches('.').to_string());
-        push(errs, &f.pointer, detail);
-    }
-}
-
 /// Checks an object against an "at least one of" rule (`anyOf` of requirements): when it meets
 /// none, one problem, in the words of the rule's `description` (a generated text without one),
 /// at the first property of the alternatives that the object gives (present and not null: a
@@ -444,9 +419,6 @@ fn walk(
             };
             push(errs, ptr, format!("must not be {what}"));
         }
-    }
-    if let (Some(cond), Some(then)) = (schema.get("if"), schema.get("then")) {
-        conditional(defs, cond, then, v, ptr, errs);
     }
     if let Some(alts) = schema.get("anyOf").and_then(Value::as_array)
         && alts.iter().all(is_requirement)
@@ -769,30 +741,5 @@ mod tests {
             (e[0].pointer.as_str(), e[0].detail.as_str()),
             ("", "must not be null")
         );
-    }
-
-    /// A conditional rule binds only values that meet its `if`, and speaks in `then`'s words.
-    #[test]
-    fn a_conditional_rule_binds_only_what_meets_its_condition() {
-        let schema = json!({
-            "type": "object",
-            "if": {"required": ["kind"], "properties": {"kind": {"enum": ["x"]}}},
-            "then": {"description": "is needed with kind x.", "required": ["extra"]}
-        });
-        let defs = Map::new();
-        let check = |v: Value| {
-            let mut e = Vec::new();
-            walk(&defs, &schema, &v, "", &mut e, &mut Vec::new());
-            e.into_iter()
-                .map(|f| (f.pointer, f.detail))
-                .collect::<Vec<_>>()
-        };
-        assert_eq!(
-            check(json!({"kind": "x"})),
-            vec![("/extra".to_string(), "is needed with kind x".to_string())]
-        );
-        assert!(check(json!({"kind": "x", "extra": 1})).is_empty());
-        assert!(check(json!({"kind": "y"})).is_empty());
-        assert!(check(json!({})).is_empty());
     }
 }

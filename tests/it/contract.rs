@@ -91,6 +91,15 @@ fn every_optional_request_field_accepts_null_in_the_spec() {
         let Some(props) = s.get("properties").and_then(Value::as_object) else {
             continue;
         };
+        // An "at least one of" rule's alternative constrains fields its object declares (and
+        // whose own schemas are checked there); it declares none itself.
+        let requirement = s.as_object().is_some_and(|o| {
+            o.keys()
+                .all(|k| matches!(k.as_str(), "required" | "properties" | "description"))
+        });
+        if requirement {
+            continue;
+        }
         let required: Vec<&str> = s
             .get("required")
             .and_then(Value::as_array)
@@ -710,18 +719,21 @@ async fn problem_types_are_a_documented_registry() {
     );
 }
 
-/// The bridge's conditional rule is in the schema (`if` / `then`): a hinged cable over two or
-/// more spans needs `towers`. Without them (or with null) it is one 422 at `/bridge/towers` in
-/// the rule's words; a roller cable needs none; the count stays the model's check.
+/// The bridge's rule is in the schema: a hinged cable over two or more spans needs `towers`
+/// (an "at least one of" rule: not a hinged cable, one span, or towers). Without them (or with
+/// null) it is one 422 at `/bridge/towers` in the rule's words; a roller cable needs none; the
+/// count stays the model's check.
 #[tokio::test]
 async fn a_hinged_cable_over_several_spans_needs_towers_in_the_schema() {
     let app = app();
-    let bridge = &schemas()["Bridge"];
+    let rule = &schemas()["Bridge"]["allOf"][0];
+    let alternatives = rule["anyOf"].as_array().expect("an anyOf of requirements");
     assert_eq!(
-        bridge["if"]["properties"]["cable"]["properties"]["connection"]["enum"],
+        alternatives[0]["properties"]["cable"]["not"]["properties"]["connection"]["enum"],
         json!(["hinged"])
     );
-    assert_eq!(bridge["then"]["required"], json!(["towers"]));
+    assert_eq!(alternatives[1]["properties"]["spans"]["maxItems"], 1);
+    assert_eq!(alternatives[2]["required"], json!(["towers"]));
     let hinged = example("innoshima-hinged-hinged-n");
     assert!(hinged["bridge"]["towers"].is_array());
     for towers in [None, Some(Value::Null)] {

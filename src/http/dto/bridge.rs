@@ -206,27 +206,24 @@ pub struct BridgeDto {
     pub towers: Option<Vec<TowerDto>>,
 }
 
-/// The bridge's conditional rule, as JSON Schema's `if` and `then`: a hinged cable connection
-/// over two or more spans needs `towers` (an array, not null). How many, `n - 1`, stays the
-/// model's check (JSON Schema cannot count one array against another).
-pub fn towers_rule() -> (serde_json::Value, serde_json::Value) {
-    let cond = serde_json::json!({
-        "required": ["cable", "spans"],
-        "properties": {
-            "cable": {
+/// The bridge's rule that a hinged cable connection over two or more spans needs `towers` (an
+/// array, not null), as an "at least one of" rule ([`super::common::at_least_one`]): the cable
+/// is not a hinged one (absent, null or a roller), or there is one span, or `towers` is given.
+/// How many, `n - 1`, stays the model's check (JSON Schema cannot count one array against
+/// another).
+pub fn towers_rule() -> serde_json::Value {
+    super::common::at_least_one(
+        "Is required with a hinged cable connection over two or more spans: one tower per interior support.",
+        vec![
+            serde_json::json!({"properties": {"cable": {"not": {
                 "type": "object",
                 "required": ["connection"],
                 "properties": {"connection": {"enum": ["hinged"]}}
-            },
-            "spans": {"type": "array", "minItems": 2}
-        }
-    });
-    let then = serde_json::json!({
-        "description": "is required with a hinged cable connection over two or more spans: one tower per interior support",
-        "required": ["towers"],
-        "properties": {"towers": {"type": "array"}}
-    });
-    (cond, then)
+            }}}}),
+            serde_json::json!({"properties": {"spans": {"maxItems": 1}}}),
+            serde_json::json!({"required": ["towers"], "properties": {"towers": {"type": "array"}}}),
+        ],
+    )
 }
 
 fn default_gravity() -> f64 {
