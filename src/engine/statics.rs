@@ -127,11 +127,7 @@ pub enum GirderQuantity {
 /// uplift). The deflection's line is also [`InfluenceLine`] (by Maxwell, another route).
 #[derive(Debug, Clone)]
 pub struct SectionInfluence {
-    bridge: Bridge,
-    statics: Vec<SpanStatic>,
-    nx: usize,
-    /// The inverse compatibility matrix (`A^-1`, `(nx + nh)^2`).
-    inv: DMatrix<f64>,
+    redundancy: Redundancy,
     section: MeasuringPoint,
     quantity: GirderQuantity,
 }
@@ -144,17 +140,64 @@ impl SectionInfluence {
         section: MeasuringPoint,
         quantity: GirderQuantity,
     ) -> Result<Self, StaticsError> {
+        check_section(bridge, section)?;
+        Ok(SectionInfluence {
+            redundancy: Redundancy::new(bridge, theory)?,
+            section,
+            quantity,
+        })
+    }
+
+    /// The quantity at the section per unit load (downward) at `x` of span `span`.
+    pub fn value(&self, span: usize, x: f64) -> f64 {
+        let r = &self.redundancy;
+        let x = x.clamp(0.0, r.statics[span].l);
+        let mut u = Redundants::zeros(r.unknowns());
+        r.unit_load(span, x, u.as_mut());
+        let load = MeasuringPoint { span, x };
+        let s = self.section.span;
+        let here = &r.statics[s];
+        let u = u.as_mut();
+        loads_on_span(&r.bridge, s, &load, 1.0, &u[..r.nx], &u[r.nx..])
+            .iter()
+            .map(|(p, c)| c * here.quantity(self.quantity, *p, self.section.x))
+            .sum()
+    }
+}
+
+/// A section on the bridge: a span that exists and `0 <= x <= L`.
+fn check_section(bridge: &Bridge, p: MeasuringPoint) -> Result<(), StaticsError> {
+    let ok = p.span < bridge.spans().len()
+        && p.x.is_finite()
+        && p.x >= 0.0
+        && p.x <= bridge.spans()[p.span].length;
+    if ok {
+        Ok(())
+    } else {
+        Err(StaticsError::OffBridge {
+            span: p.span,
+            x: p.x,
+        })
+    }
+}
+
+/// The compatibility system of a bridge inverted once, shared by the influence lines at
+/// sections ([`SectionInfluence`], [`SectionLines`]): the simply supported pieces of every span
+/// and `A^-1`, which give the redundants (tower moments, then cable forces) of a unit load
+/// anywhere.
+#[derive(Debug, Clone)]
+struct Redundancy {
+    bridge: Bridge,
+    statics: Vec<SpanStatic>,
+    /// Tower moments (continuous girder: `n - 1`, else none).
+    nx: usize,
+    /// The inverse compatibility matrix (`A^-1`, `(nx + nh)^2`).
+    inv: DMatrix<f64>,
+}
+
+impl Redundancy {
+    fn new(bridge: &Bridge, theory: &Theory) -> Result<Self, StaticsError> {
         let n = bridge.spans().len();
-        if section.span >= n
-            || !(section.x.is_finite()
-                && section.x >= 0.0
-                && section.x <= bridge.spans()[section.span].length)
-        {
-            return Err(StaticsError::OffBridge {
-                span: section.span,
-                x: section.x,
-            });
-        }
         let nx = if bridge.girder() == Girder::Continuous {
             n - 1
         } else {
@@ -163,26 +206,30 @@ impl SectionInfluence {
         let nh = bridge.cable_unknowns();
         let statics: Vec<SpanStatic> = (0..n).map(|i| SpanStatic::new(bridge, theory, i)).collect();
         let inv = compatibility_inverse(bridge, &statics, nx, nh)?;
-        Ok(SectionInfluence {
+        Ok(Redundancy {
             bridge: bridge.clone(),
             statics,
             nx,
             inv,
-            section,
-            quantity,
         })
     }
 
-    /// The quantity at the section per unit load (downward) at `x` of span `span`.
-    pub fn value(&self, span: usize, x: f64) -> f64 {
+    /// Tower moments and cable forces together.
+    fn unknowns(&self) -> usize {
+        self.inv.nrows()
+    }
+
+    /// The redundants `X(a) = -A^-1 r(a)` of a unit load at `x` (within the span) of span
+    /// `span` into `u` (one per unknown): `r` the residuals of the load alone, the span's end
+    /// slopes (continuous girder) and its cable equation's `int eta dx` (by Maxwell, the span's
+    /// deflection at `x` under a uniform unit load).
+    fn unit_load(&self, span: usize, x: f64, u: &mut [f64]) {
         let st = &self.statics[span];
-        let x = x.clamp(0.0, st.l);
-        let piece = Piece::Point(x);
-        let nu = self.inv.nrows();
-        // The residuals of the unit load alone (see `residual`).
-        let mut r = vec![0.0; nu];
+        let nu = self.unknowns();
+        let mut r = Redundants::zeros(nu);
+        let r = r.as_mut();
         if self.nx > 0 {
-            let (t0, t1) = st.theta_ends(piece);
+            let (t0, t1) = st.theta_ends(Piece::Point(x));
             if span < self.nx {
                 r[span] += t1;
             }
@@ -194,16 +241,33 @@ impl SectionInfluence {
             let w = self.bridge.spans()[span].dead_load / self.bridge.cable_tension();
             r[self.nx + c] -= w * st.deflection(Piece::Uniform, x);
         }
-        let u: Vec<f64> = (0..nu)
-            .map(|i| -(0..nu).map(|j| self.inv[(i, j)] * r[j]).sum::<f64>())
-            .collect();
-        let load = MeasuringPoint { span, x };
-        let s = self.section.span;
-        let here = &self.statics[s];
-        loads_on_span(&self.bridge, s, &load, 1.0, &u[..self.nx], &u[self.nx..])
-            .iter()
-            .map(|(p, c)| c * here.quantity(self.quantity, *p, self.section.x))
-            .sum()
+        for (i, ui) in u.iter_mut().enumerate() {
+            *ui = -(0..nu).map(|j| self.inv[(i, j)] * r[j]).sum::<f64>();
+        }
+    }
+}
+
+/// Redundants of one load position: on the stack for the usual few (a 100-span bridge has
+/// up to 199).
+pub(super) enum Redundants {
+    Few([f64; 16], usize),
+    Many(Vec<f64>),
+}
+
+impl Redundants {
+    pub(super) fn zeros(n: usize) -> Self {
+        if n <= 16 {
+            Redundants::Few([0.0; 16], n)
+        } else {
+            Redundants::Many(vec![0.0; n])
+        }
+    }
+
+    pub(super) fn as_mut(&mut self) -> &mut [f64] {
+        match self {
+            Redundants::Few(a, n) => &mut a[..*n],
+            Redundants::Many(v) => v,
+        }
     }
 }
 

@@ -5,6 +5,7 @@
 
 use crate::support::fe::FeModel;
 use crate::support::http::{app, example, post_json};
+use crate::support::model::paper_forms as variants;
 use crate::support::model::*;
 use bridge_dynamics::engine::response::{
     Damping, FreeWindow, MeasuringPoint, MovingLoad, ResponseOptions, moving_load_response,
@@ -24,28 +25,6 @@ fn keys_in_schema(value: &serde_json::Value, schema: &str) {
     for k in value.as_object().unwrap().keys() {
         assert!(props.contains_key(k), "{k} is not in {schema}");
     }
-}
-
-/// The four cable variants checked: hinged and continuous girders, roller and hinged saddles.
-fn variants() -> Vec<(&'static str, Bridge)> {
-    vec![
-        (
-            "hinged girder, roller",
-            innoshima(Girder::Hinged, Connection::Roller, 0.0),
-        ),
-        (
-            "hinged girder, hinged N!=0",
-            innoshima(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE),
-        ),
-        (
-            "continuous girder, roller",
-            innoshima(Girder::Continuous, Connection::Roller, 0.0),
-        ),
-        (
-            "continuous girder, hinged N=0",
-            innoshima(Girder::Continuous, Connection::Hinged, 0.0),
-        ),
-    ]
 }
 
 /// Load positions: the quarter points of every span.

@@ -6,6 +6,7 @@
 //! crossings (`critical`), and the HTTP answer, its CSV and SVG and its refusals.
 
 use crate::support::http::{app, example, post_json, send, state};
+use crate::support::model::{BEAM_LENGTH as L, simple_beam as beam};
 use crate::support::model::{engine_modes, exact};
 use bridge_dynamics::engine::response::{
     FreeWindow, MeasuringPoint, MovingLoad, ResponseOptions, SectionQuantity, SectionResponse,
@@ -16,33 +17,8 @@ use bridge_dynamics::engine::sweep::{SpeedGrid, sweep};
 use bridge_dynamics::engine::trains::{builtin_for, envelope};
 use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima, innoshima_kn};
 use bridge_dynamics::http::state::Config;
-use bridge_dynamics::model::{Bridge, BridgeInput, Connection, Girder, Span, Theory};
+use bridge_dynamics::model::{Bridge, Connection, Girder, Theory};
 use serde_json::{Value, json};
-
-const L: f64 = 20.0;
-
-/// A simply supported span without a cable (statically determinate).
-fn beam() -> Bridge {
-    Bridge::new(BridgeInput {
-        name: None,
-        units: None,
-        force_unit: None,
-        gravity: 9.81,
-        girder: Girder::Hinged,
-        spans: vec![Span {
-            length: L,
-            dead_load: 98.1,
-            youngs_modulus: 2.0e8,
-            shear_modulus: 8.0e7,
-            moment_of_inertia: 0.01,
-            area: 0.5,
-            shear_coefficient: 0.8,
-        }],
-        cable: None,
-        towers: None,
-    })
-    .unwrap()
-}
 
 fn paper_bridge() -> Bridge {
     innoshima(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE)

@@ -4,37 +4,13 @@
 //! the moment and shear against the deflection curve itself, differentiated numerically, and
 //! the moment against the independent finite-element model.
 
+use crate::support::model::{BEAM_LENGTH as L, paper_forms as variants, simple_beam as beam};
 use crate::support::model::{exact, paper};
 use bridge_dynamics::engine::response::MeasuringPoint;
 use bridge_dynamics::engine::statics::{
     GirderQuantity, InfluenceLine, SectionInfluence, point_load,
 };
-use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima};
-use bridge_dynamics::model::{Bridge, BridgeInput, Connection, Girder, GirderModel, Span, Theory};
-
-const L: f64 = 20.0;
-
-fn beam() -> Bridge {
-    Bridge::new(BridgeInput {
-        name: None,
-        units: None,
-        force_unit: None,
-        gravity: 9.81,
-        girder: Girder::Hinged,
-        spans: vec![Span {
-            length: L,
-            dead_load: 98.1,
-            youngs_modulus: 2.0e8,
-            shear_modulus: 8.0e7,
-            moment_of_inertia: 0.01,
-            area: 0.5,
-            shear_coefficient: 0.8,
-        }],
-        cable: None,
-        towers: None,
-    })
-    .unwrap()
-}
+use bridge_dynamics::model::{Bridge, GirderModel, Theory};
 
 fn line(b: &Bridge, th: &Theory, span: usize, x: f64, q: GirderQuantity) -> SectionInfluence {
     SectionInfluence::new(b, th, MeasuringPoint { span, x }, q).unwrap()
@@ -111,27 +87,6 @@ fn simply_supported_span_end_rotations_are_the_textbook_ones() {
             );
         }
     }
-}
-
-fn variants() -> Vec<(&'static str, Bridge)> {
-    vec![
-        (
-            "hinged girder, roller",
-            innoshima(Girder::Hinged, Connection::Roller, 0.0),
-        ),
-        (
-            "hinged girder, hinged N!=0",
-            innoshima(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE),
-        ),
-        (
-            "continuous girder, roller",
-            innoshima(Girder::Continuous, Connection::Roller, 0.0),
-        ),
-        (
-            "continuous girder, hinged N=0",
-            innoshima(Girder::Continuous, Connection::Hinged, 0.0),
-        ),
-    ]
 }
 
 /// Sections and loads over the bridge: the eighth points of every span (ends included).

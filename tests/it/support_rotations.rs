@@ -10,6 +10,7 @@
 use crate::support::fe::{ElementShape, FeModel, Section};
 use crate::support::http::{app, example, post_json};
 use crate::support::model::*;
+use crate::support::model::{BEAM_LENGTH as L, paper_forms as variants, simple_beam as beam};
 use bridge_dynamics::engine::Mode;
 use bridge_dynamics::engine::response::{
     Damping, FreeWindow, MeasuringPoint, MovingLoad, ResponseOptions, SupportRotationResponse,
@@ -17,56 +18,9 @@ use bridge_dynamics::engine::response::{
 };
 use bridge_dynamics::engine::statics::{GirderQuantity, SectionInfluence};
 use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima};
-use bridge_dynamics::model::{Bridge, BridgeInput, Connection, Girder, Span, Theory};
+use bridge_dynamics::model::{Bridge, Connection, Girder, Theory};
 use nalgebra::DMatrix;
 use serde_json::json;
-
-const L: f64 = 20.0;
-
-/// A 20 m simply supported span without a cable (as `static_lines`).
-fn beam() -> Bridge {
-    Bridge::new(BridgeInput {
-        name: None,
-        units: None,
-        force_unit: None,
-        gravity: 9.81,
-        girder: Girder::Hinged,
-        spans: vec![Span {
-            length: L,
-            dead_load: 98.1,
-            youngs_modulus: 2.0e8,
-            shear_modulus: 8.0e7,
-            moment_of_inertia: 0.01,
-            area: 0.5,
-            shear_coefficient: 0.8,
-        }],
-        cable: None,
-        towers: None,
-    })
-    .unwrap()
-}
-
-/// The paper's bridge in four forms.
-fn variants() -> Vec<(&'static str, Bridge)> {
-    vec![
-        (
-            "hinged girder, roller",
-            innoshima(Girder::Hinged, Connection::Roller, 0.0),
-        ),
-        (
-            "hinged girder, hinged N!=0",
-            innoshima(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE),
-        ),
-        (
-            "continuous girder, roller",
-            innoshima(Girder::Continuous, Connection::Roller, 0.0),
-        ),
-        (
-            "continuous girder, hinged N=0",
-            innoshima(Girder::Continuous, Connection::Hinged, 0.0),
-        ),
-    ]
-}
 
 fn options() -> ResponseOptions {
     ResponseOptions {

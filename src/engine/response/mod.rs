@@ -493,8 +493,35 @@ pub(super) fn check_crossing(
     Ok(())
 }
 
+fn extremum_finite(e: &Extremum) -> bool {
+    e.value.is_finite() && e.time.is_finite() && e.position.is_finite()
+}
+
+/// A cable-like row's result (a cable force, a tower's or a support's row, a section's
+/// quantity) is finite throughout.
+fn cable_finite(c: &CableForceResponse) -> bool {
+    [
+        &c.max,
+        &c.min,
+        &c.static_max,
+        &c.static_min,
+        &c.static_exact_max,
+        &c.static_exact_min,
+    ]
+    .into_iter()
+    .all(extremum_finite)
+        && c.amplification.is_none_or(f64::is_finite)
+        && c.history.as_ref().is_none_or(|h| {
+            h.dynamic
+                .iter()
+                .chain(&h.static_modal)
+                .chain(&h.static_exact)
+                .all(|x| x.is_finite())
+        })
+}
+
 fn all_finite(r: &Response) -> bool {
-    let ex = |e: &Extremum| e.value.is_finite() && e.time.is_finite() && e.position.is_finite();
+    let ex = extremum_finite;
     r.points.iter().all(|p| {
         ex(&p.dynamic_max)
             && ex(&p.static_max)
@@ -522,41 +549,13 @@ fn all_finite(r: &Response) -> bool {
         .iter()
         .all(|s| s[0].is_finite() && s[1].is_finite())
         && r.sections.iter().all(|s| {
-            [&s.deflection, &s.moment, &s.shear].into_iter().all(|c| {
-                [
-                    &c.max,
-                    &c.min,
-                    &c.static_max,
-                    &c.static_min,
-                    &c.static_exact_max,
-                    &c.static_exact_min,
-                ]
+            [&s.deflection, &s.moment, &s.shear]
                 .into_iter()
-                .all(ex)
-                    && c.amplification.is_none_or(f64::is_finite)
-            }) && ex(&s.acceleration.max)
+                .all(cable_finite)
+                && ex(&s.acceleration.max)
                 && ex(&s.acceleration.min)
         })
-        && r.cable_force.iter().all(|c| {
-            [
-                &c.max,
-                &c.min,
-                &c.static_max,
-                &c.static_min,
-                &c.static_exact_max,
-                &c.static_exact_min,
-            ]
-            .into_iter()
-            .all(ex)
-                && c.amplification.is_none_or(f64::is_finite)
-                && c.history.as_ref().is_none_or(|h| {
-                    h.dynamic
-                        .iter()
-                        .chain(&h.static_modal)
-                        .chain(&h.static_exact)
-                        .all(|x| x.is_finite())
-                })
-        })
+        && r.cable_force.iter().all(cable_finite)
 }
 
 /// What every crossing of `load` shares, whatever its speed: the prepared computation (with its
@@ -613,7 +612,7 @@ pub(crate) fn split_tower_tops(bridge: &Bridge, prep: &Prepared, r: &mut Respons
         let rows = r
             .cable_force
             .split_off(r.cable_force.len() - prep.support_rows);
-        let rows = rows.into_iter().map(supports::quantity).collect();
+        let rows = rows.into_iter().map(TowerQuantity::from).collect();
         r.support_rotations = supports::support_rotations(bridge.spans().len(), rows);
     }
     if r.cable_force.len() > prep.towers_from {

@@ -27,7 +27,7 @@
 //! deformation the reaction's shear strain appears on the loaded side only): the exact static
 //! extremes are then the one-sided limits there.
 
-use super::{CableForceResponse, TowerQuantity};
+use super::TowerQuantity;
 use crate::engine::statics::GirderQuantity;
 
 /// One side (or the kink) of a support: its track slope and bending rotation, each a `Q`: along
@@ -121,20 +121,6 @@ pub(crate) fn support_rows(spans: usize) -> Vec<SupportRow> {
 pub fn support_row_count(spans: usize) -> usize {
     // 2 sides at the n - 1 inner supports, 1 at each abutment, a kink at each support; x 2.
     2 * (2 * spans + spans + 1)
-}
-
-/// A row's result as a support quantity.
-pub(crate) fn quantity(c: CableForceResponse) -> TowerQuantity {
-    TowerQuantity {
-        max: c.max,
-        min: c.min,
-        static_max: c.static_max,
-        static_min: c.static_min,
-        static_exact_max: c.static_exact_max,
-        static_exact_min: c.static_exact_min,
-        amplification: c.amplification,
-        history: c.history,
-    }
 }
 
 /// The supports from their rows' results (in [`support_rows`]' order).

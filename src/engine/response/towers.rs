@@ -69,20 +69,36 @@ fn scale_extremum(e: Extremum, s: f64) -> Extremum {
     }
 }
 
+impl From<CableForceResponse> for TowerQuantity {
+    /// A cable-like row's result (its unknown aside).
+    fn from(c: CableForceResponse) -> Self {
+        TowerQuantity {
+            max: c.max,
+            min: c.min,
+            static_max: c.static_max,
+            static_min: c.static_min,
+            static_exact_max: c.static_exact_max,
+            static_exact_min: c.static_exact_min,
+            amplification: c.amplification,
+            history: c.history,
+        }
+    }
+}
+
 impl TowerQuantity {
-    /// The quantity `s` times a force row (`s > 0`: the extremes stay on their sides).
-    fn scaled(c: &CableForceResponse, s: f64) -> TowerQuantity {
+    /// The quantity `s` times this one (`s > 0`: the extremes stay on their sides).
+    fn scaled(&self, s: f64) -> TowerQuantity {
         let e = |x: Extremum| scale_extremum(x, s);
         let times = |v: &[f64]| v.iter().map(|y| y * s).collect();
         TowerQuantity {
-            max: e(c.max),
-            min: e(c.min),
-            static_max: e(c.static_max),
-            static_min: e(c.static_min),
-            static_exact_max: e(c.static_exact_max),
-            static_exact_min: e(c.static_exact_min),
-            amplification: c.amplification,
-            history: c.history.as_ref().map(|h| PointHistory {
+            max: e(self.max),
+            min: e(self.min),
+            static_max: e(self.static_max),
+            static_min: e(self.static_min),
+            static_exact_max: e(self.static_exact_max),
+            static_exact_min: e(self.static_exact_min),
+            amplification: self.amplification,
+            history: self.history.as_ref().map(|h| PointHistory {
                 dynamic: times(&h.dynamic),
                 static_modal: times(&h.static_modal),
                 static_exact: times(&h.static_exact),
@@ -100,13 +116,14 @@ pub(super) fn tower_tops(bridge: &Bridge, rows: Vec<CableForceResponse>) -> Vec<
         .map(|(j, c)| {
             let t = &bridge.towers()[j];
             let (f, a) = (t.flexibility(), t.moment_arm());
+            let force = TowerQuantity::from(c);
             TowerTopResponse {
                 tower: j,
                 flexibility: f,
                 moment_arm: a,
-                displacement: TowerQuantity::scaled(&c, f),
-                base_moment: TowerQuantity::scaled(&c, a),
-                force: TowerQuantity::scaled(&c, 1.0),
+                displacement: force.scaled(f),
+                base_moment: force.scaled(a),
+                force,
             }
         })
         .collect()

@@ -12,19 +12,15 @@
 //! a small matrix-vector product) and one closed form.
 
 use super::{
-    GirderQuantity, Piece, SpanStatic, StaticsError, compatibility_inverse, loads_on_span,
+    GirderQuantity, Piece, Redundancy, Redundants, StaticsError, check_section, loads_on_span,
 };
 use crate::engine::response::MeasuringPoint;
-use crate::model::{Bridge, Girder, Theory};
-use nalgebra::DMatrix;
+use crate::model::{Bridge, Theory};
 
 /// The influence lines of girder quantities at sections (see the module documentation).
 #[derive(Debug, Clone)]
 pub struct SectionLines {
-    bridge: Bridge,
-    statics: Vec<SpanStatic>,
-    nx: usize,
-    inv: DMatrix<f64>,
+    redundancy: Redundancy,
     /// Per line: the section and the quantity.
     lines: Vec<(MeasuringPoint, GirderQuantity)>,
     /// Per line: the quantity at its section under each unit redundant (`nx + nh`).
@@ -38,26 +34,11 @@ impl SectionLines {
         theory: &Theory,
         lines: &[(MeasuringPoint, GirderQuantity)],
     ) -> Result<Self, StaticsError> {
-        let n = bridge.spans().len();
-        for (p, _) in lines {
-            if p.span >= n
-                || !(p.x.is_finite() && p.x >= 0.0 && p.x <= bridge.spans()[p.span].length)
-            {
-                return Err(StaticsError::OffBridge {
-                    span: p.span,
-                    x: p.x,
-                });
-            }
+        for &(p, _) in lines {
+            check_section(bridge, p)?;
         }
-        let nx = if bridge.girder() == Girder::Continuous {
-            n - 1
-        } else {
-            0
-        };
-        let nh = bridge.cable_unknowns();
-        let statics: Vec<SpanStatic> = (0..n).map(|i| SpanStatic::new(bridge, theory, i)).collect();
-        let inv = compatibility_inverse(bridge, &statics, nx, nh)?;
-        let nu = nx + nh;
+        let redundancy = Redundancy::new(bridge, theory)?;
+        let (nx, nu, statics) = (redundancy.nx, redundancy.unknowns(), &redundancy.statics);
         // No load on the bridge: only the redundants' pieces (a load of 0 force adds none).
         let nowhere = MeasuringPoint {
             span: usize::MAX,
@@ -79,10 +60,7 @@ impl SectionLines {
             })
             .collect();
         Ok(SectionLines {
-            bridge: bridge.clone(),
-            statics,
-            nx,
-            inv,
+            redundancy,
             lines: lines.to_vec(),
             constants,
         })
@@ -106,34 +84,14 @@ impl SectionLines {
     /// The redundants `X(a)` of a unit load at `x` of span `span` (tower moments, then cable
     /// forces).
     fn redundants(&self, span: usize, x: f64) -> Redundants {
-        let st = &self.statics[span];
-        let nu = self.inv.nrows();
-        let mut r = Redundants::zeros(nu);
-        let rr = r.as_mut();
-        if self.nx > 0 {
-            let (t0, t1) = st.theta_ends(Piece::Point(x));
-            if span < self.nx {
-                rr[span] += t1;
-            }
-            if span > 0 {
-                rr[span - 1] -= t0;
-            }
-        }
-        if let Some(c) = self.bridge.cable_unknown_of_span(span) {
-            let w = self.bridge.spans()[span].dead_load / self.bridge.cable_tension();
-            rr[self.nx + c] -= w * st.deflection(Piece::Uniform, x);
-        }
-        let mut u = Redundants::zeros(nu);
-        let uu = u.as_mut();
-        for (i, ui) in uu.iter_mut().enumerate() {
-            *ui = -(0..nu).map(|j| self.inv[(i, j)] * rr[j]).sum::<f64>();
-        }
+        let mut u = Redundants::zeros(self.redundancy.unknowns());
+        self.redundancy.unit_load(span, x, u.as_mut());
         u
     }
 
     /// Line `i`'s value per unit load (downward) at `x` of span `span`.
     pub fn value(&self, i: usize, span: usize, x: f64) -> f64 {
-        let x = x.clamp(0.0, self.statics[span].l);
+        let x = x.clamp(0.0, self.redundancy.statics[span].l);
         let mut u = self.redundants(span, x);
         self.value_with(i, span, x, u.as_mut())
     }
@@ -141,7 +99,7 @@ impl SectionLines {
     fn value_with(&self, i: usize, span: usize, x: f64, u: &[f64]) -> f64 {
         let (p, q) = self.lines[i];
         let own = if p.span == span {
-            self.statics[span].quantity(q, Piece::Point(x), p.x)
+            self.redundancy.statics[span].quantity(q, Piece::Point(x), p.x)
         } else {
             0.0
         };
@@ -154,35 +112,11 @@ impl SectionLines {
 
     /// Every line's value per unit load at `x` of span `span`, into `out` (one per line).
     pub fn values(&self, span: usize, x: f64, out: &mut [f64]) {
-        let x = x.clamp(0.0, self.statics[span].l);
+        let x = x.clamp(0.0, self.redundancy.statics[span].l);
         let mut u = self.redundants(span, x);
         let u = u.as_mut();
         for (i, o) in out.iter_mut().enumerate() {
             *o = self.value_with(i, span, x, u);
-        }
-    }
-}
-
-/// Redundants of one load position: on the stack for the usual few (a 100-span bridge has
-/// up to 199).
-enum Redundants {
-    Few([f64; 16], usize),
-    Many(Vec<f64>),
-}
-
-impl Redundants {
-    fn zeros(n: usize) -> Self {
-        if n <= 16 {
-            Redundants::Few([0.0; 16], n)
-        } else {
-            Redundants::Many(vec![0.0; n])
-        }
-    }
-
-    fn as_mut(&mut self) -> &mut [f64] {
-        match self {
-            Redundants::Few(a, n) => &mut a[..*n],
-            Redundants::Many(v) => v,
         }
     }
 }

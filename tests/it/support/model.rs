@@ -310,3 +310,53 @@ pub fn bisect(mut f: impl FnMut(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
     }
     0.5 * (a + b)
 }
+
+/// The span length of [`simple_beam`] [m].
+pub const BEAM_LENGTH: f64 = 20.0;
+
+/// A 20 m simply supported span without a cable (statically determinate): the textbook beam
+/// of the static and moving-load checks.
+pub fn simple_beam() -> Bridge {
+    Bridge::new(BridgeInput {
+        name: None,
+        units: None,
+        force_unit: None,
+        gravity: 9.81,
+        girder: Girder::Hinged,
+        spans: vec![Span {
+            length: BEAM_LENGTH,
+            dead_load: 98.1,
+            youngs_modulus: 2.0e8,
+            shear_modulus: 8.0e7,
+            moment_of_inertia: 0.01,
+            area: 0.5,
+            shear_coefficient: 0.8,
+        }],
+        cable: None,
+        towers: None,
+    })
+    .unwrap()
+}
+
+/// The paper's bridge in four forms: hinged and continuous girders, roller and hinged saddles.
+pub fn paper_forms() -> Vec<(&'static str, Bridge)> {
+    use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima};
+    vec![
+        (
+            "hinged girder, roller",
+            innoshima(Girder::Hinged, Connection::Roller, 0.0),
+        ),
+        (
+            "hinged girder, hinged N!=0",
+            innoshima(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE),
+        ),
+        (
+            "continuous girder, roller",
+            innoshima(Girder::Continuous, Connection::Roller, 0.0),
+        ),
+        (
+            "continuous girder, hinged N=0",
+            innoshima(Girder::Continuous, Connection::Hinged, 0.0),
+        ),
+    ]
+}
