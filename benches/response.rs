@@ -85,6 +85,9 @@ fn railway_span() -> Bridge {
         }],
         cable: None,
         towers: None,
+        suspended: None,
+        supports: None,
+        ends: Default::default(),
     })
     .unwrap()
 }

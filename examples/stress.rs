@@ -40,15 +40,18 @@ fn main() {
                     Connection::Hinged
                 },
                 segments: None,
+                backstays: [None, None],
             })
         };
         let towers = Some(
             (0..n - 1)
-                .map(|_| Tower {
-                    height: lr(rnd(), 20.0, 300.0),
-                    youngs_modulus: 2.1e7,
-                    moment_of_inertia: lr(rnd(), 1.0, 50.0),
-                    axial_force: 0.0,
+                .map(|_| {
+                    Some(Tower {
+                        height: lr(rnd(), 20.0, 300.0),
+                        youngs_modulus: 2.1e7,
+                        moment_of_inertia: lr(rnd(), 1.0, 50.0),
+                        axial_force: 0.0,
+                    })
                 })
                 .collect(),
         );
@@ -66,6 +69,9 @@ fn main() {
             spans,
             cable,
             towers,
+            suspended: None,
+            supports: None,
+            ends: Default::default(),
         }) {
             Ok(b) => b,
             Err(e) => {

@@ -55,12 +55,16 @@ fn innoshima_input(girder: Girder, connection: Connection, axial: f64) -> Bridge
             area: 0.4562,
             connection,
             segments: Some(vec![
-                seg(8.319, 0.32398),
-                seg(76.0, 0.0),
-                seg(8.319, -0.32398),
+                Some(seg(8.319, 0.32398)),
+                Some(seg(76.0, 0.0)),
+                Some(seg(8.319, -0.32398)),
             ]),
+            backstays: [None, None],
         }),
-        towers: Some(vec![tower, tower]),
+        towers: Some(vec![Some(tower), Some(tower)]),
+        suspended: None,
+        supports: None,
+        ends: Default::default(),
     }
 }
 
@@ -82,7 +86,7 @@ pub fn innoshima_kn(girder: Girder, connection: Connection, axial: f64) -> Bridg
         c.youngs_modulus *= KN;
     }
     if let Some(towers) = &mut input.towers {
-        for tw in towers {
+        for tw in towers.iter_mut().flatten() {
             tw.youngs_modulus *= KN;
         }
     }
@@ -165,9 +169,13 @@ pub fn chain(n: usize, girder: Girder, cable: Option<Connection>) -> Bridge {
             youngs_modulus: 2.0e7,
             area: 0.4562,
             connection,
-            segments: Some((0..n).map(seg).collect()),
+            segments: Some((0..n).map(|i| Some(seg(i))).collect()),
+            backstays: [None, None],
         }),
-        towers: (cable == Some(Connection::Hinged)).then(|| vec![tower; n - 1]),
+        towers: (cable == Some(Connection::Hinged)).then(|| vec![Some(tower); n - 1]),
+        suspended: None,
+        supports: None,
+        ends: Default::default(),
     })
     .expect("a valid chain")
 }

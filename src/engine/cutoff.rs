@@ -94,6 +94,9 @@ mod tests {
             spans: vec![span; n],
             cable: None,
             towers: None,
+            suspended: None,
+            supports: None,
+            ends: Default::default(),
         })
         .expect("valid girder")
     }

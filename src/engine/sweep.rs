@@ -372,9 +372,9 @@ pub fn sweep(
             let t = &bridge.towers()[j];
             SweepTower {
                 tower: j,
-                displacement: c.scaled(j, t.flexibility()),
+                displacement: c.scaled(j, t.tower.flexibility()),
                 force: c.scaled(j, 1.0),
-                base_moment: c.scaled(j, t.moment_arm()),
+                base_moment: c.scaled(j, t.tower.moment_arm()),
             }
         })
         .collect();

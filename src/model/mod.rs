@@ -110,6 +110,69 @@ pub struct CableSegment {
     pub virtual_length: f64,
 }
 
+/// Free cable beyond one end of the girder, down to its anchorage (issue 11): it carries `H_p`
+/// but no load, and adds its virtual length to the cable equation (Eqs. 4-6).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Backstay {
+    /// `L_c` of the backstay, Eq. (5) (for a straight backstay `L (1 + s^2)^(3/2)`).
+    pub virtual_length: f64,
+    /// With hinged saddles, the tower at that girder end whose top the saddle is hinged to.
+    pub tower: Option<Tower>,
+}
+
+/// A tower that carries a hinged saddle (Eqs. 7-9), with the cable unknowns either side of it.
+///
+/// Its top is pulled by `H_p` of the cable on its right minus that on its left; a side without
+/// cable (the cable ends at the tower) pulls with nothing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SaddleTower {
+    /// The support it stands on: 0 = left abutment, ..., n = right abutment.
+    pub support: usize,
+    /// The tower itself.
+    pub tower: Tower,
+    /// The cable unknown on its left (a span's segment or the left backstay), if any.
+    pub left: Option<usize>,
+    /// The cable unknown on its right, if any.
+    pub right: Option<usize>,
+}
+
+/// How the girder is held at an abutment (issue 11).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum End {
+    /// Deflection zero, bending moment zero (the paper's ends).
+    #[default]
+    Pinned,
+    /// Deflection zero and the bending slope held: `Theta = 0` (not `eta' = 0`).
+    Clamped,
+}
+
+/// The two abutments' end conditions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct Ends {
+    /// Support 0.
+    pub left: End,
+    /// Support n.
+    pub right: End,
+}
+
+/// An interior support (pier or tower) as described: every key optional.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SupportInput {
+    /// Overrides the bridge-level girder at this support.
+    pub girder: Option<Girder>,
+    /// An elastic vertical bearing, force per length; `None` is rigid.
+    pub stiffness: Option<f64>,
+}
+
+/// An interior support, validated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Support {
+    /// Hinged (the spans either side bend independently) or continuous over it.
+    pub girder: Girder,
+    /// Elastic vertical bearing stiffness (force per length); `None` is rigid.
+    pub stiffness: Option<f64>,
+}
+
 /// The cable: its dead-load tension, its section and how it sits on the towers.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Cable {
@@ -121,8 +184,11 @@ pub struct Cable {
     pub area: f64,
     /// Roller saddles or saddles hinged to the towers.
     pub connection: Connection,
-    /// One segment per span, with its resolved virtual length.
-    pub segments: Vec<CableSegment>,
+    /// One entry per span, with its resolved virtual length: `None` where no cable runs above
+    /// the span; over an unsuspended span a free segment (no hangers).
+    pub segments: Vec<Option<CableSegment>>,
+    /// Free cable beyond the left and the right girder end.
+    pub backstays: [Option<Backstay>; 2],
 }
 
 /// A tower between two spans (tower `i` stands between spans `i` and `i+1`, 0-based here).
@@ -189,10 +255,16 @@ pub struct BridgeInput {
     pub girder: Girder,
     /// Spans, left to right.
     pub spans: Vec<Span>,
+    /// Per span, whether it hangs from the cable (`None`: every span does, when there is a cable).
+    pub suspended: Option<Vec<bool>>,
     /// The cable, if any.
     pub cable: Option<CableInput>,
-    /// Towers, `n - 1` of them, when given.
-    pub towers: Option<Vec<Tower>>,
+    /// Towers, `n - 1` of them, when given; `None` entries are piers without a cable saddle.
+    pub towers: Option<Vec<Option<Tower>>>,
+    /// Interior supports, `n - 1` of them, when given.
+    pub supports: Option<Vec<SupportInput>>,
+    /// The abutments.
+    pub ends: Ends,
 }
 
 /// A cable as described, before its geometry is resolved.
@@ -206,14 +278,16 @@ pub struct CableInput {
     pub area: f64,
     /// Saddle connection.
     pub connection: Connection,
-    /// Optional per-span geometry.
-    pub segments: Option<Vec<CableSegmentInput>>,
+    /// Optional per-span geometry; a `None` entry: no cable above that span.
+    pub segments: Option<Vec<Option<CableSegmentInput>>>,
+    /// Free cable beyond the girder's left and right ends.
+    pub backstays: [Option<Backstay>; 2],
 }
 
 /// A cable segment as described: every field optional.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct CableSegmentInput {
-    /// Default `w_i L_i^2 / (8 H_w)`.
+    /// Default `w_i L_i^2 / (8 H_w)` over a suspended span, 0 over an unsuspended one.
     pub sag: Option<f64>,
     /// Default 0.
     pub chord_slope: Option<f64>,
@@ -230,12 +304,30 @@ pub struct Bridge {
     gravity: f64,
     girder: Girder,
     spans: Vec<Span>,
+    suspended: Vec<bool>,
     cable: Option<Cable>,
-    towers: Vec<Tower>,
+    towers: Vec<SaddleTower>,
+    supports: Vec<Support>,
+    ends: Ends,
     warnings: Vec<String>,
     symmetric: bool,
+    /// The cable unknowns: how many, which one loads each span (suspended spans), which one
+    /// runs over each span (free segments too), and the backstays'.
+    unknowns: CableUnknowns,
     /// Cached Eqs. (6)-(9) flexibility, row-major.
     flexibility: Vec<f64>,
+}
+
+/// Where the cable's unknown forces `H_p` act.
+#[derive(Debug, Clone, PartialEq, Default)]
+struct CableUnknowns {
+    count: usize,
+    /// Per span: the unknown whose hangers load it (suspended spans only).
+    loading: Vec<Option<usize>>,
+    /// Per span: the unknown of the segment above it (free segments too).
+    segment: Vec<Option<usize>>,
+    /// Left and right backstays' unknowns.
+    backstays: [Option<usize>; 2],
 }
 
 impl Bridge {
@@ -272,9 +364,72 @@ impl Bridge {
     pub fn cable(&self) -> Option<&Cable> {
         self.cable.as_ref()
     }
-    /// The towers that enter the model: `n - 1` for a hinged connection, none otherwise.
-    pub fn towers(&self) -> &[Tower] {
+    /// The towers that enter the model (hinged saddles only), left to right: one per saddle,
+    /// the backstays' towers at the girder ends included.
+    pub fn towers(&self) -> &[SaddleTower] {
         &self.towers
+    }
+    /// Whether span `i` hangs from the cable.
+    pub fn is_suspended(&self, i: usize) -> bool {
+        self.suspended[i]
+    }
+    /// The interior supports `1..n` (index `j - 1` for support `j`).
+    pub fn supports(&self) -> &[Support] {
+        &self.supports
+    }
+    /// The abutments.
+    pub fn ends(&self) -> Ends {
+        self.ends
+    }
+    /// The girder at support `j` (0 = left abutment ... n = right abutment): whether a bending
+    /// moment is an unknown there. Interior: continuous over it; abutment: clamped.
+    pub fn holds_moment(&self, j: usize) -> bool {
+        let n = self.spans.len();
+        if j == 0 {
+            self.ends.left == End::Clamped
+        } else if j == n {
+            self.ends.right == End::Clamped
+        } else {
+            self.supports[j - 1].girder == Girder::Continuous
+        }
+    }
+    /// Supports `0..=n` at which the bending moment is an unknown (continuity or a clamped
+    /// end), left to right.
+    pub fn moment_supports(&self) -> Vec<usize> {
+        (0..=self.spans.len())
+            .filter(|&j| self.holds_moment(j))
+            .collect()
+    }
+    /// Interior supports on elastic bearings, `(support, stiffness)`, left to right.
+    pub fn elastic_supports(&self) -> Vec<(usize, f64)> {
+        self.supports
+            .iter()
+            .enumerate()
+            .filter_map(|(k, s)| s.stiffness.map(|st| (k + 1, st)))
+            .collect()
+    }
+    /// The bearing stiffness at support `j` (`None`: rigid, abutments always).
+    pub fn support_stiffness(&self, j: usize) -> Option<f64> {
+        if j == 0 || j >= self.spans.len() {
+            None
+        } else {
+            self.supports[j - 1].stiffness
+        }
+    }
+    /// Whether the bridge is the paper's kind: pinned ends, rigid supports, one girder type
+    /// throughout, every span suspended, no backstays (the fast paths and the paper's tables
+    /// assume it).
+    pub fn is_paper_kind(&self) -> bool {
+        self.ends == Ends::default()
+            && self
+                .supports
+                .iter()
+                .all(|s| s.stiffness.is_none() && s.girder == self.girder)
+            && self.cable.as_ref().is_none_or(|c| {
+                c.backstays.iter().all(Option::is_none)
+                    && c.segments.iter().all(Option::is_some)
+                    && self.suspended.iter().all(|&s| s)
+            })
     }
     /// Things accepted but ignored (towers with a roller connection, ...).
     pub fn warnings(&self) -> &[String] {
@@ -292,22 +447,32 @@ impl Bridge {
     pub fn cable_tension(&self) -> f64 {
         self.cable.as_ref().map_or(0.0, |c| c.horizontal_tension)
     }
-    /// Number of unknown cable forces: 0 without a cable, 1 for rollers, n for hinged saddles.
-    pub fn cable_unknowns(&self) -> usize {
-        match &self.cable {
-            None => 0,
-            Some(c) => match c.connection {
-                Connection::Roller => 1,
-                Connection::Hinged => self.spans.len(),
-            },
+    /// The tension the girder of span `i` feels through its hangers: `H_w` if it is suspended,
+    /// else 0 (an unsuspended span has neither the hanger term nor the `H_w` term).
+    pub fn span_cable_tension(&self, i: usize) -> f64 {
+        if self.suspended[i] {
+            self.cable_tension()
+        } else {
+            0.0
         }
     }
-    /// Which cable unknown acts on span `i`.
+    /// Number of unknown cable forces: 0 without a cable, 1 for rollers; for hinged saddles one
+    /// per cable segment and backstay.
+    pub fn cable_unknowns(&self) -> usize {
+        self.unknowns.count
+    }
+    /// Which cable unknown loads span `i` through its hangers (`None`: no cable, or the span
+    /// is not suspended).
     pub fn cable_unknown_of_span(&self, i: usize) -> Option<usize> {
-        self.cable.as_ref().map(|c| match c.connection {
-            Connection::Roller => 0,
-            Connection::Hinged => i,
-        })
+        self.unknowns.loading[i]
+    }
+    /// Which cable unknown runs over span `i` (free segments too).
+    pub fn cable_unknown_over_span(&self, i: usize) -> Option<usize> {
+        self.unknowns.segment[i]
+    }
+    /// The left (`0`) and right (`1`) backstays' cable unknowns.
+    pub fn backstay_unknowns(&self) -> [Option<usize>; 2] {
+        self.unknowns.backstays
     }
     /// The mass per unit length of span `i`, `w_i / g`.
     pub fn mass_per_length(&self, i: usize) -> f64 {
@@ -325,46 +490,63 @@ impl Bridge {
         &self.flexibility
     }
 
+    /// Eqs. (6)-(9): each cable unknown stretches its segments and backstays (`L_c / (E_c A_c)`),
+    /// and each saddle tower adds the energy `f_t (H_right - H_left)^2 / 2` of its top's sway.
     pub(super) fn compute_cable_flexibility(&self) -> Vec<f64> {
         let Some(cable) = &self.cable else {
             return Vec::new();
         };
         let eca = cable.youngs_modulus * cable.area;
-        match cable.connection {
-            Connection::Roller => {
-                let lc: f64 = cable.segments.iter().map(|s| s.virtual_length).sum();
-                vec![lc / eca]
-            }
-            Connection::Hinged => {
-                let n = self.spans.len();
-                let mut f = vec![0.0; n * n];
-                for i in 0..n {
-                    f[i * n + i] = cable.segments[i].virtual_length / eca;
-                }
-                for (j, tower) in self.towers.iter().enumerate() {
-                    // Tower j sits between spans j and j+1: energy f_t (H_j - H_{j+1})^2 / 2.
-                    let ft = tower.flexibility();
-                    f[j * n + j] += ft;
-                    f[(j + 1) * n + j + 1] += ft;
-                    f[j * n + j + 1] -= ft;
-                    f[(j + 1) * n + j] -= ft;
-                }
-                f
+        let nh = self.unknowns.count;
+        let mut f = vec![0.0; nh * nh];
+        let stretches = cable
+            .segments
+            .iter()
+            .zip(&self.unknowns.segment)
+            .map(|(s, u)| (s.map(|s| s.virtual_length), *u))
+            .chain(
+                cable
+                    .backstays
+                    .iter()
+                    .zip(self.unknowns.backstays)
+                    .map(|(b, u)| (b.map(|b| b.virtual_length), u)),
+            );
+        for (lc, u) in stretches {
+            if let (Some(lc), Some(u)) = (lc, u) {
+                f[u * nh + u] += lc / eca;
             }
         }
+        for t in &self.towers {
+            let ft = t.tower.flexibility();
+            for (a, sa) in [(t.left, -1.0), (t.right, 1.0)] {
+                for (b, sb) in [(t.left, -1.0), (t.right, 1.0)] {
+                    if let (Some(a), Some(b)) = (a, b) {
+                        f[a * nh + b] += sa * sb * ft;
+                    }
+                }
+            }
+        }
+        f
     }
 
-    /// The same bridge with another girder type.
+    /// The same bridge with another girder type at every interior support.
     pub fn with_girder(&self, girder: Girder) -> Bridge {
         // The cable flexibility does not depend on the girder.
         Bridge {
             girder,
+            supports: self
+                .supports
+                .iter()
+                .map(|s| Support { girder, ..*s })
+                .collect(),
             ..self.clone()
         }
     }
 
     /// The same bridge with spans replaced (used by section studies); re-derives symmetry.
     pub fn with_spans(&self, spans: Vec<Span>) -> Result<Bridge, ValidationErrors> {
+        let n = self.spans.len();
+        let interior = |j: usize| self.towers.iter().find(|t| t.support == j).map(|t| t.tower);
         validate::build(BridgeInput {
             name: self.name.clone(),
             units: self.units.clone(),
@@ -372,6 +554,7 @@ impl Bridge {
             gravity: self.gravity,
             girder: self.girder,
             spans,
+            suspended: Some(self.suspended.clone()),
             cable: self.cable.as_ref().map(|c| CableInput {
                 horizontal_tension: c.horizontal_tension,
                 youngs_modulus: c.youngs_modulus,
@@ -380,19 +563,32 @@ impl Bridge {
                 segments: Some(
                     c.segments
                         .iter()
-                        .map(|s| CableSegmentInput {
-                            sag: Some(s.sag),
-                            chord_slope: Some(s.chord_slope),
-                            virtual_length: Some(s.virtual_length),
+                        .map(|s| {
+                            s.map(|s| CableSegmentInput {
+                                sag: Some(s.sag),
+                                chord_slope: Some(s.chord_slope),
+                                virtual_length: Some(s.virtual_length),
+                            })
                         })
                         .collect(),
                 ),
+                backstays: c.backstays,
             }),
             towers: if self.towers.is_empty() {
                 None
             } else {
-                Some(self.towers.clone())
+                Some((1..n).map(interior).collect())
             },
+            supports: Some(
+                self.supports
+                    .iter()
+                    .map(|s| SupportInput {
+                        girder: Some(s.girder),
+                        stiffness: s.stiffness,
+                    })
+                    .collect(),
+            ),
+            ends: self.ends,
         })
     }
 }

@@ -304,8 +304,8 @@ fn single_span_suspension_bridge_irvine_caughey() {
     let scale = l * (w / (g * hw)).sqrt();
     // Check the realised parameters.
     let c = bridge.cable().unwrap();
-    let lam2 =
-        (w * l / hw).powi(2) * l * c.youngs_modulus * c.area / (hw * c.segments[0].virtual_length);
+    let lam2 = (w * l / hw).powi(2) * l * c.youngs_modulus * c.area
+        / (hw * c.segments[0].unwrap().virtual_length);
     assert!(
         rel(lam2, lam * lam) < 1e-14 && rel(s.bending_stiffness() / (hw * l * l), mu * mu) < 1e-14
     );

@@ -406,9 +406,17 @@ fn regression_root_next_to_a_pole_is_not_the_pole() {
             youngs_modulus: 2.0e7,
             area: 1.118937e7 / 2.0e7,
             connection: Connection::Roller,
-            segments: Some(vec![seg(970.2773), seg(867.5842), seg(345.2067)]),
+            segments: Some(vec![
+                Some(seg(970.2773)),
+                Some(seg(867.5842)),
+                Some(seg(345.2067)),
+            ]),
+            backstays: [None, None],
         }),
         towers: None,
+        suspended: None,
+        supports: None,
+        ends: Default::default(),
     })
     .unwrap();
     let limit = ModeLimit {

@@ -35,6 +35,9 @@ fn beam() -> Bridge {
         spans: vec![beam_span()],
         cable: None,
         towers: None,
+        suspended: None,
+        supports: None,
+        ends: Default::default(),
     })
     .unwrap()
 }

@@ -56,19 +56,25 @@ impl Spec {
                 segments: Some(
                     c.virtual_lengths
                         .iter()
-                        .map(|&lc| CableSegmentInput {
-                            sag: None,
-                            chord_slope: None,
-                            virtual_length: Some(lc),
+                        .map(|&lc| {
+                            Some(CableSegmentInput {
+                                sag: None,
+                                chord_slope: None,
+                                virtual_length: Some(lc),
+                            })
                         })
                         .collect(),
                 ),
+                backstays: [None, None],
             }),
             towers: self
                 .cable
                 .as_ref()
                 .filter(|c| c.connection == Connection::Hinged && !c.towers.is_empty())
-                .map(|c| c.towers.clone()),
+                .map(|c| c.towers.iter().copied().map(Some).collect()),
+            suspended: None,
+            supports: None,
+            ends: Default::default(),
         })
         .unwrap_or_else(|e| panic!("generated bridge is valid: {e}\n{self:?}"))
     }

@@ -36,6 +36,9 @@ fn beam(force_unit: Option<&str>) -> Bridge {
         }],
         cable: None,
         towers: None,
+        suspended: None,
+        supports: None,
+        ends: Default::default(),
     })
     .unwrap()
 }

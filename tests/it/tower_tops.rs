@@ -53,7 +53,7 @@ fn test_flexibility(bridge: &Bridge, j: usize) -> f64 {
 
 /// Tower `j`'s base moment per unit top force: `L` (Eq. 8), `tan(K L) / K` with `N` (Eq. 9).
 fn test_moment_arm(bridge: &Bridge, j: usize) -> f64 {
-    let t = &bridge.towers()[j];
+    let t = &bridge.towers()[j].tower;
     if t.axial_force == 0.0 {
         return t.height;
     }
@@ -770,7 +770,7 @@ fn displacements_close_the_cable_equations_of_the_modes() {
                     .sum();
                 let h = r.cable_force[i].history.as_ref().unwrap().dynamic[k];
                 let (stretch, sag) = (
-                    cable.segments[i].virtual_length / eca * h,
+                    cable.segments[i].unwrap().virtual_length / eca * h,
                     bridge.spans()[i].dead_load / hw * eta,
                 );
                 let left = if i > 0 { disp(i - 1, k) } else { 0.0 };

@@ -115,7 +115,7 @@ pub(super) fn tower_tops(bridge: &Bridge, rows: Vec<CableForceResponse>) -> Vec<
         .enumerate()
         .map(|(j, c)| {
             let t = &bridge.towers()[j];
-            let (f, a) = (t.flexibility(), t.moment_arm());
+            let (f, a) = (t.tower.flexibility(), t.tower.moment_arm());
             let force = TowerQuantity::from(c);
             TowerTopResponse {
                 tower: j,

@@ -352,24 +352,32 @@ impl From<&BridgeDto> for model::BridgeInput {
                 },
                 segments: c.segments.as_ref().map(|segs| {
                     segs.iter()
-                        .map(|s| model::CableSegmentInput {
-                            sag: s.sag,
-                            chord_slope: s.chord_slope,
-                            virtual_length: s.virtual_length,
+                        .map(|s| {
+                            Some(model::CableSegmentInput {
+                                sag: s.sag,
+                                chord_slope: s.chord_slope,
+                                virtual_length: s.virtual_length,
+                            })
                         })
                         .collect()
                 }),
+                backstays: [None, None],
             }),
             towers: b.towers.as_ref().map(|ts| {
                 ts.iter()
-                    .map(|t| model::Tower {
-                        height: t.height,
-                        youngs_modulus: t.youngs_modulus,
-                        moment_of_inertia: t.moment_of_inertia,
-                        axial_force: t.axial_force,
+                    .map(|t| {
+                        Some(model::Tower {
+                            height: t.height,
+                            youngs_modulus: t.youngs_modulus,
+                            moment_of_inertia: t.moment_of_inertia,
+                            axial_force: t.axial_force,
+                        })
                     })
                     .collect()
             }),
+            suspended: None,
+            supports: None,
+            ends: Default::default(),
         }
     }
 }

@@ -214,15 +214,20 @@ pub fn cable_flexibility(bridge: &Bridge) -> DMatrix<f64> {
     let n = bridge.spans().len();
     match cable.connection {
         Connection::Roller => {
-            let lc: f64 = cable.segments.iter().map(|s| s.virtual_length).sum();
+            let lc: f64 = cable
+                .segments
+                .iter()
+                .flatten()
+                .map(|s| s.virtual_length)
+                .sum();
             DMatrix::from_element(1, 1, lc / eca)
         }
         Connection::Hinged => {
             let mut f = DMatrix::zeros(n, n);
             for i in 0..n {
-                f[(i, i)] = cable.segments[i].virtual_length / eca;
+                f[(i, i)] = cable.segments[i].expect("a segment").virtual_length / eca;
             }
-            for (j, t) in bridge.towers().iter().enumerate() {
+            for (j, t) in bridge.towers().iter().map(|t| t.tower).enumerate() {
                 let ei = t.youngs_modulus * t.moment_of_inertia;
                 let l = t.height;
                 // Eq. (8) for N = 0, Eq. (9) with K = sqrt(N / (E_t I_t)) otherwise.

@@ -240,6 +240,9 @@ pub fn beam(girder: Girder, spans: Vec<Span>, gravity: f64) -> Bridge {
         spans,
         cable: None,
         towers: None,
+        suspended: None,
+        supports: None,
+        ends: Default::default(),
     })
     .expect("valid bridge")
 }
@@ -268,15 +271,21 @@ pub fn suspension(
             connection,
             segments: virtual_lengths.map(|v| {
                 v.into_iter()
-                    .map(|lc| CableSegmentInput {
-                        sag: None,
-                        chord_slope: None,
-                        virtual_length: Some(lc),
+                    .map(|lc| {
+                        Some(CableSegmentInput {
+                            sag: None,
+                            chord_slope: None,
+                            virtual_length: Some(lc),
+                        })
                     })
                     .collect()
             }),
+            backstays: [None, None],
         }),
-        towers,
+        towers: towers.map(|ts| ts.into_iter().map(Some).collect()),
+        suspended: None,
+        supports: None,
+        ends: Default::default(),
     })
     .expect("valid bridge")
 }
@@ -334,6 +343,9 @@ pub fn simple_beam() -> Bridge {
         }],
         cable: None,
         towers: None,
+        suspended: None,
+        supports: None,
+        ends: Default::default(),
     })
     .unwrap()
 }
