@@ -444,16 +444,12 @@ fn saddle_towers(
                     "no cable runs over support {j}: a tower there carries no saddle (give null for a pier)"
                 ),
             ),
-            (Some(t), _, true) => {
-                if validate_tower(c, &p, &t) {
-                    out.push(SaddleTower {
-                        support: j,
-                        tower: t,
-                        left,
-                        right,
-                    });
-                }
-            }
+            (Some(t), _, true) if validate_tower(c, &p, &t) => out.push(SaddleTower {
+                support: j,
+                tower: t,
+                left,
+                right,
+            }),
             _ => {}
         }
     }
