@@ -4,10 +4,14 @@
 //!
 //! Flexibility method. Each span is simply supported and carries, in closed form,
 //! * the point load (if on it),
-//! * its end moments `X_j` at the towers (continuous girder only; unknowns),
-//! * the cable's uniform uplift `-(w_i / H_w) H_p,c` (unknown cable forces `H_p,c`),
+//! * its end moments `X_j` at the supports that hold one (interior supports the girder is
+//!   continuous over, clamped ends; unknowns),
+//! * the cable's uniform uplift `-(w_i / H_w) H_p,c` (suspended spans only; unknown cable
+//!   forces `H_p,c`),
+//! * the rigid-body motion of its ends `d_j` where they stand on elastic bearings (unknowns),
 //!
-//! under the static girder equation with the cable tension `H_w`,
+//! under the static girder equation with the cable tension `H_w` (0 in an unsuspended span: a
+//! plain Timoshenko or Bernoulli-Euler beam),
 //!
 //! `eps M'' - (H_w / E I) M = q`,   `eta'' = M / (E I eps) - (phi_s / eps) q`,
 //!
@@ -15,18 +19,23 @@
 //! `eps = 1 + H_w phi_s = 1 + c^2 s^2`. In the exact model (Theta eliminated exactly from the
 //! static Eqs. 11-12) both are as written; under the paper's model (Eq. 16 as printed) the
 //! static limit `omega -> 0` of Eq. (13) is the Bernoulli-Euler girder with tension: `phi_s = 0`,
-//! `eps = 1` (see the paper notes), except without a cable, where both models coincide and the
-//! Timoshenko shear flexibility stays. The fields are `sinh`/`cosh` of `K x`, `K^2 = H_w / (E I eps)`,
-//! evaluated through series below `K L = 1` and exponentially scaled above, so neither a
-//! vanishing nor a large `K L` loses accuracy. Compatibility: the bending slope `Theta` is
-//! continuous at each tower of a continuous girder; the cable equations (6)-(9) read
-//! `F h = sum_i (w_i / H_w) int eta_i dx` with `F = bridge.cable_flexibility()`.
+//! `eps = 1` (see the paper notes), except where the span feels no tension (no cable, or an
+//! unsuspended span), where both models coincide and the Timoshenko shear flexibility stays.
+//! The fields are `sinh`/`cosh` of `K x`, `K^2 = H_w / (E I eps)`, evaluated through series
+//! below `K L = 1` and exponentially scaled above, so neither a vanishing nor a large `K L`
+//! loses accuracy. Compatibility (see [`layout`]): the bending slope `Theta` is continuous at
+//! each interior support the girder is continuous over and 0 at a clamped end; the cable
+//! equations (6)-(9) read `F h = sum_i (w_i / H_w) int eta_i dx` with `F =
+//! bridge.cable_flexibility()` (a free segment or a backstay: its flexibility only); an elastic
+//! bearing deflects by its reaction over its stiffness.
 
 use super::quadrature;
 use super::response::MeasuringPoint;
-use crate::model::{Bridge, Girder, GirderModel, Theory};
+use crate::model::{Bridge, GirderModel, Theory};
+use layout::Layout;
 use nalgebra::{DMatrix, DVector};
 
+mod layout;
 mod lines;
 pub use lines::SectionLines;
 
@@ -53,31 +62,31 @@ pub struct StaticSolution {
     pub load: MeasuringPoint,
     /// Load magnitude.
     pub force: f64,
-    /// Moments `E I Theta'` at the towers (continuous girder; empty for hinged spans).
-    pub tower_moments: Vec<f64>,
+    /// Moments `E I Theta'` (hogging positive) at the supports that hold one, in the order of
+    /// [`Bridge::moment_supports`] (today's continuous girder: the towers `1..n`; empty for
+    /// hinged spans on pinned ends).
+    pub support_moments: Vec<f64>,
     /// Additional cable forces `H_p` per cable unknown.
     pub cable_forces: Vec<f64>,
+    /// Downward deflections of the elastic bearings, in the order of
+    /// [`Bridge::elastic_supports`].
+    pub support_deflections: Vec<f64>,
 }
 
 impl StaticSolution {
+    /// Every redundant in the order of [`Layout`].
+    fn unknowns(&self) -> Vec<f64> {
+        let mut u = self.support_moments.clone();
+        u.extend_from_slice(&self.cable_forces);
+        u.extend_from_slice(&self.support_deflections);
+        u
+    }
+
     /// Static deflection (positive downward) at `x` of span `span`.
     pub fn deflection(&self, bridge: &Bridge, theory: &Theory, span: usize, x: f64) -> f64 {
-        let st = SpanStatic::new(bridge, theory, span);
-        loads_on_span(
-            bridge,
-            span,
-            &self.load,
-            self.force,
-            &self.tower_moments,
-            &self.cable_forces,
-        )
-        .iter()
-        .map(|(piece, c)| c * st.deflection(*piece, x))
-        .sum()
+        self.quantity(bridge, theory, GirderQuantity::Deflection, span, x)
     }
-}
 
-impl StaticSolution {
     /// A girder quantity (deflection positive downward, sagging moment `-E I Theta'`, shear
     /// `k A G (eta' - Theta)`) at `x` of span `span`.
     pub fn quantity(
@@ -89,13 +98,14 @@ impl StaticSolution {
         x: f64,
     ) -> f64 {
         let st = SpanStatic::new(bridge, theory, span);
+        let layout = Layout::new(bridge);
         loads_on_span(
             bridge,
+            &layout,
             span,
             &self.load,
             self.force,
-            &self.tower_moments,
-            &self.cable_forces,
+            &self.unknowns(),
         )
         .iter()
         .map(|(piece, c)| c * st.quantity(q, *piece, x))
@@ -120,11 +130,12 @@ pub enum GirderQuantity {
 
 /// The exact influence line of a girder quantity at a section (no modal truncation): the
 /// compatibility system of [`point_load`] inverted once; a unit load at `a` of span `s` enters
-/// it through the span's end slopes (continuous girder) and its cable equation's `int eta dx`
-/// (by Maxwell, the span's deflection at `a` under a uniform unit load), which give the tower
-/// moments and cable forces `X(a) = -A^-1 r(a)`; the quantity at the section is then the sum
-/// of its pieces there (the load itself when on the section's span, the end moments, the cable's
-/// uplift). The deflection's line is also [`InfluenceLine`] (by Maxwell, another route).
+/// it through the span's end slopes (moment supports), its cable equation's `int eta dx` (by
+/// Maxwell, the span's deflection at `a` under a uniform unit load) and its end reactions
+/// (elastic bearings), which give the redundants `X(a) = -A^-1 r(a)`; the quantity at the
+/// section is then the sum of its pieces there (the load itself when on the section's span,
+/// the end moments, the cable's uplift, the bearings' motion). The deflection's line is also
+/// [`InfluenceLine`] (by Maxwell, another route).
 #[derive(Debug, Clone)]
 pub struct SectionInfluence {
     redundancy: Redundancy,
@@ -157,8 +168,7 @@ impl SectionInfluence {
         let load = MeasuringPoint { span, x };
         let s = self.section.span;
         let here = &r.statics[s];
-        let u = u.as_mut();
-        loads_on_span(&r.bridge, s, &load, 1.0, &u[..r.nx], &u[r.nx..])
+        loads_on_span(&r.bridge, &r.layout, s, &load, 1.0, u.as_mut())
             .iter()
             .map(|(p, c)| c * here.quantity(self.quantity, *p, self.section.x))
             .sum()
@@ -182,69 +192,97 @@ fn check_section(bridge: &Bridge, p: MeasuringPoint) -> Result<(), StaticsError>
 }
 
 /// The compatibility system of a bridge inverted once, shared by the influence lines at
-/// sections ([`SectionInfluence`], [`SectionLines`]): the simply supported pieces of every span
-/// and `A^-1`, which give the redundants (tower moments, then cable forces) of a unit load
+/// sections ([`SectionInfluence`], [`SectionLines`]) and of the cable forces
+/// ([`CableInfluence`]): the simply supported pieces of every span and `A^-1`, which give the
+/// redundants (support moments, cable forces, bearing deflections: [`Layout`]) of a unit load
 /// anywhere.
 #[derive(Debug, Clone)]
 struct Redundancy {
     bridge: Bridge,
     statics: Vec<SpanStatic>,
-    /// Tower moments (continuous girder: `n - 1`, else none).
-    nx: usize,
-    /// The inverse compatibility matrix (`A^-1`, `(nx + nh)^2`).
+    layout: Layout,
+    /// The inverse compatibility matrix (`A^-1`, `nu^2`).
     inv: DMatrix<f64>,
 }
 
 impl Redundancy {
     fn new(bridge: &Bridge, theory: &Theory) -> Result<Self, StaticsError> {
         let n = bridge.spans().len();
-        let nx = if bridge.girder() == Girder::Continuous {
-            n - 1
-        } else {
-            0
-        };
-        let nh = bridge.cable_unknowns();
+        let layout = Layout::new(bridge);
         let statics: Vec<SpanStatic> = (0..n).map(|i| SpanStatic::new(bridge, theory, i)).collect();
-        let inv = compatibility_inverse(bridge, &statics, nx, nh)?;
+        let inv = compatibility_inverse(bridge, &layout, &statics)?;
         Ok(Redundancy {
             bridge: bridge.clone(),
             statics,
-            nx,
+            layout,
             inv,
         })
     }
 
-    /// Tower moments and cable forces together.
+    /// Every redundant: support moments, cable forces, bearing deflections.
     fn unknowns(&self) -> usize {
         self.inv.nrows()
     }
 
+    /// The redundant `i` of a unit load at `x` (within the span) of span `span`:
+    /// `X_i(a) = -sum_j A^-1_ij r_j(a)` over the few residuals `r` of the load alone
+    /// ([`load_residuals`]).
+    fn unit_load_of(&self, i: usize, span: usize, x: f64) -> f64 {
+        let r = load_residuals(&self.bridge, &self.layout, &self.statics[span], span, x);
+        -r.iter()
+            .flatten()
+            .map(|&(j, v)| self.inv[(i, j)] * v)
+            .sum::<f64>()
+    }
+
     /// The redundants `X(a) = -A^-1 r(a)` of a unit load at `x` (within the span) of span
-    /// `span` into `u` (one per unknown): `r` the residuals of the load alone, the span's end
-    /// slopes (continuous girder) and its cable equation's `int eta dx` (by Maxwell, the span's
-    /// deflection at `x` under a uniform unit load).
+    /// `span` into `u` (one per unknown).
     fn unit_load(&self, span: usize, x: f64, u: &mut [f64]) {
-        let st = &self.statics[span];
-        let nu = self.unknowns();
-        let mut r = Redundants::zeros(nu);
-        let r = r.as_mut();
-        if self.nx > 0 {
-            let (t0, t1) = st.theta_ends(Piece::Point(x));
-            if span < self.nx {
-                r[span] += t1;
-            }
-            if span > 0 {
-                r[span - 1] -= t0;
-            }
-        }
-        if let Some(c) = self.bridge.cable_unknown_of_span(span) {
-            let w = self.bridge.spans()[span].dead_load / self.bridge.cable_tension();
-            r[self.nx + c] -= w * st.deflection(Piece::Uniform, x);
-        }
+        let r = load_residuals(&self.bridge, &self.layout, &self.statics[span], span, x);
         for (i, ui) in u.iter_mut().enumerate() {
-            *ui = -(0..nu).map(|j| self.inv[(i, j)] * r[j]).sum::<f64>();
+            *ui = -r
+                .iter()
+                .flatten()
+                .map(|&(j, v)| self.inv[(i, j)] * v)
+                .sum::<f64>();
         }
     }
+}
+
+/// The residuals of a unit point load alone at `x` of span `span`, `(row, value)` in ascending
+/// rows (at most five: the moment rows of the span's two ends, its cable equation, the bearing
+/// rows of its two ends): `-Theta(0)` and `Theta(L)` of the load, `-(w / H_w) int eta dx`,
+/// which by Maxwell is the span's deflection at `x` under a uniform unit load, and the end
+/// reactions over the bearings' stiffness.
+fn load_residuals(
+    bridge: &Bridge,
+    layout: &Layout,
+    st: &SpanStatic,
+    span: usize,
+    x: f64,
+) -> [Option<(usize, f64)>; 5] {
+    let piece = Piece::Point(x);
+    let (t0, t1) = if layout.moment[span].is_some() || layout.moment[span + 1].is_some() {
+        st.theta_ends(piece)
+    } else {
+        (0.0, 0.0)
+    };
+    let (r0, r1) = if layout.spring[span].is_some() || layout.spring[span + 1].is_some() {
+        st.reactions(piece)
+    } else {
+        (0.0, 0.0)
+    };
+    let cable = bridge.cable_unknown_of_span(span).map(|c| {
+        let w = bridge.spans()[span].dead_load / bridge.span_cable_tension(span);
+        (layout.nx + c, -(w * st.deflection(Piece::Uniform, x)))
+    });
+    [
+        layout.moment[span].map(|m| (m, -t0)),
+        layout.moment[span + 1].map(|m| (m, t1)),
+        cable,
+        layout.spring[span].map(|(d, f)| (d, f * r0)),
+        layout.spring[span + 1].map(|(d, f)| (d, f * r1)),
+    ]
 }
 
 /// Redundants of one load position: on the stack for the usual few (a 100-span bridge has
@@ -271,21 +309,20 @@ impl Redundants {
     }
 }
 
-/// `A^-1` of the compatibility system (rows scaled to a largest entry of 1 before inverting,
-/// as in [`point_load`]); empty without unknowns.
-fn compatibility_inverse(
+/// The compatibility matrix `A` (column `k`: the residuals of unknown `k` alone), each row
+/// scaled to a largest entry of 1, and the scales.
+fn compatibility_matrix(
     bridge: &Bridge,
+    layout: &Layout,
     statics: &[SpanStatic],
-    nx: usize,
-    nh: usize,
-) -> Result<DMatrix<f64>, StaticsError> {
-    let nu = nx + nh;
+) -> (DMatrix<f64>, Vec<f64>) {
+    let nu = layout.unknowns();
     let here = MeasuringPoint { span: 0, x: 0.0 };
     let mut a = DMatrix::<f64>::zeros(nu, nu);
     for k in 0..nu {
         let mut e = vec![0.0; nu];
         e[k] = 1.0;
-        for (r, v) in residual(bridge, statics, nx, nh, &here, 0.0, &e)
+        for (r, v) in residual(bridge, layout, statics, &here, 0.0, &e)
             .iter()
             .enumerate()
         {
@@ -301,7 +338,18 @@ fn compatibility_inverse(
     for (r, s) in scale.iter().enumerate() {
         a.row_mut(r).scale_mut(*s);
     }
-    let mut inv = if nu == 0 {
+    (a, scale)
+}
+
+/// `A^-1` of the compatibility system (rows scaled to a largest entry of 1 before inverting,
+/// as in [`point_load`]: `A^-1 = (D A)^-1 D`); empty without unknowns.
+fn compatibility_inverse(
+    bridge: &Bridge,
+    layout: &Layout,
+    statics: &[SpanStatic],
+) -> Result<DMatrix<f64>, StaticsError> {
+    let (a, scale) = compatibility_matrix(bridge, layout, statics);
+    let mut inv = if a.nrows() == 0 {
         a
     } else {
         a.try_inverse().ok_or(StaticsError::Singular)?
@@ -336,6 +384,11 @@ enum Piece {
     Right,
     /// Unit uniform load (downward).
     Uniform,
+    /// Unit downward displacement of the left end (an elastic bearing): the rigid-body
+    /// `1 - x / L`, no moment, no shear.
+    SettleLeft,
+    /// Unit downward displacement of the right end: `x / L`.
+    SettleRight,
 }
 
 /// `sum_j K^(2j) u^(p+2j) / (p+2j)!`: the entire functions behind `sinh`, `cosh` at small `K u`.
@@ -359,9 +412,12 @@ fn series(k: f64, u: f64, p: usize) -> f64 {
     sum
 }
 
-/// `sinh(K a) / sinh(K b)` for `0 <= a <= b`, without overflow.
+/// `sinh(K a) / sinh(K b)` for `0 <= a <= b`, without overflow, and through the series below
+/// `K b = 1` (`a / b` at `K = 0`, where the quotient of `sinh` would be `0 / 0`).
 fn sinh_ratio(k: f64, a: f64, b: f64) -> f64 {
-    if k * b < 30.0 {
+    if k * b <= 1.0 {
+        series(k, a, 1) / series(k, b, 1)
+    } else if k * b < 30.0 {
         (k * a).sinh() / (k * b).sinh()
     } else {
         (k * (a - b)).exp() * (-(-2.0 * k * a).exp_m1()) / (-(-2.0 * k * b).exp_m1())
@@ -371,14 +427,15 @@ fn sinh_ratio(k: f64, a: f64, b: f64) -> f64 {
 impl SpanStatic {
     fn new(bridge: &Bridge, theory: &Theory, i: usize) -> Self {
         let s = &bridge.spans()[i];
-        let hw = bridge.cable_tension();
+        // An unsuspended span feels no tension (neither the hangers' nor the H_w term).
+        let hw = bridge.span_cable_tension(i);
         let ei = s.bending_stiffness();
         let shear = if theory.shear_deformation {
             1.0 / s.shear_stiffness()
         } else {
             0.0
         };
-        // Paper model with a cable: Eq. (13) at omega = 0, Bernoulli-Euler with tension.
+        // Paper model under tension: Eq. (13) at omega = 0, Bernoulli-Euler with tension.
         let phi = match theory.model {
             GirderModel::Exact => shear,
             GirderModel::Paper => {
@@ -530,6 +587,8 @@ impl SpanStatic {
             Piece::Uniform => {
                 self.w_uniform(x) / (ei * eps * eps) + phi * x * (l - x) / (2.0 * eps)
             }
+            Piece::SettleLeft => 1.0 - x / l,
+            Piece::SettleRight => x / l,
         }
     }
 
@@ -557,6 +616,29 @@ impl SpanStatic {
                 let t = self.w_slope0() / (eps * ei);
                 (t, -t)
             }
+            // A rigid-body rotation: no shear strain, Theta = eta'.
+            Piece::SettleLeft => (-1.0 / l, -1.0 / l),
+            Piece::SettleRight => (1.0 / l, 1.0 / l),
+        }
+    }
+
+    /// The upward reactions at both ends, the girder's end shears `Q(0)` and `-Q(L)` (Eq. 11;
+    /// with tension the cable carries the rest of the load, so they need not add up to it). A
+    /// point load's are the limits from inside the span, continuous in its position:
+    /// `sinh(K (L - a)) / (eps sinh(K L))` and `sinh(K a) / (eps sinh(K L))` (the simple
+    /// beam's `(L - a) / L`, `a / L` at `K = 0`).
+    fn reactions(&self, piece: Piece) -> (f64, f64) {
+        let l = self.l;
+        match piece {
+            Piece::Point(a) => {
+                let a = a.clamp(0.0, l);
+                (
+                    sinh_ratio(self.k, l - a, l) / self.eps,
+                    sinh_ratio(self.k, a, l) / self.eps,
+                )
+            }
+            Piece::SettleLeft | Piece::SettleRight => (0.0, 0.0),
+            _ => (self.shear(piece, 0.0), -self.shear(piece, l)),
         }
     }
 
@@ -579,6 +661,7 @@ impl SpanStatic {
                 };
                 left + right
             }
+            Piece::SettleLeft | Piece::SettleRight => l / 2.0,
             _ => l * quadrature::integrate(panels, |t| self.deflection(piece, l * t)),
         }
     }
@@ -656,6 +739,7 @@ impl SpanStatic {
                 };
                 v / eps
             }
+            Piece::SettleLeft | Piece::SettleRight => 0.0,
         }
     }
 
@@ -690,6 +774,7 @@ impl SpanStatic {
                 };
                 v / eps
             }
+            Piece::SettleLeft | Piece::SettleRight => 0.0,
         }
     }
 
@@ -749,6 +834,8 @@ impl SpanStatic {
                 };
                 w / (ei * eps * eps) + phi * (l - 2.0 * x) / (2.0 * eps)
             }
+            Piece::SettleLeft => -1.0 / l,
+            Piece::SettleRight => 1.0 / l,
         }
     }
 
@@ -775,85 +862,101 @@ impl SpanStatic {
     }
 }
 
-/// The pieces and their factors on span `i`, for a load and given unknowns.
+/// The pieces and their factors on span `i`, for a load and given unknowns `u` (in the order
+/// of [`Layout`]).
 fn loads_on_span(
     bridge: &Bridge,
+    layout: &Layout,
     i: usize,
     load: &MeasuringPoint,
     force: f64,
-    tower_moments: &[f64],
-    cable_forces: &[f64],
+    u: &[f64],
 ) -> Vec<(Piece, f64)> {
-    let mut out = Vec::with_capacity(4);
+    let mut out = Vec::with_capacity(6);
     if load.span == i && force != 0.0 {
         out.push((Piece::Point(load.x), force));
     }
-    if !tower_moments.is_empty() {
-        if i > 0 {
-            out.push((Piece::Left, tower_moments[i - 1]));
-        }
-        if i + 1 < bridge.spans().len() {
-            out.push((Piece::Right, tower_moments[i]));
-        }
+    if let Some(m) = layout.moment[i] {
+        out.push((Piece::Left, u[m]));
+    }
+    if let Some(m) = layout.moment[i + 1] {
+        out.push((Piece::Right, u[m]));
     }
     if let Some(c) = bridge.cable_unknown_of_span(i) {
-        let q = -bridge.spans()[i].dead_load / bridge.cable_tension() * cable_forces[c];
+        let q = -bridge.spans()[i].dead_load / bridge.span_cable_tension(i) * layout.cables(u)[c];
         out.push((Piece::Uniform, q));
+    }
+    if let Some((d, _)) = layout.spring[i] {
+        out.push((Piece::SettleLeft, u[d]));
+    }
+    if let Some((d, _)) = layout.spring[i + 1] {
+        out.push((Piece::SettleRight, u[d]));
     }
     out
 }
 
-/// Residuals of the compatibility equations (bending slope continuity at the `nx` towers of a
-/// continuous girder, then the `nh` cable equations) for the load `lf` at `load` and the
-/// unknowns `u` (tower moments, then cable forces).
+/// `sum c f(piece)` over the pieces of one span.
+fn sum_pieces(pieces: &[(Piece, f64)], f: impl Fn(Piece) -> f64) -> f64 {
+    pieces.iter().map(|(p, c)| c * f(*p)).sum()
+}
+
+/// Residuals of the compatibility equations (see [`layout`]: the bending slope's jump at each
+/// moment support, the cable equations, the bearings' law) for the load `lf` at `load` and the
+/// unknowns `u`.
 fn residual(
     bridge: &Bridge,
+    layout: &Layout,
     statics: &[SpanStatic],
-    nx: usize,
-    nh: usize,
     load: &MeasuringPoint,
     lf: f64,
     u: &[f64],
 ) -> Vec<f64> {
     let n = bridge.spans().len();
-    let nu = nx + nh;
+    let nh = layout.nh;
     let f = bridge.cable_flexibility_matrix();
-    let hw = bridge.cable_tension();
-    let (xm, hc) = (&u[..nx], &u[nx..]);
+    let hc = layout.cables(u);
     let pieces: Vec<Vec<(Piece, f64)>> = (0..n)
-        .map(|i| loads_on_span(bridge, i, load, lf, xm, hc))
+        .map(|i| loads_on_span(bridge, layout, i, load, lf, u))
         .collect();
-    let mut r = vec![0.0; nu];
-    for j in 0..nx {
-        let tl: f64 = pieces[j]
-            .iter()
-            .map(|(p, c)| c * statics[j].theta_ends(*p).1)
-            .sum();
-        let tr: f64 = pieces[j + 1]
-            .iter()
-            .map(|(p, c)| c * statics[j + 1].theta_ends(*p).0)
-            .sum();
-        r[j] = tl - tr;
+    let mut r = vec![0.0; layout.unknowns()];
+    for j in 0..=n {
+        // Theta just left of support j (span j - 1's right end) and just right of it.
+        let left = |end: fn((f64, f64)) -> f64| {
+            (j > 0).then(|| sum_pieces(&pieces[j - 1], |p| end(statics[j - 1].theta_ends(p))))
+        };
+        if let Some(m) = layout.moment[j] {
+            let tl = left(|t| t.1).unwrap_or(0.0);
+            let tr = if j < n {
+                sum_pieces(&pieces[j], |p| statics[j].theta_ends(p).0)
+            } else {
+                0.0
+            };
+            r[m] = tl - tr;
+        }
+        if let Some((d, flex)) = layout.spring[j] {
+            // The girder's end shears at the support: its reaction, carried by the bearing.
+            let rl = sum_pieces(&pieces[j - 1], |p| statics[j - 1].reactions(p).1);
+            let rr = sum_pieces(&pieces[j], |p| statics[j].reactions(p).0);
+            r[d] = flex * (rl + rr) - u[d];
+        }
     }
     for c in 0..nh {
         let mut v: f64 = (0..nh).map(|d| f[c * nh + d] * hc[d]).sum();
         for i in 0..n {
             if bridge.cable_unknown_of_span(i) == Some(c) {
-                let w = bridge.spans()[i].dead_load / hw;
-                v -= w * pieces[i]
-                    .iter()
-                    .map(|(p, k)| k * statics[i].integral(*p))
-                    .sum::<f64>();
+                let w = bridge.spans()[i].dead_load / bridge.span_cable_tension(i);
+                v -= w * sum_pieces(&pieces[i], |p| statics[i].integral(p));
             }
         }
-        r[nx + c] = v;
+        r[layout.nx + c] = v;
     }
     r
 }
 
 /// The exact static deflection under a force `force` at `x` of span `span` (0-based): solves
-/// the compatibility equations (bending slope continuity at the towers of a continuous girder,
-/// cable equations 6-9) for the tower moments and cable forces.
+/// the compatibility equations (bending slope continuity at the supports the girder is
+/// continuous over, `Theta = 0` at clamped ends, cable equations 6-9, the elastic bearings'
+/// law) for the support moments, cable forces and bearing deflections.
 pub fn point_load(
     bridge: &Bridge,
     theory: &Theory,
@@ -866,160 +969,65 @@ pub fn point_load(
         return Err(StaticsError::OffBridge { span, x });
     }
     let load = MeasuringPoint { span, x };
-    let nx = if bridge.girder() == Girder::Continuous {
-        n - 1
-    } else {
-        0
+    let layout = Layout::new(bridge);
+    let nu = layout.unknowns();
+    let solution = |u: &[f64]| StaticSolution {
+        load,
+        force,
+        support_moments: layout.moments(u).to_vec(),
+        cable_forces: layout.cables(u).to_vec(),
+        support_deflections: layout.deflections(u).to_vec(),
     };
-    let nh = bridge.cable_unknowns();
-    let nu = nx + nh;
     if nu == 0 {
-        return Ok(StaticSolution {
-            load,
-            force,
-            tower_moments: Vec::new(),
-            cable_forces: Vec::new(),
-        });
+        return Ok(solution(&[]));
     }
     let statics: Vec<SpanStatic> = (0..n).map(|i| SpanStatic::new(bridge, theory, i)).collect();
-    let residual = |lf: f64, u: &[f64]| residual(bridge, &statics, nx, nh, &load, lf, u);
     let zero = vec![0.0; nu];
-    let b = residual(force, &zero);
-    let mut a = DMatrix::<f64>::zeros(nu, nu);
-    for k in 0..nu {
-        let mut e = zero.clone();
-        e[k] = 1.0;
-        let col = residual(0.0, &e);
-        for (r, v) in col.iter().enumerate() {
-            a[(r, k)] = *v;
-        }
-    }
-    let mut rhs = DVector::from_iterator(nu, b.iter().map(|v| -v));
-    for r in 0..nu {
-        let s = a.row(r).amax();
-        if s > 0.0 {
-            a.row_mut(r).scale_mut(1.0 / s);
-            rhs[r] /= s;
-        }
-    }
+    let b = residual(bridge, &layout, &statics, &load, force, &zero);
+    let (a, scale) = compatibility_matrix(bridge, &layout, &statics);
+    let rhs = DVector::from_iterator(nu, b.iter().zip(&scale).map(|(v, s)| -v * s));
     let u = a.lu().solve(&rhs).ok_or(StaticsError::Singular)?;
     if !u.iter().all(|v| v.is_finite()) {
         return Err(StaticsError::Singular);
     }
-    Ok(StaticSolution {
-        load,
-        force,
-        tower_moments: u.iter().take(nx).copied().collect(),
-        cable_forces: u.iter().skip(nx).copied().collect(),
-    })
+    Ok(solution(u.as_slice()))
 }
 
 /// The influence lines of the additional horizontal cable forces `H_p` (Eqs. 4-9), one per
-/// cable unknown (the whole cable for roller saddles, each span's segment for hinged ones),
-/// exact: no modal truncation. The compatibility system of [`point_load`] is inverted once; a
-/// unit load at `a` of span `s` enters it through the span's end slopes `Theta(0)`, `Theta(L)`
-/// (continuous girder) and its cable equation's `int eta dx`, which by Maxwell's reciprocity is
-/// the span's deflection at `a` under a uniform unit load (closed form). So a value costs a few
-/// closed forms, and [`point_load`] (the same system solved with the integral by quadrature)
-/// is an independent check of it.
+/// cable unknown (the whole cable for roller saddles; for hinged ones each segment, free ones
+/// and backstays included), exact: no modal truncation. The compatibility system of
+/// [`point_load`] is inverted once; a unit load at `a` of span `s` enters it through the span's
+/// end slopes `Theta(0)`, `Theta(L)` (moment supports), its end reactions (elastic bearings)
+/// and, if it is suspended, its cable equation's `int eta dx`, which by Maxwell's reciprocity
+/// is the span's deflection at `a` under a uniform unit load (closed form). So a value costs a
+/// few closed forms, and [`point_load`] (the same system solved with the integral by
+/// quadrature) is an independent check of it.
 #[derive(Debug, Clone)]
 pub struct CableInfluence {
-    statics: Vec<SpanStatic>,
-    nx: usize,
-    /// Rows of the cable unknowns of the inverse compatibility matrix (`nh x (nx + nh)`).
-    g: DMatrix<f64>,
-    /// Per span: `w_i / H_w` and the cable unknown acting on it.
-    weight: Vec<(f64, usize)>,
+    redundancy: Redundancy,
 }
 
 impl CableInfluence {
     /// The influence lines of `bridge`'s cable forces; `None` without a cable.
     pub fn new(bridge: &Bridge, theory: &Theory) -> Result<Option<Self>, StaticsError> {
-        let n = bridge.spans().len();
-        let nh = bridge.cable_unknowns();
-        if nh == 0 {
+        if bridge.cable_unknowns() == 0 {
             return Ok(None);
         }
-        let nx = if bridge.girder() == Girder::Continuous {
-            n - 1
-        } else {
-            0
-        };
-        let nu = nx + nh;
-        let statics: Vec<SpanStatic> = (0..n).map(|i| SpanStatic::new(bridge, theory, i)).collect();
-        let here = MeasuringPoint { span: 0, x: 0.0 };
-        let mut a = DMatrix::<f64>::zeros(nu, nu);
-        for k in 0..nu {
-            let mut e = vec![0.0; nu];
-            e[k] = 1.0;
-            for (r, v) in residual(bridge, &statics, nx, nh, &here, 0.0, &e)
-                .iter()
-                .enumerate()
-            {
-                a[(r, k)] = *v;
-            }
-        }
-        // Rows scaled to a largest entry of 1 (as in `point_load`): A^-1 = (D A)^-1 D.
-        let scale: Vec<f64> = (0..nu)
-            .map(|r| {
-                let s = a.row(r).amax();
-                if s > 0.0 { 1.0 / s } else { 1.0 }
-            })
-            .collect();
-        for (r, s) in scale.iter().enumerate() {
-            a.row_mut(r).scale_mut(*s);
-        }
-        let mut inv = a.try_inverse().ok_or(StaticsError::Singular)?;
-        for (c, s) in scale.iter().enumerate() {
-            inv.column_mut(c).scale_mut(*s);
-        }
-        if !inv.iter().all(|v| v.is_finite()) {
-            return Err(StaticsError::Singular);
-        }
-        let hw = bridge.cable_tension();
-        let weight = (0..n)
-            .map(|i| {
-                (
-                    bridge.spans()[i].dead_load / hw,
-                    bridge
-                        .cable_unknown_of_span(i)
-                        .expect("a cable acts on every span"),
-                )
-            })
-            .collect();
         Ok(Some(CableInfluence {
-            statics,
-            nx,
-            g: inv.rows(nx, nh).into_owned(),
-            weight,
+            redundancy: Redundancy::new(bridge, theory)?,
         }))
     }
 
     /// Number of cable unknowns (lines).
     pub fn unknowns(&self) -> usize {
-        self.g.nrows()
+        self.redundancy.layout.nh
     }
 
     /// `H_p` of cable unknown `c` per unit load (downward) at `x` of span `span`.
     pub fn value(&self, c: usize, span: usize, x: f64) -> f64 {
-        let st = &self.statics[span];
-        let x = x.clamp(0.0, st.l);
-        let piece = Piece::Point(x);
-        // The residuals of the unit load alone (see `residual`); the unknowns are -A^-1 r.
-        let mut h = 0.0;
-        if self.nx > 0 {
-            let (t0, t1) = st.theta_ends(piece);
-            if span < self.nx {
-                h -= self.g[(c, span)] * t1;
-            }
-            if span > 0 {
-                h += self.g[(c, span - 1)] * t0;
-            }
-        }
-        let (w, u) = self.weight[span];
-        // int_0^L eta dx under the point load = eta(x) under a uniform unit load (Maxwell).
-        h += self.g[(c, self.nx + u)] * w * st.deflection(Piece::Uniform, x);
-        h
+        let r = &self.redundancy;
+        let x = x.clamp(0.0, r.statics[span].l);
+        r.unit_load_of(r.layout.nx + c, span, x)
     }
 }
 
@@ -1043,18 +1051,13 @@ impl InfluenceLine {
         point: MeasuringPoint,
     ) -> Result<Self, StaticsError> {
         let solution = point_load(bridge, theory, point.span, point.x, 1.0)?;
+        let layout = Layout::new(bridge);
+        let u = solution.unknowns();
         let spans = (0..bridge.spans().len())
             .map(|i| {
                 (
                     SpanStatic::new(bridge, theory, i),
-                    loads_on_span(
-                        bridge,
-                        i,
-                        &solution.load,
-                        solution.force,
-                        &solution.tower_moments,
-                        &solution.cable_forces,
-                    ),
+                    loads_on_span(bridge, &layout, i, &solution.load, solution.force, &u),
                 )
             })
             .collect();
@@ -1065,10 +1068,7 @@ impl InfluenceLine {
     /// `x` under a unit load at the point).
     pub fn value(&self, span: usize, x: f64) -> f64 {
         let (st, pieces) = &self.spans[span];
-        pieces
-            .iter()
-            .map(|(piece, c)| c * st.deflection(*piece, x))
-            .sum()
+        sum_pieces(pieces, |p| st.deflection(p, x))
     }
 }
 
@@ -1098,14 +1098,47 @@ mod tests {
         out
     }
 
-    fn pieces(l: f64) -> [Piece; 5] {
+    fn pieces(l: f64) -> [Piece; 7] {
         [
             Piece::Point(0.3 * l),
             Piece::Point(0.85 * l),
             Piece::Left,
             Piece::Right,
             Piece::Uniform,
+            Piece::SettleLeft,
+            Piece::SettleRight,
         ]
+    }
+
+    /// The end reactions are the end shears `Q(0)`, `-Q(L)` of every piece, a point load's
+    /// continuous as it reaches either end (its limits from inside the span), in every regime;
+    /// without tension a point load's add up to it and a uniform load's to `L`.
+    #[test]
+    fn reactions_are_the_end_shears() {
+        for st in spans() {
+            let l = st.l;
+            for p in pieces(l) {
+                let (r0, r1) = st.reactions(p);
+                let (q0, q1) = (st.shear(p, 0.0), -st.shear(p, l));
+                let scale = q0.abs().max(q1.abs()).max(1.0 / l);
+                assert!(
+                    (r0 - q0).abs() <= 1e-12 * scale && (r1 - q1).abs() <= 1e-12 * scale,
+                    "{st:?} {p:?}: {r0} {q0} / {r1} {q1}"
+                );
+            }
+            let (a0, a1) = st.reactions(Piece::Point(0.0));
+            let (b0, b1) = st.reactions(Piece::Point(1e-9 * l));
+            assert!((a0 - b0).abs() <= 1e-8 && (a1 - b1).abs() <= 1e-8, "{st:?}");
+            let (c0, c1) = st.reactions(Piece::Point(l));
+            let (d0, d1) = st.reactions(Piece::Point(l * (1.0 - 1e-9)));
+            assert!((c0 - d0).abs() <= 1e-8 && (c1 - d1).abs() <= 1e-8, "{st:?}");
+            if st.k * l < 1e-2 {
+                let (r0, r1) = st.reactions(Piece::Point(0.3 * l));
+                assert!((r0 + r1 - 1.0).abs() <= 1e-5, "{st:?}");
+                let (u0, u1) = st.reactions(Piece::Uniform);
+                assert!((u0 + u1 - l).abs() <= 1e-5 * l, "{st:?}");
+            }
+        }
     }
 
     /// The slope and rotation closed forms against the others: `Theta` at both ends equals

@@ -105,11 +105,14 @@ pub struct Sweep {
 /// quantity as a [`SweepCable`] (`unknown` the tower, 0-based).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepTower {
-    /// The tower (0-based): between spans `tower` and `tower + 1`.
+    /// The tower (0-based), in [`Bridge::towers`]' order (the backstays' towers included).
     pub tower: usize,
-    /// Horizontal displacement of the top, positive towards span `tower + 1`.
+    /// The support it stands on: 0 = left abutment, ..., n = right abutment.
+    pub support: usize,
+    /// Horizontal displacement of the top, positive to the right.
     pub displacement: SweepCable,
-    /// Horizontal force on the top, `H_p,j+1 - H_p,j`, positive towards span `tower + 1`.
+    /// Horizontal force on the top, `H_p,right - H_p,left` (an absent side 0), positive to the
+    /// right.
     pub force: SweepCable,
     /// Base moment, signed as the force.
     pub base_moment: SweepCable,
@@ -161,7 +164,7 @@ pub fn alpha_per_speed(bridge: &Bridge, theory: &Theory, omega1: f64, span: usiz
     let w = super::span::WaveParameters::new(
         s,
         bridge.gravity(),
-        bridge.cable_tension(),
+        bridge.span_cable_tension(span),
         theory,
         omega1,
     );
@@ -372,6 +375,7 @@ pub fn sweep(
             let t = &bridge.towers()[j];
             SweepTower {
                 tower: j,
+                support: t.support,
                 displacement: c.scaled(j, t.tower.flexibility()),
                 force: c.scaled(j, 1.0),
                 base_moment: c.scaled(j, t.tower.moment_arm()),

@@ -126,12 +126,14 @@ pub fn omega_of(hz: f64) -> f64 {
 
 /// A cheap lower bound of the number of modes below `omega` (rad/s): per span, the simply
 /// supported frequencies of a Bernoulli-Euler beam under the cable's tension,
-/// `m omega_k^2 = E I k^4 + H_w k^2` with `k = j pi / L`, lie above the Timoshenko girder's, and
-/// the cable forces and tower couplings move the count by at most one per constraint.
+/// `m omega_k^2 = E I k^4 + H_w k^2` with `k = j pi / L` (`H_w` 0 in an unsuspended span),
+/// lie above the Timoshenko girder's, and the cable forces, tower couplings, continuity and
+/// clamped ends move the count by at most one per constraint (an elastic bearing only adds
+/// freedom, so raises the count).
 pub fn mode_count_lower_bound(bridge: &Bridge, omega: f64) -> f64 {
-    let h = bridge.cable_tension();
     let mut total = 0.0;
     for (i, s) in bridge.spans().iter().enumerate() {
+        let h = bridge.span_cable_tension(i);
         let ei = s.bending_stiffness();
         let m = bridge.mass_per_length(i);
         let w2 = m * omega * omega;

@@ -23,6 +23,7 @@ mod second_spectrum;
 mod sections;
 mod spec_drift;
 mod static_lines;
+mod statics_bridges;
 mod support_rotations;
 mod sweep_trains;
 mod table3;

@@ -13,7 +13,7 @@ use crate::engine::modes::Mode;
 use crate::engine::statics::{
     CableInfluence, GirderQuantity, InfluenceLine, SectionInfluence, SectionLines,
 };
-use crate::model::{Bridge, Theory};
+use crate::model::{Bridge, SaddleTower, Theory};
 use nalgebra::DMatrix;
 use std::sync::{Arc, OnceLock};
 
@@ -58,9 +58,10 @@ pub(super) enum Line {
     Deflection(InfluenceLine),
     /// The additional horizontal force `H_p` of a cable unknown (kinked at the supports only).
     Cable(Arc<CableInfluence>, usize),
-    /// The horizontal force on the top of tower `j`, `H_p,j+1 - H_p,j` (hinged saddles; kinked
-    /// at the supports only).
-    Tower(Arc<CableInfluence>, usize),
+    /// The horizontal force on the top of a tower, `H_p` of the cable unknown on its right
+    /// less that on its left (hinged saddles; a side without cable pulls with nothing; kinked
+    /// at the supports only): [`tower_force`] of the lines.
+    Tower(Arc<CableInfluence>, SaddleTower),
     /// Line `i` of a section's quantity (deflection, moment or shear; kinked or, the shear,
     /// jumping at the section, see [`super::sections`]).
     Section(Arc<SectionLines>, usize),
@@ -75,11 +76,18 @@ impl Line {
         match self {
             Line::Deflection(il) => il.value(span, x),
             Line::Cable(cl, c) => cl.value(*c, span, x),
-            Line::Tower(cl, j) => cl.value(*j + 1, span, x) - cl.value(*j, span, x),
+            Line::Tower(cl, t) => tower_force(t, |c| cl.value(c, span, x)),
             Line::Section(sl, i) => sl.value(*i, span, x),
             Line::Sections(terms) => terms.iter().map(|(w, si)| w * si.value(span, x)).sum(),
         }
     }
+}
+
+/// `H_p[right] - H_p[left]` of a saddle tower from the cable unknowns' values `h` (an absent
+/// side 0): the horizontal force on its top, positive to the right (Eqs. 7-8).
+pub(crate) fn tower_force(tower: &SaddleTower, h: impl Fn(usize) -> f64) -> f64 {
+    let side = |c: Option<usize>| c.map_or(0.0, &h);
+    side(tower.right) - side(tower.left)
 }
 
 /// The static extremes of one cable force: `[max, min]`, each as [`StaticMaxima`] (values in
@@ -342,18 +350,19 @@ impl Prepared {
     }
 
     /// Adds the horizontal forces on the tower tops (hinged saddles; after
-    /// [`Prepared::with_cable_force`], if that is called): tower `j`, between spans `j` and
-    /// `j + 1`, takes `H_p,j+1 - H_p,j`, positive towards span `j + 1` (Eqs. 7-8). Its modal
-    /// values are the same difference of the modes' `cable_force`, its exact line the same
-    /// difference of the [`CableInfluence`] lines. A bridge without towers has none.
+    /// [`Prepared::with_cable_force`], if that is called), one per [`Bridge::towers`] in its
+    /// order (the backstays' towers at the girder ends included): a tower takes `H_p` of the
+    /// cable unknown on its right less that on its left ([`tower_force`]), positive to the right
+    /// (Eqs. 7-8). Its modal values are the same difference of the modes' `cable_force`, its
+    /// exact line the same difference of the [`CableInfluence`] lines. A bridge without towers
+    /// has none.
     pub(crate) fn with_tower_tops(
         mut self,
         bridge: &Bridge,
         theory: &Theory,
         modes: &[Mode],
     ) -> Result<Self, ResponseError> {
-        let towers = bridge.towers().len();
-        if towers == 0 || bridge.cable_unknowns() != bridge.spans().len() {
+        if bridge.towers().is_empty() {
             return Ok(self);
         }
         let Some(cl) = CableInfluence::new(bridge, theory)
@@ -364,12 +373,13 @@ impl Prepared {
         let cl = Arc::new(cl);
         let h = |m: &Mode, c: usize| m.cable_force.get(c).copied().unwrap_or(0.0);
         self.cables.truncate(self.towers_from);
-        self.cables.extend((0..towers).map(|j| PointData {
-            point: MeasuringPoint { span: 0, x: 0.0 },
-            v: modes.iter().map(|m| h(m, j + 1) - h(m, j)).collect(),
-            m: Vec::new(),
-            il: Line::Tower(cl.clone(), j),
-        }));
+        self.cables
+            .extend(bridge.towers().iter().map(|t| PointData {
+                point: MeasuringPoint { span: 0, x: 0.0 },
+                v: modes.iter().map(|m| tower_force(t, |c| h(m, c))).collect(),
+                m: Vec::new(),
+                il: Line::Tower(cl.clone(), *t),
+            }));
         Ok(self)
     }
 

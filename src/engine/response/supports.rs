@@ -15,7 +15,11 @@
 //! support: both spans sagging): the sum of the two deck-end rotations between two decks
 //! (hinged girder) that EN 1991-2 6.5.4.5.2 limits with EN 1990's end rotations. Its extremes
 //! are those of the sum at each instant, not the sum of the sides' extremes. A continuous girder's `Theta` is continuous (its kink is
-//! 0), its `eta'` jumps by the reaction's shear strain.
+//! 0), its `eta'` jumps by the reaction's shear strain. At an elastic bearing (issue 11) both
+//! include the support's own motion: a span whose ends deflect by `d_0`, `d_L` turns as a rigid
+//! body by `(d_L - d_0) / L` besides its bending (the exact lines carry the bearings'
+//! deflections among their redundants, [`crate::engine::statics`]); at a clamped end `Theta`
+//! is 0 and `eta'` the shear strain.
 //!
 //! Every one is linear in the modal state: a row of the dense product with the cable forces
 //! ([`super::Prepared::with_support_rotations`]): modal values the shapes'

@@ -1,12 +1,16 @@
 //! The tower tops (hinged saddles, Eqs. 7-9): the horizontal force on each tower's top, its
 //! displacement and the base moment it implies.
 //!
-//! Tower `j` (0-based) stands between spans `j` and `j + 1`. The cables on its two sides pull
-//! its top with `H_p,j` towards span `j` and `H_p,j+1` towards span `j + 1`, so the horizontal
-//! force on it, positive towards span `j + 1` (to the right), is
+//! The towers are numbered in [`Bridge::towers`]' order, left to right: one per saddle, the
+//! backstays' towers at the girder ends included (issue 11: a pier without a saddle has none).
+//! A tower stands on a support; the cables on its two sides pull its top with `H_p,left`
+//! towards the left and `H_p,right` towards the right ([`crate::model::SaddleTower`]'s cable
+//! unknowns; a side without cable pulls with nothing), so the horizontal force on it, positive
+//! to the right, is
 //!
-//! `F_j = H_p,j+1 - H_p,j`,
+//! `F_j = H_p,right - H_p,left`
 //!
+//! (today's bridges: tower `j` between spans `j` and `j + 1`, `F_j = H_p,j+1 - H_p,j`),
 //! and its top moves `delta_j = f_j F_j` (positive to the right) with the flexibility `f_j` the
 //! cable equations use ([`crate::model::Tower::flexibility`]: Eq. 8, `L^3 / (3 E_t I_t)`;
 //! Eq. 9 with an axial force `N`). This is Eq. (8)'s `delta_j+1^l = delta_j^r = -f_j (H_p,j -
@@ -48,15 +52,17 @@ pub struct TowerQuantity {
 /// The top of one tower along a crossing.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TowerTopResponse {
-    /// The tower (0-based): between spans `tower` and `tower + 1`.
+    /// The tower (0-based), in [`Bridge::towers`]' order.
     pub tower: usize,
+    /// The support it stands on: 0 = left abutment, ..., n = right abutment.
+    pub support: usize,
     /// `f_j`, the top's horizontal flexibility (displacement per unit force).
     pub flexibility: f64,
     /// `a_j`, the base moment per unit top force (`L`, or `L tan(K L) / (K L)` with `N`).
     pub moment_arm: f64,
-    /// Horizontal displacement of the top, positive towards span `tower + 1`: `f_j F_j`.
+    /// Horizontal displacement of the top, positive to the right: `f_j F_j`.
     pub displacement: TowerQuantity,
-    /// Horizontal force on the top, positive towards span `tower + 1`: `H_p,j+1 - H_p,j`.
+    /// Horizontal force on the top, positive to the right: `H_p,right - H_p,left`.
     pub force: TowerQuantity,
     /// Base moment, signed as the force: `a_j F_j`.
     pub base_moment: TowerQuantity,
@@ -109,7 +115,7 @@ impl TowerQuantity {
     }
 }
 
-/// The tower tops from their force rows (tower `j` the `j`-th).
+/// The tower tops from their force rows (tower `j` the `j`-th of [`Bridge::towers`]).
 pub(super) fn tower_tops(bridge: &Bridge, rows: Vec<CableForceResponse>) -> Vec<TowerTopResponse> {
     rows.into_iter()
         .enumerate()
@@ -119,6 +125,7 @@ pub(super) fn tower_tops(bridge: &Bridge, rows: Vec<CableForceResponse>) -> Vec<
             let force = TowerQuantity::from(c);
             TowerTopResponse {
                 tower: j,
+                support: t.support,
                 flexibility: f,
                 moment_arm: a,
                 displacement: force.scaled(f),

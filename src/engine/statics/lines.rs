@@ -2,11 +2,12 @@
 //! ([`SectionLines`]), sharing one compatibility inverse and, per section, the constant
 //! contributions of the redundants.
 //!
-//! A unit load at `a` of span `j` gives the redundants `X(a) = -A^-1 r(a)` (tower moments and
-//! cable forces, as in [`super::SectionInfluence`]). The quantity at section `i` (span `s`,
+//! A unit load at `a` of span `j` gives the redundants `X(a) = -A^-1 r(a)` (support moments,
+//! cable forces and bearing deflections, as in [`super::SectionInfluence`]). The quantity at section `i` (span `s`,
 //! position `x`) is then `[j = s] G_q(x; a) + sum_k X_k(a) C_ik`, with `G_q` the simply
 //! supported span's line of the load itself and `C_ik` the quantity at the section under a
-//! unit redundant `k` alone (an end moment or the cable's uplift on span `s`), computed once.
+//! unit redundant `k` alone (an end moment, the cable's uplift or a bearing's motion on span `s`),
+//! computed once.
 //! Each line is the same value as [`super::SectionInfluence::value`] (a test); evaluating one
 //! costs the redundants of the load position (two end rotations and a deflection of span `j`,
 //! a small matrix-vector product) and one closed form.
@@ -23,7 +24,7 @@ pub struct SectionLines {
     redundancy: Redundancy,
     /// Per line: the section and the quantity.
     lines: Vec<(MeasuringPoint, GirderQuantity)>,
-    /// Per line: the quantity at its section under each unit redundant (`nx + nh`).
+    /// Per line: the quantity at its section under each unit redundant (every one of `Layout`).
     constants: Vec<Vec<f64>>,
 }
 
@@ -38,7 +39,11 @@ impl SectionLines {
             check_section(bridge, p)?;
         }
         let redundancy = Redundancy::new(bridge, theory)?;
-        let (nx, nu, statics) = (redundancy.nx, redundancy.unknowns(), &redundancy.statics);
+        let (layout, nu, statics) = (
+            &redundancy.layout,
+            redundancy.unknowns(),
+            &redundancy.statics,
+        );
         // No load on the bridge: only the redundants' pieces (a load of 0 force adds none).
         let nowhere = MeasuringPoint {
             span: usize::MAX,
@@ -51,7 +56,7 @@ impl SectionLines {
                     .map(|k| {
                         let mut e = vec![0.0; nu];
                         e[k] = 1.0;
-                        loads_on_span(bridge, p.span, &nowhere, 0.0, &e[..nx], &e[nx..])
+                        loads_on_span(bridge, layout, p.span, &nowhere, 0.0, &e)
                             .iter()
                             .map(|(piece, c)| c * statics[p.span].quantity(q, *piece, p.x))
                             .sum()
@@ -81,8 +86,8 @@ impl SectionLines {
         self.lines[i].1
     }
 
-    /// The redundants `X(a)` of a unit load at `x` of span `span` (tower moments, then cable
-    /// forces).
+    /// The redundants `X(a)` of a unit load at `x` of span `span` (support moments, cable
+    /// forces, bearing deflections).
     fn redundants(&self, span: usize, x: f64) -> Redundants {
         let mut u = Redundants::zeros(self.redundancy.unknowns());
         self.redundancy.unit_load(span, x, u.as_mut());
