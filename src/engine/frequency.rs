@@ -29,7 +29,7 @@
 //! independent collocation of the paper model's own equations in the tests.
 
 use super::span::SpanBasis;
-use crate::model::{Bridge, Girder, GirderModel, Theory};
+use crate::model::{Bridge, GirderModel, Theory};
 use nalgebra::DMatrix;
 
 /// The symmetry family a frequency function or mode belongs to.
@@ -43,11 +43,13 @@ pub enum Symmetry {
     None,
 }
 
-/// Responses of one span to unit actions: rows `Theta(0)`, `Theta(L)`, `(w/H_w) int V dx`;
-/// columns left moment `M_l = -E I Theta'(0)`, right moment `M_r = -E I Theta'(L)`, cable force `H`.
-pub type SpanFlexibility = [[f64; 3]; 3];
+/// Responses of one span to unit actions: rows `Theta(0)`, `Theta(L)`, `(w/H_w) int V dx`,
+/// `Q(0)`, `Q(L)`; columns left moment `M_l = -E I Theta'(0)`, right moment
+/// `M_r = -E I Theta'(L)`, cable force `H`, left end deflection `d_l`, right end deflection `d_r`
+/// (the span's ends move with elastic bearings).
+pub type SpanFlexibility = [[f64; 5]; 5];
 
-/// Solves span `i` as a simply supported span under its three unit actions.
+/// Solves span `i` as a simply supported span under its five unit actions.
 ///
 /// Returns `None` exactly at a frequency of the simply supported span (a pole).
 pub fn span_flexibility(
@@ -62,18 +64,20 @@ pub fn span_flexibility(
     let mut b = [v0.v.0, v1.v.0, v0.moment.0, v1.moment.0];
     let ei = span.bending_stiffness();
     let l = span.length;
-    let hw = bridge.cable_tension();
+    // Hangers load only a suspended span: elsewhere `H` does not act (gamma = 0).
+    let hw = bridge.span_cable_tension(i);
     let gamma = if hw > 0.0 {
         bridge.gravity() / (omega * omega * hw)
     } else {
         0.0
     };
-    // Right-hand sides: moment rows carry L^2 Theta' = -M L^2 / (E I); V rows carry -gamma H.
+    // Right-hand sides: moment rows carry L^2 Theta' = -M L^2 / (E I); V rows carry the end
+    // deflection minus the particular solution, d - gamma H.
     let mut rhs = [
-        [0.0, 0.0, -gamma],
-        [0.0, 0.0, -gamma],
-        [-l * l / ei, 0.0, 0.0],
-        [0.0, -l * l / ei, 0.0],
+        [0.0, 0.0, -gamma, 1.0, 0.0],
+        [0.0, 0.0, -gamma, 0.0, 1.0],
+        [-l * l / ei, 0.0, 0.0, 0.0, 0.0],
+        [0.0, -l * l / ei, 0.0, 0.0, 0.0],
     ];
     // Row equilibration keeps the elimination meaningful when moment rows are much larger.
     for r in 0..4 {
@@ -85,20 +89,23 @@ pub fn span_flexibility(
     }
     let a = solve4(b, rhs)?;
     let w_over_hw = if hw > 0.0 { span.dead_load / hw } else { 0.0 };
-    let mut out = [[0.0; 3]; 3];
-    for c in 0..3 {
+    let shear_scale = ei / (l * l * l);
+    let mut out = [[0.0; 5]; 5];
+    for c in 0..5 {
         let col = [a[0][c], a[1][c], a[2][c], a[3][c]];
         out[0][c] = v0.theta.dot(&col) / l;
         out[1][c] = v1.theta.dot(&col) / l;
         let particular = if c == 2 { gamma } else { 0.0 };
         out[2][c] = w_over_hw * l * (integral.dot(&col) + particular);
+        out[3][c] = v0.shear.dot(&col) * shear_scale;
+        out[4][c] = v1.shear.dot(&col) * shear_scale;
     }
     Some(out)
 }
 
-/// Gaussian elimination with partial pivoting for a 4 x 4 system with three right-hand sides;
+/// Gaussian elimination with partial pivoting for a 4 x 4 system with five right-hand sides;
 /// `None` when singular.
-fn solve4(mut a: [[f64; 4]; 4], mut b: [[f64; 3]; 4]) -> Option<[[f64; 3]; 4]> {
+fn solve4(mut a: [[f64; 4]; 4], mut b: [[f64; 5]; 4]) -> Option<[[f64; 5]; 4]> {
     for col in 0..4 {
         let piv = (col..4).max_by(|&x, &y| a[x][col].abs().total_cmp(&a[y][col].abs()))?;
         if a[piv][col] == 0.0 || !a[piv][col].is_finite() {
@@ -119,9 +126,9 @@ fn solve4(mut a: [[f64; 4]; 4], mut b: [[f64; 3]; 4]) -> Option<[[f64; 3]; 4]> {
             }
         }
     }
-    let mut x = [[0.0; 3]; 4];
+    let mut x = [[0.0; 5]; 4];
     for r in (0..4).rev() {
-        for k in 0..3 {
+        for k in 0..5 {
             let mut v = b[r][k];
             for c in r + 1..4 {
                 v -= a[r][c] * x[c][k];
@@ -132,47 +139,75 @@ fn solve4(mut a: [[f64; 4]; 4], mut b: [[f64; 3]; 4]) -> Option<[[f64; 3]; 4]> {
     x.iter().flatten().all(|v| v.is_finite()).then_some(x)
 }
 
-/// The force-type unknowns of the flexibility formulation.
+/// The unknowns of the flexibility formulation: force-type (bending moments at supports,
+/// cable forces) and, at elastic bearings, displacement-type (the support's deflection).
 #[derive(Debug, Clone)]
 pub struct Unknowns {
-    /// Number of tower moments (continuous girder: `n - 1`).
-    pub moments: usize,
-    /// Number of cable forces (0, 1 or `n`).
+    /// Supports `0..=n` whose bending moment is an unknown (continuity over an interior
+    /// support, or a clamped end), left to right.
+    pub moment_supports: Vec<usize>,
+    /// Number of cable forces (see [`Bridge::cable_unknowns`]).
     pub cables: usize,
+    /// Elastic bearings `(support, stiffness)`, left to right: their deflections.
+    pub bearings: Vec<(usize, f64)>,
 }
 
 impl Unknowns {
     /// The unknowns of a bridge.
     pub fn of(bridge: &Bridge) -> Self {
-        let n = bridge.spans().len();
         Unknowns {
-            moments: match bridge.girder() {
-                Girder::Continuous => n - 1,
-                Girder::Hinged => 0,
-            },
+            moment_supports: bridge.moment_supports(),
             cables: bridge.cable_unknowns(),
+            bearings: bridge.elastic_supports(),
         }
+    }
+    /// Number of moment unknowns.
+    pub fn moments(&self) -> usize {
+        self.moment_supports.len()
     }
     /// Total count.
     pub fn len(&self) -> usize {
-        self.moments + self.cables
+        self.moments() + self.cables + self.bearings.len()
     }
-    /// Whether there is none (hinged girder, no cable).
+    /// Whether there is none (hinged girder, pinned ends, rigid supports, no cable).
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
-    /// The mirror image of unknown `k` (tower `j` <-> `n - 2 - j`, cable `i` <-> `n - 1 - i`).
+    /// Index of the moment unknown at support `j`, if any.
+    pub fn moment_at(&self, j: usize) -> Option<usize> {
+        self.moment_supports.iter().position(|&s| s == j)
+    }
+    /// Index of the deflection unknown of the bearing at support `j`, if any.
+    pub fn bearing_at(&self, j: usize) -> Option<usize> {
+        self.bearings
+            .iter()
+            .position(|b| b.0 == j)
+            .map(|k| self.moments() + self.cables + k)
+    }
+    /// The mirror image of unknown `k` on a mirror-symmetric bridge: each kind's list reversed
+    /// (supports `j <-> n - j`, cable unknowns left to right).
     pub fn mirror(&self, k: usize) -> usize {
-        if k < self.moments {
-            self.moments - 1 - k
+        let (m, c) = (self.moments(), self.cables);
+        if k < m {
+            m - 1 - k
+        } else if k < m + c {
+            m + (c - 1 - (k - m))
         } else {
-            let c = k - self.moments;
-            self.moments + (self.cables - 1 - c)
+            let d = self.bearings.len();
+            m + c + (d - 1 - (k - m - c))
         }
     }
 }
 
-/// The dynamic flexibility matrix `Phi(omega)` of the whole bridge (`X` = moments, then cable forces).
+/// The dynamic flexibility matrix `Phi(omega)` of the whole bridge: `X` = the moments, the
+/// cable forces, then the bearings' deflections.
+///
+/// For the force-type unknowns the rows are the compatibility conditions: the slope's
+/// continuity (`Theta` of the span on the right at 0 minus that of the span on the left at `L`,
+/// or `Theta = 0` at a clamped end) and the cable equations (6)-(9). A bearing's row is its
+/// equilibrium, `Q_right(0) - Q_left(L) - k d = 0` (the girder's shear jumps by the bearing's
+/// reaction), which is `-K d + ... = 0` with `K` the dynamic stiffness at the bearing: the mixed
+/// matrix keeps the sign structure the count needs (see [`Solver`](super::modes::Solver)).
 ///
 /// Returns `None` exactly at a pole.
 pub fn flexibility_matrix(bridge: &Bridge, theory: &Theory, omega: f64) -> Option<DMatrix<f64>> {
@@ -184,28 +219,31 @@ pub fn flexibility_matrix(bridge: &Bridge, theory: &Theory, omega: f64) -> Optio
         return Some(phi);
     }
     let f = bridge.cable_flexibility_matrix();
-    let nh = unknowns.cables;
+    let (nm, nh) = (unknowns.moments(), unknowns.cables);
     for r in 0..nh {
         for c in 0..nh {
-            phi[(unknowns.moments + r, unknowns.moments + c)] = f[r * nh + c];
+            phi[(nm + r, nm + c)] = f[r * nh + c];
         }
     }
-    let continuous = bridge.girder() == Girder::Continuous;
+    for &(j, k) in &unknowns.bearings {
+        let d = unknowns.bearing_at(j).expect("listed");
+        phi[(d, d)] -= k;
+    }
     for i in 0..n {
-        // Global indices of the span's three actions (None: absent).
-        let left = (continuous && i > 0).then(|| i - 1);
-        let right = (continuous && i + 1 < n).then_some(i);
-        let cable = bridge
-            .cable_unknown_of_span(i)
-            .map(|k| unknowns.moments + k);
-        if left.is_none() && right.is_none() && cable.is_none() {
+        // Global indices of the span's five actions (None: absent).
+        let left = unknowns.moment_at(i);
+        let right = unknowns.moment_at(i + 1);
+        let cable = bridge.cable_unknown_of_span(i).map(|k| nm + k);
+        let (d_left, d_right) = (unknowns.bearing_at(i), unknowns.bearing_at(i + 1));
+        let actions = [left, right, cable, d_left, d_right];
+        if actions.iter().all(Option::is_none) {
             continue;
         }
         let r = span_flexibility(bridge, i, theory, omega)?;
-        let actions = [left, right, cable];
         for (c, col) in actions.iter().enumerate() {
             let Some(col) = *col else { continue };
-            // Row of the tower left of span i: +Theta_i(0); right tower: -Theta_i(L); cable: -(w/H_w) int V.
+            // The moment left of span i reads +Theta_i(0), the one right of it -Theta_i(L);
+            // its cable -(w/H_w) int V; the bearing left of it +Q_i(0), right of it -Q_i(L).
             if let Some(row) = left {
                 phi[(row, col)] += r[0][c];
             }
@@ -214,6 +252,12 @@ pub fn flexibility_matrix(bridge: &Bridge, theory: &Theory, omega: f64) -> Optio
             }
             if let Some(row) = cable {
                 phi[(row, col)] -= r[2][c];
+            }
+            if let Some(row) = d_left {
+                phi[(row, col)] += r[3][c];
+            }
+            if let Some(row) = d_right {
+                phi[(row, col)] -= r[4][c];
             }
         }
     }
@@ -241,7 +285,7 @@ pub fn simply_supported_frequencies(
     let w = super::span::WaveParameters::new(
         span,
         bridge.gravity(),
-        bridge.cable_tension(),
+        bridge.span_cable_tension(i),
         theory,
         0.0,
     );

@@ -2,13 +2,15 @@
 //! in the scaled basis of [`super::span`]), used to recover mode shapes at a known frequency:
 //! its null space, of the dimension the count says, holds the modes.
 //!
-//! Unknowns: the four basis coefficients of every span, then the cable forces `H_p`. Rows: `V = 0`
-//! at both ends of every span; zero moment at hinged ends; slope and moment continuity at the
-//! towers of a continuous girder; the cable equations (6)-(9).
+//! Unknowns: the four basis coefficients of every span, the cable forces `H_p`, then the
+//! deflections of the elastic bearings. Rows: `V` = the support's deflection at both ends of every
+//! span; zero moment at hinged and pinned ends, `Theta = 0` at clamped ones; slope and moment
+//! continuity where the girder runs on over a support; the cable equations (6)-(9); the
+//! bearings' equilibrium.
 
 use super::quadrature;
 use super::span::{ShapeTerm, SpanBasis};
-use crate::model::{Bridge, Girder, Theory};
+use crate::model::{Bridge, Theory};
 use nalgebra::DMatrix;
 
 /// One span's part of a mode: the basis at the mode's frequency and its coefficients.
@@ -145,14 +147,23 @@ impl GlobalSystem {
     pub fn new(bridge: &Bridge, theory: &Theory, omega: f64) -> Self {
         let n = bridge.spans().len();
         let nh = bridge.cable_unknowns();
-        let size = 4 * n + nh;
-        let hw = bridge.cable_tension();
+        let bearings = bridge.elastic_supports();
+        let size = 4 * n + nh + bearings.len();
+        // Column of the deflection of the bearing at support `j`, if it has one.
+        let bearing_col = |j: usize| {
+            bearings
+                .iter()
+                .position(|b| b.0 == j)
+                .map(|k| 4 * n + nh + k)
+        };
         let bases: Vec<SpanBasis> = (0..n)
             .map(|i| SpanBasis::of_span(bridge, i, theory, omega))
             .collect();
+        // The particular solution `g H_p / (omega^2 H_w)` of a suspended span.
         let gammas: Vec<f64> = (0..n)
-            .map(|_| {
-                if hw > 0.0 {
+            .map(|i| {
+                let hw = bridge.span_cable_tension(i);
+                if hw > 0.0 && bridge.cable_unknown_of_span(i).is_some() {
                     bridge.gravity() / (omega * omega * hw)
                 } else {
                     0.0
@@ -165,53 +176,71 @@ impl GlobalSystem {
             .iter()
             .map(|b| (b.values(0.0), b.values(1.0)))
             .collect();
-        // V = 0 at both ends of every span.
+        // V = the support's deflection (0, or the bearing's) at both ends of every span.
         for i in 0..n {
-            for (e, vals) in [&ends[i].0, &ends[i].1].into_iter().enumerate() {
-                let _ = e;
+            for (support, vals) in [(i, &ends[i].0), (i + 1, &ends[i].1)] {
                 for k in 0..4 {
                     m[(row, 4 * i + k)] = vals.v.0[k];
                 }
                 if let Some(c) = bridge.cable_unknown_of_span(i) {
                     m[(row, 4 * n + c)] = gammas[i];
                 }
+                if let Some(d) = bearing_col(support) {
+                    m[(row, d)] = -1.0;
+                }
                 row += 1;
             }
         }
         let spans = bridge.spans();
-        match bridge.girder() {
-            Girder::Hinged => {
-                for i in 0..n {
-                    for vals in [&ends[i].0, &ends[i].1] {
+        // The moment conditions at every support: continuity of slope and moment where the
+        // girder runs on, Theta = 0 at a clamped end, M = 0 at every other span end.
+        for j in 0..=n {
+            let left = j.checked_sub(1);
+            let right = (j < n).then_some(j);
+            if bridge.holds_moment(j) {
+                match (left, right) {
+                    (Some(l), Some(r)) => {
+                        let (sl, sr) = (&spans[l], &spans[r]);
                         for k in 0..4 {
-                            m[(row, 4 * i + k)] = vals.moment.0[k];
+                            m[(row, 4 * l + k)] = ends[l].1.theta.0[k] / sl.length;
+                            m[(row, 4 * r + k)] = -ends[r].0.theta.0[k] / sr.length;
+                            m[(row + 1, 4 * l + k)] = ends[l].1.moment.0[k]
+                                * sl.bending_stiffness()
+                                / (sl.length * sl.length);
+                            m[(row + 1, 4 * r + k)] = -ends[r].0.moment.0[k]
+                                * sr.bending_stiffness()
+                                / (sr.length * sr.length);
+                        }
+                        row += 2;
+                    }
+                    (Some(l), None) => {
+                        for k in 0..4 {
+                            m[(row, 4 * l + k)] = ends[l].1.theta.0[k];
                         }
                         row += 1;
                     }
-                }
-            }
-            Girder::Continuous => {
-                for k in 0..4 {
-                    m[(row, k)] = ends[0].0.moment.0[k];
-                    m[(row + 1, 4 * (n - 1) + k)] = ends[n - 1].1.moment.0[k];
-                }
-                row += 2;
-                for j in 0..n.saturating_sub(1) {
-                    let (l, r) = (&spans[j], &spans[j + 1]);
-                    for k in 0..4 {
-                        m[(row, 4 * j + k)] = ends[j].1.theta.0[k] / l.length;
-                        m[(row, 4 * (j + 1) + k)] = -ends[j + 1].0.theta.0[k] / r.length;
-                        m[(row + 1, 4 * j + k)] =
-                            ends[j].1.moment.0[k] * l.bending_stiffness() / (l.length * l.length);
-                        m[(row + 1, 4 * (j + 1) + k)] = -ends[j + 1].0.moment.0[k]
-                            * r.bending_stiffness()
-                            / (r.length * r.length);
+                    (None, Some(r)) => {
+                        for k in 0..4 {
+                            m[(row, 4 * r + k)] = ends[r].0.theta.0[k];
+                        }
+                        row += 1;
                     }
-                    row += 2;
+                    (None, None) => {}
+                }
+            } else {
+                let span_ends = left
+                    .map(|l| (l, &ends[l].1))
+                    .into_iter()
+                    .chain(right.map(|r| (r, &ends[r].0)));
+                for (i, vals) in span_ends {
+                    for k in 0..4 {
+                        m[(row, 4 * i + k)] = vals.moment.0[k];
+                    }
+                    row += 1;
                 }
             }
         }
-        // Cable equations: F h - sum (w_i / H_w) int V_i dx = 0.
+        // Cable equations: F h - sum (w_i / H_w) int V_i dx = 0 over the suspended spans.
         if nh > 0 {
             let f = bridge.cable_flexibility_matrix();
             for c in 0..nh {
@@ -219,8 +248,11 @@ impl GlobalSystem {
                     m[(row + c, 4 * n + d)] += f[c * nh + d];
                 }
             }
+            let hw = bridge.cable_tension();
             for (i, basis) in bases.iter().enumerate() {
-                let c = bridge.cable_unknown_of_span(i).expect("cable present");
+                let Some(c) = bridge.cable_unknown_of_span(i) else {
+                    continue;
+                };
                 let s = &spans[i];
                 let factor = s.dead_load / hw * s.length;
                 let integral = basis.integral();
@@ -230,6 +262,18 @@ impl GlobalSystem {
                 m[(row + c, 4 * n + c)] -= factor * gammas[i];
             }
             row += nh;
+        }
+        // Bearings: the girder's shear jumps by the reaction, Q_right(0) - Q_left(L) = k d.
+        for (k, &(j, stiffness)) in bearings.iter().enumerate() {
+            let (l, r) = (j - 1, j);
+            let ql = spans[l].bending_stiffness() / spans[l].length.powi(3);
+            let qr = spans[r].bending_stiffness() / spans[r].length.powi(3);
+            for c in 0..4 {
+                m[(row, 4 * l + c)] = -ends[l].1.shear.0[c] * ql;
+                m[(row, 4 * r + c)] = ends[r].0.shear.0[c] * qr;
+            }
+            m[(row, 4 * n + nh + k)] = -stiffness;
+            row += 1;
         }
         debug_assert_eq!(row, size);
         // Row equilibration.
@@ -469,7 +513,7 @@ mod tests {
     use super::*;
     use crate::engine::{ModeLimit, natural_modes};
     use crate::examples::innoshima;
-    use crate::model::{Connection, GirderModel};
+    use crate::model::{Connection, Girder, GirderModel};
 
     #[test]
     fn closed_form_products_match_quadrature() {

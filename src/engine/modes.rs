@@ -205,6 +205,8 @@ struct Family {
     symmetry: Symmetry,
     /// Columns: orthonormal basis of the family's subspace of the unknowns.
     basis: DMatrix<f64>,
+    /// How many of those columns are bearing deflections (displacement-type unknowns).
+    bearings: usize,
 }
 
 /// The frequency-equation solver for one bridge and theory.
@@ -221,15 +223,19 @@ impl<'a> Solver<'a> {
     pub fn new(bridge: &'a Bridge, theory: Theory) -> Self {
         let unknowns = Unknowns::of(bridge);
         let nx = unknowns.len();
+        let first_bearing = nx - unknowns.bearings.len();
         let families = if bridge.is_symmetric() {
             let mut sym = Vec::new();
             let mut anti = Vec::new();
+            let (mut sym_bearings, mut anti_bearings) = (0, 0);
             for k in 0..nx {
                 let m = unknowns.mirror(k);
                 let mut v = vec![0.0; nx];
+                let bearing = usize::from(k >= first_bearing);
                 if m == k {
                     v[k] = 1.0;
                     sym.push(v);
+                    sym_bearings += bearing;
                 } else if k < m {
                     let h = std::f64::consts::FRAC_1_SQRT_2;
                     v[k] = h;
@@ -237,6 +243,8 @@ impl<'a> Solver<'a> {
                     sym.push(v.clone());
                     v[m] = -h;
                     anti.push(v);
+                    sym_bearings += bearing;
+                    anti_bearings += bearing;
                 }
             }
             let to_matrix =
@@ -245,16 +253,19 @@ impl<'a> Solver<'a> {
                 Family {
                     symmetry: Symmetry::Symmetric,
                     basis: to_matrix(sym),
+                    bearings: sym_bearings,
                 },
                 Family {
                     symmetry: Symmetry::Antisymmetric,
                     basis: to_matrix(anti),
+                    bearings: anti_bearings,
                 },
             ]
         } else {
             vec![Family {
                 symmetry: Symmetry::None,
                 basis: DMatrix::identity(nx, nx),
+                bearings: unknowns.bearings.len(),
             }]
         };
         Solver {
@@ -295,7 +306,7 @@ impl<'a> Solver<'a> {
     /// Every span's section within the model's validity.
     pub fn check_regimes(&self) -> Result<(), ModesError> {
         for (i, span) in self.bridge.spans().iter().enumerate() {
-            super::span::check_regimes(span, self.bridge.cable_tension(), &self.theory)
+            super::span::check_regimes(span, self.bridge.span_cable_tension(i), &self.theory)
                 .map_err(|detail| ModesError::Unphysical { span: i, detail })?;
         }
         Ok(())
@@ -417,11 +428,18 @@ impl<'a> Solver<'a> {
         Ok(())
     }
 
-    /// `N(omega)` for family `f`: `J(omega) - neg(Phi(omega))`. `poles` must cover `omega`.
+    /// `N(omega)` for family `f`: `J(omega) + n_d - neg(Phi(omega))`, `n_d` the family's
+    /// bearing deflections among the unknowns. `poles` must cover `omega`.
+    ///
+    /// Why `+ n_d`: with the bearings' deflections `d` freed first (Wittrick-Williams for
+    /// displacement unknowns, `+ s{K}`) and the force-type unknowns `X` then released
+    /// (`- neg` of their flexibility with `d` free, the Schur complement `Phi_X + B^T K^-1 B`),
+    /// Haynsworth's inertia additivity on the mixed matrix `[[-K, B], [B^T, Phi_X]]` turns
+    /// `J + neg(K) - neg(Phi_X + B^T K^-1 B)` into `J + n_d - neg(Phi)`.
     fn count(&self, f: usize, poles: &Poles, omega: f64) -> Result<usize, ModesError> {
         self.checkpoint()?;
         self.charge(self.bridge.spans().len())?;
-        let j = poles.below(omega);
+        let j = poles.below(omega) + self.families[f].bearings;
         // Exactly at a pole the matrix does not exist; a relative nudge of 1e-15 avoids it.
         let neg = self
             .negative_count(f, omega)
@@ -471,9 +489,16 @@ impl<'a> Solver<'a> {
                 p.first().map_or(omega_hi, |p| p.0)
             }
         };
-        let start = 0.5 * lowest.min(omega_hi);
+        let mut start = 0.5 * lowest.min(omega_hi);
         let mut roots = Vec::new();
-        let n0 = self.count(f, &poles, start)?;
+        let mut n0 = self.count(f, &poles, start)?;
+        // Soft bearings can carry modes below every span frequency: start below them.
+        let mut tries = 0;
+        while n0 != 0 && self.families[f].bearings > 0 && tries < 200 {
+            start *= 0.25;
+            n0 = self.count(f, &poles, start)?;
+            tries += 1;
+        }
         if n0 != 0 {
             return Err(ModesError::Inconsistent {
                 omega: start,

@@ -262,7 +262,7 @@ impl SpanBasis {
         Self::new(
             &bridge.spans()[i],
             bridge.gravity(),
-            bridge.cable_tension(),
+            bridge.span_cable_tension(i),
             theory,
             omega,
         )
