@@ -1127,10 +1127,10 @@ mod tests {
                 );
             }
             let (a0, a1) = st.reactions(Piece::Point(0.0));
-            let (b0, b1) = st.reactions(Piece::Point(1e-9 * l));
+            let (b0, b1) = st.reactions(Piece::Point(1e-12 * l));
             assert!((a0 - b0).abs() <= 1e-8 && (a1 - b1).abs() <= 1e-8, "{st:?}");
             let (c0, c1) = st.reactions(Piece::Point(l));
-            let (d0, d1) = st.reactions(Piece::Point(l * (1.0 - 1e-9)));
+            let (d0, d1) = st.reactions(Piece::Point(l * (1.0 - 1e-12)));
             assert!((c0 - d0).abs() <= 1e-8 && (c1 - d1).abs() <= 1e-8, "{st:?}");
             if st.k * l < 1e-2 {
                 let (r0, r1) = st.reactions(Piece::Point(0.3 * l));

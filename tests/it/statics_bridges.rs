@@ -723,3 +723,180 @@ fn single_span_with_backstays() {
         }
     }
 }
+
+/// The modal static of the first `n` modes (the modes engine, mass-normalised): the deflection
+/// at `p` and the cable forces under a unit load at `q`, `sum_m V_m(p) V_m(q) / omega_m^2` and
+/// `sum_m H_p,m V_m(q) / omega_m^2`.
+fn modal_statics(
+    modes: &[bridge_dynamics::engine::Mode],
+    p: MeasuringPoint,
+    q: MeasuringPoint,
+    nh: usize,
+) -> (f64, Vec<f64>) {
+    use bridge_dynamics::engine::response::modal_static_deflection;
+    let eta = modal_static_deflection(modes, p, q.span, q.x);
+    let h = (0..nh)
+        .map(|c| {
+            modes
+                .iter()
+                .map(|m| m.cable_force[c] * m.deflection(q.span, q.x) / (m.omega * m.omega))
+                .sum()
+        })
+        .collect();
+    (eta, h)
+}
+
+/// The modal static converges to the exact static as modes are added, on every new kind of
+/// bridge (the exact model, whose static limit is this module's; the modes engine is
+/// independent of the flexibility method): the deflection at one point under a load at
+/// another and, with a cable, the cable forces; 15, 40 and 80 modes, printed for the record.
+/// The errors fall as modes are added and end below 2 % of the exact value (the largest cable
+/// force's for the cable). Not the bearing under a suspended span: the modes engine refuses that
+/// bridge today ("count falls from 1 to 0" near 0.92 rad/s), see [`approach_bridge`].
+#[test]
+fn modal_static_converges_to_the_exact_static() {
+    use crate::support::model::engine_modes;
+    let th = exact(true, true);
+    let l = 20.0;
+    let cases: Vec<(&str, Bridge, MeasuringPoint, MeasuringPoint)> = vec![
+        (
+            "clamped-clamped",
+            beam(vec![girder_span(l)], None, ends(End::Clamped, End::Clamped)),
+            at(0, 6.0),
+            at(0, 13.0),
+        ),
+        (
+            "two spans on an elastic bearing",
+            beam(
+                vec![girder_span(l); 2],
+                Some(vec![SupportInput {
+                    girder: Some(Girder::Continuous),
+                    stiffness: Some(2.0e4),
+                }]),
+                ends(End::Clamped, End::Pinned),
+            ),
+            at(0, 12.0),
+            at(1, 5.0),
+        ),
+        (
+            "one side span unsuspended",
+            one_side_unsuspended(Girder::Continuous, None, Ends::default()),
+            at(1, 300.0),
+            at(0, 120.0),
+        ),
+        (
+            "single span with backstays",
+            single_span_backstays(),
+            at(0, 385.0),
+            at(0, 200.0),
+        ),
+        (
+            "approach, bearing at the pier",
+            approach_bridge(1, 800.0),
+            at(2, 300.0),
+            at(1, 120.0),
+        ),
+    ];
+    let counts = [15, 40, 80];
+    for (name, b, p, q) in cases {
+        let ms = engine_modes(&b, th, counts[2]);
+        let exact_eta = InfluenceLine::new(&b, &th, p).unwrap().value(q.span, q.x);
+        let nh = b.cable_unknowns();
+        let exact_h: Vec<f64> = CableInfluence::new(&b, &th)
+            .unwrap()
+            .map(|cl| (0..nh).map(|c| cl.value(c, q.span, q.x)).collect())
+            .unwrap_or_default();
+        let h_scale = exact_h.iter().fold(0.0f64, |a, h| a.max(h.abs()));
+        let errs: Vec<(f64, f64)> = counts
+            .iter()
+            .map(|&n| {
+                let (eta, h) = modal_statics(&ms[..n], p, q, nh);
+                let eh = h
+                    .iter()
+                    .zip(&exact_h)
+                    .map(|(a, b)| (a - b).abs() / h_scale)
+                    .fold(0.0, f64::max);
+                ((eta - exact_eta).abs() / exact_eta.abs(), eh)
+            })
+            .collect();
+        println!("{name}: exact {exact_eta:.6e}, H_p {exact_h:?}; errors 15/40/80 modes {errs:?}");
+        assert!(
+            errs[2].0 < errs[0].0 && errs[2].0 < 2e-2,
+            "{name}: {errs:?}"
+        );
+        if nh > 0 {
+            assert!(
+                errs[2].1 < errs[0].1.max(1e-12) && errs[2].1 < 2e-2,
+                "{name}: {errs:?}"
+            );
+        }
+    }
+}
+
+/// A crossing of the single-span bridge with backstays, cable forces and tower tops asked for:
+/// one row per cable unknown (backstays included) and one tower per saddle in
+/// `Bridge::towers`' order (the two backstay towers, on supports 0 and 1); each tower's force
+/// is its right cable force less its left one at every sample of the dynamic, modal static and
+/// exact static histories, and its exact static maximum is the largest of the difference of the
+/// `H_p` lines on a fine grid of load positions (to the grid's resolution).
+#[test]
+fn backstay_towers_in_a_crossing() {
+    use crate::support::model::engine_modes;
+    use bridge_dynamics::engine::response::{
+        Damping, FreeWindow, MovingLoad, ResponseOptions, moving_load_response,
+    };
+    let b = single_span_backstays();
+    let th = Theory::default();
+    let ms = engine_modes(&b, th, 12);
+    let options = ResponseOptions {
+        cable_force: true,
+        tower_tops: true,
+        histories: true,
+        free_window: FreeWindow::Periods(1.0),
+        damping: Damping::None,
+        ..Default::default()
+    };
+    let load = MovingLoad::single(1.0, 20.0);
+    let r = moving_load_response(&b, &th, &ms, &load, &[at(0, 385.0)], &options).unwrap();
+    assert_eq!(r.cable_force.len(), 3);
+    assert_eq!(r.tower_tops.len(), 2);
+    let lines = CableInfluence::new(&b, &th).unwrap().unwrap();
+    for (j, (left, right)) in [(0, 1), (1, 2)].into_iter().enumerate() {
+        let t = &r.tower_tops[j];
+        assert_eq!((t.tower, t.support), (j, j));
+        let h = t.force.history.as_ref().unwrap();
+        let (hl, hr) = (
+            r.cable_force[left].history.as_ref().unwrap(),
+            r.cable_force[right].history.as_ref().unwrap(),
+        );
+        let peak = t.force.max.value.abs().max(t.force.min.value.abs());
+        assert!(peak > 0.0);
+        for (mine, l, rr) in [
+            (&h.dynamic, &hl.dynamic, &hr.dynamic),
+            (&h.static_modal, &hl.static_modal, &hr.static_modal),
+            (&h.static_exact, &hl.static_exact, &hr.static_exact),
+        ] {
+            for k in 0..mine.len() {
+                assert!(
+                    (mine[k] - (rr[k] - l[k])).abs() <= 1e-12 * peak,
+                    "tower {j} {k}"
+                );
+            }
+        }
+        let grid = (0..=7700)
+            .map(|k| {
+                let x = 770.0 * k as f64 / 7700.0;
+                lines.value(right, 0, x) - lines.value(left, 0, x)
+            })
+            .fold(f64::NEG_INFINITY, f64::max);
+        let got = t.force.static_exact_max.value;
+        assert!(
+            got >= grid - 1e-12 * grid.abs(),
+            "tower {j}: {got} vs {grid}"
+        );
+        assert!(
+            got <= grid + 1e-6 * grid.abs(),
+            "tower {j}: {got} vs {grid}"
+        );
+    }
+}

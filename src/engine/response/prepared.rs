@@ -894,3 +894,34 @@ impl Prepared {
 /// Quantity at a point.
 /// Per point: `(position, value)` of the static modal maximum and of the exact static maximum.
 pub(crate) type StaticMaxima = ((f64, f64), (f64, f64));
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Tower;
+
+    /// A tower's force is the right side's `H_p` less the left side's, an absent side pulling
+    /// with nothing: a backstay tower at the left girder end (backstay 0, segment 1), an
+    /// interior one (segments 1 and 2), one where the cable ends on the tower (no right side).
+    #[test]
+    fn tower_force_is_right_less_left() {
+        let tower = Tower {
+            height: 100.0,
+            youngs_modulus: 2.1e7,
+            moment_of_inertia: 5.0,
+            axial_force: 0.0,
+        };
+        let t = |left, right| SaddleTower {
+            support: 0,
+            tower,
+            left,
+            right,
+        };
+        let h = [3.0, 7.5, -2.0];
+        let of = |c: usize| h[c];
+        assert_eq!(tower_force(&t(Some(0), Some(1)), of), 4.5);
+        assert_eq!(tower_force(&t(Some(1), Some(2)), of), -9.5);
+        assert_eq!(tower_force(&t(Some(2), None), of), 2.0);
+        assert_eq!(tower_force(&t(None, Some(1)), of), 7.5);
+    }
+}
