@@ -679,11 +679,10 @@ fn bearing_under_a_suspended_span_obeys_its_law() {
 }
 
 /// The single-span bridge with backstays and towers at both girder ends (hinged saddles): the
-/// backstays carry no load, so each backstay's equation gives `H_b = f_t H_m / (L_b / (E_c A_c)
-/// + f_t)`, and the main span's then reads `(L_c / (E_c A_c) + 2 f_t - 2 f_t^2 / (L_b / (E_c
-/// A_c) + f_t)) H_m = (w / H_w) int eta dx` with the integral by this module's quadrature; the
-/// towers' forces are `H_m - H_b` on the left and `H_b - H_m` on the right (right less left);
-/// the lines of [`CableInfluence`] equal `point_load`'s.
+/// backstays carry no load, so each backstay's equation gives `H_b = f_t H_m / f_b` with
+/// `f_b = L_b / (E_c A_c) + f_t`, and the main span's then reads
+/// `(L_c / (E_c A_c) + 2 f_t - 2 f_t^2 / f_b) H_m = (w / H_w) int eta dx`, with the integral by
+/// this module's quadrature; the lines of [`CableInfluence`] equal `point_load`'s.
 #[test]
 fn single_span_with_backstays() {
     let b = single_span_backstays();
@@ -717,8 +716,8 @@ fn single_span_with_backstays() {
                 (h[0] - hb).abs() <= tol && (h[2] - hb).abs() <= tol,
                 "{h:?} vs {hb}"
             );
-            for c in 0..3 {
-                assert!((lines.value(c, 0, x) - h[c]).abs() <= tol);
+            for (c, hc) in h.iter().enumerate() {
+                assert!((lines.value(c, 0, x) - hc).abs() <= tol);
             }
         }
     }
