@@ -899,3 +899,38 @@ fn backstay_towers_in_a_crossing() {
         );
     }
 }
+
+/// At an elastic bearing the support's slopes include its own motion: on the approach bridge
+/// (bearing at support 1) the girder's deflection at the support is the bearing's deflection,
+/// and the slope lines just left and right of it equal the one-sided differences of the static
+/// deflection there (sixth-order, from inside each span), for loads on every span; the bearing
+/// moves, so the rigid-body share `d / L` is a visible part of the slope.
+#[test]
+fn support_slopes_at_a_bearing_include_its_motion() {
+    let b = approach_bridge(1, 800.0);
+    let th = exact(true, true);
+    let left = line(&b, &th, at(0, 60.0), GirderQuantity::Slope);
+    let right = line(&b, &th, at(1, 0.0), GirderQuantity::Slope);
+    for p in [at(0, 30.0), at(1, 90.0), at(2, 300.0), at(3, 100.0)] {
+        let sol = point_load(&b, &th, p.span, p.x, 1.0).unwrap();
+        let d = sol.support_deflections[0];
+        let scale = d.abs();
+        assert!((sol.deflection(&b, &th, 0, 60.0) - d).abs() <= 1e-12 * scale);
+        assert!((sol.deflection(&b, &th, 1, 0.0) - d).abs() <= 1e-12 * scale);
+        // One-sided sixth-order differences of eta at the span end, step h into the span.
+        let one_sided = |span: usize, x0: f64, h: f64| {
+            let f = |k: f64| sol.deflection(&b, &th, span, x0 + k * h);
+            (-49.0 / 20.0 * f(0.0) + 6.0 * f(1.0) - 7.5 * f(2.0) + 20.0 / 3.0 * f(3.0)
+                - 3.75 * f(4.0)
+                + 1.2 * f(5.0)
+                - f(6.0) / 6.0)
+                / h
+        };
+        let (sl, sr) = (left.value(p.span, p.x), right.value(p.span, p.x));
+        let (dl, dr) = (one_sided(0, 60.0, -0.5), one_sided(1, 0.0, 0.5));
+        let tol = 1e-6 * sl.abs().max(sr.abs());
+        assert!((sl - dl).abs() <= tol, "{p:?}: left {sl} vs {dl}");
+        assert!((sr - dr).abs() <= tol, "{p:?}: right {sr} vs {dr}");
+        assert!((d / 60.0).abs() > 1e-3 * sl.abs(), "{p:?}: {d} {sl}");
+    }
+}
