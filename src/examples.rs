@@ -15,7 +15,7 @@ pub fn innoshima(girder: Girder, connection: Connection, axial: f64) -> Bridge {
 }
 
 /// The Innoshima bridge as an unvalidated model input (tonne-force, metre, second).
-fn innoshima_input(girder: Girder, connection: Connection, axial: f64) -> BridgeInput {
+pub fn innoshima_input(girder: Girder, connection: Connection, axial: f64) -> BridgeInput {
     let side = Span {
         length: 250.0,
         dead_load: 21.09,

@@ -44,7 +44,9 @@ pub enum Symmetry {
 }
 
 /// Responses of one span to unit actions: rows `Theta(0)`, `Theta(L)`, `(w/H_w) int V dx`,
-/// `Q(0)`, `Q(L)`; columns left moment `M_l = -E I Theta'(0)`, right moment
+/// and the vertical force at either end, `Q + H_w eta'` at 0 and at `L` (the girder's shear and
+/// the dead-load cable tension's share through the hangers: the boundary terms of the energy
+/// `int (E I Theta'^2 + k A G (eta' - Theta)^2 + H_w eta'^2) / 2`); columns left moment `M_l = -E I Theta'(0)`, right moment
 /// `M_r = -E I Theta'(L)`, cable force `H`, left end deflection `d_l`, right end deflection `d_r`
 /// (the span's ends move with elastic bearings).
 pub type SpanFlexibility = [[f64; 5]; 5];
@@ -97,8 +99,8 @@ pub fn span_flexibility(
         out[1][c] = v1.theta.dot(&col) / l;
         let particular = if c == 2 { gamma } else { 0.0 };
         out[2][c] = w_over_hw * l * (integral.dot(&col) + particular);
-        out[3][c] = v0.shear.dot(&col) * shear_scale;
-        out[4][c] = v1.shear.dot(&col) * shear_scale;
+        out[3][c] = v0.shear.dot(&col) * shear_scale + hw * v0.track_slope.dot(&col) / l;
+        out[4][c] = v1.shear.dot(&col) * shear_scale + hw * v1.track_slope.dot(&col) / l;
     }
     Some(out)
 }
@@ -205,8 +207,8 @@ impl Unknowns {
 /// For the force-type unknowns the rows are the compatibility conditions: the slope's
 /// continuity (`Theta` of the span on the right at 0 minus that of the span on the left at `L`,
 /// or `Theta = 0` at a clamped end) and the cable equations (6)-(9). A bearing's row is its
-/// equilibrium, `Q_right(0) - Q_left(L) - k d = 0` (the girder's shear jumps by the bearing's
-/// reaction), which is `-K d + ... = 0` with `K` the dynamic stiffness at the bearing: the mixed
+/// equilibrium, `V_right(0) - V_left(L) - k d = 0` with `V = Q + H_w eta'` (the vertical force
+/// jumps by the bearing's reaction), which is `-K d + ... = 0` with `K` the dynamic stiffness at the bearing: the mixed
 /// matrix keeps the sign structure the count needs (see [`Solver`](super::modes::Solver)).
 ///
 /// Returns `None` exactly at a pole.
@@ -365,6 +367,59 @@ mod tests {
             let eig = phi.symmetric_eigenvalues();
             assert!(eig.iter().all(|&e| e > 0.0), "{eig:?}");
         }
+    }
+
+    /// The mixed matrix of a bridge with bearings, clamped ends, mixed continuity and an
+    /// unsuspended span with a free segment is symmetric in the exact model (each unknown's row
+    /// is the work-conjugate of its column: a bearing's vertical force includes `H_w eta'`), and
+    /// at a low frequency it has exactly one negative eigenvalue per bearing: the count
+    /// `J + n_d - neg(Phi)` is then 0, as it must be below every mode.
+    #[test]
+    fn mixed_matrix_is_symmetric_with_one_negative_eigenvalue_per_bearing() {
+        let th = Theory {
+            model: GirderModel::Exact,
+            ..Theory::default()
+        };
+        let mut input =
+            crate::examples::innoshima_input(Girder::Continuous, Connection::Hinged, 10455.6);
+        input.supports = Some(vec![
+            SupportInput {
+                girder: None,
+                stiffness: Some(5e4),
+            },
+            SupportInput {
+                girder: Some(Girder::Hinged),
+                stiffness: Some(2e3),
+            },
+        ]);
+        input.ends = Ends {
+            left: End::Clamped,
+            right: End::Pinned,
+        };
+        input.suspended = Some(vec![true, true, false]);
+        let cable = input.cable.as_mut().unwrap();
+        cable.segments.as_mut().unwrap()[2] = Some(CableSegmentInput {
+            chord_slope: Some(-0.32398),
+            ..CableSegmentInput::default()
+        });
+        let b = Bridge::new(input).unwrap();
+        let unknowns = Unknowns::of(&b);
+        assert_eq!(
+            (unknowns.moments(), unknowns.cables, unknowns.bearings.len()),
+            (2, 3, 2)
+        );
+        for omega in [0.01, 1.3, 7.7] {
+            let phi = flexibility_matrix(&b, &th, omega).unwrap();
+            let asym = (&phi - phi.transpose()).amax();
+            assert!(asym < 1e-9 * phi.amax(), "{omega}: {asym} in {phi:.3e}");
+        }
+        let phi = flexibility_matrix(&b, &th, 0.01).unwrap();
+        let negative = phi
+            .symmetric_eigenvalues()
+            .iter()
+            .filter(|&&e| e < 0.0)
+            .count();
+        assert_eq!(negative, 2);
     }
 
     #[test]

@@ -263,14 +263,21 @@ impl GlobalSystem {
             }
             row += nh;
         }
-        // Bearings: the girder's shear jumps by the reaction, Q_right(0) - Q_left(L) = k d.
+        // Bearings: the vertical force `V = Q + H_w eta'` (the girder's shear and the cable's
+        // dead-load tension through the hangers) jumps by the reaction, V_right(0) - V_left(L) = k d.
         for (k, &(j, stiffness)) in bearings.iter().enumerate() {
             let (l, r) = (j - 1, j);
-            let ql = spans[l].bending_stiffness() / spans[l].length.powi(3);
-            let qr = spans[r].bending_stiffness() / spans[r].length.powi(3);
+            let vertical = |i: usize, vals: &super::span::BasisValues| {
+                let (s, hw) = (&spans[i], bridge.span_cable_tension(i));
+                let q = s.bending_stiffness() / s.length.powi(3);
+                std::array::from_fn::<f64, 4, _>(|c| {
+                    vals.shear.0[c] * q + hw * vals.track_slope.0[c] / s.length
+                })
+            };
+            let (vl, vr) = (vertical(l, &ends[l].1), vertical(r, &ends[r].0));
             for c in 0..4 {
-                m[(row, 4 * l + c)] = -ends[l].1.shear.0[c] * ql;
-                m[(row, 4 * r + c)] = ends[r].0.shear.0[c] * qr;
+                m[(row, 4 * l + c)] = -vl[c];
+                m[(row, 4 * r + c)] = vr[c];
             }
             m[(row, 4 * n + nh + k)] = -stiffness;
             row += 1;

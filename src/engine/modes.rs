@@ -699,10 +699,10 @@ impl<'a> Solver<'a> {
     fn count_method(&self) -> &'static str {
         match self.theory.model {
             GirderModel::Exact => {
-                "Wittrick-Williams: N = J - neg(Phi), J the simply supported span frequencies below, Phi the dynamic flexibility of the tower moments and cable forces"
+                "Wittrick-Williams: N = J + n_d - neg(Phi), J the simply supported span frequencies below, Phi the dynamic flexibility of the support moments and cable forces, bordered by the n_d elastic bearings' deflections"
             }
             GirderModel::Paper => {
-                "Wittrick-Williams form on the paper model: N = J - #{eigenvalues of Phi with negative real part}"
+                "Wittrick-Williams form on the paper model: N = J + n_d - #{eigenvalues of Phi with negative real part}"
             }
         }
     }

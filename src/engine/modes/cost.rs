@@ -92,8 +92,9 @@ impl SolveWork {
         let modes = match limit.max_modes {
             // A limit never splits a group: the one it ends in comes whole.
             Some(k) => k + groups.iter().copied().max().unwrap_or(1) - 1,
-            // At most the span frequencies below the limit (N = J - neg(Phi) <= J).
-            None => poles_below,
+            // At most the span frequencies below the limit and the bearings' deflections
+            // (N = J + n_d - neg(Phi) <= J + n_d).
+            None => poles_below + bridge.elastic_supports().len(),
         };
         // The groups in the range: the range's top is a bound, above the last mode.
         let share = if poles_below > 0 {
@@ -172,7 +173,11 @@ impl SolveWork {
 /// alone), `m - 1` with a cable (one combination moves it). A continuous girder couples its
 /// spans, and its equal span frequencies split.
 fn expected_groups(bridge: &Bridge, mut poles: Vec<(f64, usize)>) -> Vec<usize> {
-    if bridge.girder() == Girder::Continuous {
+    if bridge
+        .supports()
+        .iter()
+        .any(|s| s.girder == Girder::Continuous)
+    {
         return Vec::new();
     }
     poles.sort_by(|a, b| a.0.total_cmp(&b.0));
