@@ -89,25 +89,36 @@ pub fn span_flexibility(
             rhs[r].iter_mut().for_each(|x| *x /= s);
         }
     }
-    let a = solve4(b, rhs)?;
+    // Without a bearing at either end the end deflections do not act: three columns suffice.
+    let bearing =
+        bridge.support_stiffness(i).is_some() || bridge.support_stiffness(i + 1).is_some();
+    let a = if bearing {
+        solve4(b, rhs)?
+    } else {
+        let three = solve4(b, rhs.map(|r| [r[0], r[1], r[2]]))?;
+        three.map(|r| [r[0], r[1], r[2], 0.0, 0.0])
+    };
+    let columns = if bearing { 5 } else { 3 };
     let w_over_hw = if hw > 0.0 { span.dead_load / hw } else { 0.0 };
     let shear_scale = ei / (l * l * l);
     let mut out = [[0.0; 5]; 5];
-    for c in 0..5 {
+    for c in 0..columns {
         let col = [a[0][c], a[1][c], a[2][c], a[3][c]];
         out[0][c] = v0.theta.dot(&col) / l;
         out[1][c] = v1.theta.dot(&col) / l;
         let particular = if c == 2 { gamma } else { 0.0 };
         out[2][c] = w_over_hw * l * (integral.dot(&col) + particular);
-        out[3][c] = v0.shear.dot(&col) * shear_scale + hw * v0.track_slope.dot(&col) / l;
-        out[4][c] = v1.shear.dot(&col) * shear_scale + hw * v1.track_slope.dot(&col) / l;
+        if bearing {
+            out[3][c] = v0.shear.dot(&col) * shear_scale + hw * v0.track_slope.dot(&col) / l;
+            out[4][c] = v1.shear.dot(&col) * shear_scale + hw * v1.track_slope.dot(&col) / l;
+        }
     }
     Some(out)
 }
 
-/// Gaussian elimination with partial pivoting for a 4 x 4 system with five right-hand sides;
+/// Gaussian elimination with partial pivoting for a 4 x 4 system with `R` right-hand sides;
 /// `None` when singular.
-fn solve4(mut a: [[f64; 4]; 4], mut b: [[f64; 5]; 4]) -> Option<[[f64; 5]; 4]> {
+fn solve4<const R: usize>(mut a: [[f64; 4]; 4], mut b: [[f64; R]; 4]) -> Option<[[f64; R]; 4]> {
     for col in 0..4 {
         let piv = (col..4).max_by(|&x, &y| a[x][col].abs().total_cmp(&a[y][col].abs()))?;
         if a[piv][col] == 0.0 || !a[piv][col].is_finite() {
@@ -128,9 +139,9 @@ fn solve4(mut a: [[f64; 4]; 4], mut b: [[f64; 5]; 4]) -> Option<[[f64; 5]; 4]> {
             }
         }
     }
-    let mut x = [[0.0; 5]; 4];
+    let mut x = [[0.0; R]; 4];
     for r in (0..4).rev() {
-        for k in 0..5 {
+        for k in 0..R {
             let mut v = b[r][k];
             for c in r + 1..4 {
                 v -= a[r][c] * x[c][k];

@@ -161,7 +161,7 @@ pub fn alpha_per_speed(bridge: &Bridge, theory: &Theory, omega1: f64, span: usiz
     let w = super::span::WaveParameters::new(
         s,
         bridge.gravity(),
-        bridge.cable_tension(),
+        bridge.span_cable_tension(span),
         theory,
         omega1,
     );
