@@ -622,23 +622,31 @@ impl SpanStatic {
         }
     }
 
-    /// The upward reactions at both ends, the girder's end shears `Q(0)` and `-Q(L)` (Eq. 11;
-    /// with tension the cable carries the rest of the load, so they need not add up to it). A
-    /// point load's are the limits from inside the span, continuous in its position:
-    /// `sinh(K (L - a)) / (eps sinh(K L))` and `sinh(K a) / (eps sinh(K L))` (the simple
-    /// beam's `(L - a) / L`, `a / L` at `K = 0`).
+    /// `H_w` of the span (from `K^2 = H_w / (E I eps)`; 0 in an unsuspended span).
+    fn tension(&self) -> f64 {
+        self.k * self.k * self.ei * self.eps
+    }
+
+    /// The upward reactions at both ends: the vertical force `V = Q + H_w eta'` of Eq. (19b)
+    /// (the girder's shear and the dead-load cable tension through the hangers, the energy's
+    /// boundary term; the modes engine's bearing rows take the same) at `x = 0` and minus it at
+    /// `x = L`. Since `V' = -q` (Eq. 12, static) `V` is the derivative of `M + H_w eta`, which
+    /// vanishes at both ends of every piece but the rigid-body ones, so the reactions are the
+    /// simple beam's: `(L - a) / L`, `a / L` of a point load at `a`, `L / 2` of the uniform load,
+    /// `+-1 / L` of an end moment; a unit end deflection turns the tensioned span rigidly,
+    /// `V = H_w eta' = -+H_w / L`.
     fn reactions(&self, piece: Piece) -> (f64, f64) {
         let l = self.l;
         match piece {
             Piece::Point(a) => {
                 let a = a.clamp(0.0, l);
-                (
-                    sinh_ratio(self.k, l - a, l) / self.eps,
-                    sinh_ratio(self.k, a, l) / self.eps,
-                )
+                ((l - a) / l, a / l)
             }
-            Piece::SettleLeft | Piece::SettleRight => (0.0, 0.0),
-            _ => (self.shear(piece, 0.0), -self.shear(piece, l)),
+            Piece::Uniform => (0.5 * l, 0.5 * l),
+            Piece::Left => (1.0 / l, -1.0 / l),
+            Piece::Right => (-1.0 / l, 1.0 / l),
+            Piece::SettleLeft => (-self.tension() / l, self.tension() / l),
+            Piece::SettleRight => (self.tension() / l, -self.tension() / l),
         }
     }
 
@@ -1110,34 +1118,30 @@ mod tests {
         ]
     }
 
-    /// The end reactions are the end shears `Q(0)`, `-Q(L)` of every piece, a point load's
-    /// continuous as it reaches either end (its limits from inside the span), in every regime;
-    /// without tension a point load's add up to it and a uniform load's to `L`.
+    /// The end reactions are the end values of `V = Q + H_w eta'` of every piece (`V(0)`,
+    /// `-V(L)`, from the shear and slope closed forms), in every regime; a point load's add up to
+    /// it wherever it stands, the uniform load's to `L`.
     #[test]
-    fn reactions_are_the_end_shears() {
+    fn reactions_are_the_end_vertical_forces() {
         for st in spans() {
             let l = st.l;
+            let hw = st.tension();
+            let v = |p: Piece, x: f64| st.shear(p, x) + hw * st.slope(p, x);
             for p in pieces(l) {
                 let (r0, r1) = st.reactions(p);
-                let (q0, q1) = (st.shear(p, 0.0), -st.shear(p, l));
-                let scale = q0.abs().max(q1.abs()).max(1.0 / l);
+                let (v0, v1) = (v(p, 0.0), -v(p, l));
+                let scale = v0.abs().max(v1.abs()).max(1.0 / l);
                 assert!(
-                    (r0 - q0).abs() <= 1e-12 * scale && (r1 - q1).abs() <= 1e-12 * scale,
-                    "{st:?} {p:?}: {r0} {q0} / {r1} {q1}"
+                    (r0 - v0).abs() <= 1e-9 * scale && (r1 - v1).abs() <= 1e-9 * scale,
+                    "{st:?} {p:?}: {r0} {v0} / {r1} {v1}"
                 );
             }
-            let (a0, a1) = st.reactions(Piece::Point(0.0));
-            let (b0, b1) = st.reactions(Piece::Point(1e-12 * l));
-            assert!((a0 - b0).abs() <= 1e-8 && (a1 - b1).abs() <= 1e-8, "{st:?}");
-            let (c0, c1) = st.reactions(Piece::Point(l));
-            let (d0, d1) = st.reactions(Piece::Point(l * (1.0 - 1e-12)));
-            assert!((c0 - d0).abs() <= 1e-8 && (c1 - d1).abs() <= 1e-8, "{st:?}");
-            if st.k * l < 1e-2 {
-                let (r0, r1) = st.reactions(Piece::Point(0.3 * l));
-                assert!((r0 + r1 - 1.0).abs() <= 1e-5, "{st:?}");
-                let (u0, u1) = st.reactions(Piece::Uniform);
-                assert!((u0 + u1 - l).abs() <= 1e-5 * l, "{st:?}");
+            for a in [0.0, 0.4 * l, l] {
+                let (r0, r1) = st.reactions(Piece::Point(a));
+                assert!((r0 + r1 - 1.0).abs() <= 1e-15, "{st:?}");
             }
+            let (u0, u1) = st.reactions(Piece::Uniform);
+            assert_eq!(u0 + u1, l);
         }
     }
 

@@ -648,32 +648,48 @@ fn approach_bridge_cable_equations_and_reciprocity() {
 }
 
 /// The approach bridge with its bearing under the main span's end (a suspended span on one
-/// side): the bearing deflects by its reaction over its stiffness, the girder's end shears
-/// `Q_right(0) - Q_left(L) = k d` read off the shear lines at both sides of the support (another
-/// route than `point_load`'s redundants), and the cable equations hold on the deflection.
+/// side): the bearing deflects by its reaction over its stiffness, the spans' vertical end
+/// forces `V = Q + H_w eta'` (Eq. 19b; the girder's shear alone on the unsuspended side)
+/// giving `V_right(0) - V_left(L) = k d`, read off the shear and slope lines at both sides of the
+/// support (another route than `point_load`'s redundants); the cable equations hold on the
+/// deflection, and the deflection lines are reciprocal, in both girder models.
 #[test]
 fn bearing_under_a_suspended_span_obeys_its_law() {
     let k = 2.0e3;
     let b = approach_bridge(2, k);
+    let hw = b.cable_tension();
+    let points = [
+        at(0, 30.0),
+        at(1, 200.0),
+        at(2, 0.0),
+        at(2, 50.0),
+        at(2, 385.0),
+        at(3, 100.0),
+    ];
     for th in [Theory::default(), exact(true, true)] {
         let left = line(&b, &th, at(1, 250.0), GirderQuantity::Shear);
         let right = line(&b, &th, at(2, 0.0), GirderQuantity::Shear);
-        for p in [
-            at(0, 30.0),
-            at(1, 200.0),
-            at(2, 50.0),
-            at(2, 385.0),
-            at(3, 100.0),
-        ] {
+        let right_slope = line(&b, &th, at(2, 0.0), GirderQuantity::Slope);
+        let ils: Vec<InfluenceLine> = points
+            .iter()
+            .map(|&p| InfluenceLine::new(&b, &th, p).unwrap())
+            .collect();
+        let scale = ils[4].value(2, 385.0);
+        for (i, p) in points.iter().enumerate() {
             let sol = point_load(&b, &th, p.span, p.x, 1.0).unwrap();
             let d = sol.support_deflections[0];
-            let reaction = right.value(p.span, p.x) - left.value(p.span, p.x);
+            let v_right = right.value(p.span, p.x) + hw * right_slope.value(p.span, p.x);
+            let reaction = v_right - left.value(p.span, p.x);
             assert!(
                 (k * d - reaction).abs() <= 1e-9 * reaction.abs(),
                 "{p:?}: {d} {reaction}"
             );
             assert!(d.abs() > 0.0);
             assert_cable_equations(&b, &th, &sol);
+            for (j, q) in points.iter().enumerate() {
+                let (pq, qp) = (ils[i].value(q.span, q.x), ils[j].value(p.span, p.x));
+                assert!((pq - qp).abs() <= 1e-9 * scale, "{p:?} {q:?}: {pq} vs {qp}");
+            }
         }
     }
 }
@@ -750,8 +766,7 @@ fn modal_statics(
 /// independent of the flexibility method): the deflection at one point under a load at
 /// another and, with a cable, the cable forces; 15, 40 and 80 modes, printed for the record.
 /// The errors fall as modes are added and end below 2 % of the exact value (the largest cable
-/// force's for the cable). Not the bearing under a suspended span: the modes engine refuses that
-/// bridge today ("count falls from 1 to 0" near 0.92 rad/s), see [`approach_bridge`].
+/// force's for the cable).
 #[test]
 fn modal_static_converges_to_the_exact_static() {
     use crate::support::model::engine_modes;
@@ -794,6 +809,12 @@ fn modal_static_converges_to_the_exact_static() {
             approach_bridge(1, 800.0),
             at(2, 300.0),
             at(1, 120.0),
+        ),
+        (
+            "approach, bearing under the main span",
+            approach_bridge(2, 2.0e3),
+            at(2, 300.0),
+            at(2, 100.0),
         ),
     ];
     let counts = [15, 40, 80];

@@ -13,15 +13,13 @@
 //! * `d_j` is the downward deflection of an interior support on an elastic bearing of stiffness
 //!   `k_j`: the spans either side move with it as rigid bodies (`d (1 - x / L)` from the left
 //!   end, `d x / L` from the right), and its row is the bearing's law `R_j / k_j - d_j = 0`, with
-//!   `R_j` the girder's end shears at the support (the reactions of the spans' pieces).
-//!
-//! The bearing carries the girder's shear `Q = k A G (eta' - Theta)` only, as the modes engine's
-//! bearing rows do (`engine::global`), so the two agree. Eq. (19b)'s vertical end force also
-//! holds the cable's share `H_w eta' + H_p y'`, which the variational form puts on the support
-//! when the cable moves with the girder's end: where a suspended span meets an elastic bearing
-//! the compatibility system is therefore not symmetric and the deflection lines are not
-//! reciprocal (by tens of percent on the paper's bridge); between unsuspended spans (no
-//! tension) they are (`tests/it/statics_bridges.rs`).
+//!   `R_j` the spans' vertical end forces at the support, `V = Q + H_w eta'` of Eq. (19b): the
+//!   girder's shear and the dead-load cable tension through the hangers (the energy's boundary
+//!   term; without tension the girder's shear alone). The modes engine's bearing rows take the
+//!   same (`engine::global`), and with it the compatibility system is symmetric: the deflection
+//!   lines are reciprocal on every bridge (`tests/it/statics_bridges.rs`). (`H_p y'`, the rest
+//!   of Eq. (19b)'s force, would pair with a boundary term `y' d` in the cable equation; both
+//!   are left out, as Eq. (6) is written for fixed span ends.)
 
 use crate::model::Bridge;
 
