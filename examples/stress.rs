@@ -43,7 +43,7 @@ fn main() {
                 backstays: [None, None],
             })
         };
-        let towers = Some(
+        let towers: Option<Vec<Option<Tower>>> = Some(
             (0..n - 1)
                 .map(|_| {
                     Some(Tower {
@@ -60,6 +60,72 @@ fn main() {
         } else {
             Girder::Continuous
         };
+        // Bridges as built (issue 11) in about half the cases: unsuspended end spans (free
+        // cable or none above), backstays, per-support continuity, bearings, clamped ends.
+        let mut cable = cable;
+        let mut towers = towers;
+        let (mut suspended, mut supports, mut ends) = (None, None, Ends::default());
+        if rnd() < 0.5 {
+            let unsuspended_ends = [rnd() < 0.4 && n > 1, rnd() < 0.4 && n > 2];
+            if let Some(c) = cable.as_mut() {
+                let mut flags = vec![true; n];
+                let mut segs = vec![Some(CableSegmentInput::default()); n];
+                for (side, &off) in unsuspended_ends.iter().enumerate() {
+                    if off {
+                        let i = if side == 0 { 0 } else { n - 1 };
+                        flags[i] = false;
+                        segs[i] = (rnd() < 0.5).then_some(CableSegmentInput {
+                            chord_slope: Some(0.4 * rnd()),
+                            ..CableSegmentInput::default()
+                        });
+                    }
+                }
+                let hinged = c.connection == Connection::Hinged;
+                let tower = |r: f64| Tower {
+                    height: lr(r, 20.0, 300.0),
+                    youngs_modulus: 2.1e7,
+                    moment_of_inertia: lr(r, 1.0, 50.0),
+                    axial_force: 0.0,
+                };
+                for side in 0..2 {
+                    let i = if side == 0 { 0 } else { n - 1 };
+                    if segs[i].is_some() && rnd() < 0.4 {
+                        c.backstays[side] = Some(Backstay {
+                            virtual_length: lr(rnd(), 1.0, 600.0),
+                            tower: hinged.then(|| tower(rnd())),
+                        });
+                    }
+                }
+                if let Some(ts) = towers.as_mut() {
+                    for j in 1..n {
+                        if segs[j - 1].is_none() || segs[j].is_none() {
+                            ts[j - 1] = None;
+                        }
+                    }
+                }
+                suspended = Some(flags);
+                c.segments = Some(segs);
+            }
+            supports = Some(
+                (1..n)
+                    .map(|_| SupportInput {
+                        girder: (rnd() < 0.5).then(|| {
+                            if rnd() < 0.5 {
+                                Girder::Hinged
+                            } else {
+                                Girder::Continuous
+                            }
+                        }),
+                        stiffness: (rnd() < 0.3).then(|| lr(rnd(), 1.0, 1e8)),
+                    })
+                    .collect(),
+            );
+            let end = |r: f64| if r < 0.3 { End::Clamped } else { End::Pinned };
+            ends = Ends {
+                left: end(rnd()),
+                right: end(rnd()),
+            };
+        }
         let b = match Bridge::new(BridgeInput {
             name: None,
             units: None,
@@ -69,9 +135,9 @@ fn main() {
             spans,
             cable,
             towers,
-            suspended: None,
-            supports: None,
-            ends: Default::default(),
+            suspended,
+            supports,
+            ends,
         }) {
             Ok(b) => b,
             Err(e) => {
@@ -82,10 +148,10 @@ fn main() {
         let th = Theory {
             shear_deformation: rnd() < 0.7,
             rotary_inertia: rnd() < 0.7,
-            model: if rnd() < 0.5 {
-                GirderModel::Paper
-            } else {
-                GirderModel::Exact
+            model: match (rnd() < 0.5, std::env::var("MODEL").as_deref()) {
+                (_, Ok("exact")) => GirderModel::Exact,
+                (_, Ok("paper")) | (true, _) => GirderModel::Paper,
+                (false, _) => GirderModel::Exact,
             },
         };
         let k = 1
@@ -108,8 +174,16 @@ fn main() {
                 for m in &s.modes {
                     if !(m.omega.is_finite() && m.residual < 1e-8) {
                         println!(
-                            "case {case} mode {} omega {} residual {:e} {th:?} {girder:?} n={n} group {:?}",
-                            m.order, m.omega, m.residual, m.group
+                            "case {case} mode {} omega {} residual {:e} {th:?} {girder:?} n={n} group {:?} paper-kind {}",
+                            m.order, m.omega, m.residual, m.group, b.is_paper_kind()
+                        );
+                        println!(
+                            "   as built: bearings {:?} ends {:?} moments {:?} suspended {:?} backstays {:?}",
+                            b.elastic_supports(),
+                            b.ends(),
+                            b.moment_supports(),
+                            (0..n).map(|i| b.is_suspended(i)).collect::<Vec<_>>(),
+                            b.backstay_unknowns()
                         );
                         if std::env::var("DUMP").is_ok() {
                             println!("{b:#?}");
