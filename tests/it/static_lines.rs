@@ -226,7 +226,7 @@ fn moment_line_against_the_finite_element_model() {
                 let at = |s: usize, node: usize| {
                     (
                         fe.spans[s].eta[node].map_or(0.0, |d| u[d]),
-                        u[fe.spans[s].theta[node]],
+                        fe.spans[s].theta[node].map_or(0.0, |d| u[d]),
                     )
                 };
                 for &(s, q) in &sections {

@@ -189,9 +189,9 @@ fn fe_support_lines(bridge: &Bridge, theory: &Theory, per_span: usize) -> FeLine
         let gamma = |e: usize| -> f64 {
             let dofs = [
                 mesh.eta[e],
-                Some(mesh.theta[e]),
+                mesh.theta[e],
                 mesh.eta[e + 1],
-                Some(mesh.theta[e + 1]),
+                mesh.theta[e + 1],
             ];
             (0..4)
                 .map(|d| dofs[d].map_or(0.0, |g| (v.deta[d] - v.theta[d]) * u[(g, c)]))
@@ -199,7 +199,7 @@ fn fe_support_lines(bridge: &Bridge, theory: &Theory, per_span: usize) -> FeLine
         };
         let ne = mesh.elements;
         let (e1, e2, node) = if end { (ne - 1, ne - 2, ne) } else { (0, 1, 0) };
-        u[(mesh.theta[node], c)] + 1.5 * gamma(e1) - 0.5 * gamma(e2)
+        mesh.theta[node].map_or(0.0, |d| u[(d, c)]) + 1.5 * gamma(e1) - 0.5 * gamma(e2)
     };
     let mut out = Vec::new();
     for j in 0..=n {
@@ -208,7 +208,7 @@ fn fe_support_lines(bridge: &Bridge, theory: &Theory, per_span: usize) -> FeLine
                 continue;
             }
             let node = if end { per_span } else { 0 };
-            let theta_dof = fe.spans[span].theta[node];
+            let theta_dof = fe.spans[span].theta[node].expect("a pinned end's slope");
             let mut lines: [Vec<Vec<f64>>; 2] = [
                 vec![vec![0.0; per_span + 1]; n],
                 vec![vec![0.0; per_span + 1]; n],

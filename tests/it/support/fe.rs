@@ -8,12 +8,18 @@
 //!   - Shear off: the Hermite-cubic Bernoulli-Euler element (`theta = eta'`, no shear energy); the
 //!     same construction with `phi = 0` gives exactly the Hermite functions.
 //!     Consistent mass: translational `w / g` and rotary `J = w I / (g A)` (rotary off: `J = 0`).
-//!     Geometric stiffness of the cable tension: `(1/2) int H_w eta'^2 dx`.
-//! * Supports: `eta = 0` at every tower and at both anchorages; hinged girder: separate slope DOFs
-//!   either side of a tower; continuous girder: one shared slope DOF.
-//! * Cable: energy `(1/2) h^T F h` with `F h = B q`, `(B q)_c = sum over the spans of unknown c of
-//!   (w_i / H_w) int eta_i dx` (consistent element load vectors), i.e. `K_cable = B^T F^-1 B`.
-//!   `F` is built here from Eqs. (6)-(9) independently of the engine.
+//!     Geometric stiffness of the cable tension: `(1/2) int H_w eta'^2 dx`, on suspended spans
+//!     only (an unsuspended span has no hangers: neither this term nor the cable coupling).
+//! * Supports: `eta = 0` at the abutments and every rigid interior support; an elastic bearing
+//!   (issue 11) keeps the deflection DOF there, shared by both spans, with a spring `k`. Hinged
+//!   girder at a support (the support's own `girder`, else the bridge's): separate slope DOFs
+//!   either side; continuous: one shared slope DOF. A clamped end fixes the slope DOF
+//!   (`Theta = 0`, not `eta' = 0`).
+//! * Cable: energy `(1/2) h^T F h` with `F h = B q`, `(B q)_c = sum over the suspended spans of
+//!   unknown c of (w_i / H_w) int eta_i dx` (consistent element load vectors), i.e.
+//!   `K_cable = B^T F^-1 B`. `F` and the numbering of the unknowns are built here from the
+//!   bridge's data (segments, backstays, saddle towers; Eqs. 6-9) independently of the engine;
+//!   a free segment or backstay has its unknown (hinged saddles) with a zero row of `B`.
 //!
 //! Every element integral is done by 5-point Gauss-Legendre quadrature, exact for the degree-6
 //! polynomials involved. Eigenvalues (`lambda = omega^2`) come either from a dense symmetric
@@ -21,7 +27,7 @@
 //! inertia counts of `K - lambda M` (banded `L D L^T` plus the cable as a bordered block) and
 //! bisection. Conforming Rayleigh-Ritz: every FE eigenvalue is an upper bound of the exact one.
 
-use bridge_dynamics::model::{Bridge, Connection, Girder, Theory};
+use bridge_dynamics::model::{Bridge, Connection, End, Girder, Theory, Tower};
 use nalgebra::{DMatrix, DVector};
 
 /// Half bandwidth of the girder matrices with the node-by-node DOF numbering below.
@@ -131,7 +137,7 @@ pub struct Section {
     pub rho: f64,
     /// Rotary inertia per length (0 with rotary inertia off).
     pub j: f64,
-    /// Tension `H_w` (0 without a cable).
+    /// Tension `H_w` (0 without a cable and over an unsuspended span).
     pub tension: f64,
 }
 
@@ -148,7 +154,7 @@ impl Section {
             } else {
                 0.0
             },
-            tension: bridge.cable_tension(),
+            tension: bridge.span_cable_tension(i),
         }
     }
 }
@@ -185,105 +191,223 @@ pub struct SpanMesh {
     /// Translational mass per length `w / g`.
     pub rho: f64,
     pub elements: usize,
-    /// `eta` DOF per node (`None` at the supports).
+    /// `eta` DOF per node (`None` at the rigid supports; an elastic bearing's deflection DOF is
+    /// shared by the two spans' end nodes).
     pub eta: Vec<Option<usize>>,
-    /// `theta` DOF per node.
-    pub theta: Vec<usize>,
+    /// `theta` DOF per node (`None` at a clamped end, where `Theta = 0`).
+    pub theta: Vec<Option<usize>>,
 }
 
 /// The assembled FE model.
 #[derive(Debug, Clone)]
 pub struct FeModel {
     pub ndof: usize,
-    /// Lower band of `K` (girder + geometric): `k[i][d] = K[i][i - d]`, `d = 0..=BW`.
+    /// Lower band of `K` (girder + geometric + bearings): `k[i][d] = K[i][i - d]`, `d = 0..=BW`.
     k: Vec<[f64; BW + 1]>,
     m: Vec<[f64; BW + 1]>,
     /// Cable: `B` (`nH x ndof`) and `F` (`nH x nH`).
     pub b: DMatrix<f64>,
     pub f: DMatrix<f64>,
     pub spans: Vec<SpanMesh>,
+    /// The deflection DOF of each elastic bearing, `(support, dof)`.
+    pub bearings: Vec<(usize, usize)>,
+}
+
+/// The cable unknowns as this model numbers them, from the bridge's data alone (the order of
+/// issue 11: the left backstay, the segments left to right, the right backstay; rollers: one).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CableNumbering {
+    pub count: usize,
+    /// The unknown of the cable above each span (free segments too).
+    pub over: Vec<Option<usize>>,
+    /// The unknown loading each span through its hangers (suspended spans only).
+    pub loading: Vec<Option<usize>>,
+    /// The backstays' unknowns, left and right.
+    pub backstays: [Option<usize>; 2],
+}
+
+/// Numbers the cable unknowns from the bridge's segments, backstays and suspended flags.
+pub fn cable_numbering(bridge: &Bridge) -> CableNumbering {
+    let n = bridge.spans().len();
+    let Some(cable) = bridge.cable() else {
+        return CableNumbering {
+            count: 0,
+            over: vec![None; n],
+            loading: vec![None; n],
+            backstays: [None, None],
+        };
+    };
+    let hinged = cable.connection == Connection::Hinged;
+    let mut count = 0usize;
+    let mut take = |present: bool| -> Option<usize> {
+        if !present {
+            return None;
+        }
+        if hinged {
+            count += 1;
+            Some(count - 1)
+        } else {
+            count = 1;
+            Some(0)
+        }
+    };
+    let left = take(cable.backstays[0].is_some());
+    let over: Vec<Option<usize>> = cable.segments.iter().map(|s| take(s.is_some())).collect();
+    let right = take(cable.backstays[1].is_some());
+    let loading = (0..n)
+        .map(|i| if bridge.is_suspended(i) { over[i] } else { None })
+        .collect();
+    CableNumbering {
+        count,
+        over,
+        loading,
+        backstays: [left, right],
+    }
+}
+
+/// The cable unknowns either side of the saddle at support `j` (0 = left abutment .. n):
+/// a backstay beyond a girder end, the segments either side of an interior support.
+pub fn saddle_sides(num: &CableNumbering, j: usize) -> (Option<usize>, Option<usize>) {
+    let n = num.over.len();
+    let left = if j == 0 { num.backstays[0] } else { num.over[j - 1] };
+    let right = if j == n { num.backstays[1] } else { num.over[j] };
+    (left, right)
+}
+
+/// Horizontal flexibility of a tower top, Eq. (8) for `N = 0`, Eq. (9) with
+/// `K = sqrt(N / (E_t I_t))` otherwise.
+pub fn tower_flexibility(t: &Tower) -> f64 {
+    let ei = t.youngs_modulus * t.moment_of_inertia;
+    let l = t.height;
+    if t.axial_force == 0.0 {
+        l.powi(3) / (3.0 * ei)
+    } else {
+        let kl = (t.axial_force / ei).sqrt() * l;
+        if kl < 1e-2 {
+            // Series of (L/N)(tan(u)/u - 1), u = KL: L^3/(3EI) (1 + 2u^2/5 + 17u^4/105).
+            l.powi(3) / (3.0 * ei) * (1.0 + 0.4 * kl * kl + 17.0 / 105.0 * kl.powi(4))
+        } else {
+            l / t.axial_force * (kl.tan() / kl - 1.0)
+        }
+    }
 }
 
 /// The cable flexibility matrix of Eqs. (6)-(9), built from the bridge's data (not from the
-/// engine's `cable_flexibility`).
+/// engine's `cable_flexibility`): every segment (suspended or free) and backstay stretches its
+/// unknown by `L_c / (E_c A_c)`; with hinged saddles each saddle tower's top sways by
+/// `f_t (H_right - H_left)`, the energy `f_t (H_right - H_left)^2 / 2` (a side without cable
+/// pulls with nothing).
 pub fn cable_flexibility(bridge: &Bridge) -> DMatrix<f64> {
     let Some(cable) = bridge.cable() else {
         return DMatrix::zeros(0, 0);
     };
+    let num = cable_numbering(bridge);
     let eca = cable.youngs_modulus * cable.area;
-    let n = bridge.spans().len();
-    match cable.connection {
-        Connection::Roller => {
-            let lc: f64 = cable
-                .segments
-                .iter()
-                .flatten()
-                .map(|s| s.virtual_length)
-                .sum();
-            DMatrix::from_element(1, 1, lc / eca)
-        }
-        Connection::Hinged => {
-            let mut f = DMatrix::zeros(n, n);
-            for i in 0..n {
-                f[(i, i)] = cable.segments[i].expect("a segment").virtual_length / eca;
-            }
-            for (j, t) in bridge.towers().iter().map(|t| t.tower).enumerate() {
-                let ei = t.youngs_modulus * t.moment_of_inertia;
-                let l = t.height;
-                // Eq. (8) for N = 0, Eq. (9) with K = sqrt(N / (E_t I_t)) otherwise.
-                let ft = if t.axial_force == 0.0 {
-                    l.powi(3) / (3.0 * ei)
-                } else {
-                    let kl = (t.axial_force / ei).sqrt() * l;
-                    if kl < 1e-2 {
-                        // Series of (L/N)(tan(u)/u - 1), u = KL: L^3/(3EI) (1 + 2u^2/5 + 17u^4/105).
-                        l.powi(3) / (3.0 * ei) * (1.0 + 0.4 * kl * kl + 17.0 / 105.0 * kl.powi(4))
-                    } else {
-                        l / t.axial_force * (kl.tan() / kl - 1.0)
-                    }
-                };
-                // Tower j between spans j and j+1: delta = f_t (H_j - H_{j+1}) enters Eq. (7) of both.
-                f[(j, j)] += ft;
-                f[(j + 1, j + 1)] += ft;
-                f[(j, j + 1)] -= ft;
-                f[(j + 1, j)] -= ft;
-            }
-            f
+    let nh = num.count;
+    let mut f = DMatrix::zeros(nh, nh);
+    for (seg, u) in cable.segments.iter().zip(&num.over) {
+        if let (Some(seg), Some(u)) = (seg, u) {
+            f[(*u, *u)] += seg.virtual_length / eca;
         }
     }
+    for (bs, u) in cable.backstays.iter().zip(num.backstays) {
+        if let (Some(bs), Some(u)) = (bs, u) {
+            f[(u, u)] += bs.virtual_length / eca;
+        }
+    }
+    if cable.connection == Connection::Hinged {
+        for t in bridge.towers() {
+            let ft = tower_flexibility(&t.tower);
+            let (l, r) = saddle_sides(&num, t.support);
+            let sides = [(l, -1.0), (r, 1.0)];
+            for (a, sa) in sides {
+                for (b, sb) in sides {
+                    if let (Some(a), Some(b)) = (a, b) {
+                        f[(a, b)] += sa * sb * ft;
+                    }
+                }
+            }
+        }
+    }
+    f
 }
 
 impl FeModel {
     /// Assembles the model with `elements[i]` elements in span `i` (theory: shear and rotary
     /// switches are used; the girder model is always the exact, self-adjoint one).
+    ///
+    /// Supports: `eta = 0` at the abutments and the rigid interior supports; an elastic bearing
+    /// of stiffness `k` keeps a deflection DOF there (shared by both spans) with the energy
+    /// `k eta^2 / 2`. The slope DOF is shared over a support where the girder is continuous and
+    /// separate either side where it is hinged (`supports[j].girder`, else the bridge's); at a
+    /// clamped end it is fixed (`Theta = 0`).
     pub fn new(bridge: &Bridge, theory: &Theory, elements: &[usize]) -> Self {
         let n = bridge.spans().len();
         assert_eq!(elements.len(), n);
-        let continuous = bridge.girder() == Girder::Continuous;
-        // DOF numbering node by node, left to right.
+        let ends = bridge.ends();
+        let clamped = [ends.left == End::Clamped, ends.right == End::Clamped];
+        // Per interior support j (index j): continuity and bearing, from the bridge's data.
+        let continuous_at = |j: usize| -> bool {
+            bridge
+                .supports()
+                .get(j - 1)
+                .map_or(bridge.girder() == Girder::Continuous, |s| {
+                    s.girder == Girder::Continuous
+                })
+        };
+        let bearing_at = |j: usize| bridge.supports().get(j - 1).and_then(|s| s.stiffness);
+        // DOF numbering node by node, left to right; at a hinged elastic support the left
+        // span's end slope comes before the shared deflection so that the band stays 3.
         let mut next = 0usize;
+        let mut new_dof = || {
+            next += 1;
+            next - 1
+        };
         let mut spans = Vec::with_capacity(n);
-        let mut shared_theta: Option<usize> = None;
+        let mut bearings = Vec::new();
+        let mut carry_eta: Option<usize> = None;
+        let mut carry_theta: Option<usize> = None;
         for (i, &ne) in elements.iter().enumerate() {
-            assert!(ne >= 1);
+            assert!(ne >= 2, "two elements per span at least (the band)");
             let mut eta = Vec::with_capacity(ne + 1);
             let mut theta = Vec::with_capacity(ne + 1);
             for node in 0..=ne {
-                let support = node == 0 || node == ne;
-                eta.push(if support {
-                    None
+                if node == 0 {
+                    eta.push(if i == 0 { None } else { carry_eta });
+                    theta.push(if i == 0 {
+                        (!clamped[0]).then(&mut new_dof)
+                    } else if continuous_at(i) {
+                        carry_theta
+                    } else {
+                        Some(new_dof())
+                    });
+                } else if node == ne {
+                    let j = i + 1;
+                    if j == n {
+                        eta.push(None);
+                        theta.push((!clamped[1]).then(&mut new_dof));
+                    } else {
+                        let elastic = bearing_at(j);
+                        let (e, t) = if continuous_at(j) {
+                            let e = elastic.map(|_| new_dof());
+                            (e, Some(new_dof()))
+                        } else {
+                            let t = Some(new_dof());
+                            (elastic.map(|_| new_dof()), t)
+                        };
+                        if let Some(d) = e {
+                            bearings.push((j, d));
+                        }
+                        eta.push(e);
+                        theta.push(t);
+                        carry_eta = e;
+                        carry_theta = t;
+                    }
                 } else {
-                    next += 1;
-                    Some(next - 1)
-                });
-                if node == 0 && continuous && i > 0 {
-                    theta.push(shared_theta.expect("previous span's end slope"));
-                } else {
-                    theta.push(next);
-                    next += 1;
+                    eta.push(Some(new_dof()));
+                    theta.push(Some(new_dof()));
                 }
             }
-            shared_theta = theta.last().copied();
             spans.push(SpanMesh {
                 length: bridge.spans()[i].length,
                 rho: bridge.mass_per_length(i),
@@ -295,14 +419,14 @@ impl FeModel {
         let ndof = next;
         let mut k = vec![[0.0; BW + 1]; ndof];
         let mut m = vec![[0.0; BW + 1]; ndof];
-        let nh = bridge.cable_unknowns();
-        let mut b = DMatrix::zeros(nh, ndof);
-        let hw = bridge.cable_tension();
+        let num = cable_numbering(bridge);
+        let mut b = DMatrix::zeros(num.count, ndof);
+        let hw = bridge.cable().map_or(0.0, |c| c.horizontal_tension);
         for (i, mesh) in spans.iter().enumerate() {
             let sec = Section::of(bridge, i, theory);
             let h = mesh.length / mesh.elements as f64;
             let em = element_matrices(&sec, h);
-            let cable = bridge.cable_unknown_of_span(i);
+            let cable = num.loading[i];
             let w_over_hw = if hw > 0.0 {
                 bridge.spans()[i].dead_load / hw
             } else {
@@ -311,9 +435,9 @@ impl FeModel {
             for e in 0..mesh.elements {
                 let dofs = [
                     mesh.eta[e],
-                    Some(mesh.theta[e]),
+                    mesh.theta[e],
                     mesh.eta[e + 1],
-                    Some(mesh.theta[e + 1]),
+                    mesh.theta[e + 1],
                 ];
                 for a in 0..4 {
                     let Some(ga) = dofs[a] else { continue };
@@ -332,6 +456,9 @@ impl FeModel {
                 }
             }
         }
+        for &(j, d) in &bearings {
+            k[d][0] += bearing_at(j).expect("a bearing");
+        }
         FeModel {
             ndof,
             k,
@@ -339,6 +466,7 @@ impl FeModel {
             b,
             f: cable_flexibility(bridge),
             spans,
+            bearings,
         }
     }
 
@@ -525,7 +653,9 @@ impl FeModel {
                 if let Some(d) = mesh.eta[node] {
                     v[d] = eta;
                 }
-                v[mesh.theta[node]] = theta;
+                if let Some(d) = mesh.theta[node] {
+                    v[d] = theta;
+                }
             }
         }
         v
