@@ -6,8 +6,8 @@ use bridge_dynamics::engine::global::SpanShape;
 use bridge_dynamics::engine::modes::Solver;
 use bridge_dynamics::engine::{Mode, ModeLimit, natural_modes};
 use bridge_dynamics::model::{
-    Bridge, BridgeInput, CableInput, CableSegmentInput, Connection, Girder, GirderModel, Span,
-    Theory, Tower,
+    Backstay, Bridge, BridgeInput, CableInput, CableSegmentInput, Connection, Ends, Girder,
+    GirderModel, Span, SupportInput, Theory, Tower,
 };
 
 /// The exact (self-adjoint) model with the given switches.
@@ -371,4 +371,114 @@ pub fn paper_forms() -> Vec<(&'static str, Bridge)> {
             innoshima(Girder::Continuous, Connection::Hinged, 0.0),
         ),
     ]
+}
+
+/// A bridge without cable, with interior supports and ends as given (issue 11).
+pub fn beam_as_built(
+    girder: Girder,
+    spans: Vec<Span>,
+    supports: Option<Vec<SupportInput>>,
+    ends: Ends,
+) -> Bridge {
+    Bridge::new(BridgeInput {
+        name: None,
+        units: None,
+        force_unit: None,
+        gravity: 9.81,
+        girder,
+        spans,
+        cable: None,
+        towers: None,
+        suspended: None,
+        supports,
+        ends,
+    })
+    .expect("valid beam")
+}
+
+/// The paper's side span (250 m) and main span (770 m), tonne-force, metre, second.
+pub fn paper_spans() -> (Span, Span) {
+    let side = Span {
+        length: 250.0,
+        dead_load: 21.09,
+        youngs_modulus: 2.1e7,
+        shear_modulus: 8.1e6,
+        moment_of_inertia: 4.216,
+        area: 0.0827121,
+        shear_coefficient: 0.518519,
+    };
+    let main = Span {
+        length: 770.0,
+        dead_load: 20.31,
+        moment_of_inertia: 4.904,
+        ..side
+    };
+    (side, main)
+}
+
+/// The paper's tower with axial force `axial`.
+pub fn paper_tower(axial: f64) -> Tower {
+    Tower {
+        height: 135.9491,
+        youngs_modulus: 2.1e7,
+        moment_of_inertia: 6.640,
+        axial_force: axial,
+    }
+}
+
+/// A cable segment with the given sag and chord slope.
+pub fn seg(sag: f64, chord_slope: f64) -> Option<CableSegmentInput> {
+    Some(CableSegmentInput {
+        sag: Some(sag),
+        chord_slope: Some(chord_slope),
+        virtual_length: None,
+    })
+}
+
+/// A cable segment given by its virtual length (a free segment over an unsuspended span).
+pub fn free_seg(virtual_length: f64) -> Option<CableSegmentInput> {
+    Some(CableSegmentInput {
+        sag: None,
+        chord_slope: None,
+        virtual_length: Some(virtual_length),
+    })
+}
+
+/// The side spans' virtual length of the paper's cable (paper notes: 292.93 m).
+pub const PAPER_SIDE_VIRTUAL_LENGTH: f64 = 292.93;
+
+/// A bridge as built with the paper's cable (`H_w`, `E_c`, `A_c`) over the given segments.
+#[allow(clippy::too_many_arguments)]
+pub fn as_built(
+    girder: Girder,
+    spans: Vec<Span>,
+    suspended: Option<Vec<bool>>,
+    connection: Connection,
+    segments: Vec<Option<CableSegmentInput>>,
+    backstays: [Option<Backstay>; 2],
+    towers: Option<Vec<Option<Tower>>>,
+    supports: Option<Vec<SupportInput>>,
+    ends: Ends,
+) -> Bridge {
+    Bridge::new(BridgeInput {
+        name: None,
+        units: None,
+        force_unit: None,
+        gravity: 9.81,
+        girder,
+        spans,
+        cable: Some(CableInput {
+            horizontal_tension: 19806.0,
+            youngs_modulus: 2.0e7,
+            area: 0.4562,
+            connection,
+            segments: Some(segments),
+            backstays,
+        }),
+        towers,
+        suspended,
+        supports,
+        ends,
+    })
+    .expect("valid bridge")
 }
