@@ -110,10 +110,19 @@ fn char_det(pieces: &[(Section, f64)], clamped: [bool; 2], joints: &[Joint], w: 
         basis_at(&pieces[0].0, pieces[0].1, w, 0.0),
         basis_at(&pieces[n - 1].0, pieces[n - 1].1, w, pieces[n - 1].1),
     ];
-    for (side, (span, at)) in [(0usize, &ends[0]), (n - 1, &ends[1])].into_iter().enumerate() {
+    for (side, (span, at)) in [(0usize, &ends[0]), (n - 1, &ends[1])]
+        .into_iter()
+        .enumerate()
+    {
         put(&mut a, span, at[0], 1.0, row);
         row += 1;
-        put(&mut a, span, if clamped[side] { at[1] } else { at[2] }, 1.0, row);
+        put(
+            &mut a,
+            span,
+            if clamped[side] { at[1] } else { at[2] },
+            1.0,
+            row,
+        );
         row += 1;
     }
     for (j, joint) in joints.iter().enumerate() {
@@ -150,7 +159,12 @@ fn char_det(pieces: &[(Section, f64)], clamped: [bool; 2], joints: &[Joint], w: 
 /// The roots of [`char_det`] below `w_hi`: sign changes on a grid fine in `sqrt(w)` (the
 /// wavenumbers' scale), each bisected to the last bit. Simple roots only (the cases have none
 /// double); the FE and engine counts check that none was missed.
-fn closed_roots(pieces: &[(Section, f64)], clamped: [bool; 2], joints: &[Joint], w_hi: f64) -> Vec<f64> {
+fn closed_roots(
+    pieces: &[(Section, f64)],
+    clamped: [bool; 2],
+    joints: &[Joint],
+    w_hi: f64,
+) -> Vec<f64> {
     let f = |w: f64| char_det(pieces, clamped, joints, w);
     let steps = 6000;
     let grid: Vec<f64> = (1..=steps)
@@ -352,7 +366,10 @@ fn fe_limit(bridge: &Bridge, theory: &Theory, base: &[usize], count: usize) -> F
             let (coarse, p0) = richardson(&w[..3], p);
             let floor = finest.roundoff_floor(w[3] * w[3]);
             if std::env::var("AS_BUILT_DEBUG").is_ok() {
-                eprintln!("mode {}: {w:?} rates {p0:.3} {p1:.3} limits {coarse} {fine}", k + 1);
+                eprintln!(
+                    "mode {}: {w:?} rates {p0:.3} {p1:.3} limits {coarse} {fine}",
+                    k + 1
+                );
             }
             // The asymptotic regime: the observed rate of the finest three within 0.25 of the
             // element's (unless the changes are at the round-off floor).
@@ -417,7 +434,11 @@ fn closed_forms_reproduce_textbook_tables() {
     let be = exact(false, false);
     let table_cc = [4.730041, 7.853205, 10.995608];
     let table_cp = [3.926602, 7.068583, 10.210176];
-    let sec = Section::of(&beam_case("cc", &[10.0], [true, true], vec![]).bridge, 0, &be);
+    let sec = Section::of(
+        &beam_case("cc", &[10.0], [true, true], vec![]).bridge,
+        0,
+        &be,
+    );
     let to_beta_l = |w: f64| 10.0 * (sec.rho * w * w / sec.ei).powf(0.25);
     let w_of = |bl: f64| (bl / 10.0).powi(2) * (sec.ei / sec.rho).sqrt();
     let w_hi = w_of(12.0);
@@ -426,7 +447,11 @@ fn closed_forms_reproduce_textbook_tables() {
         assert_eq!(roots.len(), 3, "{clamped:?}: {roots:?}");
         for (r, t) in roots.iter().zip(table) {
             // Seven printed digits: half a unit of the last.
-            assert!((to_beta_l(*r) - t).abs() <= 5e-7, "{clamped:?}: {} vs {t}", to_beta_l(*r));
+            assert!(
+                (to_beta_l(*r) - t).abs() <= 5e-7,
+                "{clamped:?}: {} vs {t}",
+                to_beta_l(*r)
+            );
         }
         // And the transcendental equations themselves at the roots.
         for r in &roots {
@@ -436,7 +461,10 @@ fn closed_forms_reproduce_textbook_tables() {
             } else {
                 x.tan() - x.tanh()
             };
-            assert!(eq.abs() < 1e-8 * x.cosh(), "{clamped:?}: residual {eq} at {x}");
+            assert!(
+                eq.abs() < 1e-8 * x.cosh(),
+                "{clamped:?}: residual {eq} at {x}"
+            );
         }
     }
     let cont = Joint {
@@ -491,7 +519,11 @@ fn fe_matches_closed_forms() {
             let roots = case.roots(&theory, w_hi);
             let count = roots.len().min(6);
             assert!(count >= 3, "{}, {tname}: {roots:?}", case.name);
-            let base = base_mesh(&case.bridge, if theory.shear_deformation { 16.0 } else { 6.0 }, 10.0);
+            let base = base_mesh(
+                &case.bridge,
+                if theory.shear_deformation { 16.0 } else { 6.0 },
+                10.0,
+            );
             let fe = fe_limit(&case.bridge, &theory, &base, count);
             let what = format!("{}, {tname}", case.name);
             worst = worst.max(assert_at_fe_limit(&what, &fe, &roots[..count]));
@@ -561,7 +593,10 @@ fn elastic_limits(
             let pieces = [(sec, 10.0), (sec, 10.0)];
             let closed = closed_roots(&pieces, [false, false], &[cont], rigid[modes - 1] * 1.2);
             for (a, b) in rigid.iter().zip(&closed) {
-                assert!(rel(*a, *b) < 1e-9, "{what}, {tname}: rigid {a} vs closed {b}");
+                assert!(
+                    rel(*a, *b) < 1e-9,
+                    "{what}, {tname}: rigid {a} vs closed {b}"
+                );
             }
         } else {
             // Union of n pi and the pinned-clamped roots (3.926602, 7.068583, ...).
@@ -589,7 +624,11 @@ fn elastic_limits(
         for n in 0..modes {
             // Antisymmetric modes (even n) leave the bearing at rest: no defect at all.
             if d1[n].abs() < 1e-9 {
-                assert!(d2[n].abs() < 1e-9, "{what}, {tname}: mode {}: {d1:?} {d2:?}", n + 1);
+                assert!(
+                    d2[n].abs() < 1e-9,
+                    "{what}, {tname}: mode {}: {d1:?} {d2:?}",
+                    n + 1
+                );
                 continue;
             }
             let ratio = d2[n] / d1[n];
@@ -626,7 +665,12 @@ fn closed_elastic(theory: &Theory, k: Option<f64>, modes: usize) -> Vec<f64> {
 #[test]
 fn closed_form_elastic_support_limits() {
     for (tname, theory) in theories() {
-        elastic_limits(tname, theory, |k, m| closed_elastic(&theory, k, m), "closed form");
+        elastic_limits(
+            tname,
+            theory,
+            |k, m| closed_elastic(&theory, k, m),
+            "closed form",
+        );
     }
 }
 
@@ -885,7 +929,10 @@ fn bridges_as_built() -> Vec<(&'static str, Bridge)> {
                 ],
                 [None, None],
                 Some(vec![Some(t0), Some(t0)]),
-                Some(vec![sup(None, Some(200.0)), sup(Some(Girder::Hinged), None)]),
+                Some(vec![
+                    sup(None, Some(200.0)),
+                    sup(Some(Girder::Hinged), None),
+                ]),
                 Ends {
                     left: End::Pinned,
                     right: End::Clamped,
@@ -906,8 +953,16 @@ fn fe_cable_numbering_and_flexibility_match_the_model() {
         let n = b.spans().len();
         assert_eq!(num.count, b.cable_unknowns(), "{name}");
         for i in 0..n {
-            assert_eq!(num.over[i], b.cable_unknown_over_span(i), "{name}: over {i}");
-            assert_eq!(num.loading[i], b.cable_unknown_of_span(i), "{name}: loading {i}");
+            assert_eq!(
+                num.over[i],
+                b.cable_unknown_over_span(i),
+                "{name}: over {i}"
+            );
+            assert_eq!(
+                num.loading[i],
+                b.cable_unknown_of_span(i),
+                "{name}: loading {i}"
+            );
             let tension = if b.is_suspended(i) { 19806.0 } else { 0.0 };
             assert_eq!(b.span_cable_tension(i), tension, "{name}: span {i}");
         }
@@ -969,7 +1024,13 @@ fn engine_matches_closed_forms() {
             );
             let roots = case.roots(&theory, w_hi);
             let count = roots.len().min(6);
-            for model_theory in [theory, Theory { model: GirderModel::Paper, ..theory }] {
+            for model_theory in [
+                theory,
+                Theory {
+                    model: GirderModel::Paper,
+                    ..theory
+                },
+            ] {
                 let what = format!("{}, {tname}, {:?}", case.name, model_theory.model);
                 let got = match bridge_dynamics::engine::natural_modes(
                     &case.bridge,
@@ -987,11 +1048,17 @@ fn engine_matches_closed_forms() {
                 };
                 let errs: Vec<f64> = got.iter().zip(&roots).map(|(a, b)| rel(*a, *b)).collect();
                 let errs: Vec<String> = errs.iter().map(|e| format!("{e:.1e}")).collect();
-                eprintln!("{what}: closed {:?} engine {got:?} rel {errs:?}", &roots[..count]);
-                let bad = got.len() != count
-                    || got.iter().zip(&roots).any(|(a, b)| rel(*a, *b) > 1e-9);
+                eprintln!(
+                    "{what}: closed {:?} engine {got:?} rel {errs:?}",
+                    &roots[..count]
+                );
+                let bad =
+                    got.len() != count || got.iter().zip(&roots).any(|(a, b)| rel(*a, *b) > 1e-9);
                 if bad {
-                    failures.push(format!("{what}: engine {got:?} vs closed form {:?}", &roots[..count]));
+                    failures.push(format!(
+                        "{what}: engine {got:?} vs closed form {:?}",
+                        &roots[..count]
+                    ));
                 }
                 for (w, below) in midpoints(&roots, 1e-6) {
                     if below > count {
@@ -1001,7 +1068,9 @@ fn engine_matches_closed_forms() {
                         .count_below(w)
                     {
                         Ok(c) if c == below => {}
-                        other => failures.push(format!("{what}: count at {w}: {other:?}, want {below}")),
+                        other => {
+                            failures.push(format!("{what}: count at {w}: {other:?}, want {below}"))
+                        }
                     }
                 }
             }
@@ -1074,17 +1143,18 @@ fn engine_matches_fe_on_bridges_as_built() {
                 eprintln!("{what}: ok, worst defect/tolerance {worst:.2}; engine {engine:.6?}");
             }));
             if let Err(e) = result {
-                let msg = e
-                    .downcast_ref::<String>()
-                    .cloned()
-                    .or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string()))
-                    .unwrap_or_default();
+                let msg = panic_message(&*e);
                 let fe_w: Vec<f64> = fe.modes.iter().map(|m| m.1).collect();
                 failures.push(format!("{what}: {msg}\n   FE limits {fe_w:.6?}"));
             }
         }
     }
-    assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} failures:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
 }
 
 /// A single-span bridge whose backstays have (almost) zero length tends to the single-span
@@ -1277,7 +1347,10 @@ fn negligible_side_span_load_tends_to_backstays() {
         };
         let (d2, d3, d4) = (defect(1e-2), defect(1e-3), defect(1e-4));
         eprintln!("{tname}: defects at eps 1e-2, 1e-3, 1e-4: {d2:.2e} {d3:.2e} {d4:.2e}");
-        assert!(d3 <= 0.2 * d2 && d4 <= 0.2 * d3 && d4 < 1e-4, "{tname}: {d2:e} {d3:e} {d4:e}");
+        assert!(
+            d3 <= 0.2 * d2 && d4 <= 0.2 * d3 && d4 < 1e-4,
+            "{tname}: {d2:e} {d3:e} {d4:e}"
+        );
     }
 }
 
@@ -1296,35 +1369,56 @@ fn symmetric_bridges_of_the_new_kinds_split_into_families() {
         .filter(|(_, b)| b.is_symmetric())
         .collect();
     assert!(symmetric.len() >= 5, "{}", symmetric.len());
+    let mut failures = Vec::new();
     for (name, b) in symmetric {
         for (tname, theory) in theories() {
-            let eps = if theory.shear_deformation { 1e-8 } else { 1e-6 };
-            let perturbed = perturb(&b, eps);
-            assert!(!perturbed.is_symmetric(), "{name}: perturbation");
-            let split = engine_modes(&b, theory, 16);
-            let whole = engine_modes(&perturbed, theory, 16);
-            let fams: Vec<Symmetry> = split.iter().map(|m| m.symmetry).collect();
-            assert!(
-                fams.contains(&Symmetry::Symmetric) && fams.contains(&Symmetry::Antisymmetric),
-                "{name}, {tname}: {fams:?}"
-            );
-            assert!(whole.iter().all(|m| m.symmetry == Symmetry::None), "{name}");
-            let tol = if theory.shear_deformation || b.spans().len() == 1 {
-                0.5 * eps + 1e-9
-            } else {
-                1e-9
-            };
-            for (k, (s, w)) in split.iter().zip(&whole).enumerate() {
+            let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                let eps = if theory.shear_deformation { 1e-8 } else { 1e-6 };
+                let perturbed = perturb(&b, eps);
+                assert!(!perturbed.is_symmetric(), "{name}: perturbation");
+                let split = engine_modes(&b, theory, 16);
+                let whole = engine_modes(&perturbed, theory, 16);
+                let fams: Vec<Symmetry> = split.iter().map(|m| m.symmetry).collect();
                 assert!(
-                    rel(s.omega, w.omega) <= tol,
-                    "{name}, {tname}: mode {} split {} vs unsplit {}",
-                    k + 1,
-                    s.omega,
-                    w.omega
+                    fams.contains(&Symmetry::Symmetric) && fams.contains(&Symmetry::Antisymmetric),
+                    "{name}, {tname}: {fams:?}"
                 );
+                assert!(whole.iter().all(|m| m.symmetry == Symmetry::None), "{name}");
+                let tol = if theory.shear_deformation || b.spans().len() == 1 {
+                    0.5 * eps + 1e-9
+                } else {
+                    1e-9
+                };
+                for (k, (s, w)) in split.iter().zip(&whole).enumerate() {
+                    assert!(
+                        rel(s.omega, w.omega) <= tol,
+                        "{name}, {tname}: mode {} split {} vs unsplit {}",
+                        k + 1,
+                        s.omega,
+                        w.omega
+                    );
+                }
+                eprintln!("{name}, {tname}: families {fams:?} ok");
+            }));
+            if let Err(e) = result {
+                failures.push(format!("{name}, {tname}: {}", panic_message(&*e)));
             }
         }
     }
+    assert!(
+        failures.is_empty(),
+        "{} failures:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
+
+/// The message of a caught panic.
+fn panic_message(e: &(dyn std::any::Any + Send)) -> String {
+    e.downcast_ref::<String>()
+        .cloned()
+        .or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string()))
+        .unwrap_or_default()
 }
 
 /// The perturbation of [`symmetric_bridges_of_the_new_kinds_split_into_families`].
@@ -1370,4 +1464,54 @@ fn perturb(b: &Bridge, eps: f64) -> Bridge {
         ),
         b.ends(),
     )
+}
+
+/// The engine's modes of every bridge as built are mass-orthonormal by this crate's own
+/// quadrature (`mass_inner`, independent of the engine's `mass_product`): the exact model is
+/// self-adjoint, so distinct modes are orthogonal in `sum (w/g) int (V V + (I/A) Theta Theta)`;
+/// 1e-8 as in cross_check_fe.rs (roots to 1e-10, 16-point panels). A model whose boundary
+/// terms break self-adjointness (for instance a bearing's equilibrium without a force the
+/// girder equation integrates to) shows here.
+#[test]
+fn engine_modes_of_bridges_as_built_are_mass_orthonormal() {
+    let mut failures = Vec::new();
+    let beams = beam_cases().into_iter().map(|c| (c.name, c.bridge));
+    for (name, bridge) in bridges_as_built().into_iter().chain(beams) {
+        for (tname, theory) in theories() {
+            let modes = match bridge_dynamics::engine::natural_modes(
+                &bridge,
+                theory,
+                bridge_dynamics::engine::ModeLimit {
+                    max_modes: Some(10),
+                    max_omega: None,
+                },
+            ) {
+                Ok(s) => s.modes,
+                Err(e) => {
+                    failures.push(format!("{name}, {tname}: engine error {e}"));
+                    continue;
+                }
+            };
+            let mut worst: f64 = 0.0;
+            for (a, ma) in modes.iter().enumerate() {
+                for mb in modes.iter().take(a + 1) {
+                    let p = mass_inner(
+                        &bridge,
+                        &theory,
+                        ma.omega.max(mb.omega),
+                        &ma.spans,
+                        &mb.spans,
+                    );
+                    let want = if std::ptr::eq(ma, mb) { 1.0 } else { 0.0 };
+                    worst = worst.max((p - want).abs());
+                }
+            }
+            if worst > 1e-8 {
+                failures.push(format!(
+                    "{name}, {tname}: max |<m_i, m_j> - delta_ij| = {worst:.3e}"
+                ));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

@@ -255,7 +255,13 @@ pub fn cable_numbering(bridge: &Bridge) -> CableNumbering {
     let over: Vec<Option<usize>> = cable.segments.iter().map(|s| take(s.is_some())).collect();
     let right = take(cable.backstays[1].is_some());
     let loading = (0..n)
-        .map(|i| if bridge.is_suspended(i) { over[i] } else { None })
+        .map(|i| {
+            if bridge.is_suspended(i) {
+                over[i]
+            } else {
+                None
+            }
+        })
         .collect();
     CableNumbering {
         count,
@@ -269,8 +275,16 @@ pub fn cable_numbering(bridge: &Bridge) -> CableNumbering {
 /// a backstay beyond a girder end, the segments either side of an interior support.
 pub fn saddle_sides(num: &CableNumbering, j: usize) -> (Option<usize>, Option<usize>) {
     let n = num.over.len();
-    let left = if j == 0 { num.backstays[0] } else { num.over[j - 1] };
-    let right = if j == n { num.backstays[1] } else { num.over[j] };
+    let left = if j == 0 {
+        num.backstays[0]
+    } else {
+        num.over[j - 1]
+    };
+    let right = if j == n {
+        num.backstays[1]
+    } else {
+        num.over[j]
+    };
     (left, right)
 }
 
