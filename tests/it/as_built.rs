@@ -871,6 +871,31 @@ fn bridges_as_built() -> Vec<(&'static str, Bridge)> {
             ),
         ),
         (
+            "two unsuspended approach spans on an elastic pier between them (k = 300), continuous, then the paper's three spans, hinged N != 0",
+            as_built(
+                Girder::Continuous,
+                vec![approach, approach, side, main, side],
+                Some(vec![false, false, true, true, true]),
+                Connection::Hinged,
+                vec![
+                    None,
+                    None,
+                    seg(8.319, 0.32398),
+                    seg(76.0, 0.0),
+                    seg(8.319, -0.32398),
+                ],
+                [None, None],
+                Some(vec![None, None, Some(tn), Some(tn)]),
+                Some(vec![
+                    sup(None, Some(300.0)),
+                    sup(None, None),
+                    sup(None, None),
+                    sup(None, None),
+                ]),
+                Ends::default(),
+            ),
+        ),
+        (
             "paper's bridge, clamped ends, continuous, hinged N != 0",
             as_built(
                 Girder::Continuous,
