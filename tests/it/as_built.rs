@@ -1496,9 +1496,10 @@ fn perturb(b: &Bridge, eps: f64) -> Bridge {
 /// self-adjoint, so distinct modes are orthogonal in `sum (w/g) int (V V + (I/A) Theta Theta)`;
 /// 1e-8 as in cross_check_fe.rs (roots to 1e-10, 16-point panels). A model whose boundary
 /// terms break self-adjointness (for instance a bearing's equilibrium without a force the
-/// girder equation integrates to) shows here.
+/// girder equation integrates to) shows here. And their `cable_force` per cable unknown
+/// (segments, free segments, backstays) satisfies the cable equations built by the FE model.
 #[test]
-fn engine_modes_of_bridges_as_built_are_mass_orthonormal() {
+fn engine_modes_of_bridges_as_built_are_orthonormal_and_satisfy_the_cable_equations() {
     let mut failures = Vec::new();
     let beams = beam_cases().into_iter().map(|c| (c.name, c.bridge));
     for (name, bridge) in bridges_as_built().into_iter().chain(beams) {
@@ -1534,6 +1535,65 @@ fn engine_modes_of_bridges_as_built_are_mass_orthonormal() {
             if worst > 1e-8 {
                 failures.push(format!(
                     "{name}, {tname}: max |<m_i, m_j> - delta_ij| = {worst:.3e}"
+                ));
+            }
+            // The cable equations with the FE model's own F and numbering and this crate's
+            // quadrature: `F h = sum over suspended spans (w_i / H_w) int V_i dx` (a free
+            // segment's or backstay's row has no load: its `H_p` only balances the towers).
+            let Some(cable) = bridge.cable() else {
+                continue;
+            };
+            let num = fe::cable_numbering(&bridge);
+            let f = fe::cable_flexibility(&bridge);
+            let hw = cable.horizontal_tension;
+            let nh = num.count;
+            let mut worst: f64 = 0.0;
+            for m in &modes {
+                if m.cable_force.len() != nh {
+                    failures.push(format!(
+                        "{name}, {tname}: {} cable forces, {nh} unknowns",
+                        m.cable_force.len()
+                    ));
+                    break;
+                }
+                // The mode's largest deflection anywhere (mass-normalised modes: ~ 1/sqrt(m L)).
+                let vmax = m
+                    .spans
+                    .iter()
+                    .flat_map(|s| (0..=64).map(move |k| s.deflection(k as f64 / 64.0).abs()))
+                    .fold(0.0, f64::max);
+                let mut q = vec![0.0; nh];
+                let mut scale = vec![0.0; nh];
+                for i in 0..bridge.spans().len() {
+                    if let Some(c) = num.loading[i] {
+                        let t = bridge.spans()[i].dead_load / hw
+                            * span_integral(&bridge, &theory, m.omega, i, &m.spans[i]);
+                        q[c] += t;
+                        // The equation's natural size: its load at the mode's largest
+                        // deflection (a mode may leave the suspended spans at rest, and its
+                        // terms cancel in the integral).
+                        scale[c] +=
+                            bridge.spans()[i].dead_load / hw * bridge.spans()[i].length * vmax;
+                    }
+                }
+                // Residual of each equation against the system's size (the largest equation's
+                // terms): a mode that leaves one segment's spans at rest has that row at noise.
+                let mut res: f64 = 0.0;
+                let mut size: f64 = 0.0;
+                for c in 0..nh {
+                    let lhs: f64 = (0..nh).map(|d| f[(c, d)] * m.cable_force[d]).sum();
+                    let terms: f64 = (0..nh).map(|d| (f[(c, d)] * m.cable_force[d]).abs()).sum();
+                    res = res.max((lhs - q[c]).abs());
+                    size = size.max(scale[c] + terms);
+                }
+                if size > 0.0 {
+                    worst = worst.max(res / size);
+                }
+            }
+            // Roots to 1e-10 and 16-point panels: the equations hold to ~1e-10 of their terms.
+            if worst > 1e-8 {
+                failures.push(format!(
+                    "{name}, {tname}: cable equations off by {worst:.3e} of their terms"
                 ));
             }
         }
