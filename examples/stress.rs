@@ -175,7 +175,11 @@ fn main() {
                     if !(m.omega.is_finite() && m.residual < 1e-8) {
                         println!(
                             "case {case} mode {} omega {} residual {:e} {th:?} {girder:?} n={n} group {:?} paper-kind {}",
-                            m.order, m.omega, m.residual, m.group, b.is_paper_kind()
+                            m.order,
+                            m.omega,
+                            m.residual,
+                            m.group,
+                            b.is_paper_kind()
                         );
                         println!(
                             "   as built: bearings {:?} ends {:?} moments {:?} suspended {:?} backstays {:?}",
