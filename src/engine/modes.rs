@@ -18,6 +18,10 @@ use nalgebra::{DMatrix, Schur, SymmetricEigen};
 
 /// Two frequencies closer than this (relative) form a group of equal frequencies.
 pub const GROUP_TOLERANCE: f64 = 1e-8;
+
+/// The largest singular value ratio of the boundary system at a mode that still counts as
+/// singular (a genuine mode's is 1e-15 .. 1e-9).
+pub const SHAPE_RESIDUAL_LIMIT: f64 = 1e-6;
 /// Relative distance from a pole at which the count is read on either side of it. Closer than
 /// about this, the span solution loses the digits the flexibility matrix needs; roots inside the
 /// window are found on the pole-free boundary system instead.
@@ -827,6 +831,24 @@ impl<'a> Solver<'a> {
             let omega = members.iter().map(|r| r.0).sum::<f64>() / members.len() as f64;
             let system = GlobalSystem::new(self.bridge, &self.theory, omega);
             let (mut vectors, residual) = system.null_space(self.bridge, members.len());
+            // A root the count found where the boundary system is not singular: the count of
+            // the paper model (not self-adjoint) crossed a complex pair of Phi's eigenvalues
+            // there. Its "modes" would be shapes of nothing: refuse rather than report them.
+            if residual > SHAPE_RESIDUAL_LIMIT {
+                return Err(ModesError::Inconsistent {
+                    omega,
+                    detail: format!(
+                        "the boundary system is not singular at the {} root(s) the count found here (residual {residual:.1e}); {}",
+                        members.len(),
+                        match self.theory.model {
+                            GirderModel::Paper =>
+                                "the paper model (Eq. 16 as printed) is not self-adjoint, and its count crossed a complex pair of eigenvalues: theory.model = \"exact\" solves this bridge",
+                            GirderModel::Exact =>
+                                "the bridge's magnitudes are beyond the method's precision",
+                        }
+                    ),
+                });
+            }
             let group = if members.len() > 1 {
                 group_id += 1;
                 Some(group_id)
