@@ -22,10 +22,21 @@ use crate::engine::trains;
 /// moments, accelerations), counted generously.
 const PER_POINT_SCALARS: u64 = 32;
 
-/// Tower tops count as three cable forces per tower (displacement, force, base moment).
+/// Tower tops count as three cable forces per tower (displacement, force, base moment); at most
+/// one tower per support, the backstays' towers at the girder ends included.
 fn tower_series(asked: Option<bool>, bridge: &crate::http::dto::bridge::BridgeDto) -> u64 {
     if asked.unwrap_or(false) {
-        3 * bridge.spans.len().saturating_sub(1) as u64
+        3 * (bridge.spans.len() as u64 + 1)
+    } else {
+        0
+    }
+}
+
+/// The cable forces: one per cable unknown, at most one per span and per backstay (hinged
+/// saddles), each like a point's deflection.
+fn cable_series(asked: Option<bool>, bridge: &crate::http::dto::bridge::BridgeDto) -> u64 {
+    if asked.unwrap_or(false) {
+        bridge.spans.len() as u64 + 2
     } else {
         0
     }
@@ -44,12 +55,8 @@ fn support_series(asked: Option<bool>, bridge: &crate::http::dto::bridge::Bridge
 /// The output values of a `/response` answer in this representation.
 pub fn response_values(req: &ResponseRequest, format: Format) -> u64 {
     let points = req.points.len() as u64;
-    // The cable forces: one per span at most (hinged saddles), each like a point's deflection.
-    let cables = if req.cable_force.unwrap_or(false) {
-        req.bridge.spans.len() as u64
-    } else {
-        0
-    } + tower_series(req.tower_tops, &req.bridge)
+    let cables = cable_series(req.cable_force, &req.bridge)
+        + tower_series(req.tower_tops, &req.bridge)
         + support_series(req.support_rotations, &req.bridge);
     let scalars =
         16 + (points + cables) * PER_POINT_SCALARS + section_values(&req.bridge, &req.sections);
@@ -88,14 +95,11 @@ pub fn sweep_values(req: &SweepRequest, speeds: u64, format: Format) -> u64 {
         return rows.saturating_mul(cells) + speeds + scalars;
     }
     // Per point: speed, alpha, amplification, dynamic_max and free_max at every speed (CSV:
-    // a row of 10 cells per point and speed). Per cable force (one per span at most): max, min
+    // a row of 10 cells per point and speed). Per cable force (one per cable unknown): max, min
     // and amplification at every speed, and its scalars.
     let per = if format == Format::Csv { 10 } else { 5 };
-    let cables = if req.cable_force.unwrap_or(false) {
-        req.bridge.spans.len() as u64
-    } else {
-        0
-    } + tower_series(req.tower_tops, &req.bridge)
+    let cables = cable_series(req.cable_force, &req.bridge)
+        + tower_series(req.tower_tops, &req.bridge)
         + support_series(req.support_rotations, &req.bridge);
     points.saturating_mul(speeds).saturating_mul(per)
         + cables.saturating_mul(speeds.saturating_mul(3) + PER_POINT_SCALARS)
