@@ -2,6 +2,9 @@
 //! ready `POST /modes` body, and moving-load requests. The base is `examples/innoshima.json` (a
 //! copy of the shared reference: hinged-span girder, hinged connection, N != 0);
 //! `examples/innoshima-hslm-envelope.json` is the same bridge in kN (`innoshima-hslm-envelope`).
+//! Three bridges as built (issue 11) are made from it too: its main span alone with backstays
+//! (`single-span-backstays`), one side span unsuspended (`three-span-one-side-unsuspended`),
+//! and approach spans on piers (`five-span-with-approaches`).
 
 use serde_json::{Value, json};
 use std::sync::OnceLock;
@@ -120,6 +123,31 @@ pub fn all() -> &'static [Example] {
                 "continuous girder, hinged connection, N != 0",
             ),
             Example {
+                name: "single-span-backstays",
+                description: "A single-span suspension bridge: the paper's 770 m main span alone, its cable running \
+                              on as free backstays (virtual length 292.93 m, the side spans' of Eq. 5) to the \
+                              anchorages, saddles hinged to the paper's towers (N = 10455.6 t) at both girder ends",
+                route: "/modes",
+                body: single_span_backstays(),
+            },
+            Example {
+                name: "three-span-one-side-unsuspended",
+                description: "The paper's bridge with the right side span unsuspended (no hangers; the girder there \
+                              is the paper's side span), a free straight cable above it at the side span's chord \
+                              slope, hinged saddles, N = 10455.6 t",
+                route: "/modes",
+                body: three_span_one_side_unsuspended(),
+            },
+            Example {
+                name: "five-span-with-approaches",
+                description: "The paper's three suspended spans between two 60 m approach spans on piers, no cable \
+                              above them; the girder continuous over the piers and hinged at the towers; the \
+                              approach spans' girder is an assumed steel box (18 tf/m, I = 2.5 m^4, A = 0.9 m^2, \
+                              k = 0.4), not the paper's; hinged saddles, N = 10455.6 t",
+                route: "/modes",
+                body: five_span_with_approaches(),
+            },
+            Example {
                 name: "innoshima-response",
                 description: "A unit load crossing at 20 m/s; deflection at mid main span (12 modes; as Fig. 8)",
                 route: "/response",
@@ -190,6 +218,88 @@ pub fn all() -> &'static [Example] {
             },
         ]
     })
+}
+
+/// The paper's tower (N = 10455.6 t, Fig. 2c), as in `innoshima.json`.
+fn paper_tower() -> Value {
+    base()["bridge"]["towers"][0].clone()
+}
+
+/// `single-span-backstays`: the paper's main span alone (770 m, sag 76 m), hinged saddles on
+/// the paper's towers (N != 0) at both girder ends, the cable running on as free backstays of
+/// the side spans' virtual length (292.93 m, Eq. 5) to the anchorages.
+fn single_span_backstays() -> Value {
+    let mut r = base();
+    let b = &mut r["bridge"];
+    b["name"] = json!(
+        "Single-span suspension bridge: the main span of Hayashikawa (1983)'s example with backstays"
+    );
+    b["spans"] = json!([b["spans"][1].clone()]);
+    let backstay = json!({"virtual_length": 292.93, "tower": paper_tower()});
+    b["cable"]["segments"] = json!([b["cable"]["segments"][1].clone()]);
+    b["cable"]["backstays"] = json!({"left": backstay.clone(), "right": backstay});
+    if let Some(o) = b.as_object_mut() {
+        o.remove("towers");
+    }
+    r
+}
+
+/// `three-span-one-side-unsuspended`: the paper's bridge with its right side span on no
+/// hangers; the cable runs on above it as a free, straight backstay at the side span's chord
+/// slope (virtual length `L (1 + s^2)^(3/2)`), hinged saddles at both towers (N != 0).
+fn three_span_one_side_unsuspended() -> Value {
+    let mut r = base();
+    let b = &mut r["bridge"];
+    b["name"] = json!(
+        "Hayashikawa (1983)'s example with the right side span unsuspended (a free cable above it)"
+    );
+    b["spans"][2]["suspended"] = json!(false);
+    b["cable"]["segments"][2] = json!({"chord_slope": -0.32398});
+    r
+}
+
+/// A plausible girder for a 60 m approach span on piers (steel box, tf and m): 18 tf/m (deck
+/// without the main cable), I = 2.5 m^4, A = 0.9 m^2, k = 0.4 (webs' shear area); its first
+/// simply supported frequency is about 2.3 Hz.
+fn approach_span() -> Value {
+    json!({
+        "length": 60.0,
+        "dead_load": 18.0,
+        "youngs_modulus": 21000000.0,
+        "shear_modulus": 8100000.0,
+        "moment_of_inertia": 2.5,
+        "area": 0.9,
+        "shear_coefficient": 0.4,
+        "suspended": false
+    })
+}
+
+/// `five-span-with-approaches`: a 60 m approach span on a pier at each end of the paper's
+/// bridge, no cable above them, the girder continuous over the piers and hinged at the towers
+/// (the paper's hinged-span girder), hinged saddles on the paper's towers (N != 0); the cable
+/// is anchored at the piers' supports, where it ends.
+fn five_span_with_approaches() -> Value {
+    let mut r = base();
+    let b = &mut r["bridge"];
+    b["name"] = json!(
+        "Hayashikawa (1983)'s example with 60 m approach spans on piers, continuous over the piers"
+    );
+    let spans = b["spans"].as_array().cloned().unwrap_or_default();
+    let mut all = vec![approach_span()];
+    all.extend(spans);
+    all.push(approach_span());
+    b["spans"] = Value::Array(all);
+    let segments = b["cable"]["segments"]
+        .as_array()
+        .cloned()
+        .unwrap_or_default();
+    let mut all = vec![Value::Null];
+    all.extend(segments);
+    all.push(Value::Null);
+    b["cable"]["segments"] = Value::Array(all);
+    b["towers"] = json!([null, paper_tower(), paper_tower(), null]);
+    b["supports"] = json!([{"girder": "continuous"}, {}, {}, {"girder": "continuous"}]);
+    r
 }
 
 /// The Table 3 bridge (hinged-span, hinged, N != 0) with the given members added.

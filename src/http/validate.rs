@@ -4,7 +4,7 @@
 //!
 //! It understands the subset of JSON Schema that utoipa emits: `$ref`, `oneOf`/`anyOf`/`allOf`,
 //! `not`, `type` (one or a list), `enum`, `properties`/`required`/`additionalProperties: false`,
-//! `items`/`minItems`/`maxItems`/`uniqueItems`,
+//! `items`/`minItems`/`maxItems`/`uniqueItems`/`contains`,
 //! `minimum`/`maximum`/`exclusiveMinimum`/`exclusiveMaximum`.
 //!
 //! Three kinds of union get errors per field rather than at the union: a nullable schema (the
@@ -577,6 +577,19 @@ fn walk(
                     walk(defs, items, item, &format!("{ptr}/{i}"), errs, ints);
                 }
             }
+            if let Some(c) = schema.get("contains")
+                && !a.iter().any(|item| {
+                    let mut e = Vec::new();
+                    walk(defs, c, item, ptr, &mut e, &mut Vec::new());
+                    e.is_empty()
+                })
+            {
+                push(
+                    errs,
+                    ptr,
+                    "must hold at least one item of the form `contains` states".to_string(),
+                );
+            }
             if schema.get("uniqueItems") == Some(&Value::Bool(true)) {
                 for (i, item) in a.iter().enumerate() {
                     if let Some(j) = a[..i].iter().position(|x| x == item) {
@@ -725,6 +738,24 @@ mod tests {
             )]
         );
         assert_eq!(problems(&v, json!({}))[0].0, "/b");
+    }
+
+    #[test]
+    fn contains_asks_for_one_matching_item() {
+        let v = Validator::new(&json!({"components": {"schemas": {"T": {
+            "type": "array",
+            "contains": {"type": "null"}
+        }}}}));
+        for ok in [json!([1, null]), json!([null])] {
+            let mut ok = ok;
+            assert!(v.check("T", &mut ok).is_empty(), "{ok}");
+        }
+        for bad in [json!([]), json!([1, 2])] {
+            let mut bad = bad;
+            let e = v.check("T", &mut bad);
+            assert_eq!(e.len(), 1, "{bad}");
+            assert_eq!(e[0].pointer, "");
+        }
     }
 
     #[test]

@@ -1415,8 +1415,14 @@ async fn responses_leave_out_what_is_absent_and_write_null_only_where_required()
 
 /// A CSV column as the spec names it: a point's columns with its number, span and x as
 /// `p{k}_span{s}_x{x}_...`, a tower's as `tower{t}_...`, a support's as
-/// `support{j}_{side}_...`, a study's curves as `{symmetry}_{family_order}_ratio`.
+/// `support{j}_{side}_...`, a study's curves as `{symmetry}_{family_order}_ratio`, a mode's
+/// cable force above span s as `cable_force_segment{s}`.
 fn column_pattern(c: &str) -> String {
+    if let Some(s) = c.strip_prefix("cable_force_segment")
+        && s.parse::<usize>().is_ok()
+    {
+        return "cable_force_segment{s}".to_string();
+    }
     if let Some((j, rest)) = c.strip_prefix("support").and_then(|s| s.split_once('_'))
         && j.parse::<usize>().is_ok()
         && let Some((side, rest)) = rest.split_once('_')
@@ -1461,6 +1467,7 @@ async fn every_csv_column_is_described_in_the_spec() {
     let mut seen = 0;
     for (route, body) in [
         ("/modes", example("innoshima-hinged-roller")),
+        ("/modes", example("innoshima-hinged-hinged-n")),
         ("/response", response),
         ("/sweep", example("innoshima-sweep-alpha")),
         ("/sweep", example("railway-span-hslm-envelope")),

@@ -6,6 +6,7 @@
 mod support;
 
 mod api;
+mod as_built_api;
 mod bad_inputs;
 mod cable_force;
 mod closed_forms;

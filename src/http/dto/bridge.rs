@@ -64,16 +64,25 @@ pub struct SpanDto {
     /// `k_i`, shear coefficient [-], > 0.
     #[schema(minimum = 1e-30, maximum = 1e30, example = 0.518519)]
     pub shear_coefficient: f64,
+    /// Whether the span hangs from the cable [-]. Default (also for null) `true` when the
+    /// bridge has a cable. An unsuspended span has no hangers: neither the hanger term
+    /// `(w/H_w) H_p` nor the girder's `H_w` term; its cable segment is `null` (no cable above
+    /// it) or a free segment. Ignored, with a warning, without a cable.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(default = true, example = false)]
+    pub suspended: Option<bool>,
 }
 
 /// Cable geometry in one span: `y(x) = chord_slope x - 4 sag x (L - x) / L^2` (y up, x from the
-/// span's left end). It only changes the virtual length `L_c,i` of Eq. (5).
+/// span's left end). It only changes the virtual length `L_c,i` of Eq. (5). Over an unsuspended
+/// span it is a free cable (no hangers, no load), straight by default (sag 0): give its
+/// `virtual_length`, or its `chord_slope` `s` for `L (1 + s^2)^(3/2)`.
 #[derive(Debug, Clone, Default, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 #[schema(as = CableSegment)]
 pub struct CableSegmentDto {
     /// Sag below the chord at mid-span [length], > 0 and at most the span length. Default
-    /// `w_i L_i^2 / (8 H_w)`.
+    /// `w_i L_i^2 / (8 H_w)` over a suspended span, 0 (straight) over an unsuspended one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(minimum = 1e-30, maximum = 1e30, example = 76.0)]
     pub sag: Option<f64>,
@@ -106,9 +115,93 @@ pub struct CableDto {
     pub area: f64,
     /// Saddle connection: `roller` (Fig. 2a) or `hinged` to the towers (Figs. 2b, 2c).
     pub connection: ConnectionType,
-    /// Optional: exactly one segment per span, left to right.
+    /// Optional: exactly one entry per span, left to right. `null` entry: no cable above that
+    /// span (allowed over an unsuspended span only); the spans with a cable are contiguous
+    /// (the cable is one piece) and at least one of them is suspended. Left out: a segment of
+    /// default geometry over every suspended span, none over the unsuspended ones.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub segments: Option<Vec<CableSegmentDto>>,
+    pub segments: Option<Vec<Option<CableSegmentDto>>>,
+    /// Optional: free cable beyond the girder's ends, down to the anchorages (carries `H_p`, no
+    /// load). Without backstays the cable is anchored at the ends of its outermost segments.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub backstays: Option<BackstaysDto>,
+}
+
+/// The backstays, free cable beyond the girder's left and right ends. Each side is optional
+/// (absent or null: no backstay on that side); a backstay needs the cable to reach that end of
+/// the girder (its end span's segment is not null).
+#[derive(Debug, Clone, Default, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(as = Backstays)]
+pub struct BackstaysDto {
+    /// The backstay beyond the left end of span 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub left: Option<BackstayDto>,
+    /// The backstay beyond the right end of span n.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub right: Option<BackstayDto>,
+}
+
+/// One backstay: free cable from the saddle at a girder end down to its anchorage.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(as = Backstay)]
+pub struct BackstayDto {
+    /// `L_c` of the backstay, Eq. (5) [length], > 0: for a straight backstay of horizontal
+    /// length `L` and slope `s`, `L (1 + s^2)^(3/2)`.
+    #[schema(minimum = 1e-30, maximum = 1e30, example = 292.93)]
+    pub virtual_length: f64,
+    /// The tower at that girder end whose top the saddle is hinged to (the same object as in
+    /// `towers`): required with `hinged` saddles, refused with `roller` ones (a roller saddle
+    /// passes no horizontal force to its tower).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tower: Option<TowerDto>,
+}
+
+/// How the girder is held at an abutment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+#[schema(as = End)]
+pub enum EndType {
+    /// Deflection 0 and bending moment 0 (the paper's ends). Default.
+    #[default]
+    Pinned,
+    /// Deflection 0 and the bending slope held: `Theta = 0` of the Timoshenko girder (not
+    /// `dV/dx = 0`: the shear angle remains).
+    Clamped,
+}
+
+/// The girder's end conditions at the two abutments.
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(as = Ends)]
+pub struct EndsDto {
+    /// The left abutment (support 0): `pinned` (default, also for null) or `clamped`.
+    #[serde(default, deserialize_with = "null_as_default")]
+    #[schema(nullable, default = "pinned")]
+    pub left: EndType,
+    /// The right abutment (support n): `pinned` (default, also for null) or `clamped`.
+    #[serde(default, deserialize_with = "null_as_default")]
+    #[schema(nullable, default = "pinned")]
+    pub right: EndType,
+}
+
+/// An interior support (between spans `j` and `j+1`, 1-based): a tower or a pier. Every key
+/// optional; `{}` is the bridge's defaults (its `girder`, a rigid bearing).
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(as = Support)]
+pub struct SupportDto {
+    /// The girder at this support, overriding the bridge-level `girder`: `hinged` (the spans
+    /// either side bend independently) or `continuous` (slope and bending moment continuous).
+    /// Default (also for null) the bridge's `girder`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub girder: Option<GirderType>,
+    /// An elastic vertical bearing [force/length], > 0: the support reaction is `stiffness`
+    /// times the girder's deflection there. Absent or null: rigid (deflection 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 1e-30, maximum = 1e30, example = 1.0e5)]
+    pub stiffness: Option<f64>,
 }
 
 /// A tower; tower `i` (0-based in JSON) stands between spans `i+1` and `i+2` (1-based).
@@ -200,20 +293,33 @@ pub struct BridgeDto {
     /// The cable, optional.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cable: Option<CableDto>,
-    /// Exactly n - 1 towers, required with a hinged cable connection; accepted and ignored (with
-    /// a warning) for a roller connection or without a cable.
+    /// Exactly n - 1 entries, entry `i` for the support between spans `i+1` and `i+2`
+    /// (1-based); required with a hinged cable connection where cable segments meet over a
+    /// support; accepted and ignored (with a warning) for a roller connection or without a
+    /// cable. A `null` entry is a pier without a cable saddle: refused where two cable segments
+    /// meet (their hinged saddle needs a tower); a tower where no cable runs is refused.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub towers: Option<Vec<TowerDto>>,
+    pub towers: Option<Vec<Option<TowerDto>>>,
+    /// Optional: exactly n - 1 interior supports, left to right, each with its own girder
+    /// continuity and bearing (`{}`: the bridge's defaults). Left out: every interior support
+    /// rigid, with the bridge-level `girder`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(max_items = 99)]
+    pub supports: Option<Vec<SupportDto>>,
+    /// Optional: the end conditions at the abutments; default (also for null) both `pinned`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ends: Option<EndsDto>,
 }
 
 /// The bridge's rule that a hinged cable connection over two or more spans needs `towers` (an
 /// array, not null), as an "at least one of" rule ([`super::common::at_least_one`]): the cable
-/// is not a hinged one (absent, null or a roller), or there is one span, or `towers` is given.
-/// How many, `n - 1`, stays the model's check (JSON Schema cannot count one array against
-/// another).
+/// is not a hinged one (absent, null or a roller), or there is one span, or `towers` is given,
+/// or the cable may not run on from span to span (a `null` cable segment, or an unsuspended
+/// span: whether segments then meet over a support is the model's check, as is the count
+/// `n - 1`; JSON Schema cannot count one array against another).
 pub fn towers_rule() -> serde_json::Value {
     super::common::at_least_one(
-        "Is required with a hinged cable connection over two or more spans: one tower per interior support.",
+        "Is required with a hinged cable connection over two or more spans: one entry per interior support, a tower where cable segments meet.",
         vec![
             serde_json::json!({"properties": {"cable": {"not": {
                 "type": "object",
@@ -222,6 +328,14 @@ pub fn towers_rule() -> serde_json::Value {
             }}}}),
             serde_json::json!({"properties": {"spans": {"maxItems": 1}}}),
             serde_json::json!({"required": ["towers"], "properties": {"towers": {"type": "array"}}}),
+            serde_json::json!({"required": ["cable"], "properties": {"cable": {
+                "required": ["segments"],
+                "properties": {"segments": {"type": "array", "contains": {"type": "null"}}}
+            }}}),
+            serde_json::json!({"properties": {"spans": {"contains": {
+                "required": ["suspended"],
+                "properties": {"suspended": {"enum": [false]}}
+            }}}}),
         ],
     )
 }
@@ -318,17 +432,71 @@ impl From<TheoryDto> for model::Theory {
     }
 }
 
+impl From<&TowerDto> for model::Tower {
+    fn from(t: &TowerDto) -> Self {
+        model::Tower {
+            height: t.height,
+            youngs_modulus: t.youngs_modulus,
+            moment_of_inertia: t.moment_of_inertia,
+            axial_force: t.axial_force,
+        }
+    }
+}
+
+impl From<GirderType> for model::Girder {
+    fn from(g: GirderType) -> Self {
+        match g {
+            GirderType::Hinged => model::Girder::Hinged,
+            GirderType::Continuous => model::Girder::Continuous,
+        }
+    }
+}
+
+impl From<EndType> for model::End {
+    fn from(e: EndType) -> Self {
+        match e {
+            EndType::Pinned => model::End::Pinned,
+            EndType::Clamped => model::End::Clamped,
+        }
+    }
+}
+
+impl From<&CableSegmentDto> for model::CableSegmentInput {
+    fn from(s: &CableSegmentDto) -> Self {
+        model::CableSegmentInput {
+            sag: s.sag,
+            chord_slope: s.chord_slope,
+            virtual_length: s.virtual_length,
+        }
+    }
+}
+
+impl From<&BackstayDto> for model::Backstay {
+    fn from(b: &BackstayDto) -> Self {
+        model::Backstay {
+            virtual_length: b.virtual_length,
+            tower: b.tower.as_ref().map(Into::into),
+        }
+    }
+}
+
 impl From<&BridgeDto> for model::BridgeInput {
     fn from(b: &BridgeDto) -> Self {
+        // The flags only when some span states one: otherwise the model's default (every span
+        // suspended with a cable) and no warning without one.
+        let suspended = b.spans.iter().any(|s| s.suspended.is_some()).then(|| {
+            b.spans
+                .iter()
+                .map(|s| s.suspended.unwrap_or(true))
+                .collect()
+        });
+        let ends = b.ends.unwrap_or_default();
         model::BridgeInput {
             name: b.name.clone(),
             units: b.units.clone(),
             force_unit: b.force_unit.clone(),
             gravity: b.gravity,
-            girder: match b.girder {
-                GirderType::Hinged => model::Girder::Hinged,
-                GirderType::Continuous => model::Girder::Continuous,
-            },
+            girder: b.girder.into(),
             spans: b
                 .spans
                 .iter()
@@ -342,42 +510,43 @@ impl From<&BridgeDto> for model::BridgeInput {
                     shear_coefficient: s.shear_coefficient,
                 })
                 .collect(),
-            cable: b.cable.as_ref().map(|c| model::CableInput {
-                horizontal_tension: c.horizontal_tension,
-                youngs_modulus: c.youngs_modulus,
-                area: c.area,
-                connection: match c.connection {
-                    ConnectionType::Roller => model::Connection::Roller,
-                    ConnectionType::Hinged => model::Connection::Hinged,
-                },
-                segments: c.segments.as_ref().map(|segs| {
-                    segs.iter()
-                        .map(|s| {
-                            Some(model::CableSegmentInput {
-                                sag: s.sag,
-                                chord_slope: s.chord_slope,
-                                virtual_length: s.virtual_length,
-                            })
-                        })
-                        .collect()
-                }),
-                backstays: [None, None],
+            cable: b.cable.as_ref().map(|c| {
+                let backstays = c.backstays.clone().unwrap_or_default();
+                model::CableInput {
+                    horizontal_tension: c.horizontal_tension,
+                    youngs_modulus: c.youngs_modulus,
+                    area: c.area,
+                    connection: match c.connection {
+                        ConnectionType::Roller => model::Connection::Roller,
+                        ConnectionType::Hinged => model::Connection::Hinged,
+                    },
+                    segments: c
+                        .segments
+                        .as_ref()
+                        .map(|segs| segs.iter().map(|s| s.as_ref().map(Into::into)).collect()),
+                    backstays: [
+                        backstays.left.as_ref().map(Into::into),
+                        backstays.right.as_ref().map(Into::into),
+                    ],
+                }
             }),
-            towers: b.towers.as_ref().map(|ts| {
-                ts.iter()
-                    .map(|t| {
-                        Some(model::Tower {
-                            height: t.height,
-                            youngs_modulus: t.youngs_modulus,
-                            moment_of_inertia: t.moment_of_inertia,
-                            axial_force: t.axial_force,
-                        })
+            towers: b
+                .towers
+                .as_ref()
+                .map(|ts| ts.iter().map(|t| t.as_ref().map(Into::into)).collect()),
+            suspended,
+            supports: b.supports.as_ref().map(|ss| {
+                ss.iter()
+                    .map(|s| model::SupportInput {
+                        girder: s.girder.map(Into::into),
+                        stiffness: s.stiffness,
                     })
                     .collect()
             }),
-            suspended: None,
-            supports: None,
-            ends: Default::default(),
+            ends: model::Ends {
+                left: ends.left.into(),
+                right: ends.right.into(),
+            },
         }
     }
 }

@@ -106,8 +106,12 @@ pub struct ModeDto {
     /// Always written (the one response field that is ever null).
     #[schema(required = true, minimum = 1, example = json!(null))]
     pub group: Option<usize>,
-    /// Additional horizontal cable tension `H_p` per cable segment for the returned shape
-    /// [force]: 1 entry for a roller connection, n for hinged, none without a cable.
+    /// Additional horizontal cable tension `H_p` per cable unknown for the returned shape
+    /// [force], in the order of the response's `cable_unknowns`: none without a cable, 1 for a
+    /// roller connection (the whole cable), and for hinged saddles one per backstay and cable
+    /// segment: the left backstay, then the segments left to right (spans with a cable, free
+    /// segments over unsuspended spans included), then the right backstay (n entries for the
+    /// paper's bridges).
     pub cable_force: Vec<f64>,
     /// `M_m = sum_i (w_i/g) int (V^2 + (I_i/A_i) Theta^2) dx` of the returned shape (rotary term
     /// only with rotary inertia on) [mass times shape unit squared]. 1 with `mass` normalisation.
@@ -175,6 +179,113 @@ pub struct ModesResponse {
     pub count_method: String,
     /// Things accepted but ignored (towers with a roller connection, ...).
     pub warnings: Vec<String>,
+    /// What each entry of every mode's `cable_force` is, in that order: the cable unknowns.
+    pub cable_unknowns: Vec<CableUnknownDto>,
+}
+
+/// What a cable unknown `H_p` is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+#[schema(as = CableUnknownKind)]
+pub enum CableUnknownKind {
+    /// Roller saddles: one `H_p` in the whole cable (Eq. 6).
+    Cable,
+    /// Hinged saddles: the cable segment above one span (`span`).
+    Segment,
+    /// Hinged saddles: the backstay beyond one girder end (`side`).
+    Backstay,
+}
+
+/// A girder end.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+#[schema(as = Side)]
+pub enum SideDto {
+    /// The left end (support 0).
+    Left,
+    /// The right end (support n).
+    Right,
+}
+
+/// One cable unknown `H_p`: an entry of each mode's `cable_force`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[schema(as = CableUnknown)]
+pub struct CableUnknownDto {
+    /// `cable` (roller saddles), `segment` or `backstay`.
+    pub kind: CableUnknownKind,
+    /// The span under the segment, 1-based (`segment` only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 1)]
+    pub span: Option<usize>,
+    /// The girder end beyond which the backstay runs (`backstay` only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub side: Option<SideDto>,
+}
+
+impl CableUnknownDto {
+    /// A short name: `cable`, `segment2` (above span 2), `backstay_left`, `backstay_right`.
+    pub fn name(&self) -> String {
+        match (self.kind, self.span, self.side) {
+            (CableUnknownKind::Segment, Some(s), _) => format!("segment{s}"),
+            (CableUnknownKind::Backstay, _, Some(SideDto::Left)) => "backstay_left".into(),
+            (CableUnknownKind::Backstay, _, Some(SideDto::Right)) => "backstay_right".into(),
+            _ => "cable".into(),
+        }
+    }
+}
+
+/// The cable unknowns of a bridge in the engine's order (see [`ModeDto::cable_force`]).
+pub(crate) fn cable_unknowns_of(bridge: &crate::model::Bridge) -> Vec<CableUnknownDto> {
+    let nh = bridge.cable_unknowns();
+    let mut out: Vec<Option<CableUnknownDto>> = vec![None; nh];
+    let n = bridge.spans().len();
+    let mut put = |k: Option<usize>, d: CableUnknownDto| {
+        if let Some(slot) = k.and_then(|k| out.get_mut(k))
+            && slot.is_none()
+        {
+            *slot = Some(d);
+        }
+    };
+    let [left, right] = bridge.backstay_unknowns();
+    let roller = bridge
+        .cable()
+        .is_some_and(|c| c.connection == crate::model::Connection::Roller);
+    if roller {
+        put(
+            Some(0),
+            CableUnknownDto {
+                kind: CableUnknownKind::Cable,
+                span: None,
+                side: None,
+            },
+        );
+    }
+    let backstay = |side| CableUnknownDto {
+        kind: CableUnknownKind::Backstay,
+        span: None,
+        side: Some(side),
+    };
+    put(left, backstay(SideDto::Left));
+    for i in 0..n {
+        put(
+            bridge.cable_unknown_over_span(i),
+            CableUnknownDto {
+                kind: CableUnknownKind::Segment,
+                span: Some(i + 1),
+                side: None,
+            },
+        );
+    }
+    put(right, backstay(SideDto::Right));
+    out.into_iter()
+        .map(|d| {
+            d.unwrap_or(CableUnknownDto {
+                kind: CableUnknownKind::Cable,
+                span: None,
+                side: None,
+            })
+        })
+        .collect()
 }
 
 /// The family counts of a spectrum.

@@ -1,5 +1,6 @@
 //! A small hand-written SVG plot writer: small multiples of line charts with axes, ticks, vertical
-//! marker lines (towers) and a legend. Generic font families only (no network fonts).
+//! marker lines (towers) and a legend, and optionally a schematic elevation of the bridge above
+//! them ([`Elevation`]). Generic font families only (no network fonts).
 
 use std::fmt::Write;
 
@@ -258,8 +259,216 @@ fn draw_panel(out: &mut String, p: &Panel, ox: f64, oy: f64, panel_w: f64) {
     );
 }
 
+/// How the girder sits on one support (0 = left abutment ... n = right abutment) in an
+/// [`Elevation`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SupportMark {
+    /// A tower carrying a cable saddle stands there (else, inside the bridge, a pier).
+    pub tower: bool,
+    /// The girder is hinged there (interior supports: the spans either side bend independently).
+    pub hinge: bool,
+    /// The girder end is clamped (abutments only).
+    pub clamped: bool,
+    /// The support is an elastic bearing (a spring, not a rigid bearing).
+    pub elastic: bool,
+}
+
+/// A schematic elevation of a bridge (not to scale vertically): the girder, its supports, the
+/// cable, hangers and backstays. Each kind of mark is an SVG element with a `class` of its own
+/// (`girder`, `tower`, `pier`, `hinge`, `pinned-end`, `clamped-end`, `elastic-bearing`,
+/// `cable`, `free-cable`, `hanger`, `backstay`, `unsuspended`), so that a reader (or a test)
+/// can find them.
+#[derive(Debug, Clone, Default)]
+pub struct Elevation {
+    /// The supports' abscissae, `n + 1` of them, left to right.
+    pub supports_x: Vec<f64>,
+    /// Each support's marks, `n + 1`.
+    pub supports: Vec<SupportMark>,
+    /// Per span, whether it hangs from the cable.
+    pub suspended: Vec<bool>,
+    /// Per span, whether a cable runs above it (a free one over an unsuspended span).
+    pub cable_over: Vec<bool>,
+    /// Left and right backstays.
+    pub backstays: [bool; 2],
+}
+
+const ELEVATION_H: f64 = 130.0;
+
+fn draw_elevation(out: &mut String, e: &Elevation, oy: f64, width: f64) {
+    let n = e.suspended.len();
+    if n == 0 || e.supports_x.len() != n + 1 || e.supports.len() != n + 1 {
+        return;
+    }
+    let (x0, x1) = (e.supports_x[0], e.supports_x[n]);
+    let span = (x1 - x0).max(1e-300);
+    // Room beyond the girder ends for the backstays.
+    let w = width - 2.0 * MARGIN_L - 2.0 * 60.0;
+    let px = |x: f64| MARGIN_L + 60.0 + (x - x0) / span * w;
+    let deck = oy + 80.0;
+    let top = oy + 22.0;
+    let _ = writeln!(
+        out,
+        "<g class=\"elevation\"><text x=\"{:.1}\" y=\"{:.1}\" font-size=\"11\" fill=\"#444\">Elevation (schematic, not to scale vertically)</text>",
+        MARGIN_L,
+        oy + 10.0
+    );
+    // Where the cable is at each support: a tower's top, the deck (an anchorage), or nowhere.
+    let cable_at = |j: usize| -> Option<f64> {
+        let left = j > 0 && e.cable_over[j - 1];
+        let right = j < n && e.cable_over[j];
+        if e.supports[j].tower && (left || right) {
+            Some(top)
+        } else if left || right {
+            Some(deck)
+        } else {
+            None
+        }
+    };
+    for i in 0..n {
+        if !e.cable_over[i] {
+            continue;
+        }
+        let (xa, xb) = (px(e.supports_x[i]), px(e.supports_x[i + 1]));
+        let (ya, yb) = (cable_at(i).unwrap_or(deck), cable_at(i + 1).unwrap_or(deck));
+        if e.suspended[i] {
+            let sag = ((deck - 6.0) - 0.5 * (ya + yb)).max(0.0);
+            let y = |t: f64| ya + (yb - ya) * t + 4.0 * sag * t * (1.0 - t);
+            let mut pts = String::new();
+            for k in 0..=40 {
+                let t = k as f64 / 40.0;
+                let _ = write!(pts, "{:.1},{:.1} ", xa + (xb - xa) * t, y(t));
+            }
+            let _ = writeln!(
+                out,
+                "<polyline class=\"cable\" fill=\"none\" stroke=\"#1f77b4\" stroke-width=\"1.5\" points=\"{}\"/>",
+                pts.trim_end()
+            );
+            let hangers = (((xb - xa) / 12.0).floor() as usize).clamp(2, 40);
+            for k in 1..hangers {
+                let t = k as f64 / hangers as f64;
+                let x = xa + (xb - xa) * t;
+                let _ = writeln!(
+                    out,
+                    "<line class=\"hanger\" x1=\"{x:.1}\" y1=\"{:.1}\" x2=\"{x:.1}\" y2=\"{deck:.1}\" stroke=\"#9ecae1\"/>",
+                    y(t)
+                );
+            }
+        } else {
+            let _ = writeln!(
+                out,
+                "<line class=\"free-cable\" x1=\"{xa:.1}\" y1=\"{ya:.1}\" x2=\"{xb:.1}\" y2=\"{yb:.1}\" stroke=\"#1f77b4\" stroke-width=\"1.5\" stroke-dasharray=\"5,3\"/>"
+            );
+        }
+    }
+    // Without a cable nothing is suspended, and nothing is marked so.
+    let has_cable = e.cable_over.iter().any(|&c| c);
+    for i in 0..n {
+        if has_cable && !e.suspended[i] {
+            let _ = writeln!(
+                out,
+                "<text class=\"unsuspended\" x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\" text-anchor=\"middle\" fill=\"#555\">unsuspended</text>",
+                0.5 * (px(e.supports_x[i]) + px(e.supports_x[i + 1])),
+                deck - 8.0
+            );
+        }
+    }
+    for (k, (j, dir)) in [(0usize, -1.0), (n, 1.0)].into_iter().enumerate() {
+        if e.backstays[k] {
+            let x = px(e.supports_x[j]);
+            let _ = writeln!(
+                out,
+                "<line class=\"backstay\" x1=\"{x:.1}\" y1=\"{top:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"#1f77b4\" stroke-width=\"1.5\"/>\
+                 <rect class=\"anchorage\" x=\"{:.1}\" y=\"{:.1}\" width=\"10\" height=\"8\" fill=\"#666\"/>",
+                x + dir * 50.0,
+                deck + 8.0,
+                x + dir * 50.0 - 5.0,
+                deck + 8.0
+            );
+        }
+    }
+    let _ = writeln!(
+        out,
+        "<line class=\"girder\" x1=\"{:.1}\" y1=\"{deck:.1}\" x2=\"{:.1}\" y2=\"{deck:.1}\" stroke=\"#222\" stroke-width=\"3\"/>",
+        px(x0),
+        px(x1)
+    );
+    for (j, m) in e.supports.iter().enumerate() {
+        let x = px(e.supports_x[j]);
+        if m.tower {
+            let _ = writeln!(
+                out,
+                "<line class=\"tower\" x1=\"{x:.1}\" y1=\"{top:.1}\" x2=\"{x:.1}\" y2=\"{:.1}\" stroke=\"#555\" stroke-width=\"4\"/>",
+                deck + 22.0
+            );
+        } else if j > 0 && j < n {
+            let _ = writeln!(
+                out,
+                "<rect class=\"pier\" x=\"{:.1}\" y=\"{:.1}\" width=\"6\" height=\"16\" fill=\"#777\"/>",
+                x - 3.0,
+                deck + 6.0
+            );
+        }
+        if m.elastic {
+            let mut pts = format!("{x:.1},{:.1} ", deck + 2.0);
+            for k in 0..6 {
+                let dx = if k % 2 == 0 { -4.0 } else { 4.0 };
+                let _ = write!(pts, "{:.1},{:.1} ", x + dx, deck + 4.0 + 2.5 * k as f64);
+            }
+            let _ = write!(pts, "{x:.1},{:.1}", deck + 20.0);
+            let _ = writeln!(
+                out,
+                "<polyline class=\"elastic-bearing\" fill=\"none\" stroke=\"#d62728\" stroke-width=\"1.2\" points=\"{pts}\"/>"
+            );
+        } else if j == 0 || j == n {
+            if m.clamped {
+                let dir = if j == 0 { -1.0 } else { 1.0 };
+                let _ = writeln!(
+                    out,
+                    "<rect class=\"clamped-end\" x=\"{:.1}\" y=\"{:.1}\" width=\"6\" height=\"20\" fill=\"#222\"/>",
+                    if dir < 0.0 { x - 6.0 } else { x },
+                    deck - 10.0
+                );
+            } else {
+                let _ = writeln!(
+                    out,
+                    "<polygon class=\"pinned-end\" points=\"{x:.1},{:.1} {:.1},{:.1} {:.1},{:.1}\" fill=\"none\" stroke=\"#222\"/>",
+                    deck + 2.0,
+                    x - 6.0,
+                    deck + 12.0,
+                    x + 6.0,
+                    deck + 12.0
+                );
+            }
+        }
+        if m.hinge && j > 0 && j < n {
+            let _ = writeln!(
+                out,
+                "<circle class=\"hinge\" cx=\"{x:.1}\" cy=\"{deck:.1}\" r=\"3.5\" fill=\"white\" stroke=\"#222\" stroke-width=\"1.2\"/>"
+            );
+        }
+    }
+    let _ = writeln!(
+        out,
+        "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\" fill=\"#444\">tall bar: tower with saddle; short bar: pier; open circle: girder hinge; block: clamped end; triangle: pinned end; zigzag: elastic bearing; dashed cable: free cable; outer lines: backstays</text>",
+        MARGIN_L,
+        oy + ELEVATION_H - 8.0
+    );
+    out.push_str("</g>\n");
+}
+
 /// A figure of panels in `cols` columns, with a title.
 pub fn figure(title: &str, panels: &[Panel], cols: usize) -> String {
+    figure_with_elevation(title, None, panels, cols)
+}
+
+/// A figure of panels in `cols` columns, with a title and, if given, the bridge's elevation
+/// above the panels.
+pub fn figure_with_elevation(
+    title: &str,
+    elevation: Option<&Elevation>,
+    panels: &[Panel],
+    cols: usize,
+) -> String {
     let cols = cols.max(1).min(panels.len().max(1));
     let rows = panels.len().div_ceil(cols).max(1);
     let panel_w = if cols == 1 {
@@ -268,7 +477,13 @@ pub fn figure(title: &str, panels: &[Panel], cols: usize) -> String {
         PANEL_W_GRID
     };
     let width = panel_w * cols as f64;
-    let height = 40.0 + PANEL_H * rows as f64;
+    let top = 40.0
+        + if elevation.is_some() {
+            ELEVATION_H
+        } else {
+            0.0
+        };
+    let height = top + PANEL_H * rows as f64;
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -279,9 +494,12 @@ pub fn figure(title: &str, panels: &[Panel], cols: usize) -> String {
         width / 2.0,
         escape(&fit(title, (width / 9.5) as usize))
     );
+    if let Some(e) = elevation {
+        draw_elevation(&mut out, e, 40.0, width);
+    }
     for (i, p) in panels.iter().enumerate() {
         let ox = panel_w * (i % cols) as f64;
-        let oy = 40.0 + PANEL_H * (i / cols) as f64;
+        let oy = top + PANEL_H * (i / cols) as f64;
         draw_panel(&mut out, p, ox, oy, panel_w);
     }
     out.push_str("</svg>\n");

@@ -325,6 +325,7 @@ fn modes_job(
         counts,
         count_method: spectrum.count_method.to_string(),
         warnings: bridge.warnings().to_vec(),
+        cable_unknowns: cable_unknowns_of(bridge),
     };
     match format {
         Format::Json | Format::Ndjson => Rendered::json(resp, || {
@@ -346,10 +347,13 @@ the order of `modes`. Columns: `order` (1-based over all modes), `omega_rad_s` (
 frequency [rad/s]), `frequency_hz` ([Hz]), `period_s` ([s]), `symmetry` (`symmetric`, \
 `antisymmetric` or `none`), `family_order` (1-based within the family), `group` (the group id \
 of equal frequencies; empty when single), `modal_mass` (M_m of the returned shape [mass times \
-shape unit squared]).";
+shape unit squared]), then one column per cable unknown, in the order of `cable_unknowns` (the \
+mode's `cable_force` [force]): `cable_force_cable` (roller saddles: the whole cable's H_p), or, \
+with hinged saddles, `cable_force_backstay_left` (the left backstay's), `cable_force_segment{s}` \
+(the cable segment above span s, 1-based, left to right) and `cable_force_backstay_right`.";
 
 fn modes_csv(r: &ModesResponse) -> String {
-    let mut c = Csv::with_header(&[
+    let mut header: Vec<String> = [
         "order",
         "omega_rad_s",
         "frequency_hz",
@@ -358,9 +362,18 @@ fn modes_csv(r: &ModesResponse) -> String {
         "family_order",
         "group",
         "modal_mass",
-    ]);
+    ]
+    .map(str::to_string)
+    .to_vec();
+    header.extend(
+        r.cable_unknowns
+            .iter()
+            .map(|u| format!("cable_force_{}", u.name())),
+    );
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
+    let mut c = Csv::with_header(&header);
     for m in &r.modes {
-        c.row([
+        let mut row = vec![
             m.order.to_string(),
             m.omega.to_string(),
             m.frequency.to_string(),
@@ -372,7 +385,9 @@ fn modes_csv(r: &ModesResponse) -> String {
             m.family_order.to_string(),
             m.group.map(|g| g.to_string()).unwrap_or_default(),
             m.modal_mass.to_string(),
-        ]);
+        ];
+        row.extend(m.cable_force.iter().map(f64::to_string));
+        c.row(row);
     }
     c.finish()
 }
@@ -434,5 +449,49 @@ fn modes_svg(bridge: &Bridge, spectrum: &engine::Spectrum, r: &ModesResponse) ->
             String::new()
         }
     );
-    svg::figure(&title, &panels, 2)
+    svg::figure_with_elevation(&title, Some(&elevation_of(bridge)), &panels, 2)
+}
+
+/// The bridge as the SVG's elevation draws it: towers where a saddle sits (cable segments meet
+/// over the support, a backstay runs on from a girder end, or a hinged saddle's tower where the
+/// cable ends), piers elsewhere; the girder's hinges, clamped ends and elastic bearings; the
+/// unsuspended spans, free cable segments and backstays.
+pub fn elevation_of(bridge: &Bridge) -> svg::Elevation {
+    let n = bridge.spans().len();
+    let mut supports_x = vec![0.0];
+    for s in bridge.spans() {
+        supports_x.push(supports_x.last().copied().unwrap_or(0.0) + s.length);
+    }
+    let (cable_over, backstays) = match bridge.cable() {
+        Some(c) => (
+            c.segments.iter().map(Option::is_some).collect::<Vec<_>>(),
+            [c.backstays[0].is_some(), c.backstays[1].is_some()],
+        ),
+        None => (vec![false; n], [false, false]),
+    };
+    let supports = (0..=n)
+        .map(|j| {
+            let left = j > 0 && cable_over[j - 1];
+            let right = j < n && cable_over[j];
+            let interior = j > 0 && j < n;
+            svg::SupportMark {
+                tower: (interior && left && right)
+                    || (j == 0 && backstays[0])
+                    || (j == n && backstays[1])
+                    || bridge.towers().iter().any(|t| t.support == j),
+                hinge: interior && !bridge.holds_moment(j),
+                clamped: !interior && bridge.holds_moment(j),
+                elastic: bridge.support_stiffness(j).is_some(),
+            }
+        })
+        .collect();
+    svg::Elevation {
+        supports_x,
+        supports,
+        suspended: (0..n)
+            .map(|i| bridge.cable().is_some() && bridge.is_suspended(i))
+            .collect(),
+        cable_over,
+        backstays,
+    }
 }
