@@ -328,7 +328,8 @@ pub fn towers_rule() -> serde_json::Value {
             }}}}),
             serde_json::json!({"properties": {"spans": {"maxItems": 1}}}),
             serde_json::json!({"required": ["towers"], "properties": {"towers": {"type": "array"}}}),
-            serde_json::json!({"required": ["cable"], "properties": {"cable": {
+            serde_json::json!({"properties": {"cable": {
+                "type": "object",
                 "required": ["segments"],
                 "properties": {"segments": {"type": "array", "contains": {"type": "null"}}}
             }}}),

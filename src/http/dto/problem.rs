@@ -31,8 +31,12 @@ pub const PROBLEM_TYPES: &[ProblemType] = &[
         statuses: &[422],
         description: "One or more fields are not valid: `errors` lists each with its JSON \
                       Pointer. Besides what the schema states, this covers the physics a schema \
-                      cannot: towers and cable segments counted against the spans, a buckling \
-                      tower, a point beyond its span's end, `from <= to`.",
+                      cannot: towers, cable segments and supports counted against the spans, \
+                      a cable segment over every suspended span, a cable in one piece that \
+                      suspends some span, a backstay only where the cable reaches the girder's \
+                      end and its tower with hinged saddles only, a tower where hinged cable \
+                      segments meet and none where no cable runs, a buckling tower, a point \
+                      beyond its span's end, `from <= to`.",
     },
     ProblemType {
         slug: "limit-exceeded",

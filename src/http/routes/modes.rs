@@ -38,8 +38,10 @@ fn finite_or(detail: &str, values: impl IntoIterator<Item = f64>) -> Result<(), 
 ///
 /// Every mode in the range, with shapes, cable forces, modal masses, symmetry and groups of
 /// equal frequency, and the count that proves the list complete. What the schema cannot state
-/// (towers and cable segments counted against the spans, a buckling tower, a mode count over
-/// the server's limit) is a 422 naming the field.
+/// (towers, cable segments and supports counted against the spans, a null cable segment over a
+/// suspended span, a cable in two pieces or suspending no span, a backstay tower with roller
+/// saddles or none with hinged ones, a null tower where cable segments meet, a buckling tower,
+/// a mode count over the server's limit) is a 422 naming each field.
 #[utoipa::path(post, path = "/modes", tag = "analysis", operation_id = "computeModes",
     params(("format" = Option<FormatParam>, Query,
         description = "`json` (default), `svg` (mode shape plot) or `csv` (one row per mode); overrides Accept")),
