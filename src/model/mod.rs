@@ -565,7 +565,7 @@ impl Bridge {
                         .iter()
                         .map(|s| {
                             s.map(|s| CableSegmentInput {
-                                sag: Some(s.sag),
+                                sag: (s.sag != 0.0).then_some(s.sag),
                                 chord_slope: Some(s.chord_slope),
                                 virtual_length: Some(s.virtual_length),
                             })

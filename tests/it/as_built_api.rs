@@ -697,3 +697,22 @@ async fn the_new_examples_give_modes_with_their_cable_unknowns() {
         assert_eq!(s.status, 200, "{name}");
     }
 }
+
+/// A section study rebuilds the bridge with new spans (`Bridge::with_spans`): a free, straight
+/// cable segment (sag 0 by default) must survive it (it was refused as a given sag of 0).
+#[test]
+fn a_free_straight_segment_survives_a_rebuild_with_new_spans() {
+    for name in [
+        "three-span-one-side-unsuspended",
+        "five-span-with-approaches",
+        "single-span-backstays",
+    ] {
+        let b = bridge_of(name);
+        let again = b
+            .with_spans(b.spans().to_vec())
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(again.cable(), b.cable(), "{name}");
+        assert_eq!(again.towers(), b.towers(), "{name}");
+        assert_eq!(again.supports(), b.supports(), "{name}");
+    }
+}
