@@ -331,7 +331,12 @@ fn draw_elevation(out: &mut String, e: &Elevation, oy: f64, width: f64) {
         let (xa, xb) = (px(e.supports_x[i]), px(e.supports_x[i + 1]));
         let (ya, yb) = (cable_at(i).unwrap_or(deck), cable_at(i + 1).unwrap_or(deck));
         if e.suspended[i] {
-            let sag = ((deck - 6.0) - 0.5 * (ya + yb)).max(0.0);
+            let mut sag = ((deck - 6.0) - 0.5 * (ya + yb)).max(0.0);
+            if ya.max(yb) >= deck - 1.0 {
+                // Anchored at the deck on one side: no dip below the deck (monotone for
+                // 4 sag <= the drop).
+                sag = sag.min(0.9 * (yb - ya).abs() / 4.0);
+            }
             let y = |t: f64| ya + (yb - ya) * t + 4.0 * sag * t * (1.0 - t);
             let mut pts = String::new();
             for k in 0..=40 {
@@ -449,7 +454,7 @@ fn draw_elevation(out: &mut String, e: &Elevation, oy: f64, width: f64) {
     }
     let _ = writeln!(
         out,
-        "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\" fill=\"#444\">tall bar: tower with saddle; short bar: pier; open circle: girder hinge; block: clamped end; triangle: pinned end; zigzag: elastic bearing; dashed cable: free cable; outer lines: backstays</text>",
+        "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\" fill=\"#444\">tall bar: tower; short bar: pier; circle: girder hinge; block: clamped end; triangle: pinned end; zigzag: elastic bearing; dashed: free cable</text>",
         MARGIN_L,
         oy + ELEVATION_H - 8.0
     );
