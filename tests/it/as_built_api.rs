@@ -661,41 +661,60 @@ async fn the_modes_svg_draws_the_elevation() {
     assert!(count(&s, "hanger") > 10);
 }
 
-/// Engine: every new example gives its modes, with one cable force per named unknown.
-#[tokio::test]
-async fn the_new_examples_give_modes_with_their_cable_unknowns() {
+/// Engine: a new example gives its 24 modes, with one cable force per named unknown, and its
+/// CSV and SVG.
+async fn gives_modes_with_its_cable_unknowns(name: &str, unknowns: Value) {
     let app = app();
-    for (name, unknowns) in [
-        (
-            "single-span-backstays",
-            json!([{"kind": "backstay", "side": "left"}, {"kind": "segment", "span": 1},
-                   {"kind": "backstay", "side": "right"}]),
-        ),
-        (
-            "three-span-one-side-unsuspended",
-            json!([{"kind": "segment", "span": 1}, {"kind": "segment", "span": 2},
-                   {"kind": "segment", "span": 3}]),
-        ),
-        (
-            "five-span-with-approaches",
-            json!([{"kind": "segment", "span": 2}, {"kind": "segment", "span": 3},
-                   {"kind": "segment", "span": 4}]),
-        ),
-    ] {
-        let a = post_json(&app, "/modes", &example(name)).await;
-        assert_eq!(a.status, 200, "{name}: {}", a.text());
-        let r = a.json();
-        assert_eq!(r["cable_unknowns"], unknowns, "{name}");
-        let modes = r["modes"].as_array().unwrap();
-        assert_eq!(modes.len(), 24, "{name}");
-        for m in modes {
-            assert_eq!(m["cable_force"].as_array().unwrap().len(), 3, "{name}");
-        }
-        let c = post_json(&app, "/modes?format=csv", &example(name)).await;
-        assert_eq!(c.status, 200, "{name}");
-        let s = post_json(&app, "/modes?format=svg", &example(name)).await;
-        assert_eq!(s.status, 200, "{name}");
+    let a = post_json(&app, "/modes", &example(name)).await;
+    assert_eq!(a.status, 200, "{name}: {}", a.text());
+    let r = a.json();
+    assert_eq!(r["cable_unknowns"], unknowns, "{name}");
+    let modes = r["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), 24, "{name}");
+    for m in modes {
+        assert_eq!(
+            m["cable_force"].as_array().unwrap().len(),
+            unknowns.as_array().unwrap().len(),
+            "{name}"
+        );
     }
+    let c = post_json(&app, "/modes?format=csv", &example(name)).await;
+    assert_eq!(c.status, 200, "{name}");
+    let s = post_json(&app, "/modes?format=svg", &example(name)).await;
+    assert_eq!(s.status, 200, "{name}");
+}
+
+/// Engine: the single span with backstays.
+#[tokio::test]
+async fn single_span_backstays_gives_modes() {
+    gives_modes_with_its_cable_unknowns(
+        "single-span-backstays",
+        json!([{"kind": "backstay", "side": "left"}, {"kind": "segment", "span": 1},
+               {"kind": "backstay", "side": "right"}]),
+    )
+    .await;
+}
+
+/// Engine: one side span unsuspended, a free segment above it.
+#[tokio::test]
+async fn three_span_one_side_unsuspended_gives_modes() {
+    gives_modes_with_its_cable_unknowns(
+        "three-span-one-side-unsuspended",
+        json!([{"kind": "segment", "span": 1}, {"kind": "segment", "span": 2},
+               {"kind": "segment", "span": 3}]),
+    )
+    .await;
+}
+
+/// Engine: approach spans on piers, no cable above them.
+#[tokio::test]
+async fn five_span_with_approaches_gives_modes() {
+    gives_modes_with_its_cable_unknowns(
+        "five-span-with-approaches",
+        json!([{"kind": "segment", "span": 2}, {"kind": "segment", "span": 3},
+               {"kind": "segment", "span": 4}]),
+    )
+    .await;
 }
 
 /// A section study rebuilds the bridge with new spans (`Bridge::with_spans`): a free, straight
