@@ -735,3 +735,122 @@ fn a_free_straight_segment_survives_a_rebuild_with_new_spans() {
         assert_eq!(again.supports(), b.supports(), "{name}");
     }
 }
+
+/// Engine: a unit force crossing each new example at 20 m/s through `/response`, with the cable
+/// force, the tower tops, the support rotations and sections: every tower stands on the support
+/// the bridge says, and its force is, at every instant, the cable force on its right minus the
+/// one on its left (the cable unknowns in `/modes`' order; a side without cable 0), for the
+/// dynamic, modal-static and exact-static histories alike.
+#[tokio::test]
+async fn moving_loads_on_the_new_examples_give_tower_forces_from_the_cable_either_side() {
+    // (example, per tower: its support and the cable unknowns on its left and right)
+    type Tower = (usize, Option<usize>, Option<usize>);
+    let cases: [(&str, [Tower; 2]); 3] = [
+        (
+            "single-span-backstays",
+            [(0, Some(0), Some(1)), (1, Some(1), Some(2))],
+        ),
+        (
+            "three-span-one-side-unsuspended",
+            [(1, Some(0), Some(1)), (2, Some(1), Some(2))],
+        ),
+        (
+            "five-span-with-approaches",
+            [(2, Some(0), Some(1)), (3, Some(1), Some(2))],
+        ),
+    ];
+    let app = app();
+    for (name, towers) in cases {
+        let body = example(name);
+        let bridge = body["bridge"].clone();
+        let spans = bridge["spans"].as_array().unwrap();
+        let main = (0..spans.len())
+            .max_by(|&a, &b| {
+                spans[a]["length"]
+                    .as_f64()
+                    .unwrap()
+                    .total_cmp(&spans[b]["length"].as_f64().unwrap())
+            })
+            .unwrap();
+        let request = json!({
+            "bridge": bridge,
+            "max_modes": 24,
+            "load": {"force": 1.0, "speed": 20.0},
+            "points": [{"span": main + 1, "x": spans[main]["length"].as_f64().unwrap() / 2.0}],
+            "cable_force": true,
+            "tower_tops": true,
+            "support_rotations": true,
+            "sections": {"per_span": 3},
+        });
+        let a = post_json(&app, "/response", &request).await;
+        assert_eq!(a.status, 200, "{name}: {}", a.text());
+        let r = a.json();
+        let cables = r["cable_force"]["spans"].as_array().unwrap();
+        assert_eq!(cables.len(), 3, "{name}");
+        let tops = r["tower_tops"].as_array().unwrap();
+        assert_eq!(tops.len(), 2, "{name}");
+        assert_eq!(
+            r["support_rotations"].as_array().unwrap().len(),
+            spans.len() + 1,
+            "{name}"
+        );
+        assert_eq!(r["sections"].as_array().unwrap().len(), 3 * spans.len());
+        for (k, (top, &(support, left, right))) in tops.iter().zip(&towers).enumerate() {
+            assert_eq!(top["tower"], k + 1, "{name}");
+            assert_eq!(top["support"], support, "{name} tower {}", k + 1);
+            for series in ["dynamic", "static", "static_exact"] {
+                let h = |u: Option<usize>| -> Vec<f64> {
+                    match u {
+                        Some(u) => cables[u]["history"][series]
+                            .as_array()
+                            .unwrap()
+                            .iter()
+                            .map(|v| v.as_f64().unwrap())
+                            .collect(),
+                        None => Vec::new(),
+                    }
+                };
+                let (hl, hr) = (h(left), h(right));
+                let force: Vec<f64> = top["force"]["history"][series]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|v| v.as_f64().unwrap())
+                    .collect();
+                let scale = force.iter().fold(1e-30f64, |m, v| m.max(v.abs()));
+                for (i, f) in force.iter().enumerate() {
+                    let expected =
+                        hr.get(i).copied().unwrap_or(0.0) - hl.get(i).copied().unwrap_or(0.0);
+                    assert!(
+                        (f - expected).abs() <= 1e-12 * scale,
+                        "{name} tower {} {series} sample {i}: {f} vs {expected}",
+                        k + 1
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// A hinged cable over one span without backstays has no tower with a saddle: `tower_tops` is
+/// refused at its field (not an empty answer).
+#[tokio::test]
+async fn tower_tops_without_any_saddle_tower_is_refused() {
+    let mut bridge = example("single-span-backstays")["bridge"].clone();
+    bridge["cable"].as_object_mut().unwrap().remove("backstays");
+    let request = json!({
+        "bridge": bridge,
+        "max_modes": 6,
+        "load": {"force": 1.0, "speed": 20.0},
+        "points": [{"span": 1, "x": 385.0}],
+        "tower_tops": true,
+    });
+    let a = post_json(&app(), "/response", &request).await;
+    a.problem(422);
+    assert_eq!(
+        a.pointers(),
+        vec!["/tower_tops".to_string()],
+        "{}",
+        a.text()
+    );
+}

@@ -398,14 +398,18 @@ pub struct CableForceValuesDto {
 }
 
 /// The cable's additional horizontal force: one set of values for roller saddles (one `H_p`
-/// in the whole cable), or `spans`, one per span's cable segment, for hinged saddles.
+/// in the whole cable), or `spans`, one per cable unknown, for hinged saddles: one per span's
+/// cable segment on the paper's bridges; with bridges as built the left backstay, the cable
+/// segments left to right (free ones included) and the right backstay, the order of `/modes`'
+/// `cable_unknowns`.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[serde(untagged)]
 #[schema(as = CableForce)]
 pub enum CableForceDto {
-    /// Hinged saddles: one `H_p,i` per span.
+    /// Hinged saddles: one `H_p,i` per cable unknown.
     Hinged {
-        /// One entry per span, in span order (span 1 first).
+        /// One entry per cable unknown, left to right (on the paper's bridges one per span, span
+        /// 1 first).
         spans: Vec<CableForceValuesDto>,
     },
     /// Roller saddles: one `H_p` for the whole cable.
@@ -459,15 +463,21 @@ pub struct TowerValuesDto {
     pub history: Option<TowerHistoryDto>,
 }
 
-/// The top of one tower (hinged saddles, Eqs. 7-9). Tower `i` stands between spans `i` and
-/// `i + 1`; its cable segments pull its top with `H_p,i` towards span `i` and `H_p,i+1`
-/// towards span `i + 1`. Every quantity is positive towards span `i + 1` (to the right).
+/// The top of one tower carrying a hinged saddle (Eqs. 7-9), on support `support`. The cable on
+/// its right pulls its top with `H_p,right` to the right, the cable on its left with `H_p,left`
+/// to the left (a side without cable, where the cable ends at the tower, with nothing). Every
+/// quantity is positive to the right.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[schema(as = TowerTop)]
 pub struct TowerTopDto {
-    /// The tower, 1-based: between spans `tower` and `tower + 1`.
+    /// The tower, 1-based, left to right over the towers with saddles: on the paper's bridges
+    /// tower `i` stands between spans `i` and `i + 1`; a backstay's tower at a girder end and a
+    /// pier without a saddle (`null` in `towers`) shift the numbering, which `support` states.
     #[schema(minimum = 1)]
     pub tower: usize,
+    /// The support it stands on: 0 = the left abutment (a left backstay's tower), `i` between
+    /// spans `i` and `i + 1`, n = the right abutment.
+    pub support: usize,
     /// `f_i`, the top's horizontal flexibility [length/force]: `L_t^3 / (3 E_t I_t)` (Eq. 8),
     /// or `(L_t / N) (tan(K L_t) / (K L_t) - 1)` with `K = sqrt(N / (E_t I_t))` and an axial
     /// force `N` (Eq. 9); the flexibility of the cable equations (7) behind the modes.
@@ -476,10 +486,11 @@ pub struct TowerTopDto {
     /// with `N` (`L_t + N f_i`, the second-order cantilever).
     pub moment_arm: f64,
     /// Horizontal displacement of the top [length], `delta_i = f_i F_i` (Eqs. 8-9), positive
-    /// towards span `tower + 1`.
+    /// to the right.
     pub displacement: TowerValuesDto,
-    /// Horizontal force on the top [force], `F_i = H_p,i+1 - H_p,i` (the right-hand span's
-    /// `H_p` minus the left-hand span's), positive towards span `tower + 1`.
+    /// Horizontal force on the top [force], `F_i = H_p,right - H_p,left` (the cable's on its
+    /// right minus the cable's on its left; on the paper's bridges `H_p,i+1 - H_p,i`), positive
+    /// to the right.
     pub force: TowerValuesDto,
     /// Tower-base bending moment [force length], `F_i L_t + N delta_i` (Eq. 8; with `N` the
     /// second-order cantilever of Eq. 9), signed as the force.

@@ -667,14 +667,15 @@ pub struct SweepCableValuesDto {
 }
 
 /// A speed sweep's cable force: one set of values for roller saddles, or `spans`, one per
-/// span's cable segment, for hinged saddles.
+/// cable unknown (see `CableForce`), for hinged saddles.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[serde(untagged)]
 #[schema(as = SweepCableForce)]
 pub enum SweepCableForceDto {
-    /// Hinged saddles: one `H_p,i` per span.
+    /// Hinged saddles: one `H_p,i` per cable unknown (see `CableForce`).
     Hinged {
-        /// One entry per span, in span order (span 1 first).
+        /// One entry per cable unknown, left to right (on the paper's bridges one per span,
+        /// span 1 first).
         spans: Vec<SweepCableValuesDto>,
     },
     /// Roller saddles: one `H_p` for the whole cable.
@@ -711,13 +712,15 @@ pub struct SweepTowerValuesDto {
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 #[schema(as = SweepTowerTop)]
 pub struct SweepTowerTopDto {
-    /// The tower, 1-based: between spans `tower` and `tower + 1`.
+    /// The tower, 1-based, left to right over the towers with saddles (see `TowerTop`).
     #[schema(minimum = 1)]
     pub tower: usize,
-    /// Horizontal displacement of the top [length], positive towards span `tower + 1`.
+    /// The support it stands on: 0 = the left abutment, `i` between spans `i` and `i + 1`,
+    /// n = the right abutment.
+    pub support: usize,
+    /// Horizontal displacement of the top [length], positive to the right.
     pub displacement: SweepTowerValuesDto,
-    /// Horizontal force on the top, `H_p,i+1 - H_p,i` [force], positive towards span
-    /// `tower + 1`.
+    /// Horizontal force on the top, `H_p,right - H_p,left` [force], positive to the right.
     pub force: SweepTowerValuesDto,
     /// Tower-base bending moment [force length], signed as the force.
     pub base_moment: SweepTowerValuesDto,

@@ -138,6 +138,11 @@ pub fn check_tower_tops(asked: Option<bool>, b: &Bridge, errs: &mut Vec<FieldPro
         return;
     }
     match b.cable().map(|c| c.connection) {
+        Some(Connection::Hinged) if b.towers().is_empty() => errs.push(fp(
+            "/tower_tops",
+            "the bridge has no tower with a saddle (one span without backstays, or `null` \
+             towers only): there is no tower top to report",
+        )),
         Some(Connection::Hinged) => {}
         Some(Connection::Roller) => errs.push(fp(
             "/tower_tops",

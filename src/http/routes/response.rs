@@ -129,6 +129,7 @@ fn tower_tops_dto(towers: &[resp::TowerTopResponse]) -> Option<Vec<TowerTopDto>>
             .iter()
             .map(|t| TowerTopDto {
                 tower: t.tower + 1,
+                support: t.support,
                 flexibility: t.flexibility,
                 moment_arm: t.moment_arm,
                 displacement: values(&t.displacement),

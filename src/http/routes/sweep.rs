@@ -493,6 +493,7 @@ fn sweep_tower_tops_dto(towers: &[sweep::SweepTower]) -> Option<Vec<SweepTowerTo
             .iter()
             .map(|t| SweepTowerTopDto {
                 tower: t.tower + 1,
+                support: t.support,
                 displacement: values(&t.displacement),
                 force: values(&t.force),
                 base_moment: values(&t.base_moment),
