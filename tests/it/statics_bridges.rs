@@ -9,11 +9,12 @@
 //! free segments' and backstays' rows solved by hand, and Maxwell's reciprocity between the
 //! deflection lines of two points.
 
-use crate::support::model::{exact, integrate01};
+use crate::support::model::{exact, integrate01, paper_spans, paper_tower};
 use bridge_dynamics::engine::response::MeasuringPoint;
 use bridge_dynamics::engine::statics::{
     CableInfluence, GirderQuantity, InfluenceLine, SectionInfluence, StaticSolution, point_load,
 };
+use bridge_dynamics::examples::INNOSHIMA_TOWER_FORCE;
 use bridge_dynamics::model::{
     Backstay, Bridge, BridgeInput, CableInput, CableSegmentInput, Connection, End, Ends, Girder,
     Span, SupportInput, Theory, Tower,
@@ -360,33 +361,15 @@ fn input_of(b: &Bridge) -> BridgeInput {
 
 /// The paper's side and main spans (tonne-force, m), its cable and tower (N != 0).
 fn side() -> Span {
-    Span {
-        length: 250.0,
-        dead_load: 21.09,
-        youngs_modulus: 2.1e7,
-        shear_modulus: 8.1e6,
-        moment_of_inertia: 4.216,
-        area: 0.0827121,
-        shear_coefficient: 0.518519,
-    }
+    paper_spans().0
 }
 
 fn main_span() -> Span {
-    Span {
-        length: 770.0,
-        dead_load: 20.31,
-        moment_of_inertia: 4.904,
-        ..side()
-    }
+    paper_spans().1
 }
 
 fn tower() -> Tower {
-    Tower {
-        height: 135.9491,
-        youngs_modulus: 2.1e7,
-        moment_of_inertia: 6.640,
-        axial_force: 10455.6,
-    }
+    paper_tower(INNOSHIMA_TOWER_FORCE)
 }
 
 const SIDE_VIRTUAL_LENGTH: f64 = 292.93;

@@ -5,6 +5,7 @@ use super::fe::Section;
 use bridge_dynamics::engine::global::SpanShape;
 use bridge_dynamics::engine::modes::Solver;
 use bridge_dynamics::engine::{Mode, ModeLimit, natural_modes};
+use bridge_dynamics::examples::innoshima_input;
 use bridge_dynamics::model::{
     Backstay, Bridge, BridgeInput, CableInput, CableSegmentInput, Connection, Ends, Girder,
     GirderModel, Span, SupportInput, Theory, Tower,
@@ -398,32 +399,14 @@ pub fn beam_as_built(
 
 /// The paper's side span (250 m) and main span (770 m), tonne-force, metre, second.
 pub fn paper_spans() -> (Span, Span) {
-    let side = Span {
-        length: 250.0,
-        dead_load: 21.09,
-        youngs_modulus: 2.1e7,
-        shear_modulus: 8.1e6,
-        moment_of_inertia: 4.216,
-        area: 0.0827121,
-        shear_coefficient: 0.518519,
-    };
-    let main = Span {
-        length: 770.0,
-        dead_load: 20.31,
-        moment_of_inertia: 4.904,
-        ..side
-    };
-    (side, main)
+    let input = innoshima_input(Girder::Hinged, Connection::Roller, 0.0);
+    (input.spans[0], input.spans[1])
 }
 
 /// The paper's tower with axial force `axial`.
 pub fn paper_tower(axial: f64) -> Tower {
-    Tower {
-        height: 135.9491,
-        youngs_modulus: 2.1e7,
-        moment_of_inertia: 6.640,
-        axial_force: axial,
-    }
+    let input = innoshima_input(Girder::Hinged, Connection::Hinged, axial);
+    input.towers.expect("hinged saddles have towers")[0].expect("a tower")
 }
 
 /// A cable segment with the given sag and chord slope.
