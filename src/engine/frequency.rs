@@ -32,6 +32,9 @@ use super::span::SpanBasis;
 use crate::model::{Bridge, GirderModel, Theory};
 use nalgebra::DMatrix;
 
+/// The largest number of span frequencies (poles of `Phi`) a request may involve.
+pub const MAX_POLES: usize = 200_000;
+
 /// The symmetry family a frequency function or mode belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Symmetry {
@@ -339,7 +342,7 @@ pub fn simply_supported_frequencies(
         }
         n += 1;
         // Callers refuse more than this many poles anyway: stop before the list grows unbounded.
-        if out.len() > super::modes::MAX_POLES {
+        if out.len() > MAX_POLES {
             break;
         }
     }

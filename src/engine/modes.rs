@@ -28,8 +28,7 @@ pub const SHAPE_RESIDUAL_LIMIT: f64 = 1e-6;
 const POLE_OFFSET: f64 = 1e-7;
 /// Relative tolerance of the refined roots.
 const ROOT_TOLERANCE: f64 = 1e-14;
-/// The largest number of span frequencies (poles) a request may involve.
-pub const MAX_POLES: usize = 200_000;
+pub use super::frequency::MAX_POLES;
 /// The work one solve may do, in span solutions (each evaluation of the frequency function costs
 /// one per span, each pole listed one): about 3 s on one core. It bounds every input, however
 /// extreme, without reference to a clock; a 2000-mode request on 100 spans needs a fifth of it.
