@@ -114,7 +114,8 @@ pub struct CableSegment {
 /// but no load, and adds its virtual length to the cable equation (Eqs. 4-6).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Backstay {
-    /// `L_c` of the backstay, Eq. (5) (for a straight backstay `L (1 + s^2)^(3/2)`).
+    /// `L_c` of the backstay, Eq. (5) (for a straight backstay `L (1 + s^2)^(3/2)`); 0 is an
+    /// inextensible backstay.
     pub virtual_length: f64,
     /// With hinged saddles, the tower at that girder end whose top the saddle is hinged to.
     pub tower: Option<Tower>,

@@ -324,7 +324,10 @@ fn backstays(
                 ),
             );
         }
-        c.positive(format!("{p}/virtual_length"), b.virtual_length);
+        // 0 is the inextensible limit: the anchorage holds the saddle in place.
+        if b.virtual_length != 0.0 {
+            c.positive(format!("{p}/virtual_length"), b.virtual_length);
+        }
         match (ci.connection, &b.tower) {
             (Connection::Hinged, None) => c.push(
                 format!("{p}/tower"),

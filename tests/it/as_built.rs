@@ -1188,13 +1188,16 @@ fn engine_matches_fe_on_bridges_as_built() {
 /// flexibility is `L_c / (E A) + 2 f_t eps / (E A) / (f_t + eps / (E A))`, between `F0 = L_c/(E A)`
 /// and `F0 + delta`, `delta = 2 eps / (E A)` (rollers: exactly `F0 + delta`). Since
 /// `K(F0 + delta) >= F0 / (F0 + delta) K(F0)` in the Loewner order, every eigenvalue satisfies
-/// `F0 / (F0 + delta) <= lambda_eps / lambda_0 <= 1`, plus 1e-10 for the roots.
+/// `F0 / (F0 + delta) <= lambda_eps / lambda_0 <= 1`, plus 1e-10 for the roots. Backstays of
+/// zero length (inextensible: accepted) are the limit itself, every frequency equal.
 #[test]
 fn tiny_backstays_tend_to_the_anchored_single_span() {
     let (_, main) = paper_spans();
     let tn = paper_tower(INNOSHIMA_TOWER_FORCE);
-    let eps = 1e-3;
-    for (tname, theory) in theories() {
+    for (eps, (tname, theory)) in [1e-3, 0.0]
+        .into_iter()
+        .flat_map(|eps| theories().into_iter().map(move |t| (eps, t)))
+    {
         for (cname, connection, tower) in [
             ("hinged N != 0", Connection::Hinged, Some(tn)),
             ("roller", Connection::Roller, None),

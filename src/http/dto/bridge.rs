@@ -147,9 +147,11 @@ pub struct BackstaysDto {
 #[serde(deny_unknown_fields)]
 #[schema(as = Backstay)]
 pub struct BackstayDto {
-    /// `L_c` of the backstay, Eq. (5) [length], > 0: for a straight backstay of horizontal
-    /// length `L` and slope `s`, `L (1 + s^2)^(3/2)`.
-    #[schema(minimum = 1e-30, maximum = 1e30, example = 292.93)]
+    /// `L_c` of the backstay, Eq. (5) [length], >= 0: for a straight backstay of horizontal
+    /// length `L` and slope `s`, `L (1 + s^2)^(3/2)`. 0 is an inextensible backstay: the
+    /// anchorage holds the saddle (with hinged saddles the tower top) in place, the limit of
+    /// the cable anchored at the girder end.
+    #[schema(minimum = 0, maximum = 1e30, example = 292.93)]
     pub virtual_length: f64,
     /// The tower at that girder end whose top the saddle is hinged to (the same object as in
     /// `towers`): required with `hinged` saddles, refused with `roller` ones (a roller saddle
