@@ -7,9 +7,10 @@
 
 use super::modes::Mode;
 use super::response::{
-    Axle, Crossing, MeasuringPoint, MovingLoad, Prepared, Response, ResponseError, ResponseOptions,
-    SectionEnvelope, brent_min, check_axles, check_patch, check_patch_on, envelope_seconds,
-    maxima_at_speed,
+    Axle, CableForceResponse, Crossing, Enveloped, MeasuringPoint, MovingLoad, Prepared, Response,
+    ResponseError, ResponseOptions, RowEnvelope, SectionEnvelope, Support, TowerQuantity, TowerTop,
+    brent_min, check_axles, check_patch, check_patch_on, envelope_seconds, maxima_at_speed,
+    prepare, split_tower_tops,
 };
 use crate::model::{Bridge, Theory};
 use rayon::prelude::*;
@@ -413,6 +414,17 @@ pub struct Envelope {
     /// ([`ResponseOptions::sections`]; empty without), with the train and grid speed of each
     /// extreme (not refined between the grid speeds).
     pub sections: SectionEnvelope,
+    /// One entry per cable unknown with [`ResponseOptions::cable_force`] (else empty): the
+    /// additional horizontal cable force's extremes over every train and grid speed, with the
+    /// train and grid speed of each (not refined between the grid speeds), the static extremes
+    /// over the trains and the largest Eq. (33).
+    pub cable_force: Vec<Enveloped<CableForceResponse>>,
+    /// One entry per tower with [`ResponseOptions::tower_tops`] (else empty), each quantity
+    /// enveloped as the cable forces are.
+    pub tower_tops: Vec<TowerTop<Enveloped<TowerQuantity>>>,
+    /// One entry per support with [`ResponseOptions::support_rotations`] (else empty), each
+    /// quantity enveloped as the cable forces are.
+    pub support_rotations: Vec<Support<Enveloped<TowerQuantity>>>,
 }
 
 /// The refinement of an envelope's critical speeds.
@@ -462,12 +474,7 @@ pub fn envelope(
         free_extremes: false,
         ..options.clone()
     };
-    let prep = Prepared::new(bridge, theory, modes, points, &options.damping)?.with_sections(
-        bridge,
-        theory,
-        modes,
-        &options.sections,
-    )?;
+    let prep = prepare(bridge, theory, modes, points, options)?;
     // The static maxima of every train (speed-independent), in parallel like the crossings,
     // and those of the sections' rows.
     let samples = prep.static_samples().max(options.samples);
@@ -495,15 +502,20 @@ pub fn envelope(
     let mut acceleration = vec![vec![vec![0.0; np]; speeds.len()]; trains.len()];
     let mut amplification = vec![vec![vec![0.0; np]; speeds.len()]; trains.len()];
     let mut sections = SectionEnvelope::default();
+    let mut cable_force = Vec::new();
+    let mut tower_tops = Vec::new();
+    let mut support_rotations = Vec::new();
     for (&(t, k), r) in jobs.iter().zip(results) {
-        let r = r?;
-        sections.add(
-            &r.sections,
-            Crossing {
-                speed: speeds[k],
-                train: t,
-            },
-        );
+        let mut r = r?;
+        split_tower_tops(bridge, &prep, &mut r);
+        let at = Crossing {
+            speed: speeds[k],
+            train: t,
+        };
+        sections.add(&r.sections, at);
+        cable_force.add_rows(&r.cable_force, at);
+        tower_tops.add_rows(&r.tower_tops, at);
+        support_rotations.add_rows(&r.support_rotations, at);
         for p in 0..r.points.len() {
             deflection[t][k][p] = Criterion::Deflection.of(&r, p);
             amplification[t][k][p] = Criterion::Amplification.of(&r, p);
@@ -698,6 +710,9 @@ pub fn envelope(
         points: pts,
         refinement,
         sections,
+        cable_force,
+        tower_tops,
+        support_rotations,
     })
 }
 

@@ -82,6 +82,9 @@ pub fn response_values(req: &ResponseRequest, format: Format) -> u64 {
 pub fn sweep_values(req: &SweepRequest, speeds: u64, format: Format) -> u64 {
     let points = req.points.as_ref().map_or(0, Vec::len) as u64;
     let scalars = 16 + points * PER_POINT_SCALARS + section_values(&req.bridge, &req.sections);
+    let cables = cable_series(req.cable_force, &req.bridge)
+        + tower_series(req.tower_tops, &req.bridge)
+        + support_series(req.support_rotations, &req.bridge);
     if let Some(e) = &req.envelope {
         let trains = match (&e.trains, &e.custom_trains) {
             (Some(t), c) => t.len() + c.as_ref().map_or(0, Vec::len),
@@ -92,15 +95,17 @@ pub fn sweep_values(req: &SweepRequest, speeds: u64, format: Format) -> u64 {
         let rows = points.saturating_mul(trains).saturating_mul(speeds);
         // JSON: one table per criterion and point; CSV: a row of 7 cells per point, train, speed.
         let cells = if format == Format::Csv { 7 } else { tables };
-        return rows.saturating_mul(cells) + speeds + scalars;
+        // Per cable force, tower quantity or support quantity: its extremes over the trains
+        // and speeds, their occurrences and crossings (no series).
+        return rows.saturating_mul(cells)
+            + speeds
+            + scalars
+            + cables.saturating_mul(PER_POINT_SCALARS);
     }
     // Per point: speed, alpha, amplification, dynamic_max and free_max at every speed (CSV:
     // a row of 10 cells per point and speed). Per cable force (one per cable unknown): max, min
     // and amplification at every speed, and its scalars.
     let per = if format == Format::Csv { 10 } else { 5 };
-    let cables = cable_series(req.cable_force, &req.bridge)
-        + tower_series(req.tower_tops, &req.bridge)
-        + support_series(req.support_rotations, &req.bridge);
     points.saturating_mul(speeds).saturating_mul(per)
         + cables.saturating_mul(speeds.saturating_mul(3) + PER_POINT_SCALARS)
         + scalars

@@ -505,11 +505,13 @@ async fn sweep_cable_force_over_http_and_its_refusals() {
         "{}",
         a.text()
     );
-    // An envelope has no cable force.
+    // An envelope on a bridge without a cable: refused at the field too.
     let mut env = example("innoshima-hslm-envelope");
     env["cable_force"] = json!(true);
+    env["bridge"].as_object_mut().unwrap().remove("cable");
+    env["bridge"].as_object_mut().unwrap().remove("towers");
     let a = post_json(&app, "/sweep", &env).await;
-    assert!(a.status.is_client_error(), "{}", a.status);
+    a.problem(422);
     assert!(
         a.pointers().contains(&"/cable_force".to_string()),
         "{}",

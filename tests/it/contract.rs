@@ -9,7 +9,7 @@ use serde_json::{Value, json};
 /// The request schemas of the POST routes.
 const REQUESTS: [&str; 3] = ["ModesRequest", "ResponseRequest", "SweepRequest"];
 
-fn schemas() -> Value {
+pub(crate) fn schemas() -> Value {
     openapi::spec_value()["components"]["schemas"].clone()
 }
 
@@ -1319,7 +1319,7 @@ async fn a_sweep_takes_the_other_jobs_fields_as_null() {
 }
 
 /// The object schema of a response value: a nullable schema's one alternative, a result union's
-/// kind by its `kind` tag.
+/// kind by its `kind` tag, an untagged union's one kind by its properties ([`kind_of`]).
 fn response_kind<'a>(all: &'a Value, schema: &'a Value, value: &Value) -> &'a Value {
     let s = resolve(all, schema);
     if s.get("oneOf").is_none() {
@@ -1335,12 +1335,13 @@ fn response_kind<'a>(all: &'a Value, schema: &'a Value, value: &Value) -> &'a Va
                     .as_array()
                     .is_some_and(|e| e.contains(&value["kind"]))
         })
+        .or_else(|| kind_of(all, s, value))
         .unwrap_or_else(|| panic!("no kind of {s} for the value"))
 }
 
 /// Walks a response with its schema: every null written is a field the schema requires and
 /// lets be null; every field the schema requires is there. Returns the nulls seen.
-fn walk_response(all: &Value, schema: &Value, value: &Value, ptr: &str) -> usize {
+pub(crate) fn walk_response(all: &Value, schema: &Value, value: &Value, ptr: &str) -> usize {
     let s = response_kind(all, schema, value);
     match value {
         Value::Object(o) => {

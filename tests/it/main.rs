@@ -14,6 +14,7 @@ mod closed_forms;
 mod connections;
 mod contract;
 mod cross_check_fe;
+mod envelope_rows;
 mod fuzz_regressions;
 mod hardening;
 mod modes_cost;

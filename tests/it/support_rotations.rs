@@ -912,8 +912,8 @@ async fn response_support_rotations_over_http() {
 }
 
 /// On a bridge without a cable too, and on a speed sweep (schemas, one value per speed, the
-/// static maximum at alpha = 0); refused in an envelope and in the study (422 at
-/// `/support_rotations`); a non-boolean or a misspelt field is a 4xx naming it, never a 5xx.
+/// static maximum at alpha = 0); refused in the study (a 4xx at `/support_rotations`; an
+/// envelope's are in `envelope_rows.rs`); a non-boolean or a misspelt field is a 4xx naming it, never a 5xx.
 #[tokio::test]
 async fn support_rotations_on_sweeps_and_refusals() {
     let app = app();
@@ -973,15 +973,6 @@ async fn support_rotations_on_sweeps_and_refusals() {
         assert!(a.status.is_client_error(), "{k}: {}", a.status);
         assert!(a.text().contains(k), "{}", a.text());
     }
-    let mut env = example("innoshima-hslm-envelope");
-    env["support_rotations"] = json!(true);
-    let a = post_json(&app, "/sweep", &env).await;
-    a.problem(422);
-    assert!(
-        a.pointers().contains(&"/support_rotations".to_string()),
-        "{}",
-        a.text()
-    );
     let mut study = example("innoshima-section-study");
     study["support_rotations"] = json!(true);
     let a = post_json(&app, "/sweep", &study).await;

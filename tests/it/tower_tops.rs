@@ -698,10 +698,22 @@ async fn tower_tops_refusals() {
         "{}",
         a.text()
     );
-    // An envelope and the study have no tower tops.
+    // An envelope on rollers: refused at the field too.
     let mut env = example("innoshima-hslm-envelope");
     env["tower_tops"] = json!(true);
+    env["bridge"]["cable"]["connection"] = json!("roller");
     let a = post_json(&app, "/sweep", &env).await;
+    a.problem(422);
+    assert_eq!(
+        a.pointers(),
+        vec!["/tower_tops".to_string()],
+        "{}",
+        a.text()
+    );
+    // The study has no tower tops.
+    let mut study = example("innoshima-section-study");
+    study["tower_tops"] = json!(true);
+    let a = post_json(&app, "/sweep", &study).await;
     assert!(a.status.is_client_error(), "{}", a.status);
     assert!(
         a.pointers().contains(&"/tower_tops".to_string()),

@@ -29,6 +29,7 @@
 
 mod cost;
 mod damping;
+mod extremes;
 mod free_bound;
 mod grid;
 mod kernels;
@@ -49,13 +50,15 @@ pub(crate) use prepared::{
     CableStatics, Prepared, StaticMaxima, check_axles, check_patch, check_patch_on,
 };
 pub(crate) use sections::static_case as sections_static_case;
+pub use extremes::{Crossing, Enveloped, ExtremeValues, Extremes, QuantityCritical};
+pub(crate) use extremes::Envelope as RowEnvelope;
 pub use sections::{
-    Crossing, QuantityCritical, SectionCritical, SectionEnvelope, SectionQuantity, SectionResponse,
+    SectionCritical, SectionEnvelope, SectionQuantity, SectionResponse,
     SectionSpacing, section_count, section_points,
 };
 pub(crate) use supports::support_rotations;
 pub use supports::{Support, SupportRotationResponse, SupportSide, support_row_count};
-pub use towers::{TowerQuantity, TowerTopResponse};
+pub use towers::{TowerQuantity, TowerTop, TowerTopResponse};
 
 use super::modes::Mode;
 use crate::model::{Bridge, Theory};
@@ -570,6 +573,24 @@ pub(crate) fn prepare_load(
     points: &[MeasuringPoint],
     options: &ResponseOptions,
 ) -> Result<(Prepared, Vec<StaticMaxima>, Vec<CableStatics>), ResponseError> {
+    let prep = prepare(bridge, theory, modes, points, options)?;
+    let samples = prep.static_samples().max(options.samples);
+    let statics = prep.static_maxima(load, samples);
+    let cable_statics = prep.cable_statics(load, samples);
+    Ok((prep, statics, cable_statics))
+}
+
+/// The prepared computation of every crossing of a call, whatever the load: the points, then
+/// in `prep.cables`' order the cable forces when `options.cable_force`, the towers' top forces
+/// when `options.tower_tops`, the support rotations' rows when `options.support_rotations`
+/// and the sections' rows (refused: tower tops without hinged saddles).
+pub(crate) fn prepare(
+    bridge: &Bridge,
+    theory: &Theory,
+    modes: &[Mode],
+    points: &[MeasuringPoint],
+    options: &ResponseOptions,
+) -> Result<Prepared, ResponseError> {
     check_tower_tops(bridge, options)?;
     let mut prep = Prepared::new(bridge, theory, modes, points, &options.damping)?;
     if options.cable_force {
@@ -582,11 +603,7 @@ pub(crate) fn prepare_load(
         prep = prep.with_support_rotations(bridge, theory, modes)?;
     }
     // The sections' rows end `cables` (see `sections`).
-    prep = prep.with_sections(bridge, theory, modes, &options.sections)?;
-    let samples = prep.static_samples().max(options.samples);
-    let statics = prep.static_maxima(load, samples);
-    let cable_statics = prep.cable_statics(load, samples);
-    Ok((prep, statics, cable_statics))
+    prep.with_sections(bridge, theory, modes, &options.sections)
 }
 
 /// Tower tops need towers in the cable equations: hinged saddles.

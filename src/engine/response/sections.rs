@@ -16,6 +16,7 @@
 //! In a sweep or an envelope, each value is the extreme over the crossings, with the speed
 //! and the train where it occurs ([`SectionEnvelope`]).
 
+use super::extremes::{Crossing, QuantityCritical, merge};
 use super::maxima::{ExactEval, Tolerance, Tracker};
 use super::prepared::{Line, PointData, Prepared};
 use super::respond::Ctx;
@@ -311,27 +312,6 @@ pub(super) fn group(
     sections
 }
 
-/// Where an extreme of an envelope occurs: the speed and the train (an index into the
-/// caller's list; 0 in a speed sweep of one load).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Crossing {
-    /// The speed.
-    pub speed: f64,
-    /// The train (0-based).
-    pub train: usize,
-}
-
-/// The crossings of one quantity's extremes.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct QuantityCritical {
-    /// Of the largest value.
-    pub max: Crossing,
-    /// Of the smallest value.
-    pub min: Crossing,
-    /// Of the largest amplification (Eq. 33).
-    pub amplification: Crossing,
-}
-
 /// Where each extreme of a section's envelope occurs.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SectionCritical {
@@ -354,45 +334,6 @@ pub struct SectionEnvelope {
     pub sections: Vec<SectionResponse>,
     /// One entry per section.
     pub critical: Vec<SectionCritical>,
-}
-
-fn merge_quantity(
-    a: &mut SectionQuantity,
-    c: &mut QuantityCritical,
-    b: &SectionQuantity,
-    at: Crossing,
-) {
-    if b.max.value > a.max.value {
-        a.max = b.max;
-        c.max = at;
-    }
-    if b.min.value < a.min.value {
-        a.min = b.min;
-        c.min = at;
-    }
-    if b.static_max.value > a.static_max.value {
-        a.static_max = b.static_max;
-    }
-    if b.static_min.value < a.static_min.value {
-        a.static_min = b.static_min;
-    }
-    if b.static_exact_max.value > a.static_exact_max.value {
-        a.static_exact_max = b.static_exact_max;
-    }
-    if b.static_exact_min.value < a.static_exact_min.value {
-        a.static_exact_min = b.static_exact_min;
-    }
-    match (a.amplification, b.amplification) {
-        (Some(x), Some(y)) if y > x => {
-            a.amplification = Some(y);
-            c.amplification = at;
-        }
-        (None, Some(y)) => {
-            a.amplification = Some(y);
-            c.amplification = at;
-        }
-        _ => {}
-    }
 }
 
 impl SectionEnvelope {
@@ -433,9 +374,9 @@ impl SectionEnvelope {
             .zip(&mut self.critical)
             .zip(sections)
         {
-            merge_quantity(&mut a.deflection, &mut c.deflection, &b.deflection, at);
-            merge_quantity(&mut a.moment, &mut c.moment, &b.moment, at);
-            merge_quantity(&mut a.shear, &mut c.shear, &b.shear, at);
+            merge(&mut a.deflection, &mut c.deflection, &b.deflection, at);
+            merge(&mut a.moment, &mut c.moment, &b.moment, at);
+            merge(&mut a.shear, &mut c.shear, &b.shear, at);
             if b.acceleration.max.value > a.acceleration.max.value {
                 a.acceleration.max = b.acceleration.max;
                 c.acceleration.max = at;

@@ -50,8 +50,12 @@ pub struct TowerQuantity {
 }
 
 /// The top of one tower along a crossing.
+pub type TowerTopResponse = TowerTop<TowerQuantity>;
+
+/// The top of one tower, each quantity a `Q`: along a crossing a [`TowerQuantity`], over the
+/// crossings of an envelope an [`Enveloped`](super::Enveloped) one.
 #[derive(Debug, Clone, PartialEq)]
-pub struct TowerTopResponse {
+pub struct TowerTop<Q = TowerQuantity> {
     /// The tower (0-based), in [`Bridge::towers`]' order.
     pub tower: usize,
     /// The support it stands on: 0 = left abutment, ..., n = right abutment.
@@ -61,11 +65,11 @@ pub struct TowerTopResponse {
     /// `a_j`, the base moment per unit top force (`L`, or `L tan(K L) / (K L)` with `N`).
     pub moment_arm: f64,
     /// Horizontal displacement of the top, positive to the right: `f_j F_j`.
-    pub displacement: TowerQuantity,
+    pub displacement: Q,
     /// Horizontal force on the top, positive to the right: `H_p,right - H_p,left`.
-    pub force: TowerQuantity,
+    pub force: Q,
     /// Base moment, signed as the force: `a_j F_j`.
-    pub base_moment: TowerQuantity,
+    pub base_moment: Q,
 }
 
 fn scale_extremum(e: Extremum, s: f64) -> Extremum {

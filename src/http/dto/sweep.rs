@@ -333,22 +333,25 @@ pub struct SweepRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(value_type = Option<DampingUnion>)]
     pub damping: Option<DampingDto>,
-    /// The additional horizontal cable force `H_p` (Eqs. 4-9) along the sweep in the answer's
-    /// `cable_force` (default false; speed sweeps only). Refused (422 at `/cable_force`) for a
-    /// bridge without a cable.
+    /// The additional horizontal cable force `H_p` (Eqs. 4-9) (default false): a speed sweep
+    /// gives it per speed in the answer's `cable_force`, an envelope its extremes over the
+    /// trains and speeds, with the train and speed of each, in `envelope.cable_force`. Refused
+    /// (422 at `/cable_force`) for a bridge without a cable.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(default = false)]
     pub cable_force: Option<bool>,
-    /// The tower tops along the sweep in the answer's `tower_tops` (default false; speed
-    /// sweeps only): per tower, the horizontal force on its top, its displacement and the
-    /// tower-base moment (Eqs. 7-9). Hinged saddles only: refused (422 at `/tower_tops`) for
-    /// roller saddles or without a cable.
+    /// The tower tops (default false): per tower, the horizontal force on its top, its
+    /// displacement and the tower-base moment (Eqs. 7-9); a speed sweep gives them per speed
+    /// in the answer's `tower_tops`, an envelope their extremes over the trains and speeds in
+    /// `envelope.tower_tops`. Hinged saddles only: refused (422 at `/tower_tops`) for roller
+    /// saddles or without a cable.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(default = false)]
     pub tower_tops: Option<bool>,
-    /// The support rotations along the sweep in the answer's `support_rotations` (default
-    /// false; speed sweeps only): per support, the track's slope `eta'` and the bending
-    /// rotation `Theta` just left and just right of it and their kink (right - left).
+    /// The support rotations (default false): per support, the track's slope `eta'` and the
+    /// bending rotation `Theta` just left and just right of it and their kink (right - left);
+    /// a speed sweep gives them per speed in the answer's `support_rotations`, an envelope
+    /// their extremes over the trains and speeds in `envelope.support_rotations`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(default = false)]
     pub support_rotations: Option<bool>,
@@ -552,9 +555,6 @@ spec_only!(
         &[
             ("alpha", NOT_WITH_SPEEDS),
             ("load", NOT_A_SPEED_SWEEP),
-            ("cable_force", NOT_A_SPEED_SWEEP),
-            ("tower_tops", NOT_A_SPEED_SWEEP),
-            ("support_rotations", NOT_A_SPEED_SWEEP),
             ("study", NOT_A_STUDY),
         ],
         &[],
@@ -571,9 +571,6 @@ spec_only!(
         &[
             ("speeds", NOT_WITH_ALPHA),
             ("load", NOT_A_SPEED_SWEEP),
-            ("cable_force", NOT_A_SPEED_SWEEP),
-            ("tower_tops", NOT_A_SPEED_SWEEP),
-            ("support_rotations", NOT_A_SPEED_SWEEP),
             ("study", NOT_A_STUDY),
         ],
         &[],
@@ -596,9 +593,9 @@ spec_only!(
         &["study"],
         &[
             ("load", NOT_A_SPEED_SWEEP),
-            ("cable_force", NOT_A_SPEED_SWEEP),
-            ("tower_tops", NOT_A_SPEED_SWEEP),
-            ("support_rotations", NOT_A_SPEED_SWEEP),
+            ("cable_force", NOT_IN_A_STUDY),
+            ("tower_tops", NOT_IN_A_STUDY),
+            ("support_rotations", NOT_IN_A_STUDY),
             ("envelope", NOT_AN_ENVELOPE),
             ("points", NOT_IN_A_STUDY),
             ("speeds", NOT_IN_A_STUDY),
@@ -766,17 +763,20 @@ pub struct SweepResponse {
     pub alpha_definition: Option<String>,
     /// Per point (speed sweeps).
     pub points: Vec<SweepPointDto>,
-    /// The additional horizontal cable force, when `cable_force` was asked for (speed sweeps).
+    /// The additional horizontal cable force, when `cable_force` was asked for (speed sweeps;
+    /// an envelope's is `envelope.cable_force`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cable_force: Option<SweepCableForceDto>,
-    /// The tower tops, when `tower_tops` was asked for (speed sweeps).
+    /// The tower tops, when `tower_tops` was asked for (speed sweeps; an envelope's are
+    /// `envelope.tower_tops`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tower_tops: Option<Vec<SweepTowerTopDto>>,
     /// The envelopes along the girder, when `sections` was asked for (speed sweeps and
     /// envelopes).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sections: Option<Vec<super::sections::SectionDto>>,
-    /// The supports, when `support_rotations` was asked for (speed sweeps).
+    /// The supports, when `support_rotations` was asked for (speed sweeps; an envelope's are
+    /// `envelope.support_rotations`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub support_rotations: Option<Vec<super::supports::SweepSupportRotationDto>>,
     /// The section study, when asked for.

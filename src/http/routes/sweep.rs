@@ -148,27 +148,7 @@ fn check_sweep(
         None => {
             match (&req.load, &req.envelope) {
                 (Some(l), _) => check_load(l, "/load", false, errs),
-                (None, Some(e)) => {
-                    check_envelope(e, bridge, &req.alpha, errs);
-                    if req.cable_force.is_some() {
-                        errs.push(fp(
-                            "/cable_force",
-                            "belongs to a speed sweep (`load`), not to an envelope",
-                        ));
-                    }
-                    if req.tower_tops.is_some() {
-                        errs.push(fp(
-                            "/tower_tops",
-                            "belongs to a speed sweep (`load`), not to an envelope",
-                        ));
-                    }
-                    if req.support_rotations.is_some() {
-                        errs.push(fp(
-                            "/support_rotations",
-                            "belongs to a speed sweep (`load`), not to an envelope",
-                        ));
-                    }
-                }
+                (None, Some(e)) => check_envelope(e, bridge, &req.alpha, errs),
                 (None, None) => {
                     errs.push(fp("/load", "is required (or give `envelope` or `study`)"))
                 }
@@ -196,8 +176,8 @@ fn check_sweep(
                     format!("must be a span number 1..={}, got {s}", b.spans().len()),
                 ));
             }
+            // A speed sweep's and an envelope's alike.
             if let Some(b) = bridge
-                && req.load.is_some()
                 && req.cable_force == Some(true)
                 && b.cable().is_none()
             {
@@ -206,9 +186,7 @@ fn check_sweep(
                     "the bridge has no cable: there is no cable force to report",
                 ));
             }
-            if let Some(b) = bridge
-                && req.load.is_some()
-            {
+            if let Some(b) = bridge {
                 check_tower_tops(req.tower_tops, b, errs);
             }
             if let Some(b) = bridge
@@ -550,7 +528,10 @@ fn envelope_job(
         damping: damping_of(&req.damping),
         histories: false,
         accelerations,
+        cable_force: req.cable_force.unwrap_or(false),
+        tower_tops: req.tower_tops.unwrap_or(false),
         sections: sections_of(bridge, &req.sections).unwrap_or_default(),
+        support_rotations: req.support_rotations.unwrap_or(false),
         cost_limit: limits.work_limit(),
         progress: progress.clone(),
         ..ResponseOptions::default()
@@ -612,6 +593,9 @@ fn envelope_job(
                 acceleration_table: accelerations.then(|| table(&e.acceleration, p)),
             })
             .collect(),
+        cable_force: envelope_cable_force_dto(bridge, &e.cable_force, &e.trains),
+        tower_tops: envelope_tower_tops_dto(&e.tower_tops, &e.trains),
+        support_rotations: envelope_support_rotations_dto(&e.support_rotations, &e.trains),
     };
     let omega_1 = modes.iter().map(|m| m.omega).fold(f64::INFINITY, f64::min);
     let dto = SweepResponse {
