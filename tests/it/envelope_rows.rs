@@ -38,10 +38,20 @@ fn rows_of_response(r: &Response) -> Vec<(String, ExtremeValues)> {
         }
     }
     for s in &r.support_rotations {
-        for (side, v) in [("left", &s.left), ("right", &s.right), ("kink", &Some(s.kink.clone()))] {
+        for (side, v) in [
+            ("left", &s.left),
+            ("right", &s.right),
+            ("kink", &Some(s.kink.clone())),
+        ] {
             if let Some(v) = v {
-                out.push((format!("support {} {side} slope", s.support), v.slope.extremes()));
-                out.push((format!("support {} {side} theta", s.support), v.theta.extremes()));
+                out.push((
+                    format!("support {} {side} slope", s.support),
+                    v.slope.extremes(),
+                ));
+                out.push((
+                    format!("support {} {side} theta", s.support),
+                    v.theta.extremes(),
+                ));
             }
         }
     }
@@ -50,7 +60,10 @@ fn rows_of_response(r: &Response) -> Vec<(String, ExtremeValues)> {
 
 /// The same of an envelope, each with the crossings of its extremes.
 fn rows_of_envelope(e: &Envelope) -> Vec<(String, ExtremeValues, QuantityCritical)> {
-    fn one<Q: Extremes>(label: String, q: &Enveloped<Q>) -> (String, ExtremeValues, QuantityCritical) {
+    fn one<Q: Extremes>(
+        label: String,
+        q: &Enveloped<Q>,
+    ) -> (String, ExtremeValues, QuantityCritical) {
         (label, q.value.extremes(), q.critical)
     }
     let mut out = Vec::new();
@@ -67,7 +80,11 @@ fn rows_of_envelope(e: &Envelope) -> Vec<(String, ExtremeValues, QuantityCritica
         }
     }
     for s in &e.support_rotations {
-        for (side, v) in [("left", &s.left), ("right", &s.right), ("kink", &Some(s.kink.clone()))] {
+        for (side, v) in [
+            ("left", &s.left),
+            ("right", &s.right),
+            ("kink", &Some(s.kink.clone())),
+        ] {
             if let Some(v) = v {
                 out.push(one(format!("support {} {side} slope", s.support), &v.slope));
                 out.push(one(format!("support {} {side} theta", s.support), &v.theta));
@@ -128,11 +145,13 @@ fn envelope_rows_are_the_extremes_of_the_single_crossings() {
     assert_eq!(rows.len(), 3 + 2 * 3 + 2 * (2 * 3 + 3 + 1));
     let mut critical_trains = std::collections::HashSet::new();
     for (i, (label, got, crit)) in rows.iter().enumerate() {
-        let all: Vec<(Crossing, ExtremeValues)> =
-            singles.iter().map(|(c, r)| {
+        let all: Vec<(Crossing, ExtremeValues)> = singles
+            .iter()
+            .map(|(c, r)| {
                 assert_eq!(&r[i].0, label);
                 (*c, r[i].1)
-            }).collect();
+            })
+            .collect();
         let best = |key: &dyn Fn(&ExtremeValues) -> Option<f64>| {
             let mut b: Option<(Crossing, f64)> = None;
             for (c, e) in &all {
@@ -146,8 +165,17 @@ fn envelope_rows_are_the_extremes_of_the_single_crossings() {
         };
         let (cmax, vmax) = best(&|e| Some(e.max.value)).unwrap();
         let (cmin, vmin) = best(&|e| Some(-e.min.value)).unwrap();
-        assert!(close(got.max.value, vmax), "{label}: max {} vs {vmax}", got.max.value);
-        assert!(close(got.min.value, -vmin), "{label}: min {} vs {}", got.min.value, -vmin);
+        assert!(
+            close(got.max.value, vmax),
+            "{label}: max {} vs {vmax}",
+            got.max.value
+        );
+        assert!(
+            close(got.min.value, -vmin),
+            "{label}: min {} vs {}",
+            got.min.value,
+            -vmin
+        );
         assert_eq!(crit.max, cmax, "{label}: crossing of the max");
         assert_eq!(crit.min, cmin, "{label}: crossing of the min");
         critical_trains.insert(cmax.train);
@@ -155,8 +183,16 @@ fn envelope_rows_are_the_extremes_of_the_single_crossings() {
         let at = all.iter().find(|(c, _)| *c == cmax).unwrap().1;
         assert!(close(got.max.time, at.max.time) && close(got.max.position, at.max.position));
         for (name, g, want) in [
-            ("static_max", got.static_max.value, best(&|e| Some(e.static_max.value)).unwrap().1),
-            ("static_min", -got.static_min.value, best(&|e| Some(-e.static_min.value)).unwrap().1),
+            (
+                "static_max",
+                got.static_max.value,
+                best(&|e| Some(e.static_max.value)).unwrap().1,
+            ),
+            (
+                "static_min",
+                -got.static_min.value,
+                best(&|e| Some(-e.static_min.value)).unwrap().1,
+            ),
             (
                 "static_exact_max",
                 got.static_exact_max.value,
@@ -172,8 +208,14 @@ fn envelope_rows_are_the_extremes_of_the_single_crossings() {
         }
         match best(&|e| e.amplification) {
             Some((c, a)) => {
-                assert!(close(got.amplification.unwrap(), a), "{label}: amplification");
-                assert_eq!(crit.amplification, c, "{label}: crossing of the amplification");
+                assert!(
+                    close(got.amplification.unwrap(), a),
+                    "{label}: amplification"
+                );
+                assert_eq!(
+                    crit.amplification, c,
+                    "{label}: crossing of the amplification"
+                );
             }
             None => assert!(got.amplification.is_none(), "{label}"),
         }
@@ -269,7 +311,10 @@ async fn the_envelope_answer_holds_the_rows_of_the_trains_sweeps() {
     assert_eq!(plain.status, 200, "{}", plain.text());
     let plain = plain.json();
     for k in ["cable_force", "tower_tops", "support_rotations"] {
-        assert!(plain["envelope"].get(k).is_none() && plain.get(k).is_none(), "{k}");
+        assert!(
+            plain["envelope"].get(k).is_none() && plain.get(k).is_none(),
+            "{k}"
+        );
     }
     for k in ["cable_force", "tower_tops", "support_rotations"] {
         body[k] = json!(true);
@@ -290,7 +335,11 @@ async fn the_envelope_answer_holds_the_rows_of_the_trains_sweeps() {
     }
     // The points' envelope is the same with or without the rows, to rounding (with rows the
     // crossings march their whole free window).
-    same_to_rounding(&j["envelope"]["points"], &plain["envelope"]["points"], "points");
+    same_to_rounding(
+        &j["envelope"]["points"],
+        &plain["envelope"]["points"],
+        "points",
+    );
     let env = &j["envelope"];
     let rows = json_rows(env);
     assert_eq!(rows.len(), 3 + 2 * 3 + 2 * (2 * 3 + 3 + 1));
@@ -333,7 +382,10 @@ async fn the_envelope_answer_holds_the_rows_of_the_trains_sweeps() {
         check("max", 1.0, &e["critical"]["max"]);
         check("min", -1.0, &e["critical"]["min"]);
         for key in ["max_at", "min_at"] {
-            assert!(e[key]["time"].is_f64() && e[key]["position"].is_f64(), "{label}");
+            assert!(
+                e[key]["time"].is_f64() && e[key]["position"].is_f64(),
+                "{label}"
+            );
         }
         match best("amplification", 1.0) {
             Some(_) => check("amplification", 1.0, &e["critical"]["amplification"]),
@@ -373,7 +425,12 @@ async fn envelope_rows_refusals() {
     rollers["bridge"]["cable"]["connection"] = json!("roller");
     let a = post_json(&app, "/sweep", &rollers).await;
     a.problem(422);
-    assert_eq!(a.pointers(), vec!["/tower_tops".to_string()], "{}", a.text());
+    assert_eq!(
+        a.pointers(),
+        vec!["/tower_tops".to_string()],
+        "{}",
+        a.text()
+    );
     // On rollers the cable force alone is answered: one `H_p`, no `spans`.
     rollers["tower_tops"] = json!(false);
     rollers["cable_force"] = json!(true);

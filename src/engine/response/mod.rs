@@ -44,17 +44,17 @@ mod towers;
 
 pub use cost::{CrossingWork, envelope_seconds, response_seconds, statics_seconds, sweep_seconds};
 pub use damping::{BridgeType, Damping, en1991_damping_ratio};
+pub(crate) use extremes::Envelope as RowEnvelope;
+pub use extremes::{Crossing, Enveloped, ExtremeValues, Extremes, QuantityCritical};
 pub(crate) use maxima::brent_min;
 pub use prepared::LEAST_PATCH;
 pub(crate) use prepared::{
     CableStatics, Prepared, StaticMaxima, check_axles, check_patch, check_patch_on,
 };
 pub(crate) use sections::static_case as sections_static_case;
-pub use extremes::{Crossing, Enveloped, ExtremeValues, Extremes, QuantityCritical};
-pub(crate) use extremes::Envelope as RowEnvelope;
 pub use sections::{
-    SectionCritical, SectionEnvelope, SectionQuantity, SectionResponse,
-    SectionSpacing, section_count, section_points,
+    SectionCritical, SectionEnvelope, SectionQuantity, SectionResponse, SectionSpacing,
+    section_count, section_points,
 };
 pub(crate) use supports::support_rotations;
 pub use supports::{Support, SupportRotationResponse, SupportSide, support_row_count};

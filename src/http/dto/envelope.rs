@@ -360,12 +360,11 @@ pub fn envelope_support_rotations_dto(
     supports: &[resp::Support<resp::Enveloped<resp::TowerQuantity>>],
     trains: &[String],
 ) -> Option<Vec<EnvelopeSupportRotationDto>> {
-    let side = |s: &resp::SupportSide<resp::Enveloped<resp::TowerQuantity>>| {
-        EnvelopeSupportSideDto {
+    let side =
+        |s: &resp::SupportSide<resp::Enveloped<resp::TowerQuantity>>| EnvelopeSupportSideDto {
             slope: values(&s.slope, trains),
             theta: values(&s.theta, trains),
-        }
-    };
+        };
     (!supports.is_empty()).then(|| {
         supports
             .iter()
