@@ -28,7 +28,9 @@ fn main() {
     let nine = bridge_dynamics::examples::innoshima_hslm_points();
     let train = builtin_for(&b, "HSLM-A1").unwrap();
     println!("modes points load speed acc | estimate s | measured s | ratio");
-    for &n in &[12usize, 50, 100, 267] {
+    // `calibrate_cost envelopes`: the envelopes only.
+    let singles = !std::env::args().any(|a| a == "envelopes");
+    for &n in [12usize, 50, 100, 267].iter().filter(|_| singles) {
         let modes = &all[..n];
         for &np in &[1usize, 9] {
             let spread = |rail: Option<f64>, patch: Option<f64>| Distribution {
@@ -85,25 +87,33 @@ fn main() {
         .num_threads(1)
         .build()
         .unwrap();
+    // Each also with the cable forces, the tower tops and the support rotations ("+rows"),
+    // whose crossings march their whole free window.
     for &n in &[12usize, 50, 100, 267] {
-        let modes = &all[..n];
-        let opts = ResponseOptions {
-            histories: false,
-            accelerations: true,
-            damping: Damping::Ratio(0.005),
-            cost_limit: f64::INFINITY,
-            ..Default::default()
-        };
-        let loads: Vec<MovingLoad> = trains.iter().map(|t| t.at(speeds[0])).collect();
-        let est = envelope_seconds(&b, modes, nine.len(), &loads, &speeds, &opts).unwrap();
-        let took = one.install(|| {
-            let t = ThreadTime::now();
-            envelope(&b, &th, modes, &trains, &speeds, &nine, &opts).unwrap();
-            t.elapsed().as_secs_f64()
-        });
-        println!(
-            "{n} 9 envelope 40-100 true | {est:.4} | {took:.4} | {:.2}",
-            est / took
-        );
+        for rows in [false, true] {
+            let modes = &all[..n];
+            let opts = ResponseOptions {
+                histories: false,
+                accelerations: true,
+                damping: Damping::Ratio(0.005),
+                cost_limit: f64::INFINITY,
+                cable_force: rows,
+                tower_tops: rows,
+                support_rotations: rows,
+                ..Default::default()
+            };
+            let loads: Vec<MovingLoad> = trains.iter().map(|t| t.at(speeds[0])).collect();
+            let est = envelope_seconds(&b, modes, nine.len(), &loads, &speeds, &opts).unwrap();
+            let took = one.install(|| {
+                let t = ThreadTime::now();
+                envelope(&b, &th, modes, &trains, &speeds, &nine, &opts).unwrap();
+                t.elapsed().as_secs_f64()
+            });
+            let what = if rows { "envelope+rows" } else { "envelope" };
+            println!(
+                "{n} 9 {what} 40-100 true | {est:.4} | {took:.4} | {:.2}",
+                est / took
+            );
+        }
     }
 }

@@ -460,3 +460,57 @@ async fn envelope_rows_refusals() {
         4
     );
 }
+
+/// An envelope's cable forces, tower tops and support rotations enter its work estimate (their
+/// rows in every crossing, the refinement's included; the free window no longer cut) and its
+/// output-size estimate.
+#[test]
+fn envelope_rows_are_counted_in_the_estimates() {
+    use bridge_dynamics::engine::response::{MovingLoad, envelope_seconds};
+    use bridge_dynamics::http::dto::sweep::SweepRequest;
+    use bridge_dynamics::http::limits::sweep_values;
+    use bridge_dynamics::http::pipeline::Format;
+    let b = innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
+    let ms = natural_modes(
+        &b,
+        Theory::default(),
+        ModeLimit {
+            max_modes: Some(12),
+            max_omega: None,
+        },
+    )
+    .unwrap()
+    .modes;
+    let loads: Vec<MovingLoad> = ["HSLM-A1", "HSLM-A4"]
+        .iter()
+        .map(|n| builtin_for(&b, n).unwrap().at(50.0))
+        .collect();
+    let speeds = [50.0, 60.0, 70.0];
+    let off = ResponseOptions {
+        histories: false,
+        accelerations: true,
+        ..Default::default()
+    };
+    let on = ResponseOptions {
+        cable_force: true,
+        tower_tops: true,
+        support_rotations: true,
+        ..off.clone()
+    };
+    let without = envelope_seconds(&b, &ms, 1, &loads, &speeds, &off).unwrap();
+    let with = envelope_seconds(&b, &ms, 1, &loads, &speeds, &on).unwrap();
+    // 3 cable unknowns, 2 towers and 20 support rows next to one point.
+    assert!(with > 2.0 * without, "{with} vs {without}");
+    let mut body = envelope_request();
+    let req: SweepRequest = serde_json::from_value(body.clone()).unwrap();
+    let a = sweep_values(&req, 3, Format::Json);
+    for k in ["cable_force", "tower_tops", "support_rotations"] {
+        body[k] = json!(true);
+    }
+    let req: SweepRequest = serde_json::from_value(body).unwrap();
+    let b = sweep_values(&req, 3, Format::Json);
+    // At least the answer's values: per quantity its 6 extremes, 2 occurrences of 2 values
+    // each, an amplification and 3 crossings of 2 values each (29 quantities).
+    assert!(b >= a + 29 * (6 + 4 + 1 + 6), "{b} vs {a}");
+    eprintln!("envelope estimates: work {without:.4} -> {with:.4} core-s, values {a} -> {b}");
+}
