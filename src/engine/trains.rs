@@ -439,7 +439,10 @@ pub struct Refinement {
 
 /// The envelope of the response over trains and speeds (parallel over trains x speeds): for
 /// every point the largest dynamic deflection (forced phase or free window), amplification and
-/// acceleration (when `options.accelerations`), with the critical train and speed.
+/// acceleration (when `options.accelerations`), with the critical train and speed; and the
+/// envelopes over every train and grid speed of the sections, the cable forces, the tower tops
+/// and the support rotations that `options` asks for (tower tops refused without hinged
+/// saddles), each extreme with its train and grid speed.
 pub fn envelope(
     bridge: &Bridge,
     theory: &Theory,
