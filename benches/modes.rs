@@ -1,14 +1,15 @@
 //! Free-vibration benchmarks: Innoshima, all twelve cases of Table 3 (girder x connection x
 //! model), the first 50 and 200 modes with shapes, and frequencies alone; and bridges as built
-//! (issue 11): the main span alone with backstays, one side span unsuspended, five spans with
-//! approach spans on piers, and the paper's bridge on elastic bearings with clamped ends.
+//! (issue 11): the three served examples (the main span alone with backstays, one side span
+//! unsuspended, five spans with approach spans on piers) and the paper's bridge on elastic
+//! bearings with clamped ends.
 
 use bridge_dynamics::engine::modes::Solver;
 use bridge_dynamics::engine::{ModeLimit, natural_modes};
 use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima, innoshima_input};
+use bridge_dynamics::http::dto::bridge::BridgeDto;
 use bridge_dynamics::model::{
-    Backstay, Bridge, CableSegmentInput, Connection, End, Ends, Girder, GirderModel, SupportInput,
-    Theory,
+    Bridge, BridgeInput, Connection, End, Ends, Girder, GirderModel, SupportInput, Theory,
 };
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -68,53 +69,21 @@ fn modes(c: &mut Criterion) {
     group.finish();
 }
 
-/// The bridges as built, each from the paper's data with hinged saddles and `N != 0`.
+/// The bridges as built: the three served examples (`GET /examples/{name}`) as `/modes`
+/// validates them, and the paper's bridge on bearings with clamped ends.
 fn as_built() -> Vec<(&'static str, Bridge)> {
-    let base = innoshima_input(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
-    let tower = base.towers.as_ref().unwrap()[0].unwrap();
-    let segments = base.cable.as_ref().unwrap().segments.clone().unwrap();
-    let mut single = base.clone();
-    single.spans = vec![base.spans[1]];
-    single.towers = None;
-    let cable = single.cable.as_mut().unwrap();
-    cable.segments = Some(vec![segments[1]]);
-    let backstay = Some(Backstay {
-        virtual_length: 292.93,
-        tower: Some(tower),
-    });
-    cable.backstays = [backstay, backstay];
-    let mut one_side = base.clone();
-    one_side.suspended = Some(vec![true, true, false]);
-    one_side.cable.as_mut().unwrap().segments.as_mut().unwrap()[2] = Some(CableSegmentInput {
-        chord_slope: Some(-0.32398),
-        ..CableSegmentInput::default()
-    });
-    let mut five = base.clone();
-    let mut approach = base.spans[0];
-    approach.length = 60.0;
-    five.spans = vec![
-        approach,
-        base.spans[0],
-        base.spans[1],
-        base.spans[2],
-        approach,
-    ];
-    five.suspended = Some(vec![false, true, true, true, false]);
-    five.cable.as_mut().unwrap().segments =
-        Some(vec![None, segments[0], segments[1], segments[2], None]);
-    five.towers = Some(vec![None, Some(tower), Some(tower), None]);
-    let continuous = SupportInput {
-        girder: Some(Girder::Continuous),
-        stiffness: None,
+    let served = |name: &str| {
+        let body = &bridge_dynamics::http::examples::get(name)
+            .expect("a served example")
+            .body;
+        let dto: BridgeDto = serde_json::from_value(body["bridge"].clone()).expect("its bridge");
+        Bridge::new(BridgeInput::from(&dto)).expect("a valid bridge")
     };
-    five.supports = Some(vec![
-        continuous,
-        SupportInput::default(),
-        SupportInput::default(),
-        continuous,
-    ]);
-    let mut bearings = base.clone();
-    bearings.girder = Girder::Continuous;
+    let mut bearings = innoshima_input(
+        Girder::Continuous,
+        Connection::Hinged,
+        INNOSHIMA_TOWER_FORCE,
+    );
     let bearing = SupportInput {
         girder: None,
         stiffness: Some(5e4),
@@ -124,15 +93,21 @@ fn as_built() -> Vec<(&'static str, Bridge)> {
         left: End::Clamped,
         right: End::Clamped,
     };
-    [
-        ("single-span-backstays", single),
-        ("three-span-one-side-unsuspended", one_side),
-        ("five-span-with-approaches", five),
-        ("bearings-clamped-ends", bearings),
+    vec![
+        ("single-span-backstays", served("single-span-backstays")),
+        (
+            "three-span-one-side-unsuspended",
+            served("three-span-one-side-unsuspended"),
+        ),
+        (
+            "five-span-with-approaches",
+            served("five-span-with-approaches"),
+        ),
+        (
+            "bearings-clamped-ends",
+            Bridge::new(bearings).expect("a valid bridge"),
+        ),
     ]
-    .into_iter()
-    .map(|(name, input)| (name, Bridge::new(input).expect("a valid bridge")))
-    .collect()
 }
 
 fn modes_as_built(c: &mut Criterion) {

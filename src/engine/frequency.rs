@@ -227,7 +227,17 @@ impl Unknowns {
 ///
 /// Returns `None` exactly at a pole.
 pub fn flexibility_matrix(bridge: &Bridge, theory: &Theory, omega: f64) -> Option<DMatrix<f64>> {
-    let unknowns = Unknowns::of(bridge);
+    flexibility_matrix_of(bridge, &Unknowns::of(bridge), theory, omega)
+}
+
+/// [`flexibility_matrix`] with the bridge's [`Unknowns`] given (a solver evaluates it at every
+/// step of its count and root search, and keeps them).
+pub fn flexibility_matrix_of(
+    bridge: &Bridge,
+    unknowns: &Unknowns,
+    theory: &Theory,
+    omega: f64,
+) -> Option<DMatrix<f64>> {
     let nx = unknowns.len();
     let n = bridge.spans().len();
     let mut phi = DMatrix::<f64>::zeros(nx, nx);

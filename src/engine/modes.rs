@@ -10,7 +10,7 @@
 
 pub mod cost;
 
-use super::frequency::{Symmetry, Unknowns, flexibility_matrix, simply_supported_frequencies};
+use super::frequency::{Symmetry, Unknowns, flexibility_matrix_of, simply_supported_frequencies};
 use super::global::{GlobalSystem, ModeVector, SpanShape, mass_product, mirror_product};
 use super::progress::{Cancelled, ProgressHandle};
 use crate::model::{Bridge, GirderModel, Theory};
@@ -216,6 +216,8 @@ struct Family {
 pub struct Solver<'a> {
     bridge: &'a Bridge,
     theory: Theory,
+    /// The flexibility form's unknowns, derived once.
+    unknowns: Unknowns,
     families: Vec<Family>,
     work: std::cell::Cell<usize>,
     progress: ProgressHandle,
@@ -274,6 +276,7 @@ impl<'a> Solver<'a> {
         Solver {
             bridge,
             theory,
+            unknowns,
             families,
             work: std::cell::Cell::new(0),
             progress: ProgressHandle::default(),
@@ -370,7 +373,7 @@ impl<'a> Solver<'a> {
     /// (`D = |diag|^-1/2`), which keeps the inertia and the sign of the determinant while the
     /// entries of different unknowns (moments, cable forces, near a pole) differ by many decades.
     fn family_matrix(&self, f: usize, omega: f64) -> Option<DMatrix<f64>> {
-        let phi = flexibility_matrix(self.bridge, &self.theory, omega)?;
+        let phi = flexibility_matrix_of(self.bridge, &self.unknowns, &self.theory, omega)?;
         let u = &self.families[f].basis;
         let mut m = u.transpose() * phi * u;
         let d: Vec<f64> = (0..m.nrows())

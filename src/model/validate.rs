@@ -357,18 +357,17 @@ fn cable_unknowns(
     segments: &[Option<CableSegment>],
     backstays: &[Option<Backstay>; 2],
 ) -> CableUnknowns {
+    // `next`: the unknowns numbered so far (rollers: all parts share unknown 0).
     let mut next = 0;
     let mut take = |present: bool| {
-        present.then(|| {
-            let k = next;
-            if connection == Connection::Hinged {
+        present.then(|| match connection {
+            Connection::Hinged => {
                 next += 1;
-            } else {
-                next = 1;
+                next - 1
             }
-            match connection {
-                Connection::Hinged => k,
-                Connection::Roller => 0,
+            Connection::Roller => {
+                next = 1;
+                0
             }
         })
     };
