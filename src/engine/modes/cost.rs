@@ -108,7 +108,9 @@ impl SolveWork {
             spans: bridge.spans().len(),
             unknowns,
             family_sizes,
-            system: 4 * bridge.spans().len() + bridge.cable_unknowns(),
+            system: 4 * bridge.spans().len()
+                + bridge.cable_unknowns()
+                + bridge.elastic_supports().len(),
             modes,
             groups,
             samples_per_mode,
