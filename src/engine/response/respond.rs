@@ -23,6 +23,7 @@ use super::{
     MovingLoad, PointHistory, PointResponse, Response, ResponseError, ResponseOptions,
 };
 use nalgebra::DMatrix;
+use std::collections::{BTreeMap, HashMap};
 use std::sync::Arc;
 
 /// Samples per dense product (and per checkpoint of the march).
@@ -101,30 +102,56 @@ pub(super) struct Ctx {
     phase: usize,
 }
 
-/// Exact evaluations inside a march, from candidates' checkpoints (the state at a candidate's
-/// start is kept for its Newton iterations).
+/// Most march states the [`Evaluator`] keeps (then it starts again: a bound on memory for
+/// curves with very many candidates).
+const MOST_CACHED_STATES: usize = 4096;
+
+/// Exact evaluations inside a march, from candidates' checkpoints: the state at the start of
+/// every candidate's interval is marched once from its block's checkpoint and kept, and a
+/// later interval of the same block is marched on from the nearest state before it, so that
+/// the refinement of every extreme of every row marches each block at most once, whatever
+/// order the rows are refined in.
 struct Evaluator<'a> {
     course: &'a Course<'a>,
     phases: &'a [Phase],
-    cache: Option<(usize, usize, MarchState)>,
+    /// Per checkpoint (its address; the `Arc` is held, so the address stays its own): the
+    /// states `steps` after it, by `steps`.
+    states: HashMap<usize, (Arc<MarchState>, BTreeMap<usize, MarchState>)>,
+    cached: usize,
     forces: Vec<[f64; 3]>,
 }
 
 impl Evaluator<'_> {
+    /// The state `ctx.steps` steps after the candidate's checkpoint (the start of its interval).
+    fn start(&mut self, ctx: &Ctx) -> MarchState {
+        if self.cached >= MOST_CACHED_STATES {
+            self.states.clear();
+            self.cached = 0;
+        }
+        let (_, by_steps) = self
+            .states
+            .entry(Arc::as_ptr(&ctx.ck) as usize)
+            .or_insert_with(|| (ctx.ck.clone(), BTreeMap::new()));
+        if let Some(st) = by_steps.get(&ctx.steps) {
+            return st.clone();
+        }
+        let (from, mut st) = match by_steps.range(..ctx.steps).next_back() {
+            Some((&k, st)) => (k, st.clone()),
+            None => (0, (*ctx.ck).clone()),
+        };
+        let phase = &self.phases[ctx.phase];
+        let jc = ctx.j0 - ctx.steps;
+        let at: Vec<f64> = (from + 1..=ctx.steps).map(|i| phase.time(jc + i)).collect();
+        self.course.march(&phase.kern, &mut st, &at, None, None, 0);
+        by_steps.insert(ctx.steps, st.clone());
+        self.cached += 1;
+        st
+    }
+
     /// `(y, y', y'')` of a quantity with weights `w` at time `t` inside the candidate `ctx`.
     fn eval(&mut self, ctx: &Ctx, t: f64, w: &[f64], q: Quantity) -> (f64, f64, f64) {
-        let key = (Arc::as_ptr(&ctx.ck) as usize, ctx.steps);
-        let phase = &self.phases[ctx.phase];
-        if self.cache.as_ref().is_none_or(|c| (c.0, c.1) != key) {
-            let mut st = (*ctx.ck).clone();
-            let jc = ctx.j0 - ctx.steps;
-            let at: Vec<f64> = (1..=ctx.steps).map(|i| phase.time(jc + i)).collect();
-            self.course.march(&phase.kern, &mut st, &at, None, None, 0);
-            self.cache = Some((key.0, key.1, st));
-        }
-        let start = &self.cache.as_ref().expect("just set").2;
-        let mut st = start.clone();
-        let tau = t - phase.time(ctx.j0);
+        let mut st = self.start(ctx);
+        let tau = t - self.phases[ctx.phase].time(ctx.j0);
         if tau > 0.0 {
             let k = self.course.kernels(tau, true, Some(&st));
             self.course.step(&k, &mut st, t, None);
@@ -692,7 +719,8 @@ pub(super) fn respond(
     let mut ev = Evaluator {
         course: &course,
         phases: &phases,
-        cache: None,
+        states: HashMap::new(),
+        cached: 0,
         forces: vec![[0.0; 3]; n],
     };
     let mut points = Vec::with_capacity(np);
