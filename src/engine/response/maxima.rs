@@ -9,6 +9,8 @@ const PRUNE_AT: usize = 32;
 /// A [`Tracker`] keeps at most this many candidates whatever their estimates (a curve with
 /// thousands of peaks within the Hermite slack of each other): the lowest are dropped.
 const MOST_CANDIDATES: usize = 1024;
+/// The longest block [`Tracker::push_block`] takes at once (longer ones sample by sample).
+const BLOCK_MOST: usize = 64;
 
 /// The peak of the cubic Hermite interpolant of `(y0, d0)`, `(y1, d1)` on `[0, h]`: `(u, value)`
 /// with `u` in `[0, 1]`.
@@ -275,6 +277,94 @@ impl<C: Clone> Tracker<C> {
         jumps: &[f64],
         ctx: impl FnOnce() -> C,
     ) {
+        let (y, dy) = self.advance(t, y, dy, kinks, jumps);
+        // `(estimate, start, guess)`.
+        let candidate = match self.prev {
+            Some((t0, y0, d0))
+                if !kinks.is_empty()
+                    && kinked_bound((t0, y0, d0), (t, y, dy), kinks, jumps, self.sign)
+                        >= self.top - self.slack() =>
+            {
+                let ends = ((t0, y0, d0), (t, y, dy));
+                let (guess, est) = kinked_peak(ends.0, ends.1, kinks, jumps, self.sign);
+                Some((est, t0, guess))
+            }
+            Some(_) if !kinks.is_empty() => None,
+            // The Hermite cubic is at most `max(y0, y1) + 4/27 h (y0' - y1')` (its slope
+            // basis functions peak at 4/27): most peaks are dismissed without solving it.
+            Some((t0, y0, d0))
+                if d0 > 0.0
+                    && dy <= 0.0
+                    && y0.max(y) + 4.0 / 27.0 * (t - t0) * (d0 - dy) >= self.top - self.slack() =>
+            {
+                let (u, est) = hermite_peak(y0, d0, y, dy, t - t0);
+                Some((est, t0, t0 + u * (t - t0)))
+            }
+            _ => None,
+        };
+        if let Some((est, t0, guess)) = candidate {
+            let start = self.prev.expect("a candidate has a previous sample");
+            self.admit(est, t0, guess, start, (t, y, dy), kinks, jumps, ctx);
+        }
+        self.prev = Some((t, y, dy));
+    }
+
+    /// A candidate of estimate `est` on `[start, end]` (samples `(t, y, y')` in the tracker's
+    /// sign), kept if it can hold the maximum: a candidate below the best estimate by more
+    /// than the slack cannot, as its peak is at most `est + slack`, the best one's at least
+    /// `top - slack`, and the slack only grows.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn admit(
+        &mut self,
+        est: f64,
+        t0: f64,
+        guess: f64,
+        start: (f64, f64, f64),
+        end: (f64, f64, f64),
+        kinks: &[f64],
+        jumps: &[f64],
+        ctx: impl FnOnce() -> C,
+    ) {
+        if est < self.top - self.slack() {
+            return;
+        }
+        self.top = self.top.max(est);
+        self.candidates.push(Candidate {
+            estimate: est,
+            t0,
+            t1: end.0,
+            guess,
+            ctx: ctx(),
+            kinks: kinks.to_vec(),
+            jumps: jumps.to_vec(),
+            ends: [start, end],
+        });
+        if self.candidates.len() >= self.prune_at {
+            self.prune();
+        }
+    }
+
+    /// The smooth interval `[start, end]` (no kinks; samples in the tracker's sign): a
+    /// candidate where the slope changes sign from + to - and the Hermite cubic's bound
+    /// reaches the floor (see [`Tracker::push_across`]).
+    #[inline]
+    fn consider(&mut self, start: (f64, f64, f64), end: (f64, f64, f64), ctx: impl FnOnce() -> C) {
+        let ((t0, y0, d0), (t, y, dy)) = (start, end);
+        if d0 > 0.0
+            && dy <= 0.0
+            && y0.max(y) + 4.0 / 27.0 * (t - t0) * (d0 - dy) >= self.top - self.slack()
+        {
+            let (u, est) = hermite_peak(y0, d0, y, dy, t - t0);
+            self.admit(est, t0, t0 + u * (t - t0), start, end, &[], &[], ctx);
+        }
+    }
+
+    /// The part of a sample that every sample does, candidate or not: the best sample, the
+    /// interval, the kinks' ramps and the fourth differences. Returns `(y, y')` in the
+    /// tracker's sign.
+    #[inline]
+    fn advance(&mut self, t: f64, y: f64, dy: f64, kinks: &[f64], jumps: &[f64]) -> (f64, f64) {
         let (y, dy) = (self.sign * y, self.sign * dy);
         if y > self.best.1 {
             self.best = (t, y);
@@ -301,53 +391,184 @@ impl<C: Clone> Tracker<C> {
             let d4 = r[4] - 4.0 * r[3] + 6.0 * r[2] - 4.0 * r[1] + r[0];
             self.margin = self.margin.max(d4.abs());
         }
-        // `(estimate, start, guess)`.
-        let candidate = match self.prev {
-            Some((t0, y0, d0))
-                if !kinks.is_empty()
-                    && kinked_bound((t0, y0, d0), (t, y, dy), kinks, jumps, self.sign)
-                        >= self.top - self.slack() =>
-            {
-                let ends = ((t0, y0, d0), (t, y, dy));
-                let (guess, est) = kinked_peak(ends.0, ends.1, kinks, jumps, self.sign);
-                Some((est, t0, guess))
+        (y, dy)
+    }
+
+    /// The samples `(t[k], y[k], dy[k])` in order, as [`Tracker::push`] one by one (the same
+    /// state after them), `ctx(k)` the context of sample `k`: the fourth differences over
+    /// the block first, then the best sample and the candidates (only where the slope
+    /// changes sign), so that the common work of a block is a few tight passes.
+    pub(super) fn push_block(
+        &mut self,
+        t: &[f64],
+        y: &[f64],
+        dy: &[f64],
+        ctx: impl Fn(usize) -> C,
+    ) {
+        let mut margins = [0.0; BLOCK_MOST];
+        let mut ring = [0.0; BLOCK_MOST + 4];
+        if !self.differences(t, y, &mut ring, &mut margins) {
+            for k in 0..t.len() {
+                self.push_across(t[k], y[k], dy[k], &[], &[], || ctx(k));
             }
-            Some(_) if !kinks.is_empty() => None,
-            // The Hermite cubic is at most `max(y0, y1) + 4/27 h (y0' - y1')` (its slope
-            // basis functions peak at 4/27): most peaks are dismissed without solving it.
-            Some((t0, y0, d0))
-                if d0 > 0.0
-                    && dy <= 0.0
-                    && y0.max(y) + 4.0 / 27.0 * (t - t0) * (d0 - dy) >= self.top - self.slack() =>
-            {
-                let (u, est) = hermite_peak(y0, d0, y, dy, t - t0);
-                Some((est, t0, t0 + u * (t - t0)))
-            }
-            _ => None,
-        };
-        // A candidate below the best estimate by more than the slack cannot hold the
-        // maximum: its peak is at most `est + slack`, the best one's at least `top - slack`,
-        // and the slack only grows.
-        if let Some((est, t0, guess)) = candidate
-            && est >= self.top - self.slack()
-        {
-            self.top = self.top.max(est);
-            let start = self.prev.expect("a candidate has a previous sample");
-            self.candidates.push(Candidate {
-                estimate: est,
-                t0,
-                t1: t,
-                guess,
-                ctx: ctx(),
-                kinks: kinks.to_vec(),
-                jumps: jumps.to_vec(),
-                ends: [start, (t, y, dy)],
-            });
-            if self.candidates.len() >= self.prune_at {
-                self.prune();
-            }
+            return;
         }
-        self.prev = Some((t, y, dy));
+        self.scan_block(t, y, dy, &ring, &margins, &ctx);
+    }
+
+    /// The maximum (`max`, of sign 1) and the minimum (`min`, of sign -1) of one curve, both
+    /// fed the same samples: [`Tracker::push_block`] on each, their fourth differences (those
+    /// of `-y` are those of `y` negated, exactly) computed once.
+    pub(super) fn push_pair_block(
+        max: &mut Tracker<C>,
+        min: &mut Tracker<C>,
+        t: &[f64],
+        y: &[f64],
+        dy: &[f64],
+        ctx: impl Fn(usize) -> C,
+    ) {
+        // In step: the same samples so far.
+        let synced = max.sign == 1.0
+            && min.sign == -1.0
+            && min.nring == max.nring
+            && min.margin == max.margin
+            && min.ramp_rate == -max.ramp_rate
+            && min.ramp_offset == -max.ramp_offset
+            && min.prev.map(|p| p.0) == max.prev.map(|p| p.0);
+        let mut margins = [0.0; BLOCK_MOST];
+        let mut ring = [0.0; BLOCK_MOST + 4];
+        if !(synced && max.differences(t, y, &mut ring, &mut margins)) {
+            max.push_block(t, y, dy, &ctx);
+            min.push_block(t, y, dy, &ctx);
+            return;
+        }
+        max.scan_block(t, y, dy, &ring, &margins, &ctx);
+        min.scan_block(t, y, dy, &ring, &margins, &ctx);
+    }
+
+    /// [`Tracker::push_pair_block`] with the kinks of each sample's interval, as
+    /// [`Tracker::push_block_across`].
+    pub(super) fn push_pair_block_across<'k>(
+        max: &mut Tracker<C>,
+        min: &mut Tracker<C>,
+        t: &[f64],
+        y: &[f64],
+        dy: &[f64],
+        kinks: impl Fn(usize) -> (&'k [f64], &'k [f64]),
+        ctx: impl Fn(usize) -> C,
+    ) {
+        if (0..t.len()).all(|k| kinks(k).0.is_empty()) {
+            Tracker::push_pair_block(max, min, t, y, dy, ctx);
+        } else {
+            max.push_block_across(t, y, dy, &kinks, &ctx);
+            min.push_block_across(t, y, dy, &kinks, &ctx);
+        }
+    }
+
+    /// The smooth part's values in the curve's own sign (the ring's last four first) and the
+    /// largest fourth difference after each sample of a block, as the samples one by one
+    /// would give them; `false` (nothing computed) where they would restart (a first
+    /// sample, a change of interval) or the block is longer than [`BLOCK_MOST`].
+    fn differences(
+        &self,
+        t: &[f64],
+        y: &[f64],
+        ring: &mut [f64; BLOCK_MOST + 4],
+        margins: &mut [f64; BLOCK_MOST],
+    ) -> bool {
+        let n = t.len();
+        let Some((tp, _, _)) = self.prev else {
+            return false;
+        };
+        if n == 0 || n > BLOCK_MOST {
+            return false;
+        }
+        let (mut dt, mut t0) = (self.dt, tp);
+        for &tk in t {
+            let step = tk - t0;
+            if (step - dt).abs() > 1e-6 * step {
+                return false;
+            }
+            (dt, t0) = (step, tk);
+        }
+        // The tracker's own values are `sign` times these (`sign` = +-1: exactly).
+        let s = self.sign;
+        for (r, &own) in ring.iter_mut().zip(&self.ring[1..]) {
+            *r = s * own;
+        }
+        for k in 0..n {
+            ring[k + 4] = s * (s * y[k] - (self.ramp_rate * t[k] - self.ramp_offset));
+        }
+        let mut margin = self.margin;
+        for k in 0..n {
+            if self.nring + k + 1 >= 5 {
+                let r = &ring[k..k + 5];
+                let d4 = r[4] - 4.0 * r[3] + 6.0 * r[2] - 4.0 * r[1] + r[0];
+                margin = margin.max(d4.abs());
+            }
+            margins[k] = margin;
+        }
+        true
+    }
+
+    /// A block whose [`Tracker::differences`] are `ring` (in the curve's own sign) and
+    /// `margins`: the best sample and the candidates in order, then the state after it.
+    fn scan_block(
+        &mut self,
+        t: &[f64],
+        y: &[f64],
+        dy: &[f64],
+        ring: &[f64; BLOCK_MOST + 4],
+        margins: &[f64; BLOCK_MOST],
+        ctx: &impl Fn(usize) -> C,
+    ) {
+        let n = t.len();
+        let sign = self.sign;
+        let first = self.prev.expect("a block continues a sample");
+        let mut prev = first;
+        for k in 0..n {
+            let (yk, dk) = (sign * y[k], sign * dy[k]);
+            if yk > self.best.1 {
+                self.best = (t[k], yk);
+                self.top = self.top.max(yk);
+            }
+            let here = (t[k], yk, dk);
+            if prev.2 > 0.0 && dk <= 0.0 {
+                self.margin = margins[k];
+                self.consider(prev, here, || ctx(k));
+            }
+            prev = here;
+        }
+        for i in 0..5 {
+            self.ring[i] = sign * ring[n - 1 + i];
+        }
+        self.nring += n;
+        self.dt = if n > 1 {
+            t[n - 1] - t[n - 2]
+        } else {
+            t[0] - first.0
+        };
+        self.margin = margins[n - 1];
+        self.prev = Some(prev);
+    }
+
+    /// [`Tracker::push_block`] with the kinks of each sample's interval, `kinks(k)` as
+    /// [`Tracker::push_across`]'s (a block with kinks takes its samples one by one).
+    pub(super) fn push_block_across<'k>(
+        &mut self,
+        t: &[f64],
+        y: &[f64],
+        dy: &[f64],
+        kinks: impl Fn(usize) -> (&'k [f64], &'k [f64]),
+        ctx: impl Fn(usize) -> C,
+    ) {
+        if (0..t.len()).all(|k| kinks(k).0.is_empty()) {
+            return self.push_block(t, y, dy, ctx);
+        }
+        for k in 0..t.len() {
+            let (at, jumps) = kinks(k);
+            self.push_across(t[k], y[k], dy[k], at, jumps, || ctx(k));
+        }
     }
 
     /// Drops the candidates that can no longer hold the maximum, and the lowest beyond
@@ -661,6 +882,84 @@ mod tests {
                 (t - tm).abs() < 1e-9 && (v - vm).abs() < 1e-12,
                 "shift {shift}: {t} {v}"
             );
+        }
+    }
+
+    /// A curve with many peaks of different heights, and a slow drift.
+    fn wavy(t: f64) -> (f64, f64, f64) {
+        let (a, b) = (1.3 * t, 0.37 * t);
+        (
+            a.sin() + 0.6 * b.cos() + 0.01 * t,
+            1.3 * a.cos() - 0.6 * 0.37 * b.sin() + 0.01,
+            -1.69 * a.sin() - 0.6 * 0.37 * 0.37 * b.cos(),
+        )
+    }
+
+    /// Blocks (`push_block`, and `push_pair_block` for a maximum and a minimum together)
+    /// leave a tracker exactly as the same samples one by one: over uniform blocks of
+    /// several lengths, a shorter last interval, and a second phase of another step.
+    #[test]
+    fn blocks_are_the_samples_one_by_one() {
+        // Phase 1: 0..=20 by 0.05 and a shorter last step; phase 2 on by 0.08.
+        let mut phase1: Vec<f64> = (0..=400).map(|j| 0.05 * j as f64).collect();
+        phase1.push(20.03);
+        let phase2: Vec<f64> = (1..=300).map(|j| 20.03 + 0.08 * j as f64).collect();
+        for block in [1, 2, 5, 32, 64, 70] {
+            let fresh = || [Tracker::new(1.0), Tracker::new(-1.0)];
+            let (mut one, mut pair, mut single) = (fresh(), fresh(), fresh());
+            for (p, times) in [&phase1, &phase2].into_iter().enumerate() {
+                let start = if p == 0 {
+                    // Sample 0 alone: a block continues a sample.
+                    let (y, d, _) = wavy(times[0]);
+                    for tr in one.iter_mut().chain(&mut pair).chain(&mut single) {
+                        tr.push(times[0], y, d, || 0);
+                    }
+                    1
+                } else {
+                    for tr in one.iter_mut().chain(&mut pair).chain(&mut single) {
+                        tr.new_phase();
+                    }
+                    0
+                };
+                let id = |j: usize| 1000 * p + j;
+                for (j, &t) in times.iter().enumerate().skip(start) {
+                    let (y, d, _) = wavy(t);
+                    for tr in &mut one {
+                        tr.push(t, y, d, || id(j));
+                    }
+                }
+                let mut j = start;
+                while j < times.len() {
+                    let end = (j + block).min(times.len());
+                    let t = &times[j..end];
+                    let y: Vec<f64> = t.iter().map(|&t| wavy(t).0).collect();
+                    let d: Vec<f64> = t.iter().map(|&t| wavy(t).1).collect();
+                    let [mx, mn] = &mut pair;
+                    Tracker::push_pair_block(mx, mn, t, &y, &d, |k| id(j + k));
+                    for tr in &mut single {
+                        tr.push_block(t, &y, &d, |k| id(j + k));
+                    }
+                    j = end;
+                }
+            }
+            // The candidates are real: the curve has several peaks near its extremes.
+            assert!(one.iter().all(|tr| tr.candidates.len() >= 2));
+            for (k, tr) in pair.iter().chain(&single).enumerate() {
+                let a = &one[k % 2];
+                assert_eq!(tr.best, a.best, "block {block}");
+                assert_eq!(tr.top.to_bits(), a.top.to_bits(), "block {block}");
+                assert_eq!(tr.margin.to_bits(), a.margin.to_bits(), "block {block}");
+                assert_eq!((tr.ring, tr.nring, tr.prev), (a.ring, a.nring, a.prev));
+                let of = |tr: &Tracker<usize>| -> Vec<(f64, usize)> {
+                    tr.candidates.iter().map(|c| (c.estimate, c.ctx)).collect()
+                };
+                assert_eq!(of(tr), of(a), "block {block}");
+            }
+            let exact = &mut |_: &usize, _: f64, t: f64| wavy(t);
+            for (a, b) in one.into_iter().zip(pair) {
+                let tol = Tolerance::exact(1e-12);
+                assert_eq!(a.finish(exact, tol), b.finish(exact, tol), "block {block}");
+            }
         }
     }
 

@@ -208,10 +208,11 @@ struct Outputs {
     layout: Layout,
     /// (modes x nq BLOCK), column-major: the march writes one column per quantity and sample.
     x: DMatrix<f64>,
-    /// ((points + cable forces) x nq BLOCK): deflection-weighted products (the cable forces'
-    /// rows, `H_p,m` weighted, after the points').
+    /// (nq BLOCK x (points + cable forces)): deflection-weighted products (the cable forces'
+    /// rows, `H_p,m` weighted, after the points'), one column per output so that an output's
+    /// samples of a quantity are contiguous.
     yv: DMatrix<f64>,
-    /// (points x (2 or 3) BLOCK): moment-weighted products.
+    /// ((2 or 3) BLOCK x points): moment-weighted products.
     ym: Option<DMatrix<f64>>,
     v: DMatrix<f64>,
     m: Option<DMatrix<f64>>,
@@ -229,8 +230,8 @@ impl Outputs {
         Outputs {
             layout,
             x: DMatrix::zeros(na, layout.nq * BLOCK),
-            yv: DMatrix::zeros(rows, layout.nq * BLOCK),
-            ym: moments.then(|| DMatrix::zeros(np, mcols * BLOCK)),
+            yv: DMatrix::zeros(layout.nq * BLOCK, rows),
+            ym: moments.then(|| DMatrix::zeros(mcols * BLOCK, np)),
             m: moments.then(|| DMatrix::from_fn(np, na, |p, i| prep.points[p].m[active[i]])),
             v,
         }
@@ -248,35 +249,48 @@ impl Outputs {
 
     /// The dense products of the block.
     fn multiply(&mut self) {
-        gemm(&self.v, &self.x, &mut self.yv);
+        gemm_transposed(&self.v, &self.x, &mut self.yv);
         if let (Some(ym), Some(m)) = (&mut self.ym, &self.m) {
-            gemm(m, &self.x, ym);
+            gemm_transposed(m, &self.x, ym);
         }
     }
 
-    /// `(y, y')` of point `p` at column `c` of quantity `o`.
+    /// Output `p`'s value of quantity `o` at column `c`.
+    #[inline]
+    fn at(y: &DMatrix<f64>, p: usize, o: usize, c: usize) -> f64 {
+        y[(o * BLOCK + c, p)]
+    }
+
+    /// `(y, y')` of output `p` at column `c` of quantity `o`.
     #[inline]
     fn pair(y: &DMatrix<f64>, p: usize, o: usize, c: usize) -> (f64, f64) {
-        (y[(p, o * BLOCK + c)], y[(p, (o + 1) * BLOCK + c)])
+        (Self::at(y, p, o, c), Self::at(y, p, o + 1, c))
+    }
+
+    /// Output `p`'s [`BLOCK`] values of quantity `o`.
+    #[inline]
+    fn row(y: &DMatrix<f64>, p: usize, o: usize) -> &[f64] {
+        let start = p * y.nrows() + o * BLOCK;
+        &y.as_slice()[start..start + BLOCK]
     }
 }
 
-/// `c = a b[:, ..c.ncols()]`, column-major, by matrixmultiply's GEMM whatever the sizes
-/// (nalgebra's `gemm` uses it only above 5 rows). Computed as `c^T = b^T a^T` (the same
-/// storage read with swapped strides): `a` has few rows (the points), `b` many columns (the
-/// block's samples), and the kernel's tiles (8 x 4 with AVX2) are filled better with the
-/// samples as rows.
-fn gemm(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &mut DMatrix<f64>) {
-    let (m, k, n) = (a.nrows(), a.ncols(), c.ncols());
-    assert!(b.nrows() == k && b.ncols() >= n && c.nrows() == m);
+/// `c = (a b[:, ..c.nrows()])^T`, column-major, by matrixmultiply's GEMM whatever the sizes
+/// (nalgebra's `gemm` uses it only above 5 rows), as `b^T a^T`: `a` has few rows (the
+/// outputs), `b` many columns (the block's samples), and the kernel's tiles (8 x 4 with AVX2)
+/// are filled better with the samples as rows; each output's samples are then contiguous for
+/// its trackers.
+fn gemm_transposed(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &mut DMatrix<f64>) {
+    let (m, k, n) = (a.nrows(), a.ncols(), c.nrows());
+    assert!(b.nrows() == k && b.ncols() >= n && c.ncols() == m);
     if m == 0 || n == 0 {
         return;
     }
     // SAFETY: column-major storage of the three matrices, whose shapes were checked above:
-    // `a` is m x k, the first n columns of `b` are k x n, `c` is m x n; `c` does not alias
+    // `a` is m x k, the first n columns of `b` are k x n, `c` is n x m; `c` does not alias
     // `a` or `b` (it is borrowed mutably). Element (i, j) of `b^T` (n x k) is `b[j + i k]`,
-    // of `a^T` (k x m) `a[j + i m]` and of `c^T` (n x m) `c[j + i m]`: row strides `k`, `m`,
-    // `m` and column strides 1.
+    // of `a^T` (k x m) `a[j + i m]` and of `c` (n x m) `c[i + j n]`: row strides `k`, `m`,
+    // 1 and column strides 1, 1, `n`.
     unsafe {
         matrixmultiply::dgemm(
             n,
@@ -291,8 +305,8 @@ fn gemm(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &mut DMatrix<f64>) {
             1,
             0.0,
             c.as_mut_ptr(),
-            m as isize,
             1,
+            n as isize,
         );
     }
 }
@@ -496,9 +510,7 @@ pub(super) fn respond(
     let feed = |out: &Outputs,
                 tr: &mut [PointTrackers],
                 hist: &mut [[Vec<f64>; 4]],
-                cable_tr: &mut [[Tracker<Ctx>; 2]],
                 cable_hist: &mut [[Vec<f64>; 2]],
-                section_acc: &mut [[Tracker<Ctx>; 2]],
                 last_y: &mut [(f64, f64)],
                 ph: usize,
                 j: usize,
@@ -534,7 +546,7 @@ pub(super) fn respond(
                 mt[0].push(t, m, dm, ctx);
                 mt[1].push(t, m, dm, ctx);
                 if ph == 0 {
-                    let s = mm[(p, 2 * BLOCK + c)];
+                    let s = Outputs::at(mm, p, 2, c);
                     if s.abs() > pt.static_moment.abs() {
                         pt.static_moment = s;
                     }
@@ -552,37 +564,64 @@ pub(super) fn respond(
                 let h = &mut hist[p];
                 h[0].push(y);
                 h[1].push(match (ph, out.layout.fs) {
-                    (0, Some(o)) => out.yv[(p, o * BLOCK + c)],
+                    (0, Some(o)) => Outputs::at(&out.yv, p, o, c),
                     _ => 0.0,
                 });
                 h[2].push(ym);
                 h[3].push(ya);
             }
         }
-        for (k, ct) in cable_tr.iter_mut().enumerate() {
-            let (y, dy) = Outputs::pair(&out.yv, np + k, 0, c);
-            ct[0].push(t, y, dy, ctx);
-            ct[1].push(t, y, dy, ctx);
-            if record && k < sec0 {
-                let h = &mut cable_hist[k];
-                h[0].push(y);
+        if record {
+            for (k, h) in cable_hist.iter_mut().enumerate() {
+                h[0].push(Outputs::at(&out.yv, np + k, 0, c));
                 h[1].push(match (ph, out.layout.fs) {
-                    (0, Some(o)) => out.yv[(np + k, o * BLOCK + c)],
+                    (0, Some(o)) => Outputs::at(&out.yv, np + k, o, c),
                     _ => 0.0,
                 });
             }
         }
+    };
+    // Feeds the block's `cnt` samples (samples `j..j + cnt` of phase `ph`, from the
+    // checkpoint `ck`) to the cable-like rows' trackers (the cable forces, towers, support
+    // rotations and sections: many rows, so each row takes its samples at once).
+    let feed_rows = |out: &Outputs,
+                     cable_tr: &mut [[Tracker<Ctx>; 2]],
+                     section_acc: &mut [[Tracker<Ctx>; 2]],
+                     ph: usize,
+                     j: usize,
+                     cnt: usize,
+                     ck: &Arc<MarchState>| {
+        let ts: Vec<f64> = (0..cnt).map(|c| phases[ph].time(j + c)).collect();
+        let ctx = |c: usize| Ctx {
+            ck: ck.clone(),
+            steps: c,
+            j0: (j + c).saturating_sub(1),
+            phase: ph,
+        };
+        for (k, ct) in cable_tr.iter_mut().enumerate() {
+            let y = &Outputs::row(&out.yv, np + k, 0)[..cnt];
+            let dy = &Outputs::row(&out.yv, np + k, 1)[..cnt];
+            let [mx, mn] = ct;
+            Tracker::push_pair_block(mx, mn, &ts, y, dy, ctx);
+        }
         if let (true, Some(o)) = (sections_on, out.layout.acc) {
-            let inside = if ph == 0 && j > 0 {
-                section_kinks.in_step(phases[0].time(j - 1), t)
-            } else {
-                0..0
-            };
+            // The kinks of the forced phase's step before each sample.
+            let inside: Vec<_> = (0..cnt)
+                .map(|c| {
+                    if ph == 0 && j + c > 0 {
+                        section_kinks.in_step(phases[0].time(j + c - 1), ts[c])
+                    } else {
+                        0..0
+                    }
+                })
+                .collect();
             for (s, at) in section_acc.iter_mut().enumerate() {
-                let (a, da) = Outputs::pair(&out.yv, np + sec0 + super::sections::ROWS * s, o, c);
-                let (k, jp) = section_kinks.of(s, inside.clone());
-                at[0].push_across(t, a, da, k, jp, ctx);
-                at[1].push_across(t, a, da, k, jp, ctx);
+                let row = np + sec0 + super::sections::ROWS * s;
+                let a = &Outputs::row(&out.yv, row, o)[..cnt];
+                let da = &Outputs::row(&out.yv, row, o + 1)[..cnt];
+                let kinks = |c: usize| section_kinks.of(s, inside[c].clone());
+                let [mx, mn] = at;
+                Tracker::push_pair_block_across(mx, mn, &ts, a, da, kinks, ctx);
             }
         }
     };
@@ -597,9 +636,7 @@ pub(super) fn respond(
         &out,
         &mut tr,
         &mut hist,
-        &mut cable_tr,
         &mut cable_hist,
-        &mut section_acc,
         &mut last_y,
         0,
         0,
@@ -608,6 +645,7 @@ pub(super) fn respond(
         0,
         histories,
     );
+    feed_rows(&out, &mut cable_tr, &mut section_acc, 0, 0, 1, &ck0);
     if histories {
         times.push(0.0);
     }
@@ -691,9 +729,7 @@ pub(super) fn respond(
                     &out,
                     &mut tr,
                     &mut hist,
-                    &mut cable_tr,
                     &mut cable_hist,
-                    &mut section_acc,
                     &mut last_y,
                     ph,
                     j + c,
@@ -706,6 +742,7 @@ pub(super) fn respond(
                     times.push(phase.time(j + c));
                 }
             }
+            feed_rows(&out, &mut cable_tr, &mut section_acc, ph, j, cnt, &ck);
             j += cnt;
         }
         if ph == 0 && exit {
