@@ -36,6 +36,7 @@ mod kernels;
 mod march;
 mod maxima;
 mod modal;
+mod modal_static;
 mod prepared;
 mod respond;
 mod sections;

@@ -3,8 +3,8 @@
 //! the static maxima under a load (speed-independent, once per load).
 
 use super::grid::{StaticGrid, load_static_grid, static_positions};
-use super::march::{Course, MarchState, Plan};
-use super::maxima::{Tolerance, Tracker, true_max};
+use super::march::Plan;
+use super::maxima::true_max;
 use super::modal::ModalSystem;
 use super::{
     Axle, Damping, FreeWindow, MAXIMUM_TIME_TOLERANCE, MeasuringPoint, MovingLoad, ResponseError,
@@ -14,12 +14,7 @@ use crate::engine::statics::{
     CableInfluence, GirderQuantity, InfluenceLine, SectionInfluence, SectionLines,
 };
 use crate::model::{Bridge, SaddleTower, Theory};
-use nalgebra::DMatrix;
 use std::sync::{Arc, OnceLock};
-
-/// Positions of the static curves evaluated per block of dense products (bounds their memory:
-/// outputs x this, whatever the sample count).
-const STATIC_BLOCK: usize = 256;
 
 /// Modes whose static weight at a point is below this fraction of the total do not set the
 /// resolution of the maximum search (they still enter every value exactly).
@@ -46,7 +41,7 @@ impl PointData {
     /// Whether the output's modal static extremes are wanted: every output's but a section's
     /// shear, whose static extremes the answer gives from its exact line only (and whose
     /// Eq. (33) it does not give), so its modal static is left at 0 ("no ratio").
-    fn modal_static(&self) -> bool {
+    pub(super) fn modal_static(&self) -> bool {
         !matches!(&self.il, Line::Section(sl, i) if sl.quantity(*i) == GirderQuantity::Shear)
     }
 }
@@ -700,7 +695,7 @@ impl Prepared {
     }
 
     /// `sign V_m(x_r) / omega_m^2` of an output: its static modal curve is `sign sum_m c_m F_m`.
-    fn weights_of(&self, pd: &PointData, sign: f64) -> Vec<f64> {
+    pub(super) fn weights_of(&self, pd: &PointData, sign: f64) -> Vec<f64> {
         (0..self.sys.n())
             .map(|m| sign * pd.v[m] / (self.sys.omega[m] * self.sys.omega[m]))
             .collect()
@@ -740,8 +735,7 @@ impl Prepared {
         load: &MovingLoad,
         n: usize,
     ) -> Vec<StaticMaxima> {
-        let (sys, plan) = self.marched(load, carried);
-        let active = &plan.active;
+        let (sys, _) = self.marched(load, carried);
         let xmax = sys.total + load.length();
         // The bridge's spans (the marched system of a patch has the track beyond too).
         let n = static_positions(n, &self.sys.span_length, xmax);
@@ -750,128 +744,28 @@ impl Prepared {
             .map(|k| if k + 1 == n { xmax } else { dx * k as f64 })
             .collect();
         let tol = MAXIMUM_TIME_TOLERANCE * xmax;
-        // With unit speed the time of the force march is the leading axle's position.
-        let course = Course::new(sys, plan, 1.0, &load.marched());
-        let kern = course.kernels(dx, false, None);
-        let weights: Vec<Vec<f64>> = outs
-            .iter()
-            .map(|&(pd, sign)| self.weights_of(pd, sign))
-            .collect();
-        let mut trackers: Vec<Tracker<Arc<MarchState>>> =
-            outs.iter().map(|_| Tracker::new(1.0)).collect();
+        let modal = self.modal_static_maxima(outs, carried, load, &xs, dx, tol);
         // The exact static curve: on a grid aligned to the train when that is cheaper (see
         // `exact_curves`), else at the modal curve's positions.
         let aligned = load_static_grid(load, dx, xmax, sys.total, n);
-        let mut exact: Vec<Vec<f64>> = if aligned.is_some() {
-            Vec::new()
-        } else {
-            vec![Vec::with_capacity(n); outs.len()]
-        };
-        // The modal static curve's kinks (see `Tracker::push_across`; unit speed).
-        let curves: Vec<&[f64]> = weights.iter().map(|w| &w[..]).collect();
-        let kinks = course.kinks(&curves);
-        let mut f = vec![[0.0; 3]; sys.n()];
-        let mut state = course.start();
-        let mut prev = Arc::new(state.clone());
-        let (mut lines_buf, mut exact_here) = (Vec::new(), vec![0.0; outs.len()]);
-        // The curves and their slopes at a block of positions as two dense products, (outputs x
-        // marched modes) times (marched modes x positions), then each output's tracker over
-        // the block in order.
-        let modal: Vec<bool> = outs.iter().map(|(pd, _)| pd.modal_static()).collect();
-        let w = DMatrix::from_fn(outs.len(), active.len(), |p, k| weights[p][active[k]]);
-        let block = STATIC_BLOCK.min(n);
-        let (mut f0, mut f1) = (
-            DMatrix::zeros(active.len(), block),
-            DMatrix::zeros(active.len(), block),
-        );
-        let (mut g0, mut g1) = (
-            DMatrix::zeros(outs.len(), block),
-            DMatrix::zeros(outs.len(), block),
-        );
-        let mut before: Vec<Arc<MarchState>> = Vec::with_capacity(block);
-        let mut insides = Vec::with_capacity(block);
-        for start in (0..n).step_by(block) {
-            let end = (start + block).min(n);
-            before.clear();
-            insides.clear();
-            for (b, j) in (start..end).enumerate() {
-                let x = xs[j];
-                // The events the step to `x` meets (from its start on, before its end).
-                insides.push(if j > 0 {
-                    kinks.in_step(xs[j - 1], x)
-                } else {
-                    0..0
-                });
-                if j > 0 {
-                    prev = Arc::new(state.clone());
-                    course.step(&kern, &mut state, x, None);
-                }
-                before.push(prev.clone());
-                course.forces(&state, &mut f);
-                for (k, &m) in active.iter().enumerate() {
-                    f0[(k, b)] = f[m][0];
-                    f1[(k, b)] = f[m][1];
-                }
-                if aligned.is_none() {
+        let (exact_xs, exact) = match &aligned {
+            Some(g) => self.exact_curves(outs, load, g, xmax),
+            None => {
+                let mut exact = vec![Vec::with_capacity(n); outs.len()];
+                let (mut lines_buf, mut exact_here) = (Vec::new(), vec![0.0; outs.len()]);
+                for &x in &xs {
                     self.static_exact_all(outs, load, x, &mut lines_buf, &mut exact_here);
                     for (e, &v) in exact.iter_mut().zip(&exact_here) {
                         e.push(v);
                     }
                 }
+                (xs.clone(), exact)
             }
-            let used = end - start;
-            g0.columns_mut(0, used)
-                .gemm(1.0, &w, &f0.columns(0, used), 0.0);
-            g1.columns_mut(0, used)
-                .gemm(1.0, &w, &f1.columns(0, used), 0.0);
-            for (p, tracker) in trackers.iter_mut().enumerate() {
-                if !modal[p] {
-                    continue;
-                }
-                for b in 0..used {
-                    let (k, jp) = kinks.of(p, insides[b].clone());
-                    tracker.push_across(xs[start + b], g0[(p, b)], g1[(p, b)], k, jp, || {
-                        before[b].clone()
-                    });
-                }
-            }
-        }
-        let exact_xs = match &aligned {
-            Some(g) => {
-                let (xe, curves) = self.exact_curves(outs, load, g, xmax);
-                exact = curves;
-                xe
-            }
-            None => xs.clone(),
         };
-        trackers
+        modal
             .into_iter()
             .enumerate()
-            .map(|(p, tr)| {
-                let c = &weights[p];
-                let mut f3 = vec![[0.0; 3]; sys.n()];
-                let modal = if !modal[p] {
-                    (0.0, 0.0)
-                } else {
-                    tr.finish(
-                        &mut |s0: &Arc<MarchState>, x0, x| {
-                            let mut st = (**s0).clone();
-                            if x > x0 {
-                                let k = course.kernels(x - x0, false, Some(&st));
-                                course.step(&k, &mut st, x, None);
-                            }
-                            course.forces(&st, &mut f3);
-                            active.iter().fold((0.0, 0.0, 0.0), |acc, &m| {
-                                (
-                                    acc.0 + c[m] * f3[m][0],
-                                    acc.1 + c[m] * f3[m][1],
-                                    acc.2 + c[m] * f3[m][2],
-                                )
-                            })
-                        },
-                        Tolerance::exact(tol),
-                    )
-                };
+            .map(|(p, modal)| {
                 let (pd, sign) = outs[p];
                 let exact = true_max(
                     &exact_xs,

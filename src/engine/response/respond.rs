@@ -280,7 +280,7 @@ impl Outputs {
 /// outputs), `b` many columns (the block's samples), and the kernel's tiles (8 x 4 with AVX2)
 /// are filled better with the samples as rows; each output's samples are then contiguous for
 /// its trackers.
-fn gemm_transposed(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &mut DMatrix<f64>) {
+pub(super) fn gemm_transposed(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &mut DMatrix<f64>) {
     let (m, k, n) = (a.nrows(), a.ncols(), c.nrows());
     assert!(b.nrows() == k && b.ncols() >= n && c.ncols() == m);
     if m == 0 || n == 0 {
