@@ -182,6 +182,23 @@ struct Candidate<C> {
     ends: [(f64, f64, f64); 2],
 }
 
+/// The largest of `sign * v` over `v` (minus infinity for none), four lanes at a time; NaN
+/// is passed over, as by [`f64::max`].
+fn block_max(v: &[f64], sign: f64) -> f64 {
+    let mut lanes = [f64::NEG_INFINITY; 4];
+    let mut chunks = v.chunks_exact(4);
+    for c in &mut chunks {
+        for (l, &x) in lanes.iter_mut().zip(c) {
+            *l = l.max(sign * x);
+        }
+    }
+    let rest = chunks
+        .remainder()
+        .iter()
+        .fold(f64::NEG_INFINITY, |m, &x| m.max(sign * x));
+    lanes.into_iter().fold(rest, f64::max)
+}
+
 /// The maximum of a sampled curve `sign * y(t)` whose derivative is known at the samples: every
 /// interval where the derivative changes sign from + to - is a candidate, its peak estimated by
 /// cubic Hermite interpolation (error `h^4 max|y''''| / 384`, bounded here by the largest fourth
@@ -405,15 +422,15 @@ impl<C: Clone> Tracker<C> {
         dy: &[f64],
         ctx: impl Fn(usize) -> C,
     ) {
-        let mut margins = [0.0; BLOCK_MOST];
+        let mut d4 = [0.0; BLOCK_MOST];
         let mut ring = [0.0; BLOCK_MOST + 4];
-        if !self.differences(t, y, &mut ring, &mut margins) {
+        if !self.differences(t, y, &mut ring, &mut d4) {
             for k in 0..t.len() {
                 self.push_across(t[k], y[k], dy[k], &[], &[], || ctx(k));
             }
             return;
         }
-        self.scan_block(t, y, dy, &ring, &margins, &ctx);
+        self.scan_block(t, y, dy, &ring, &d4, &ctx);
     }
 
     /// The maximum (`max`, of sign 1) and the minimum (`min`, of sign -1) of one curve, both
@@ -435,15 +452,15 @@ impl<C: Clone> Tracker<C> {
             && min.ramp_rate == -max.ramp_rate
             && min.ramp_offset == -max.ramp_offset
             && min.prev.map(|p| p.0) == max.prev.map(|p| p.0);
-        let mut margins = [0.0; BLOCK_MOST];
+        let mut d4 = [0.0; BLOCK_MOST];
         let mut ring = [0.0; BLOCK_MOST + 4];
-        if !(synced && max.differences(t, y, &mut ring, &mut margins)) {
+        if !(synced && max.differences(t, y, &mut ring, &mut d4)) {
             max.push_block(t, y, dy, &ctx);
             min.push_block(t, y, dy, &ctx);
             return;
         }
-        max.scan_block(t, y, dy, &ring, &margins, &ctx);
-        min.scan_block(t, y, dy, &ring, &margins, &ctx);
+        max.scan_block(t, y, dy, &ring, &d4, &ctx);
+        min.scan_block(t, y, dy, &ring, &d4, &ctx);
     }
 
     /// [`Tracker::push_pair_block`] with the kinks of each sample's interval, as
@@ -466,15 +483,16 @@ impl<C: Clone> Tracker<C> {
     }
 
     /// The smooth part's values in the curve's own sign (the ring's last four first) and the
-    /// largest fourth difference after each sample of a block, as the samples one by one
-    /// would give them; `false` (nothing computed) where they would restart (a first
-    /// sample, a change of interval) or the block is longer than [`BLOCK_MOST`].
+    /// magnitude of each sample's fourth difference (0 where the samples one by one would
+    /// not take one: the first four of a phase); `false` (nothing computed) where the
+    /// differences would restart (a first sample, a change of interval) or the block is
+    /// longer than [`BLOCK_MOST`].
     fn differences(
         &self,
         t: &[f64],
         y: &[f64],
         ring: &mut [f64; BLOCK_MOST + 4],
-        margins: &mut [f64; BLOCK_MOST],
+        d4: &mut [f64; BLOCK_MOST],
     ) -> bool {
         let n = t.len();
         let Some((tp, _, _)) = self.prev else {
@@ -499,48 +517,74 @@ impl<C: Clone> Tracker<C> {
         for k in 0..n {
             ring[k + 4] = s * (s * y[k] - (self.ramp_rate * t[k] - self.ramp_offset));
         }
-        let mut margin = self.margin;
         for k in 0..n {
-            if self.nring + k + 1 >= 5 {
-                let r = &ring[k..k + 5];
-                let d4 = r[4] - 4.0 * r[3] + 6.0 * r[2] - 4.0 * r[1] + r[0];
-                margin = margin.max(d4.abs());
-            }
-            margins[k] = margin;
+            let r = &ring[k..k + 5];
+            d4[k] = (r[4] - 4.0 * r[3] + 6.0 * r[2] - 4.0 * r[1] + r[0]).abs();
+        }
+        for v in d4.iter_mut().take(4usize.saturating_sub(self.nring)) {
+            *v = 0.0;
         }
         true
     }
 
-    /// A block whose [`Tracker::differences`] are `ring` (in the curve's own sign) and
-    /// `margins`: the best sample and the candidates in order, then the state after it.
+    /// A block whose [`Tracker::differences`] are `ring` (in the curve's own sign) and `d4`:
+    /// the candidates in order (only where the slope changes sign from + to -, each with the
+    /// best sample and the largest difference up to it), the best sample and the largest
+    /// difference of the rest at once, then the state after the block.
     fn scan_block(
         &mut self,
         t: &[f64],
         y: &[f64],
         dy: &[f64],
         ring: &[f64; BLOCK_MOST + 4],
-        margins: &[f64; BLOCK_MOST],
+        d4: &[f64; BLOCK_MOST],
         ctx: &impl Fn(usize) -> C,
     ) {
         let n = t.len();
-        let sign = self.sign;
+        let s = self.sign;
         let first = self.prev.expect("a block continues a sample");
-        let mut prev = first;
-        for k in 0..n {
-            let (yk, dk) = (sign * y[k], sign * dy[k]);
-            if yk > self.best.1 {
-                self.best = (t[k], yk);
-                self.top = self.top.max(yk);
+        // The intervals that may hold a candidate (`BLOCK_MOST` <= 64 bits).
+        let mut changes = 0u64;
+        let mut d0 = first.2;
+        for (k, &d) in dy.iter().enumerate() {
+            let dk = s * d;
+            changes |= u64::from(d0 > 0.0 && dk <= 0.0) << k;
+            d0 = dk;
+        }
+        let mut margin = self.margin;
+        let mut done = 0;
+        while changes != 0 {
+            let k = changes.trailing_zeros() as usize;
+            changes &= changes - 1;
+            for i in done..=k {
+                let yi = s * y[i];
+                if yi > self.best.1 {
+                    self.best = (t[i], yi);
+                    self.top = self.top.max(yi);
+                }
+                margin = margin.max(d4[i]);
             }
-            let here = (t[k], yk, dk);
-            if prev.2 > 0.0 && dk <= 0.0 {
-                self.margin = margins[k];
-                self.consider(prev, here, || ctx(k));
+            done = k + 1;
+            self.margin = margin;
+            let start = if k == 0 {
+                first
+            } else {
+                (t[k - 1], s * y[k - 1], s * dy[k - 1])
+            };
+            self.consider(start, (t[k], s * y[k], s * dy[k]), || ctx(k));
+        }
+        if done < n {
+            // The rest's largest sample (its first occurrence, as one by one) and difference.
+            let top = block_max(&y[done..n], s);
+            if top > self.best.1 {
+                let i = done + (done..n).position(|i| s * y[i] == top).unwrap_or(0);
+                self.best = (t[i], top);
+                self.top = self.top.max(top);
             }
-            prev = here;
+            margin = margin.max(block_max(&d4[done..n], 1.0));
         }
         for i in 0..5 {
-            self.ring[i] = sign * ring[n - 1 + i];
+            self.ring[i] = s * ring[n - 1 + i];
         }
         self.nring += n;
         self.dt = if n > 1 {
@@ -548,8 +592,8 @@ impl<C: Clone> Tracker<C> {
         } else {
             t[0] - first.0
         };
-        self.margin = margins[n - 1];
-        self.prev = Some(prev);
+        self.margin = margin;
+        self.prev = Some((t[n - 1], s * y[n - 1], s * dy[n - 1]));
     }
 
     /// [`Tracker::push_block`] with the kinks of each sample's interval, `kinks(k)` as
