@@ -553,19 +553,23 @@ impl<C: Clone> Tracker<C> {
         }
         let mut margin = self.margin;
         let mut done = 0;
+        // The samples `done..end` at once: their largest sample (its first occurrence, as one
+        // by one) and difference.
+        let mut take = |tr: &mut Self, done: usize, end: usize| {
+            let top = block_max(&y[done..end], s);
+            if top > tr.best.1 {
+                let i = done + (done..end).position(|i| s * y[i] == top).unwrap_or(0);
+                tr.best = (t[i], top);
+                tr.top = tr.top.max(top);
+            }
+            margin = margin.max(block_max(&d4[done..end], 1.0));
+            margin
+        };
         while changes != 0 {
             let k = changes.trailing_zeros() as usize;
             changes &= changes - 1;
-            for i in done..=k {
-                let yi = s * y[i];
-                if yi > self.best.1 {
-                    self.best = (t[i], yi);
-                    self.top = self.top.max(yi);
-                }
-                margin = margin.max(d4[i]);
-            }
+            self.margin = take(self, done, k + 1);
             done = k + 1;
-            self.margin = margin;
             let start = if k == 0 {
                 first
             } else {
@@ -574,14 +578,7 @@ impl<C: Clone> Tracker<C> {
             self.consider(start, (t[k], s * y[k], s * dy[k]), || ctx(k));
         }
         if done < n {
-            // The rest's largest sample (its first occurrence, as one by one) and difference.
-            let top = block_max(&y[done..n], s);
-            if top > self.best.1 {
-                let i = done + (done..n).position(|i| s * y[i] == top).unwrap_or(0);
-                self.best = (t[i], top);
-                self.top = self.top.max(top);
-            }
-            margin = margin.max(block_max(&d4[done..n], 1.0));
+            take(self, done, n);
         }
         for i in 0..5 {
             self.ring[i] = s * ring[n - 1 + i];
