@@ -1,6 +1,7 @@
 //! Times the `innoshima-hslm-envelope` computation through the engine (modes included):
 //! `profile_envelope [max_modes|0 for all to 30 Hz] [speed step] [rail support spacing|0]
-//! [patch length|0]` (the last two: the track's load distribution of EN 1991-2 6.3.6).
+//! [patch length|0]` (the last two: the track's load distribution of EN 1991-2 6.3.6);
+//! `SECTIONS=N` adds N sections per span.
 use bridge_dynamics::engine::response::{Damping, ResponseOptions};
 use bridge_dynamics::engine::trains::{Distribution, builtin_for, builtin_names, envelope};
 use bridge_dynamics::engine::{ModeLimit, natural_modes};
@@ -53,6 +54,15 @@ fn main() {
         accelerations: true,
         damping: Damping::Ratio(0.005),
         cost_limit: f64::INFINITY,
+        // `SECTIONS=N`: N sections per span too (issue 10's envelope along the girder).
+        sections: match std::env::var("SECTIONS").ok().and_then(|n| n.parse().ok()) {
+            Some(n) => bridge_dynamics::engine::response::section_points(
+                &b,
+                bridge_dynamics::engine::response::SectionSpacing::PerSpan(n),
+            )
+            .unwrap(),
+            None => Vec::new(),
+        },
         ..Default::default()
     };
     let loads: Vec<_> = trains.iter().map(|t| t.at(speeds[0])).collect();
