@@ -1,7 +1,7 @@
 //! Times the `innoshima-hslm-envelope` computation through the engine (modes included):
 //! `profile_envelope [max_modes|0 for all to 30 Hz] [speed step] [rail support spacing|0]
 //! [patch length|0]` (the last two: the track's load distribution of EN 1991-2 6.3.6);
-//! `SECTIONS=N` adds N sections per span.
+//! `SECTIONS=N` adds N sections per span, `DUMP=file` writes their envelope there.
 use bridge_dynamics::engine::response::{Damping, ResponseOptions};
 use bridge_dynamics::engine::trains::{Distribution, builtin_for, builtin_names, envelope};
 use bridge_dynamics::engine::{ModeLimit, natural_modes};
@@ -77,6 +77,10 @@ fn main() {
     .unwrap();
     println!("estimate {est:.2} core-seconds");
     let env = envelope(&b, &th, &modes, &trains, &speeds, &pts, &opts).unwrap();
+    // `DUMP=file`: the sections' envelope, to compare two builds' answers.
+    if let Ok(path) = std::env::var("DUMP") {
+        std::fs::write(path, format!("{:#?}", env.sections)).unwrap();
+    }
     let total = t0.elapsed().as_secs_f64();
     println!(
         "{} modes ({:.3} s), {} trains x {} speeds: {:.2} s in all; refined {} brackets with {} crossings",

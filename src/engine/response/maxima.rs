@@ -527,6 +527,116 @@ impl<C: Clone> Tracker<C> {
         true
     }
 
+    /// [`Tracker::differences`] of a block whose samples' intervals may hold kinks
+    /// (`kinks(k)`, as [`Tracker::push_across`]'s): the smooth part less the kinks' ramps as
+    /// they accumulate, and the ramps after the block, `(rate, offset)` in the curve's own
+    /// sign.
+    fn differences_across<'k>(
+        &self,
+        t: &[f64],
+        y: &[f64],
+        kinks: &impl Fn(usize) -> (&'k [f64], &'k [f64]),
+        ring: &mut [f64; BLOCK_MOST + 4],
+        d4: &mut [f64; BLOCK_MOST],
+    ) -> Option<(f64, f64)> {
+        if !self.differences(t, y, ring, d4) {
+            return None;
+        }
+        let s = self.sign;
+        let (mut rate, mut offset) = (self.ramp_rate, self.ramp_offset);
+        for k in 0..t.len() {
+            let (at, jumps) = kinks(k);
+            for (&kt, &j) in at.iter().zip(jumps) {
+                rate += s * j;
+                offset += s * j * kt;
+            }
+            ring[k + 4] = s * (s * y[k] - (rate * t[k] - offset));
+        }
+        for k in 0..t.len() {
+            let r = &ring[k..k + 5];
+            d4[k] = (r[4] - 4.0 * r[3] + 6.0 * r[2] - 4.0 * r[1] + r[0]).abs();
+        }
+        for v in d4.iter_mut().take(4usize.saturating_sub(self.nring)) {
+            *v = 0.0;
+        }
+        Some((s * rate, s * offset))
+    }
+
+    /// The maximum (`max`, sign 1) and minimum (`min`, sign -1) of a row whose extremes
+    /// count only above `floors` (in each tracker's sign; see
+    /// [`super::sections::Bounds::floor`]: an envelope's extremes so far): as
+    /// [`Tracker::push_pair_block_across`], but a side whose block provably stays below its
+    /// floor (every sample, and every interval's Hermite bound with its slack and the kinks'
+    /// rise) takes neither candidates nor a best sample, only the block's differences and
+    /// its last sample. That side's extreme is then not the crossing's own, which only an
+    /// envelope that never takes it may ask for.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn push_pair_block_above<'k>(
+        max: &mut Tracker<C>,
+        min: &mut Tracker<C>,
+        t: &[f64],
+        y: &[f64],
+        dy: &[f64],
+        kinks: impl Fn(usize) -> (&'k [f64], &'k [f64]),
+        floors: [f64; 2],
+        ctx: impl Fn(usize) -> C,
+    ) {
+        let synced = max.sign == 1.0
+            && min.sign == -1.0
+            && min.nring == max.nring
+            && min.margin == max.margin
+            && min.ramp_rate == -max.ramp_rate
+            && min.ramp_offset == -max.ramp_offset
+            && min.prev.map(|p| p.0) == max.prev.map(|p| p.0);
+        let mut d4 = [0.0; BLOCK_MOST];
+        let mut ring = [0.0; BLOCK_MOST + 4];
+        let ramps = if synced && floors.iter().any(|f| *f > f64::NEG_INFINITY) {
+            max.differences_across(t, y, &kinks, &mut ring, &mut d4)
+        } else {
+            None
+        };
+        let (Some((rate, offset)), Some((tp, yp, dp))) = (ramps, max.prev) else {
+            return Tracker::push_pair_block_across(max, min, t, y, dy, kinks, ctx);
+        };
+        let n = t.len();
+        let margin = max.margin.max(block_max(&d4[..n], 1.0));
+        // The block's extremes with the previous sample (the first interval's start), its
+        // slopes' and its longest interval; the kinks' largest rise.
+        let (mut ymax, mut ymin, mut dmax, mut dmin, mut h, mut jumps) =
+            (yp, yp, dp, dp, t[0] - tp, 0.0);
+        for k in 0..n {
+            ymax = ymax.max(y[k]);
+            ymin = ymin.min(y[k]);
+            dmax = dmax.max(dy[k]);
+            dmin = dmin.min(dy[k]);
+            if k > 0 {
+                h = h.max(t[k] - t[k - 1]);
+            }
+            jumps += kinks(k).1.iter().map(|j| j.abs()).sum::<f64>();
+        }
+        let rise = 4.0 / 27.0 * h * (dmax.max(0.0) - dmin.min(0.0)) + h * jumps;
+        for (tr, top, floor) in [(&mut *max, ymax, floors[0]), (&mut *min, -ymin, floors[1])] {
+            let slack = margin / 24.0 + 1e-14 * tr.top.abs().max(top.abs());
+            if top + rise + slack < floor {
+                let sg = tr.sign;
+                for i in 0..5 {
+                    tr.ring[i] = sg * ring[n - 1 + i];
+                }
+                tr.nring += n;
+                tr.dt = if n > 1 {
+                    t[n - 1] - t[n - 2]
+                } else {
+                    t[0] - tp
+                };
+                tr.margin = margin;
+                (tr.ramp_rate, tr.ramp_offset) = (sg * rate, sg * offset);
+                tr.prev = Some((t[n - 1], sg * y[n - 1], sg * dy[n - 1]));
+            } else {
+                tr.push_block_across(t, y, dy, &kinks, &ctx);
+            }
+        }
+    }
+
     /// A block whose [`Tracker::differences`] are `ring` (in the curve's own sign) and `d4`:
     /// the candidates in order (only where the slope changes sign from + to -, each with the
     /// best sample and the largest difference up to it), the best sample and the largest
@@ -1002,6 +1112,53 @@ mod tests {
                 assert_eq!(a.finish(exact, tol), b.finish(exact, tol), "block {block}");
             }
         }
+    }
+
+    /// With floors (an envelope's extremes so far), a tracker passes over the blocks that
+    /// stay below its floor but finds every extreme above it exactly as one by one, and
+    /// keeps the same fourth differences; with no floor it is the plain pair.
+    #[test]
+    fn floors_pass_over_blocks_below_them() {
+        let times: Vec<f64> = (0..=800).map(|j| 0.05 * j as f64).collect();
+        let samples = |r: std::ops::Range<usize>| -> (Vec<f64>, Vec<f64>) {
+            times[r].iter().map(|&t| (wavy(t).0, wavy(t).1)).unzip()
+        };
+        let run = |floors: [f64; 2]| {
+            let mut pair = [Tracker::new(1.0), Tracker::new(-1.0)];
+            let (y, d) = samples(0..1);
+            for tr in &mut pair {
+                tr.push(times[0], y[0], d[0], || 0);
+            }
+            let mut j = 1;
+            while j < times.len() {
+                let end = (j + 32).min(times.len());
+                let (y, d) = samples(j..end);
+                let [mx, mn] = &mut pair;
+                let none = |_: usize| (&[][..], &[][..]);
+                Tracker::push_pair_block_above(mx, mn, &times[j..end], &y, &d, none, floors, |k| {
+                    j + k
+                });
+                j = end;
+            }
+            pair
+        };
+        let exact = &mut |_: &usize, _: f64, t: f64| wavy(t);
+        let tol = Tolerance::exact(1e-12);
+        let [mx, mn] = run([f64::NEG_INFINITY; 2]);
+        let (top, bottom) = (mx.finish(exact, tol), mn.finish(exact, tol));
+        // Floors a little below each true extreme (in the trackers' signs), and far above.
+        let [fx, fn_] = run([0.97 * top.1, -0.97 * bottom.1]);
+        assert_eq!(fx.margin.to_bits(), fn_.margin.to_bits());
+        let passed = fx.candidates.len();
+        assert_eq!(fx.finish(exact, tol), top);
+        assert_eq!(fn_.finish(exact, tol), bottom);
+        let [hx, hn] = run([10.0 * top.1.abs(), 10.0 * bottom.1.abs()]);
+        assert!(hx.candidates.is_empty() && hn.candidates.is_empty() && passed > 0);
+        // Only sample 0 (taken one by one) was ever the best.
+        assert_eq!(hx.best.0, times[0]);
+        let [px, _] = run([f64::NEG_INFINITY; 2]);
+        assert_eq!((hx.ring, hx.nring, hx.prev), (px.ring, px.nring, px.prev));
+        assert_eq!(hx.margin.to_bits(), px.margin.to_bits());
     }
 
     #[test]

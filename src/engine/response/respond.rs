@@ -598,11 +598,20 @@ pub(super) fn respond(
             j0: (j + c).saturating_sub(1),
             phase: ph,
         };
+        let bounds = &prep.section_bounds;
+        let none = |_: usize| (&[][..], &[][..]);
         for (k, ct) in cable_tr.iter_mut().enumerate() {
             let y = &Outputs::row(&out.yv, np + k, 0)[..cnt];
             let dy = &Outputs::row(&out.yv, np + k, 1)[..cnt];
             let [mx, mn] = ct;
-            Tracker::push_pair_block(mx, mn, &ts, y, dy, ctx);
+            if k >= sec0 {
+                // A section's row: its extremes count only above the envelope's so far.
+                let (r, [((_, vs), _), ((_, vs2), _)]) = (2 * (k - sec0), cable_statics[k]);
+                let floors = [bounds.floor(r, 1.0, vs), bounds.floor(r + 1, -1.0, vs2)];
+                Tracker::push_pair_block_above(mx, mn, &ts, y, dy, none, floors, ctx);
+            } else {
+                Tracker::push_pair_block(mx, mn, &ts, y, dy, ctx);
+            }
         }
         if let (true, Some(o)) = (sections_on, out.layout.acc) {
             // The kinks of the forced phase's step before each sample.
@@ -620,8 +629,10 @@ pub(super) fn respond(
                 let a = &Outputs::row(&out.yv, row, o)[..cnt];
                 let da = &Outputs::row(&out.yv, row, o + 1)[..cnt];
                 let kinks = |c: usize| section_kinks.of(s, inside[c].clone());
+                let r = 2 * (nc - sec0) + 2 * s;
+                let floors = [bounds.floor(r, 1.0, 0.0), bounds.floor(r + 1, -1.0, 0.0)];
                 let [mx, mn] = at;
-                Tracker::push_pair_block_across(mx, mn, &ts, a, da, kinks, ctx);
+                Tracker::push_pair_block_above(mx, mn, &ts, a, da, kinks, floors, ctx);
             }
         }
     };

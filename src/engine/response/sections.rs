@@ -258,6 +258,20 @@ impl Bounds {
         }
     }
 
+    /// The level below which extreme `i` of a crossing (in its tracker's sign), whose modal
+    /// static extreme on its side is `statics` (0: no ratio), can give neither the envelope's
+    /// value nor its largest Eq. (33) ratio: the tracker may pass over a block below it
+    /// ([`Tracker::push_pair_block_above`]); minus infinity before any crossing refined it.
+    pub(super) fn floor(&self, i: usize, sign: f64, statics: f64) -> f64 {
+        let s = sign * statics;
+        let raw = f64::from_bits(self.raw[i].load(Ordering::Relaxed));
+        if s > 0.0 {
+            raw.min(f64::from_bits(self.ratio[i].load(Ordering::Relaxed)) * s)
+        } else {
+            raw
+        }
+    }
+
     /// Extreme `i` of a crossing from its tracker (of sign `sign`: 1 a maximum, -1 a
     /// minimum), `statics` the crossing's modal static extreme on its side (0: no ratio).
     pub(super) fn refine(
