@@ -1263,6 +1263,91 @@ impl<'a> Course<'a> {
         self.poly_forces(state, out);
     }
 
+    /// The largest rate `|z|` of the terms with an aggregate on the occupied spans (the
+    /// forces' fastest exponential until the next event).
+    pub(super) fn largest_rate(&self, state: &MarchState) -> f64 {
+        let mut rate = 0.0f64;
+        for (s, occ) in state.spans.iter().enumerate() {
+            if occ.first == occ.last {
+                continue;
+            }
+            let lay = &self.plan.layouts[s];
+            for gi in 0..lay.groups.len() {
+                for k in lay.complex_of(gi) {
+                    if occ.complex(k) != C64::new(0.0, 0.0) {
+                        rate = rate.max(self.complex_rate[s][k].norm());
+                    }
+                }
+                for k in lay.real_of(gi) {
+                    if occ.real[k] != 0.0 {
+                        rate = rate.max(self.real_rate[s][k].abs());
+                    }
+                }
+            }
+        }
+        rate
+    }
+
+    /// The Taylor coefficients of every plan mode's force at the state's time,
+    /// `out[m][n] = F_m^(n) / n!` for `n < len` (`out[m]` resized): until the next
+    /// event each force is one sum of
+    /// exponentials `Re[a exp(z t)]` (and constants), whose series converges like
+    /// `(rate tau)^n / n!` ([`Course::largest_rate`]). `false` where the series does not hold
+    /// until `state.t + reach`:
+    /// an event before then (an axle entering or leaving a span changes the sum), or modes
+    /// with polynomial parts per axle (generic modes, rare).
+    pub(super) fn force_series(
+        &self,
+        state: &MarchState,
+        reach: f64,
+        len: usize,
+        out: &mut [Vec<f64>],
+    ) -> bool {
+        let next = self
+            .events
+            .get(state.next_event)
+            .map_or(f64::INFINITY, |e| e.t);
+        if !self.plan.generic.is_empty() || next <= state.t + reach {
+            return false;
+        }
+        for &m in &self.plan.active {
+            out[m].clear();
+            out[m].resize(len, 0.0);
+        }
+        for (s, occ) in state.spans.iter().enumerate() {
+            if occ.first == occ.last {
+                continue;
+            }
+            let lay = &self.plan.layouts[s];
+            let (cr, rr) = (&self.complex_rate[s], &self.real_rate[s]);
+            for (gi, g) in lay.groups.iter().enumerate() {
+                let o = &mut out[g.mode];
+                o[0] += g.constant * occ.weight;
+                for k in lay.complex_of(gi) {
+                    let mut a = occ.complex(k);
+                    if a == C64::new(0.0, 0.0) {
+                        continue;
+                    }
+                    for (n, c) in o.iter_mut().enumerate() {
+                        *c += a.re;
+                        a = a * cr[k] / (n + 1) as f64;
+                    }
+                }
+                for k in lay.real_of(gi) {
+                    let mut a = occ.real[k];
+                    if a == 0.0 {
+                        continue;
+                    }
+                    for (n, c) in o.iter_mut().enumerate() {
+                        *c += a;
+                        a *= rr[k] / (n + 1) as f64;
+                    }
+                }
+            }
+        }
+        true
+    }
+
     /// The plan's modes.
     pub(super) fn active(&self) -> &[usize] {
         &self.plan.active

@@ -40,6 +40,7 @@ mod modal_static;
 mod prepared;
 mod respond;
 mod sections;
+mod series;
 mod supports;
 mod towers;
 

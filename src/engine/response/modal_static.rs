@@ -13,8 +13,9 @@ use super::MovingLoad;
 use super::march::{Course, MarchState};
 use super::maxima::{Tolerance, Tracker};
 use super::prepared::{Carried, PointData, Prepared};
+use super::series::Series;
 use nalgebra::DMatrix;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 
 /// Positions per dense product and between kept states.
 const CHUNK: usize = 64;
@@ -178,9 +179,20 @@ impl Prepared {
             kept,
         };
         let mut f3 = vec![[0.0; 3]; sys.n()];
+        let mut series: HashMap<usize, Option<Series>> = HashMap::new();
         let mut out = vec![(0.0, 0.0); outs.len()];
         for ((curve, [mx, mn]), c) in curves.iter().zip(trackers).zip(&weights) {
             let mut eval = |&j0: &usize, x0: f64, x: f64| {
+                // The interval's series (see `Series`), else a step with its own kernels.
+                let series = series.entry(j0).or_insert_with(|| {
+                    let reach = xs.get(j0 + 1).map_or(0.0, |x1| x1 - xs[j0]);
+                    Series::new(&course, &states.at(j0), reach, false)
+                });
+                if let Some(s) = series
+                    && s.holds(x - x0)
+                {
+                    return s.eval(active, c, 0, x - x0);
+                }
                 let mut st = states.at(j0);
                 if x > x0 {
                     let k = course.kernels(x - x0, false, Some(&st));

@@ -18,6 +18,7 @@ use super::march::{Columns, Course, MarchState, StepKernels};
 use super::maxima::{ExactEval, Tolerance, Tracker};
 use super::modal::{ModalSystem, derivatives};
 use super::prepared::{CableStatics, Carried, Prepared, StaticMaxima};
+use super::series::Series;
 use super::{
     AccelerationExtrema, CableForceResponse, Extremum, MAXIMUM_TIME_TOLERANCE, MomentExtrema,
     MovingLoad, PointHistory, PointResponse, Response, ResponseError, ResponseOptions,
@@ -118,6 +119,8 @@ struct Evaluator<'a> {
     /// states `steps` after it, by `steps`.
     states: HashMap<usize, (Arc<MarchState>, BTreeMap<usize, MarchState>)>,
     cached: usize,
+    /// Per candidate interval (its checkpoint's address and steps): its series, if it holds.
+    series: HashMap<(usize, usize), Option<Series>>,
     forces: Vec<[f64; 3]>,
 }
 
@@ -126,6 +129,7 @@ impl Evaluator<'_> {
     fn start(&mut self, ctx: &Ctx) -> MarchState {
         if self.cached >= MOST_CACHED_STATES {
             self.states.clear();
+            self.series.clear();
             self.cached = 0;
         }
         let (_, by_steps) = self
@@ -148,10 +152,27 @@ impl Evaluator<'_> {
         st
     }
 
-    /// `(y, y', y'')` of a quantity with weights `w` at time `t` inside the candidate `ctx`.
+    /// `(y, y', y'')` of a quantity with weights `w` at time `t` inside the candidate `ctx`:
+    /// from the Taylor series of the interval's start state where it holds ([`Series`]: the
+    /// same closed form, summed to rounding, shared by every candidate of the interval),
+    /// else by a step from that state with its own kernels.
     fn eval(&mut self, ctx: &Ctx, t: f64, w: &[f64], q: Quantity) -> (f64, f64, f64) {
+        let phase = &self.phases[ctx.phase];
+        let tau = t - phase.time(ctx.j0);
+        let key = (Arc::as_ptr(&ctx.ck) as usize, ctx.steps);
+        if !self.series.contains_key(&key) {
+            let st = self.start(ctx);
+            let reach = phase.time(ctx.j0 + 1) - phase.time(ctx.j0);
+            let series = Series::new(self.course, &st, reach, true);
+            self.series.insert(key, series);
+        }
+        if let Some(series) = &self.series[&key]
+            && series.holds(tau)
+        {
+            let order = if q == Quantity::Acceleration { 2 } else { 0 };
+            return series.eval(self.course.active(), w, order, tau);
+        }
         let mut st = self.start(ctx);
-        let tau = t - self.phases[ctx.phase].time(ctx.j0);
         if tau > 0.0 {
             let k = self.course.kernels(tau, true, Some(&st));
             self.course.step(&k, &mut st, t, None);
@@ -769,6 +790,7 @@ pub(super) fn respond(
         phases: &phases,
         states: HashMap::new(),
         cached: 0,
+        series: HashMap::new(),
         forces: vec![[0.0; 3]; n],
     };
     let mut points = Vec::with_capacity(np);
