@@ -474,11 +474,24 @@ impl<C: Clone> Tracker<C> {
         kinks: impl Fn(usize) -> (&'k [f64], &'k [f64]),
         ctx: impl Fn(usize) -> C,
     ) {
-        if (0..t.len()).all(|k| kinks(k).0.is_empty()) {
-            Tracker::push_pair_block(max, min, t, y, dy, ctx);
-        } else {
-            max.push_block_across(t, y, dy, &kinks, &ctx);
-            min.push_block_across(t, y, dy, &kinks, &ctx);
+        // The runs of samples without kinks together, each sample with kinks alone.
+        let mut k = 0;
+        while k < t.len() {
+            let end = (k..t.len())
+                .find(|&i| !kinks(i).0.is_empty())
+                .unwrap_or(t.len());
+            if end > k {
+                let r = k..end;
+                let c = |i: usize| ctx(k + i);
+                Tracker::push_pair_block(max, min, &t[r.clone()], &y[r.clone()], &dy[r], c);
+            }
+            if end < t.len() {
+                let (at, jumps) = kinks(end);
+                for tr in [&mut *max, &mut *min] {
+                    tr.push_across(t[end], y[end], dy[end], at, jumps, || ctx(end));
+                }
+            }
+            k = end + 1;
         }
     }
 
@@ -704,7 +717,7 @@ impl<C: Clone> Tracker<C> {
     }
 
     /// [`Tracker::push_block`] with the kinks of each sample's interval, `kinks(k)` as
-    /// [`Tracker::push_across`]'s (a block with kinks takes its samples one by one).
+    /// [`Tracker::push_across`]'s (a sample with kinks is taken alone).
     pub(super) fn push_block_across<'k>(
         &mut self,
         t: &[f64],
@@ -713,12 +726,21 @@ impl<C: Clone> Tracker<C> {
         kinks: impl Fn(usize) -> (&'k [f64], &'k [f64]),
         ctx: impl Fn(usize) -> C,
     ) {
-        if (0..t.len()).all(|k| kinks(k).0.is_empty()) {
-            return self.push_block(t, y, dy, ctx);
-        }
-        for k in 0..t.len() {
-            let (at, jumps) = kinks(k);
-            self.push_across(t[k], y[k], dy[k], at, jumps, || ctx(k));
+        // The runs of samples without kinks at once, each sample with kinks alone.
+        let mut k = 0;
+        while k < t.len() {
+            let end = (k..t.len())
+                .find(|&i| !kinks(i).0.is_empty())
+                .unwrap_or(t.len());
+            if end > k {
+                let r = k..end;
+                self.push_block(&t[r.clone()], &y[r.clone()], &dy[r], |i| ctx(k + i));
+            }
+            if end < t.len() {
+                let (at, jumps) = kinks(end);
+                self.push_across(t[end], y[end], dy[end], at, jumps, || ctx(end));
+            }
+            k = end + 1;
         }
     }
 
@@ -1111,6 +1133,76 @@ mod tests {
                 let tol = Tolerance::exact(1e-12);
                 assert_eq!(a.finish(exact, tol), b.finish(exact, tol), "block {block}");
             }
+        }
+    }
+
+    /// The same with kinks: a curve whose slope jumps at two instants, fed in blocks (the
+    /// kinked samples alone, the runs between them together) and one by one.
+    #[test]
+    fn kinked_blocks_are_the_samples_one_by_one() {
+        let kinks = [(7.013, 0.6), (13.37, -0.8)];
+        let curve = |t: f64| {
+            let (y, d, _) = wavy(t);
+            kinks.iter().fold((y, d), |(y, d), &(k, j)| {
+                let s = if t < k { -1.0 } else { 1.0 };
+                (y + 0.5 * j * (t - k).abs(), d + 0.5 * j * s)
+            })
+        };
+        let times: Vec<f64> = (0..=400).map(|j| 0.05 * j as f64).collect();
+        // The kinks in the interval before sample `j` (from its start on, before its end).
+        let at = |j: usize| -> (Vec<f64>, Vec<f64>) {
+            kinks
+                .iter()
+                .filter(|&&(k, _)| j > 0 && times[j - 1] <= k && k < times[j])
+                .map(|&(k, jump)| (k, jump))
+                .unzip()
+        };
+        let all: Vec<(Vec<f64>, Vec<f64>)> = (0..times.len()).map(at).collect();
+        for block in [3, 32, 64] {
+            let fresh = || [Tracker::new(1.0), Tracker::new(-1.0)];
+            let (mut one, mut pair, mut single) = (fresh(), fresh(), fresh());
+            for (j, &t) in times.iter().enumerate() {
+                let (y, d) = curve(t);
+                for tr in &mut one {
+                    tr.push_across(t, y, d, &all[j].0, &all[j].1, || j);
+                }
+                if j == 0 {
+                    for tr in pair.iter_mut().chain(&mut single) {
+                        tr.push(t, y, d, || 0);
+                    }
+                }
+            }
+            let mut j = 1;
+            while j < times.len() {
+                let end = (j + block).min(times.len());
+                let t = &times[j..end];
+                let (y, d): (Vec<f64>, Vec<f64>) = t.iter().map(|&t| curve(t)).unzip();
+                let kinks = |k: usize| (&all[j + k].0[..], &all[j + k].1[..]);
+                let [mx, mn] = &mut pair;
+                Tracker::push_pair_block_across(mx, mn, t, &y, &d, kinks, |k| j + k);
+                for tr in &mut single {
+                    tr.push_block_across(t, &y, &d, kinks, |k| j + k);
+                }
+                j = end;
+            }
+            for (k, tr) in pair.iter().chain(&single).enumerate() {
+                let a = &one[k % 2];
+                assert_eq!((tr.best, tr.top.to_bits()), (a.best, a.top.to_bits()));
+                assert_eq!(tr.margin.to_bits(), a.margin.to_bits(), "block {block}");
+                assert_eq!((tr.ring, tr.nring, tr.prev), (a.ring, a.nring, a.prev));
+                assert_eq!((tr.ramp_rate, tr.ramp_offset), (a.ramp_rate, a.ramp_offset));
+                let of = |tr: &Tracker<usize>| -> Vec<(f64, usize, usize)> {
+                    tr.candidates
+                        .iter()
+                        .map(|c| (c.estimate, c.ctx, c.kinks.len()))
+                        .collect()
+                };
+                assert_eq!(of(tr), of(a), "block {block}");
+            }
+            assert!(
+                one.iter()
+                    .any(|tr| tr.candidates.iter().any(|c| !c.kinks.is_empty()))
+            );
         }
     }
 
