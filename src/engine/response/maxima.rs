@@ -651,9 +651,11 @@ impl<C: Clone> Tracker<C> {
     }
 
     /// A block whose [`Tracker::differences`] are `ring` (in the curve's own sign) and `d4`:
-    /// the candidates in order (only where the slope changes sign from + to -, each with the
-    /// best sample and the largest difference up to it), the best sample and the largest
-    /// difference of the rest at once, then the state after the block.
+    /// the candidates in order (only where the slope changes sign from + to -), then the
+    /// block's best sample and largest difference at once, and the state after the block.
+    /// Each candidate meets the block's lowest floor (the top before the block, the slack
+    /// after it): every candidate the samples one by one would keep is kept, and a few more
+    /// that [`Tracker::finish`] then passes over (it refines against the final floor).
     fn scan_block(
         &mut self,
         t: &[f64],
@@ -674,25 +676,10 @@ impl<C: Clone> Tracker<C> {
             changes |= u64::from(d0 > 0.0 && dk <= 0.0) << k;
             d0 = dk;
         }
-        let mut margin = self.margin;
-        let mut done = 0;
-        // The samples `done..end` at once: their largest sample (its first occurrence, as one
-        // by one) and difference.
-        let mut take = |tr: &mut Self, done: usize, end: usize| {
-            let top = block_max(&y[done..end], s);
-            if top > tr.best.1 {
-                let i = done + (done..end).position(|i| s * y[i] == top).unwrap_or(0);
-                tr.best = (t[i], top);
-                tr.top = tr.top.max(top);
-            }
-            margin = margin.max(block_max(&d4[done..end], 1.0));
-            margin
-        };
+        self.margin = self.margin.max(block_max(&d4[..n], 1.0));
         while changes != 0 {
             let k = changes.trailing_zeros() as usize;
             changes &= changes - 1;
-            self.margin = take(self, done, k + 1);
-            done = k + 1;
             let start = if k == 0 {
                 first
             } else {
@@ -700,8 +687,12 @@ impl<C: Clone> Tracker<C> {
             };
             self.consider(start, (t[k], s * y[k], s * dy[k]), || ctx(k));
         }
-        if done < n {
-            take(self, done, n);
+        // The block's largest sample (its first occurrence, as one by one).
+        let top = block_max(y, s);
+        if top > self.best.1 {
+            let i = (0..n).position(|i| s * y[i] == top).unwrap_or(0);
+            self.best = (t[i], top);
+            self.top = self.top.max(top);
         }
         for i in 0..5 {
             self.ring[i] = s * ring[n - 1 + i];
@@ -712,7 +703,6 @@ impl<C: Clone> Tracker<C> {
         } else {
             t[0] - first.0
         };
-        self.margin = margin;
         self.prev = Some((t[n - 1], s * y[n - 1], s * dy[n - 1]));
     }
 
@@ -1069,8 +1059,9 @@ mod tests {
     }
 
     /// Blocks (`push_block`, and `push_pair_block` for a maximum and a minimum together)
-    /// leave a tracker exactly as the same samples one by one: over uniform blocks of
-    /// several lengths, a shorter last interval, and a second phase of another step.
+    /// leave a tracker as the same samples one by one (the same best sample, differences and
+    /// maximum; every candidate of theirs kept): over uniform blocks of several lengths, a
+    /// shorter last interval, and a second phase of another step.
     #[test]
     fn blocks_are_the_samples_one_by_one() {
         // Phase 1: 0..=20 by 0.05 and a shorter last step; phase 2 on by 0.08.
@@ -1126,7 +1117,9 @@ mod tests {
                 let of = |tr: &Tracker<usize>| -> Vec<(f64, usize)> {
                     tr.candidates.iter().map(|c| (c.estimate, c.ctx)).collect()
                 };
-                assert_eq!(of(tr), of(a), "block {block}");
+                // Every candidate of the samples one by one (a block may keep a few more).
+                let kept = of(tr);
+                assert!(of(a).iter().all(|c| kept.contains(c)), "block {block}");
             }
             let exact = &mut |_: &usize, _: f64, t: f64| wavy(t);
             for (a, b) in one.into_iter().zip(pair) {
@@ -1197,12 +1190,21 @@ mod tests {
                         .map(|c| (c.estimate, c.ctx, c.kinks.len()))
                         .collect()
                 };
-                assert_eq!(of(tr), of(a), "block {block}");
+                let kept = of(tr);
+                assert!(of(a).iter().all(|c| kept.contains(c)), "block {block}");
             }
+            let exact = &mut |_: &usize, _: f64, t: f64| {
+                let (y, d) = curve(t);
+                (y, d, 0.0)
+            };
             assert!(
                 one.iter()
                     .any(|tr| tr.candidates.iter().any(|c| !c.kinks.is_empty()))
             );
+            let tol = Tolerance::exact(1e-9);
+            for (a, b) in one.into_iter().zip(pair) {
+                assert_eq!(a.finish(exact, tol), b.finish(exact, tol), "block {block}");
+            }
         }
     }
 
