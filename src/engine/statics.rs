@@ -173,6 +173,31 @@ impl SectionInfluence {
             .map(|(p, c)| c * here.quantity(self.quantity, *p, self.section.x))
             .sum()
     }
+
+    /// [`SectionInfluence::value`] with the load approaching `x` of span `span` from the left
+    /// (`load_left`) or the right: the one-sided limits where the line jumps (the load at the
+    /// section itself: the shear, and with shear deformation the slope and rotation); `value`
+    /// is the limit from the right.
+    pub fn limit(&self, span: usize, x: f64, load_left: bool) -> f64 {
+        let r = &self.redundancy;
+        let x = x.clamp(0.0, r.statics[span].l);
+        let mut u = Redundants::zeros(r.unknowns());
+        r.unit_load(span, x, u.as_mut());
+        let load = MeasuringPoint { span, x };
+        let s = self.section.span;
+        let here = &r.statics[s];
+        loads_on_span(&r.bridge, &r.layout, s, &load, 1.0, u.as_mut())
+            .iter()
+            .map(|(p, c)| {
+                c * match *p {
+                    Piece::Point(a) => {
+                        here.point_limit(self.quantity, a, self.section.x, load_left)
+                    }
+                    p => here.quantity(self.quantity, p, self.section.x),
+                }
+            })
+            .sum()
+    }
 }
 
 /// A section on the bridge: a span that exists and `0 <= x <= L`.
@@ -758,13 +783,7 @@ impl SpanStatic {
         let (l, eps) = (self.l, self.eps);
         let x = x.clamp(0.0, l);
         match piece {
-            Piece::Point(a) => {
-                if x <= a {
-                    self.dg_k(x, l - a) / eps
-                } else {
-                    -self.dg_k(l - x, a) / eps
-                }
-            }
+            Piece::Point(a) => self.shear_point(a, x, x <= a),
             Piece::Right => -self.end_shear(x),
             Piece::Left => self.end_shear(l - x),
             Piece::Uniform => {
@@ -793,40 +812,7 @@ impl SpanStatic {
         let (k, l, ei, eps, phi) = (self.k, self.l, self.ei, self.eps, self.phi);
         let x = x.clamp(0.0, l);
         match piece {
-            Piece::Point(a) => {
-                // D' and g0' (the simple beam's slope) on either side of the load.
-                let (dd, g0) = if self.small() {
-                    let den = l * self.sh(l);
-                    if x <= a {
-                        let b = l - a;
-                        (
-                            (b * self.shm(l)
-                                - l * self.shm(b)
-                                - l * b * self.chm(x)
-                                - l * k * k * self.chm(x) * self.shm(b))
-                                / den,
-                            b / l,
-                        )
-                    } else {
-                        let b = l - x;
-                        (
-                            -(a * self.shm(l)
-                                - l * a * self.chm(b)
-                                - l * self.shm(a)
-                                - l * k * k * self.shm(a) * self.chm(b))
-                                / den,
-                            -a / l,
-                        )
-                    }
-                } else if x <= a {
-                    let g0 = (l - a) / l;
-                    ((g0 - self.dg_k(x, l - a)) / (k * k), g0)
-                } else {
-                    let g0 = -a / l;
-                    ((g0 + self.dg_k(l - x, a)) / (k * k), g0)
-                };
-                dd / (eps * eps * ei) + phi * g0 / eps
-            }
+            Piece::Point(a) => self.slope_point(a, x, x <= a),
             Piece::Right => self.e_slope(x) / (ei * eps),
             Piece::Left => -self.e_slope(l - x) / (ei * eps),
             Piece::Uniform => {
@@ -844,6 +830,77 @@ impl SpanStatic {
             }
             Piece::SettleLeft => -1.0 / l,
             Piece::SettleRight => 1.0 / l,
+        }
+    }
+
+    /// The shear at `x` under a unit point load at `a` (see [`SpanStatic::shear`]), on the
+    /// side of the load `at_or_left` says: the section at or left of the load (`x <= a`), or
+    /// right of it. At `x = a` the two are the one-sided limits of the jump.
+    fn shear_point(&self, a: f64, x: f64, at_or_left: bool) -> f64 {
+        let (l, eps) = (self.l, self.eps);
+        if at_or_left {
+            self.dg_k(x, l - a) / eps
+        } else {
+            -self.dg_k(l - x, a) / eps
+        }
+    }
+
+    /// The track's slope at `x` under a unit point load at `a` (see [`SpanStatic::slope`]),
+    /// on the side of the load `at_or_left` says (as [`SpanStatic::shear_point`]; with shear
+    /// deformation the slope jumps at the load by the shear strain).
+    fn slope_point(&self, a: f64, x: f64, at_or_left: bool) -> f64 {
+        let (k, l, ei, eps, phi) = (self.k, self.l, self.ei, self.eps, self.phi);
+        // D' and g0' (the simple beam's slope) on either side of the load.
+        let (dd, g0) = if self.small() {
+            let den = l * self.sh(l);
+            if at_or_left {
+                let b = l - a;
+                (
+                    (b * self.shm(l)
+                        - l * self.shm(b)
+                        - l * b * self.chm(x)
+                        - l * k * k * self.chm(x) * self.shm(b))
+                        / den,
+                    b / l,
+                )
+            } else {
+                let b = l - x;
+                (
+                    -(a * self.shm(l)
+                        - l * a * self.chm(b)
+                        - l * self.shm(a)
+                        - l * k * k * self.shm(a) * self.chm(b))
+                        / den,
+                    -a / l,
+                )
+            }
+        } else if at_or_left {
+            let g0 = (l - a) / l;
+            ((g0 - self.dg_k(x, l - a)) / (k * k), g0)
+        } else {
+            let g0 = -a / l;
+            ((g0 + self.dg_k(l - x, a)) / (k * k), g0)
+        };
+        dd / (eps * eps * ei) + phi * g0 / eps
+    }
+
+    /// A girder quantity at `x` under a unit point load at `a`, the load approaching `a` from
+    /// the left (`load_left`) or the right: [`SpanStatic::quantity`] of [`Piece::Point`] (which
+    /// takes the limit from the right), but where the load stands at the section itself and
+    /// the quantity jumps there (the shear; with shear deformation the slope and rotation),
+    /// approached from the left it is the section's value with the load on its left.
+    fn point_limit(&self, q: GirderQuantity, a: f64, x: f64, load_left: bool) -> f64 {
+        let x = x.clamp(0.0, self.l);
+        let at_or_left = if a == x { !load_left } else { x <= a };
+        match q {
+            GirderQuantity::Deflection | GirderQuantity::Moment => {
+                self.quantity(q, Piece::Point(a), x)
+            }
+            GirderQuantity::Shear => self.shear_point(a, x, at_or_left),
+            GirderQuantity::Slope => self.slope_point(a, x, at_or_left),
+            GirderQuantity::Rotation => {
+                self.slope_point(a, x, at_or_left) - self.phi * self.shear_point(a, x, at_or_left)
+            }
         }
     }
 

@@ -115,6 +115,27 @@ impl SectionLines {
             .sum::<f64>()
     }
 
+    /// Line `i`'s value with the load approaching `x` of span `span` from the left
+    /// (`load_left`) or the right: the one-sided limits where the line jumps (the load at the
+    /// line's section: the shear, and with shear deformation the slope and rotation);
+    /// [`SectionLines::value`] is the limit from the right. The redundants are continuous in
+    /// the load's position, so only the span's own closed form picks a side.
+    pub fn limit(&self, i: usize, span: usize, x: f64, load_left: bool) -> f64 {
+        let x = x.clamp(0.0, self.redundancy.statics[span].l);
+        let mut u = self.redundants(span, x);
+        let (p, q) = self.lines[i];
+        let own = if p.span == span {
+            self.redundancy.statics[span].point_limit(q, x, p.x, load_left)
+        } else {
+            0.0
+        };
+        own + self.constants[i]
+            .iter()
+            .zip(u.as_mut().iter())
+            .map(|(c, u)| c * u)
+            .sum::<f64>()
+    }
+
     /// Every line's value per unit load at `x` of span `span`, into `out` (one per line).
     pub fn values(&self, span: usize, x: f64, out: &mut [f64]) {
         let x = x.clamp(0.0, self.redundancy.statics[span].l);
