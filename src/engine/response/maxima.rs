@@ -604,6 +604,375 @@ pub(super) fn true_max(
     best
 }
 
+/// The maximum of a smooth `f` bracketed by three points already evaluated, `a < x < b`
+/// with `f(x) >= f(a), f(b)` (`(abscissa, value)` each): successive parabolic interpolation
+/// within the bracket, the vertex moved at least `tol` from the best point (a step within
+/// the values' rounding otherwise changes nothing), bisecting the larger side of the bracket
+/// when two steps have not halved it, until the bracket is `4 tol` long: its best point is
+/// then within `2 tol` of a local maximum of the values. The bracket's ends are not
+/// evaluated again (they may be a piece's ends, evaluated as limits).
+fn parabolic_max(
+    f: &mut dyn FnMut(f64) -> f64,
+    (mut a, mut fa): (f64, f64),
+    (mut x, mut fx): (f64, f64),
+    (mut b, mut fb): (f64, f64),
+    tol: f64,
+) -> (f64, f64) {
+    let mut lengths = [f64::INFINITY; 2];
+    let mut step = b - a;
+    for _ in 0..100 {
+        let len = b - a;
+        // Done when the bracket is that short, or when its ends are within the rounding of
+        // the values of the best point: no value can then place the peak any closer.
+        let flat = 8.0 * f64::EPSILON * fx.abs();
+        if len <= 4.0 * tol || (fx - fa <= flat && fx - fb <= flat) {
+            break;
+        }
+        let stalled = len > 0.5 * lengths[0];
+        lengths = [lengths[1], len];
+        let (da, db) = (x - a, b - x);
+        let far = da.max(db);
+        let toward = |d: f64| if db > da { x + d } else { x - d };
+        let mut u = if stalled {
+            // The steps have converged on one side: probe the far side just beyond the last
+            // step (the peak is within about it of the best point), or halve it.
+            toward((2.0 * step).max(tol).min(0.5 * far))
+        } else {
+            // The vertex of the parabola through the bracket and its best point.
+            let (p, q) = ((fx - fb) * da, (fx - fa) * db);
+            let den = p + q;
+            if den > 0.0 {
+                x - 0.5 * (p * da - q * db) / den
+            } else {
+                toward(0.5 * far)
+            }
+        };
+        // At least `tol` from the best point and within the bracket.
+        if (u - x).abs() < tol {
+            u = toward(tol);
+        }
+        u = u.clamp(a + 0.5 * tol, b - 0.5 * tol);
+        step = (u - x).abs();
+        let fu = f(u);
+        if fu > fx {
+            if u > x {
+                (a, fa) = (x, fx);
+            } else {
+                (b, fb) = (x, fx);
+            }
+            (x, fx) = (u, fu);
+        } else if u > x {
+            (b, fb) = (u, fu);
+        } else {
+            (a, fa) = (u, fu);
+        }
+    }
+    (x, fx)
+}
+
+/// The largest of `v` (minus infinity if none), on four running maxima (one would be a
+/// chain of dependent comparisons: the samples' passes are most of [`broken_max`]'s own cost).
+fn largest(v: &[f64]) -> f64 {
+    let mut m = [f64::NEG_INFINITY; 4];
+    let chunks = v.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for i in 0..4 {
+            m[i] = if c[i] > m[i] { c[i] } else { m[i] };
+        }
+    }
+    for &y in rest {
+        m[0] = if y > m[0] { y } else { m[0] };
+    }
+    m[0].max(m[1]).max(m[2].max(m[3]))
+}
+
+/// The largest `|y[k + 1] - 2 y[k] + y[k - 1]|` of `y` (0 if fewer than three), as
+/// [`largest`].
+fn largest_second_difference(y: &[f64]) -> f64 {
+    let n = y.len();
+    if n < 3 {
+        return 0.0;
+    }
+    let (a, b, c) = (&y[..n - 2], &y[1..n - 1], &y[2..]);
+    let mut m = [0.0_f64; 4];
+    let (ca, cb, cc) = (a.chunks_exact(4), b.chunks_exact(4), c.chunks_exact(4));
+    let rest = (ca.remainder(), cb.remainder(), cc.remainder());
+    for ((a, b), c) in ca.zip(cb).zip(cc) {
+        for i in 0..4 {
+            let d = (c[i] - 2.0 * b[i] + a[i]).abs();
+            m[i] = if d > m[i] { d } else { m[i] };
+        }
+    }
+    for ((a, b), c) in rest.0.iter().zip(rest.1).zip(rest.2) {
+        let d = (c - 2.0 * b + a).abs();
+        m[0] = if d > m[0] { d } else { m[0] };
+    }
+    m[0].max(m[1]).max(m[2].max(m[3]))
+}
+
+/// A point of a smooth piece of a sampled curve: a sample, or an end of the piece (a break's
+/// one-sided limit, or the curve's own end).
+#[derive(Debug, Clone, Copy)]
+struct PiecePoint {
+    t: f64,
+    y: f64,
+    /// Whether the curve's value here is known to be its value at the piece's end (a break's
+    /// limit, or the curve's end) rather than a sample inside.
+    end: bool,
+}
+
+/// A maximum to refine: `[a, b]` holds it, `seed` its best point between its two neighbours
+/// (`[a, x, b]`, for [`parabolic_max`]), or none (Brent's method).
+struct Refinement {
+    estimate: f64,
+    a: f64,
+    b: f64,
+    seed: Option<[(f64, f64); 3]>,
+}
+
+/// [`true_max`] of a curve smooth between known breaks (sorted, within `[ts[0], ts[n - 1]]`,
+/// distinct), where its slope may kink or its value jump: the search of [`true_max`] on each
+/// smooth piece between breaks, the pieces' ends their one-sided limits, `limit(k, left)` the
+/// curve's limit at break `k` from the left (`left`) or the right. The curve's end samples
+/// `ts[0]`, `ts[n - 1]` are pieces' ends too, the curve's own values there unless a break
+/// stands on them.
+///
+/// The samples' second differences across a break do not bound the curve's rise between
+/// samples (a kink's is its slope's jump times the step), so the margin below the best sample
+/// within which a local maximum may still hold the maximum is the largest second difference
+/// within a piece: `margin = h^2 max |y''|` (as in [`true_max`], eight times the rise of a
+/// smooth curve between samples, `h^2 |y''| / 8`). A break's limit is evaluated only where the
+/// piece's last two samples before it, extrapolated with that curvature (`8 margin / h^2`,
+/// its slope's error included), can reach the best sample; a piece's end whose limit is a
+/// local maximum is the maximum of its subinterval unless the parabola through it and the
+/// next two points of the piece leaves the curve less steep there than that curvature allows
+/// over the subinterval, when the subinterval is refined too.
+///
+/// `None` where no three consecutive samples lie within one piece (the breaks as dense as
+/// the samples): [`true_max`] is the search there.
+pub(super) fn broken_max(
+    ts: &[f64],
+    ys: &[f64],
+    breaks: &[f64],
+    f: &mut dyn FnMut(f64) -> f64,
+    limit: &mut dyn FnMut(usize, bool) -> f64,
+    tol: f64,
+) -> Option<(f64, f64)> {
+    let n = ys.len();
+    if n < 3 {
+        return None;
+    }
+    let h = (ts[n - 1] - ts[0]) / (n - 1) as f64;
+    // A sample this close to a break stands on it (its value is one side's, or neither's).
+    let near = 1e-9 * h;
+    // The pieces' ends: `(position, break)`, the curve's end samples first and last.
+    let mut ends: Vec<(f64, Option<usize>)> = Vec::with_capacity(breaks.len() + 2);
+    let on = |t: f64| breaks.iter().position(|&b| (b - t).abs() <= near);
+    ends.push((ts[0], on(ts[0])));
+    for (k, &b) in breaks.iter().enumerate() {
+        if b > ts[0] + near && b < ts[n - 1] - near {
+            ends.push((b, Some(k)));
+        }
+    }
+    ends.push((ts[n - 1], on(ts[n - 1])));
+    // Each piece's samples strictly inside it, `ts[lo..hi]`, and its sampled local maxima
+    // (the samples next to its ends too, whose neighbours there are not known yet).
+    let mut pieces: Vec<(usize, usize)> = Vec::with_capacity(ends.len() - 1);
+    let mut peaks: Vec<usize> = Vec::new();
+    let mut peaks_from: Vec<usize> = Vec::with_capacity(ends.len());
+    // Every sample is a value of the curve (at a break, one side's or the line's own).
+    let top = largest(ys);
+    let mut best = match ys.iter().position(|&y| y == top) {
+        Some(j) => (ts[j], top),
+        None => (ts[0], ys[0]),
+    };
+    let mut margin: f64 = 0.0;
+    let mut smooth = false;
+    for w in ends.windows(2) {
+        let (l, r) = (w[0].0, w[1].0);
+        let lo = ts.partition_point(|&t| t <= l + near);
+        let hi = ts.partition_point(|&t| t < r - near).max(lo);
+        pieces.push((lo, hi));
+        if hi >= lo + 3 {
+            smooth = true;
+            margin = margin.max(largest_second_difference(&ys[lo..hi]));
+        }
+    }
+    if !smooth {
+        return None;
+    }
+    // No sample below this can be a candidate (the best only grows).
+    let low = best.1 - margin;
+    for &(lo, hi) in &pieces {
+        peaks_from.push(peaks.len());
+        if hi > lo {
+            peaks.push(lo);
+        }
+        for k in lo + 1..hi.saturating_sub(1) {
+            if ys[k] >= low && ys[k] >= ys[k - 1] && ys[k] >= ys[k + 1] {
+                peaks.push(k);
+            }
+        }
+        if hi >= lo + 2 {
+            peaks.push(hi - 1);
+        }
+    }
+    peaks_from.push(peaks.len());
+    let floor = best.1;
+    // The curvature bound the rise and slope tests take: `8 margin / h^2`.
+    let curvature = 8.0 * margin / (h * h);
+    let mut refine: Vec<Refinement> = Vec::new();
+    for (p, &(lo, hi)) in pieces.iter().enumerate() {
+        let (l, r) = (ends[p], ends[p + 1]);
+        // A piece end's value: the curve's own at an end sample not on a break, the break's
+        // limit from inside the piece where it may reach the best sample, else none.
+        let mut end_value = |(t, brk): (f64, Option<usize>), left: bool, j1: usize, j2: usize| {
+            let Some(k) = brk else {
+                // The curve's own end sample.
+                return Some(if left { ys[n - 1] } else { ys[0] });
+            };
+            if hi >= lo + 2 {
+                // The extrapolation of the two samples nearest the end (`j1` the nearer)
+                // with the curvature bound `c` (the slope's error `c h / 2` included).
+                let d = (t - ts[j1]).abs();
+                let rise = (ys[j1] - ys[j2]) / (ts[j1] - ts[j2]).abs();
+                let c = curvature;
+                let bound = ys[j1].max(ys[j1] + rise * d + 0.5 * c * (h * d + d * d));
+                if bound < floor {
+                    return None;
+                }
+            }
+            Some(limit(k, left))
+        };
+        let yl = end_value(l, false, lo, lo + 1);
+        let yr = end_value(r, true, hi.saturating_sub(1), hi.saturating_sub(2));
+        // The piece's points: its left end (if known), its samples, its right end (if known).
+        let off = usize::from(yl.is_some());
+        let m = off + (hi - lo) + usize::from(yr.is_some());
+        let point = |i: usize| -> PiecePoint {
+            match (i, yl) {
+                (0, Some(y)) => PiecePoint {
+                    t: l.0,
+                    y,
+                    end: true,
+                },
+                _ if i - off < hi - lo => PiecePoint {
+                    t: ts[lo + i - off],
+                    y: ys[lo + i - off],
+                    end: false,
+                },
+                _ => PiecePoint {
+                    t: r.0,
+                    y: yr.unwrap_or(f64::NEG_INFINITY),
+                    end: true,
+                },
+            }
+        };
+        if let Some(y) = yl
+            && y > best.1
+        {
+            best = (l.0, y);
+        }
+        if let Some(y) = yr
+            && y > best.1
+        {
+            best = (r.0, y);
+        }
+        let thr = best.1 - margin;
+        // A piece's end whose limit is known: the value is the curve's; the subinterval to
+        // the next point holds a higher peak only if the curve is not steep at the end.
+        for (i, known) in [(0, yl.is_some()), (m.wrapping_sub(1), yr.is_some())] {
+            if !known || m < 2 || (i == 0 && m == 1) {
+                continue;
+            }
+            let q = point(i);
+            let (inner, far) = if i == 0 {
+                (point(1), (m > 2).then(|| point(2)))
+            } else {
+                (point(m - 2), (m > 2).then(|| point(m - 3)))
+            };
+            if q.y < thr || inner.y > q.y {
+                continue;
+            }
+            let d = (inner.t - q.t).abs();
+            if let Some(far) = far {
+                // The parabola's slope at the end, rising towards it.
+                let s1 = (q.y - inner.y) / (q.t - inner.t);
+                let s2 = (inner.y - far.y) / (inner.t - far.t);
+                let slope = s1 + (s1 - s2) / (q.t - far.t) * (q.t - inner.t);
+                let rise = if i == 0 { -slope } else { slope };
+                if rise > 0.5 * curvature * d {
+                    continue;
+                }
+            }
+            if q.y.max(inner.y) + margin * (d / h) * (d / h) < best.1 {
+                continue;
+            }
+            refine.push(Refinement {
+                estimate: q.y,
+                a: q.t.min(inner.t),
+                b: q.t.max(inner.t),
+                seed: None,
+            });
+        }
+        // Sampled local maxima: between their neighbours (a piece's end whose limit was not
+        // needed, as it cannot reach the best sample, bounds the interval instead).
+        for &j in &peaks[peaks_from[p]..peaks_from[p + 1]] {
+            if ys[j] < thr {
+                continue;
+            }
+            let i = off + j - lo;
+            let q = point(i);
+            let prev = (i > 0).then(|| point(i - 1));
+            let next = (i + 1 < m).then(|| point(i + 1));
+            if prev.is_some_and(|o| o.y > q.y) || next.is_some_and(|o| o.y > q.y) {
+                continue;
+            }
+            let a = prev.map_or(l.0, |o| o.t);
+            let b = next.map_or(r.0, |o| o.t);
+            let (seed, estimate) = match (prev, next) {
+                (Some(o), Some(u)) => {
+                    let d2 = 2.0 * q.y - o.y - u.y;
+                    let d1 = u.y - o.y;
+                    // Parabolic estimate of the peak on equal steps, for ordering.
+                    let estimate = if !o.end && !u.end && d2 > 0.0 {
+                        q.y + d1 * d1 / (8.0 * d2)
+                    } else {
+                        q.y
+                    };
+                    (Some([(o.t, o.y), (q.t, q.y), (u.t, u.y)]), estimate)
+                }
+                _ => (None, q.y),
+            };
+            refine.push(Refinement {
+                estimate,
+                a,
+                b,
+                seed,
+            });
+        }
+    }
+    refine.sort_by(|a, b| b.estimate.total_cmp(&a.estimate));
+    refine.truncate(MAX_CANDIDATES);
+    for c in &refine {
+        if c.estimate < best.1 - margin {
+            continue;
+        }
+        let (t, v) = match c.seed {
+            Some([a, x, b]) => parabolic_max(f, a, x, b, tol),
+            None => {
+                let (t, negv) = brent_min(&mut |t| -f(t), c.a, c.b, tol);
+                (t, -negv)
+            }
+        };
+        if v > best.1 {
+            best = (t, v);
+        }
+    }
+    Some(best)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -662,6 +1031,106 @@ mod tests {
                 "shift {shift}: {t} {v}"
             );
         }
+    }
+
+    /// [`broken_max`] of `f` sampled at `n` equal steps on `[0, 1]` with the breaks `breaks`
+    /// (one-sided limits from `lim(t, left)`): the maximum and the evaluations it took.
+    fn broken(
+        f: &dyn Fn(f64) -> f64,
+        lim: &dyn Fn(f64, bool) -> f64,
+        breaks: &[f64],
+        n: usize,
+    ) -> ((f64, f64), usize) {
+        let ts: Vec<f64> = (0..n).map(|k| k as f64 / (n - 1) as f64).collect();
+        let ys: Vec<f64> = ts.iter().map(|&t| f(t)).collect();
+        let mut evals = 0;
+        let m = broken_max(
+            &ts,
+            &ys,
+            breaks,
+            &mut |t| {
+                evals += 1;
+                f(t)
+            },
+            &mut |k, left| lim(breaks[k], left),
+            1e-10,
+        )
+        .expect("pieces of many samples");
+        (m, evals)
+    }
+
+    /// A maximum at a kink (the slope falls from +2 to -3 at 0.37, between samples) is the
+    /// kink itself, its value evaluated there, nothing refined around it.
+    #[test]
+    fn a_maximum_at_a_kink_is_the_kink() {
+        let f = |t: f64| if t < 0.37 { 2.0 * t } else { 0.74 - 3.0 * (t - 0.37) } + 0.1 * t * t;
+        let ((t, v), evals) = broken(&f, &|t, _| f(t), &[0.37], 41);
+        assert_eq!((t, v), (0.37, f(0.37)));
+        assert_eq!(evals, 0);
+    }
+
+    /// At a jump the maximum is a one-sided limit, never attained (the value drops by 1 at
+    /// 0.5 after rising to it): the limit from the left, at the jump.
+    #[test]
+    fn a_maximum_at_a_jump_is_its_one_sided_limit() {
+        let f = |t: f64| if t < 0.5 { t } else { t - 1.0 };
+        let lim = |t: f64, left: bool| if left { t } else { t - 1.0 };
+        let ((t, v), _) = broken(&f, &lim, &[0.5], 41);
+        assert_eq!((t, v), (0.5, 0.5));
+        // Mirrored: rising to 0.5 from the right side's limit.
+        let g = |t: f64| if t <= 0.5 { -t } else { 1.0 - t };
+        let lim = |t: f64, left: bool| if left { -t } else { 1.0 - t };
+        let ((t, v), _) = broken(&g, &lim, &[0.5], 41);
+        assert_eq!((t, v), (0.5, 0.5));
+    }
+
+    /// A smooth peak inside a piece, between a kink and the first sample after it (the curve
+    /// rises into the kink at 0.5 and on to its peak at 0.52; samples 0.025 apart): refined on
+    /// the piece, to the tolerance.
+    #[test]
+    fn a_peak_next_to_a_kink_is_refined() {
+        let f = |t: f64| {
+            if t >= 0.5 {
+                1.0 - 10.0 * (t - 0.52).powi(2)
+            } else {
+                1.0 - 10.0 * 0.02_f64.powi(2) + 2.0 * (t - 0.5)
+            }
+        };
+        let ((t, v), _) = broken(&f, &|t, _| f(t), &[0.5], 41);
+        assert!(
+            (t - 0.52).abs() < 1e-7 && (v - 1.0).abs() < 1e-14,
+            "{t} {v}"
+        );
+        // The same past the samples' grid: the kink between two samples.
+        let g = |t: f64| f(t - 0.013);
+        let ((t, v), _) = broken(&g, &|t, _| g(t), &[0.513], 41);
+        assert!(
+            (t - 0.533).abs() < 1e-7 && (v - 1.0).abs() < 1e-14,
+            "{t} {v}"
+        );
+    }
+
+    /// A maximum at the curve's end (rising all the way) or at a break at the curve's start
+    /// (a limit, not the sample there) takes no refinement.
+    #[test]
+    fn a_maximum_at_an_end_takes_no_refinement() {
+        let f = |t: f64| t + 0.2 * t * t;
+        let ((t, v), evals) = broken(&f, &|t, _| f(t), &[0.3], 41);
+        assert_eq!(((t, v), evals), ((1.0, 1.2), 0));
+        // The sample at 0 is 0 (off the bridge), the limit from the right 1.
+        let g = |t: f64| if t > 0.0 { 1.0 - t } else { 0.0 };
+        let ((t, v), evals) = broken(&g, &|t, _| 1.0 - t, &[0.0, 0.6], 41);
+        assert_eq!(((t, v), evals), ((0.0, 1.0), 0));
+    }
+
+    /// A smooth peak is refined by a few parabolic steps from its samples, not a restart.
+    #[test]
+    fn a_smooth_peak_takes_few_evaluations() {
+        let f = |t: f64| (3.0 * t).sin();
+        let ((t, v), evals) = broken(&f, &|t, _| f(t), &[0.9], 41);
+        let tm = std::f64::consts::PI / 6.0;
+        assert!((t - tm).abs() < 1e-7 && (v - 1.0).abs() < 1e-15, "{t} {v}");
+        assert!(evals <= 12, "{evals}");
     }
 
     #[test]

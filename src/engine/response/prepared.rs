@@ -4,7 +4,7 @@
 
 use super::grid::{StaticGrid, load_static_grid, static_positions};
 use super::march::{Course, MarchState, Plan};
-use super::maxima::{Tolerance, Tracker, true_max};
+use super::maxima::{Tolerance, Tracker, broken_max, true_max};
 use super::modal::ModalSystem;
 use super::{
     Axle, Damping, FreeWindow, MAXIMUM_TIME_TOLERANCE, MeasuringPoint, MovingLoad, ResponseError,
@@ -20,6 +20,15 @@ use std::sync::{Arc, OnceLock};
 /// Positions of the static curves evaluated per block of dense products (bounds their memory:
 /// outputs x this, whatever the sample count).
 const STATIC_BLOCK: usize = 256;
+
+/// Breaks of influence lines (and of the curves under a train) closer than this fraction of
+/// the bridge's length (with the train's) are one (the same support or point, to rounding).
+const SAME_BREAK: f64 = 1e-12;
+
+/// The exact static curve of a load is searched piece by piece between its breaks while it
+/// has at least this many samples per break ([`Prepared::exact_max`]; a long train's are
+/// denser, and the search of every sampled peak, [`true_max`], is the cheaper there).
+const SAMPLES_PER_BREAK: usize = 8;
 
 /// Modes whose static weight at a point is below this fraction of the total do not set the
 /// resolution of the maximum search (they still enter every value exactly).
@@ -79,6 +88,36 @@ impl Line {
             Line::Tower(cl, t) => tower_force(t, |c| cl.value(c, span, x)),
             Line::Section(sl, i) => sl.value(*i, span, x),
             Line::Sections(terms) => terms.iter().map(|(w, si)| w * si.value(span, x)).sum(),
+        }
+    }
+}
+
+impl Line {
+    /// [`Line::value`] with the load approaching `x` of span `span` from the left (`load_left`)
+    /// or the right: the one-sided limits where the line jumps ([`Line::jumps`]); `value` is
+    /// the limit from the right.
+    fn limit(&self, span: usize, x: f64, load_left: bool) -> f64 {
+        match self {
+            Line::Section(sl, i) => sl.limit(*i, span, x, load_left),
+            Line::Sections(terms) => terms
+                .iter()
+                .map(|(w, si)| w * si.limit(span, x, load_left))
+                .sum(),
+            Line::Deflection(_) | Line::Cable(..) | Line::Tower(..) => self.value(span, x),
+        }
+    }
+
+    /// Whether the line may jump at its breaks (the supports, its own section), not only
+    /// kink: a section's shear (the load crossing it), and its slope and rotation (the
+    /// reaction's shear strain on the loaded side).
+    fn jumps(&self) -> bool {
+        match self {
+            Line::Section(sl, i) => !matches!(
+                sl.quantity(*i),
+                GirderQuantity::Deflection | GirderQuantity::Moment
+            ),
+            Line::Sections(_) => true,
+            Line::Deflection(_) | Line::Cable(..) | Line::Tower(..) => false,
         }
     }
 }
@@ -503,6 +542,135 @@ impl Prepared {
         s
     }
 
+    /// Where an output's influence line may kink or jump along the bridge (from its left end):
+    /// every support (the bridge's ends too: the line is 0 off it), and a deflection's or a
+    /// section's own point; each with whether the line may jump there (not only kink).
+    fn line_breaks(&self, pd: &PointData) -> Vec<(f64, bool)> {
+        let sys = &self.sys;
+        let n = sys.span_length.len();
+        let jumps = pd.il.jumps();
+        let mut out: Vec<(f64, bool)> = (0..=n)
+            .map(|j| {
+                let s = if j < n { sys.span_start[j] } else { sys.total };
+                (s, jumps || j == 0 || j == n)
+            })
+            .collect();
+        if let Line::Deflection(_) | Line::Section(..) = pd.il {
+            let s = sys.span_start[pd.point.span] + pd.point.x;
+            match out
+                .iter_mut()
+                .find(|b| (b.0 - s).abs() <= SAME_BREAK * sys.total)
+            {
+                Some(b) => b.1 |= jumps,
+                None => out.push((s, jumps)),
+            }
+        }
+        out
+    }
+
+    /// The one-sided limit of an output's line at its break `s` ([`Prepared::line_breaks`]),
+    /// the load approaching it from the left (`left`) or the right: at a support, the span on
+    /// that side at its end (0 beyond the bridge's ends), else at the line's own point.
+    fn line_limit(&self, pd: &PointData, s: f64, left: bool) -> f64 {
+        let sys = &self.sys;
+        let n = sys.span_length.len();
+        let support = (0..=n).find(|&j| {
+            let at = if j < n { sys.span_start[j] } else { sys.total };
+            (at - s).abs() <= SAME_BREAK * sys.total
+        });
+        match support {
+            Some(0) if left => 0.0,
+            Some(j) if j == n && !left => 0.0,
+            Some(j) if left => pd.il.limit(j - 1, sys.span_length[j - 1], true),
+            Some(j) => pd.il.limit(j, 0.0, false),
+            None => pd.il.limit(pd.point.span, pd.point.x, left),
+        }
+    }
+
+    /// [`Prepared::static_exact_of`] of a point-force load at `x` where an axle stands on a
+    /// break of the line (`line` its [`Prepared::line_breaks`]), with the load approaching
+    /// from the left (`left`) or the right: that axle's term is the line's one-sided limit.
+    fn static_limit_of(
+        &self,
+        pd: &PointData,
+        load: &MovingLoad,
+        line: &[(f64, bool)],
+        x: f64,
+        left: bool,
+    ) -> f64 {
+        let snap = SAME_BREAK * (self.sys.total + load.length());
+        let mut s = 0.0;
+        for a in &load.axles {
+            let at = x - a.offset;
+            if let Some(&(b, _)) = line.iter().find(|b| (b.0 - at).abs() <= snap) {
+                s += a.force * self.line_limit(pd, b, left);
+            } else if let Some((sp, xi)) = self.sys.locate(at) {
+                s += a.force * pd.il.value(sp, xi * self.sys.span_length[sp]);
+            }
+        }
+        s
+    }
+
+    /// The exact static maximum `(position, value)` of `sign` times an output's curve, sampled
+    /// as `ys` at the positions `xs`, refined on the closed form to `tol`. Under point forces
+    /// the curve is smooth between known breaks (an axle on a support or on the line's own
+    /// point, [`Prepared::line_breaks`]), which [`broken_max`] takes as pieces' ends (with
+    /// their one-sided limits) instead of refining every sampled peak near them; where the
+    /// breaks are too dense for that (long trains) and for patch loads (whose curves are the
+    /// line's integrals, kinked only where the line jumps), [`true_max`].
+    fn exact_max(
+        &self,
+        pd: &PointData,
+        sign: f64,
+        load: &MovingLoad,
+        xs: &[f64],
+        ys: &[f64],
+        tol: f64,
+    ) -> (f64, f64) {
+        let mut f = |x: f64| sign * self.static_exact_of(pd, load, x);
+        if load.patch.is_none() && !xs.is_empty() {
+            let line = self.line_breaks(pd);
+            let (x0, x1) = (xs[0], xs[xs.len() - 1]);
+            let same = SAME_BREAK * (self.sys.total + load.length());
+            // `(position, the curve may jump there)`, sorted, merged where they coincide.
+            let mut breaks: Vec<(f64, bool)> = Vec::new();
+            for a in &load.axles {
+                for &(b, jump) in &line {
+                    let x = b + a.offset;
+                    if x >= x0 - same && x <= x1 + same {
+                        breaks.push((x.clamp(x0, x1), jump));
+                    }
+                }
+            }
+            breaks.sort_by(|a, b| a.0.total_cmp(&b.0));
+            breaks.dedup_by(|b, a| {
+                let same_place = (b.0 - a.0).abs() <= same;
+                if same_place {
+                    a.1 |= b.1;
+                }
+                same_place
+            });
+            if breaks.len() <= xs.len() / SAMPLES_PER_BREAK {
+                let at: Vec<f64> = breaks.iter().map(|b| b.0).collect();
+                // Where the curve cannot jump both limits are its value: one evaluation.
+                let mut known: Vec<[Option<f64>; 2]> = vec![[None; 2]; breaks.len()];
+                let mut limit = |k: usize, left: bool| {
+                    let side = usize::from(left && breaks[k].1);
+                    if let Some(v) = known[k][side] {
+                        return v;
+                    }
+                    let v = sign * self.static_limit_of(pd, load, &line, breaks[k].0, left);
+                    known[k][side] = Some(v);
+                    v
+                };
+                if let Some(m) = broken_max(xs, ys, &at, &mut f, &mut limit, tol) {
+                    return m;
+                }
+            }
+        }
+        true_max(xs, ys, &mut f, tol)
+    }
+
     /// `int_x0^x1 eta_p(s) ds`, the integral of point `p`'s influence line over `[x0, x1]`
     /// (zero off the bridge), by Gauss-Legendre on each piece between the line's kinks (the
     /// supports and the point itself). The line is analytic between them and varies over
@@ -873,12 +1041,7 @@ impl Prepared {
                     )
                 };
                 let (pd, sign) = outs[p];
-                let exact = true_max(
-                    &exact_xs,
-                    &exact[p],
-                    &mut |x| sign * self.static_exact_of(pd, load, x),
-                    tol,
-                );
+                let exact = self.exact_max(pd, sign, load, &exact_xs, &exact[p], tol);
                 (modal, exact)
             })
             .collect()
@@ -897,8 +1060,98 @@ pub(crate) type StaticMaxima = ((f64, f64), (f64, f64));
 
 #[cfg(test)]
 mod tests {
+    use super::super::maxima::brent_min;
     use super::*;
     use crate::model::Tower;
+
+    /// The exact static extremes of real section lines (deflection, moment and shear at a
+    /// few sections, one at a support) of a continuous three-span girder with hinged saddles
+    /// (moment, cable and no bearing unknowns) under one force are those of an exhaustive
+    /// search: the curve on 40001 positions, its five highest sampled peaks refined by Brent's
+    /// method, and every break's one-sided limits extrapolated (a quadratic through the
+    /// curve 1, 2 and 3 mm from it: no limit code of the search's own). Values to 1e-12 of
+    /// the line's largest magnitude; positions to the tolerance where the extreme is at a
+    /// break, else to what the values resolve near a smooth peak (1e-6 of the bridge's
+    /// length: the curve is flat to rounding over about that).
+    #[test]
+    fn exact_static_extremes_are_an_exhaustive_searchs() {
+        use crate::engine::{ModeLimit, natural_modes};
+        use crate::model::{Connection, Girder};
+        let b = crate::examples::innoshima(Girder::Continuous, Connection::Hinged, 0.0);
+        let th = Theory::default();
+        let limit = ModeLimit {
+            max_modes: Some(4),
+            max_omega: None,
+        };
+        let modes = natural_modes(&b, th, limit).unwrap().modes;
+        let sections = [
+            MeasuringPoint { span: 0, x: 100.0 },
+            MeasuringPoint { span: 1, x: 0.0 },
+            MeasuringPoint { span: 1, x: 290.0 },
+            MeasuringPoint { span: 2, x: 250.0 },
+        ];
+        let prep = Prepared::new(&b, &th, &modes, &[], &Damping::None)
+            .unwrap()
+            .with_sections(&b, &th, &modes, &sections)
+            .unwrap();
+        let load = MovingLoad::single(1.0, 20.0);
+        let got = prep.cable_statics(&load, prep.static_samples());
+        let xmax = prep.sys.total + load.length();
+        let tol = MAXIMUM_TIME_TOLERANCE * xmax;
+        let n = 40_001;
+        let xs: Vec<f64> = (0..n).map(|k| xmax * k as f64 / (n - 1) as f64).collect();
+        for (row, pd) in prep.cables.iter().enumerate() {
+            let f = |x: f64| prep.static_exact_of(pd, &load, x);
+            let ys: Vec<f64> = xs.iter().map(|&x| f(x)).collect();
+            let scale = ys.iter().fold(0.0_f64, |m, y| m.max(y.abs()));
+            let breaks: Vec<f64> = prep.line_breaks(pd).iter().map(|b| b.0).collect();
+            for (side, sign) in [(0, 1.0), (1, -1.0)] {
+                // The dense search: its five highest sampled peaks, refined.
+                let g = |x: f64| sign * f(x);
+                let mut peaks: Vec<usize> = (1..n - 1)
+                    .filter(|&j| {
+                        sign * ys[j] >= sign * ys[j - 1] && sign * ys[j] >= sign * ys[j + 1]
+                    })
+                    .collect();
+                peaks.sort_by(|&a, &c| (sign * ys[c]).total_cmp(&(sign * ys[a])));
+                let mut want = (xs[0], sign * ys[0]);
+                for &j in peaks.iter().take(5) {
+                    let (x, v) = brent_min(&mut |x| -g(x), xs[j - 1], xs[j + 1], tol);
+                    if -v > want.1 {
+                        want = (x, -v);
+                    }
+                }
+                let mut at_break = false;
+                for &br in &breaks {
+                    for d in [-1e-3, 1e-3] {
+                        let x = |k: f64| br + k * d;
+                        if x(3.0) < 0.0 || x(3.0) > xmax {
+                            continue;
+                        }
+                        let v = 3.0 * g(x(1.0)) - 3.0 * g(x(2.0)) + g(x(3.0));
+                        if v > want.1 {
+                            want = (br, v);
+                            at_break = true;
+                        }
+                    }
+                }
+                let (x, v) = got[row][side].1;
+                let v = sign * v;
+                assert!(
+                    (v - want.1).abs() <= 1e-12 * scale,
+                    "row {row} side {side}: {v} at {x}, dense {} at {}",
+                    want.1,
+                    want.0
+                );
+                let dx = if at_break { 2.0 * tol } else { 1e-6 * xmax };
+                assert!(
+                    (x - want.0).abs() <= dx,
+                    "row {row} side {side}: at {x}, dense at {} (a break: {at_break})",
+                    want.0
+                );
+            }
+        }
+    }
 
     /// A tower's force is the right side's `H_p` less the left side's, an absent side pulling
     /// with nothing: a backstay tower at the left girder end (backstay 0, segment 1), an
