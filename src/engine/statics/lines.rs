@@ -13,7 +13,8 @@
 //! a small matrix-vector product) and one closed form.
 
 use super::{
-    GirderQuantity, Piece, Redundancy, Redundants, StaticsError, check_section, loads_on_span,
+    GirderQuantity, Piece, Redundancy, Redundants, SpanStatic, StaticsError, check_section,
+    loads_on_span,
 };
 use crate::engine::response::MeasuringPoint;
 use crate::model::{Bridge, Theory};
@@ -26,6 +27,24 @@ pub struct SectionLines {
     lines: Vec<(MeasuringPoint, GirderQuantity)>,
     /// Per line: the quantity at its section under each unit redundant (every one of `Layout`).
     constants: Vec<Vec<f64>>,
+    /// Per line: `sinh`, `cosh` of `K x` and `K (L - x)` at its section, where its span's own
+    /// closed form is a product of them and of the load's ([`SectionLines::values`]).
+    hyperbolic: Vec<Option<Hyperbolic>>,
+}
+
+/// `sinh(K x)`, `sinh(K (L - x))`, `cosh(K x)`, `cosh(K (L - x))` at a section.
+#[derive(Debug, Clone, Copy)]
+struct Hyperbolic {
+    sx: f64,
+    slx: f64,
+    cx: f64,
+    clx: f64,
+}
+
+/// Whether a span's closed forms of a point load are plain `sinh` and `cosh` of `K x` (`1 <
+/// K L < 30`: neither the series below nor the exponentially scaled forms above).
+fn plain(st: &SpanStatic) -> bool {
+    !st.small() && st.k * st.l < 30.0
 }
 
 impl SectionLines {
@@ -64,10 +83,30 @@ impl SectionLines {
                     .collect()
             })
             .collect();
+        let hyperbolic = lines
+            .iter()
+            .map(|&(p, q)| {
+                let st = &redundancy.statics[p.span];
+                let own = matches!(
+                    q,
+                    GirderQuantity::Deflection | GirderQuantity::Moment | GirderQuantity::Shear
+                );
+                (own && plain(st)).then(|| {
+                    let (k, l, x) = (st.k, st.l, p.x.clamp(0.0, st.l));
+                    Hyperbolic {
+                        sx: (k * x).sinh(),
+                        slx: (k * (l - x)).sinh(),
+                        cx: (k * x).cosh(),
+                        clx: (k * (l - x)).cosh(),
+                    }
+                })
+            })
+            .collect();
         Ok(SectionLines {
             redundancy,
             lines: lines.to_vec(),
             constants,
+            hyperbolic,
         })
     }
 
@@ -136,13 +175,122 @@ impl SectionLines {
             .sum::<f64>()
     }
 
-    /// Every line's value per unit load at `x` of span `span`, into `out` (one per line).
+    /// Every line's value per unit load at `x` of span `span`, into `out` (one per line). Where
+    /// the span's closed forms are plain ([`plain`]), a section's own term on the loaded span
+    /// is the product of its section's hyperbolic values ([`Hyperbolic`], computed once) and
+    /// the load's (computed once per call), in the order [`SpanStatic::quantity`] takes them,
+    /// so the same value to the last bit as [`SectionLines::value`] (a test): two `sinh` per
+    /// position instead of two per section.
     pub fn values(&self, span: usize, x: f64, out: &mut [f64]) {
-        let x = x.clamp(0.0, self.redundancy.statics[span].l);
+        let st = &self.redundancy.statics[span];
+        let x = x.clamp(0.0, st.l);
         let mut u = self.redundants(span, x);
         let u = u.as_mut();
+        // The load's factors: `sinh(K a)`, `sinh(K (L - a))`, `K sinh(K L)`, `sinh(K L)`.
+        let load = plain(st).then(|| {
+            let (k, l) = (st.k, st.l);
+            let skl = (k * l).sinh();
+            ((k * x).sinh(), (k * (l - x)).sinh(), k * skl, skl)
+        });
         for (i, o) in out.iter_mut().enumerate() {
-            *o = self.value_with(i, span, x, u);
+            let (p, q) = self.lines[i];
+            *o = match (load, self.hyperbolic[i]) {
+                (Some(f), Some(h)) if p.span == span => {
+                    let own = own_plain(st, q, h, f, x, p.x.clamp(0.0, st.l));
+                    own + self.constants[i]
+                        .iter()
+                        .zip(u.iter())
+                        .map(|(c, u)| c * u)
+                        .sum::<f64>()
+                }
+                _ => self.value_with(i, span, x, u),
+            };
+        }
+    }
+}
+
+/// [`SpanStatic::quantity`] of a unit point load at `a` at the section `x` (deflection, moment
+/// or shear) from the section's hyperbolic values `h` and the load's `(sinh(K a), sinh(K (L -
+/// a)), K sinh(K L), sinh(K L))`, each operation as the closed form's own (`d_point`, `g_k`,
+/// `dg_k`).
+fn own_plain(
+    st: &SpanStatic,
+    q: GirderQuantity,
+    h: Hyperbolic,
+    (sa, sla, ksl, skl): (f64, f64, f64, f64),
+    a: f64,
+    x: f64,
+) -> f64 {
+    let (k, l, ei, eps, phi) = (st.k, st.l, st.ei, st.eps, st.phi);
+    let left = x <= a;
+    match q {
+        GirderQuantity::Deflection => {
+            let (g0, gk) = if left {
+                (x * (l - a) / l, h.sx * sla / ksl)
+            } else {
+                (a * (l - x) / l, sa * h.slx / ksl)
+            };
+            (g0 - gk) / (k * k) / (eps * eps * ei) + phi * g0 / eps
+        }
+        GirderQuantity::Moment => {
+            let g = if left {
+                h.sx * sla / ksl
+            } else {
+                sa * h.slx / ksl
+            };
+            g / eps
+        }
+        _ => {
+            if left {
+                h.cx * sla / skl / eps
+            } else {
+                -(h.clx * sa / skl) / eps
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{Connection, Girder, Theory};
+
+    /// [`SectionLines::values`] (the own closed forms from the sections' hyperbolic values) is
+    /// [`SectionLines::value`] to the last bit, on the paper's bridge (`K L` 3.4 and 10.7: the
+    /// plain forms), continuous or hinged, with and without shear deformation, every quantity
+    /// (the slope and rotation through the closed forms themselves), the load on the section
+    /// too (the shear's branch).
+    #[test]
+    fn values_are_value_to_the_last_bit() {
+        for girder in [Girder::Hinged, Girder::Continuous] {
+            let b = crate::examples::innoshima(girder, Connection::Hinged, 0.0);
+            for th in [Theory::default(), Theory::bernoulli_euler()] {
+                let mut lines = Vec::new();
+                for (span, l) in [(0, 250.0), (1, 770.0), (2, 250.0)] {
+                    for x in [0.0, 0.3 * l, 0.5 * l, l] {
+                        for q in [
+                            GirderQuantity::Deflection,
+                            GirderQuantity::Moment,
+                            GirderQuantity::Shear,
+                            GirderQuantity::Slope,
+                            GirderQuantity::Rotation,
+                        ] {
+                            lines.push((MeasuringPoint { span, x }, q));
+                        }
+                    }
+                }
+                let sl = SectionLines::new(&b, &th, &lines).unwrap();
+                assert!(sl.hyperbolic.iter().any(|h| h.is_some()));
+                let mut out = vec![0.0; sl.len()];
+                for (span, l) in [(0, 250.0), (1, 770.0), (2, 250.0)] {
+                    for a in [0.0, 0.1 * l, 0.3 * l, 0.5 * l, 0.77 * l, l] {
+                        sl.values(span, a, &mut out);
+                        for (i, &v) in out.iter().enumerate() {
+                            assert_eq!(v.to_bits(), sl.value(i, span, a).to_bits(), "{i} {a}");
+                        }
+                    }
+                }
+            }
         }
     }
 }
