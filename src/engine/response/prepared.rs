@@ -10,9 +10,7 @@ use super::{
     Axle, Damping, FreeWindow, MAXIMUM_TIME_TOLERANCE, MeasuringPoint, MovingLoad, ResponseError,
 };
 use crate::engine::modes::Mode;
-use crate::engine::statics::{
-    CableInfluence, GirderQuantity, InfluenceLine, SectionInfluence, SectionLines,
-};
+use crate::engine::statics::{CableInfluence, GirderQuantity, InfluenceLine, SectionLines};
 use crate::model::{Bridge, SaddleTower, Theory};
 use nalgebra::DMatrix;
 use std::sync::{Arc, OnceLock};
@@ -77,7 +75,7 @@ pub(super) enum Line {
     /// A sum of girder quantities at sections, each with its weight: a support's slope or
     /// rotation on one side, or their kink (right less left; see [`super::supports`]). At a
     /// span end the line jumps only where the load crosses that support.
-    Sections(Vec<(f64, Arc<SectionInfluence>)>),
+    Sections(Vec<(f64, Arc<SectionLines>, usize)>),
 }
 
 impl Line {
@@ -87,7 +85,10 @@ impl Line {
             Line::Cable(cl, c) => cl.value(*c, span, x),
             Line::Tower(cl, t) => tower_force(t, |c| cl.value(c, span, x)),
             Line::Section(sl, i) => sl.value(*i, span, x),
-            Line::Sections(terms) => terms.iter().map(|(w, si)| w * si.value(span, x)).sum(),
+            Line::Sections(terms) => terms
+                .iter()
+                .map(|(w, sl, i)| w * sl.value(*i, span, x))
+                .sum(),
         }
     }
 }
@@ -101,7 +102,7 @@ impl Line {
             Line::Section(sl, i) => sl.limit(*i, span, x, load_left),
             Line::Sections(terms) => terms
                 .iter()
-                .map(|(w, si)| w * si.limit(span, x, load_left))
+                .map(|(w, sl, i)| w * sl.limit(*i, span, x, load_left))
                 .sum(),
             Line::Deflection(_) | Line::Cable(..) | Line::Tower(..) => self.value(span, x),
         }
@@ -425,8 +426,9 @@ impl Prepared {
     /// Adds the support rotations (last, after the cable forces and the towers): per support
     /// the track's slope `eta'` and the bending rotation `Theta` just left and just right of
     /// it and their kinks, in [`super::supports::support_rows`]' order. Modal values the shapes'
-    /// `track_slope` and `slope` at the span ends, exact lines the [`SectionInfluence`] of
-    /// [`GirderQuantity::Slope`] and [`GirderQuantity::Rotation`] there.
+    /// `track_slope` and `slope` at the span ends, exact lines those of
+    /// [`GirderQuantity::Slope`] and [`GirderQuantity::Rotation`] there (one [`SectionLines`]
+    /// for them all, as [`crate::engine::statics::SectionInfluence`] would give each).
     pub(crate) fn with_support_rotations(
         mut self,
         bridge: &Bridge,
@@ -434,35 +436,44 @@ impl Prepared {
         modes: &[Mode],
     ) -> Result<Self, ResponseError> {
         let n = bridge.spans().len();
-        let mut lines: std::collections::HashMap<(usize, bool, bool), Arc<SectionInfluence>> =
-            Default::default();
         let rows = super::supports::support_rows(n);
-        self.cables.truncate(self.cables.len() - self.support_rows);
+        // Every row's terms are lines of one `SectionLines` (the slope or the rotation at a
+        // span end), so that a load position's redundants are solved once for them all.
+        let mut keys: Vec<(usize, bool, GirderQuantity)> = Vec::new();
+        let mut row_terms: Vec<Vec<(f64, usize, bool, usize)>> = Vec::with_capacity(rows.len());
         for row in &rows {
-            let slope = row.quantity == GirderQuantity::Slope;
             let mut terms = Vec::new();
             for (w, span, end) in row.terms(n) {
-                let key = (span, end, slope);
-                let si = match lines.get(&key) {
-                    Some(si) => si.clone(),
+                let key = (span, end, row.quantity);
+                let i = match keys.iter().position(|k| *k == key) {
+                    Some(i) => i,
                     None => {
-                        let x = if end {
-                            bridge.spans()[span].length
-                        } else {
-                            0.0
-                        };
-                        let si = SectionInfluence::new(
-                            bridge,
-                            theory,
-                            MeasuringPoint { span, x },
-                            row.quantity,
-                        )
-                        .map_err(|e| ResponseError::Statics(e.to_string()))?;
-                        lines.entry(key).or_insert(Arc::new(si)).clone()
+                        keys.push(key);
+                        keys.len() - 1
                     }
                 };
-                terms.push((w, span, end, si));
+                terms.push((w, span, end, i));
             }
+            row_terms.push(terms);
+        }
+        let lines: Vec<(MeasuringPoint, GirderQuantity)> = keys
+            .iter()
+            .map(|&(span, end, q)| {
+                let x = if end {
+                    bridge.spans()[span].length
+                } else {
+                    0.0
+                };
+                (MeasuringPoint { span, x }, q)
+            })
+            .collect();
+        let sl = Arc::new(
+            SectionLines::new(bridge, theory, &lines)
+                .map_err(|e| ResponseError::Statics(e.to_string()))?,
+        );
+        self.cables.truncate(self.cables.len() - self.support_rows);
+        for (row, terms) in rows.iter().zip(row_terms) {
+            let slope = row.quantity == GirderQuantity::Slope;
             let v = modes
                 .iter()
                 .map(|m| {
@@ -484,7 +495,12 @@ impl Prepared {
                 point: MeasuringPoint { span: 0, x: 0.0 },
                 v,
                 m: Vec::new(),
-                il: Line::Sections(terms.into_iter().map(|(w, _, _, si)| (w, si)).collect()),
+                il: Line::Sections(
+                    terms
+                        .into_iter()
+                        .map(|(w, _, _, i)| (w, sl.clone(), i))
+                        .collect(),
+                ),
             });
         }
         self.support_rows = rows.len();
@@ -826,9 +842,10 @@ impl Prepared {
     }
 
     /// The exact static values of the outputs `outs` (each with its sign) under the load with
-    /// its front at `x`, into `out`: the section lines of one [`SectionLines`] all at once
-    /// for point forces (one solve of the redundants per axle, [`SectionLines::values`]),
-    /// every other line once however many outputs share it (an output and its negative).
+    /// its front at `x`, into `out`: for point forces the lines of each [`SectionLines`] (the
+    /// sections', the support rotations') all at once (one solve of the redundants per axle,
+    /// [`SectionLines::values`]), every other line once however many outputs share it (an
+    /// output and its negative).
     fn static_exact_all(
         &self,
         outs: &[(&PointData, f64)],
@@ -837,17 +854,25 @@ impl Prepared {
         buf: &mut Vec<f64>,
         out: &mut [f64],
     ) {
-        let shared = match load.patch {
-            None => outs.iter().find_map(|(pd, _)| match &pd.il {
-                Line::Section(sl, _) => Some(sl.clone()),
-                _ => None,
-            }),
-            Some(_) => None,
-        };
-        let mut sums = Vec::new();
-        if let Some(sl) = &shared {
+        // The `SectionLines` of the outputs (the sections' and the support rotations'), each
+        // with its lines' values under the load.
+        let mut shared: Vec<(Arc<SectionLines>, Vec<f64>)> = Vec::new();
+        if load.patch.is_none() {
+            for (pd, _) in outs {
+                let mut note = |sl: &Arc<SectionLines>| {
+                    if !shared.iter().any(|(s, _)| Arc::ptr_eq(s, sl)) {
+                        shared.push((sl.clone(), vec![0.0; sl.len()]));
+                    }
+                };
+                match &pd.il {
+                    Line::Section(sl, _) => note(sl),
+                    Line::Sections(terms) => terms.iter().for_each(|(_, sl, _)| note(sl)),
+                    _ => {}
+                }
+            }
+        }
+        for (sl, sums) in &mut shared {
             buf.resize(sl.len(), 0.0);
-            sums.resize(sl.len(), 0.0);
             for a in &load.axles {
                 if let Some((sp, xi)) = self.sys.locate(x - a.offset) {
                     sl.values(sp, xi * self.sys.span_length[sp], buf);
@@ -857,12 +882,28 @@ impl Prepared {
                 }
             }
         }
+        let sums = |sl: &Arc<SectionLines>| {
+            shared
+                .iter()
+                .find(|(s, _)| Arc::ptr_eq(s, sl))
+                .map(|(_, v)| &v[..])
+        };
         for p in 0..outs.len() {
             let (pd, sign) = outs[p];
-            out[p] = match (&pd.il, &shared) {
-                (Line::Section(sl, i), Some(s)) if Arc::ptr_eq(sl, s) => sign * sums[*i],
-                _ if p > 0 && std::ptr::eq(outs[p - 1].0, pd) => out[p - 1] * outs[p - 1].1 * sign,
-                _ => sign * self.static_exact_of(pd, load, x),
+            let from_shared = match &pd.il {
+                Line::Section(sl, i) => sums(sl).map(|v| v[*i]),
+                Line::Sections(terms) => terms
+                    .iter()
+                    .map(|(w, sl, i)| sums(sl).map(|v| w * v[*i]))
+                    .sum(),
+                _ => None,
+            };
+            out[p] = match from_shared {
+                Some(v) => sign * v,
+                None if p > 0 && std::ptr::eq(outs[p - 1].0, pd) => {
+                    out[p - 1] * outs[p - 1].1 * sign
+                }
+                None => sign * self.static_exact_of(pd, load, x),
             };
         }
     }
