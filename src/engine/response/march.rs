@@ -291,6 +291,18 @@ struct PolySteps {
     v: [f64; POLY_MAX],
 }
 
+/// `1 / (n + 1)`, for the Taylor coefficients of [`Course::force_series`] (a multiplication
+/// per term instead of a division).
+const RECIPROCALS: [f64; 64] = {
+    let mut r = [0.0; 64];
+    let mut n = 0;
+    while n < 64 {
+        r[n] = 1.0 / (n + 1) as f64;
+        n += 1;
+    }
+    r
+};
+
 /// Step kernels are numbered (from 1) so that what is derived from them can be cached.
 static KERNELS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
@@ -1328,9 +1340,9 @@ impl<'a> Course<'a> {
                     if a == C64::new(0.0, 0.0) {
                         continue;
                     }
-                    for (n, c) in o.iter_mut().enumerate() {
+                    for (c, inv) in o.iter_mut().zip(RECIPROCALS) {
                         *c += a.re;
-                        a = a * cr[k] / (n + 1) as f64;
+                        a = a * cr[k] * inv;
                     }
                 }
                 for k in lay.real_of(gi) {
@@ -1338,9 +1350,9 @@ impl<'a> Course<'a> {
                     if a == 0.0 {
                         continue;
                     }
-                    for (n, c) in o.iter_mut().enumerate() {
+                    for (c, inv) in o.iter_mut().zip(RECIPROCALS) {
                         *c += a;
-                        a *= rr[k] / (n + 1) as f64;
+                        a *= rr[k] * inv;
                     }
                 }
             }
