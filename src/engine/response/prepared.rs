@@ -960,12 +960,20 @@ impl Prepared {
         let (exact_xs, exact) = match &aligned {
             Some(g) => self.exact_curves(outs, load, g, xmax),
             None => {
-                let mut exact = vec![Vec::with_capacity(n); outs.len()];
+                // An output that is the negative of the one before it (a row's minimum) takes
+                // that one's curve negated, below: only the others' samples are kept.
+                let own: Vec<usize> = (0..outs.len())
+                    .filter(|&p| negative_of(outs, p).is_none())
+                    .collect();
+                let mut exact = vec![Vec::new(); outs.len()];
+                for &p in &own {
+                    exact[p] = vec![0.0; n];
+                }
                 let (mut lines_buf, mut exact_here) = (Vec::new(), vec![0.0; outs.len()]);
-                for &x in &xs {
+                for (j, &x) in xs.iter().enumerate() {
                     self.static_exact_all(outs, load, x, &mut lines_buf, &mut exact_here);
-                    for (e, &v) in exact.iter_mut().zip(&exact_here) {
-                        e.push(v);
+                    for &p in &own {
+                        exact[p][j] = exact_here[p];
                     }
                 }
                 (xs.clone(), exact)
@@ -976,7 +984,15 @@ impl Prepared {
             .enumerate()
             .map(|(p, modal)| {
                 let (pd, sign) = outs[p];
-                let exact = self.exact_max(pd, sign, load, &exact_xs, &exact[p], tol);
+                let negated: Vec<f64>;
+                let curve = match (exact[p].is_empty(), negative_of(outs, p)) {
+                    (true, Some(q)) => {
+                        negated = exact[q].iter().map(|v| -v).collect();
+                        &negated
+                    }
+                    _ => &exact[p],
+                };
+                let exact = self.exact_max(pd, sign, load, &exact_xs, curve, tol);
                 (modal, exact)
             })
             .collect()
@@ -987,6 +1003,13 @@ impl Prepared {
         let waves: f64 = self.max_omega.sqrt() / self.omega1.sqrt();
         ((64.0 * self.sys.span_length.len() as f64) + 16.0 * waves).min(20_000.0) as usize
     }
+}
+
+/// The output before `p` when `p` is its negative (the same output, the opposite sign: a
+/// row's minimum after its maximum, as [`Prepared::cable_statics`] lists them).
+fn negative_of(outs: &[(&PointData, f64)], p: usize) -> Option<usize> {
+    let q = p.checked_sub(1)?;
+    (std::ptr::eq(outs[q].0, outs[p].0) && outs[q].1 == -outs[p].1).then_some(q)
 }
 
 /// Quantity at a point.
