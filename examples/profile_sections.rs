@@ -2,11 +2,11 @@
 //! paper's bridge, 12 modes, one force at 20 m/s, 41 sections per span, moments,
 //! accelerations, the cable force and the support rotations, statics included):
 //! `profile_sections [runs] [dump file]`. Prints the fastest and the median run (the fastest
-//! is the steadier figure on a loaded machine); with a dump file, writes the whole result
+//! is the steadier figure on a loaded machine) and the work estimate; with a dump file, writes the whole result
 //! (`{:?}`) there, to compare two builds' answers number by number.
 use bridge_dynamics::engine::response::{
     MeasuringPoint, MovingLoad, ResponseOptions, SectionSpacing, moving_load_response,
-    section_points,
+    response_seconds, section_points,
 };
 use bridge_dynamics::engine::{ModeLimit, natural_modes};
 use bridge_dynamics::examples::innoshima;
@@ -47,11 +47,15 @@ fn main() {
         last = Some(r);
     }
     times.sort_by(f64::total_cmp);
+    let estimate = response_seconds(&b, &modes, pt.len(), &load, &opts).expect("estimate");
     println!(
-        "one crossing with 123 sections: fastest {:.3} ms, median {:.3} ms ({} runs)",
+        "one crossing with 123 sections: fastest {:.3} ms, median {:.3} ms ({} runs); \
+         estimate {:.3} ms (x {:.2} the fastest)",
         times[0],
         times[times.len() / 2],
-        times.len()
+        times.len(),
+        estimate * 1e3,
+        estimate * 1e3 / times[0]
     );
     if let (Some(path), Some(r)) = (args.get(2), last) {
         std::fs::write(path, format!("{r:#?}")).expect("dump");
