@@ -182,6 +182,37 @@ struct Candidate<C> {
     ends: [(f64, f64, f64); 2],
 }
 
+/// A stretch of a block's samples: a run without kinks (taken at once), or one sample whose
+/// interval holds kinks (taken alone).
+enum Stretch {
+    Smooth(std::ops::Range<usize>),
+    Kinked(usize),
+}
+
+/// The stretches of samples `0..n` in order, `kinked(k)` whether sample `k`'s interval holds
+/// kinks.
+fn stretches(n: usize, kinked: impl Fn(usize) -> bool) -> impl Iterator<Item = Stretch> {
+    let (mut k, mut pending) = (0, None);
+    std::iter::from_fn(move || {
+        if let Some(i) = pending.take() {
+            return Some(Stretch::Kinked(i));
+        }
+        if k >= n {
+            return None;
+        }
+        let (start, end) = (k, (k..n).find(|&i| kinked(i)).unwrap_or(n));
+        k = end + 1;
+        if end < n {
+            pending = Some(end);
+        }
+        if end > start {
+            Some(Stretch::Smooth(start..end))
+        } else {
+            pending.take().map(Stretch::Kinked)
+        }
+    })
+}
+
 /// The largest of `sign * v` over `v` (minus infinity for none), four lanes at a time; NaN
 /// is passed over, as by [`f64::max`].
 fn block_max(v: &[f64], sign: f64) -> f64 {
@@ -474,24 +505,20 @@ impl<C: Clone> Tracker<C> {
         kinks: impl Fn(usize) -> (&'k [f64], &'k [f64]),
         ctx: impl Fn(usize) -> C,
     ) {
-        // The runs of samples without kinks together, each sample with kinks alone.
-        let mut k = 0;
-        while k < t.len() {
-            let end = (k..t.len())
-                .find(|&i| !kinks(i).0.is_empty())
-                .unwrap_or(t.len());
-            if end > k {
-                let r = k..end;
-                let c = |i: usize| ctx(k + i);
-                Tracker::push_pair_block(max, min, &t[r.clone()], &y[r.clone()], &dy[r], c);
-            }
-            if end < t.len() {
-                let (at, jumps) = kinks(end);
-                for tr in [&mut *max, &mut *min] {
-                    tr.push_across(t[end], y[end], dy[end], at, jumps, || ctx(end));
+        for stretch in stretches(t.len(), |i| !kinks(i).0.is_empty()) {
+            match stretch {
+                Stretch::Smooth(r) => {
+                    let k = r.start;
+                    let c = |i: usize| ctx(k + i);
+                    Tracker::push_pair_block(max, min, &t[r.clone()], &y[r.clone()], &dy[r], c);
+                }
+                Stretch::Kinked(k) => {
+                    let (at, jumps) = kinks(k);
+                    for tr in [&mut *max, &mut *min] {
+                        tr.push_across(t[k], y[k], dy[k], at, jumps, || ctx(k));
+                    }
                 }
             }
-            k = end + 1;
         }
     }
 
@@ -716,21 +743,17 @@ impl<C: Clone> Tracker<C> {
         kinks: impl Fn(usize) -> (&'k [f64], &'k [f64]),
         ctx: impl Fn(usize) -> C,
     ) {
-        // The runs of samples without kinks at once, each sample with kinks alone.
-        let mut k = 0;
-        while k < t.len() {
-            let end = (k..t.len())
-                .find(|&i| !kinks(i).0.is_empty())
-                .unwrap_or(t.len());
-            if end > k {
-                let r = k..end;
-                self.push_block(&t[r.clone()], &y[r.clone()], &dy[r], |i| ctx(k + i));
+        for stretch in stretches(t.len(), |i| !kinks(i).0.is_empty()) {
+            match stretch {
+                Stretch::Smooth(r) => {
+                    let k = r.start;
+                    self.push_block(&t[r.clone()], &y[r.clone()], &dy[r], |i| ctx(k + i));
+                }
+                Stretch::Kinked(k) => {
+                    let (at, jumps) = kinks(k);
+                    self.push_across(t[k], y[k], dy[k], at, jumps, || ctx(k));
+                }
             }
-            if end < t.len() {
-                let (at, jumps) = kinks(end);
-                self.push_across(t[end], y[end], dy[end], at, jumps, || ctx(end));
-            }
-            k = end + 1;
         }
     }
 
