@@ -161,17 +161,8 @@ impl SectionInfluence {
 
     /// The quantity at the section per unit load (downward) at `x` of span `span`.
     pub fn value(&self, span: usize, x: f64) -> f64 {
-        let r = &self.redundancy;
-        let x = x.clamp(0.0, r.statics[span].l);
-        let mut u = Redundants::zeros(r.unknowns());
-        r.unit_load(span, x, u.as_mut());
-        let load = MeasuringPoint { span, x };
-        let s = self.section.span;
-        let here = &r.statics[s];
-        loads_on_span(&r.bridge, &r.layout, s, &load, 1.0, u.as_mut())
-            .iter()
-            .map(|(p, c)| c * here.quantity(self.quantity, *p, self.section.x))
-            .sum()
+        // A point load's own piece is the same closed form as its limit from the right.
+        self.limit(span, x, false)
     }
 
     /// [`SectionInfluence::value`] with the load approaching `x` of span `span` from the left

@@ -182,6 +182,22 @@ struct Candidate<C> {
     ends: [(f64, f64, f64); 2],
 }
 
+/// No kinks in any sample's interval.
+pub(super) const NO_KINKS: fn(usize) -> (&'static [f64], &'static [f64]) = |_| (&[], &[]);
+
+/// Whether a maximum (sign 1) and a minimum (sign -1) tracker have taken the same samples so
+/// far (their differences and ramps then negated exactly), so that a block's differences
+/// serve both.
+fn in_step<C>(max: &Tracker<C>, min: &Tracker<C>) -> bool {
+    max.sign == 1.0
+        && min.sign == -1.0
+        && min.nring == max.nring
+        && min.margin == max.margin
+        && min.ramp_rate == -max.ramp_rate
+        && min.ramp_offset == -max.ramp_offset
+        && min.prev.map(|p| p.0) == max.prev.map(|p| p.0)
+}
+
 /// A stretch of a block's samples: a run without kinks (taken at once), or one sample whose
 /// interval holds kinks (taken alone).
 enum Stretch {
@@ -455,7 +471,10 @@ impl<C: Clone> Tracker<C> {
     ) {
         let mut d4 = [0.0; BLOCK_MOST];
         let mut ring = [0.0; BLOCK_MOST + 4];
-        if !self.differences(t, y, &mut ring, &mut d4) {
+        if self
+            .differences(t, y, &NO_KINKS, &mut ring, &mut d4)
+            .is_none()
+        {
             for k in 0..t.len() {
                 self.push_across(t[k], y[k], dy[k], &[], &[], || ctx(k));
             }
@@ -475,17 +494,14 @@ impl<C: Clone> Tracker<C> {
         dy: &[f64],
         ctx: impl Fn(usize) -> C,
     ) {
-        // In step: the same samples so far.
-        let synced = max.sign == 1.0
-            && min.sign == -1.0
-            && min.nring == max.nring
-            && min.margin == max.margin
-            && min.ramp_rate == -max.ramp_rate
-            && min.ramp_offset == -max.ramp_offset
-            && min.prev.map(|p| p.0) == max.prev.map(|p| p.0);
+        let synced = in_step(max, min);
         let mut d4 = [0.0; BLOCK_MOST];
         let mut ring = [0.0; BLOCK_MOST + 4];
-        if !(synced && max.differences(t, y, &mut ring, &mut d4)) {
+        if !(synced
+            && max
+                .differences(t, y, &NO_KINKS, &mut ring, &mut d4)
+                .is_some())
+        {
             max.push_block(t, y, dy, &ctx);
             min.push_block(t, y, dy, &ctx);
             return;
@@ -522,30 +538,31 @@ impl<C: Clone> Tracker<C> {
         }
     }
 
-    /// The smooth part's values in the curve's own sign (the ring's last four first) and the
-    /// magnitude of each sample's fourth difference (0 where the samples one by one would
-    /// not take one: the first four of a phase); `false` (nothing computed) where the
-    /// differences would restart (a first sample, a change of interval) or the block is
-    /// longer than [`BLOCK_MOST`].
-    fn differences(
+    /// The smooth part's values in the curve's own sign (the ring's last four first: the
+    /// samples less the kinks' ramps as they accumulate, `kinks(k)` as
+    /// [`Tracker::push_across`]'s) and the magnitude of each sample's fourth difference (0
+    /// where the samples one by one would not take one: the first four of a phase), with the
+    /// ramps after the block, `(rate, offset)` in the curve's own sign; `None` (nothing
+    /// computed) where the differences would restart (a first sample, a change of interval)
+    /// or the block is longer than [`BLOCK_MOST`].
+    fn differences<'k>(
         &self,
         t: &[f64],
         y: &[f64],
+        kinks: &impl Fn(usize) -> (&'k [f64], &'k [f64]),
         ring: &mut [f64; BLOCK_MOST + 4],
         d4: &mut [f64; BLOCK_MOST],
-    ) -> bool {
+    ) -> Option<(f64, f64)> {
         let n = t.len();
-        let Some((tp, _, _)) = self.prev else {
-            return false;
-        };
+        let (tp, _, _) = self.prev?;
         if n == 0 || n > BLOCK_MOST {
-            return false;
+            return None;
         }
         let (mut dt, mut t0) = (self.dt, tp);
         for &tk in t {
             let step = tk - t0;
             if (step - dt).abs() > 1e-6 * step {
-                return false;
+                return None;
             }
             (dt, t0) = (step, tk);
         }
@@ -554,37 +571,8 @@ impl<C: Clone> Tracker<C> {
         for (r, &own) in ring.iter_mut().zip(&self.ring[1..]) {
             *r = s * own;
         }
-        for k in 0..n {
-            ring[k + 4] = s * (s * y[k] - (self.ramp_rate * t[k] - self.ramp_offset));
-        }
-        for k in 0..n {
-            let r = &ring[k..k + 5];
-            d4[k] = (r[4] - 4.0 * r[3] + 6.0 * r[2] - 4.0 * r[1] + r[0]).abs();
-        }
-        for v in d4.iter_mut().take(4usize.saturating_sub(self.nring)) {
-            *v = 0.0;
-        }
-        true
-    }
-
-    /// [`Tracker::differences`] of a block whose samples' intervals may hold kinks
-    /// (`kinks(k)`, as [`Tracker::push_across`]'s): the smooth part less the kinks' ramps as
-    /// they accumulate, and the ramps after the block, `(rate, offset)` in the curve's own
-    /// sign.
-    fn differences_across<'k>(
-        &self,
-        t: &[f64],
-        y: &[f64],
-        kinks: &impl Fn(usize) -> (&'k [f64], &'k [f64]),
-        ring: &mut [f64; BLOCK_MOST + 4],
-        d4: &mut [f64; BLOCK_MOST],
-    ) -> Option<(f64, f64)> {
-        if !self.differences(t, y, ring, d4) {
-            return None;
-        }
-        let s = self.sign;
         let (mut rate, mut offset) = (self.ramp_rate, self.ramp_offset);
-        for k in 0..t.len() {
+        for k in 0..n {
             let (at, jumps) = kinks(k);
             for (&kt, &j) in at.iter().zip(jumps) {
                 rate += s * j;
@@ -592,7 +580,7 @@ impl<C: Clone> Tracker<C> {
             }
             ring[k + 4] = s * (s * y[k] - (rate * t[k] - offset));
         }
-        for k in 0..t.len() {
+        for k in 0..n {
             let r = &ring[k..k + 5];
             d4[k] = (r[4] - 4.0 * r[3] + 6.0 * r[2] - 4.0 * r[1] + r[0]).abs();
         }
@@ -600,6 +588,24 @@ impl<C: Clone> Tracker<C> {
             *v = 0.0;
         }
         Some((s * rate, s * offset))
+    }
+
+    /// The state after a block whose [`Tracker::differences`] are `ring` (in the curve's own
+    /// sign), apart from the best sample, the candidates, the margin and the ramps: the last
+    /// five smooth values, the count, the last interval and the last sample.
+    fn close_block(&mut self, t: &[f64], y: &[f64], dy: &[f64], ring: &[f64; BLOCK_MOST + 4]) {
+        let (n, s) = (t.len(), self.sign);
+        let first = self.prev.expect("a block continues a sample");
+        for i in 0..5 {
+            self.ring[i] = s * ring[n - 1 + i];
+        }
+        self.nring += n;
+        self.dt = if n > 1 {
+            t[n - 1] - t[n - 2]
+        } else {
+            t[0] - first.0
+        };
+        self.prev = Some((t[n - 1], s * y[n - 1], s * dy[n - 1]));
     }
 
     /// The maximum (`max`, sign 1) and minimum (`min`, sign -1) of a row whose extremes
@@ -621,17 +627,11 @@ impl<C: Clone> Tracker<C> {
         floors: [f64; 2],
         ctx: impl Fn(usize) -> C,
     ) {
-        let synced = max.sign == 1.0
-            && min.sign == -1.0
-            && min.nring == max.nring
-            && min.margin == max.margin
-            && min.ramp_rate == -max.ramp_rate
-            && min.ramp_offset == -max.ramp_offset
-            && min.prev.map(|p| p.0) == max.prev.map(|p| p.0);
+        let synced = in_step(max, min);
         let mut d4 = [0.0; BLOCK_MOST];
         let mut ring = [0.0; BLOCK_MOST + 4];
         let ramps = if synced && floors.iter().any(|f| *f > f64::NEG_INFINITY) {
-            max.differences_across(t, y, &kinks, &mut ring, &mut d4)
+            max.differences(t, y, &kinks, &mut ring, &mut d4)
         } else {
             None
         };
@@ -658,19 +658,9 @@ impl<C: Clone> Tracker<C> {
         for (tr, top, floor) in [(&mut *max, ymax, floors[0]), (&mut *min, -ymin, floors[1])] {
             let slack = margin / 24.0 + 1e-14 * tr.top.abs().max(top.abs());
             if top + rise + slack < floor {
-                let sg = tr.sign;
-                for i in 0..5 {
-                    tr.ring[i] = sg * ring[n - 1 + i];
-                }
-                tr.nring += n;
-                tr.dt = if n > 1 {
-                    t[n - 1] - t[n - 2]
-                } else {
-                    t[0] - tp
-                };
+                tr.close_block(t, y, dy, &ring);
                 tr.margin = margin;
-                (tr.ramp_rate, tr.ramp_offset) = (sg * rate, sg * offset);
-                tr.prev = Some((t[n - 1], sg * y[n - 1], sg * dy[n - 1]));
+                (tr.ramp_rate, tr.ramp_offset) = (tr.sign * rate, tr.sign * offset);
             } else {
                 tr.push_block_across(t, y, dy, &kinks, &ctx);
             }
@@ -721,16 +711,7 @@ impl<C: Clone> Tracker<C> {
             self.best = (t[i], top);
             self.top = self.top.max(top);
         }
-        for i in 0..5 {
-            self.ring[i] = s * ring[n - 1 + i];
-        }
-        self.nring += n;
-        self.dt = if n > 1 {
-            t[n - 1] - t[n - 2]
-        } else {
-            t[0] - first.0
-        };
-        self.prev = Some((t[n - 1], s * y[n - 1], s * dy[n - 1]));
+        self.close_block(t, y, dy, ring);
     }
 
     /// [`Tracker::push_block`] with the kinks of each sample's interval, `kinks(k)` as

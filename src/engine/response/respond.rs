@@ -15,7 +15,7 @@ use super::cost::{least_samples, phase_samples};
 use super::free_bound::FreeBound;
 use super::grid::{ForcedGrid, forced_grid};
 use super::march::{Columns, Course, MarchState, StepKernels};
-use super::maxima::{ExactEval, Tolerance, Tracker};
+use super::maxima::{ExactEval, NO_KINKS, Tolerance, Tracker};
 use super::modal::{ModalSystem, derivatives};
 use super::prepared::{CableStatics, Carried, Prepared, StaticMaxima};
 use super::series::Series;
@@ -620,7 +620,6 @@ pub(super) fn respond(
             phase: ph,
         };
         let bounds = &prep.section_bounds;
-        let none = |_: usize| (&[][..], &[][..]);
         for (k, ct) in cable_tr.iter_mut().enumerate() {
             let y = &Outputs::row(&out.yv, np + k, 0)[..cnt];
             let dy = &Outputs::row(&out.yv, np + k, 1)[..cnt];
@@ -629,7 +628,7 @@ pub(super) fn respond(
                 // A section's row: its extremes count only above the envelope's so far.
                 let (r, [((_, vs), _), ((_, vs2), _)]) = (2 * (k - sec0), cable_statics[k]);
                 let floors = [bounds.floor(r, 1.0, vs), bounds.floor(r + 1, -1.0, vs2)];
-                Tracker::push_pair_block_above(mx, mn, &ts, y, dy, none, floors, ctx);
+                Tracker::push_pair_block_above(mx, mn, &ts, y, dy, NO_KINKS, floors, ctx);
             } else {
                 Tracker::push_pair_block(mx, mn, &ts, y, dy, ctx);
             }
