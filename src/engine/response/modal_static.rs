@@ -7,7 +7,8 @@
 //! An output and its negative (a cable force's maximum and minimum) are one curve whose
 //! maximum and minimum are tracked together ([`Tracker::push_pair_block`]). A candidate's
 //! exact evaluations march from the nearest kept state (one every [`CHUNK`] positions, and
-//! every candidate's start once marched), so the states are not copied at every position.
+//! every candidate's start once marched, at most [`MOST_KEPT`]), so the states are not copied
+//! at every position.
 
 use super::MovingLoad;
 use super::march::{Course, MarchState};
@@ -44,30 +45,39 @@ fn curves(outs: &[(&PointData, f64)]) -> Vec<Curve> {
     curves
 }
 
+/// Most candidates' start states (and series) kept at once; beyond, they are dropped and
+/// marched again from the checkpoints (a bound on memory whatever the candidates).
+const MOST_KEPT: usize = 4096;
+
 /// The states of the march at the positions, kept as needed for exact evaluations.
 struct States<'a> {
     course: &'a Course<'a>,
     kern: &'a super::march::StepKernels,
     xs: &'a [f64],
-    /// The state at position `j`, for the kept `j` (every [`CHUNK`]-th, and the candidates').
+    /// The state at every [`CHUNK`]-th position.
+    checkpoints: Vec<MarchState>,
+    /// The state at the candidates' starts marched so far (at most [`MOST_KEPT`]).
     kept: BTreeMap<usize, MarchState>,
 }
 
 impl States<'_> {
-    /// The state at position `j`: marched from the nearest kept one before it, as the march
-    /// itself went (the same steps, the same state).
+    /// The state at position `j`: marched from the nearest kept state or checkpoint before
+    /// it, as the march itself went (the same steps, the same state).
     fn at(&mut self, j: usize) -> MarchState {
         if let Some(st) = self.kept.get(&j) {
             return st.clone();
         }
-        let (&from, st) = self
-            .kept
-            .range(..j)
-            .next_back()
-            .expect("position 0 is kept");
+        let c = j / CHUNK;
+        let (from, st) = match self.kept.range(c * CHUNK..j).next_back() {
+            Some((&from, st)) => (from, st),
+            None => (c * CHUNK, &self.checkpoints[c]),
+        };
         let mut st = st.clone();
         for &x in &self.xs[from + 1..=j] {
             self.course.step(self.kern, &mut st, x, None);
+        }
+        if self.kept.len() >= MOST_KEPT {
+            self.kept.clear();
         }
         self.kept.insert(j, st.clone());
         st
@@ -113,7 +123,7 @@ impl Prepared {
             .collect();
         let mut f = vec![[0.0; 3]; sys.n()];
         let mut state = course.start();
-        let mut kept = BTreeMap::new();
+        let mut checkpoints = Vec::with_capacity(n.div_ceil(CHUNK));
         // The curves and their slopes at a chunk of positions as two dense products, (chunk x
         // curves) = (chunk x modes) (modes x curves), each curve's samples contiguous.
         let (mut f0, mut f1) = (
@@ -133,7 +143,7 @@ impl Prepared {
                     course.step(&kern, &mut state, xs[j], None);
                 }
                 if b == 0 {
-                    kept.insert(j, state.clone());
+                    checkpoints.push(state.clone());
                 }
                 // The events the step to `x` meets (from its start on, before its end).
                 insides.push(if j > 0 {
@@ -176,7 +186,8 @@ impl Prepared {
             course: &course,
             kern: &kern,
             xs,
-            kept,
+            checkpoints,
+            kept: BTreeMap::new(),
         };
         let mut f3 = vec![[0.0; 3]; sys.n()];
         let mut series: HashMap<usize, Option<Series>> = HashMap::new();
@@ -184,6 +195,9 @@ impl Prepared {
         for ((curve, [mx, mn]), c) in curves.iter().zip(trackers).zip(&weights) {
             let mut eval = |&j0: &usize, x0: f64, x: f64| {
                 // The interval's series (see `Series`), else a step with its own kernels.
+                if series.len() >= MOST_KEPT {
+                    series.clear();
+                }
                 let series = series.entry(j0).or_insert_with(|| {
                     let reach = xs.get(j0 + 1).map_or(0.0, |x1| x1 - xs[j0]);
                     Series::new(&course, &states.at(j0), reach, false)
