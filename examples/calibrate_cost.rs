@@ -28,6 +28,10 @@ fn main() {
     let nine = bridge_dynamics::examples::innoshima_hslm_points();
     let train = builtin_for(&b, "HSLM-A1").unwrap();
     println!("modes points load speed acc | estimate s | measured s | ratio");
+    // `calibrate_cost sections`: the cases with sections along the girder only.
+    if std::env::args().any(|a| a == "sections") {
+        return sections(&b, &th, &all, &nine);
+    }
     // `calibrate_cost envelopes`: the envelopes only.
     let singles = !std::env::args().any(|a| a == "envelopes");
     for &n in [12usize, 50, 100, 267].iter().filter(|_| singles) {
@@ -115,5 +119,81 @@ fn main() {
                 est / took
             );
         }
+    }
+}
+
+/// The cases with sections along the girder (issue 10): single crossings of one force and of
+/// HSLM-A1 with 11 and 41 sections per span, the cable force and the support rotations (the
+/// benchmark's outputs), and the train envelope with 41 per span.
+fn sections(
+    b: &bridge_dynamics::model::Bridge,
+    th: &Theory,
+    all: &[bridge_dynamics::engine::modes::Mode],
+    nine: &[bridge_dynamics::engine::response::MeasuringPoint],
+) {
+    use bridge_dynamics::engine::response::{SectionSpacing, section_points};
+    let train = builtin_for(b, "HSLM-A1").unwrap();
+    let options = |per_span: usize| ResponseOptions {
+        histories: false,
+        accelerations: true,
+        damping: Damping::Ratio(0.005),
+        cost_limit: f64::INFINITY,
+        cable_force: true,
+        support_rotations: true,
+        sections: section_points(b, SectionSpacing::PerSpan(per_span)).unwrap(),
+        ..Default::default()
+    };
+    for &n in &[12usize, 50, 100, 267] {
+        let modes = &all[..n];
+        for per_span in [11usize, 41] {
+            let opts = options(per_span);
+            for (name, axles) in [
+                ("single", vec![train.axles[0]]),
+                ("HSLM-A1", train.axles.clone()),
+            ] {
+                for v in [20.0, 60.0, 100.0] {
+                    let load = MovingLoad {
+                        axles: axles.clone(),
+                        speed: v,
+                        patch: None,
+                    };
+                    let est = response_seconds(b, modes, 1, &load, &opts).unwrap();
+                    let mut best = f64::INFINITY;
+                    for _ in 0..3 {
+                        let t = ThreadTime::now();
+                        moving_load_response(b, th, modes, &load, &nine[..1], &opts).unwrap();
+                        best = best.min(t.elapsed().as_secs_f64());
+                    }
+                    println!(
+                        "{n} 1+{per_span}/span {name} {v} true | {est:.4} | {best:.4} | {:.2}",
+                        est / best
+                    );
+                }
+            }
+        }
+    }
+    let trains: Vec<_> = builtin_names()
+        .iter()
+        .map(|t| builtin_for(b, t).unwrap())
+        .collect();
+    let speeds: Vec<f64> = (0..=60).map(|k| 40.0 + k as f64).collect();
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    for &n in &[12usize, 50, 267] {
+        let modes = &all[..n];
+        let opts = options(41);
+        let loads: Vec<MovingLoad> = trains.iter().map(|t| t.at(speeds[0])).collect();
+        let est = envelope_seconds(b, modes, nine.len(), &loads, &speeds, &opts).unwrap();
+        let took = one.install(|| {
+            let t = ThreadTime::now();
+            envelope(b, th, modes, &trains, &speeds, nine, &opts).unwrap();
+            t.elapsed().as_secs_f64()
+        });
+        println!(
+            "{n} 9+41/span envelope 40-100 true | {est:.4} | {took:.4} | {:.2}",
+            est / took
+        );
     }
 }

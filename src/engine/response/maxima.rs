@@ -198,6 +198,18 @@ fn in_step<C>(max: &Tracker<C>, min: &Tracker<C>) -> bool {
         && min.prev.map(|p| p.0) == max.prev.map(|p| p.0)
 }
 
+/// Whether the steps between samples `t` are each as long as the one before (within 1e-6 of
+/// it): the block's part of [`Tracker::continues`].
+pub(super) fn steady(t: &[f64]) -> bool {
+    t.windows(3).all(|w| !off_step(w[2] - w[1], w[1] - w[0]))
+}
+
+/// Whether a step `a` differs from the one before, `b`, by more than 1e-6 of itself (not
+/// when `b` is NaN: no step before).
+fn off_step(a: f64, b: f64) -> bool {
+    (a - b).abs() > 1e-6 * a
+}
+
 /// A stretch of a block's samples: a run without kinks (taken at once), or one sample whose
 /// interval holds kinks (taken alone).
 enum Stretch {
@@ -553,19 +565,10 @@ impl<C: Clone> Tracker<C> {
         ring: &mut [f64; BLOCK_MOST + 4],
         d4: &mut [f64; BLOCK_MOST],
     ) -> Option<(f64, f64)> {
-        let n = t.len();
-        let (tp, _, _) = self.prev?;
-        if n == 0 || n > BLOCK_MOST {
+        if !self.continues(t) {
             return None;
         }
-        let (mut dt, mut t0) = (self.dt, tp);
-        for &tk in t {
-            let step = tk - t0;
-            if (step - dt).abs() > 1e-6 * step {
-                return None;
-            }
-            (dt, t0) = (step, tk);
-        }
+        let n = t.len();
         // The tracker's own values are `sign` times these (`sign` = +-1: exactly).
         let s = self.sign;
         for (r, &own) in ring.iter_mut().zip(&self.ring[1..]) {
@@ -588,6 +591,93 @@ impl<C: Clone> Tracker<C> {
             *v = 0.0;
         }
         Some((s * rate, s * offset))
+    }
+
+    /// Whether a block at times `t` continues the fourth differences (see
+    /// [`Tracker::differences`]): a sample before it, at most [`BLOCK_MOST`] samples, and
+    /// steps as long as the last one.
+    fn continues(&self, t: &[f64]) -> bool {
+        self.continues_steady(t, steady(t))
+    }
+
+    /// [`Tracker::continues`] where `steady` is [`steady`]`(t)`, known for the block.
+    fn continues_steady(&self, t: &[f64], steady: bool) -> bool {
+        let Some((tp, _, _)) = self.prev else {
+            return false;
+        };
+        if t.is_empty() || t.len() > BLOCK_MOST {
+            return false;
+        }
+        let step = t[0] - tp;
+        let next = t.get(1).map_or(step, |t1| t1 - t[0]);
+        steady && !off_step(step, self.dt) && !off_step(next, step)
+    }
+
+    /// Whether both sides of a row may pass over a block at times `t` on a bound alone,
+    /// before its samples are computed: `bound` >= `|y|` over the block's intervals (the
+    /// previous sample's included), below each side's floor with the slack that
+    /// [`Tracker::push_pair_block_above`] adds. Such a block is then taken by
+    /// [`Tracker::skip_pair_block`].
+    /// `steady` is [`steady`]`(t)`, the same for every row of the block.
+    pub(super) fn pair_below(
+        max: &Self,
+        min: &Self,
+        t: &[f64],
+        steady: bool,
+        bound: f64,
+        floors: [f64; 2],
+    ) -> bool {
+        in_step(max, min)
+            && max.continues_steady(t, steady)
+            && [(max, floors[0]), (min, floors[1])]
+                .iter()
+                .all(|(tr, floor)| {
+                    bound + tr.margin / 24.0 + 1e-14 * tr.top.abs().max(bound) < *floor
+                })
+    }
+
+    /// A block without kinks that both sides pass over ([`Tracker::pair_below`]), from its
+    /// last samples only: `tail` the values of the last `min(5, n)` samples and `dy_last`
+    /// the last slope (in the curve's own sign). The state after it is that of a side passed
+    /// over in [`Tracker::push_pair_block_above`] (the ring of smooth values, the last
+    /// sample; the ramps do not move without kinks), except the margin: the block's fourth
+    /// differences are not known, and only the blocks that may hold an extreme bound the
+    /// error of its candidates.
+    pub(super) fn skip_pair_block(
+        max: &mut Self,
+        min: &mut Self,
+        t: &[f64],
+        tail: &[f64],
+        dy_last: f64,
+    ) {
+        max.skip_block(t, tail, dy_last);
+        min.skip_block(t, tail, dy_last);
+    }
+
+    fn skip_block(&mut self, t: &[f64], tail: &[f64], dy_last: f64) {
+        let (n, s) = (t.len(), self.sign);
+        let first = self.prev.expect("a block continues a sample");
+        debug_assert_eq!(tail.len(), n.min(5));
+        // The smooth values in order: the ring's last four, then the block's last (at most
+        // five), as `differences` and `close_block` keep them.
+        let mut seq = [0.0; 9];
+        seq[..4].copy_from_slice(&self.ring[1..]);
+        let (rate, offset) = (self.ramp_rate, self.ramp_offset);
+        let from = n - tail.len();
+        for (i, (&y, &tk)) in tail.iter().zip(&t[from..]).enumerate() {
+            seq[4 + i] = s * y - (rate * tk - offset);
+        }
+        // Entry `n - 1 + i` of the whole sequence is `seq[n - 1 + i - from]`.
+        for i in 0..5 {
+            self.ring[i] = seq[n - 1 + i - from];
+        }
+        self.nring += n;
+        self.dt = if n > 1 {
+            t[n - 1] - t[n - 2]
+        } else {
+            t[0] - first.0
+        };
+        self.prev = Some((t[n - 1], s * tail[tail.len() - 1], s * dy_last));
     }
 
     /// The state after a block whose [`Tracker::differences`] are `ring` (in the curve's own
@@ -1626,6 +1716,69 @@ mod tests {
         let [px, _] = run([f64::NEG_INFINITY; 2]);
         assert_eq!((hx.ring, hx.nring, hx.prev), (px.ring, px.nring, px.prev));
         assert_eq!(hx.margin.to_bits(), px.margin.to_bits());
+    }
+
+    /// A block skipped on a bound alone ([`Tracker::pair_below`], [`Tracker::skip_pair_block`]
+    /// from its last samples) leaves both trackers as a block passed over after its samples
+    /// (`push_pair_block_above` below its floors), apart from the margin: the same ring,
+    /// count, last interval, last sample, ramps, best and candidates, over blocks of 1-40
+    /// samples and a floor that lets most but not all blocks go. And `pair_below` never
+    /// passes a block whose samples reach a floor.
+    #[test]
+    fn skipped_blocks_are_blocks_passed_over() {
+        let times: Vec<f64> = (0..=800).map(|j| 0.05 * j as f64).collect();
+        let samples = |r: std::ops::Range<usize>| -> (Vec<f64>, Vec<f64>) {
+            times[r].iter().map(|&t| (wavy(t).0, wavy(t).1)).unzip()
+        };
+        for block in [1, 2, 4, 5, 6, 32, 40] {
+            let fresh = || {
+                let mut pair = [Tracker::new(1.0), Tracker::new(-1.0)];
+                let (y, d) = samples(0..1);
+                for tr in &mut pair {
+                    tr.push(times[0], y[0], d[0], || 0);
+                }
+                pair
+            };
+            let (mut passed, mut skipped) = (fresh(), fresh());
+            let (mut j, mut skips, mut kept) = (1, 0, 0);
+            while j < times.len() {
+                let end = (j + block).min(times.len());
+                let (t, (y, d)) = (&times[j..end], samples(j..end));
+                // A bound of |y| over the block's intervals: its samples' and the previous
+                // sample's largest magnitude, with room for the curve between them.
+                let bound = y
+                    .iter()
+                    .chain([&passed[0].prev.unwrap().1])
+                    .fold(0.0f64, |b, v| b.max(v.abs()))
+                    + 0.01;
+                let floors = [1.2, 1.2];
+                let [mx, mn] = &mut passed;
+                let below = Tracker::pair_below(mx, mn, t, steady(t), bound, floors);
+                Tracker::push_pair_block_above(mx, mn, t, &y, &d, NO_KINKS, floors, |k| j + k);
+                let [sx, sn] = &mut skipped;
+                if below {
+                    assert!(y.iter().all(|v| v.abs() < 1.2));
+                    let k = t.len().min(5);
+                    Tracker::skip_pair_block(sx, sn, t, &y[t.len() - k..], d[t.len() - 1]);
+                    skips += 1;
+                } else {
+                    Tracker::push_pair_block_above(sx, sn, t, &y, &d, NO_KINKS, floors, |k| j + k);
+                    kept += 1;
+                }
+                for (a, b) in passed.iter().zip(&skipped) {
+                    assert_eq!((a.ring, a.nring, a.prev), (b.ring, b.nring, b.prev));
+                    assert_eq!((a.ramp_rate, a.ramp_offset), (b.ramp_rate, b.ramp_offset));
+                    assert_eq!((a.best, a.top.to_bits()), (b.best, b.top.to_bits()));
+                    assert_eq!(a.dt.to_bits(), b.dt.to_bits(), "block {block}");
+                    let of = |tr: &Tracker<usize>| -> Vec<usize> {
+                        tr.candidates.iter().map(|c| c.ctx).collect()
+                    };
+                    assert_eq!(of(a), of(b), "block {block}");
+                }
+                j = end;
+            }
+            assert!(skips > 0 && kept > 0, "block {block}: {skips} skipped, {kept} kept");
+        }
     }
 
     /// [`broken_max`] of `f` sampled at `n` equal steps on `[0, 1]` with the breaks `breaks`

@@ -29,6 +29,7 @@
 
 mod cost;
 mod damping;
+mod dense;
 mod extremes;
 mod free_bound;
 mod grid;
@@ -39,6 +40,7 @@ mod modal;
 mod modal_static;
 mod prepared;
 mod respond;
+mod screen;
 mod sections;
 mod series;
 mod supports;

@@ -158,8 +158,8 @@ impl Prepared {
                 }
             }
             let used = end - start;
-            super::respond::gemm_transposed(&w, &f0, &mut g0);
-            super::respond::gemm_transposed(&w, &f1, &mut g1);
+            super::dense::gemm_transposed(&w, &f0, &mut g0);
+            super::dense::gemm_transposed(&w, &f1, &mut g1);
             // Position 0 alone (a block continues a sample), then the rest of the chunk.
             let first = usize::from(start == 0);
             for (c, [mx, mn]) in trackers.iter_mut().enumerate() {

@@ -12,12 +12,14 @@
 //! marching from there to its interval and evaluating inside it with kernels of any length.
 
 use super::cost::{least_samples, phase_samples};
+use super::dense::{gemm_transposed, gemm_transposed_slices};
 use super::free_bound::FreeBound;
 use super::grid::{ForcedGrid, forced_grid};
 use super::march::{Columns, Course, MarchState, StepKernels};
 use super::maxima::{ExactEval, NO_KINKS, Tolerance, Tracker};
 use super::modal::{ModalSystem, derivatives};
 use super::prepared::{CableStatics, Carried, Prepared, StaticMaxima};
+use super::screen::{ModalBlock, Screen};
 use super::series::Series;
 use super::{
     AccelerationExtrema, CableForceResponse, Extremum, MAXIMUM_TIME_TOLERANCE, MomentExtrema,
@@ -224,6 +226,15 @@ impl Layout {
     }
 }
 
+/// A block's sample times, and which of the sections' rows (deflection, moment, shear per
+/// section) and accelerations the screen passed over: those take no products and only
+/// their last samples ([`Tracker::skip_pair_block`]).
+struct Screened {
+    times: Vec<f64>,
+    rows: Vec<bool>,
+    accelerations: Vec<bool>,
+}
+
 /// The block buffers and the dense products.
 struct Outputs {
     layout: Layout,
@@ -237,6 +248,9 @@ struct Outputs {
     ym: Option<DMatrix<f64>>,
     v: DMatrix<f64>,
     m: Option<DMatrix<f64>>,
+    /// Scratch of [`Outputs::multiply_rows`]: the rows' weights and their products.
+    picked: Vec<f64>,
+    products: Vec<f64>,
 }
 
 impl Outputs {
@@ -255,6 +269,52 @@ impl Outputs {
             ym: moments.then(|| DMatrix::zeros(mcols * BLOCK, np)),
             m: moments.then(|| DMatrix::from_fn(np, na, |p, i| prep.points[p].m[active[i]])),
             v,
+            picked: Vec::new(),
+            products: Vec::new(),
+        }
+    }
+
+    /// The products of outputs `rows` only, of their first `quantities` quantities (the
+    /// other outputs' columns of `yv` keep stale values, which nobody reads).
+    fn multiply_rows(&mut self, rows: &[usize], quantities: usize) {
+        let (na, r, n) = (self.x.nrows(), rows.len(), quantities * BLOCK);
+        self.picked.resize(r * na, 0.0);
+        for m in 0..na {
+            for (i, &row) in rows.iter().enumerate() {
+                self.picked[i + m * r] = self.v[(row, m)];
+            }
+        }
+        if self.products.len() < n * r {
+            self.products.resize(n * r, 0.0);
+        }
+        gemm_transposed_slices(
+            r,
+            na,
+            n,
+            &self.picked,
+            self.x.as_slice(),
+            &mut self.products,
+        );
+        let ld = self.yv.nrows();
+        let yv = self.yv.as_mut_slice();
+        for (i, &row) in rows.iter().enumerate() {
+            yv[row * ld..row * ld + n].copy_from_slice(&self.products[i * n..(i + 1) * n]);
+        }
+    }
+
+    /// The moments' products ([`Outputs::multiply`]'s second).
+    fn multiply_moments(&mut self) {
+        if let (Some(ym), Some(m)) = (&mut self.ym, &self.m) {
+            gemm_transposed(m, &self.x, ym);
+        }
+    }
+
+    /// The block's columns as the screen reads them.
+    fn modal_block(&self) -> ModalBlock<'_> {
+        ModalBlock {
+            x: self.x.as_slice(),
+            block: BLOCK,
+            acc: self.layout.acc.expect("sections march the accelerations"),
         }
     }
 
@@ -293,42 +353,6 @@ impl Outputs {
     fn row(y: &DMatrix<f64>, p: usize, o: usize) -> &[f64] {
         let start = p * y.nrows() + o * BLOCK;
         &y.as_slice()[start..start + BLOCK]
-    }
-}
-
-/// `c = (a b[:, ..c.nrows()])^T`, column-major, by matrixmultiply's GEMM whatever the sizes
-/// (nalgebra's `gemm` uses it only above 5 rows), as `b^T a^T`: `a` has few rows (the
-/// outputs), `b` many columns (the block's samples), and the kernel's tiles (8 x 4 with AVX2)
-/// are filled better with the samples as rows; each output's samples are then contiguous for
-/// its trackers.
-pub(super) fn gemm_transposed(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &mut DMatrix<f64>) {
-    let (m, k, n) = (a.nrows(), a.ncols(), c.nrows());
-    assert!(b.nrows() == k && b.ncols() >= n && c.ncols() == m);
-    if m == 0 || n == 0 {
-        return;
-    }
-    // SAFETY: column-major storage of the three matrices, whose shapes were checked above:
-    // `a` is m x k, the first n columns of `b` are k x n, `c` is n x m; `c` does not alias
-    // `a` or `b` (it is borrowed mutably). Element (i, j) of `b^T` (n x k) is `b[j + i k]`,
-    // of `a^T` (k x m) `a[j + i m]` and of `c` (n x m) `c[i + j n]`: row strides `k`, `m`,
-    // 1 and column strides 1, 1, `n`.
-    unsafe {
-        matrixmultiply::dgemm(
-            n,
-            k,
-            m,
-            1.0,
-            b.as_ptr(),
-            k as isize,
-            1,
-            a.as_ptr(),
-            m as isize,
-            1,
-            0.0,
-            c.as_mut_ptr(),
-            1,
-            n as isize,
-        );
     }
 }
 
@@ -605,14 +629,17 @@ pub(super) fn respond(
     // Feeds the block's `cnt` samples (samples `j..j + cnt` of phase `ph`, from the
     // checkpoint `ck`) to the cable-like rows' trackers (the cable forces, towers, support
     // rotations and sections: many rows, so each row takes its samples at once).
+    // A section row (or acceleration) whose block was screened takes only its last samples.
     let feed_rows = |out: &Outputs,
                      cable_tr: &mut [[Tracker<Ctx>; 2]],
                      section_acc: &mut [[Tracker<Ctx>; 2]],
                      ph: usize,
                      j: usize,
                      cnt: usize,
-                     ck: &Arc<MarchState>| {
-        let ts: Vec<f64> = (0..cnt).map(|c| phases[ph].time(j + c)).collect();
+                     ck: &Arc<MarchState>,
+                     screened: &Screened,
+                     screen: Option<&Screen>| {
+        let ts = &screened.times[..cnt];
         let ctx = |c: usize| Ctx {
             ck: ck.clone(),
             steps: c,
@@ -624,13 +651,16 @@ pub(super) fn respond(
             let y = &Outputs::row(&out.yv, np + k, 0)[..cnt];
             let dy = &Outputs::row(&out.yv, np + k, 1)[..cnt];
             let [mx, mn] = ct;
-            if k >= sec0 {
+            if let (true, Some(sc)) = (k >= sec0 && screened.rows[k - sec0], screen) {
+                let (tail, dy) = sc.tail(k - sec0, false);
+                Tracker::skip_pair_block(mx, mn, ts, tail, dy);
+            } else if k >= sec0 {
                 // A section's row: its extremes count only above the envelope's so far.
                 let (r, [((_, vs), _), ((_, vs2), _)]) = (2 * (k - sec0), cable_statics[k]);
                 let floors = [bounds.floor(r, 1.0, vs), bounds.floor(r + 1, -1.0, vs2)];
-                Tracker::push_pair_block_above(mx, mn, &ts, y, dy, NO_KINKS, floors, ctx);
+                Tracker::push_pair_block_above(mx, mn, ts, y, dy, NO_KINKS, floors, ctx);
             } else {
-                Tracker::push_pair_block(mx, mn, &ts, y, dy, ctx);
+                Tracker::push_pair_block(mx, mn, ts, y, dy, ctx);
             }
         }
         if let (true, Some(o)) = (sections_on, out.layout.acc) {
@@ -646,15 +676,59 @@ pub(super) fn respond(
                 .collect();
             for (s, at) in section_acc.iter_mut().enumerate() {
                 let row = np + sec0 + super::sections::ROWS * s;
+                let kinks = |c: usize| section_kinks.of(s, inside[c].clone());
+                let [mx, mn] = at;
+                if let (true, Some(sc)) = (screened.accelerations[s], screen) {
+                    let (tail, da) = sc.tail(s, true);
+                    Tracker::skip_pair_block(mx, mn, ts, tail, da);
+                    continue;
+                }
                 let a = &Outputs::row(&out.yv, row, o)[..cnt];
                 let da = &Outputs::row(&out.yv, row, o + 1)[..cnt];
-                let kinks = |c: usize| section_kinks.of(s, inside[c].clone());
                 let r = 2 * (nc - sec0) + 2 * s;
                 let floors = [bounds.floor(r, 1.0, 0.0), bounds.floor(r + 1, -1.0, 0.0)];
-                let [mx, mn] = at;
-                Tracker::push_pair_block_above(mx, mn, &ts, a, da, kinks, floors, ctx);
+                Tracker::push_pair_block_above(mx, mn, ts, a, da, kinks, floors, ctx);
             }
         }
+    };
+    // The sections' screen (their rows' bounds per block; see `screen`) and its verdicts.
+    let rows = super::sections::ROWS;
+    let mut screen = sections_on.then(|| {
+        let first = np + sec0;
+        Screen::new(rows * ns, rows, active.len(), |r, m| out.v[(first + r, m)])
+    });
+    let mut screened = Screened {
+        times: vec![0.0],
+        rows: vec![false; rows * ns],
+        accelerations: vec![false; ns],
+    };
+    let (mut bound_rows, mut bound_acc) = (Vec::new(), Vec::new());
+    // The products of a block: every output's, or with sections, the points', the other
+    // cable-like rows' and the sections' rows not screened, of only the quantities they
+    // take (a moment's or a shear's value and rate).
+    let (mut full_rows, mut two_rows) = (Vec::new(), Vec::new());
+    let mut products = |out: &mut Outputs, screened: &Screened| {
+        if !sections_on {
+            out.multiply();
+            return;
+        }
+        full_rows.clear();
+        two_rows.clear();
+        full_rows.extend(0..np + sec0);
+        for s in 0..ns {
+            let r = np + sec0 + rows * s;
+            if !(screened.rows[rows * s] && screened.accelerations[s]) {
+                full_rows.push(r);
+            }
+            for i in 1..rows {
+                if !screened.rows[rows * s + i] {
+                    two_rows.push(r + i);
+                }
+            }
+        }
+        out.multiply_rows(&full_rows, out.layout.nq);
+        out.multiply_rows(&two_rows, 2);
+        out.multiply_moments();
     };
     // Sample 0 of the forced phase: the bridge at rest.
     let ck0 = Arc::new(state.clone());
@@ -662,7 +736,7 @@ pub(super) fn respond(
         course.forces(&state, &mut forces);
     }
     out.columns().write(plan, 0, &state, &forces);
-    out.multiply();
+    products(&mut out, &screened);
     feed(
         &out,
         &mut tr,
@@ -676,7 +750,20 @@ pub(super) fn respond(
         0,
         histories,
     );
-    feed_rows(&out, &mut cable_tr, &mut section_acc, 0, 0, 1, &ck0);
+    feed_rows(
+        &out,
+        &mut cable_tr,
+        &mut section_acc,
+        0,
+        0,
+        1,
+        &ck0,
+        &screened,
+        None,
+    );
+    if let Some(sc) = &mut screen {
+        sc.end_block(&out.modal_block(), 1);
+    }
     if histories {
         times.push(0.0);
     }
@@ -753,7 +840,40 @@ pub(super) fn respond(
                     full,
                 );
             }
-            out.multiply();
+            screened.times.clear();
+            screened.times.extend(at.iter().copied());
+            if let Some(sc) = &mut screen {
+                // The block's longest interval, from the previous sample on.
+                let mut t0 = phase.time(j - 1);
+                let h = at.iter().fold(0.0f64, |h, &t| {
+                    let step = t - t0;
+                    t0 = t;
+                    h.max(step)
+                });
+                // Accelerations are screened only where no axle meets a support.
+                let kinked = ph == 0
+                    && !section_kinks
+                        .in_step(phase.time(j - 1), at[cnt - 1])
+                        .is_empty();
+                let block = out.modal_block();
+                sc.bounds(&block, cnt, h, !kinked, &mut bound_rows, &mut bound_acc);
+                let (b, steady) = (&prep.section_bounds, super::maxima::steady(&at));
+                for (i, verdict) in screened.rows.iter_mut().enumerate() {
+                    let k = sec0 + i;
+                    let [mx, mn] = &cable_tr[k];
+                    let [((_, vs), _), ((_, vs2), _)] = cable_statics[k];
+                    let floors = [b.floor(2 * i, 1.0, vs), b.floor(2 * i + 1, -1.0, vs2)];
+                    *verdict = Tracker::pair_below(mx, mn, &at, steady, bound_rows[i], floors);
+                }
+                for (s, verdict) in screened.accelerations.iter_mut().enumerate() {
+                    let [mx, mn] = &section_acc[s];
+                    let r = 2 * (nc - sec0) + 2 * s;
+                    let floors = [b.floor(r, 1.0, 0.0), b.floor(r + 1, -1.0, 0.0)];
+                    *verdict =
+                        !kinked && Tracker::pair_below(mx, mn, &at, steady, bound_acc[s], floors);
+                }
+            }
+            products(&mut out, &screened);
             for c in 0..cnt {
                 let record = histories && (j + c) % every == 0;
                 feed(
@@ -773,7 +893,28 @@ pub(super) fn respond(
                     times.push(phase.time(j + c));
                 }
             }
-            feed_rows(&out, &mut cable_tr, &mut section_acc, ph, j, cnt, &ck);
+            let any = screened
+                .rows
+                .iter()
+                .chain(&screened.accelerations)
+                .any(|&s| s);
+            if let (Some(sc), true) = (&mut screen, any) {
+                sc.tails(&out.modal_block(), cnt);
+            }
+            feed_rows(
+                &out,
+                &mut cable_tr,
+                &mut section_acc,
+                ph,
+                j,
+                cnt,
+                &ck,
+                &screened,
+                screen.as_ref(),
+            );
+            if let Some(sc) = &mut screen {
+                sc.end_block(&out.modal_block(), cnt);
+            }
             j += cnt;
         }
         if ph == 0 && exit {
