@@ -1777,7 +1777,10 @@ mod tests {
                 }
                 j = end;
             }
-            assert!(skips > 0 && kept > 0, "block {block}: {skips} skipped, {kept} kept");
+            assert!(
+                skips > 0 && kept > 0,
+                "block {block}: {skips} skipped, {kept} kept"
+            );
         }
     }
 

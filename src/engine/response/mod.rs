@@ -664,17 +664,13 @@ pub fn moving_load_response(
     )?;
     options.progress.plan(1);
     options.progress.check()?;
-    let (prep, statics, cable_statics) =
-        prepare_load(bridge, theory, modes, load, points, options)?;
-    let mut r = respond::respond(
-        &prep,
-        load,
-        options,
-        &statics,
-        &cable_statics,
-        options.histories,
-        true,
-    )?;
+    let prep = prepare(bridge, theory, modes, points, options)?;
+    let samples = prep.static_samples().max(options.samples);
+    let statics = respond::LoadStatics::Beside(samples);
+    // On a worker of the pool, so that the statics computed beside the march take its other
+    // worker (and no more threads than cores run).
+    let mut r =
+        rayon::scope(|_| respond::respond(&prep, load, options, statics, options.histories, true))?;
     options.progress.advance(1);
     if !all_finite(&r) {
         return Err(ResponseError::InvalidOptions(
@@ -697,7 +693,8 @@ pub(crate) fn maxima_at_speed(
     cable_statics: &[CableStatics],
 ) -> Result<Response, ResponseError> {
     options.progress.check()?;
-    let r = respond::respond(prep, load, options, statics, cable_statics, false, false)?;
+    let given = respond::LoadStatics::Given(statics, cable_statics);
+    let r = respond::respond(prep, load, options, given, false, false)?;
     options.progress.advance(1);
     if !all_finite(&r) {
         return Err(ResponseError::InvalidOptions(

@@ -12,6 +12,7 @@ use super::{
 use crate::engine::modes::Mode;
 use crate::engine::statics::{CableInfluence, GirderQuantity, InfluenceLine, SectionLines};
 use crate::model::{Bridge, SaddleTower, Theory};
+use rayon::prelude::*;
 use std::sync::{Arc, OnceLock};
 
 /// Breaks of influence lines (and of the curves under a train) closer than this fraction of
@@ -979,8 +980,9 @@ impl Prepared {
                 (xs.clone(), exact)
             }
         };
+        // Each output's refinement is its own: in parallel.
         modal
-            .into_iter()
+            .into_par_iter()
             .enumerate()
             .map(|(p, modal)| {
                 let (pd, sign) = outs[p];

@@ -226,6 +226,17 @@ impl Layout {
     }
 }
 
+/// The statics of a load (speed-independent) for [`respond`]: given (a sweep's or an
+/// envelope's, computed once per load), or to compute beside the march from `n` positions
+/// (a single crossing).
+#[derive(Clone, Copy)]
+pub(super) enum LoadStatics<'a> {
+    /// From [`Prepared::static_maxima`] and [`Prepared::cable_statics`].
+    Given(&'a [StaticMaxima], &'a [CableStatics]),
+    /// Computed by `respond` itself, concurrently with its march.
+    Beside(usize),
+}
+
 /// A block's sample times, and which of the sections' rows (deflection, moment, shear per
 /// section) and accelerations the screen passed over: those take no products and only
 /// their last samples ([`Tracker::skip_pair_block`]).
@@ -416,13 +427,26 @@ pub(super) fn respond(
     prep: &Prepared,
     load: &MovingLoad,
     options: &ResponseOptions,
-    statics: &[StaticMaxima],
-    cable_statics: &[CableStatics],
+    load_statics: LoadStatics<'_>,
     histories: bool,
     exit: bool,
 ) -> Result<Response, ResponseError> {
     let nc = prep.cables.len();
-    assert_eq!(cable_statics.len(), nc, "one static result per cable force");
+    // The modal statics of the cable-like rows while marching (their Eq. (33) floors), when
+    // known; else no ratio floors (a single crossing has none).
+    let given = match load_statics {
+        LoadStatics::Given(_, c) => {
+            assert_eq!(c.len(), nc, "one static result per cable force");
+            Some(c)
+        }
+        LoadStatics::Beside(_) => None,
+    };
+    let modal_statics = |k: usize| -> (f64, f64) {
+        given.map_or((0.0, 0.0), |c| {
+            let [((_, vs), _), ((_, vs2), _)] = c[k];
+            (vs, vs2)
+        })
+    };
     super::check_crossing(load, options)?;
     let v = load.speed;
     let sys = &prep.sys;
@@ -656,7 +680,7 @@ pub(super) fn respond(
                 Tracker::skip_pair_block(mx, mn, ts, tail, dy);
             } else if k >= sec0 {
                 // A section's row: its extremes count only above the envelope's so far.
-                let (r, [((_, vs), _), ((_, vs2), _)]) = (2 * (k - sec0), cable_statics[k]);
+                let (r, (vs, vs2)) = (2 * (k - sec0), modal_statics(k));
                 let floors = [bounds.floor(r, 1.0, vs), bounds.floor(r + 1, -1.0, vs2)];
                 Tracker::push_pair_block_above(mx, mn, ts, y, dy, NO_KINKS, floors, ctx);
             } else {
@@ -730,198 +754,221 @@ pub(super) fn respond(
         out.multiply_rows(&two_rows, 2);
         out.multiply_moments();
     };
-    // Sample 0 of the forced phase: the bridge at rest.
-    let ck0 = Arc::new(state.clone());
-    if need_forces {
-        course.forces(&state, &mut forces);
-    }
-    out.columns().write(plan, 0, &state, &forces);
-    products(&mut out, &screened);
-    feed(
-        &out,
-        &mut tr,
-        &mut hist,
-        &mut cable_hist,
-        &mut last_y,
-        0,
-        0,
-        0,
-        &ck0,
-        0,
-        histories,
-    );
-    feed_rows(
-        &out,
-        &mut cable_tr,
-        &mut section_acc,
-        0,
-        0,
-        1,
-        &ck0,
-        &screened,
-        None,
-    );
-    if let Some(sc) = &mut screen {
-        sc.end_block(&out.modal_block(), 1);
-    }
-    if histories {
-        times.push(0.0);
-    }
-    let mut blocks = 0usize;
     let mut exit_state = Vec::new();
     // Where the free window was cut (its first sample not marched), if it was.
     let mut free_cut = None;
-    let mut free_bound: Option<FreeBound> = None;
     // (The bound covers the points' deflections and accelerations, not the cable forces.)
     let may_cut = !options.free_extremes && !options.moments && nc == 0;
-    for (ph, phase) in phases.iter().enumerate() {
-        if ph == 1 {
-            course.leave_all(&mut state);
-            for (p, pt) in tr.iter_mut().enumerate() {
-                // The free phase's own first sample (the end of the forced phase).
-                pt.free.push(tf, last_y[p].0, last_y[p].1, || Ctx {
-                    ck: ck0.clone(),
-                    steps: 0,
-                    j0: 0,
-                    phase: 1,
-                });
-                for t in pt.moment.iter_mut().chain(pt.acceleration.iter_mut()) {
-                    t[0].new_phase();
-                    t[1].new_phase();
-                }
-            }
-            for t in cable_tr.iter_mut().chain(section_acc.iter_mut()) {
-                t[0].new_phase();
-                t[1].new_phase();
-            }
-            forces.iter_mut().for_each(|f| *f = [0.0; 3]);
+    // The march, and beside it the load's statics when they are not given (a single
+    // crossing: they are needed only from the refinement on).
+    let mut computed = None;
+    let marched = rayon::in_place_scope(|scope| -> Result<(), ResponseError> {
+        if let LoadStatics::Beside(n) = load_statics {
+            let computed = &mut computed;
+            scope.spawn(move |_| {
+                *computed = Some((prep.static_maxima(load, n), prep.cable_statics(load, n)));
+            });
         }
-        let every = if ph == 0 { kf } else { kw };
-        let mut j = 1;
-        while j <= phase.n {
-            // The rest of the free window, when it provably cannot exceed what was found.
-            if ph == 1 && may_cut {
-                let bound = free_bound.get_or_insert_with(|| {
-                    FreeBound::new(prep, active, state.t, &state.st, tf + window)
-                });
-                if free_window_bounded(bound, prep, active, &state, &tr) {
-                    free_cut = Some(j);
-                    break;
-                }
+        {
+            // Sample 0 of the forced phase: the bridge at rest.
+            let ck0 = Arc::new(state.clone());
+            if need_forces {
+                course.forces(&state, &mut forces);
             }
-            blocks += 1;
-            if blocks.is_multiple_of(CANCEL_EVERY) {
-                options.progress.check()?;
-            }
-            let ck = Arc::new(state.clone());
-            let cnt = BLOCK.min(phase.n + 1 - j);
-            let at: Vec<f64> = (0..cnt).map(|c| phase.time(j + c)).collect();
-            let mut f = (need_forces && ph == 0).then_some(&mut forces[..]);
-            // The last step of the phase may have kernels of its own.
-            let full = match &phase.last {
-                Some(_) if j + cnt > phase.n => cnt - 1,
-                _ => cnt,
-            };
-            course.march(
-                &phase.kern,
-                &mut state,
-                &at[..full],
-                f.as_deref_mut(),
-                Some(&mut out.columns()),
-                0,
-            );
-            if let (Some(last), true) = (&phase.last, full < cnt) {
-                course.march(
-                    last,
-                    &mut state,
-                    &at[full..],
-                    f,
-                    Some(&mut out.columns()),
-                    full,
-                );
-            }
-            screened.times.clear();
-            screened.times.extend(at.iter().copied());
-            if let Some(sc) = &mut screen {
-                // The block's longest interval, from the previous sample on.
-                let mut t0 = phase.time(j - 1);
-                let h = at.iter().fold(0.0f64, |h, &t| {
-                    let step = t - t0;
-                    t0 = t;
-                    h.max(step)
-                });
-                // Accelerations are screened only where no axle meets a support.
-                let kinked = ph == 0
-                    && !section_kinks
-                        .in_step(phase.time(j - 1), at[cnt - 1])
-                        .is_empty();
-                let block = out.modal_block();
-                sc.bounds(&block, cnt, h, !kinked, &mut bound_rows, &mut bound_acc);
-                let (b, steady) = (&prep.section_bounds, super::maxima::steady(&at));
-                for (i, verdict) in screened.rows.iter_mut().enumerate() {
-                    let k = sec0 + i;
-                    let [mx, mn] = &cable_tr[k];
-                    let [((_, vs), _), ((_, vs2), _)] = cable_statics[k];
-                    let floors = [b.floor(2 * i, 1.0, vs), b.floor(2 * i + 1, -1.0, vs2)];
-                    *verdict = Tracker::pair_below(mx, mn, &at, steady, bound_rows[i], floors);
-                }
-                for (s, verdict) in screened.accelerations.iter_mut().enumerate() {
-                    let [mx, mn] = &section_acc[s];
-                    let r = 2 * (nc - sec0) + 2 * s;
-                    let floors = [b.floor(r, 1.0, 0.0), b.floor(r + 1, -1.0, 0.0)];
-                    *verdict =
-                        !kinked && Tracker::pair_below(mx, mn, &at, steady, bound_acc[s], floors);
-                }
-            }
+            out.columns().write(plan, 0, &state, &forces);
             products(&mut out, &screened);
-            for c in 0..cnt {
-                let record = histories && (j + c) % every == 0;
-                feed(
-                    &out,
-                    &mut tr,
-                    &mut hist,
-                    &mut cable_hist,
-                    &mut last_y,
-                    ph,
-                    j + c,
-                    c,
-                    &ck,
-                    c,
-                    record,
-                );
-                if record {
-                    times.push(phase.time(j + c));
-                }
-            }
-            let any = screened
-                .rows
-                .iter()
-                .chain(&screened.accelerations)
-                .any(|&s| s);
-            if let (Some(sc), true) = (&mut screen, any) {
-                sc.tails(&out.modal_block(), cnt);
-            }
+            feed(
+                &out,
+                &mut tr,
+                &mut hist,
+                &mut cable_hist,
+                &mut last_y,
+                0,
+                0,
+                0,
+                &ck0,
+                0,
+                histories,
+            );
             feed_rows(
                 &out,
                 &mut cable_tr,
                 &mut section_acc,
-                ph,
-                j,
-                cnt,
-                &ck,
+                0,
+                0,
+                1,
+                &ck0,
                 &screened,
-                screen.as_ref(),
+                None,
             );
             if let Some(sc) = &mut screen {
-                sc.end_block(&out.modal_block(), cnt);
+                sc.end_block(&out.modal_block(), 1);
             }
-            j += cnt;
+            if histories {
+                times.push(0.0);
+            }
+            let mut blocks = 0usize;
+            let mut free_bound: Option<FreeBound> = None;
+            for (ph, phase) in phases.iter().enumerate() {
+                if ph == 1 {
+                    course.leave_all(&mut state);
+                    for (p, pt) in tr.iter_mut().enumerate() {
+                        // The free phase's own first sample (the end of the forced phase).
+                        pt.free.push(tf, last_y[p].0, last_y[p].1, || Ctx {
+                            ck: ck0.clone(),
+                            steps: 0,
+                            j0: 0,
+                            phase: 1,
+                        });
+                        for t in pt.moment.iter_mut().chain(pt.acceleration.iter_mut()) {
+                            t[0].new_phase();
+                            t[1].new_phase();
+                        }
+                    }
+                    for t in cable_tr.iter_mut().chain(section_acc.iter_mut()) {
+                        t[0].new_phase();
+                        t[1].new_phase();
+                    }
+                    forces.iter_mut().for_each(|f| *f = [0.0; 3]);
+                }
+                let every = if ph == 0 { kf } else { kw };
+                let mut j = 1;
+                while j <= phase.n {
+                    // The rest of the free window, when it provably cannot exceed what was found.
+                    if ph == 1 && may_cut {
+                        let bound = free_bound.get_or_insert_with(|| {
+                            FreeBound::new(prep, active, state.t, &state.st, tf + window)
+                        });
+                        if free_window_bounded(bound, prep, active, &state, &tr) {
+                            free_cut = Some(j);
+                            break;
+                        }
+                    }
+                    blocks += 1;
+                    if blocks.is_multiple_of(CANCEL_EVERY) {
+                        options.progress.check()?;
+                    }
+                    let ck = Arc::new(state.clone());
+                    let cnt = BLOCK.min(phase.n + 1 - j);
+                    let at: Vec<f64> = (0..cnt).map(|c| phase.time(j + c)).collect();
+                    let mut f = (need_forces && ph == 0).then_some(&mut forces[..]);
+                    // The last step of the phase may have kernels of its own.
+                    let full = match &phase.last {
+                        Some(_) if j + cnt > phase.n => cnt - 1,
+                        _ => cnt,
+                    };
+                    course.march(
+                        &phase.kern,
+                        &mut state,
+                        &at[..full],
+                        f.as_deref_mut(),
+                        Some(&mut out.columns()),
+                        0,
+                    );
+                    if let (Some(last), true) = (&phase.last, full < cnt) {
+                        course.march(
+                            last,
+                            &mut state,
+                            &at[full..],
+                            f,
+                            Some(&mut out.columns()),
+                            full,
+                        );
+                    }
+                    screened.times.clear();
+                    screened.times.extend(at.iter().copied());
+                    if let Some(sc) = &mut screen {
+                        // The block's longest interval, from the previous sample on.
+                        let mut t0 = phase.time(j - 1);
+                        let h = at.iter().fold(0.0f64, |h, &t| {
+                            let step = t - t0;
+                            t0 = t;
+                            h.max(step)
+                        });
+                        // Accelerations are screened only where no axle meets a support.
+                        let kinked = ph == 0
+                            && !section_kinks
+                                .in_step(phase.time(j - 1), at[cnt - 1])
+                                .is_empty();
+                        let block = out.modal_block();
+                        sc.bounds(&block, cnt, h, !kinked, &mut bound_rows, &mut bound_acc);
+                        let (b, steady) = (&prep.section_bounds, super::maxima::steady(&at));
+                        for (i, verdict) in screened.rows.iter_mut().enumerate() {
+                            let k = sec0 + i;
+                            let [mx, mn] = &cable_tr[k];
+                            let (vs, vs2) = modal_statics(k);
+                            let floors = [b.floor(2 * i, 1.0, vs), b.floor(2 * i + 1, -1.0, vs2)];
+                            *verdict =
+                                Tracker::pair_below(mx, mn, &at, steady, bound_rows[i], floors);
+                        }
+                        for (s, verdict) in screened.accelerations.iter_mut().enumerate() {
+                            let [mx, mn] = &section_acc[s];
+                            let r = 2 * (nc - sec0) + 2 * s;
+                            let floors = [b.floor(r, 1.0, 0.0), b.floor(r + 1, -1.0, 0.0)];
+                            *verdict = !kinked
+                                && Tracker::pair_below(mx, mn, &at, steady, bound_acc[s], floors);
+                        }
+                    }
+                    products(&mut out, &screened);
+                    for c in 0..cnt {
+                        let record = histories && (j + c) % every == 0;
+                        feed(
+                            &out,
+                            &mut tr,
+                            &mut hist,
+                            &mut cable_hist,
+                            &mut last_y,
+                            ph,
+                            j + c,
+                            c,
+                            &ck,
+                            c,
+                            record,
+                        );
+                        if record {
+                            times.push(phase.time(j + c));
+                        }
+                    }
+                    let any = screened
+                        .rows
+                        .iter()
+                        .chain(&screened.accelerations)
+                        .any(|&s| s);
+                    if let (Some(sc), true) = (&mut screen, any) {
+                        sc.tails(&out.modal_block(), cnt);
+                    }
+                    feed_rows(
+                        &out,
+                        &mut cable_tr,
+                        &mut section_acc,
+                        ph,
+                        j,
+                        cnt,
+                        &ck,
+                        &screened,
+                        screen.as_ref(),
+                    );
+                    if let Some(sc) = &mut screen {
+                        sc.end_block(&out.modal_block(), cnt);
+                    }
+                    j += cnt;
+                }
+                if ph == 0 && exit {
+                    // The march carried every mode: the state when the last axle leaves.
+                    exit_state = state.st.clone();
+                }
+            }
         }
-        if ph == 0 && exit {
-            // The march carried every mode: the state when the last axle leaves.
-            exit_state = state.st.clone();
-        }
-    }
+        Ok(())
+    });
+    marched?;
+    let (statics, cable_statics): (&[StaticMaxima], &[CableStatics]) =
+        match (&computed, load_statics) {
+            (Some((s, c)), _) => (s, c),
+            (None, LoadStatics::Given(s, c)) => (s, c),
+            (None, LoadStatics::Beside(_)) => unreachable!("computed beside the march"),
+        };
+    assert_eq!(cable_statics.len(), nc, "one static result per cable force");
     // Refinement on the closed form.
     let tol = |t: f64| Tolerance::new(MAXIMUM_TIME_TOLERANCE * t, prep.max_omega);
     let (tol_f, tol_w, tol_all) = (tol(tf), tol(window.max(tf)), tol(tf + window));

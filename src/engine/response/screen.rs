@@ -264,7 +264,12 @@ mod tests {
 
     /// Mode `m`'s `q, q', q'', q'''` at `t`: a vibration and a slow drift.
     fn mode(m: usize, t: f64) -> [f64; 4] {
-        let (a, w, p, c) = (1.0 / (1.0 + m as f64), 0.3 + 1.1 * m as f64, 0.7 * m as f64, 0.02);
+        let (a, w, p, c) = (
+            1.0 / (1.0 + m as f64),
+            0.3 + 1.1 * m as f64,
+            0.7 * m as f64,
+            0.02,
+        );
         let (s, co) = (w * t + p).sin_cos();
         [
             a * s + c * t,
@@ -301,7 +306,11 @@ mod tests {
                     }
                 }
             }
-            let b = ModalBlock { x: &x, block, acc: 2 };
+            let b = ModalBlock {
+                x: &x,
+                block,
+                acc: 2,
+            };
             let (mut bound, mut bound_acc) = (Vec::new(), Vec::new());
             screen.bounds(&b, cnt, h, true, &mut bound, &mut bound_acc);
             let mut top = vec![0.0f64; rows];
