@@ -53,7 +53,7 @@ pub use extremes::{Crossing, Enveloped, ExtremeValues, Extremes, QuantityCritica
 pub(crate) use maxima::brent_min;
 pub use prepared::LEAST_PATCH;
 pub(crate) use prepared::{
-    CableStatics, Prepared, StaticMaxima, check_axles, check_patch, check_patch_on,
+    CableStatics, Prepared, StaticFloors, StaticMaxima, check_axles, check_patch, check_patch_on,
 };
 pub(crate) use sections::static_case as sections_static_case;
 pub use sections::{

@@ -13,6 +13,7 @@ use crate::engine::modes::Mode;
 use crate::engine::statics::{CableInfluence, GirderQuantity, InfluenceLine, SectionLines};
 use crate::model::{Bridge, SaddleTower, Theory};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, OnceLock};
 
 /// Breaks of influence lines (and of the curves under a train) closer than this fraction of
@@ -255,6 +256,67 @@ pub(crate) fn check_axles(axles: &[Axle]) -> Result<(), ResponseError> {
         }
     }
     Ok(())
+}
+
+/// The exact static extremes of an envelope's loads so far, per output of
+/// [`Prepared::cable_statics_above`] (in its sign): a load's extreme below them can never be
+/// the envelope's.
+pub(crate) struct StaticFloors(Vec<AtomicU64>);
+
+impl StaticFloors {
+    /// Floors for the cable-like rows of `prep` (two outputs per row), minus infinity.
+    pub(crate) fn new(prep: &Prepared) -> StaticFloors {
+        let n = 2 * prep.cables.len();
+        StaticFloors(
+            (0..n)
+                .map(|_| AtomicU64::new(f64::NEG_INFINITY.to_bits()))
+                .collect(),
+        )
+    }
+
+    fn get(&self, i: usize) -> f64 {
+        f64::from_bits(self.0[i].load(Ordering::Relaxed))
+    }
+
+    fn raise(&self, i: usize, v: f64) {
+        if v.is_finite() {
+            let _ = self.0[i].fetch_update(Ordering::Relaxed, Ordering::Relaxed, |old| {
+                (v > f64::from_bits(old)).then_some(v.to_bits())
+            });
+        }
+    }
+}
+
+/// What a sampled curve's samples bound ([`sample_bounds`]).
+struct SampleBounds {
+    /// The best sample `(x, y)`: a lower bound of the maximum.
+    best: (f64, f64),
+    /// An upper bound of the maximum: the best sample and the largest second difference,
+    /// the rise [`true_max`] allows between samples of a curve the grid resolves.
+    upper: f64,
+    /// The same two for the curve's negative (the opposite extreme).
+    opposite: f64,
+    opposite_upper: f64,
+}
+
+fn sample_bounds(xs: &[f64], ys: &[f64]) -> SampleBounds {
+    let mut best = (xs[0], ys[0]);
+    let (mut low, mut margin) = (ys[0], 0.0f64);
+    for (j, (&x, &y)) in xs.iter().zip(ys).enumerate() {
+        if y > best.1 {
+            best = (x, y);
+        }
+        low = low.min(y);
+        if j > 0 && j + 1 < ys.len() {
+            margin = margin.max((ys[j + 1] - 2.0 * y + ys[j - 1]).abs());
+        }
+    }
+    SampleBounds {
+        best,
+        upper: best.1 + margin,
+        opposite: -low,
+        opposite_upper: -low + margin,
+    }
 }
 
 impl Prepared {
@@ -916,13 +978,27 @@ impl Prepared {
     /// Newton on its derivative, the exact one by Brent). Independent of the speed.
     pub(crate) fn static_maxima(&self, load: &MovingLoad, n: usize) -> Vec<StaticMaxima> {
         let outs: Vec<(&PointData, f64)> = self.points.iter().map(|pd| (pd, 1.0)).collect();
-        self.static_extrema(&outs, Carried::Deflection, load, n)
+        self.static_extrema(&outs, Carried::Deflection, load, n, None)
     }
 
     /// The static maxima and minima of every cable force ([`Prepared::with_cable_force`]),
     /// as [`Prepared::static_maxima`] (every mode carried: a mode's `H_p,m` does not vanish
     /// where its deflection does at the points).
     pub(crate) fn cable_statics(&self, load: &MovingLoad, n: usize) -> Vec<CableStatics> {
+        self.cable_statics_above(load, n, None)
+    }
+
+    /// [`Prepared::cable_statics`] of one of an envelope's loads, whose exact extremes count
+    /// only above `floors` (the other loads' so far, [`StaticFloors`]; raised here): an
+    /// extreme that provably stays below its floor, and below the opposite extreme's samples
+    /// (so that the side of the larger magnitude is known without it), keeps its best sample
+    /// unrefined. The envelope never takes it: another load's refined extreme exceeds it.
+    pub(crate) fn cable_statics_above(
+        &self,
+        load: &MovingLoad,
+        n: usize,
+        floors: Option<&StaticFloors>,
+    ) -> Vec<CableStatics> {
         if self.cables.is_empty() {
             return Vec::new();
         }
@@ -931,7 +1007,7 @@ impl Prepared {
             .iter()
             .flat_map(|pd| [(pd, 1.0), (pd, -1.0)])
             .collect();
-        let e = self.static_extrema(&outs, Carried::All, load, n);
+        let e = self.static_extrema(&outs, Carried::All, load, n, floors);
         // Back to the curve's own sign (`0 - v`: a zero minimum is +0, not -0).
         let neg = |((xs, vs), (xe, ve)): StaticMaxima| ((xs, 0.0 - vs), (xe, 0.0 - ve));
         e.chunks(2).map(|c| [c[0], neg(c[1])]).collect()
@@ -944,6 +1020,7 @@ impl Prepared {
         carried: Carried,
         load: &MovingLoad,
         n: usize,
+        floors: Option<&StaticFloors>,
     ) -> Vec<StaticMaxima> {
         let (sys, _) = self.marched(load, carried);
         let xmax = sys.total + load.length();
@@ -994,7 +1071,20 @@ impl Prepared {
                     }
                     _ => &exact[p],
                 };
-                let exact = self.exact_max(pd, sign, load, &exact_xs, curve, tol);
+                // Which extreme has the larger magnitude (the side of Eq. 33) must be known
+                // from the samples alone, and a zero extreme is refined (`exact != 0` there).
+                let below = floors.and_then(|f| {
+                    let b = sample_bounds(&exact_xs, curve);
+                    let side_known = b.upper < b.opposite || b.best.1 > b.opposite_upper;
+                    (b.upper < f.get(p) && b.best.1 != 0.0 && side_known).then_some(b.best)
+                });
+                let exact = match below {
+                    Some(best) => best,
+                    None => self.exact_max(pd, sign, load, &exact_xs, curve, tol),
+                };
+                if let (Some(f), None) = (floors, below) {
+                    f.raise(p, exact.1);
+                }
                 (modal, exact)
             })
             .collect()

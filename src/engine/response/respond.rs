@@ -246,6 +246,34 @@ struct Screened {
     accelerations: Vec<bool>,
 }
 
+/// Largest product buffer a thread keeps for its next crossing (doubles: 8 MB).
+const KEPT_PRODUCTS: usize = 1 << 20;
+
+thread_local! {
+    /// The product buffer of the thread's last crossing. A fresh one (half a megabyte with 123
+    /// sections) has its pages zeroed by the kernel at first touch, about a tenth of an
+    /// envelope's time; a reused one is only overwritten.
+    static PRODUCTS: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// A product buffer of `len` zeros, the thread's kept one when there is one.
+fn reused_products(len: usize) -> Vec<f64> {
+    let mut v = PRODUCTS.take();
+    v.clear();
+    v.resize(len, 0.0);
+    v
+}
+
+impl Drop for Outputs {
+    fn drop(&mut self) {
+        let yv = std::mem::replace(&mut self.yv, DMatrix::zeros(0, 0));
+        let v: Vec<f64> = yv.data.into();
+        if v.capacity() <= KEPT_PRODUCTS {
+            PRODUCTS.set(v);
+        }
+    }
+}
+
 /// The block buffers and the dense products.
 struct Outputs {
     layout: Layout,
@@ -276,7 +304,11 @@ impl Outputs {
         Outputs {
             layout,
             x: DMatrix::zeros(na, layout.nq * BLOCK),
-            yv: DMatrix::zeros(layout.nq * BLOCK, rows),
+            yv: DMatrix::from_vec(
+                layout.nq * BLOCK,
+                rows,
+                reused_products(layout.nq * BLOCK * rows),
+            ),
             ym: moments.then(|| DMatrix::zeros(mcols * BLOCK, np)),
             m: moments.then(|| DMatrix::from_fn(np, na, |p, i| prep.points[p].m[active[i]])),
             v,
