@@ -28,9 +28,14 @@ fn main() {
     let nine = bridge_dynamics::examples::innoshima_hslm_points();
     let train = builtin_for(&b, "HSLM-A1").unwrap();
     println!("modes points load speed acc | estimate s | measured s | ratio");
+    // Every case runs on a pool of one thread, its time that thread's.
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
     // `calibrate_cost sections`: the cases with sections along the girder only.
     if std::env::args().any(|a| a == "sections") {
-        return sections(&b, &th, &all, &nine);
+        return sections(&b, &th, &all, &nine, &one);
     }
     // `calibrate_cost envelopes`: the envelopes only.
     let singles = !std::env::args().any(|a| a == "envelopes");
@@ -66,12 +71,17 @@ fn main() {
                         ..Default::default()
                     };
                     let est = response_seconds(&b, modes, np, &load, &opts).unwrap();
-                    let mut best = f64::INFINITY;
-                    for _ in 0..3 {
-                        let t = ThreadTime::now();
-                        moving_load_response(&b, &th, modes, &load, &nine[..np], &opts).unwrap();
-                        best = best.min(t.elapsed().as_secs_f64());
-                    }
+                    // On a pool of one thread: a crossing's statics run beside its march.
+                    let best = one.install(|| {
+                        let mut best = f64::INFINITY;
+                        for _ in 0..3 {
+                            let t = ThreadTime::now();
+                            moving_load_response(&b, &th, modes, &load, &nine[..np], &opts)
+                                .unwrap();
+                            best = best.min(t.elapsed().as_secs_f64());
+                        }
+                        best
+                    });
                     println!(
                         "{n} {np} {name} {v} {acc} | {est:.4} | {best:.4} | {:.2}",
                         est / best
@@ -87,10 +97,6 @@ fn main() {
         .collect();
     // The speeds of `innoshima-hslm-envelope`: 40-100 m/s in 1 m/s steps.
     let speeds: Vec<f64> = (0..=60).map(|k| 40.0 + k as f64).collect();
-    let one = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap();
     // Each also with the cable forces, the tower tops and the support rotations ("+rows"),
     // whose crossings march their whole free window.
     for &n in &[12usize, 50, 100, 267] {
@@ -130,6 +136,7 @@ fn sections(
     th: &Theory,
     all: &[bridge_dynamics::engine::modes::Mode],
     nine: &[bridge_dynamics::engine::response::MeasuringPoint],
+    one: &rayon::ThreadPool,
 ) {
     use bridge_dynamics::engine::response::{SectionSpacing, section_points};
     let train = builtin_for(b, "HSLM-A1").unwrap();
@@ -158,12 +165,20 @@ fn sections(
                         patch: None,
                     };
                     let est = response_seconds(b, modes, 1, &load, &opts).unwrap();
-                    let mut best = f64::INFINITY;
-                    for _ in 0..3 {
-                        let t = ThreadTime::now();
-                        moving_load_response(b, th, modes, &load, &nine[..1], &opts).unwrap();
-                        best = best.min(t.elapsed().as_secs_f64());
+                    // `ESTIMATES=1`: the estimates alone.
+                    if std::env::var("ESTIMATES").is_ok() {
+                        println!("{n} 1+{per_span}/span {name} {v} true | {est:.4} | - | -");
+                        continue;
                     }
+                    let best = one.install(|| {
+                        let mut best = f64::INFINITY;
+                        for _ in 0..3 {
+                            let t = ThreadTime::now();
+                            moving_load_response(b, th, modes, &load, &nine[..1], &opts).unwrap();
+                            best = best.min(t.elapsed().as_secs_f64());
+                        }
+                        best
+                    });
                     println!(
                         "{n} 1+{per_span}/span {name} {v} true | {est:.4} | {best:.4} | {:.2}",
                         est / best
@@ -177,15 +192,15 @@ fn sections(
         .map(|t| builtin_for(b, t).unwrap())
         .collect();
     let speeds: Vec<f64> = (0..=60).map(|k| 40.0 + k as f64).collect();
-    let one = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap();
     for &n in &[12usize, 50, 267] {
         let modes = &all[..n];
         let opts = options(41);
         let loads: Vec<MovingLoad> = trains.iter().map(|t| t.at(speeds[0])).collect();
         let est = envelope_seconds(b, modes, nine.len(), &loads, &speeds, &opts).unwrap();
+        if std::env::var("ESTIMATES").is_ok() {
+            println!("{n} 9+41/span envelope 40-100 true | {est:.4} | - | -");
+            continue;
+        }
         let took = one.install(|| {
             let t = ThreadTime::now();
             envelope(b, th, modes, &trains, &speeds, nine, &opts).unwrap();

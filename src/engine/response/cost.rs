@@ -113,8 +113,12 @@ pub struct CrossingWork {
     /// Marched modes (at most the modes given).
     pub modes: usize,
     /// Output rows of the dense products: the measuring points, plus one per cable unknown
-    /// with [`ResponseOptions::cable_force`] (each a deflection-like row with its trackers).
+    /// with [`ResponseOptions::cable_force`], per tower with `tower_tops` and per support
+    /// rotation row (each a deflection-like row with its trackers).
     pub points: usize,
+    /// The sections' rows (three per section: deflection, moment, shear), which take fewer
+    /// products and trackers than a point ([`SECTION_QUANTITIES`]).
+    pub section_rows: usize,
     /// Quantities per point and sample (deflection and its rate, 2 more with accelerations,
     /// 3 more with moments, 1 more for static curves).
     pub quantities: usize,
@@ -171,6 +175,7 @@ impl CrossingWork {
             free_samples: nw,
             modes: modes.len(),
             points: points + cable_rows(bridge, options),
+            section_rows: section_rows(options),
             quantities,
             occupied_spans: (total + lengths.len() as f64 * len) / (total + len),
             events: load.marched().len() * (lengths.len() + 1),
@@ -180,11 +185,9 @@ impl CrossingWork {
 
     /// The estimated time on one core, in seconds.
     pub fn core_seconds(&self) -> f64 {
-        let (m, p, q) = (
-            self.modes as f64,
-            self.points as f64,
-            self.quantities as f64,
-        );
+        let (m, q) = (self.modes as f64, self.quantities as f64);
+        // A section row as a share of a point's quantities.
+        let p = self.points as f64 + self.section_rows as f64 * SECTION_QUANTITIES / q;
         let samples = self.forced_samples as f64 + self.free_samples as f64;
         let (pass, event) = if self.patch {
             (SPAN_PASS * PATCH_SPAN_PASS, EVENT * PATCH_EVENT)
@@ -211,9 +214,25 @@ fn cable_rows(bridge: &Bridge, options: &ResponseOptions) -> usize {
     };
     cables
         + usize::from(options.tower_tops) * bridge.towers().len()
-        + super::sections::ROWS * options.sections.len()
         + usize::from(options.support_rotations) * super::support_row_count(bridge.spans().len())
 }
+
+/// The sections' rows (three per section).
+fn section_rows(options: &ResponseOptions) -> usize {
+    super::sections::ROWS * options.sections.len()
+}
+
+/// Products and trackers per section row and sample, in quantities of a point: a
+/// deflection row's four (with its acceleration's), a moment's and a shear's two (value and
+/// rate), each with one pair of trackers; as measured (`calibrate_cost sections`), a third of
+/// that, because a row is passed over on its bound in most blocks of a sweep's or an
+/// envelope's crossings and a single crossing's section rows share the block's products.
+const SECTION_QUANTITIES: f64 = 8.0 / 3.0 * 0.5;
+
+/// A section row's static work against a point's curve ([`statics_seconds`]): one curve per
+/// row (its minimum is its maximum's negated), the lines' shared closed form (one solve of
+/// the redundants per position for all the rows), and no preparation of its own.
+const SECTION_STATICS: f64 = 0.5;
 
 /// Refuses a job whose estimate exceeds the limit (both in core-seconds).
 pub(super) fn check(estimate: f64, limit: f64) -> Result<(), ResponseError> {
@@ -288,10 +307,35 @@ pub fn response_seconds(
     options: &ResponseOptions,
 ) -> Result<f64, ResponseError> {
     let w = CrossingWork::new(bridge, modes, points, load, options, options.histories)?;
-    // A cable force's statics are two curves (its maximum and its minimum).
-    let curves = points + 2 * cable_rows(bridge, options);
-    Ok(w.core_seconds() + statics_seconds(bridge, modes, curves, load))
+    Ok(w.core_seconds() + load_statics_seconds(bridge, modes, points, load, options))
 }
+
+/// Core-seconds of a load's statics: the points', the cable-like rows' (two curves each, the
+/// maximum and the minimum) and the sections' rows' ([`SECTION_STATICS`]).
+fn load_statics_seconds(
+    bridge: &Bridge,
+    modes: &[Mode],
+    points: usize,
+    load: &MovingLoad,
+    options: &ResponseOptions,
+) -> f64 {
+    let curves = points + 2 * cable_rows(bridge, options);
+    let one = statics_seconds(bridge, modes, 1, load);
+    // A train's curves have too many breaks to be searched piece by piece: every sampled
+    // peak near the best is refined by Brent's method, at kinks mostly (about 64 evaluations
+    // of every axle per row on HSLM-A1, against 20 for a point's curve).
+    let train = if load.axles.len() > 1 && load.patch.is_none() {
+        TRAIN_SECTION_REFINE * load.axles.len() as f64 * STATIC_CURVE
+    } else {
+        0.0
+    };
+    statics_seconds(bridge, modes, curves, load)
+        + section_rows(options) as f64 * (SECTION_STATICS * (one - PREPARE_POINT) + train)
+}
+
+/// Evaluations of every axle per section row of a train's exact static refinement beyond a
+/// point curve's share ([`SECTION_STATICS`] of [`STATIC_REFINE`]), as measured.
+const TRAIN_SECTION_REFINE: f64 = 45.0;
 
 /// Core-seconds of a sweep of `load` over `speeds` (0 is the static case: free).
 pub fn sweep_seconds(
@@ -302,8 +346,7 @@ pub fn sweep_seconds(
     speeds: &[f64],
     options: &ResponseOptions,
 ) -> Result<f64, ResponseError> {
-    let curves = points + 2 * cable_rows(bridge, options);
-    let mut total = statics_seconds(bridge, modes, curves, load);
+    let mut total = load_statics_seconds(bridge, modes, points, load, options);
     for &v in speeds.iter().filter(|&&v| v != 0.0) {
         total += CrossingWork::new(bridge, modes, points, &load.at_speed(v), options, false)?
             .core_seconds();
