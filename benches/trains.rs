@@ -35,6 +35,8 @@ fn options() -> ResponseOptions {
 }
 
 fn crossings(c: &mut Criterion) {
+    // As the server runs (see `bridge_dynamics::process`).
+    bridge_dynamics::process::disable_transparent_huge_pages();
     let b = bridge();
     let th = Theory::default();
     // EN 1990 A2: every mode to 30 Hz (267 modes).
@@ -71,6 +73,8 @@ fn crossings(c: &mut Criterion) {
 }
 
 fn hslm_envelope(c: &mut Criterion) {
+    // As the server runs (see `bridge_dynamics::process`).
+    bridge_dynamics::process::disable_transparent_huge_pages();
     let b = bridge();
     let th = Theory::default();
     let pts = points();

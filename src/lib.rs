@@ -8,3 +8,4 @@ pub mod engine;
 pub mod examples;
 pub mod http;
 pub mod model;
+pub mod process;
