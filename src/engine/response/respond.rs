@@ -801,194 +801,191 @@ pub(super) fn respond(
                 *computed = Some((prep.static_maxima(load, n), prep.cable_statics(load, n)));
             });
         }
-        {
-            // Sample 0 of the forced phase: the bridge at rest.
-            let ck0 = Arc::new(state.clone());
-            if need_forces {
-                course.forces(&state, &mut forces);
-            }
-            out.columns().write(plan, 0, &state, &forces);
-            products(&mut out, &screened);
-            feed(
-                &out,
-                &mut tr,
-                &mut hist,
-                &mut cable_hist,
-                &mut last_y,
-                0,
-                0,
-                0,
-                &ck0,
-                0,
-                histories,
-            );
-            feed_rows(
-                &out,
-                &mut cable_tr,
-                &mut section_acc,
-                0,
-                0,
-                1,
-                &ck0,
-                &screened,
-                None,
-            );
-            if let Some(sc) = &mut screen {
-                sc.end_block(&out.modal_block(), 1);
-            }
-            if histories {
-                times.push(0.0);
-            }
-            let mut blocks = 0usize;
-            let mut free_bound: Option<FreeBound> = None;
-            for (ph, phase) in phases.iter().enumerate() {
-                if ph == 1 {
-                    course.leave_all(&mut state);
-                    for (p, pt) in tr.iter_mut().enumerate() {
-                        // The free phase's own first sample (the end of the forced phase).
-                        pt.free.push(tf, last_y[p].0, last_y[p].1, || Ctx {
-                            ck: ck0.clone(),
-                            steps: 0,
-                            j0: 0,
-                            phase: 1,
-                        });
-                        for t in pt.moment.iter_mut().chain(pt.acceleration.iter_mut()) {
-                            t[0].new_phase();
-                            t[1].new_phase();
-                        }
-                    }
-                    for t in cable_tr.iter_mut().chain(section_acc.iter_mut()) {
+        // Sample 0 of the forced phase: the bridge at rest.
+        let ck0 = Arc::new(state.clone());
+        if need_forces {
+            course.forces(&state, &mut forces);
+        }
+        out.columns().write(plan, 0, &state, &forces);
+        products(&mut out, &screened);
+        feed(
+            &out,
+            &mut tr,
+            &mut hist,
+            &mut cable_hist,
+            &mut last_y,
+            0,
+            0,
+            0,
+            &ck0,
+            0,
+            histories,
+        );
+        feed_rows(
+            &out,
+            &mut cable_tr,
+            &mut section_acc,
+            0,
+            0,
+            1,
+            &ck0,
+            &screened,
+            None,
+        );
+        if let Some(sc) = &mut screen {
+            sc.end_block(&out.modal_block(), 1);
+        }
+        if histories {
+            times.push(0.0);
+        }
+        let mut blocks = 0usize;
+        let mut free_bound: Option<FreeBound> = None;
+        for (ph, phase) in phases.iter().enumerate() {
+            if ph == 1 {
+                course.leave_all(&mut state);
+                for (p, pt) in tr.iter_mut().enumerate() {
+                    // The free phase's own first sample (the end of the forced phase).
+                    pt.free.push(tf, last_y[p].0, last_y[p].1, || Ctx {
+                        ck: ck0.clone(),
+                        steps: 0,
+                        j0: 0,
+                        phase: 1,
+                    });
+                    for t in pt.moment.iter_mut().chain(pt.acceleration.iter_mut()) {
                         t[0].new_phase();
                         t[1].new_phase();
                     }
-                    forces.iter_mut().for_each(|f| *f = [0.0; 3]);
                 }
-                let every = if ph == 0 { kf } else { kw };
-                let mut j = 1;
-                while j <= phase.n {
-                    // The rest of the free window, when it provably cannot exceed what was found.
-                    if ph == 1 && may_cut {
-                        let bound = free_bound.get_or_insert_with(|| {
-                            FreeBound::new(prep, active, state.t, &state.st, tf + window)
-                        });
-                        if free_window_bounded(bound, prep, active, &state, &tr) {
-                            free_cut = Some(j);
-                            break;
-                        }
+                for t in cable_tr.iter_mut().chain(section_acc.iter_mut()) {
+                    t[0].new_phase();
+                    t[1].new_phase();
+                }
+                forces.iter_mut().for_each(|f| *f = [0.0; 3]);
+            }
+            let every = if ph == 0 { kf } else { kw };
+            let mut j = 1;
+            while j <= phase.n {
+                // The rest of the free window, when it provably cannot exceed what was found.
+                if ph == 1 && may_cut {
+                    let bound = free_bound.get_or_insert_with(|| {
+                        FreeBound::new(prep, active, state.t, &state.st, tf + window)
+                    });
+                    if free_window_bounded(bound, prep, active, &state, &tr) {
+                        free_cut = Some(j);
+                        break;
                     }
-                    blocks += 1;
-                    if blocks.is_multiple_of(CANCEL_EVERY) {
-                        options.progress.check()?;
-                    }
-                    let ck = Arc::new(state.clone());
-                    let cnt = BLOCK.min(phase.n + 1 - j);
-                    let at: Vec<f64> = (0..cnt).map(|c| phase.time(j + c)).collect();
-                    let mut f = (need_forces && ph == 0).then_some(&mut forces[..]);
-                    // The last step of the phase may have kernels of its own.
-                    let full = match &phase.last {
-                        Some(_) if j + cnt > phase.n => cnt - 1,
-                        _ => cnt,
-                    };
+                }
+                blocks += 1;
+                if blocks.is_multiple_of(CANCEL_EVERY) {
+                    options.progress.check()?;
+                }
+                let ck = Arc::new(state.clone());
+                let cnt = BLOCK.min(phase.n + 1 - j);
+                let at: Vec<f64> = (0..cnt).map(|c| phase.time(j + c)).collect();
+                let mut f = (need_forces && ph == 0).then_some(&mut forces[..]);
+                // The last step of the phase may have kernels of its own.
+                let full = match &phase.last {
+                    Some(_) if j + cnt > phase.n => cnt - 1,
+                    _ => cnt,
+                };
+                course.march(
+                    &phase.kern,
+                    &mut state,
+                    &at[..full],
+                    f.as_deref_mut(),
+                    Some(&mut out.columns()),
+                    0,
+                );
+                if let (Some(last), true) = (&phase.last, full < cnt) {
                     course.march(
-                        &phase.kern,
+                        last,
                         &mut state,
-                        &at[..full],
-                        f.as_deref_mut(),
+                        &at[full..],
+                        f,
                         Some(&mut out.columns()),
-                        0,
+                        full,
                     );
-                    if let (Some(last), true) = (&phase.last, full < cnt) {
-                        course.march(
-                            last,
-                            &mut state,
-                            &at[full..],
-                            f,
-                            Some(&mut out.columns()),
-                            full,
-                        );
+                }
+                screened.times.clear();
+                screened.times.extend(at.iter().copied());
+                if let Some(sc) = &mut screen {
+                    // The block's longest interval, from the previous sample on.
+                    let mut t0 = phase.time(j - 1);
+                    let h = at.iter().fold(0.0f64, |h, &t| {
+                        let step = t - t0;
+                        t0 = t;
+                        h.max(step)
+                    });
+                    // Accelerations are screened only where no axle meets a support.
+                    let kinked = ph == 0
+                        && !section_kinks
+                            .in_step(phase.time(j - 1), at[cnt - 1])
+                            .is_empty();
+                    let block = out.modal_block();
+                    sc.bounds(&block, cnt, h, !kinked, &mut bound_rows, &mut bound_acc);
+                    let (b, steady) = (&prep.section_bounds, super::maxima::steady(&at));
+                    for (i, verdict) in screened.rows.iter_mut().enumerate() {
+                        let k = sec0 + i;
+                        let [mx, mn] = &cable_tr[k];
+                        let (vs, vs2) = modal_statics(k);
+                        let floors = [b.floor(2 * i, 1.0, vs), b.floor(2 * i + 1, -1.0, vs2)];
+                        *verdict = Tracker::pair_below(mx, mn, &at, steady, bound_rows[i], floors);
                     }
-                    screened.times.clear();
-                    screened.times.extend(at.iter().copied());
-                    if let Some(sc) = &mut screen {
-                        // The block's longest interval, from the previous sample on.
-                        let mut t0 = phase.time(j - 1);
-                        let h = at.iter().fold(0.0f64, |h, &t| {
-                            let step = t - t0;
-                            t0 = t;
-                            h.max(step)
-                        });
-                        // Accelerations are screened only where no axle meets a support.
-                        let kinked = ph == 0
-                            && !section_kinks
-                                .in_step(phase.time(j - 1), at[cnt - 1])
-                                .is_empty();
-                        let block = out.modal_block();
-                        sc.bounds(&block, cnt, h, !kinked, &mut bound_rows, &mut bound_acc);
-                        let (b, steady) = (&prep.section_bounds, super::maxima::steady(&at));
-                        for (i, verdict) in screened.rows.iter_mut().enumerate() {
-                            let k = sec0 + i;
-                            let [mx, mn] = &cable_tr[k];
-                            let (vs, vs2) = modal_statics(k);
-                            let floors = [b.floor(2 * i, 1.0, vs), b.floor(2 * i + 1, -1.0, vs2)];
-                            *verdict =
-                                Tracker::pair_below(mx, mn, &at, steady, bound_rows[i], floors);
-                        }
-                        for (s, verdict) in screened.accelerations.iter_mut().enumerate() {
-                            let [mx, mn] = &section_acc[s];
-                            let r = 2 * (nc - sec0) + 2 * s;
-                            let floors = [b.floor(r, 1.0, 0.0), b.floor(r + 1, -1.0, 0.0)];
-                            *verdict = !kinked
-                                && Tracker::pair_below(mx, mn, &at, steady, bound_acc[s], floors);
-                        }
+                    for (s, verdict) in screened.accelerations.iter_mut().enumerate() {
+                        let [mx, mn] = &section_acc[s];
+                        let r = 2 * (nc - sec0) + 2 * s;
+                        let floors = [b.floor(r, 1.0, 0.0), b.floor(r + 1, -1.0, 0.0)];
+                        *verdict = !kinked
+                            && Tracker::pair_below(mx, mn, &at, steady, bound_acc[s], floors);
                     }
-                    products(&mut out, &screened);
-                    for c in 0..cnt {
-                        let record = histories && (j + c) % every == 0;
-                        feed(
-                            &out,
-                            &mut tr,
-                            &mut hist,
-                            &mut cable_hist,
-                            &mut last_y,
-                            ph,
-                            j + c,
-                            c,
-                            &ck,
-                            c,
-                            record,
-                        );
-                        if record {
-                            times.push(phase.time(j + c));
-                        }
-                    }
-                    let any = screened
-                        .rows
-                        .iter()
-                        .chain(&screened.accelerations)
-                        .any(|&s| s);
-                    if let (Some(sc), true) = (&mut screen, any) {
-                        sc.tails(&out.modal_block(), cnt);
-                    }
-                    feed_rows(
+                }
+                products(&mut out, &screened);
+                for c in 0..cnt {
+                    let record = histories && (j + c) % every == 0;
+                    feed(
                         &out,
-                        &mut cable_tr,
-                        &mut section_acc,
+                        &mut tr,
+                        &mut hist,
+                        &mut cable_hist,
+                        &mut last_y,
                         ph,
-                        j,
-                        cnt,
+                        j + c,
+                        c,
                         &ck,
-                        &screened,
-                        screen.as_ref(),
+                        c,
+                        record,
                     );
-                    if let Some(sc) = &mut screen {
-                        sc.end_block(&out.modal_block(), cnt);
+                    if record {
+                        times.push(phase.time(j + c));
                     }
-                    j += cnt;
                 }
-                if ph == 0 && exit {
-                    // The march carried every mode: the state when the last axle leaves.
-                    exit_state = state.st.clone();
+                let any = screened
+                    .rows
+                    .iter()
+                    .chain(&screened.accelerations)
+                    .any(|&s| s);
+                if let (Some(sc), true) = (&mut screen, any) {
+                    sc.tails(&out.modal_block(), cnt);
                 }
+                feed_rows(
+                    &out,
+                    &mut cable_tr,
+                    &mut section_acc,
+                    ph,
+                    j,
+                    cnt,
+                    &ck,
+                    &screened,
+                    screen.as_ref(),
+                );
+                if let Some(sc) = &mut screen {
+                    sc.end_block(&out.modal_block(), cnt);
+                }
+                j += cnt;
+            }
+            if ph == 0 && exit {
+                // The march carried every mode: the state when the last axle leaves.
+                exit_state = state.st.clone();
             }
         }
         Ok(())
