@@ -39,8 +39,6 @@ fn cases() -> Vec<(String, bridge_dynamics::model::Bridge, Theory)> {
 }
 
 fn modes(c: &mut Criterion) {
-    // As the server runs (see `bridge_dynamics::process`).
-    bridge_dynamics::process::disable_transparent_huge_pages();
     let mut group = c.benchmark_group("modes");
     group.sample_size(20);
     for (name, bridge, theory) in cases() {
@@ -113,8 +111,6 @@ fn as_built() -> Vec<(&'static str, Bridge)> {
 }
 
 fn modes_as_built(c: &mut Criterion) {
-    // As the server runs (see `bridge_dynamics::process`).
-    bridge_dynamics::process::disable_transparent_huge_pages();
     let mut group = c.benchmark_group("as-built");
     group.sample_size(20);
     let limit = ModeLimit {

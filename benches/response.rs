@@ -21,8 +21,6 @@ fn twelve() -> ModeLimit {
 }
 
 fn single_crossing(c: &mut Criterion) {
-    // As the server runs (see `bridge_dynamics::process`).
-    bridge_dynamics::process::disable_transparent_huge_pages();
     let b = innoshima(Girder::Hinged, Connection::Roller, 0.0);
     let th = Theory::default();
     let modes = natural_modes(&b, th, twelve()).unwrap().modes;
@@ -44,8 +42,6 @@ fn single_crossing(c: &mut Criterion) {
 }
 
 fn alpha_sweep(c: &mut Criterion) {
-    // As the server runs (see `bridge_dynamics::process`).
-    bridge_dynamics::process::disable_transparent_huge_pages();
     let b = innoshima(Girder::Hinged, Connection::Roller, 0.0);
     let th = Theory::default();
     let pt = [MeasuringPoint { span: 1, x: 385.0 }];
@@ -97,8 +93,6 @@ fn railway_span() -> Bridge {
 }
 
 fn hslm(c: &mut Criterion) {
-    // As the server runs (see `bridge_dynamics::process`).
-    bridge_dynamics::process::disable_transparent_huge_pages();
     let b = railway_span();
     let th = Theory::bernoulli_euler();
     // EN 1990 A2: modes up to 30 Hz.
@@ -136,8 +130,6 @@ fn hslm(c: &mut Criterion) {
 /// (statics included), and a
 /// sweep of 20 speeds (its statics shared: the cost per crossing).
 fn sections(c: &mut Criterion) {
-    // As the server runs (see `bridge_dynamics::process`).
-    bridge_dynamics::process::disable_transparent_huge_pages();
     let b = innoshima(Girder::Hinged, Connection::Roller, 0.0);
     let th = Theory::default();
     let modes = natural_modes(&b, th, twelve()).unwrap().modes;

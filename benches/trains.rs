@@ -35,8 +35,6 @@ fn options() -> ResponseOptions {
 }
 
 fn crossings(c: &mut Criterion) {
-    // As the server runs (see `bridge_dynamics::process`).
-    bridge_dynamics::process::disable_transparent_huge_pages();
     let b = bridge();
     let th = Theory::default();
     // EN 1990 A2: every mode to 30 Hz (267 modes).
@@ -73,8 +71,6 @@ fn crossings(c: &mut Criterion) {
 }
 
 fn hslm_envelope(c: &mut Criterion) {
-    // As the server runs (see `bridge_dynamics::process`).
-    bridge_dynamics::process::disable_transparent_huge_pages();
     let b = bridge();
     let th = Theory::default();
     let pts = points();

@@ -14,8 +14,6 @@ use std::time::Instant;
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 fn main() {
-    // As the server runs (see `bridge_dynamics::process`).
-    bridge_dynamics::process::disable_transparent_huge_pages();
     let args: Vec<String> = std::env::args().collect();
     let n: usize = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(0);
     let step: f64 = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(1.0);

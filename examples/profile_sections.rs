@@ -18,8 +18,6 @@ use std::time::Instant;
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 fn main() {
-    // As the server runs (see `bridge_dynamics::process`).
-    bridge_dynamics::process::disable_transparent_huge_pages();
     let args: Vec<String> = std::env::args().collect();
     let runs: usize = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(200);
     let b = innoshima(Girder::Hinged, Connection::Roller, 0.0);

@@ -8,4 +8,3 @@ pub mod engine;
 pub mod examples;
 pub mod http;
 pub mod model;
-pub mod process;

@@ -128,7 +128,6 @@ fn probe(url: &str) -> bool {
 }
 
 fn main() -> std::io::Result<()> {
-    bridge_dynamics::process::disable_transparent_huge_pages();
     let args = Args::parse();
     if let Some(url) = &args.probe {
         std::process::exit(if probe(url) { 0 } else { 1 });
