@@ -71,16 +71,8 @@ fn main() {
                         ..Default::default()
                     };
                     let est = response_seconds(&b, modes, np, &load, &opts).unwrap();
-                    // On a pool of one thread: a crossing's statics run beside its march.
-                    let best = one.install(|| {
-                        let mut best = f64::INFINITY;
-                        for _ in 0..3 {
-                            let t = ThreadTime::now();
-                            moving_load_response(&b, &th, modes, &load, &nine[..np], &opts)
-                                .unwrap();
-                            best = best.min(t.elapsed().as_secs_f64());
-                        }
-                        best
+                    let best = best_of_three(&one, || {
+                        moving_load_response(&b, &th, modes, &load, &nine[..np], &opts).unwrap();
                     });
                     println!(
                         "{n} {np} {name} {v} {acc} | {est:.4} | {best:.4} | {:.2}",
@@ -170,14 +162,8 @@ fn sections(
                         println!("{n} 1+{per_span}/span {name} {v} true | {est:.4} | - | -");
                         continue;
                     }
-                    let best = one.install(|| {
-                        let mut best = f64::INFINITY;
-                        for _ in 0..3 {
-                            let t = ThreadTime::now();
-                            moving_load_response(b, th, modes, &load, &nine[..1], &opts).unwrap();
-                            best = best.min(t.elapsed().as_secs_f64());
-                        }
-                        best
+                    let best = best_of_three(one, || {
+                        moving_load_response(b, th, modes, &load, &nine[..1], &opts).unwrap();
                     });
                     println!(
                         "{n} 1+{per_span}/span {name} {v} true | {est:.4} | {best:.4} | {:.2}",
@@ -211,4 +197,18 @@ fn sections(
             est / took
         );
     }
+}
+
+/// The least thread CPU time of three runs of `run` on the pool `one` of one thread (a
+/// crossing's statics run beside its march, on the pool: all of it on that thread).
+fn best_of_three(one: &rayon::ThreadPool, run: impl Fn() + Send + Sync) -> f64 {
+    one.install(|| {
+        (0..3)
+            .map(|_| {
+                let t = ThreadTime::now();
+                run();
+                t.elapsed().as_secs_f64()
+            })
+            .fold(f64::INFINITY, f64::min)
+    })
 }

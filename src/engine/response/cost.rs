@@ -224,7 +224,7 @@ fn section_rows(options: &ResponseOptions) -> usize {
 
 /// Products and trackers per section row and sample, in quantities of a point: a
 /// deflection row's four (with its acceleration's), a moment's and a shear's two (value and
-/// rate), each with one pair of trackers; as measured (`calibrate_cost sections`), a third of
+/// rate), each with one pair of trackers; as measured (`calibrate_cost sections`), half of
 /// that, because a row is passed over on its bound in most blocks of a sweep's or an
 /// envelope's crossings and a single crossing's section rows share the block's products.
 const SECTION_QUANTITIES: f64 = 8.0 / 3.0 * 0.5;
@@ -329,7 +329,8 @@ fn load_statics_seconds(
     } else {
         0.0
     };
-    statics_seconds(bridge, modes, curves, load)
+    // `statics_seconds` is per curve: `curves` of them cost `curves` times one.
+    curves as f64 * one
         + section_rows(options) as f64 * (SECTION_STATICS * (one - PREPARE_POINT) + train)
 }
 

@@ -656,7 +656,6 @@ impl<C: Clone> Tracker<C> {
 
     fn skip_block(&mut self, t: &[f64], tail: &[f64], dy_last: f64) {
         let (n, s) = (t.len(), self.sign);
-        let first = self.prev.expect("a block continues a sample");
         debug_assert_eq!(tail.len(), n.min(5));
         // The smooth values in order: the ring's last four, then the block's last (at most
         // five), as `differences` and `close_block` keep them.
@@ -671,13 +670,21 @@ impl<C: Clone> Tracker<C> {
         for i in 0..5 {
             self.ring[i] = seq[n - 1 + i - from];
         }
+        self.finish_block(t, tail[tail.len() - 1], dy_last);
+    }
+
+    /// The count, the last interval and the last sample after a block at times `t` whose
+    /// last value and slope are `y_last`, `dy_last` (in the curve's own sign).
+    fn finish_block(&mut self, t: &[f64], y_last: f64, dy_last: f64) {
+        let (n, s) = (t.len(), self.sign);
+        let first = self.prev.expect("a block continues a sample");
         self.nring += n;
         self.dt = if n > 1 {
             t[n - 1] - t[n - 2]
         } else {
             t[0] - first.0
         };
-        self.prev = Some((t[n - 1], s * tail[tail.len() - 1], s * dy_last));
+        self.prev = Some((t[n - 1], s * y_last, s * dy_last));
     }
 
     /// The state after a block whose [`Tracker::differences`] are `ring` (in the curve's own
@@ -685,17 +692,10 @@ impl<C: Clone> Tracker<C> {
     /// five smooth values, the count, the last interval and the last sample.
     fn close_block(&mut self, t: &[f64], y: &[f64], dy: &[f64], ring: &[f64; BLOCK_MOST + 4]) {
         let (n, s) = (t.len(), self.sign);
-        let first = self.prev.expect("a block continues a sample");
         for i in 0..5 {
             self.ring[i] = s * ring[n - 1 + i];
         }
-        self.nring += n;
-        self.dt = if n > 1 {
-            t[n - 1] - t[n - 2]
-        } else {
-            t[0] - first.0
-        };
-        self.prev = Some((t[n - 1], s * y[n - 1], s * dy[n - 1]));
+        self.finish_block(t, y[n - 1], dy[n - 1]);
     }
 
     /// The maximum (`max`, sign 1) and minimum (`min`, sign -1) of a row whose extremes
@@ -1167,7 +1167,7 @@ fn largest(v: &[f64]) -> f64 {
 
 /// The largest `|y[k + 1] - 2 y[k] + y[k - 1]|` of `y` (0 if fewer than three), as
 /// [`largest`].
-fn largest_second_difference(y: &[f64]) -> f64 {
+pub(super) fn largest_second_difference(y: &[f64]) -> f64 {
     let n = y.len();
     if n < 3 {
         return 0.0;

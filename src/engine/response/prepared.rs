@@ -4,7 +4,7 @@
 
 use super::grid::{StaticGrid, load_static_grid, static_positions};
 use super::march::Plan;
-use super::maxima::{broken_max, true_max};
+use super::maxima::{broken_max, largest_second_difference, true_max};
 use super::modal::ModalSystem;
 use super::{
     Axle, Damping, FreeWindow, MAXIMUM_TIME_TOLERANCE, MeasuringPoint, MovingLoad, ResponseError,
@@ -258,6 +258,11 @@ pub(crate) fn check_axles(axles: &[Axle]) -> Result<(), ResponseError> {
     Ok(())
 }
 
+/// Support `j`'s position from the bridge's left end (0 the left abutment, `n` the right).
+fn support_position(sys: &ModalSystem, j: usize) -> f64 {
+    sys.span_start.get(j).copied().unwrap_or(sys.total)
+}
+
 /// The exact static extremes of an envelope's loads so far, per output of
 /// [`Prepared::cable_statics_above`] (in its sign): a load's extreme below them can never be
 /// the envelope's.
@@ -280,9 +285,7 @@ impl StaticFloors {
 
     fn raise(&self, i: usize, v: f64) {
         if v.is_finite() {
-            let _ = self.0[i].fetch_update(Ordering::Relaxed, Ordering::Relaxed, |old| {
-                (v > f64::from_bits(old)).then_some(v.to_bits())
-            });
+            super::sections::raise(&self.0[i], v);
         }
     }
 }
@@ -301,16 +304,14 @@ struct SampleBounds {
 
 fn sample_bounds(xs: &[f64], ys: &[f64]) -> SampleBounds {
     let mut best = (xs[0], ys[0]);
-    let (mut low, mut margin) = (ys[0], 0.0f64);
-    for (j, (&x, &y)) in xs.iter().zip(ys).enumerate() {
+    let mut low = ys[0];
+    for (&x, &y) in xs.iter().zip(ys) {
         if y > best.1 {
             best = (x, y);
         }
         low = low.min(y);
-        if j > 0 && j + 1 < ys.len() {
-            margin = margin.max((ys[j + 1] - 2.0 * y + ys[j - 1]).abs());
-        }
     }
+    let margin = largest_second_difference(ys);
     SampleBounds {
         best,
         upper: best.1 + margin,
@@ -624,10 +625,7 @@ impl Prepared {
         let n = sys.span_length.len();
         let jumps = pd.il.jumps();
         let mut out: Vec<(f64, bool)> = (0..=n)
-            .map(|j| {
-                let s = if j < n { sys.span_start[j] } else { sys.total };
-                (s, jumps || j == 0 || j == n)
-            })
+            .map(|j| (support_position(sys, j), jumps || j == 0 || j == n))
             .collect();
         if let Line::Deflection(_) | Line::Section(..) = pd.il {
             let s = sys.span_start[pd.point.span] + pd.point.x;
@@ -648,10 +646,8 @@ impl Prepared {
     fn line_limit(&self, pd: &PointData, s: f64, left: bool) -> f64 {
         let sys = &self.sys;
         let n = sys.span_length.len();
-        let support = (0..=n).find(|&j| {
-            let at = if j < n { sys.span_start[j] } else { sys.total };
-            (at - s).abs() <= SAME_BREAK * sys.total
-        });
+        let support =
+            (0..=n).find(|&j| (support_position(sys, j) - s).abs() <= SAME_BREAK * sys.total);
         match support {
             Some(0) if left => 0.0,
             Some(j) if j == n && !left => 0.0,

@@ -237,11 +237,14 @@ pub(super) enum LoadStatics<'a> {
     Beside(usize),
 }
 
-/// A block's sample times, and which of the sections' rows (deflection, moment, shear per
-/// section) and accelerations the screen passed over: those take no products and only
-/// their last samples ([`Tracker::skip_pair_block`]).
+/// A block's sample times; the envelope's floors of the sections' rows (deflection, moment,
+/// shear per section) and accelerations, read once per block; and which of those the screen
+/// passed over: they take no products and only their last samples
+/// ([`Tracker::skip_pair_block`]).
 struct Screened {
     times: Vec<f64>,
+    floors: Vec<[f64; 2]>,
+    acc_floors: Vec<[f64; 2]>,
     rows: Vec<bool>,
     accelerations: Vec<bool>,
 }
@@ -702,7 +705,6 @@ pub(super) fn respond(
             j0: (j + c).saturating_sub(1),
             phase: ph,
         };
-        let bounds = &prep.section_bounds;
         for (k, ct) in cable_tr.iter_mut().enumerate() {
             let y = &Outputs::row(&out.yv, np + k, 0)[..cnt];
             let dy = &Outputs::row(&out.yv, np + k, 1)[..cnt];
@@ -712,8 +714,7 @@ pub(super) fn respond(
                 Tracker::skip_pair_block(mx, mn, ts, tail, dy);
             } else if k >= sec0 {
                 // A section's row: its extremes count only above the envelope's so far.
-                let (r, (vs, vs2)) = (2 * (k - sec0), modal_statics(k));
-                let floors = [bounds.floor(r, 1.0, vs), bounds.floor(r + 1, -1.0, vs2)];
+                let floors = screened.floors[k - sec0];
                 Tracker::push_pair_block_above(mx, mn, ts, y, dy, NO_KINKS, floors, ctx);
             } else {
                 Tracker::push_pair_block(mx, mn, ts, y, dy, ctx);
@@ -741,8 +742,7 @@ pub(super) fn respond(
                 }
                 let a = &Outputs::row(&out.yv, row, o)[..cnt];
                 let da = &Outputs::row(&out.yv, row, o + 1)[..cnt];
-                let r = 2 * (nc - sec0) + 2 * s;
-                let floors = [bounds.floor(r, 1.0, 0.0), bounds.floor(r + 1, -1.0, 0.0)];
+                let floors = screened.acc_floors[s];
                 Tracker::push_pair_block_above(mx, mn, ts, a, da, kinks, floors, ctx);
             }
         }
@@ -755,8 +755,23 @@ pub(super) fn respond(
     });
     let mut screened = Screened {
         times: vec![0.0],
+        floors: vec![[f64::NEG_INFINITY; 2]; rows * ns],
+        acc_floors: vec![[f64::NEG_INFINITY; 2]; ns],
         rows: vec![false; rows * ns],
         accelerations: vec![false; ns],
+    };
+    // The floors of a block (in each tracker's sign, see `Bounds::floor`): a section row's
+    // raw value and Eq. (33) ratio, an acceleration's raw value.
+    let read_floors = |screened: &mut Screened| {
+        let b = &prep.section_bounds;
+        for (i, f) in screened.floors.iter_mut().enumerate() {
+            let (vs, vs2) = modal_statics(sec0 + i);
+            *f = [b.floor(2 * i, 1.0, vs), b.floor(2 * i + 1, -1.0, vs2)];
+        }
+        for (s, f) in screened.acc_floors.iter_mut().enumerate() {
+            let r = 2 * (nc - sec0) + 2 * s;
+            *f = [b.floor(r, 1.0, 0.0), b.floor(r + 1, -1.0, 0.0)];
+        }
     };
     let (mut bound_rows, mut bound_acc) = (Vec::new(), Vec::new());
     // The products of a block: every output's, or with sections, the points', the other
@@ -807,6 +822,7 @@ pub(super) fn respond(
             course.forces(&state, &mut forces);
         }
         out.columns().write(plan, 0, &state, &forces);
+        read_floors(&mut screened);
         products(&mut out, &screened);
         feed(
             &out,
@@ -881,7 +897,9 @@ pub(super) fn respond(
                 }
                 let ck = Arc::new(state.clone());
                 let cnt = BLOCK.min(phase.n + 1 - j);
-                let at: Vec<f64> = (0..cnt).map(|c| phase.time(j + c)).collect();
+                screened.times.clear();
+                screened.times.extend((0..cnt).map(|c| phase.time(j + c)));
+                let at = &screened.times;
                 let mut f = (need_forces && ph == 0).then_some(&mut forces[..]);
                 // The last step of the phase may have kernels of its own.
                 let full = match &phase.last {
@@ -906,8 +924,8 @@ pub(super) fn respond(
                         full,
                     );
                 }
-                screened.times.clear();
-                screened.times.extend(at.iter().copied());
+                read_floors(&mut screened);
+                let at = &screened.times;
                 if let Some(sc) = &mut screen {
                     // The block's longest interval, from the previous sample on.
                     let mut t0 = phase.time(j - 1);
@@ -923,20 +941,17 @@ pub(super) fn respond(
                             .is_empty();
                     let block = out.modal_block();
                     sc.bounds(&block, cnt, h, !kinked, &mut bound_rows, &mut bound_acc);
-                    let (b, steady) = (&prep.section_bounds, super::maxima::steady(&at));
+                    let steady = super::maxima::steady(at);
                     for (i, verdict) in screened.rows.iter_mut().enumerate() {
-                        let k = sec0 + i;
-                        let [mx, mn] = &cable_tr[k];
-                        let (vs, vs2) = modal_statics(k);
-                        let floors = [b.floor(2 * i, 1.0, vs), b.floor(2 * i + 1, -1.0, vs2)];
-                        *verdict = Tracker::pair_below(mx, mn, &at, steady, bound_rows[i], floors);
+                        let [mx, mn] = &cable_tr[sec0 + i];
+                        let (bound, floors) = (bound_rows[i], screened.floors[i]);
+                        *verdict = Tracker::pair_below(mx, mn, at, steady, bound, floors);
                     }
                     for (s, verdict) in screened.accelerations.iter_mut().enumerate() {
                         let [mx, mn] = &section_acc[s];
-                        let r = 2 * (nc - sec0) + 2 * s;
-                        let floors = [b.floor(r, 1.0, 0.0), b.floor(r + 1, -1.0, 0.0)];
-                        *verdict = !kinked
-                            && Tracker::pair_below(mx, mn, &at, steady, bound_acc[s], floors);
+                        let (bound, floors) = (bound_acc[s], screened.acc_floors[s]);
+                        *verdict =
+                            !kinked && Tracker::pair_below(mx, mn, at, steady, bound, floors);
                     }
                 }
                 products(&mut out, &screened);

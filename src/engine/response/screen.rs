@@ -64,6 +64,8 @@ struct Kind {
     spread: Vec<f64>,
     /// ((tail + 1) x rows): the last values and the last slope of every row.
     tails: Vec<f64>,
+    /// Scratch of [`Kind::tails`]: the block's last columns.
+    columns: Vec<f64>,
     tail: usize,
 }
 
@@ -89,13 +91,14 @@ impl Kind {
     /// Every row's last `min(5, cnt)` values of quantity `o` and its last value of `o + 1`.
     fn tails(&mut self, w: &Weights, x: &ModalBlock<'_>, modes: usize, cnt: usize, o: usize) {
         let k = cnt.min(5);
-        let mut cols = Vec::with_capacity(modes * (k + 1));
+        let cols = &mut self.columns;
+        cols.clear();
         for c in cnt - k..cnt {
             cols.extend_from_slice(x.column(modes, o, c));
         }
         cols.extend_from_slice(x.column(modes, o + 1, cnt - 1));
         self.tails.resize((k + 1) * w.rows, 0.0);
-        gemm_transposed_slices(w.rows, modes, k + 1, &w.v, &cols, &mut self.tails);
+        gemm_transposed_slices(w.rows, modes, k + 1, &w.v, cols, &mut self.tails);
         self.tail = k;
     }
 
@@ -115,6 +118,9 @@ pub(super) struct Screen {
     last: Vec<[f64; 4]>,
     values: Kind,
     accelerations: Kind,
+    /// Scratch per mode: a stretch's and the block's largest `|q''|` and `|q'''|`.
+    top: Vec<[f64; 2]>,
+    block_top: Vec<[f64; 2]>,
 }
 
 impl Screen {
@@ -132,6 +138,8 @@ impl Screen {
             last: vec![[0.0; 4]; modes],
             values: Kind::default(),
             accelerations: Kind::default(),
+            top: Vec::new(),
+            block_top: Vec::new(),
         }
     }
 
@@ -154,45 +162,28 @@ impl Screen {
         a.anchors.resize(na * stretches, 0.0);
         v.spreads.resize(na * (stretches + 1), 0.0);
         a.spreads.resize(na * (stretches + 1), 0.0);
-        // Over the whole block: the largest |q|, |q''| and |q'''| (the previous sample's
-        // included), in the last column of the spreads.
+        // The whole block's largest |q| and |q''| (the previous sample's included), in the
+        // last column of the spreads, and its largest |q''|, |q'''| (`block_top`); each
+        // stretch's departures and largest |q''|, |q'''| (`top`), from the sample before it
+        // (the previous block's last for the first stretch) on.
         let whole = na * stretches;
-        let mut top2 = vec![0.0f64; na];
-        let mut top3 = vec![0.0f64; na];
+        let (top, block_top) = (&mut self.top, &mut self.block_top);
+        top.resize(na, [0.0; 2]);
+        block_top.clear();
         for (m, l) in self.last.iter().enumerate() {
             v.spreads[whole + m] = l[0].abs();
             a.spreads[whole + m] = l[2].abs();
-            (top2[m], top3[m]) = (l[2].abs(), l[3].abs());
+            block_top.push([l[2].abs(), l[3].abs()]);
         }
-        for c in 0..cnt {
-            let (q, q2, q3) = (
-                x.column(na, 0, c),
-                x.column(na, o2, c),
-                x.column(na, o2 + 1, c),
-            );
-            for m in 0..na {
-                v.spreads[whole + m] = v.spreads[whole + m].max(q[m].abs());
-                a.spreads[whole + m] = a.spreads[whole + m].max(q2[m].abs());
-                top2[m] = top2[m].max(q2[m].abs());
-                top3[m] = top3[m].max(q3[m].abs());
-            }
-        }
-        for m in 0..na {
-            v.spreads[whole + m] += h * h / 4.0 * top2[m];
-            a.spreads[whole + m] += h * top3[m];
-        }
-        // Each stretch: its samples and the interval before its first (from the sample
-        // before, the previous block's last for the first stretch).
         for s in 0..stretches {
             let (start, end) = (s * STRETCH, ((s + 1) * STRETCH).min(cnt));
             let at = (start + end) / 2;
             let (qa, q2a) = (x.column(na, 0, at), x.column(na, o2, at));
             v.anchors[s * na..][..na].copy_from_slice(qa);
             a.anchors[s * na..][..na].copy_from_slice(q2a);
-            let (dv, da) = (
-                &mut v.spreads[s * na..][..na],
-                &mut a.spreads[s * na..][..na],
-            );
+            let (dv, wv) = v.spreads.split_at_mut(whole);
+            let (da, wa) = a.spreads.split_at_mut(whole);
+            let (dv, da) = (&mut dv[s * na..(s + 1) * na], &mut da[s * na..(s + 1) * na]);
             for m in 0..na {
                 let l = if start == 0 {
                     self.last[m]
@@ -201,7 +192,7 @@ impl Screen {
                 };
                 dv[m] = (l[0] - qa[m]).abs();
                 da[m] = (l[2] - q2a[m]).abs();
-                (top2[m], top3[m]) = (l[2].abs(), l[3].abs());
+                top[m] = [l[2].abs(), l[3].abs()];
             }
             for c in start..end {
                 let (q, q2, q3) = (
@@ -212,14 +203,23 @@ impl Screen {
                 for m in 0..na {
                     dv[m] = dv[m].max((q[m] - qa[m]).abs());
                     da[m] = da[m].max((q2[m] - q2a[m]).abs());
-                    top2[m] = top2[m].max(q2[m].abs());
-                    top3[m] = top3[m].max(q3[m].abs());
+                    top[m] = [top[m][0].max(q2[m].abs()), top[m][1].max(q3[m].abs())];
+                    wv[m] = wv[m].max(q[m].abs());
+                    wa[m] = wa[m].max(q2[m].abs());
                 }
             }
             for m in 0..na {
-                dv[m] += h * h / 4.0 * top2[m];
-                da[m] += h * top3[m];
+                dv[m] += h * h / 4.0 * top[m][0];
+                da[m] += h * top[m][1];
+                block_top[m] = [
+                    block_top[m][0].max(top[m][0]),
+                    block_top[m][1].max(top[m][1]),
+                ];
             }
+        }
+        for (m, t) in block_top.iter().enumerate() {
+            v.spreads[whole + m] += h * h / 4.0 * t[0];
+            a.spreads[whole + m] += h * t[1];
         }
         v.bounds(&self.rows, na, stretches, rows);
         if accelerations {

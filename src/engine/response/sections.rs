@@ -239,7 +239,8 @@ pub(crate) struct Bounds {
     ratio: Vec<AtomicU64>,
 }
 
-fn raise(a: &AtomicU64, v: f64) {
+/// Raises `a` (an `f64`'s bits) to `v` where `v` is larger.
+pub(super) fn raise(a: &AtomicU64, v: f64) {
     let mut cur = a.load(Ordering::Relaxed);
     while v > f64::from_bits(cur) {
         match a.compare_exchange_weak(cur, v.to_bits(), Ordering::Relaxed, Ordering::Relaxed) {
