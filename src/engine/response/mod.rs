@@ -39,6 +39,7 @@ mod maxima;
 mod modal;
 mod modal_static;
 mod prepared;
+mod refine;
 mod respond;
 mod screen;
 mod sections;

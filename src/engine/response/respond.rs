@@ -15,18 +15,18 @@ use super::cost::{least_samples, phase_samples};
 use super::dense::{gemm_transposed, gemm_transposed_slices};
 use super::free_bound::FreeBound;
 use super::grid::{ForcedGrid, forced_grid};
-use super::march::{Columns, Course, MarchState, StepKernels};
-use super::maxima::{ExactEval, NO_KINKS, Tolerance, Tracker};
-use super::modal::{ModalSystem, derivatives};
+use super::march::{Columns, Course, MarchState};
+use super::maxima::{NO_KINKS, Tolerance, Tracker};
 use super::prepared::{CableStatics, Carried, Prepared, StaticMaxima};
+use super::refine::{
+    Ctx, Evaluator, Phase, Quantity, RefinedPair, RowRefinement, refine_pair, refine_rows,
+};
 use super::screen::{ModalBlock, Screen};
-use super::series::Series;
 use super::{
     AccelerationExtrema, CableForceResponse, Extremum, MAXIMUM_TIME_TOLERANCE, MomentExtrema,
     MovingLoad, PointHistory, PointResponse, Response, ResponseError, ResponseOptions,
 };
 use nalgebra::DMatrix;
-use std::collections::{BTreeMap, HashMap};
 use std::sync::Arc;
 
 /// Samples per dense product (and per checkpoint of the march).
@@ -36,158 +36,11 @@ pub(super) const MAX_SEARCH_SAMPLES: usize = 200_000;
 /// Cancellation is checked every this many blocks inside a march.
 const CANCEL_EVERY: usize = 16;
 
-/// A quantity at a point.
-#[derive(Clone, Copy, PartialEq)]
-enum Quantity {
-    Deflection,
-    Moment,
-    Acceleration,
-}
-
-/// `(y, y', y'')` of a quantity with modal weights `w` (per mode) from the modal state and
-/// forces.
-fn quantity3(
-    sys: &ModalSystem,
-    active: &[usize],
-    w: &[f64],
-    q: Quantity,
-    st: &[[f64; 2]],
-    f: &[[f64; 3]],
-) -> (f64, f64, f64) {
-    let o = if q == Quantity::Acceleration { 2 } else { 0 };
-    let mut out = (0.0, 0.0, 0.0);
-    for &m in active {
-        let d = derivatives(sys.omega[m], sys.zeta[m], st[m], f[m]);
-        out.0 += w[m] * d[o];
-        out.1 += w[m] * d[o + 1];
-        out.2 += w[m] * d[o + 2];
-    }
-    out
-}
-
 fn extremum(v: f64, t: f64, speed: f64) -> Extremum {
     Extremum {
         value: v,
         time: t,
         position: speed * t,
-    }
-}
-
-/// One phase of uniform steps: the forced phase (load on the bridge) or the free window.
-struct Phase {
-    t0: f64,
-    t1: f64,
-    n: usize,
-    h: f64,
-    kern: StepKernels,
-    /// The kernels of the last step, when it is shorter (a grid aligned to the train).
-    last: Option<StepKernels>,
-}
-
-impl Phase {
-    /// The time of sample `j` (`0..=n`), the same however it is reached.
-    fn time(&self, j: usize) -> f64 {
-        if j == self.n {
-            self.t1
-        } else {
-            self.t0 + j as f64 * self.h
-        }
-    }
-}
-
-/// Where a candidate maximum can be evaluated exactly: the march state at sample `j0 - steps`
-/// of phase `phase`, `steps` before the candidate's interval starts at sample `j0`.
-#[derive(Clone)]
-pub(super) struct Ctx {
-    ck: Arc<MarchState>,
-    steps: usize,
-    j0: usize,
-    phase: usize,
-}
-
-/// Most march states the [`Evaluator`] keeps (then it starts again: a bound on memory for
-/// curves with very many candidates).
-const MOST_CACHED_STATES: usize = 4096;
-
-/// Exact evaluations inside a march, from candidates' checkpoints: the state at the start of
-/// every candidate's interval is marched once from its block's checkpoint and kept, and a
-/// later interval of the same block is marched on from the nearest state before it, so that
-/// the refinement of every extreme of every row marches each block at most once, whatever
-/// order the rows are refined in.
-struct Evaluator<'a> {
-    course: &'a Course<'a>,
-    phases: &'a [Phase],
-    /// Per checkpoint (its address; the `Arc` is held, so the address stays its own): the
-    /// states `steps` after it, by `steps`.
-    states: HashMap<usize, (Arc<MarchState>, BTreeMap<usize, MarchState>)>,
-    cached: usize,
-    /// Per candidate interval (its checkpoint's address and steps): its series, if it holds.
-    series: HashMap<(usize, usize), Option<Series>>,
-    forces: Vec<[f64; 3]>,
-}
-
-impl Evaluator<'_> {
-    /// The state `ctx.steps` steps after the candidate's checkpoint (the start of its interval).
-    fn start(&mut self, ctx: &Ctx) -> MarchState {
-        if self.cached >= MOST_CACHED_STATES {
-            self.states.clear();
-            self.series.clear();
-            self.cached = 0;
-        }
-        let (_, by_steps) = self
-            .states
-            .entry(Arc::as_ptr(&ctx.ck) as usize)
-            .or_insert_with(|| (ctx.ck.clone(), BTreeMap::new()));
-        if let Some(st) = by_steps.get(&ctx.steps) {
-            return st.clone();
-        }
-        let (from, mut st) = match by_steps.range(..ctx.steps).next_back() {
-            Some((&k, st)) => (k, st.clone()),
-            None => (0, (*ctx.ck).clone()),
-        };
-        let phase = &self.phases[ctx.phase];
-        let jc = ctx.j0 - ctx.steps;
-        let at: Vec<f64> = (from + 1..=ctx.steps).map(|i| phase.time(jc + i)).collect();
-        self.course.march(&phase.kern, &mut st, &at, None, None, 0);
-        by_steps.insert(ctx.steps, st.clone());
-        self.cached += 1;
-        st
-    }
-
-    /// `(y, y', y'')` of a quantity with weights `w` at time `t` inside the candidate `ctx`:
-    /// from the Taylor series of the interval's start state where it holds ([`Series`]: the
-    /// same closed form, summed to rounding, shared by every candidate of the interval),
-    /// else by a step from that state with its own kernels.
-    fn eval(&mut self, ctx: &Ctx, t: f64, w: &[f64], q: Quantity) -> (f64, f64, f64) {
-        let phase = &self.phases[ctx.phase];
-        let tau = t - phase.time(ctx.j0);
-        let key = (Arc::as_ptr(&ctx.ck) as usize, ctx.steps);
-        if !self.series.contains_key(&key) {
-            let st = self.start(ctx);
-            let reach = phase.time(ctx.j0 + 1) - phase.time(ctx.j0);
-            let series = Series::new(self.course, &st, reach, true);
-            self.series.insert(key, series);
-        }
-        if let Some(series) = &self.series[&key]
-            && series.holds(tau)
-        {
-            let order = if q == Quantity::Acceleration { 2 } else { 0 };
-            return series.eval(self.course.active(), w, order, tau);
-        }
-        let mut st = self.start(ctx);
-        if tau > 0.0 {
-            let k = self.course.kernels(tau, true, Some(&st));
-            self.course.step(&k, &mut st, t, None);
-        }
-        self.course.forces(&st, &mut self.forces);
-        quantity3(
-            self.course.sys(),
-            self.course.active(),
-            w,
-            q,
-            &st.st,
-            &self.forces,
-        )
     }
 }
 
@@ -402,37 +255,6 @@ impl Outputs {
     }
 }
 
-/// The (max, min) trackers of one quantity, refined on the closed form. With `peak_only`
-/// (only the larger magnitude is asked for: `free_extremes` off), the side that cannot reach
-/// the other's refined magnitude keeps its best sample unrefined.
-fn refine_pair(
-    [mx, mn]: [Tracker<Ctx>; 2],
-    eval: &mut ExactEval<'_, Ctx>,
-    tol: Tolerance,
-    peak_only: bool,
-) -> ((f64, f64), (f64, f64)) {
-    if !peak_only {
-        return (mx.finish(eval, tol), mn.finish(eval, tol));
-    }
-    if mx.upper() >= mn.upper() {
-        let a = mx.finish(eval, tol);
-        let b = if mn.upper() > a.1.abs() {
-            mn.finish(eval, tol)
-        } else {
-            mn.best()
-        };
-        (a, b)
-    } else {
-        let b = mn.finish(eval, tol);
-        let a = if mx.upper() > b.1.abs() {
-            mx.finish(eval, tol)
-        } else {
-            mx.best()
-        };
-        (a, b)
-    }
-}
-
 /// Whether the rest of the free vibration provably stays within the extremes found so far at
 /// every point: its deflection and acceleration bounds ([`FreeBound`]) against the largest
 /// samples so far (lower bounds of the maxima). Checked before every block of the free window:
@@ -452,6 +274,23 @@ fn free_window_bounded(
             .as_ref()
             .is_none_or(|[mx, mn]| acceleration <= mx.best_sample().max(mn.best_sample()))
     })
+}
+
+/// A point's refined extremes (before its statics join them).
+struct RefinedPoint {
+    /// The forced phase's maximum deflection `(t, y)`.
+    dynamic: (f64, f64),
+    free_max: Extremum,
+    moment: Option<MomentExtrema>,
+    acceleration: Option<AccelerationExtrema>,
+}
+
+/// A crossing's refined extremes: the points', then every cable-like row's (cable forces,
+/// towers, support rotations, sections' rows, then the sections' accelerations) `((t, max),
+/// (t, min))`.
+struct Refined {
+    points: Vec<RefinedPoint>,
+    rows: Vec<RefinedPair>,
 }
 
 /// The core of a response at one speed; `statics` from [`Prepared::static_maxima`], and
@@ -809,7 +648,10 @@ pub(super) fn respond(
     // The march, and beside it the load's statics when they are not given (a single
     // crossing: they are needed only from the refinement on).
     let mut computed = None;
-    let marched = rayon::in_place_scope(|scope| -> Result<(), ResponseError> {
+    let tol = |t: f64| Tolerance::new(MAXIMUM_TIME_TOLERANCE * t, prep.max_omega);
+    let (tol_f, tol_w, tol_all) = (tol(tf), tol(window.max(tf)), tol(tf + window));
+    let beside = matches!(load_statics, LoadStatics::Beside(_));
+    let refined = rayon::in_place_scope(|scope| -> Result<Refined, ResponseError> {
         if let LoadStatics::Beside(n) = load_statics {
             let computed = &mut computed;
             scope.spawn(move |_| {
@@ -1003,9 +845,88 @@ pub(super) fn respond(
                 exit_state = state.st.clone();
             }
         }
-        Ok(())
+        // Refinement on the closed form, still beside the statics of a single crossing
+        // (which it does not need: its bounds refine everything).
+        let mut ev = Evaluator::new(&course, &phases, n);
+        let mut points = Vec::with_capacity(np);
+        for (p, pt) in tr.into_iter().enumerate() {
+            options.progress.check()?;
+            let pd = &prep.points[p];
+            let (td, vd) = pt.forced.finish(
+                &mut |c, _, t| ev.eval(c, t, &pd.v, Quantity::Deflection),
+                tol_f,
+            );
+            let free_max = if free_cut == Some(1) || (may_cut && nw > 0 && pt.free.upper() <= vd) {
+                // The free window's own maximum is not asked for, and it cannot exceed the forced
+                // one (`free_extremes`).
+                extremum(vd, td, v)
+            } else if nw > 0 {
+                let (t, y) = pt.free.finish(
+                    &mut |c, _, t| ev.eval(c, t, &pd.v, Quantity::Deflection),
+                    tol_w,
+                );
+                if free_cut.is_some() && vd > y {
+                    extremum(vd, td, v)
+                } else {
+                    extremum(y, t, v)
+                }
+            } else {
+                extremum(0.0, tf, v)
+            };
+            let moment = pt.moment.map(|pair| {
+                let mut eval = |c: &Ctx, _: f64, t: f64| ev.eval(c, t, &pd.m, Quantity::Moment);
+                let ((t1, y1), (t2, y2)) = refine_pair(pair, &mut eval, tol_all, false);
+                MomentExtrema {
+                    max: extremum(y1, t1, v),
+                    min: extremum(y2, t2, v),
+                    static_extreme: pt.static_moment,
+                }
+            });
+            let acceleration = pt.acceleration.map(|pair| {
+                let mut eval =
+                    |c: &Ctx, _: f64, t: f64| ev.eval(c, t, &pd.v, Quantity::Acceleration);
+                let ((t1, y1), (t2, y2)) = refine_pair(pair, &mut eval, tol_all, may_cut);
+                AccelerationExtrema {
+                    max: extremum(y1, t1, v),
+                    min: extremum(y2, t2, v),
+                    peak: y1.abs().max(y2.abs()),
+                }
+            });
+            points.push(RefinedPoint {
+                dynamic: (td, vd),
+                free_max,
+                moment,
+                acceleration,
+            });
+        }
+        let mut rows: Vec<RowRefinement<'_>> = Vec::with_capacity(nc + ns);
+        for (k, pair) in cable_tr.into_iter().enumerate() {
+            let (vs, vs2) = modal_statics(k);
+            rows.push(RowRefinement {
+                pair,
+                weights: &prep.cables[k].v,
+                quantity: Quantity::Deflection,
+                bounds: (k >= sec0).then(|| (2 * (k - sec0), vs, vs2)),
+            });
+        }
+        for (s, pair) in section_acc.into_iter().enumerate() {
+            rows.push(RowRefinement {
+                pair,
+                weights: &prep.cables[sec0 + super::sections::ROWS * s].v,
+                quantity: Quantity::Acceleration,
+                bounds: Some((2 * (nc - sec0) + 2 * s, 0.0, 0.0)),
+            });
+        }
+        let b = &prep.section_bounds;
+        let new_course = || Course::new(marched, plan, v, &forces_marched);
+        let (progress, tol) = (&options.progress, tol_all);
+        let rows = refine_rows(rows, &course, new_course, &phases, b, tol, progress, beside)?;
+        Ok(Refined { points, rows })
     });
-    marched?;
+    let Refined {
+        points: refined_points,
+        rows: mut refined_rows,
+    } = refined?;
     let (statics, cable_statics): (&[StaticMaxima], &[CableStatics]) =
         match (&computed, load_statics) {
             (Some((s, c)), _) => (s, c),
@@ -1013,60 +934,15 @@ pub(super) fn respond(
             (None, LoadStatics::Beside(_)) => unreachable!("computed beside the march"),
         };
     assert_eq!(cable_statics.len(), nc, "one static result per cable force");
-    // Refinement on the closed form.
-    let tol = |t: f64| Tolerance::new(MAXIMUM_TIME_TOLERANCE * t, prep.max_omega);
-    let (tol_f, tol_w, tol_all) = (tol(tf), tol(window.max(tf)), tol(tf + window));
-    let mut ev = Evaluator {
-        course: &course,
-        phases: &phases,
-        states: HashMap::new(),
-        cached: 0,
-        series: HashMap::new(),
-        forces: vec![[0.0; 3]; n],
-    };
     let mut points = Vec::with_capacity(np);
-    for (p, pt) in tr.into_iter().enumerate() {
-        options.progress.check()?;
+    for (p, rp) in refined_points.into_iter().enumerate() {
         let pd = &prep.points[p];
-        let (td, vd) = pt.forced.finish(
-            &mut |c, _, t| ev.eval(c, t, &pd.v, Quantity::Deflection),
-            tol_f,
-        );
-        let free_max = if free_cut == Some(1) || (may_cut && nw > 0 && pt.free.upper() <= vd) {
-            // The free window's own maximum is not asked for, and it cannot exceed the forced
-            // one (`free_extremes`).
-            extremum(vd, td, v)
-        } else if nw > 0 {
-            let (t, y) = pt.free.finish(
-                &mut |c, _, t| ev.eval(c, t, &pd.v, Quantity::Deflection),
-                tol_w,
-            );
-            if free_cut.is_some() && vd > y {
-                extremum(vd, td, v)
-            } else {
-                extremum(y, t, v)
-            }
-        } else {
-            extremum(0.0, tf, v)
-        };
-        let moment = pt.moment.map(|pair| {
-            let mut eval = |c: &Ctx, _: f64, t: f64| ev.eval(c, t, &pd.m, Quantity::Moment);
-            let ((t1, y1), (t2, y2)) = refine_pair(pair, &mut eval, tol_all, false);
-            MomentExtrema {
-                max: extremum(y1, t1, v),
-                min: extremum(y2, t2, v),
-                static_extreme: pt.static_moment,
-            }
-        });
-        let acceleration = pt.acceleration.map(|pair| {
-            let mut eval = |c: &Ctx, _: f64, t: f64| ev.eval(c, t, &pd.v, Quantity::Acceleration);
-            let ((t1, y1), (t2, y2)) = refine_pair(pair, &mut eval, tol_all, may_cut);
-            AccelerationExtrema {
-                max: extremum(y1, t1, v),
-                min: extremum(y2, t2, v),
-                peak: y1.abs().max(y2.abs()),
-            }
-        });
+        let RefinedPoint {
+            dynamic: (td, vd),
+            free_max,
+            moment,
+            acceleration,
+        } = rp;
         let ((xs, vs), (xe, ve)) = statics[p];
         let amplification = if vs > 0.0 {
             100.0 * (vd - vs) / vs
@@ -1102,23 +978,9 @@ pub(super) fn respond(
         });
     }
     let mut cable_force = Vec::with_capacity(nc);
-    for (k, pair) in cable_tr.into_iter().enumerate() {
-        options.progress.check()?;
-        let w = &prep.cables[k].v;
-        let mut eval = |c: &Ctx, _: f64, t: f64| ev.eval(c, t, w, Quantity::Deflection);
+    let section_accelerations = refined_rows.split_off(nc);
+    for (k, ((t1, y1), (t2, y2))) in refined_rows.into_iter().enumerate() {
         let [((xs, vs), (xe, ve)), ((xs2, vs2), (xe2, ve2))] = cable_statics[k];
-        let ((t1, y1), (t2, y2)) = if k >= sec0 {
-            // A section's row: refined only where it can count in an envelope.
-            let [mx, mn] = pair;
-            let b = &prep.section_bounds;
-            let r = 2 * (k - sec0);
-            (
-                b.refine(r, mx, 1.0, vs, &mut eval, tol_all),
-                b.refine(r + 1, mn, -1.0, vs2, &mut eval, tol_all),
-            )
-        } else {
-            refine_pair(pair, &mut eval, tol_all, false)
-        };
         // Eq. (33) on the side of the larger static magnitude.
         let amplification = if vs.abs() >= vs2.abs() {
             (vs != 0.0).then(|| 100.0 * (y1 - vs) / vs)
@@ -1154,16 +1016,7 @@ pub(super) fn respond(
         });
     }
     let mut accelerations = Vec::with_capacity(ns);
-    for (s, pair) in section_acc.into_iter().enumerate() {
-        options.progress.check()?;
-        let w = &prep.cables[sec0 + super::sections::ROWS * s].v;
-        let mut eval = |c: &Ctx, _: f64, t: f64| ev.eval(c, t, w, Quantity::Acceleration);
-        let [mx, mn] = pair;
-        let (b, r) = (&prep.section_bounds, 2 * (nc - sec0) + 2 * s);
-        let ((t1, y1), (t2, y2)) = (
-            b.refine(r, mx, 1.0, 0.0, &mut eval, tol_all),
-            b.refine(r + 1, mn, -1.0, 0.0, &mut eval, tol_all),
-        );
+    for ((t1, y1), (t2, y2)) in section_accelerations {
         accelerations.push(AccelerationExtrema {
             max: extremum(y1, t1, v),
             min: extremum(y2, t2, v),

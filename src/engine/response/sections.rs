@@ -19,7 +19,7 @@
 use super::extremes::{Crossing, QuantityCritical, merge};
 use super::maxima::{ExactEval, Tolerance, Tracker};
 use super::prepared::{Line, PointData, Prepared};
-use super::respond::Ctx;
+use super::refine::Ctx;
 use super::{AccelerationExtrema, CableForceResponse, Extremum, MeasuringPoint, ResponseError};
 use crate::engine::modes::Mode;
 use crate::engine::statics::{GirderQuantity, SectionLines};
