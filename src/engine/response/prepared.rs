@@ -896,68 +896,42 @@ impl Prepared {
     }
 
     /// The exact static values of the outputs `outs` (each with its sign) under the load with
-    /// its front at `x`, into `out`: for point forces the lines of each [`SectionLines`] (the
-    /// sections', the support rotations') all at once (one solve of the redundants per axle,
-    /// [`SectionLines::values`]), every other line once however many outputs share it (an
-    /// output and its negative).
+    /// its front at `x`, into `out`, as `plan` gathers them ([`ExactPlan`]): for point forces
+    /// the lines of each [`SectionLines`] (the sections', the support rotations') all at once
+    /// (one solve of the redundants per axle, [`SectionLines::values`]), every other line
+    /// once however many outputs share it (an output and its negative).
     fn static_exact_all(
         &self,
+        plan: &mut ExactPlan,
         outs: &[(&PointData, f64)],
         load: &MovingLoad,
         x: f64,
-        buf: &mut Vec<f64>,
         out: &mut [f64],
     ) {
-        // The `SectionLines` of the outputs (the sections' and the support rotations'), each
-        // with its lines' values under the load.
-        let mut shared: Vec<(Arc<SectionLines>, Vec<f64>)> = Vec::new();
-        if load.patch.is_none() {
-            for (pd, _) in outs {
-                let mut note = |sl: &Arc<SectionLines>| {
-                    if !shared.iter().any(|(s, _)| Arc::ptr_eq(s, sl)) {
-                        shared.push((sl.clone(), vec![0.0; sl.len()]));
-                    }
-                };
-                match &pd.il {
-                    Line::Section(sl, _) => note(sl),
-                    Line::Sections(terms) => terms.iter().for_each(|(_, sl, _)| note(sl)),
-                    _ => {}
-                }
-            }
-        }
-        for (sl, sums) in &mut shared {
-            buf.resize(sl.len(), 0.0);
+        for (sl, sums) in &mut plan.shared {
+            sums.iter_mut().for_each(|s| *s = 0.0);
+            plan.buf.resize(sl.len(), 0.0);
             for a in &load.axles {
                 if let Some((sp, xi)) = self.sys.locate(x - a.offset) {
-                    sl.values(sp, xi * self.sys.span_length[sp], buf);
-                    for (s, v) in sums.iter_mut().zip(buf.iter()) {
+                    sl.values(sp, xi * self.sys.span_length[sp], &mut plan.buf);
+                    for (s, v) in sums.iter_mut().zip(plan.buf.iter()) {
                         *s += a.force * v;
                     }
                 }
             }
         }
-        let sums = |sl: &Arc<SectionLines>| {
-            shared
-                .iter()
-                .find(|(s, _)| Arc::ptr_eq(s, sl))
-                .map(|(_, v)| &v[..])
-        };
-        for p in 0..outs.len() {
+        for (p, source) in plan.sources.iter().enumerate() {
             let (pd, sign) = outs[p];
-            let from_shared = match &pd.il {
-                Line::Section(sl, i) => sums(sl).map(|v| v[*i]),
-                Line::Sections(terms) => terms
-                    .iter()
-                    .map(|(w, sl, i)| sums(sl).map(|v| w * v[*i]))
-                    .sum(),
-                _ => None,
-            };
-            out[p] = match from_shared {
-                Some(v) => sign * v,
-                None if p > 0 && std::ptr::eq(outs[p - 1].0, pd) => {
-                    out[p - 1] * outs[p - 1].1 * sign
+            out[p] = match source {
+                ExactSource::Line(k, i) => sign * plan.shared[*k].1[*i],
+                ExactSource::Lines(terms) => {
+                    sign * terms
+                        .iter()
+                        .map(|&(w, k, i)| w * plan.shared[k].1[i])
+                        .sum::<f64>()
                 }
-                None => sign * self.static_exact_of(pd, load, x),
+                ExactSource::Before => out[p - 1] * outs[p - 1].1 * sign,
+                ExactSource::Own => sign * self.static_exact_of(pd, load, x),
             };
         }
     }
@@ -1043,9 +1017,10 @@ impl Prepared {
                 for &p in &own {
                     exact[p] = vec![0.0; n];
                 }
-                let (mut lines_buf, mut exact_here) = (Vec::new(), vec![0.0; outs.len()]);
+                let mut plan = ExactPlan::new(outs, load);
+                let mut exact_here = vec![0.0; outs.len()];
                 for (j, &x) in xs.iter().enumerate() {
-                    self.static_exact_all(outs, load, x, &mut lines_buf, &mut exact_here);
+                    self.static_exact_all(&mut plan, outs, load, x, &mut exact_here);
                     for &p in &own {
                         exact[p][j] = exact_here[p];
                     }
@@ -1090,6 +1065,59 @@ impl Prepared {
     pub(crate) fn static_samples(&self) -> usize {
         let waves: f64 = self.max_omega.sqrt() / self.omega1.sqrt();
         ((64.0 * self.sys.span_length.len() as f64) + 16.0 * waves).min(20_000.0) as usize
+    }
+}
+
+/// Where [`Prepared::static_exact_all`] takes an output's exact static value from.
+enum ExactSource {
+    /// Line `i` of shared [`SectionLines`] `k`.
+    Line(usize, usize),
+    /// A weighted sum of shared lines, `(weight, k, i)`.
+    Lines(Vec<(f64, usize, usize)>),
+    /// The output before it (the same line), with its own sign.
+    Before,
+    /// Its own line, evaluated alone.
+    Own,
+}
+
+/// The [`SectionLines`] of some outputs under a load, each with its lines' sums at the current
+/// position, and where each output's value comes from: gathered once per set of outputs, not
+/// once per position.
+struct ExactPlan {
+    shared: Vec<(Arc<SectionLines>, Vec<f64>)>,
+    sources: Vec<ExactSource>,
+    buf: Vec<f64>,
+}
+
+impl ExactPlan {
+    fn new(outs: &[(&PointData, f64)], load: &MovingLoad) -> ExactPlan {
+        let mut shared: Vec<(Arc<SectionLines>, Vec<f64>)> = Vec::new();
+        let mut index = |sl: &Arc<SectionLines>| -> usize {
+            match shared.iter().position(|(s, _)| Arc::ptr_eq(s, sl)) {
+                Some(k) => k,
+                None => {
+                    shared.push((sl.clone(), vec![0.0; sl.len()]));
+                    shared.len() - 1
+                }
+            }
+        };
+        let sources = outs
+            .iter()
+            .enumerate()
+            .map(|(p, (pd, _))| match (&pd.il, load.patch) {
+                (Line::Section(sl, i), None) => ExactSource::Line(index(sl), *i),
+                (Line::Sections(terms), None) => {
+                    ExactSource::Lines(terms.iter().map(|(w, sl, i)| (*w, index(sl), *i)).collect())
+                }
+                _ if p > 0 && std::ptr::eq(outs[p - 1].0, *pd) => ExactSource::Before,
+                _ => ExactSource::Own,
+            })
+            .collect();
+        ExactPlan {
+            shared,
+            sources,
+            buf: Vec::new(),
+        }
     }
 }
 
