@@ -540,13 +540,42 @@ pub fn envelope(
         (Criterion::Amplification, &amplification),
         (Criterion::Acceleration, &acceleration),
     ];
-    let evals = Evaluations {
-        prep: &prep,
-        trains,
-        statics: &statics,
-        section_statics: &section_statics,
-        options,
-        done: Mutex::new(HashMap::new()),
+    // The refinement reads only the points: with cable-like rows, its crossings use a
+    // preparation without them, marched as a points-only envelope's (only the modes the
+    // points need, the free window cut where it provably stays below).
+    let points_only = ResponseOptions {
+        cable_force: false,
+        tower_tops: false,
+        support_rotations: false,
+        sections: Vec::new(),
+        ..options.clone()
+    };
+    let rows = options.cable_force
+        || options.tower_tops
+        || options.support_rotations
+        || !options.sections.is_empty();
+    let point_prep = match rows {
+        true => Some(prepare(bridge, theory, modes, points, &points_only)?),
+        false => None,
+    };
+    let no_rows = vec![Vec::new(); trains.len()];
+    let evals = match &point_prep {
+        Some(point_prep) => Evaluations {
+            prep: point_prep,
+            trains,
+            statics: &statics,
+            section_statics: &no_rows,
+            options: &points_only,
+            done: Mutex::new(HashMap::new()),
+        },
+        None => Evaluations {
+            prep: &prep,
+            trains,
+            statics: &statics,
+            section_statics: &section_statics,
+            options,
+            done: Mutex::new(HashMap::new()),
+        },
     };
     let grid_index: HashMap<(usize, u64), usize> = jobs
         .iter()
