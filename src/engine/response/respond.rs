@@ -588,7 +588,8 @@ pub(super) fn respond(
     };
     // The sections' screen (their rows' bounds per block; see `screen`) and its verdicts.
     let rows = super::sections::ROWS;
-    let mut screen = sections_on.then(|| {
+    // (Only where floors exist: a single crossing's are minus infinity, and pass nothing.)
+    let mut screen = (sections_on && given.is_some()).then(|| {
         let first = np + sec0;
         Screen::new(rows * ns, rows, active.len(), |r, m| out.v[(first + r, m)])
     });
