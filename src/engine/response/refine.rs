@@ -12,7 +12,7 @@ use super::series::Series;
 use crate::engine::progress::ProgressHandle;
 use rayon::prelude::*;
 use std::collections::{BTreeMap, HashMap};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 /// A quantity at a point.
 #[derive(Clone, Copy, PartialEq)]
@@ -95,21 +95,40 @@ const MOST_CACHED_STATES: usize = 4096;
 pub(super) struct Evaluator<'a> {
     course: &'a Course<'a>,
     phases: &'a [Phase],
+    /// The series other evaluators of the same refinement computed, if any share them.
+    shared: Option<&'a SharedSeries>,
     /// Per checkpoint (its address; the `Arc` is held, so the address stays its own): the
     /// states `steps` after it, by `steps`.
     states: HashMap<usize, (Arc<MarchState>, BTreeMap<usize, MarchState>)>,
     cached: usize,
-    /// Per candidate interval (its checkpoint's address and steps): its series, if it holds.
-    series: HashMap<(usize, usize), Option<Series>>,
+    /// Per candidate interval (its checkpoint's address and steps): its series, if it holds
+    /// (the checkpoint held, so the address stays its own).
+    series: HashMap<(usize, usize), KeptSeries>,
     forces: Vec<[f64; 3]>,
 }
 
+/// A candidate interval's series (`None` where none holds), with the checkpoint it starts
+/// from.
+type KeptSeries = (Arc<MarchState>, Arc<Option<Series>>);
+
+/// The series of the evaluators of one refinement that run in parallel: each interval's is
+/// computed once, by the first evaluator that meets it (the same series whichever: it is a
+/// function of the interval's start state alone). At most [`MOST_CACHED_STATES`] are kept.
+pub(super) type SharedSeries = Mutex<HashMap<(usize, usize), KeptSeries>>;
+
 impl<'a> Evaluator<'a> {
-    /// An evaluator with nothing kept yet, for a system of `n` modes.
-    pub(super) fn new(course: &'a Course<'a>, phases: &'a [Phase], n: usize) -> Self {
+    /// An evaluator with nothing kept yet, for a system of `n` modes, sharing its series with
+    /// the evaluators of `shared`, if any.
+    pub(super) fn new(
+        course: &'a Course<'a>,
+        phases: &'a [Phase],
+        n: usize,
+        shared: Option<&'a SharedSeries>,
+    ) -> Self {
         Evaluator {
             course,
             phases,
+            shared,
             states: HashMap::new(),
             cached: 0,
             series: HashMap::new(),
@@ -153,12 +172,29 @@ impl<'a> Evaluator<'a> {
         let tau = t - phase.time(ctx.j0);
         let key = (Arc::as_ptr(&ctx.ck) as usize, ctx.steps);
         if !self.series.contains_key(&key) {
-            let st = self.start(ctx);
-            let reach = phase.time(ctx.j0 + 1) - phase.time(ctx.j0);
-            let series = Series::new(self.course, &st, reach, true);
-            self.series.insert(key, series);
+            let found = self
+                .shared
+                .and_then(|s| s.lock().expect("not poisoned").get(&key).cloned());
+            let kept = match found {
+                Some(kept) => kept,
+                None => {
+                    let st = self.start(ctx);
+                    let reach = phase.time(ctx.j0 + 1) - phase.time(ctx.j0);
+                    let series = Arc::new(Series::new(self.course, &st, reach, true));
+                    let kept = (ctx.ck.clone(), series);
+                    if let Some(s) = self.shared {
+                        let mut all = s.lock().expect("not poisoned");
+                        if all.len() >= MOST_CACHED_STATES {
+                            all.clear();
+                        }
+                        all.entry(key).or_insert_with(|| kept.clone());
+                    }
+                    kept
+                }
+            };
+            self.series.insert(key, kept);
         }
-        if let Some(series) = &self.series[&key]
+        if let Some(series) = self.series[&key].1.as_ref()
             && series.holds(tau)
         {
             let order = if q == Quantity::Acceleration { 2 } else { 0 };
@@ -251,22 +287,24 @@ pub(super) fn refine_rows<'c>(
     parallel: bool,
 ) -> Result<Vec<RefinedPair>, ResponseError> {
     let n = course.sys().n();
-    let chunk = |course: &Course<'_>, rows: Vec<RowRefinement<'_>>| {
-        let mut ev = Evaluator::new(course, phases, n);
-        rows.into_iter()
-            .map(|r| {
-                progress.check()?;
-                Ok(refine_row(r, &mut ev, bounds, tol))
-            })
-            .collect::<Result<Vec<_>, ResponseError>>()
-    };
+    let shared = SharedSeries::default();
+    let chunk =
+        |course: &Course<'_>, rows: Vec<RowRefinement<'_>>, shared: Option<&SharedSeries>| {
+            let mut ev = Evaluator::new(course, phases, n, shared);
+            rows.into_iter()
+                .map(|r| {
+                    progress.check()?;
+                    Ok(refine_row(r, &mut ev, bounds, tol))
+                })
+                .collect::<Result<Vec<_>, ResponseError>>()
+        };
     if !parallel || rows.len() <= ROWS_PER_CHUNK {
-        return chunk(course, rows);
+        return chunk(course, rows, None);
     }
     let chunks: Vec<Vec<_>> = rows
         .into_par_iter()
         .chunks(ROWS_PER_CHUNK)
-        .map(|rows| chunk(&new_course(), rows))
+        .map(|rows| chunk(&new_course(), rows, Some(&shared)))
         .collect::<Result<_, _>>()?;
     Ok(chunks.into_iter().flatten().collect())
 }

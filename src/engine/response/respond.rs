@@ -848,7 +848,7 @@ pub(super) fn respond(
         }
         // Refinement on the closed form, still beside the statics of a single crossing
         // (which it does not need: its bounds refine everything).
-        let mut ev = Evaluator::new(&course, &phases, n);
+        let mut ev = Evaluator::new(&course, &phases, n, None);
         let mut points = Vec::with_capacity(np);
         for (p, pt) in tr.into_iter().enumerate() {
             options.progress.check()?;
