@@ -258,6 +258,25 @@ fn block_max(v: &[f64], sign: f64) -> f64 {
     lanes.into_iter().fold(rest, f64::max)
 }
 
+/// `(block_max(v, 1.0), block_max(v, -1.0))` in one pass (the same lanes, the same values).
+fn block_extremes(v: &[f64]) -> (f64, f64) {
+    let (mut hi, mut lo) = ([f64::NEG_INFINITY; 4], [f64::NEG_INFINITY; 4]);
+    let mut chunks = v.chunks_exact(4);
+    for c in &mut chunks {
+        for ((h, l), &x) in hi.iter_mut().zip(lo.iter_mut()).zip(c) {
+            *h = h.max(x);
+            *l = l.max(-x);
+        }
+    }
+    let rest = chunks.remainder();
+    let rest_hi = rest.iter().fold(f64::NEG_INFINITY, |m, &x| m.max(x));
+    let rest_lo = rest.iter().fold(f64::NEG_INFINITY, |m, &x| m.max(-x));
+    (
+        hi.into_iter().fold(rest_hi, f64::max),
+        lo.into_iter().fold(rest_lo, f64::max),
+    )
+}
+
 /// The maximum of a sampled curve `sign * y(t)` whose derivative is known at the samples: every
 /// interval where the derivative changes sign from + to - is a candidate, its peak estimated by
 /// cubic Hermite interpolation (error `h^4 max|y''''| / 384`, bounded here by the largest fourth
@@ -492,7 +511,9 @@ impl<C: Clone> Tracker<C> {
             }
             return;
         }
-        self.scan_block(t, y, dy, &ring, &d4, &ctx);
+        let d4max = block_max(&d4[..t.len()], 1.0);
+        let top = block_max(y, self.sign);
+        self.scan_block(t, y, dy, &ring, d4max, top, &ctx);
     }
 
     /// The maximum (`max`, of sign 1) and the minimum (`min`, of sign -1) of one curve, both
@@ -518,8 +539,11 @@ impl<C: Clone> Tracker<C> {
             min.push_block(t, y, dy, &ctx);
             return;
         }
-        max.scan_block(t, y, dy, &ring, &d4, &ctx);
-        min.scan_block(t, y, dy, &ring, &d4, &ctx);
+        // The fourth differences' largest and the block's extremes, once for both sides.
+        let d4max = block_max(&d4[..t.len()], 1.0);
+        let (top, bottom) = block_extremes(y);
+        max.scan_block(t, y, dy, &ring, d4max, top, &ctx);
+        min.scan_block(t, y, dy, &ring, d4max, bottom, &ctx);
     }
 
     /// [`Tracker::push_pair_block`] with the kinks of each sample's interval, as
@@ -757,19 +781,22 @@ impl<C: Clone> Tracker<C> {
         }
     }
 
-    /// A block whose [`Tracker::differences`] are `ring` (in the curve's own sign) and `d4`:
-    /// the candidates in order (only where the slope changes sign from + to -), then the
+    /// A block whose [`Tracker::differences`] are `ring` (in the curve's own sign), the
+    /// largest of their fourth differences `d4max` and its largest sample in the tracker's sign
+    /// `top` ([`block_max`], computed once for a pair's two sides): the candidates in order (only where the slope changes sign from + to -), then the
     /// block's best sample and largest difference at once, and the state after the block.
     /// Each candidate meets the block's lowest floor (the top before the block, the slack
     /// after it): every candidate the samples one by one would keep is kept, and a few more
     /// that [`Tracker::finish`] then passes over (it refines against the final floor).
+    #[allow(clippy::too_many_arguments)]
     fn scan_block(
         &mut self,
         t: &[f64],
         y: &[f64],
         dy: &[f64],
         ring: &[f64; BLOCK_MOST + 4],
-        d4: &[f64; BLOCK_MOST],
+        d4max: f64,
+        top: f64,
         ctx: &impl Fn(usize) -> C,
     ) {
         let n = t.len();
@@ -783,7 +810,7 @@ impl<C: Clone> Tracker<C> {
             changes |= u64::from(d0 > 0.0 && dk <= 0.0) << k;
             d0 = dk;
         }
-        self.margin = self.margin.max(block_max(&d4[..n], 1.0));
+        self.margin = self.margin.max(d4max);
         while changes != 0 {
             let k = changes.trailing_zeros() as usize;
             changes &= changes - 1;
@@ -794,8 +821,7 @@ impl<C: Clone> Tracker<C> {
             };
             self.consider(start, (t[k], s * y[k], s * dy[k]), || ctx(k));
         }
-        // The block's largest sample (its first occurrence, as one by one).
-        let top = block_max(y, s);
+        // The block's largest sample (`top`: its first occurrence, as one by one).
         if top > self.best.1 {
             let i = (0..n).position(|i| s * y[i] == top).unwrap_or(0);
             self.best = (t[i], top);
