@@ -480,7 +480,7 @@ pub fn envelope(
     let prep = prepare(bridge, theory, modes, points, options)?;
     // The static maxima of every train (speed-independent), in parallel like the crossings,
     // and those of the sections' rows.
-    let samples = prep.static_samples().max(options.samples);
+    let samples = prep.static_samples();
     let statics: Vec<_> = loads
         .par_iter()
         .map(|l| prep.static_maxima(l, samples))

@@ -71,6 +71,35 @@ fn gap(a: f64, b: f64, scale: f64) -> f64 {
     (a - b).abs() / scale
 }
 
+/// The maxima do not depend on the history samples (`ResponseOptions::samples`): without
+/// histories, a crossing with 401 (the default) and with 1601 gives the same answer to the
+/// last bit, the static extremes of the points, the cable force and the sections included
+/// (their search has its own grid of positions); the paper's bridge, 12 modes, a force at
+/// 20 m/s, 5 sections per span.
+#[test]
+fn the_maxima_do_not_depend_on_the_history_samples() {
+    let b = paper_bridge();
+    let th = Theory::default();
+    let modes = engine_modes(&b, th, 12);
+    let run = |samples: usize| {
+        let opts = ResponseOptions {
+            histories: false,
+            samples,
+            moments: true,
+            accelerations: true,
+            cable_force: true,
+            sections: section_points(&b, SectionSpacing::PerSpan(5)).unwrap(),
+            ..Default::default()
+        };
+        let at = [MeasuringPoint { span: 1, x: 385.0 }];
+        moving_load_response(&b, &th, &modes, &MovingLoad::single(1.0, 20.0), &at, &opts).unwrap()
+    };
+    let (default, more) = (run(401), run(1601));
+    assert_eq!(default.points, more.points);
+    assert_eq!(default.cable_force, more.cable_force);
+    assert_eq!(default.sections, more.sections);
+}
+
 /// A section is a measuring point: its deflection maximum is the point's (forced phase or free
 /// window), its exact static maximum the point's, its moment and acceleration extremes the
 /// point's, at the same times; on the paper's bridge, both theories' switches on, 12 modes, a

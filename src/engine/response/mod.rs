@@ -579,7 +579,7 @@ pub(crate) fn prepare_load(
     options: &ResponseOptions,
 ) -> Result<(Prepared, Vec<StaticMaxima>, Vec<CableStatics>), ResponseError> {
     let prep = prepare(bridge, theory, modes, points, options)?;
-    let samples = prep.static_samples().max(options.samples);
+    let samples = prep.static_samples();
     let statics = prep.static_maxima(load, samples);
     let cable_statics = prep.cable_statics(load, samples);
     Ok((prep, statics, cable_statics))
@@ -666,7 +666,7 @@ pub fn moving_load_response(
     options.progress.plan(1);
     options.progress.check()?;
     let prep = prepare(bridge, theory, modes, points, options)?;
-    let samples = prep.static_samples().max(options.samples);
+    let samples = prep.static_samples();
     let statics = respond::LoadStatics::Beside(samples);
     // On a worker of the pool, so that the statics computed beside the march take its other
     // worker (and no more threads than cores run).
