@@ -19,7 +19,6 @@
 use super::extremes::{Crossing, QuantityCritical, merge};
 use super::maxima::{ExactEval, Tolerance, Tracker};
 use super::prepared::{Line, PointData, Prepared};
-use super::refine::Ctx;
 use super::{AccelerationExtrema, CableForceResponse, Extremum, MeasuringPoint, ResponseError};
 use crate::engine::modes::Mode;
 use crate::engine::statics::{GirderQuantity, SectionLines};
@@ -275,13 +274,13 @@ impl Bounds {
 
     /// Extreme `i` of a crossing from its tracker (of sign `sign`: 1 a maximum, -1 a
     /// minimum), `statics` the crossing's modal static extreme on its side (0: no ratio).
-    pub(super) fn refine(
+    pub(super) fn refine<C: Clone>(
         &self,
         i: usize,
-        tr: Tracker<Ctx>,
+        tr: Tracker<C>,
         sign: f64,
         statics: f64,
-        eval: &mut ExactEval<'_, Ctx>,
+        eval: &mut ExactEval<'_, C>,
         tol: Tolerance,
     ) -> (f64, f64) {
         let s = sign * statics;
