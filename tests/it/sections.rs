@@ -71,6 +71,82 @@ fn gap(a: f64, b: f64, scale: f64) -> f64 {
     (a - b).abs() / scale
 }
 
+/// A train's exact static extremes at the sections are the largest of its curve: against a
+/// brute-force search (every 5 cm of the front's travel, each the sum over the axles of
+/// [`SectionLines::value`], then a golden-section polish), HSLM-A2's sagging moment at four
+/// sections of the paper's bridge (in kN), where the search once came out up to 0.2 % low
+/// (Brent's method in a bracket with several kinked peaks found one, not the highest). To
+/// 1e-9 of the value.
+#[test]
+fn train_static_extremes_are_a_brute_force_searchs() {
+    let b = innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
+    let th = Theory::default();
+    let modes = engine_modes(&b, th, 12);
+    let train = builtin_for(&b, "HSLM-A2").unwrap();
+    let sections = [(1usize, 750.75), (1, 731.5), (0, 56.25), (1, 77.0)];
+    let opts = ResponseOptions {
+        histories: false,
+        sections: section_points(&b, SectionSpacing::PerSpan(41)).unwrap(),
+        ..Default::default()
+    };
+    let at = [MeasuringPoint { span: 1, x: 385.0 }];
+    let r = moving_load_response(&b, &th, &modes, &train.at(50.0), &at, &opts).unwrap();
+    let lengths: Vec<f64> = b.spans().iter().map(|s| s.length).collect();
+    let total: f64 = lengths.iter().sum();
+    let length = train.axles.iter().map(|a| a.offset).fold(0.0, f64::max);
+    for (span, x) in sections {
+        let point = MeasuringPoint { span, x };
+        let sl = SectionLines::new(&b, &th, &[(point, GirderQuantity::Moment)]).unwrap();
+        let line = |s: f64| -> f64 {
+            let mut start = 0.0;
+            for (j, &l) in lengths.iter().enumerate() {
+                if (0.0..=start + l).contains(&s) {
+                    return sl.value(0, j, (s - start).clamp(0.0, l));
+                }
+                start += l;
+            }
+            0.0
+        };
+        let curve = |front: f64| -> f64 {
+            train
+                .axles
+                .iter()
+                .map(|a| a.force * line(front - a.offset))
+                .sum()
+        };
+        let step = 0.05;
+        let n = ((total + length) / step).ceil() as usize;
+        let (mut top, mut at) = (f64::NEG_INFINITY, 0.0);
+        for k in 0..=n {
+            let v = curve(k as f64 * step);
+            if v > top {
+                (top, at) = (v, k as f64 * step);
+            }
+        }
+        let (mut lo, mut hi) = (at - step, at + step);
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        for _ in 0..80 {
+            let (x1, x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+            if curve(x1) > curve(x2) {
+                hi = x2;
+            } else {
+                lo = x1;
+            }
+        }
+        let brute = top.max(curve(0.5 * (lo + hi)));
+        let s = r
+            .sections
+            .iter()
+            .find(|s| s.section == point)
+            .expect("the section");
+        let engine = s.moment.static_exact_max.value;
+        assert!(
+            (engine - brute).abs() <= 1e-9 * brute.abs(),
+            "span {span} x {x}: engine {engine}, brute force {brute}"
+        );
+    }
+}
+
 /// The maxima do not depend on the history samples (`ResponseOptions::samples`): without
 /// histories, a crossing with 401 (the default) and with 1601 gives the same answer to the
 /// last bit, the static extremes of the points, the cable force and the sections included

@@ -273,6 +273,12 @@ pub fn statics_seconds(bridge: &Bridge, modes: &[Mode], points: usize, load: &Mo
     let omega = modes.iter().map(|m| m.omega).fold(0.0, f64::max);
     let n = 64.0 * bridge.spans().len() as f64 + 16.0 * (omega / omega1).sqrt();
     let n = n.min(20_000.0);
+    // As `Prepared::static_extrema` samples a train's curves.
+    let n = if load.axles.len() > 1 {
+        n.max(super::prepared::TRAIN_STATIC_POSITIONS as f64)
+    } else {
+        n
+    };
     let per_eval = if load.patch.is_some() {
         PATCH_STATIC * STATIC_CURVE
     } else {

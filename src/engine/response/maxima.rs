@@ -1060,6 +1060,37 @@ pub(super) fn true_max(
     f: &mut dyn FnMut(f64) -> f64,
     tol: f64,
 ) -> (f64, f64) {
+    search_max(ts, ys, f, tol, None)
+}
+
+/// The breaks of a curve (sorted positions) with its one-sided limits there, `limit(k, left)`
+/// as [`broken_max`] takes them.
+pub(super) type Breaks<'a> = (&'a [f64], &'a mut dyn FnMut(usize, bool) -> f64);
+
+/// [`true_max`] of a curve whose breaks (an axle over a kink or a jump of the line) are too
+/// dense for [`broken_max`], as a train's are. A candidate's bracket then holds several
+/// breaks, so several kinked peaks, and Brent's method converges to one of them, not always
+/// the highest (on the paper's bridge an HSLM train's sagging moment came out 0.2 % low). So
+/// every break in a candidate's bracket is evaluated too, both its limits, and the largest
+/// of them and of the refined peak is the candidate's: a peak at a break is found exactly
+/// wherever it falls in the bracket.
+pub(super) fn true_max_with_breaks(
+    ts: &[f64],
+    ys: &[f64],
+    f: &mut dyn FnMut(f64) -> f64,
+    tol: f64,
+    breaks: Breaks<'_>,
+) -> (f64, f64) {
+    search_max(ts, ys, f, tol, Some(breaks))
+}
+
+fn search_max(
+    ts: &[f64],
+    ys: &[f64],
+    f: &mut dyn FnMut(f64) -> f64,
+    tol: f64,
+    mut breaks: Option<Breaks<'_>>,
+) -> (f64, f64) {
     let n = ys.len();
     let mut bj = 0;
     for j in 1..n {
@@ -1096,10 +1127,29 @@ pub(super) fn true_max(
         }
     }
     cands.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let bracket = |j: usize| (ts[j.saturating_sub(1)], ts[(j + 1).min(n - 1)]);
+    // With breaks, every candidate's breaks (a periodic train's curve has many peaks of
+    // nearly the same height, more than Brent's method refines).
+    if let Some((at, limit)) = &mut breaks {
+        for &(_, j) in &cands {
+            let (a, b) = bracket(j);
+            let (lo, hi) = (
+                at.partition_point(|&x| x < a),
+                at.partition_point(|&x| x <= b),
+            );
+            for k in lo..hi {
+                for left in [true, false] {
+                    let v = limit(k, left);
+                    if v > best.1 {
+                        best = (at[k], v);
+                    }
+                }
+            }
+        }
+    }
     cands.truncate(MAX_CANDIDATES);
     for &(_, j) in &cands {
-        let a = ts[j.saturating_sub(1)];
-        let b = ts[(j + 1).min(n - 1)];
+        let (a, b) = bracket(j);
         let (t, negv) = brent_min(&mut |t| -f(t), a, b, tol);
         if -negv > best.1 {
             best = (t, -negv);

@@ -4,7 +4,7 @@
 
 use super::grid::{StaticGrid, load_static_grid, static_positions};
 use super::march::Plan;
-use super::maxima::{broken_max, largest_second_difference, true_max};
+use super::maxima::{broken_max, largest_second_difference, true_max, true_max_with_breaks};
 use super::modal::ModalSystem;
 use super::{
     Axle, Damping, FreeWindow, MAXIMUM_TIME_TOLERANCE, MeasuringPoint, MovingLoad, ResponseError,
@@ -24,6 +24,13 @@ const SAME_BREAK: f64 = 1e-12;
 /// has at least this many samples per break ([`Prepared::exact_max`]; a long train's are
 /// denser, and the search of every sampled peak, [`true_max`], is the cheaper there).
 const SAMPLES_PER_BREAK: usize = 8;
+
+/// Fewest positions of the static curves of a load of several axles: a train's curve has a
+/// kink wherever an axle passes a kink of the line, a few metres apart, and its peaks between
+/// samples are told apart only on a grid this fine (on the paper's bridge with 12 modes, 246
+/// positions left an HSLM train's deflection maximum 2e-6 low; see
+/// `tests/it/sections.rs`'s train statics against a brute-force search).
+pub(crate) const TRAIN_STATIC_POSITIONS: usize = 401;
 
 /// Modes whose static weight at a point is below this fraction of the total do not set the
 /// resolution of the maximum search (they still enter every value exactly).
@@ -720,23 +727,24 @@ impl Prepared {
                 }
                 same_place
             });
-            if breaks.len() <= xs.len() / SAMPLES_PER_BREAK {
-                let at: Vec<f64> = breaks.iter().map(|b| b.0).collect();
-                // Where the curve cannot jump both limits are its value: one evaluation.
-                let mut known: Vec<[Option<f64>; 2]> = vec![[None; 2]; breaks.len()];
-                let mut limit = |k: usize, left: bool| {
-                    let side = usize::from(left && breaks[k].1);
-                    if let Some(v) = known[k][side] {
-                        return v;
-                    }
-                    let v = sign * self.static_limit_of(pd, load, &line, breaks[k].0, left);
-                    known[k][side] = Some(v);
-                    v
-                };
-                if let Some(m) = broken_max(xs, ys, &at, &mut f, &mut limit, tol) {
-                    return m;
+            let at: Vec<f64> = breaks.iter().map(|b| b.0).collect();
+            // Where the curve cannot jump both limits are its value: one evaluation.
+            let mut known: Vec<[Option<f64>; 2]> = vec![[None; 2]; breaks.len()];
+            let mut limit = |k: usize, left: bool| {
+                let side = usize::from(left && breaks[k].1);
+                if let Some(v) = known[k][side] {
+                    return v;
                 }
+                let v = sign * self.static_limit_of(pd, load, &line, breaks[k].0, left);
+                known[k][side] = Some(v);
+                v
+            };
+            if breaks.len() <= xs.len() / SAMPLES_PER_BREAK
+                && let Some(m) = broken_max(xs, ys, &at, &mut f, &mut limit, tol)
+            {
+                return m;
             }
+            return true_max_with_breaks(xs, ys, &mut f, tol, (&at, &mut limit));
         }
         true_max(xs, ys, &mut f, tol)
     }
@@ -995,6 +1003,11 @@ impl Prepared {
         let (sys, _) = self.marched(load, carried);
         let xmax = sys.total + load.length();
         // The bridge's spans (the marched system of a patch has the track beyond too).
+        let n = if load.axles.len() > 1 {
+            n.max(TRAIN_STATIC_POSITIONS)
+        } else {
+            n
+        };
         let n = static_positions(n, &self.sys.span_length, xmax);
         let dx = xmax / (n - 1) as f64;
         let xs: Vec<f64> = (0..n)
