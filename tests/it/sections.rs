@@ -71,19 +71,27 @@ fn gap(a: f64, b: f64, scale: f64) -> f64 {
     (a - b).abs() / scale
 }
 
-/// A train's exact static extremes at the sections are the largest of its curve: against a
+/// A train's exact static extremes at the sections are the extremes of its curve: against a
 /// brute-force search (every 5 cm of the front's travel, each the sum over the axles of
-/// [`SectionLines::value`], then a golden-section polish), HSLM-A2's sagging moment at four
-/// sections of the paper's bridge (in kN), where the search once came out up to 0.2 % low
-/// (Brent's method in a bracket with several kinked peaks found one, not the highest). To
-/// 1e-9 of the value.
+/// [`SectionLines::value`], then a golden-section polish), HSLM-A2's largest sagging moment at
+/// four sections of the paper's bridge (in kN), where the search once came out up to 0.2 % low
+/// (Brent's method in a bracket with several kinked peaks found one, not the highest), and its
+/// largest hogging moment at a fifth, a smooth peak between two breaks that it once missed by
+/// 8e-5. To 1e-9 of the value.
 #[test]
 fn train_static_extremes_are_a_brute_force_searchs() {
     let b = innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
     let th = Theory::default();
     let modes = engine_modes(&b, th, 12);
     let train = builtin_for(&b, "HSLM-A2").unwrap();
-    let sections = [(1usize, 750.75), (1, 731.5), (0, 56.25), (1, 77.0)];
+    // (span, x, 1 for the maximum or -1 for the minimum)
+    let sections = [
+        (1usize, 750.75, 1.0),
+        (1, 731.5, 1.0),
+        (0, 56.25, 1.0),
+        (1, 77.0, 1.0),
+        (1, 269.5, -1.0),
+    ];
     let opts = ResponseOptions {
         histories: false,
         sections: section_points(&b, SectionSpacing::PerSpan(41)).unwrap(),
@@ -94,7 +102,7 @@ fn train_static_extremes_are_a_brute_force_searchs() {
     let lengths: Vec<f64> = b.spans().iter().map(|s| s.length).collect();
     let total: f64 = lengths.iter().sum();
     let length = train.axles.iter().map(|a| a.offset).fold(0.0, f64::max);
-    for (span, x) in sections {
+    for (span, x, sign) in sections {
         let point = MeasuringPoint { span, x };
         let sl = SectionLines::new(&b, &th, &[(point, GirderQuantity::Moment)]).unwrap();
         let line = |s: f64| -> f64 {
@@ -108,11 +116,11 @@ fn train_static_extremes_are_a_brute_force_searchs() {
             0.0
         };
         let curve = |front: f64| -> f64 {
-            train
+            sign * train
                 .axles
                 .iter()
                 .map(|a| a.force * line(front - a.offset))
-                .sum()
+                .sum::<f64>()
         };
         let step = 0.05;
         let n = ((total + length) / step).ceil() as usize;
@@ -133,13 +141,17 @@ fn train_static_extremes_are_a_brute_force_searchs() {
                 lo = x1;
             }
         }
-        let brute = top.max(curve(0.5 * (lo + hi)));
+        let brute = sign * top.max(curve(0.5 * (lo + hi)));
         let s = r
             .sections
             .iter()
             .find(|s| s.section == point)
             .expect("the section");
-        let engine = s.moment.static_exact_max.value;
+        let engine = if sign > 0.0 {
+            s.moment.static_exact_max.value
+        } else {
+            s.moment.static_exact_min.value
+        };
         assert!(
             (engine - brute).abs() <= 1e-9 * brute.abs(),
             "span {span} x {x}: engine {engine}, brute force {brute}"

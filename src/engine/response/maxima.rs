@@ -1069,11 +1069,14 @@ pub(super) type Breaks<'a> = (&'a [f64], &'a mut dyn FnMut(usize, bool) -> f64);
 
 /// [`true_max`] of a curve whose breaks (an axle over a kink or a jump of the line) are too
 /// dense for [`broken_max`], as a train's are. A candidate's bracket then holds several
-/// breaks, so several kinked peaks, and Brent's method converges to one of them, not always
-/// the highest (on the paper's bridge an HSLM train's sagging moment came out 0.2 % low). So
-/// every break in a candidate's bracket is evaluated too, both its limits, and the largest
-/// of them and of the refined peak is the candidate's: a peak at a break is found exactly
-/// wherever it falls in the bracket.
+/// breaks, so several peaks, and Brent's method converges to one of them, not always the
+/// highest (on the paper's bridge an HSLM train's sagging moment came out 0.2 % low). So every
+/// break in every candidate's bracket is evaluated too, both its limits (a peak at a break is
+/// then found exactly wherever it falls), and in the brackets Brent's method refines, each
+/// smooth piece between two breaks whose best point inside (the bracket's sample there, else
+/// the piece's middle) is above both its ends is refined from it ([`parabolic_max`]: a smooth
+/// peak between breaks, which Brent's method missed by 8e-5 on the same bridge). The largest
+/// of all is the maximum.
 pub(super) fn true_max_with_breaks(
     ts: &[f64],
     ys: &[f64],
@@ -1150,9 +1153,42 @@ fn search_max(
     cands.truncate(MAX_CANDIDATES);
     for &(_, j) in &cands {
         let (a, b) = bracket(j);
+        let inner = match &breaks {
+            Some((at, _)) => at.partition_point(|&x| x <= a)..at.partition_point(|&x| x < b),
+            None => 0..0,
+        };
         let (t, negv) = brent_min(&mut |t| -f(t), a, b, tol);
         if -negv > best.1 {
             best = (t, -negv);
+        }
+        let Some((at, limit)) = breaks.as_mut().filter(|_| !inner.is_empty()) else {
+            continue;
+        };
+        // Brent's method found one of the bracket's peaks. Its other smooth pieces between
+        // breaks (whose limits the pass above took): a piece's peak inside it, refined from
+        // its best point there (the bracket's sample, else the piece's middle) where that is
+        // above both its ends.
+        let mut c = (a, ys[j.saturating_sub(1)]);
+        for k in inner.clone().map(Some).chain([None]) {
+            let d = match k {
+                Some(k) => (at[k], limit(k, true)),
+                None => (b, ys[(j + 1).min(n - 1)]),
+            };
+            let seed = if ts[j] > c.0 && ts[j] < d.0 {
+                (ts[j], ys[j])
+            } else {
+                let m = 0.5 * (c.0 + d.0);
+                (m, f(m))
+            };
+            if seed.1 > c.1.max(d.1) {
+                let (t, y) = parabolic_max(f, c, seed, d, tol);
+                if y > best.1 {
+                    best = (t, y);
+                }
+            }
+            if let Some(k) = k {
+                c = (at[k], limit(k, false));
+            }
         }
     }
     best
