@@ -4,20 +4,31 @@
 //! profile_envelope 12 1`). `check_train_statics <span> <x> [deflection|moment|shear] [step]`:
 //! one section, every train; `... <train>` after the step: the engine's own single crossing
 //! there instead; `check_train_statics all <step>`: every section and quantity, one line each.
-use bridge_dynamics::engine::response::MeasuringPoint;
+use bridge_dynamics::engine::response::{
+    MeasuringPoint, ResponseOptions, SectionSpacing, moving_load_response, section_points,
+};
 use bridge_dynamics::engine::statics::{GirderQuantity, SectionLines};
-use bridge_dynamics::engine::trains::{builtin_for, builtin_names};
+use bridge_dynamics::engine::trains::{Train, builtin_for, builtin_names};
+use bridge_dynamics::engine::{ModeLimit, natural_modes};
 use bridge_dynamics::examples::{INNOSHIMA_TOWER_FORCE, innoshima_kn};
-use bridge_dynamics::model::{Connection, Girder, Theory};
+use bridge_dynamics::model::{Bridge, Connection, Girder, Theory};
+use rayon::prelude::*;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
+    let b = innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
+    let trains: Vec<Train> = builtin_names()
+        .iter()
+        .map(|n| builtin_for(&b, n).unwrap())
+        .collect();
     if args[1] == "all" {
-        all_sections(args[2].parse().unwrap());
+        all_sections(&b, &trains, args[2].parse().unwrap());
         return;
     }
-    let span: usize = args[1].parse().unwrap();
-    let x: f64 = args[2].parse().unwrap();
+    let point = MeasuringPoint {
+        span: args[1].parse().unwrap(),
+        x: args[2].parse().unwrap(),
+    };
     let q = match args.get(3).map(|s| s.as_str()) {
         Some("deflection") => GirderQuantity::Deflection,
         Some("shear") => GirderQuantity::Shear,
@@ -25,220 +36,138 @@ fn main() {
     };
     let step: f64 = args.get(4).and_then(|s| s.parse().ok()).unwrap_or(0.02);
     if let Some(train) = args.get(5) {
-        engine_statics(train, span, x);
+        engine_statics(&b, train, point);
         return;
     }
-    let b = innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
-    let th = Theory::default();
-    let sl = SectionLines::new(&b, &th, &[(MeasuringPoint { span, x }, q)]).unwrap();
-    let lengths: Vec<f64> = b.spans().iter().map(|s| s.length).collect();
-    let total: f64 = lengths.iter().sum();
-    let il = |s: f64| -> f64 {
-        if s < 0.0 || s > total {
-            return 0.0;
+    let sl = SectionLines::new(&b, &Theory::default(), &[(point, q)]).unwrap();
+    let (mut top, mut bottom) = (f64::NEG_INFINITY, f64::INFINITY);
+    for t in &trains {
+        let e = extremes(&b, &sl, 0, t, step);
+        println!(
+            "{}: max {:.10e} at {:.4}, min {:.10e} at {:.4}",
+            t.name, e.max.0, e.max.1, e.min.0, e.min.1
+        );
+        (top, bottom) = (top.max(e.max.0), bottom.min(e.min.0));
+    }
+    println!("ENVELOPE max {top:.10e}, min {bottom:.10e}");
+}
+
+/// A curve's largest and smallest values, each `(value, front position)`.
+struct Extremes {
+    max: (f64, f64),
+    min: (f64, f64),
+}
+
+/// Line `i` of `sl` under a unit load at `s` along the bridge (0 off it).
+fn line_at(b: &Bridge, sl: &SectionLines, i: usize, s: f64) -> f64 {
+    let mut start = 0.0;
+    for (j, span) in b.spans().iter().enumerate() {
+        if (start..=start + span.length).contains(&s) {
+            return sl.value(i, j, s - start);
         }
-        let mut start = 0.0;
-        for (j, &l) in lengths.iter().enumerate() {
-            if s <= start + l || j + 1 == lengths.len() {
-                return sl.value(0, j, (s - start).clamp(0.0, l));
-            }
-            start += l;
-        }
-        0.0
+        start += span.length;
+    }
+    0.0
+}
+
+/// The extremes of train `t`'s static curve of line `i`: every `step` metres of the front's
+/// travel, the best six local peaks of each sign polished by golden sections within a step.
+fn extremes(b: &Bridge, sl: &SectionLines, i: usize, t: &Train, step: f64) -> Extremes {
+    let total: f64 = b.spans().iter().map(|s| s.length).sum();
+    let length = t.axles.iter().map(|a| a.offset).fold(0.0, f64::max);
+    let curve = |front: f64| -> f64 {
+        t.axles
+            .iter()
+            .map(|a| a.force * line_at(b, sl, i, front - a.offset))
+            .sum()
     };
-    let (mut best_max, mut best_min) = (
-        (f64::NEG_INFINITY, String::new(), 0.0),
-        (f64::INFINITY, String::new(), 0.0),
-    );
-    for name in builtin_names() {
-        let t = builtin_for(&b, &name).unwrap();
-        let len = t.axles.iter().map(|a| a.offset).fold(0.0, f64::max);
-        let f =
-            |front: f64| -> f64 { t.axles.iter().map(|a| a.force * il(front - a.offset)).sum() };
-        let n = ((total + len) / step).ceil() as usize;
-        let (mut mx, mut mn) = ((f64::NEG_INFINITY, 0.0), (f64::INFINITY, 0.0));
-        for k in 0..=n {
-            let s = k as f64 * step;
-            let v = f(s);
-            if v > mx.0 {
-                mx = (v, s);
-            }
-            if v < mn.0 {
-                mn = (v, s);
-            }
-        }
-        // Golden-section polish around each.
-        let polish = |c: f64, sign: f64| -> (f64, f64) {
-            let (mut a, mut bb) = (c - step, c + step);
+    let n = ((total + length) / step).ceil() as usize;
+    let values: Vec<f64> = (0..=n).map(|k| curve(k as f64 * step)).collect();
+    let side = |sign: f64| -> (f64, f64) {
+        let y = |k: usize| sign * values[k];
+        let mut peaks: Vec<usize> = (1..n)
+            .filter(|&k| y(k) >= y(k - 1) && y(k) >= y(k + 1))
+            .collect();
+        peaks.sort_by(|&a, &b| y(b).total_cmp(&y(a)));
+        let mut best = (f64::NEG_INFINITY, 0.0);
+        for &k in peaks.iter().take(6) {
+            let c = k as f64 * step;
+            let (mut lo, mut hi) = (c - step, c + step);
             let g = 0.5 * (5f64.sqrt() - 1.0);
-            for _ in 0..80 {
-                let (x1, x2) = (bb - g * (bb - a), a + g * (bb - a));
-                if sign * f(x1) > sign * f(x2) {
-                    bb = x2
+            for _ in 0..60 {
+                let (x1, x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+                if sign * curve(x1) > sign * curve(x2) {
+                    hi = x2;
                 } else {
-                    a = x1
+                    lo = x1;
                 }
             }
-            let m = 0.5 * (a + bb);
-            (f(m), m)
-        };
-        let pm = polish(mx.1, 1.0);
-        let pn = polish(mn.1, -1.0);
-        let vmax = pm.0.max(mx.0);
-        let vmin = pn.0.min(mn.0);
-        println!(
-            "{name}: max {vmax:.10e} at {:.4}, min {vmin:.10e} at {:.4}",
-            pm.1, pn.1
-        );
-        if vmax > best_max.0 {
-            best_max = (vmax, name.clone(), pm.1);
+            let m = 0.5 * (lo + hi);
+            for (v, at) in [(y(k), c), (sign * curve(m), m)] {
+                if v > best.0 {
+                    best = (v, at);
+                }
+            }
         }
-        if vmin < best_min.0 {
-            best_min = (vmin, name.clone(), pn.1);
-        }
+        (sign * best.0, best.1)
+    };
+    Extremes {
+        max: side(1.0),
+        min: side(-1.0),
     }
-    println!(
-        "ENVELOPE max {:.10e} ({}), min {:.10e} ({})",
-        best_max.0, best_max.1, best_min.0, best_min.1
-    );
 }
 
-/// The engine's own exact static extremes of one train at the sections (a single crossing).
-#[allow(dead_code)]
-pub fn engine_statics(train: &str, span: usize, x: f64) {
-    use bridge_dynamics::engine::response::{
-        ResponseOptions, SectionSpacing, moving_load_response, section_points,
-    };
-    use bridge_dynamics::engine::{ModeLimit, natural_modes};
-    let b = innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
+/// The engine's own exact static moment extremes of one train at a section (a single
+/// crossing with 41 sections per span, 12 modes).
+fn engine_statics(b: &Bridge, train: &str, point: MeasuringPoint) {
     let th = Theory::default();
-    let modes = natural_modes(
-        &b,
-        th,
-        ModeLimit {
-            max_modes: Some(12),
-            max_omega: None,
-        },
-    )
-    .unwrap()
-    .modes;
-    let t = builtin_for(&b, train).unwrap();
+    let limit = ModeLimit {
+        max_modes: Some(12),
+        max_omega: None,
+    };
+    let modes = natural_modes(b, th, limit).unwrap().modes;
+    let t = builtin_for(b, train).unwrap();
     let opts = ResponseOptions {
         histories: false,
-        accelerations: true,
-        sections: section_points(&b, SectionSpacing::PerSpan(41)).unwrap(),
+        sections: section_points(b, SectionSpacing::PerSpan(41)).unwrap(),
         ..Default::default()
     };
-    let r = moving_load_response(
-        &b,
-        &th,
-        &modes,
-        &t.at(50.0),
-        &[MeasuringPoint { span: 1, x: 385.0 }],
-        &opts,
-    )
-    .unwrap();
-    for s in &r.sections {
-        if s.section.span == span && (s.section.x - x).abs() < 1e-9 {
-            println!(
-                "engine {train}: moment static_exact max {:.10e} at {:.4}, min {:.10e}",
-                s.moment.static_exact_max.value,
-                s.moment.static_exact_max.position,
-                s.moment.static_exact_min.value
-            );
-        }
+    let at = [MeasuringPoint { span: 1, x: 385.0 }];
+    let r = moving_load_response(b, &th, &modes, &t.at(50.0), &at, &opts).unwrap();
+    for s in r.sections.iter().filter(|s| s.section == point) {
+        println!(
+            "engine {train}: moment static_exact max {:.10e} at {:.4}, min {:.10e}",
+            s.moment.static_exact_max.value,
+            s.moment.static_exact_max.position,
+            s.moment.static_exact_min.value
+        );
     }
 }
 
-/// Every section's brute-force static envelope over the trains (`all` as the first argument):
-/// `span x quantity max min` lines, a grid of `step` metres polished by golden sections.
-#[allow(dead_code)]
-pub fn all_sections(step: f64) {
-    use bridge_dynamics::engine::response::{SectionSpacing, section_points};
-    use rayon::prelude::*;
-    let b = innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
-    let th = Theory::default();
-    let secs = section_points(&b, SectionSpacing::PerSpan(41)).unwrap();
+/// Every section's brute-force static envelope over the trains: `span x quantity max min`
+/// lines.
+fn all_sections(b: &Bridge, trains: &[Train], step: f64) {
     let qs = [
         GirderQuantity::Deflection,
         GirderQuantity::Moment,
         GirderQuantity::Shear,
     ];
-    let lines: Vec<_> = secs
-        .iter()
-        .flat_map(|&p| qs.iter().map(move |&q| (p, q)))
+    let lines: Vec<_> = section_points(b, SectionSpacing::PerSpan(41))
+        .unwrap()
+        .into_iter()
+        .flat_map(|p| qs.iter().map(move |&q| (p, q)))
         .collect();
-    let sl = SectionLines::new(&b, &th, &lines).unwrap();
-    let lengths: Vec<f64> = b.spans().iter().map(|s| s.length).collect();
-    let total: f64 = lengths.iter().sum();
-    let trains: Vec<_> = builtin_names()
-        .iter()
-        .map(|n| builtin_for(&b, n).unwrap())
-        .collect();
+    let sl = SectionLines::new(b, &Theory::default(), &lines).unwrap();
     let out: Vec<String> = (0..lines.len())
         .into_par_iter()
         .map(|i| {
-            let il = |s: f64| -> f64 {
-                if s < 0.0 || s > total {
-                    return 0.0;
-                }
-                let mut start = 0.0;
-                for (j, &l) in lengths.iter().enumerate() {
-                    if s <= start + l || j + 1 == lengths.len() {
-                        return sl.value(i, j, (s - start).clamp(0.0, l));
-                    }
-                    start += l;
-                }
-                0.0
-            };
-            let (mut emax, mut emin) = (f64::NEG_INFINITY, f64::INFINITY);
-            for t in &trains {
-                let len = t.axles.iter().map(|a| a.offset).fold(0.0, f64::max);
-                let f = |front: f64| -> f64 {
-                    t.axles.iter().map(|a| a.force * il(front - a.offset)).sum()
-                };
-                let n = ((total + len) / step).ceil() as usize;
-                let vals: Vec<f64> = (0..=n).map(|k| f(k as f64 * step)).collect();
-                let polish = |c: f64, sign: f64| -> f64 {
-                    let (mut a, mut bb) = (c - step, c + step);
-                    let g = 0.5 * (5f64.sqrt() - 1.0);
-                    for _ in 0..60 {
-                        let (x1, x2) = (bb - g * (bb - a), a + g * (bb - a));
-                        if sign * f(x1) > sign * f(x2) {
-                            bb = x2
-                        } else {
-                            a = x1
-                        }
-                    }
-                    f(0.5 * (a + bb))
-                };
-                // Polish the best few local peaks of each sign.
-                for sign in [1.0, -1.0] {
-                    let mut peaks: Vec<(f64, usize)> = (1..n)
-                        .filter(|&k| {
-                            sign * vals[k] >= sign * vals[k - 1]
-                                && sign * vals[k] >= sign * vals[k + 1]
-                        })
-                        .map(|k| (sign * vals[k], k))
-                        .collect();
-                    peaks.sort_by(|a, b| b.0.total_cmp(&a.0));
-                    for &(_, k) in peaks.iter().take(6) {
-                        let v = polish(k as f64 * step, sign).max(vals[k] * sign / sign);
-                        let v = if sign > 0.0 {
-                            v.max(vals[k])
-                        } else {
-                            v.min(vals[k])
-                        };
-                        if sign > 0.0 {
-                            emax = emax.max(v)
-                        } else {
-                            emin = emin.min(v)
-                        }
-                    }
-                }
+            let (mut top, mut bottom) = (f64::NEG_INFINITY, f64::INFINITY);
+            for t in trains {
+                let e = extremes(b, &sl, i, t, step);
+                (top, bottom) = (top.max(e.max.0), bottom.min(e.min.0));
             }
             let (p, q) = lines[i];
-            format!("{} {} {:?} {:.12e} {:.12e}", p.span, p.x, q, emax, emin)
+            format!("{} {} {:?} {:.12e} {:.12e}", p.span, p.x, q, top, bottom)
         })
         .collect();
     for l in out {

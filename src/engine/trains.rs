@@ -554,28 +554,23 @@ pub fn envelope(
         || options.tower_tops
         || options.support_rotations
         || !options.sections.is_empty();
-    let point_prep = match rows {
-        true => Some(prepare(bridge, theory, modes, points, &points_only)?),
-        false => None,
+    let point_prep = if rows {
+        Some(prepare(bridge, theory, modes, points, &points_only)?)
+    } else {
+        None
     };
     let no_rows = vec![Vec::new(); trains.len()];
-    let evals = match &point_prep {
-        Some(point_prep) => Evaluations {
-            prep: point_prep,
-            trains,
-            statics: &statics,
-            section_statics: &no_rows,
-            options: &points_only,
-            done: Mutex::new(HashMap::new()),
-        },
-        None => Evaluations {
-            prep: &prep,
-            trains,
-            statics: &statics,
-            section_statics: &section_statics,
-            options,
-            done: Mutex::new(HashMap::new()),
-        },
+    let (evals_prep, evals_rows, evals_options) = match &point_prep {
+        Some(point_prep) => (point_prep, &no_rows, &points_only),
+        None => (&prep, &section_statics, options),
+    };
+    let evals = Evaluations {
+        prep: evals_prep,
+        trains,
+        statics: &statics,
+        section_statics: evals_rows,
+        options: evals_options,
+        done: Mutex::new(HashMap::new()),
     };
     let grid_index: HashMap<(usize, u64), usize> = jobs
         .iter()

@@ -273,12 +273,6 @@ pub fn statics_seconds(bridge: &Bridge, modes: &[Mode], points: usize, load: &Mo
     let omega = modes.iter().map(|m| m.omega).fold(0.0, f64::max);
     let n = 64.0 * bridge.spans().len() as f64 + 16.0 * (omega / omega1).sqrt();
     let n = n.min(20_000.0);
-    // As `Prepared::static_extrema` samples a train's curves.
-    let n = if load.axles.len() > 1 {
-        n.max(super::prepared::TRAIN_STATIC_POSITIONS as f64)
-    } else {
-        n
-    };
     let per_eval = if load.patch.is_some() {
         PATCH_STATIC * STATIC_CURVE
     } else {
@@ -290,7 +284,7 @@ pub fn statics_seconds(bridge: &Bridge, modes: &[Mode], points: usize, load: &Mo
     let total: f64 = bridge.spans().iter().map(|s| s.length).sum();
     let xmax = total + load.length();
     let lengths: Vec<f64> = bridge.spans().iter().map(|s| s.length).collect();
-    let samples = super::grid::static_positions(n as usize, &lengths, xmax);
+    let samples = super::grid::static_positions(n as usize, load.axles.len(), &lengths, xmax);
     let dx = xmax / (samples - 1) as f64;
     let axles = load.axles.len() as f64;
     let curve = match super::grid::load_static_grid(load, dx, xmax, total, samples) {
@@ -300,8 +294,9 @@ pub fn statics_seconds(bridge: &Bridge, modes: &[Mode], points: usize, load: &Mo
         }
         None => samples as f64 * axles * per_eval,
     };
-    points as f64
-        * (curve + STATIC_REFINE * axles * per_eval + n * modes.len() as f64 * 2e-9 + PREPARE_POINT)
+    // The static modal march over the positions (a train's at least its floor).
+    let march = n.max(samples as f64) * modes.len() as f64 * 2e-9;
+    points as f64 * (curve + STATIC_REFINE * axles * per_eval + march + PREPARE_POINT)
 }
 
 /// Core-seconds of [`super::moving_load_response`].

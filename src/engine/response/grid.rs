@@ -209,11 +209,24 @@ pub(super) struct StaticGrid {
     pub(super) shift: Vec<usize>,
 }
 
-/// The positions of a load's static curves over `xmax` of travel on spans `spans` long: the
-/// `n` asked for, at least eight per span, and two steps per crossing of the shortest span (an
-/// axle meets at most one support per step, see `march`).
-pub(super) fn static_positions(n: usize, spans: &[f64], xmax: f64) -> usize {
+/// Fewest positions of the static curves of a load of several axles: a train's curve has a
+/// kink wherever an axle passes a kink of the line, a few metres apart, and its peaks between
+/// samples are told apart only on a grid this fine (on the paper's bridge with 12 modes, 246
+/// positions left an HSLM train's deflection maximum 2e-6 low; see
+/// `tests/it/sections.rs`'s train statics against a brute-force search).
+const TRAIN_STATIC_POSITIONS: usize = 401;
+
+/// The positions of the static curves of a load of `axles` axles over `xmax` of travel on
+/// spans `spans` long: the `n` asked for, at least [`TRAIN_STATIC_POSITIONS`] for a train,
+/// eight per span, and two steps per crossing of the shortest span (an axle meets at most one
+/// support per step, see `march`).
+pub(super) fn static_positions(n: usize, axles: usize, spans: &[f64], xmax: f64) -> usize {
     let shortest = spans.iter().copied().fold(f64::INFINITY, f64::min);
+    let n = if axles > 1 {
+        n.max(TRAIN_STATIC_POSITIONS)
+    } else {
+        n
+    };
     n.max(8 * spans.len() + 2)
         .max((2.0 * xmax / shortest).ceil() as usize + 2)
 }

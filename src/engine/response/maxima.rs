@@ -1169,7 +1169,7 @@ fn search_max(
         // its best point there (the bracket's sample, else the piece's middle) where that is
         // above both its ends.
         let mut c = (a, ys[j.saturating_sub(1)]);
-        for k in inner.clone().map(Some).chain([None]) {
+        for k in inner.map(Some).chain([None]) {
             let d = match k {
                 Some(k) => (at[k], limit(k, true)),
                 None => (b, ys[(j + 1).min(n - 1)]),

@@ -25,13 +25,6 @@ const SAME_BREAK: f64 = 1e-12;
 /// denser, and the search of every sampled peak, [`true_max`], is the cheaper there).
 const SAMPLES_PER_BREAK: usize = 8;
 
-/// Fewest positions of the static curves of a load of several axles: a train's curve has a
-/// kink wherever an axle passes a kink of the line, a few metres apart, and its peaks between
-/// samples are told apart only on a grid this fine (on the paper's bridge with 12 modes, 246
-/// positions left an HSLM train's deflection maximum 2e-6 low; see
-/// `tests/it/sections.rs`'s train statics against a brute-force search).
-pub(crate) const TRAIN_STATIC_POSITIONS: usize = 401;
-
 /// Modes whose static weight at a point is below this fraction of the total do not set the
 /// resolution of the maximum search (they still enter every value exactly).
 const SIGNIFICANCE: f64 = 1e-6;
@@ -1003,12 +996,7 @@ impl Prepared {
         let (sys, _) = self.marched(load, carried);
         let xmax = sys.total + load.length();
         // The bridge's spans (the marched system of a patch has the track beyond too).
-        let n = if load.axles.len() > 1 {
-            n.max(TRAIN_STATIC_POSITIONS)
-        } else {
-            n
-        };
-        let n = static_positions(n, &self.sys.span_length, xmax);
+        let n = static_positions(n, load.axles.len(), &self.sys.span_length, xmax);
         let dx = xmax / (n - 1) as f64;
         let xs: Vec<f64> = (0..n)
             .map(|k| if k + 1 == n { xmax } else { dx * k as f64 })

@@ -903,43 +903,34 @@ pub(super) fn respond(
         // Every cable-like row, a section's rows beside its acceleration (which share their
         // candidates' intervals, so a chunk's evaluator marches them once), each with its
         // place among the results: the rows', then the accelerations'.
-        let mut rows: Vec<Option<RowRefinement<'_>>> = Vec::with_capacity(nc + ns);
-        for (k, pair) in cable_tr.into_iter().enumerate() {
+        let row = |k: usize, pair| {
             let (vs, vs2) = modal_statics(k);
-            rows.push(Some(RowRefinement {
+            RowRefinement {
                 pair,
                 weights: &prep.cables[k].v,
                 quantity: Quantity::Deflection,
                 bounds: (k >= sec0).then(|| (2 * (k - sec0), vs, vs2)),
-            }));
-        }
-        let mut accelerations: Vec<Option<RowRefinement<'_>>> = section_acc
-            .into_iter()
-            .enumerate()
-            .map(|(s, pair)| {
-                Some(RowRefinement {
-                    pair,
-                    weights: &prep.cables[sec0 + super::sections::ROWS * s].v,
-                    quantity: Quantity::Acceleration,
-                    bounds: Some((2 * (nc - sec0) + 2 * s, 0.0, 0.0)),
-                })
-            })
-            .collect();
+            }
+        };
         let rows_of = super::sections::ROWS;
-        let places: Vec<usize> = (0..sec0)
-            .chain((0..ns).flat_map(|s| {
-                let first = sec0 + rows_of * s;
-                (first..first + rows_of).chain([nc + s])
-            }))
-            .collect();
-        let jobs: Vec<RowRefinement<'_>> = places
-            .iter()
-            .map(|&i| match i.checked_sub(nc) {
-                Some(s) => accelerations[s].take(),
-                None => rows[i].take(),
-            })
-            .map(|r| r.expect("each row once"))
-            .collect();
+        let mut cables = cable_tr.into_iter().enumerate();
+        let mut jobs: Vec<(usize, RowRefinement<'_>)> = Vec::with_capacity(nc + ns);
+        jobs.extend(cables.by_ref().take(sec0).map(|(k, p)| (k, row(k, p))));
+        for (s, pair) in section_acc.into_iter().enumerate() {
+            jobs.extend(cables.by_ref().take(rows_of).map(|(k, p)| (k, row(k, p))));
+            let acceleration = RowRefinement {
+                pair,
+                weights: &prep.cables[sec0 + rows_of * s].v,
+                quantity: Quantity::Acceleration,
+                bounds: Some((2 * (nc - sec0) + 2 * s, 0.0, 0.0)),
+            };
+            jobs.push((nc + s, acceleration));
+        }
+        debug_assert!(
+            cables.next().is_none(),
+            "the sections' rows end the cable rows"
+        );
+        let (places, jobs): (Vec<usize>, Vec<RowRefinement<'_>>) = jobs.into_iter().unzip();
         let b = &prep.section_bounds;
         let new_course = || Course::new(marched, plan, v, &forces_marched);
         let (progress, tol) = (&options.progress, tol_all);
