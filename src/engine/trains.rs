@@ -345,7 +345,7 @@ fn candidates(table: &Table, p: usize) -> Vec<(usize, usize, f64)> {
 struct Evaluations<'a> {
     prep: &'a Prepared,
     trains: &'a [Train],
-    statics: &'a [Vec<super::response::StaticMaxima>],
+    statics: &'a [Vec<super::response::PointStatics>],
     section_statics: &'a [Vec<super::response::CableStatics>],
     options: &'a ResponseOptions,
     done: Mutex<HashMap<(usize, u64), Arc<Response>>>,
@@ -483,7 +483,7 @@ pub fn envelope(
     let samples = prep.static_samples();
     let statics: Vec<_> = loads
         .par_iter()
-        .map(|l| prep.static_maxima(l, samples))
+        .map(|l| prep.static_maxima(l, samples, options.moments))
         .collect();
     // The cable-like rows' (sections, cable forces, towers, supports): one train after the
     // other, the heaviest first, so that a train's extreme below the others' refined ones

@@ -8,6 +8,7 @@
 use crate::support::http::{app, example, post_json, send, state};
 use crate::support::model::{BEAM_LENGTH as L, simple_beam as beam};
 use crate::support::model::{engine_modes, exact};
+use bridge_dynamics::engine::Mode;
 use bridge_dynamics::engine::response::{
     FreeWindow, MeasuringPoint, MovingLoad, ResponseOptions, SectionQuantity, SectionResponse,
     SectionSpacing, moving_load_response, section_points,
@@ -155,6 +156,99 @@ fn train_static_extremes_are_a_brute_force_searchs() {
         assert!(
             (engine - brute).abs() <= 1e-9 * brute.abs(),
             "span {span} x {x}: engine {engine}, brute force {brute}"
+        );
+    }
+}
+
+/// A point's `moment.static_extreme`, the static modal moment of the larger magnitude (same
+/// modes, `sum_m M_m(x_r) F_m(x) / omega_m^2`, sagging positive), is the extreme of that curve
+/// over the train front's travel: against a brute-force search of the curve built from the
+/// modes' own shapes (every 5 cm, then a golden-section polish), HSLM-A2 on the paper's bridge
+/// with 12 modes at five points. To 1e-9 of the value. (It was once the largest sample of the
+/// march, some 1e-4 low.)
+#[test]
+fn point_static_moment_is_a_brute_force_searchs() {
+    let b = innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
+    let th = Theory::default();
+    let modes = engine_modes(&b, th, 12);
+    let train = builtin_for(&b, "HSLM-A2").unwrap();
+    let points = [
+        MeasuringPoint { span: 1, x: 385.0 },
+        MeasuringPoint { span: 1, x: 96.25 },
+        MeasuringPoint { span: 1, x: 700.0 },
+        MeasuringPoint { span: 0, x: 125.0 },
+        MeasuringPoint { span: 2, x: 31.0 },
+    ];
+    let opts = ResponseOptions {
+        histories: false,
+        moments: true,
+        ..Default::default()
+    };
+    let r = moving_load_response(&b, &th, &modes, &train.at(50.0), &points, &opts).unwrap();
+    let lengths: Vec<f64> = b.spans().iter().map(|s| s.length).collect();
+    let total: f64 = lengths.iter().sum();
+    let length = train.axles.iter().map(|a| a.offset).fold(0.0, f64::max);
+    // A mode's deflection under a force at `s` from the bridge's left end (0 off it).
+    let shape = |m: &Mode, s: f64| -> f64 {
+        let mut start = 0.0;
+        for (j, &l) in lengths.iter().enumerate() {
+            if (start..=start + l).contains(&s) {
+                return m.deflection(j, s - start);
+            }
+            start += l;
+        }
+        0.0
+    };
+    for (p, point) in points.iter().enumerate() {
+        let l = lengths[point.span];
+        // The sagging moment per mode, over omega^2.
+        let weights: Vec<f64> = modes
+            .iter()
+            .map(|m| -m.spans[point.span].moment(point.x / l) / (m.omega * m.omega))
+            .collect();
+        let curve = |front: f64| -> f64 {
+            modes
+                .iter()
+                .zip(&weights)
+                .map(|(m, w)| {
+                    w * train
+                        .axles
+                        .iter()
+                        .map(|a| a.force * shape(m, front - a.offset))
+                        .sum::<f64>()
+                })
+                .sum()
+        };
+        let extreme = |sign: f64| -> f64 {
+            let step = 0.05;
+            let n = ((total + length) / step).ceil() as usize;
+            let (mut top, mut at) = (f64::NEG_INFINITY, 0.0);
+            for k in 0..=n {
+                let v = sign * curve(k as f64 * step);
+                if v > top {
+                    (top, at) = (v, k as f64 * step);
+                }
+            }
+            let (mut lo, mut hi) = (at - step, at + step);
+            let g = 0.5 * (5f64.sqrt() - 1.0);
+            for _ in 0..80 {
+                let (x1, x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+                if sign * curve(x1) > sign * curve(x2) {
+                    hi = x2;
+                } else {
+                    lo = x1;
+                }
+            }
+            top.max(sign * curve(0.5 * (lo + hi)))
+        };
+        let (max, min) = (extreme(1.0), -extreme(-1.0));
+        let brute = if max >= -min { max } else { min };
+        let engine = r.points[p].moment.unwrap().static_extreme;
+        assert!(
+            (engine - brute).abs() <= 1e-9 * brute.abs(),
+            "span {} x {}: engine {engine}, brute force {brute}",
+            point.span,
+            point.x
         );
     }
 }

@@ -54,7 +54,7 @@ pub use extremes::{Crossing, Enveloped, ExtremeValues, Extremes, QuantityCritica
 pub(crate) use maxima::brent_min;
 pub use prepared::LEAST_PATCH;
 pub(crate) use prepared::{
-    CableStatics, Prepared, StaticFloors, StaticMaxima, check_axles, check_patch, check_patch_on,
+    CableStatics, PointStatics, Prepared, StaticFloors, check_axles, check_patch, check_patch_on,
 };
 pub(crate) use sections::static_case as sections_static_case;
 pub use sections::{
@@ -316,7 +316,8 @@ pub struct MomentExtrema {
     pub max: Extremum,
     /// Smallest moment.
     pub min: Extremum,
-    /// Largest magnitude of the static modal moment (`v -> 0`, same modes), signed.
+    /// Largest magnitude of the static modal moment (`v -> 0`, same modes), signed, refined on
+    /// the closed form over the load's travel (as the deflection's modal static maximum).
     pub static_extreme: f64,
 }
 
@@ -577,10 +578,10 @@ pub(crate) fn prepare_load(
     load: &MovingLoad,
     points: &[MeasuringPoint],
     options: &ResponseOptions,
-) -> Result<(Prepared, Vec<StaticMaxima>, Vec<CableStatics>), ResponseError> {
+) -> Result<(Prepared, Vec<PointStatics>, Vec<CableStatics>), ResponseError> {
     let prep = prepare(bridge, theory, modes, points, options)?;
     let samples = prep.static_samples();
-    let statics = prep.static_maxima(load, samples);
+    let statics = prep.static_maxima(load, samples, options.moments);
     let cable_statics = prep.cable_statics(load, samples);
     Ok((prep, statics, cable_statics))
 }
@@ -690,7 +691,7 @@ pub(crate) fn maxima_at_speed(
     prep: &Prepared,
     load: &MovingLoad,
     options: &ResponseOptions,
-    statics: &[StaticMaxima],
+    statics: &[PointStatics],
     cable_statics: &[CableStatics],
 ) -> Result<Response, ResponseError> {
     options.progress.check()?;

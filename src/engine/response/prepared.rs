@@ -947,9 +947,73 @@ impl Prepared {
     /// Maxima of the static modal and exact curves over the leading axle's position, each
     /// `(position, value)`, on `n` samples, refined on the closed form (the modal curve by
     /// Newton on its derivative, the exact one by Brent). Independent of the speed.
-    pub(crate) fn static_maxima(&self, load: &MovingLoad, n: usize) -> Vec<StaticMaxima> {
+    /// With `moments`, each point's static modal moment extreme too
+    /// ([`PointStatics::moment`]).
+    pub(crate) fn static_maxima(
+        &self,
+        load: &MovingLoad,
+        n: usize,
+        moments: bool,
+    ) -> Vec<PointStatics> {
         let outs: Vec<(&PointData, f64)> = self.points.iter().map(|pd| (pd, 1.0)).collect();
-        self.static_extrema(&outs, Carried::Deflection, load, n, None)
+        let deflection = self.static_extrema(&outs, Carried::Deflection, load, n, None);
+        let moment = if moments {
+            self.static_moment_extremes(load, n)
+        } else {
+            vec![0.0; self.points.len()]
+        };
+        deflection
+            .into_iter()
+            .zip(moment)
+            .map(|(deflection, moment)| PointStatics { deflection, moment })
+            .collect()
+    }
+
+    /// Each point's static modal moment (`sum_m M_m(x_r) F_m(x) / omega_m^2`, same modes) of
+    /// the larger magnitude over the leading axle's position, signed: its maximum and its
+    /// minimum each refined on the closed form, as the deflection's modal static maximum is.
+    fn static_moment_extremes(&self, load: &MovingLoad, n: usize) -> Vec<f64> {
+        // The moment as a deflection-like output: its modal weights `M_m(x_r)`.
+        let rows: Vec<PointData> = self
+            .points
+            .iter()
+            .map(|pd| PointData {
+                point: pd.point,
+                v: pd.m.clone(),
+                m: Vec::new(),
+                il: pd.il.clone(),
+            })
+            .collect();
+        let outs: Vec<(&PointData, f64)> =
+            rows.iter().flat_map(|pd| [(pd, 1.0), (pd, -1.0)]).collect();
+        let carried = Carried::DeflectionAndMoment;
+        let (xs, dx, tol) = self.static_positions_of(load, carried, n);
+        let maxima = self.modal_static_maxima(&outs, carried, load, &xs, dx, tol);
+        // The first of equal magnitudes is the maximum's.
+        maxima
+            .chunks(2)
+            .map(|c| if c[0].1 >= c[1].1 { c[0].1 } else { -c[1].1 })
+            .collect()
+    }
+
+    /// The positions of the leading axle the static curves under `load` are sampled at (`n`
+    /// asked, at least [`static_positions`]' floor), their spacing, and the tolerance of
+    /// their maxima's positions.
+    fn static_positions_of(
+        &self,
+        load: &MovingLoad,
+        carried: Carried,
+        n: usize,
+    ) -> (Vec<f64>, f64, f64) {
+        let (sys, _) = self.marched(load, carried);
+        let xmax = sys.total + load.length();
+        // The bridge's spans (the marched system of a patch has the track beyond too).
+        let n = static_positions(n, load.axles.len(), &self.sys.span_length, xmax);
+        let dx = xmax / (n - 1) as f64;
+        let xs: Vec<f64> = (0..n)
+            .map(|k| if k + 1 == n { xmax } else { dx * k as f64 })
+            .collect();
+        (xs, dx, MAXIMUM_TIME_TOLERANCE * xmax)
     }
 
     /// The static maxima and minima of every cable force ([`Prepared::with_cable_force`]),
@@ -995,13 +1059,8 @@ impl Prepared {
     ) -> Vec<StaticMaxima> {
         let (sys, _) = self.marched(load, carried);
         let xmax = sys.total + load.length();
-        // The bridge's spans (the marched system of a patch has the track beyond too).
-        let n = static_positions(n, load.axles.len(), &self.sys.span_length, xmax);
-        let dx = xmax / (n - 1) as f64;
-        let xs: Vec<f64> = (0..n)
-            .map(|k| if k + 1 == n { xmax } else { dx * k as f64 })
-            .collect();
-        let tol = MAXIMUM_TIME_TOLERANCE * xmax;
+        let (xs, dx, tol) = self.static_positions_of(load, carried, n);
+        let n = xs.len();
         let modal = self.modal_static_maxima(outs, carried, load, &xs, dx, tol);
         // The exact static curve: on a grid aligned to the train when that is cheaper (see
         // `exact_curves`), else at the modal curve's positions.
@@ -1132,6 +1191,18 @@ fn negative_of(outs: &[(&PointData, f64)], p: usize) -> Option<usize> {
 /// Quantity at a point.
 /// Per point: `(position, value)` of the static modal maximum and of the exact static maximum.
 pub(crate) type StaticMaxima = ((f64, f64), (f64, f64));
+
+/// A point's statics under a load (speed-independent), from [`Prepared::static_maxima`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct PointStatics {
+    /// The deflection's static maxima, modal and exact.
+    pub(crate) deflection: StaticMaxima,
+    /// The static modal moment of the larger magnitude, signed ([`MomentExtrema::static_extreme`];
+    /// 0 when moments were not asked for).
+    ///
+    /// [`MomentExtrema::static_extreme`]: super::MomentExtrema::static_extreme
+    pub(crate) moment: f64,
+}
 
 #[cfg(test)]
 mod tests {

@@ -17,7 +17,7 @@ use super::free_bound::FreeBound;
 use super::grid::{ForcedGrid, forced_grid};
 use super::march::{Columns, Course, MarchState};
 use super::maxima::{NO_KINKS, Tolerance, Tracker};
-use super::prepared::{CableStatics, Carried, Prepared, StaticMaxima};
+use super::prepared::{CableStatics, Carried, PointStatics, Prepared};
 use super::refine::{
     Ctx, Evaluator, Phase, Quantity, RefinedPair, RowRefinement, refine_pair, refine_rows,
 };
@@ -50,7 +50,6 @@ struct PointTrackers {
     free: Tracker<Ctx>,
     moment: Option<[Tracker<Ctx>; 2]>,
     acceleration: Option<[Tracker<Ctx>; 2]>,
-    static_moment: f64,
 }
 
 /// Column offsets of the quantities in a block (each [`BLOCK`] columns wide).
@@ -85,7 +84,7 @@ impl Layout {
 #[derive(Clone, Copy)]
 pub(super) enum LoadStatics<'a> {
     /// From [`Prepared::static_maxima`] and [`Prepared::cable_statics`].
-    Given(&'a [StaticMaxima], &'a [CableStatics]),
+    Given(&'a [PointStatics], &'a [CableStatics]),
     /// Computed by `respond` itself, concurrently with its march.
     Beside(usize),
 }
@@ -139,7 +138,8 @@ struct Outputs {
     /// rows, `H_p,m` weighted, after the points'), one column per output so that an output's
     /// samples of a quantity are contiguous.
     yv: DMatrix<f64>,
-    /// ((2 or 3) BLOCK x points): moment-weighted products.
+    /// (2 BLOCK x points): moment-weighted products, the moment and its rate (its static is
+    /// [`PointStatics::moment`], refined on its own positions).
     ym: Option<DMatrix<f64>>,
     v: DMatrix<f64>,
     m: Option<DMatrix<f64>>,
@@ -156,7 +156,6 @@ impl Outputs {
             Some(pd) => pd.v[active[i]],
             None => prep.cables[p - np].v[active[i]],
         });
-        let mcols = if layout.fs.is_some() { 3 } else { 2 };
         Outputs {
             layout,
             x: DMatrix::zeros(na, layout.nq * BLOCK),
@@ -165,7 +164,7 @@ impl Outputs {
                 rows,
                 reused_products(layout.nq * BLOCK * rows),
             ),
-            ym: moments.then(|| DMatrix::zeros(mcols * BLOCK, np)),
+            ym: moments.then(|| DMatrix::zeros(2 * BLOCK, np)),
             m: moments.then(|| DMatrix::from_fn(np, na, |p, i| prep.points[p].m[active[i]])),
             v,
             picked: Vec::new(),
@@ -373,7 +372,6 @@ pub(super) fn respond(
             acceleration: options
                 .accelerations
                 .then(|| [Tracker::new(1.0), Tracker::new(-1.0)]),
-            static_moment: 0.0,
         })
         .collect();
     // Histories: [point] -> (dynamic, static modal, moment, acceleration).
@@ -488,12 +486,6 @@ pub(super) fn respond(
                 ym = m;
                 mt[0].push(t, m, dm, ctx);
                 mt[1].push(t, m, dm, ctx);
-                if ph == 0 {
-                    let s = Outputs::at(mm, p, 2, c);
-                    if s.abs() > pt.static_moment.abs() {
-                        pt.static_moment = s;
-                    }
-                }
             }
             let mut ya = 0.0;
             if let (Some(at), Some(o)) = (&mut pt.acceleration, out.layout.acc) {
@@ -656,7 +648,10 @@ pub(super) fn respond(
         if let LoadStatics::Beside(n) = load_statics {
             let computed = &mut computed;
             scope.spawn(move |_| {
-                *computed = Some((prep.static_maxima(load, n), prep.cable_statics(load, n)));
+                *computed = Some((
+                    prep.static_maxima(load, n, options.moments),
+                    prep.cable_statics(load, n),
+                ));
             });
         }
         // Sample 0 of the forced phase: the bridge at rest.
@@ -880,7 +875,8 @@ pub(super) fn respond(
                 MomentExtrema {
                     max: extremum(y1, t1, v),
                     min: extremum(y2, t2, v),
-                    static_extreme: pt.static_moment,
+                    // The statics' (below): not known yet beside a single crossing's.
+                    static_extreme: 0.0,
                 }
             });
             let acceleration = pt.acceleration.map(|pair| {
@@ -945,7 +941,7 @@ pub(super) fn respond(
         points: refined_points,
         rows: mut refined_rows,
     } = refined?;
-    let (statics, cable_statics): (&[StaticMaxima], &[CableStatics]) =
+    let (statics, cable_statics): (&[PointStatics], &[CableStatics]) =
         match (&computed, load_statics) {
             (Some((s, c)), _) => (s, c),
             (None, LoadStatics::Given(s, c)) => (s, c),
@@ -961,7 +957,11 @@ pub(super) fn respond(
             moment,
             acceleration,
         } = rp;
-        let ((xs, vs), (xe, ve)) = statics[p];
+        let ((xs, vs), (xe, ve)) = statics[p].deflection;
+        let moment = moment.map(|m| MomentExtrema {
+            static_extreme: statics[p].moment,
+            ..m
+        });
         let amplification = if vs > 0.0 {
             100.0 * (vd - vs) / vs
         } else {

@@ -277,7 +277,8 @@ pub struct MomentDto {
     pub max: ExtremumDto,
     /// Smallest moment [force length].
     pub min: ExtremumDto,
-    /// Largest magnitude of the static modal moment, signed [force length].
+    /// Largest magnitude of the static modal moment (same modes, `v -> 0`), signed, refined on
+    /// the closed form over the load's travel [force length].
     pub static_extreme: f64,
 }
 
