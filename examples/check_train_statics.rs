@@ -42,7 +42,12 @@ fn main() {
     let sl = SectionLines::new(&b, &Theory::default(), &[(point, q)]).unwrap();
     let (mut top, mut bottom) = (f64::NEG_INFINITY, f64::INFINITY);
     for t in &trains {
-        let e = extremes(&b, &sl, 0, t, step);
+        let section = b.spans()[..point.span]
+            .iter()
+            .map(|s| s.length)
+            .sum::<f64>()
+            + point.x;
+        let e = extremes(&b, &sl, 0, section, t, step);
         println!(
             "{}: max {:.10e} at {:.4}, min {:.10e} at {:.4}",
             t.name, e.max.0, e.max.1, e.min.0, e.min.1
@@ -70,9 +75,19 @@ fn line_at(b: &Bridge, sl: &SectionLines, i: usize, s: f64) -> f64 {
     0.0
 }
 
-/// The extremes of train `t`'s static curve of line `i`: every `step` metres of the front's
-/// travel, the best six local peaks of each sign polished by golden sections within a step.
-fn extremes(b: &Bridge, sl: &SectionLines, i: usize, t: &Train, step: f64) -> Extremes {
+/// The extremes of train `t`'s static curve of line `i` (at `section` metres along the
+/// bridge): every `step` metres of the front's travel, the best six local peaks of each sign
+/// polished by golden sections within a step, and both sides of every place where an axle
+/// is over a support or the section (1e-9 m either side: the one-sided limits where the line
+/// jumps, which a grid never lands on).
+fn extremes(
+    b: &Bridge,
+    sl: &SectionLines,
+    i: usize,
+    section: f64,
+    t: &Train,
+    step: f64,
+) -> Extremes {
     let total: f64 = b.spans().iter().map(|s| s.length).sum();
     let length = t.axles.iter().map(|a| a.offset).fold(0.0, f64::max);
     let curve = |front: f64| -> f64 {
@@ -81,6 +96,18 @@ fn extremes(b: &Bridge, sl: &SectionLines, i: usize, t: &Train, step: f64) -> Ex
             .map(|a| a.force * line_at(b, sl, i, front - a.offset))
             .sum()
     };
+    let mut supports = vec![0.0];
+    for span in b.spans() {
+        supports.push(supports[supports.len() - 1] + span.length);
+    }
+    let places: Vec<f64> = supports.into_iter().chain([section]).collect();
+    let beside: Vec<(f64, f64)> = t
+        .axles
+        .iter()
+        .flat_map(|a| places.iter().map(move |p| p + a.offset))
+        .flat_map(|f| [f - 1e-9, f + 1e-9])
+        .map(|f| (curve(f), f))
+        .collect();
     let n = ((total + length) / step).ceil() as usize;
     let values: Vec<f64> = (0..=n).map(|k| curve(k as f64 * step)).collect();
     let side = |sign: f64| -> (f64, f64) {
@@ -107,6 +134,11 @@ fn extremes(b: &Bridge, sl: &SectionLines, i: usize, t: &Train, step: f64) -> Ex
                 if v > best.0 {
                     best = (v, at);
                 }
+            }
+        }
+        for &(v, at) in &beside {
+            if sign * v > best.0 {
+                best = (sign * v, at);
             }
         }
         (sign * best.0, best.1)
@@ -162,8 +194,10 @@ fn all_sections(b: &Bridge, trains: &[Train], step: f64) {
         .into_par_iter()
         .map(|i| {
             let (mut top, mut bottom) = (f64::NEG_INFINITY, f64::INFINITY);
+            let (p, _) = lines[i];
+            let section = b.spans()[..p.span].iter().map(|s| s.length).sum::<f64>() + p.x;
             for t in trains {
-                let e = extremes(b, &sl, i, t, step);
+                let e = extremes(b, &sl, i, section, t, step);
                 (top, bottom) = (top.max(e.max.0), bottom.min(e.min.0));
             }
             let (p, q) = lines[i];
