@@ -1069,14 +1069,14 @@ pub(super) type Breaks<'a> = (&'a [f64], &'a mut dyn FnMut(usize, bool) -> f64);
 
 /// [`true_max`] of a curve whose breaks (an axle over a kink or a jump of the line) are too
 /// dense for [`broken_max`], as a train's are. A candidate's bracket then holds several
-/// breaks, so several peaks, and Brent's method converges to one of them, not always the
+/// breaks, so several peaks, and Brent's method would converge to one of them, not always the
 /// highest (on the paper's bridge an HSLM train's sagging moment came out 0.2 % low). So every
-/// break in every candidate's bracket is evaluated too, both its limits (a peak at a break is
-/// then found exactly wherever it falls), and in the brackets Brent's method refines, each
-/// smooth piece between two breaks whose best point inside (the bracket's sample there, else
-/// the piece's middle) is above both its ends is refined from it ([`parabolic_max`]: a smooth
-/// peak between breaks, which Brent's method missed by 8e-5 on the same bridge). The largest
-/// of all is the maximum.
+/// break in every candidate's bracket is evaluated, both its limits (a peak at a break is
+/// then found exactly wherever it falls), and in the best candidates' brackets each smooth
+/// piece between two breaks is searched for a peak of its own above its ends
+/// ([`piece_peak`]: a smooth peak between breaks, which Brent's method once missed by 8e-5
+/// on the same bridge); Brent's method refines only the brackets without a break inside. The
+/// largest of all is the maximum.
 pub(super) fn true_max_with_breaks(
     ts: &[f64],
     ys: &[f64],
@@ -1157,37 +1157,80 @@ fn search_max(
             Some((at, _)) => at.partition_point(|&x| x <= a)..at.partition_point(|&x| x < b),
             None => 0..0,
         };
-        let (t, negv) = brent_min(&mut |t| -f(t), a, b, tol);
-        if -negv > best.1 {
-            best = (t, -negv);
-        }
         let Some((at, limit)) = breaks.as_mut().filter(|_| !inner.is_empty()) else {
+            // A smooth bracket: Brent's method.
+            let (t, negv) = brent_min(&mut |t| -f(t), a, b, tol);
+            if -negv > best.1 {
+                best = (t, -negv);
+            }
             continue;
         };
-        // Brent's method found one of the bracket's peaks. Its other smooth pieces between
-        // breaks (whose limits the pass above took): a piece's peak inside it, refined from
-        // its best point there (the bracket's sample, else the piece's middle) where that is
-        // above both its ends.
+        // A bracket with breaks inside: its peaks at the breaks are their limits (taken
+        // above); each smooth piece between them holds at most a smooth peak of its own
+        // ([`piece_peak`], from the bracket's sample there, else the piece's middle). Brent's
+        // method would converge on one kinked peak, in some 35 evaluations.
         let mut c = (a, ys[j.saturating_sub(1)]);
         for k in inner.map(Some).chain([None]) {
             let d = match k {
                 Some(k) => (at[k], limit(k, true)),
                 None => (b, ys[(j + 1).min(n - 1)]),
             };
-            let seed = if ts[j] > c.0 && ts[j] < d.0 {
-                (ts[j], ys[j])
-            } else {
-                let m = 0.5 * (c.0 + d.0);
-                (m, f(m))
-            };
-            if seed.1 > c.1.max(d.1) {
-                let (t, y) = parabolic_max(f, c, seed, d, tol);
-                if y > best.1 {
+            if d.0 - c.0 > 4.0 * tol {
+                let seed = if ts[j] > c.0 && ts[j] < d.0 {
+                    (ts[j], ys[j])
+                } else {
+                    let m = 0.5 * (c.0 + d.0);
+                    (m, f(m))
+                };
+                if let Some((t, y)) = piece_peak(f, c, seed, d, tol)
+                    && y > best.1
+                {
                     best = (t, y);
                 }
             }
             if let Some(k) = k {
                 c = (at[k], limit(k, false));
+            }
+        }
+    }
+    best
+}
+
+/// The highest smooth peak inside a piece `[c, d]` of a curve between two of its breaks
+/// that rises above the piece's ends, if any, from the ends and a point `s` inside (each
+/// `(abscissa, value)`, evaluated): where `s` is above both ends, [`parabolic_max`] from the
+/// three; otherwise, from each end not below `s`, a probe a ten-thousandth of the piece
+/// inside: where the curve rises there, [`parabolic_max`] between that end and `s` from the
+/// probe (a peak within the probe's distance of an end is above it by less than the
+/// curvature times that distance squared). The piece's ends are not evaluated again (they
+/// may be limits).
+fn piece_peak(
+    f: &mut dyn FnMut(f64) -> f64,
+    c: (f64, f64),
+    s: (f64, f64),
+    d: (f64, f64),
+    tol: f64,
+) -> Option<(f64, f64)> {
+    if s.1 > c.1.max(d.1) {
+        return Some(parabolic_max(f, c, s, d, tol));
+    }
+    let delta = (1e-4 * (d.0 - c.0)).max(tol);
+    let mut best: Option<(f64, f64)> = None;
+    for (e, inward) in [(c, 1.0), (d, -1.0)] {
+        let x = e.0 + inward * delta;
+        // Not below `s`, and the probe strictly between the end and `s`.
+        if e.1 < s.1 || (x - e.0) * (s.0 - x) <= 0.0 {
+            continue;
+        }
+        let p = (x, f(x));
+        if p.1 > e.1 {
+            let m = if inward > 0.0 {
+                parabolic_max(f, e, p, s, tol)
+            } else {
+                parabolic_max(f, s, p, e, tol)
+            };
+            if best.is_none_or(|b| m.1 > b.1) {
+                best = Some(m);
             }
         }
     }
@@ -2007,5 +2050,63 @@ mod tests {
             let bound = f64::max(y0, y1) + 4.0 / 27.0 * h * (d0 - d1);
             assert!(v <= bound + 1e-15, "{v} > {bound}");
         }
+    }
+
+    /// A piece's smooth peak near one end, with the piece's middle below that end (the
+    /// parabola `-(x - 0.9)^2` on `[0, 1]`: ends -0.81 and -0.01, middle -0.16): found from the
+    /// probe inside the higher end, to the tolerance. A piece that only rises has none.
+    #[test]
+    fn a_pieces_peak_next_to_its_end_is_found() {
+        let mut f = |x: f64| -(x - 0.9) * (x - 0.9);
+        let (c, s, d) = ((0.0, f(0.0)), (0.5, f(0.5)), (1.0, f(1.0)));
+        let (x, y) = piece_peak(&mut f, c, s, d, 1e-10).expect("a peak");
+        assert!((x - 0.9).abs() < 1e-7 && y.abs() < 1e-14, "{x} {y}");
+        let mut g = |x: f64| x * x;
+        let (c, s, d) = ((0.0, g(0.0)), (0.5, g(0.5)), (1.0, g(1.0)));
+        assert_eq!(piece_peak(&mut g, c, s, d, 1e-10), None);
+    }
+
+    /// With breaks too dense for [`broken_max`] (a kink every 0.013, the curve's slope
+    /// falling by 0.5 at each, on `sin(2 t)`), the maximum is a dense search's: 3000
+    /// samples, each kink both sides, and a golden-section polish of the best.
+    #[test]
+    fn dense_breaks_take_the_highest_peak() {
+        let breaks: Vec<f64> = (1..77).map(|k| 0.013 * k as f64).collect();
+        let kinks = |t: f64| -> f64 {
+            breaks
+                .iter()
+                .map(|&b| if t > b { -0.5 * (t - b) } else { 0.0 })
+                .sum()
+        };
+        let f = |t: f64| (2.0 * t).sin() + 0.4 * t + kinks(t);
+        let ts: Vec<f64> = (0..=40).map(|k| k as f64 / 40.0).collect();
+        let ys: Vec<f64> = ts.iter().map(|&t| f(t)).collect();
+        let mut evals = |t: f64| f(t);
+        let mut limit = |k: usize, _left: bool| f(breaks[k]);
+        let (t, v) = true_max_with_breaks(&ts, &ys, &mut evals, 1e-10, (&breaks, &mut limit));
+        let mut dense = (0..=3000)
+            .map(|k| k as f64 / 3000.0)
+            .chain(breaks.iter().copied())
+            .map(|t| (t, f(t)))
+            .fold(
+                (0.0, f64::NEG_INFINITY),
+                |b, p| if p.1 > b.1 { p } else { b },
+            );
+        let (mut lo, mut hi) = (dense.0 - 1.0 / 3000.0, dense.0 + 1.0 / 3000.0);
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        for _ in 0..80 {
+            let (x1, x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+            if f(x1) > f(x2) {
+                hi = x2;
+            } else {
+                lo = x1;
+            }
+        }
+        let m = 0.5 * (lo + hi);
+        if f(m) > dense.1 {
+            dense = (m, f(m));
+        }
+        assert!(v >= dense.1 - 1e-13, "{t} {v} against {dense:?}");
+        assert!(v <= dense.1 + 1e-13, "{t} {v} against {dense:?}");
     }
 }

@@ -1037,15 +1037,18 @@ impl Prepared {
         if self.cables.is_empty() {
             return Vec::new();
         }
-        let outs: Vec<(&PointData, f64)> = self
-            .cables
+        let outs = self.cable_outputs();
+        let curves = self.static_curves(&outs, Carried::All, load, n);
+        cable_pairs(self.refined_statics(&outs, load, curves, floors))
+    }
+
+    /// The outputs of the cable-like rows: each row's maximum, then its minimum (the maximum
+    /// of its negative).
+    fn cable_outputs(&self) -> Vec<(&PointData, f64)> {
+        self.cables
             .iter()
             .flat_map(|pd| [(pd, 1.0), (pd, -1.0)])
-            .collect();
-        let e = self.static_extrema(&outs, Carried::All, load, n, floors);
-        // Back to the curve's own sign (`0 - v`: a zero minimum is +0, not -0).
-        let neg = |((xs, vs), (xe, ve)): StaticMaxima| ((xs, 0.0 - vs), (xe, 0.0 - ve));
-        e.chunks(2).map(|c| [c[0], neg(c[1])]).collect()
+            .collect()
     }
 
     /// The maxima of `sign` times the static curves of the outputs `outs`.
@@ -1057,15 +1060,49 @@ impl Prepared {
         n: usize,
         floors: Option<&StaticFloors>,
     ) -> Vec<StaticMaxima> {
+        let curves = self.static_curves(outs, carried, load, n);
+        self.refined_statics(outs, load, curves, floors)
+    }
+
+    /// The static curves of the outputs `outs` under `load`: the modal ones' maxima (refined)
+    /// and the exact ones' samples.
+    fn static_curves(
+        &self,
+        outs: &[(&PointData, f64)],
+        carried: Carried,
+        load: &MovingLoad,
+        n: usize,
+    ) -> StaticCurves {
         let (sys, _) = self.marched(load, carried);
         let xmax = sys.total + load.length();
         let (xs, dx, tol) = self.static_positions_of(load, carried, n);
+        // The modal maxima beside the exact curves (one worker each).
+        let (modal, (exact_xs, exact)) = rayon::join(
+            || self.modal_static_maxima(outs, carried, load, &xs, dx, tol),
+            || self.exact_curve_samples(outs, load, &xs, dx, (xmax, sys.total)),
+        );
+        StaticCurves {
+            modal,
+            exact_xs,
+            exact,
+            tol,
+        }
+    }
+
+    /// The exact static curves of `outs` under `load` and their positions: on a grid aligned
+    /// to the train when that is cheaper (see `exact_curves`), else at `xs` (`dx` apart; the
+    /// front's travel `xmax` over the marched system `total` long).
+    fn exact_curve_samples(
+        &self,
+        outs: &[(&PointData, f64)],
+        load: &MovingLoad,
+        xs: &[f64],
+        dx: f64,
+        (xmax, total): (f64, f64),
+    ) -> (Vec<f64>, Vec<Vec<f64>>) {
         let n = xs.len();
-        let modal = self.modal_static_maxima(outs, carried, load, &xs, dx, tol);
-        // The exact static curve: on a grid aligned to the train when that is cheaper (see
-        // `exact_curves`), else at the modal curve's positions.
-        let aligned = load_static_grid(load, dx, xmax, sys.total, n);
-        let (exact_xs, exact) = match &aligned {
+        let aligned = load_static_grid(load, dx, xmax, total, n);
+        match &aligned {
             Some(g) => self.exact_curves(outs, load, g, xmax),
             None => {
                 // An output that is the negative of the one before it (a row's minimum) takes
@@ -1085,33 +1122,51 @@ impl Prepared {
                         exact[p][j] = exact_here[p];
                     }
                 }
-                (xs.clone(), exact)
+                (xs.to_vec(), exact)
             }
-        };
-        // Each output's refinement is its own: in parallel.
-        modal
-            .into_par_iter()
+        }
+    }
+
+    /// Output `p`'s exact curve in `curves` (a negative's: its row's negated).
+    fn exact_curve<'c>(
+        outs: &[(&PointData, f64)],
+        curves: &'c StaticCurves,
+        p: usize,
+    ) -> std::borrow::Cow<'c, [f64]> {
+        match (curves.exact[p].is_empty(), negative_of(outs, p)) {
+            (true, Some(q)) => curves.exact[q].iter().map(|v| -v).collect(),
+            _ => std::borrow::Cow::Borrowed(&curves.exact[p]),
+        }
+    }
+
+    /// The exact maxima of `curves` (refined on the closed form, each output's on its own, in
+    /// parallel) beside their modal maxima; with `floors`, an output whose samples bound its
+    /// maximum below its floor keeps its best sample (it is not the envelope's).
+    fn refined_statics(
+        &self,
+        outs: &[(&PointData, f64)],
+        load: &MovingLoad,
+        curves: StaticCurves,
+        floors: Option<&StaticFloors>,
+    ) -> Vec<StaticMaxima> {
+        let (exact_xs, tol) = (&curves.exact_xs, curves.tol);
+        curves
+            .modal
+            .par_iter()
             .enumerate()
-            .map(|(p, modal)| {
+            .map(|(p, &modal)| {
                 let (pd, sign) = outs[p];
-                let negated: Vec<f64>;
-                let curve = match (exact[p].is_empty(), negative_of(outs, p)) {
-                    (true, Some(q)) => {
-                        negated = exact[q].iter().map(|v| -v).collect();
-                        &negated
-                    }
-                    _ => &exact[p],
-                };
+                let curve = Self::exact_curve(outs, &curves, p);
                 // Which extreme has the larger magnitude (the side of Eq. 33) must be known
                 // from the samples alone, and a zero extreme is refined (`exact != 0` there).
                 let below = floors.and_then(|f| {
-                    let b = sample_bounds(&exact_xs, curve);
+                    let b = sample_bounds(exact_xs, &curve);
                     let side_known = b.upper < b.opposite || b.best.1 > b.opposite_upper;
                     (b.upper < f.get(p) && b.best.1 != 0.0 && side_known).then_some(b.best)
                 });
                 let exact = match below {
                     Some(best) => best,
-                    None => self.exact_max(pd, sign, load, &exact_xs, curve, tol),
+                    None => self.exact_max(pd, sign, load, exact_xs, &curve, tol),
                 };
                 if let (Some(f), None) = (floors, below) {
                     f.raise(p, exact.1);
@@ -1181,6 +1236,13 @@ impl ExactPlan {
     }
 }
 
+/// The `[max, min]` of each row from its outputs' maxima ([`Prepared::cable_outputs`]), the
+/// minimum back in the curve's own sign (`0 - v`: a zero minimum is +0, not -0).
+fn cable_pairs(e: Vec<StaticMaxima>) -> Vec<CableStatics> {
+    let neg = |((xs, vs), (xe, ve)): StaticMaxima| ((xs, 0.0 - vs), (xe, 0.0 - ve));
+    e.chunks(2).map(|c| [c[0], neg(c[1])]).collect()
+}
+
 /// The output before `p` when `p` is its negative (the same output, the opposite sign: a
 /// row's minimum after its maximum, as [`Prepared::cable_statics`] lists them).
 fn negative_of(outs: &[(&PointData, f64)], p: usize) -> Option<usize> {
@@ -1189,6 +1251,19 @@ fn negative_of(outs: &[(&PointData, f64)], p: usize) -> Option<usize> {
 }
 
 /// Quantity at a point.
+/// The static curves of some outputs under a load ([`Prepared::static_curves`]).
+struct StaticCurves {
+    /// Each output's modal static maximum `(position, value)`, refined.
+    modal: Vec<(f64, f64)>,
+    /// The exact curves' positions.
+    exact_xs: Vec<f64>,
+    /// Each output's exact curve at `exact_xs` (empty for an output that is the negative of
+    /// the one before it: that one's negated).
+    exact: Vec<Vec<f64>>,
+    /// The tolerance of the maxima's positions.
+    tol: f64,
+}
+
 /// Per point: `(position, value)` of the static modal maximum and of the exact static maximum.
 pub(crate) type StaticMaxima = ((f64, f64), (f64, f64));
 
