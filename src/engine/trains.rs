@@ -500,13 +500,27 @@ pub fn envelope(
         .flat_map(|t| (0..speeds.len()).map(move |k| (t, k)))
         .collect();
     options.progress.plan(jobs.len() as u64);
-    let results: Vec<Result<Response, ResponseError>> = jobs
+    // Computed fastest first, every train at a speed before the next slower speed: the
+    // largest responses come early, so the sections' bounds shared by the crossings
+    // (`Prepared::section_bounds`) spare the later crossings most refinements. The results
+    // are then put back in the jobs' order (the first of equal extremes names the critical
+    // crossing).
+    let mut by_speed: Vec<usize> = (0..jobs.len()).collect();
+    by_speed.sort_by(|&a, &b| speeds[jobs[b].1].total_cmp(&speeds[jobs[a].1]).then(a.cmp(&b)));
+    let computed: Vec<Result<Response, ResponseError>> = by_speed
         .par_iter()
-        .map(|&(t, k)| {
+        .map(|&i| {
+            let (t, k) = jobs[i];
             let load = loads[t].at_speed(speeds[k]);
             maxima_at_speed(&prep, &load, options, &statics[t], &section_statics[t])
         })
         .collect();
+    let mut results: Vec<Option<Result<Response, ResponseError>>> =
+        (0..jobs.len()).map(|_| None).collect();
+    for (i, r) in by_speed.into_iter().zip(computed) {
+        results[i] = Some(r);
+    }
+    let results = results.into_iter().map(|r| r.expect("every job computed"));
     let np = points.len();
     let mut deflection = vec![vec![vec![0.0; np]; speeds.len()]; trains.len()];
     let mut acceleration = vec![vec![vec![0.0; np]; speeds.len()]; trains.len()];
