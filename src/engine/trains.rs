@@ -10,7 +10,7 @@ use super::response::{
     Axle, CableForceResponse, Crossing, Enveloped, MeasuringPoint, MovingLoad, Prepared, Response,
     ResponseError, ResponseOptions, RowEnvelope, SectionEnvelope, StaticFloors, Support,
     TowerQuantity, TowerTop, brent_min, check_axles, check_patch, check_patch_on, envelope_seconds,
-    maxima_at_speed, prepare, split_tower_tops,
+    fastest_first, maxima_at_speed, prepare, split_tower_tops,
 };
 use crate::model::{Bridge, Theory};
 use rayon::prelude::*;
@@ -500,27 +500,13 @@ pub fn envelope(
         .flat_map(|t| (0..speeds.len()).map(move |k| (t, k)))
         .collect();
     options.progress.plan(jobs.len() as u64);
-    // Computed fastest first, every train at a speed before the next slower speed: the
-    // largest responses come early, so the sections' bounds shared by the crossings
-    // (`Prepared::section_bounds`) spare the later crossings most refinements. The results
-    // are then put back in the jobs' order (the first of equal extremes names the critical
-    // crossing).
-    let mut by_speed: Vec<usize> = (0..jobs.len()).collect();
-    by_speed.sort_by(|&a, &b| speeds[jobs[b].1].total_cmp(&speeds[jobs[a].1]).then(a.cmp(&b)));
-    let computed: Vec<Result<Response, ResponseError>> = by_speed
-        .par_iter()
-        .map(|&i| {
-            let (t, k) = jobs[i];
-            let load = loads[t].at_speed(speeds[k]);
-            maxima_at_speed(&prep, &load, options, &statics[t], &section_statics[t])
-        })
-        .collect();
-    let mut results: Vec<Option<Result<Response, ResponseError>>> =
-        (0..jobs.len()).map(|_| None).collect();
-    for (i, r) in by_speed.into_iter().zip(computed) {
-        results[i] = Some(r);
-    }
-    let results = results.into_iter().map(|r| r.expect("every job computed"));
+    // Fastest first (every train at a speed before the next slower one; see `fastest_first`).
+    let job_speeds: Vec<f64> = jobs.iter().map(|&(_, k)| speeds[k]).collect();
+    let results = fastest_first(&job_speeds, |i| {
+        let (t, k) = jobs[i];
+        let load = loads[t].at_speed(speeds[k]);
+        maxima_at_speed(&prep, &load, options, &statics[t], &section_statics[t])
+    });
     let np = points.len();
     let mut deflection = vec![vec![vec![0.0; np]; speeds.len()]; trains.len()];
     let mut acceleration = vec![vec![vec![0.0; np]; speeds.len()]; trains.len()];

@@ -67,6 +67,7 @@ pub use towers::{TowerQuantity, TowerTop, TowerTopResponse};
 
 use super::modes::Mode;
 use crate::model::{Bridge, Theory};
+use rayon::prelude::*;
 
 /// Largest estimated work a single call (response, sweep or envelope) accepts, in core-seconds
 /// (see [`cost`]): a 30 s deadline on 2 cores.
@@ -681,6 +682,25 @@ pub fn moving_load_response(
     }
     split_tower_tops(bridge, &prep, &mut r);
     Ok(r)
+}
+
+/// `f(i)` for every `i` of `speeds`, in parallel, the fastest first (ties in index order),
+/// returned in index order. The crossings of a sweep or an envelope share the sections'
+/// bounds ([`Prepared::section_bounds`]): the largest responses, which the fastest crossings
+/// mostly give, raise them early, and then spare the later crossings most refinements (a
+/// third of the exact evaluations of the 12-mode HSLM envelope with 123 sections, against
+/// slowest first). The answers do not depend on the order.
+pub(crate) fn fastest_first<T: Send>(speeds: &[f64], f: impl Fn(usize) -> T + Sync) -> Vec<T> {
+    let mut order: Vec<usize> = (0..speeds.len()).collect();
+    order.sort_by(|&a, &b| speeds[b].total_cmp(&speeds[a]).then(a.cmp(&b)));
+    let computed: Vec<T> = order.par_iter().map(|&i| f(i)).collect();
+    let mut out: Vec<Option<T>> = (0..speeds.len()).map(|_| None).collect();
+    for (i, r) in order.into_iter().zip(computed) {
+        out[i] = Some(r);
+    }
+    out.into_iter()
+        .map(|r| r.expect("every index once"))
+        .collect()
 }
 
 /// Maxima only (no histories, no exit state) at one speed, for sweeps and envelopes;
