@@ -1131,10 +1131,28 @@ fn search_max(
     }
     cands.sort_by(|a, b| b.0.total_cmp(&a.0));
     let bracket = |j: usize| (ts[j.saturating_sub(1)], ts[(j + 1).min(n - 1)]);
+    // With breaks, a candidate below the best so far by more than twice the largest second
+    // difference about it (the samples `j - 2 ..= j + 2`, which see every kink and jump of
+    // its bracket: a kink's rise above the samples is at most half its second difference, a
+    // jump's limit above them at most its second difference) holds nothing above it.
+    let d2 = |k: usize| {
+        if k >= 1 && k + 1 < n {
+            (ys[k + 1] - 2.0 * ys[k] + ys[k - 1]).abs()
+        } else {
+            0.0
+        }
+    };
+    let below = |j: usize, best: f64| {
+        let local = d2(j.saturating_sub(1)).max(d2(j)).max(d2(j + 1));
+        ys[j] + 2.0 * local < best
+    };
     // With breaks, every candidate's breaks (a periodic train's curve has many peaks of
     // nearly the same height, more than Brent's method refines).
     if let Some((at, limit)) = &mut breaks {
         for &(_, j) in &cands {
+            if below(j, best.1) {
+                continue;
+            }
             let (a, b) = bracket(j);
             let (lo, hi) = (
                 at.partition_point(|&x| x < a),
@@ -1157,6 +1175,9 @@ fn search_max(
             Some((at, _)) => at.partition_point(|&x| x <= a)..at.partition_point(|&x| x < b),
             None => 0..0,
         };
+        if breaks.is_some() && below(j, best.1) {
+            continue;
+        }
         let Some((at, limit)) = breaks.as_mut().filter(|_| !inner.is_empty()) else {
             // A smooth bracket: Brent's method.
             let (t, negv) = brent_min(&mut |t| -f(t), a, b, tol);
