@@ -9,8 +9,8 @@
 
 use super::modes::Mode;
 use super::response::{
-    Crossing, MeasuringPoint, MovingLoad, Response, ResponseError, ResponseOptions,
-    SectionEnvelope, check_axles, check_patch_on, fastest_first, maxima_at_speed, prepare_load,
+    Crossing, CrossingOrder, MeasuringPoint, MovingLoad, Response, ResponseError, ResponseOptions,
+    SectionEnvelope, by_speed, check_axles, check_patch_on, maxima_at_speed, prepare_load,
     sections_static_case, sweep_seconds,
 };
 use crate::model::{Bridge, Theory};
@@ -266,14 +266,16 @@ pub fn sweep(
     options
         .progress
         .plan(speeds.iter().filter(|&&v| v != 0.0).count() as u64);
-    let results: Vec<Result<Option<Response>, ResponseError>> = fastest_first(&speeds, |i| {
-        let v = speeds[i];
-        if v == 0.0 {
-            Ok(None)
-        } else {
-            maxima_at_speed(&prep, &load.at_speed(v), options, &statics, &cable_statics).map(Some)
-        }
-    });
+    let results: Vec<Result<Option<Response>, ResponseError>> =
+        by_speed(&speeds, CrossingOrder::of(&prep), |i| {
+            let v = speeds[i];
+            if v == 0.0 {
+                Ok(None)
+            } else {
+                maxima_at_speed(&prep, &load.at_speed(v), options, &statics, &cable_statics)
+                    .map(Some)
+            }
+        });
     let mut out: Vec<SweepPoint> = points
         .iter()
         .zip(&statics)

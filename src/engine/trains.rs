@@ -7,10 +7,10 @@
 
 use super::modes::Mode;
 use super::response::{
-    Axle, CableForceResponse, Crossing, Enveloped, MeasuringPoint, MovingLoad, Prepared, Response,
-    ResponseError, ResponseOptions, RowEnvelope, SectionEnvelope, StaticFloors, Support,
-    TowerQuantity, TowerTop, brent_min, check_axles, check_patch, check_patch_on, envelope_seconds,
-    fastest_first, maxima_at_speed, prepare, split_tower_tops,
+    Axle, CableForceResponse, Crossing, CrossingOrder, Enveloped, MeasuringPoint, MovingLoad,
+    Prepared, Response, ResponseError, ResponseOptions, RowEnvelope, SectionEnvelope, StaticFloors,
+    Support, TowerQuantity, TowerTop, brent_min, by_speed, check_axles, check_patch,
+    check_patch_on, envelope_seconds, maxima_at_speed, prepare, split_tower_tops,
 };
 use crate::model::{Bridge, Theory};
 use rayon::prelude::*;
@@ -500,9 +500,9 @@ pub fn envelope(
         .flat_map(|t| (0..speeds.len()).map(move |k| (t, k)))
         .collect();
     options.progress.plan(jobs.len() as u64);
-    // Fastest first (every train at a speed before the next slower one; see `fastest_first`).
+    // With sections, fastest first: every train at a speed before the next slower one.
     let job_speeds: Vec<f64> = jobs.iter().map(|&(_, k)| speeds[k]).collect();
-    let results = fastest_first(&job_speeds, |i| {
+    let results = by_speed(&job_speeds, CrossingOrder::of(&prep), |i| {
         let (t, k) = jobs[i];
         let load = loads[t].at_speed(speeds[k]);
         maxima_at_speed(&prep, &load, options, &statics[t], &section_statics[t])

@@ -684,13 +684,42 @@ pub fn moving_load_response(
     Ok(r)
 }
 
-/// `f(i)` for every `i` of `speeds`, in parallel, the fastest first (ties in index order),
-/// returned in index order. The crossings of a sweep or an envelope share the sections'
-/// bounds ([`Prepared::section_bounds`]): the largest responses, which the fastest crossings
-/// mostly give, raise them early, and then spare the later crossings most refinements (a
-/// third of the exact evaluations of the 12-mode HSLM envelope with 123 sections, against
-/// slowest first). The answers do not depend on the order.
-pub(crate) fn fastest_first<T: Send>(speeds: &[f64], f: impl Fn(usize) -> T + Sync) -> Vec<T> {
+/// The order in which the crossings of a sweep or an envelope are computed (their results
+/// come back in their own order whatever it is: the answers do not depend on it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum CrossingOrder {
+    /// In the order given.
+    AsGiven,
+    /// The fastest first (ties in the order given).
+    FastestFirst,
+}
+
+impl CrossingOrder {
+    /// Fastest first where the crossings share the sections' bounds
+    /// ([`Prepared::section_bounds`]): the largest responses, which the fastest crossings
+    /// mostly give, raise them early and spare the later crossings most refinements (the
+    /// 12-mode HSLM envelope with 123 sections makes 64.6k exact evaluations in its crossings
+    /// instead of 156k). As given otherwise: a sweep's slowest crossings, its longest, come
+    /// first in its rising speeds and do not keep a worker busy at the end.
+    pub(crate) fn of(prep: &Prepared) -> CrossingOrder {
+        if prep.section_count > 0 {
+            CrossingOrder::FastestFirst
+        } else {
+            CrossingOrder::AsGiven
+        }
+    }
+}
+
+/// `f(i)` for every `i` of `speeds`, in parallel, computed in `order`, returned in index
+/// order.
+pub(crate) fn by_speed<T: Send>(
+    speeds: &[f64],
+    order: CrossingOrder,
+    f: impl Fn(usize) -> T + Sync,
+) -> Vec<T> {
+    if order == CrossingOrder::AsGiven {
+        return (0..speeds.len()).into_par_iter().map(&f).collect();
+    }
     let mut order: Vec<usize> = (0..speeds.len()).collect();
     order.sort_by(|&a, &b| speeds[b].total_cmp(&speeds[a]).then(a.cmp(&b)));
     let computed: Vec<T> = order.par_iter().map(|&i| f(i)).collect();
