@@ -279,14 +279,16 @@ pub fn sweep(
     let mut out: Vec<SweepPoint> = points
         .iter()
         .zip(&statics)
-        .map(|(p, s)| (p, s.deflection))
-        .map(|(p, ((_, sm), (_, se)))| SweepPoint {
-            point: *p,
-            amplification: Vec::with_capacity(speeds.len()),
-            dynamic_max: Vec::with_capacity(speeds.len()),
-            free_max: Vec::with_capacity(speeds.len()),
-            static_max: sm,
-            static_exact_max: se,
+        .map(|(p, s)| {
+            let ((_, sm), (_, se)) = s.deflection;
+            SweepPoint {
+                point: *p,
+                amplification: Vec::with_capacity(speeds.len()),
+                dynamic_max: Vec::with_capacity(speeds.len()),
+                free_max: Vec::with_capacity(speeds.len()),
+                static_max: sm,
+                static_exact_max: se,
+            }
         })
         .collect();
     // The sections' rows follow the cable forces' and the towers' (see `prepare_load`).

@@ -72,6 +72,31 @@ fn gap(a: f64, b: f64, scale: f64) -> f64 {
     (a - b).abs() / scale
 }
 
+/// The largest value of `curve` over `[0, travel]` by brute force: every 5 cm, then a
+/// golden-section polish within a step of the best sample.
+fn brute_max(curve: &dyn Fn(f64) -> f64, travel: f64) -> f64 {
+    let step = 0.05;
+    let n = (travel / step).ceil() as usize;
+    let (mut top, mut at) = (f64::NEG_INFINITY, 0.0);
+    for k in 0..=n {
+        let v = curve(k as f64 * step);
+        if v > top {
+            (top, at) = (v, k as f64 * step);
+        }
+    }
+    let (mut lo, mut hi) = (at - step, at + step);
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..80 {
+        let (x1, x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+        if curve(x1) > curve(x2) {
+            hi = x2;
+        } else {
+            lo = x1;
+        }
+    }
+    top.max(curve(0.5 * (lo + hi)))
+}
+
 /// A train's exact static extremes at the sections are the extremes of its curve: against a
 /// brute-force search (every 5 cm of the front's travel, each the sum over the axles of
 /// [`SectionLines::value`], then a golden-section polish), HSLM-A2's largest sagging moment at
@@ -123,26 +148,7 @@ fn train_static_extremes_are_a_brute_force_searchs() {
                 .map(|a| a.force * line(front - a.offset))
                 .sum::<f64>()
         };
-        let step = 0.05;
-        let n = ((total + length) / step).ceil() as usize;
-        let (mut top, mut at) = (f64::NEG_INFINITY, 0.0);
-        for k in 0..=n {
-            let v = curve(k as f64 * step);
-            if v > top {
-                (top, at) = (v, k as f64 * step);
-            }
-        }
-        let (mut lo, mut hi) = (at - step, at + step);
-        let g = 0.5 * (5f64.sqrt() - 1.0);
-        for _ in 0..80 {
-            let (x1, x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
-            if curve(x1) > curve(x2) {
-                hi = x2;
-            } else {
-                lo = x1;
-            }
-        }
-        let brute = sign * top.max(curve(0.5 * (lo + hi)));
+        let brute = sign * brute_max(&curve, total + length);
         let s = r
             .sections
             .iter()
@@ -219,28 +225,7 @@ fn point_static_moment_is_a_brute_force_searchs() {
                 })
                 .sum()
         };
-        let extreme = |sign: f64| -> f64 {
-            let step = 0.05;
-            let n = ((total + length) / step).ceil() as usize;
-            let (mut top, mut at) = (f64::NEG_INFINITY, 0.0);
-            for k in 0..=n {
-                let v = sign * curve(k as f64 * step);
-                if v > top {
-                    (top, at) = (v, k as f64 * step);
-                }
-            }
-            let (mut lo, mut hi) = (at - step, at + step);
-            let g = 0.5 * (5f64.sqrt() - 1.0);
-            for _ in 0..80 {
-                let (x1, x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
-                if sign * curve(x1) > sign * curve(x2) {
-                    hi = x2;
-                } else {
-                    lo = x1;
-                }
-            }
-            top.max(sign * curve(0.5 * (lo + hi)))
-        };
+        let extreme = |sign: f64| brute_max(&|front| sign * curve(front), total + length);
         let (max, min) = (extreme(1.0), -extreme(-1.0));
         let brute = if max >= -min { max } else { min };
         let engine = r.points[p].moment.unwrap().static_extreme;

@@ -722,14 +722,9 @@ pub(crate) fn by_speed<T: Send>(
     }
     let mut order: Vec<usize> = (0..speeds.len()).collect();
     order.sort_by(|&a, &b| speeds[b].total_cmp(&speeds[a]).then(a.cmp(&b)));
-    let computed: Vec<T> = order.par_iter().map(|&i| f(i)).collect();
-    let mut out: Vec<Option<T>> = (0..speeds.len()).map(|_| None).collect();
-    for (i, r) in order.into_iter().zip(computed) {
-        out[i] = Some(r);
-    }
-    out.into_iter()
-        .map(|r| r.expect("every index once"))
-        .collect()
+    let mut computed: Vec<(usize, T)> = order.into_par_iter().map(|i| (i, f(i))).collect();
+    computed.sort_unstable_by_key(|&(i, _)| i);
+    computed.into_iter().map(|(_, r)| r).collect()
 }
 
 /// Maxima only (no histories, no exit state) at one speed, for sweeps and envelopes;

@@ -13,7 +13,7 @@
 use super::MovingLoad;
 use super::march::{Course, MarchState};
 use super::maxima::{Tolerance, Tracker};
-use super::prepared::{Carried, PointData, Prepared};
+use super::prepared::{Carried, ModalShape, PointData, Prepared, StaticPositions};
 use super::series::Series;
 use nalgebra::DMatrix;
 use std::collections::{BTreeMap, HashMap};
@@ -91,19 +91,19 @@ fn column(g: &DMatrix<f64>, c: usize, used: usize) -> &[f64] {
 }
 
 impl Prepared {
-    /// The maxima `(position, value)` of `sign` times the static modal curves of the outputs
-    /// `outs` (each with its sign) under `load`, sampled at the positions `xs` (`dx` apart
-    /// but the last) and refined to `tol` in the position; `(0, 0)` for an output without a
-    /// modal static.
+    /// The maxima `(position, value)` of `sign` times the static modal curves of quantity
+    /// `shape` of the outputs `outs` (each with its sign) under `load`, sampled at the
+    /// positions `at` and refined to its tolerance in the position; `(0, 0)` for an output
+    /// without a modal static.
     pub(super) fn modal_static_maxima(
         &self,
         outs: &[(&PointData, f64)],
+        shape: ModalShape,
         carried: Carried,
         load: &MovingLoad,
-        xs: &[f64],
-        dx: f64,
-        tol: f64,
+        at: &StaticPositions,
     ) -> Vec<(f64, f64)> {
+        let (xs, dx, tol) = (&at.xs[..], at.dx, at.tol);
         let (sys, plan) = self.marched(load, carried);
         let active = &plan.active;
         let n = xs.len();
@@ -112,7 +112,7 @@ impl Prepared {
         let curves = curves(outs);
         let weights: Vec<Vec<f64>> = curves
             .iter()
-            .map(|c| self.weights_of(outs[c.out].0, outs[c.out].1))
+            .map(|c| self.weights_of(outs[c.out].0, outs[c.out].1, shape))
             .collect();
         let w = DMatrix::from_fn(curves.len(), active.len(), |c, k| weights[c][active[k]]);
         // The curves' kinks (see `Tracker::push_across`; unit speed).

@@ -937,10 +937,15 @@ impl Prepared {
         }
     }
 
-    /// `sign V_m(x_r) / omega_m^2` of an output: its static modal curve is `sign sum_m c_m F_m`.
-    pub(super) fn weights_of(&self, pd: &PointData, sign: f64) -> Vec<f64> {
+    /// `sign V_m(x_r) / omega_m^2` of an output (with `ModalShape::Moment`, `sign M_m(x_r) /
+    /// omega_m^2`): its static modal curve is `sign sum_m c_m F_m`.
+    pub(super) fn weights_of(&self, pd: &PointData, sign: f64, shape: ModalShape) -> Vec<f64> {
+        let per_mode = match shape {
+            ModalShape::Deflection => &pd.v,
+            ModalShape::Moment => &pd.m,
+        };
         (0..self.sys.n())
-            .map(|m| sign * pd.v[m] / (self.sys.omega[m] * self.sys.omega[m]))
+            .map(|m| sign * per_mode[m] / (self.sys.omega[m] * self.sys.omega[m]))
             .collect()
     }
 
@@ -973,22 +978,14 @@ impl Prepared {
     /// the larger magnitude over the leading axle's position, signed: its maximum and its
     /// minimum each refined on the closed form, as the deflection's modal static maximum is.
     fn static_moment_extremes(&self, load: &MovingLoad, n: usize) -> Vec<f64> {
-        // The moment as a deflection-like output: its modal weights `M_m(x_r)`.
-        let rows: Vec<PointData> = self
+        let outs: Vec<(&PointData, f64)> = self
             .points
             .iter()
-            .map(|pd| PointData {
-                point: pd.point,
-                v: pd.m.clone(),
-                m: Vec::new(),
-                il: pd.il.clone(),
-            })
+            .flat_map(|pd| [(pd, 1.0), (pd, -1.0)])
             .collect();
-        let outs: Vec<(&PointData, f64)> =
-            rows.iter().flat_map(|pd| [(pd, 1.0), (pd, -1.0)]).collect();
         let carried = Carried::DeflectionAndMoment;
-        let (xs, dx, tol) = self.static_positions_of(load, carried, n);
-        let maxima = self.modal_static_maxima(&outs, carried, load, &xs, dx, tol);
+        let at = self.static_positions_of(load, carried, n);
+        let maxima = self.modal_static_maxima(&outs, ModalShape::Moment, carried, load, &at);
         // The first of equal magnitudes is the maximum's.
         maxima
             .chunks(2)
@@ -997,14 +994,13 @@ impl Prepared {
     }
 
     /// The positions of the leading axle the static curves under `load` are sampled at (`n`
-    /// asked, at least [`static_positions`]' floor), their spacing, and the tolerance of
-    /// their maxima's positions.
+    /// asked, at least [`static_positions`]' floor).
     fn static_positions_of(
         &self,
         load: &MovingLoad,
         carried: Carried,
         n: usize,
-    ) -> (Vec<f64>, f64, f64) {
+    ) -> StaticPositions {
         let (sys, _) = self.marched(load, carried);
         let xmax = sys.total + load.length();
         // The bridge's spans (the marched system of a patch has the track beyond too).
@@ -1013,7 +1009,11 @@ impl Prepared {
         let xs: Vec<f64> = (0..n)
             .map(|k| if k + 1 == n { xmax } else { dx * k as f64 })
             .collect();
-        (xs, dx, MAXIMUM_TIME_TOLERANCE * xmax)
+        StaticPositions {
+            xs,
+            dx,
+            tol: MAXIMUM_TIME_TOLERANCE * xmax,
+        }
     }
 
     /// The static maxima and minima of every cable force ([`Prepared::with_cable_force`]),
@@ -1037,18 +1037,15 @@ impl Prepared {
         if self.cables.is_empty() {
             return Vec::new();
         }
-        let outs = self.cable_outputs();
-        let curves = self.static_curves(&outs, Carried::All, load, n);
-        cable_pairs(self.refined_statics(&outs, load, curves, floors))
-    }
-
-    /// The outputs of the cable-like rows: each row's maximum, then its minimum (the maximum
-    /// of its negative).
-    fn cable_outputs(&self) -> Vec<(&PointData, f64)> {
-        self.cables
+        let outs: Vec<(&PointData, f64)> = self
+            .cables
             .iter()
             .flat_map(|pd| [(pd, 1.0), (pd, -1.0)])
-            .collect()
+            .collect();
+        let e = self.static_extrema(&outs, Carried::All, load, n, floors);
+        // Back to the curve's own sign (`0 - v`: a zero minimum is +0, not -0).
+        let neg = |((xs, vs), (xe, ve)): StaticMaxima| ((xs, 0.0 - vs), (xe, 0.0 - ve));
+        e.chunks(2).map(|c| [c[0], neg(c[1])]).collect()
     }
 
     /// The maxima of `sign` times the static curves of the outputs `outs`.
@@ -1060,48 +1057,59 @@ impl Prepared {
         n: usize,
         floors: Option<&StaticFloors>,
     ) -> Vec<StaticMaxima> {
-        let curves = self.static_curves(outs, carried, load, n);
-        self.refined_statics(outs, load, curves, floors)
-    }
-
-    /// The static curves of the outputs `outs` under `load`: the modal ones' maxima (refined)
-    /// and the exact ones' samples.
-    fn static_curves(
-        &self,
-        outs: &[(&PointData, f64)],
-        carried: Carried,
-        load: &MovingLoad,
-        n: usize,
-    ) -> StaticCurves {
         let (sys, _) = self.marched(load, carried);
-        let xmax = sys.total + load.length();
-        let (xs, dx, tol) = self.static_positions_of(load, carried, n);
+        let at = self.static_positions_of(load, carried, n);
         // The modal maxima beside the exact curves (one worker each).
         let (modal, (exact_xs, exact)) = rayon::join(
-            || self.modal_static_maxima(outs, carried, load, &xs, dx, tol),
-            || self.exact_curve_samples(outs, load, &xs, dx, (xmax, sys.total)),
+            || self.modal_static_maxima(outs, ModalShape::Deflection, carried, load, &at),
+            || self.exact_curve_samples(outs, load, &at, sys.total),
         );
-        StaticCurves {
-            modal,
-            exact_xs,
-            exact,
-            tol,
-        }
+        // Each output's refinement is its own: in parallel.
+        modal
+            .into_par_iter()
+            .enumerate()
+            .map(|(p, modal)| {
+                let (pd, sign) = outs[p];
+                let negated: Vec<f64>;
+                let curve = match (exact[p].is_empty(), negative_of(outs, p)) {
+                    (true, Some(q)) => {
+                        negated = exact[q].iter().map(|v| -v).collect();
+                        &negated
+                    }
+                    _ => &exact[p],
+                };
+                // Which extreme has the larger magnitude (the side of Eq. 33) must be known
+                // from the samples alone, and a zero extreme is refined (`exact != 0` there).
+                let below = floors.and_then(|f| {
+                    let b = sample_bounds(&exact_xs, curve);
+                    let side_known = b.upper < b.opposite || b.best.1 > b.opposite_upper;
+                    (b.upper < f.get(p) && b.best.1 != 0.0 && side_known).then_some(b.best)
+                });
+                let exact = match below {
+                    Some(best) => best,
+                    None => self.exact_max(pd, sign, load, &exact_xs, curve, at.tol),
+                };
+                if let (Some(f), None) = (floors, below) {
+                    f.raise(p, exact.1);
+                }
+                (modal, exact)
+            })
+            .collect()
     }
 
     /// The exact static curves of `outs` under `load` and their positions: on a grid aligned
-    /// to the train when that is cheaper (see `exact_curves`), else at `xs` (`dx` apart; the
-    /// front's travel `xmax` over the marched system `total` long).
+    /// to the train when that is cheaper (see `exact_curves`), else at the positions `at`
+    /// (the front's travel over the marched system `total` long).
     fn exact_curve_samples(
         &self,
         outs: &[(&PointData, f64)],
         load: &MovingLoad,
-        xs: &[f64],
-        dx: f64,
-        (xmax, total): (f64, f64),
+        at: &StaticPositions,
+        total: f64,
     ) -> (Vec<f64>, Vec<Vec<f64>>) {
-        let n = xs.len();
-        let aligned = load_static_grid(load, dx, xmax, total, n);
+        let (xs, n) = (&at.xs, at.xs.len());
+        let xmax = xs[n - 1];
+        let aligned = load_static_grid(load, at.dx, xmax, total, n);
         match &aligned {
             Some(g) => self.exact_curves(outs, load, g, xmax),
             None => {
@@ -1125,55 +1133,6 @@ impl Prepared {
                 (xs.to_vec(), exact)
             }
         }
-    }
-
-    /// Output `p`'s exact curve in `curves` (a negative's: its row's negated).
-    fn exact_curve<'c>(
-        outs: &[(&PointData, f64)],
-        curves: &'c StaticCurves,
-        p: usize,
-    ) -> std::borrow::Cow<'c, [f64]> {
-        match (curves.exact[p].is_empty(), negative_of(outs, p)) {
-            (true, Some(q)) => curves.exact[q].iter().map(|v| -v).collect(),
-            _ => std::borrow::Cow::Borrowed(&curves.exact[p]),
-        }
-    }
-
-    /// The exact maxima of `curves` (refined on the closed form, each output's on its own, in
-    /// parallel) beside their modal maxima; with `floors`, an output whose samples bound its
-    /// maximum below its floor keeps its best sample (it is not the envelope's).
-    fn refined_statics(
-        &self,
-        outs: &[(&PointData, f64)],
-        load: &MovingLoad,
-        curves: StaticCurves,
-        floors: Option<&StaticFloors>,
-    ) -> Vec<StaticMaxima> {
-        let (exact_xs, tol) = (&curves.exact_xs, curves.tol);
-        curves
-            .modal
-            .par_iter()
-            .enumerate()
-            .map(|(p, &modal)| {
-                let (pd, sign) = outs[p];
-                let curve = Self::exact_curve(outs, &curves, p);
-                // Which extreme has the larger magnitude (the side of Eq. 33) must be known
-                // from the samples alone, and a zero extreme is refined (`exact != 0` there).
-                let below = floors.and_then(|f| {
-                    let b = sample_bounds(exact_xs, &curve);
-                    let side_known = b.upper < b.opposite || b.best.1 > b.opposite_upper;
-                    (b.upper < f.get(p) && b.best.1 != 0.0 && side_known).then_some(b.best)
-                });
-                let exact = match below {
-                    Some(best) => best,
-                    None => self.exact_max(pd, sign, load, exact_xs, &curve, tol),
-                };
-                if let (Some(f), None) = (floors, below) {
-                    f.raise(p, exact.1);
-                }
-                (modal, exact)
-            })
-            .collect()
     }
 
     /// Position samples the static maxima use by default.
@@ -1236,13 +1195,6 @@ impl ExactPlan {
     }
 }
 
-/// The `[max, min]` of each row from its outputs' maxima ([`Prepared::cable_outputs`]), the
-/// minimum back in the curve's own sign (`0 - v`: a zero minimum is +0, not -0).
-fn cable_pairs(e: Vec<StaticMaxima>) -> Vec<CableStatics> {
-    let neg = |((xs, vs), (xe, ve)): StaticMaxima| ((xs, 0.0 - vs), (xe, 0.0 - ve));
-    e.chunks(2).map(|c| [c[0], neg(c[1])]).collect()
-}
-
 /// The output before `p` when `p` is its negative (the same output, the opposite sign: a
 /// row's minimum after its maximum, as [`Prepared::cable_statics`] lists them).
 fn negative_of(outs: &[(&PointData, f64)], p: usize) -> Option<usize> {
@@ -1250,18 +1202,23 @@ fn negative_of(outs: &[(&PointData, f64)], p: usize) -> Option<usize> {
     (std::ptr::eq(outs[q].0, outs[p].0) && outs[q].1 == -outs[p].1).then_some(q)
 }
 
-/// Quantity at a point.
-/// The static curves of some outputs under a load ([`Prepared::static_curves`]).
-struct StaticCurves {
-    /// Each output's modal static maximum `(position, value)`, refined.
-    modal: Vec<(f64, f64)>,
-    /// The exact curves' positions.
-    exact_xs: Vec<f64>,
-    /// Each output's exact curve at `exact_xs` (empty for an output that is the negative of
-    /// the one before it: that one's negated).
-    exact: Vec<Vec<f64>>,
+/// The positions of the leading axle a load's static curves are sampled at
+/// ([`Prepared::static_positions_of`]).
+pub(super) struct StaticPositions {
+    /// The positions, `dx` apart but the last (the end of the travel).
+    pub(super) xs: Vec<f64>,
+    pub(super) dx: f64,
     /// The tolerance of the maxima's positions.
-    tol: f64,
+    pub(super) tol: f64,
+}
+
+/// The quantity of a point's static modal curve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum ModalShape {
+    /// The deflection (a cable force's `H_p`), from [`PointData::v`].
+    Deflection,
+    /// The sagging moment, from [`PointData::m`].
+    Moment,
 }
 
 /// Per point: `(position, value)` of the static modal maximum and of the exact static maximum.
