@@ -28,26 +28,40 @@ pub(super) fn phi1(z: C64) -> C64 {
 }
 
 /// `out[k - 1] = phi_k(z) = sum_j z^j / (j + k)!` for `k = 1..=out.len()`.
+///
+/// For `|z| <= 7`, the highest order by its series, then downward by `phi_k = z phi_(k+1) +
+/// 1/k!` (a step scales an error in `phi_(k+1)` by about `|z| / (k + 1)` relative to `phi_k`);
+/// beyond, upward by `phi_k = (phi_(k-1) - 1/(k-1)!) / z` from `exp(z)` (which loses about
+/// `k / |z|` per step). Both stay within 1e-13 of every order up to 15 where they meet (1e-15
+/// for `|z| <= 4`, where the upward recurrence this replaced from `|z| = 2` on lost up to
+/// eight digits), and one series serves every order: the zero-state polynomials' cost per
+/// axle and step.
 pub(super) fn phis(z: C64, out: &mut [C64]) {
-    if z.norm_sqr() <= 4.0 {
-        let mut inv_fact = 1.0; // 1 / k!
-        for (i, o) in out.iter_mut().enumerate() {
-            let k = i + 1;
-            inv_fact /= k as f64;
-            let mut term = C64::new(inv_fact, 0.0);
-            let mut sum = term;
-            for j in 1..60 {
-                term = term * z / (j + k) as f64;
-                sum += term;
-                // |term| < 1e-18 |sum|, without square roots.
-                if term.norm_sqr() < 1e-36 * sum.norm_sqr() {
-                    break;
-                }
+    let n = out.len();
+    if n == 0 {
+        return;
+    }
+    if z.norm_sqr() <= 49.0 {
+        // 1 / n!
+        let inv_fact_n = (1..=n).fold(1.0, |f, k| f / k as f64);
+        let mut term = C64::new(inv_fact_n, 0.0);
+        let mut sum = term;
+        for j in 1..120 {
+            term = term * z * INV_INT[j + n];
+            sum += term;
+            // |term| < 1e-18 |sum|, without square roots.
+            if term.norm_sqr() < 1e-36 * sum.norm_sqr() {
+                break;
             }
-            *o = sum;
+        }
+        out[n - 1] = sum;
+        let mut inv_fact = inv_fact_n; // 1 / (k + 1)!
+        for k in (1..n).rev() {
+            inv_fact *= (k + 1) as f64;
+            out[k - 1] = z * out[k] + inv_fact;
         }
     } else {
-        // Upward recurrence phi_k = (phi_{k-1} - 1/(k-1)!) / z, stable for |z| > 2.
+        // Upward recurrence phi_k = (phi_{k-1} - 1/(k-1)!) / z.
         let mut prev = z.exp();
         let mut inv_fact = 1.0;
         for (i, o) in out.iter_mut().enumerate() {
@@ -86,16 +100,26 @@ pub(super) fn exp_kernel(p1: C64, wd: f64, s: C64, h: f64, end_ref: bool) -> (C6
     ((j1 - j2) / d, (p1 * j1 - p2 * j2) / d)
 }
 
-/// `ph[k] = k! h^(k+1) phi_(k+1)(p h)`: the zero-state integrals `int_0^h exp(p (h - u)) u^k du`.
-pub(super) fn poly_kernel(p1: C64, h: f64, n: usize) -> Vec<C64> {
-    let mut ph = vec![C64::new(0.0, 0.0); n];
-    phis(p1 * h, &mut ph);
+/// `1 / i` for the series of [`phis`] (a product, not a division, per term).
+const INV_INT: [f64; 160] = {
+    let mut t = [0.0; 160];
+    let mut i = 1;
+    while i < 160 {
+        t[i] = 1.0 / i as f64;
+        i += 1;
+    }
+    t
+};
+
+/// `ph[k] = k! h^(k+1) phi_(k+1)(p h)` for `k < ph.len()`: the zero-state integrals
+/// `int_0^h exp(p (h - u)) u^k du`.
+pub(super) fn poly_kernel(p1: C64, h: f64, ph: &mut [C64]) {
+    phis(p1 * h, ph);
     let mut f = h; // k! h^(k+1)
     for (k, v) in ph.iter_mut().enumerate() {
         *v *= f;
         f *= (k + 1) as f64 * h;
     }
-    ph
 }
 
 /// The free vibration's transition over `t`, `[a, b, c, d]` with `(q, v) -> (a q + b v,
@@ -253,6 +277,49 @@ impl Poles {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// [`phis`] against each order's own series (summed far beyond rounding) and the closed
+    /// form `phi_1 = (exp(z) - 1) / z`, in every direction, for the orders the zero-state
+    /// polynomials take: to 1e-14 up to `|z| = 4`, 2e-13 beyond (the series up to 7.01, past
+    /// the switch to the upward recurrence; further out, where their terms grow too large
+    /// before they fall, `phi_1` alone).
+    #[test]
+    fn phis_are_each_orders_series() {
+        let own = |z: C64, k: usize| -> C64 {
+            let mut term = C64::new((1..=k).fold(1.0, |f, i| f / i as f64), 0.0);
+            let mut sum = term;
+            for j in 1..200 {
+                term = term * z / (j + k) as f64;
+                sum += term;
+            }
+            sum
+        };
+        for r in [
+            0.0, 1e-9, 0.01, 0.3, 1.0, 1.99, 2.0, 2.01, 2.5, 3.0, 4.0, 6.0, 7.0, 7.01, 9.0, 15.0,
+            30.0,
+        ] {
+            for a in 0..24 {
+                let z = C64::from_polar(r, a as f64 * std::f64::consts::PI / 12.0);
+                let mut out = vec![C64::new(0.0, 0.0); super::super::modal::POLY_MAX];
+                phis(z, &mut out);
+                // (Beyond, the orders' own series lose digits to their growing terms.)
+                for (i, got) in out.iter().enumerate().filter(|_| r <= 7.01) {
+                    let want = own(z, i + 1);
+                    let e = (got - want).norm() / want.norm();
+                    let tol = if r <= 4.0 { 1e-14 } else { 2e-13 };
+                    assert!(
+                        e < tol,
+                        "phi_{} at {z}: {got} against {want} ({e:e})",
+                        i + 1
+                    );
+                }
+                if r > 0.0 {
+                    let closed = expm1c(z) / z;
+                    assert!((out[0] - closed).norm() < 2e-13 * closed.norm(), "{z}");
+                }
+            }
+        }
+    }
 
     /// The series and the difference quotient of `J` agree where both are accurate, and the
     /// kernels agree with [`exp_kernel`] (an independent arrangement of the same integral).
