@@ -9,11 +9,28 @@
 
 use super::modes::Mode;
 use super::response::{
-    Crossing, CrossingOrder, MeasuringPoint, MovingLoad, Response, ResponseError, ResponseOptions,
-    SectionEnvelope, by_speed, check_axles, check_patch_on, maxima_at_speed, prepare_load,
-    sections_static_case, sweep_seconds,
+    Crossing, CrossingOrder, FirstError, MeasuringPoint, MovingLoad, Precedence, ResponseError,
+    ResponseOptions, SectionEnvelope, SectionResponse, check_axles, check_patch_on, fold_by_speed,
+    maxima_at_speed, prepare_load, sections_static_case, sweep_seconds,
 };
 use crate::model::{Bridge, Theory};
+
+/// A sweep's crossings folded: the sections' envelope, the first crossing's sections (for the
+/// static case), each speed's values.
+#[derive(Default)]
+struct SweepFold {
+    sections: SectionEnvelope,
+    first: Option<(usize, Vec<SectionResponse>)>,
+    per_speed: Vec<Option<SpeedValues>>,
+    error: FirstError,
+}
+
+/// One speed's values in a sweep: per point its amplification, dynamic and free maxima; per
+/// cable-like row its maximum, minimum and amplification.
+struct SpeedValues {
+    points: Vec<[f64; 3]>,
+    cables: Vec<(f64, f64, Option<f64>)>,
+}
 
 /// The speeds of a sweep.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -266,8 +283,13 @@ pub fn sweep(
     options
         .progress
         .plan(speeds.iter().filter(|&&v| v != 0.0).count() as u64);
-    let results: Vec<Result<Option<Response>, ResponseError>> =
-        by_speed(&speeds, CrossingOrder::of(&prep), |i| {
+    let order = Precedence::new(&speeds);
+    // Each crossing folded in as soon as it is done (its sections are never all held); the
+    // points' and the cable forces' values per speed kept in their slots.
+    let folded = fold_by_speed(
+        &speeds,
+        CrossingOrder::of(&prep),
+        |i| {
             let v = speeds[i];
             if v == 0.0 {
                 Ok(None)
@@ -275,7 +297,40 @@ pub fn sweep(
                 maxima_at_speed(&prep, &load.at_speed(v), options, &statics, &cable_statics)
                     .map(Some)
             }
-        });
+        },
+        SweepFold {
+            per_speed: (0..speeds.len()).map(|_| None).collect(),
+            ..Default::default()
+        },
+        |f, i, r| match r {
+            Err(e) => f.error.keep(i, e),
+            Ok(None) => {}
+            Ok(Some(r)) => {
+                let at = Crossing {
+                    speed: speeds[i],
+                    train: 0,
+                };
+                f.sections.add(&r.sections, at, &order);
+                if f.first.as_ref().is_none_or(|(j, _)| i < *j) {
+                    f.first = Some((i, r.sections));
+                }
+                f.per_speed[i] = Some(SpeedValues {
+                    points: r
+                        .points
+                        .iter()
+                        .map(|p| [p.amplification, p.dynamic_max.value, p.free_max.value])
+                        .collect(),
+                    cables: r
+                        .cable_force
+                        .iter()
+                        .map(|c| (c.max.value, c.min.value, c.amplification))
+                        .collect(),
+                });
+            }
+        },
+    );
+    folded.error.result()?;
+    let (per_speed, mut sections) = (folded.per_speed, folded.sections);
     let mut out: Vec<SweepPoint> = points
         .iter()
         .zip(&statics)
@@ -310,26 +365,20 @@ pub fn sweep(
             }
         })
         .collect();
-    let results: Vec<Option<Response>> = results.into_iter().collect::<Result<_, _>>()?;
-    let mut sections = SectionEnvelope::default();
-    for (r, &v) in results.iter().zip(&speeds) {
-        if let Some(r) = r {
-            sections.add(&r.sections, Crossing { speed: v, train: 0 });
-        }
-    }
-    if let Some(first) = results.iter().flatten().next()
-        && results.iter().any(Option::is_none)
+    if let Some((_, first)) = &folded.first
+        && per_speed.iter().any(Option::is_none)
     {
         sections.add(
-            &sections_static_case(&first.sections),
+            &sections_static_case(first),
             Crossing {
                 speed: 0.0,
                 train: 0,
             },
+            &order,
         );
     }
-    for r in results {
-        match r {
+    for values in per_speed {
+        match values {
             None => {
                 for sp in &mut out {
                     sp.amplification.push(0.0);
@@ -344,16 +393,16 @@ pub fn sweep(
                     }
                 }
             }
-            Some(resp) => {
-                for (sp, pr) in out.iter_mut().zip(&resp.points) {
-                    sp.amplification.push(pr.amplification);
-                    sp.dynamic_max.push(pr.dynamic_max.value);
-                    sp.free_max.push(pr.free_max.value);
+            Some(values) => {
+                for (sp, [amplification, dynamic, free]) in out.iter_mut().zip(values.points) {
+                    sp.amplification.push(amplification);
+                    sp.dynamic_max.push(dynamic);
+                    sp.free_max.push(free);
                 }
-                for (c, cr) in cables.iter_mut().zip(&resp.cable_force) {
-                    c.max.push(cr.max.value);
-                    c.min.push(cr.min.value);
-                    if let (Some(a), Some(v)) = (&mut c.amplification, cr.amplification) {
+                for (c, (max, min, amplification)) in cables.iter_mut().zip(values.cables) {
+                    c.max.push(max);
+                    c.min.push(min);
+                    if let (Some(a), Some(v)) = (&mut c.amplification, amplification) {
                         a.push(v);
                     }
                 }

@@ -7,10 +7,11 @@
 
 use super::modes::Mode;
 use super::response::{
-    Axle, CableForceResponse, Crossing, CrossingOrder, Enveloped, MeasuringPoint, MovingLoad,
-    Prepared, Response, ResponseError, ResponseOptions, RowEnvelope, SectionEnvelope, StaticFloors,
-    Support, TowerQuantity, TowerTop, brent_min, by_speed, check_axles, check_patch,
-    check_patch_on, envelope_seconds, maxima_at_speed, prepare, split_tower_tops,
+    Axle, CableForceResponse, Crossing, CrossingOrder, Enveloped, FirstError, MeasuringPoint,
+    MovingLoad, Precedence, Prepared, Response, ResponseError, ResponseOptions, RowEnvelope,
+    SectionEnvelope, StaticFloors, Support, TowerQuantity, TowerTop, brent_min, check_axles,
+    check_patch, check_patch_on, envelope_seconds, fold_by_speed, maxima_at_speed, prepare,
+    split_tower_tops,
 };
 use crate::model::{Bridge, Theory};
 use rayon::prelude::*;
@@ -437,6 +438,20 @@ pub struct Refinement {
     pub evaluations: usize,
 }
 
+/// The grid's crossings folded ([`envelope`]): per train, speed and point the criteria, and
+/// the rows' envelopes.
+#[derive(Default)]
+struct GridEnvelope {
+    deflection: Vec<Vec<Vec<f64>>>,
+    acceleration: Vec<Vec<Vec<f64>>>,
+    amplification: Vec<Vec<Vec<f64>>>,
+    sections: SectionEnvelope,
+    cable_force: Vec<Enveloped<CableForceResponse>>,
+    tower_tops: Vec<TowerTop<Enveloped<TowerQuantity>>>,
+    support_rotations: Vec<Support<Enveloped<TowerQuantity>>>,
+    error: FirstError,
+}
+
 /// The envelope of the response over trains and speeds (parallel over trains x speeds): for
 /// every point the largest dynamic deflection (forced phase or free window), amplification and
 /// acceleration (when `options.accelerations`), with the critical train and speed; and the
@@ -502,36 +517,58 @@ pub fn envelope(
     options.progress.plan(jobs.len() as u64);
     // With sections, fastest first: every train at a speed before the next slower one.
     let job_speeds: Vec<f64> = jobs.iter().map(|&(_, k)| speeds[k]).collect();
-    let results = by_speed(&job_speeds, CrossingOrder::of(&prep), |i| {
-        let (t, k) = jobs[i];
-        let load = loads[t].at_speed(speeds[k]);
-        maxima_at_speed(&prep, &load, options, &statics[t], &section_statics[t])
-    });
     let np = points.len();
-    let mut deflection = vec![vec![vec![0.0; np]; speeds.len()]; trains.len()];
-    let mut acceleration = vec![vec![vec![0.0; np]; speeds.len()]; trains.len()];
-    let mut amplification = vec![vec![vec![0.0; np]; speeds.len()]; trains.len()];
-    let mut sections = SectionEnvelope::default();
-    let mut cable_force = Vec::new();
-    let mut tower_tops = Vec::new();
-    let mut support_rotations = Vec::new();
-    for (&(t, k), r) in jobs.iter().zip(results) {
-        let mut r = r?;
-        split_tower_tops(bridge, &prep, &mut r);
-        let at = Crossing {
-            speed: speeds[k],
-            train: t,
-        };
-        sections.add(&r.sections, at);
-        cable_force.add_rows(&r.cable_force, at);
-        tower_tops.add_rows(&r.tower_tops, at);
-        support_rotations.add_rows(&r.support_rotations, at);
-        for p in 0..r.points.len() {
-            deflection[t][k][p] = Criterion::Deflection.of(&r, p);
-            amplification[t][k][p] = Criterion::Amplification.of(&r, p);
-            acceleration[t][k][p] = Criterion::Acceleration.of(&r, p);
-        }
-    }
+    let table = vec![vec![vec![0.0; np]; speeds.len()]; trains.len()];
+    let order = Precedence::new(speeds);
+    // Each crossing folded in as soon as it is done (its sections are never all held).
+    let grid = fold_by_speed(
+        &job_speeds,
+        CrossingOrder::of(&prep),
+        |i| {
+            let (t, k) = jobs[i];
+            let load = loads[t].at_speed(speeds[k]);
+            maxima_at_speed(&prep, &load, options, &statics[t], &section_statics[t])
+        },
+        GridEnvelope {
+            deflection: table.clone(),
+            acceleration: table.clone(),
+            amplification: table,
+            ..Default::default()
+        },
+        |g, i, r| {
+            let mut r = match r {
+                Ok(r) => r,
+                Err(e) => return g.error.keep(i, e),
+            };
+            let (t, k) = jobs[i];
+            split_tower_tops(bridge, &prep, &mut r);
+            let at = Crossing {
+                speed: speeds[k],
+                train: t,
+            };
+            g.sections.add(&r.sections, at, &order);
+            g.cable_force.add_rows(&r.cable_force, at, &order);
+            g.tower_tops.add_rows(&r.tower_tops, at, &order);
+            g.support_rotations
+                .add_rows(&r.support_rotations, at, &order);
+            for p in 0..r.points.len() {
+                g.deflection[t][k][p] = Criterion::Deflection.of(&r, p);
+                g.amplification[t][k][p] = Criterion::Amplification.of(&r, p);
+                g.acceleration[t][k][p] = Criterion::Acceleration.of(&r, p);
+            }
+        },
+    );
+    let GridEnvelope {
+        deflection,
+        acceleration,
+        amplification,
+        sections,
+        cable_force,
+        tower_tops,
+        support_rotations,
+        error,
+    } = grid;
+    error.result()?;
     // Refinement: for every point and criterion the best few grid candidates (local maxima of
     // any train), their brackets sampled once for all criteria, then Brent's method around
     // each criterion's best sample.

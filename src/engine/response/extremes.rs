@@ -30,6 +30,63 @@ pub struct QuantityCritical {
     pub min: Crossing,
     /// Of the largest amplification (Eq. 33).
     pub amplification: Crossing,
+    /// Of the static extremes, in [`ExtremeValues`]' order (`static_max`, `static_min`,
+    /// `static_exact_max`, `static_exact_min`): a crossing of the train that gives each (they
+    /// do not depend on the speed).
+    pub statics: [Crossing; 4],
+}
+
+impl QuantityCritical {
+    /// Every extreme at `at`.
+    pub fn all(at: Crossing) -> Self {
+        QuantityCritical {
+            max: at,
+            min: at,
+            amplification: at,
+            statics: [at; 4],
+        }
+    }
+}
+
+/// Which of two crossings of equal extremes an envelope names: the first in the caller's list
+/// (train, then speed as listed; a sweep's static case after every speed), whatever order
+/// the crossings are folded in. Crossings computed in parallel and folded as each is done
+/// then give the envelope that folding them in order gives, to the bit.
+#[derive(Debug, Clone)]
+pub(crate) struct Precedence {
+    /// The first index of every speed listed.
+    speeds: std::collections::HashMap<u64, usize>,
+}
+
+impl Precedence {
+    /// The precedence of the crossings of the listed speeds (speed 0, a sweep's static case,
+    /// after every other).
+    pub(crate) fn new(speeds: &[f64]) -> Self {
+        let mut index = std::collections::HashMap::with_capacity(speeds.len());
+        for (k, v) in speeds.iter().enumerate() {
+            index.entry(v.to_bits()).or_insert(k);
+        }
+        Precedence { speeds: index }
+    }
+
+    /// The crossing's place in the list.
+    fn rank(&self, c: Crossing) -> (usize, usize) {
+        match self.speeds.get(&c.speed.to_bits()) {
+            Some(&k) if c.speed != 0.0 => (c.train, k),
+            _ => (usize::MAX, usize::MAX),
+        }
+    }
+
+    /// Whether crossing `a` comes before `b`.
+    pub(crate) fn precedes(&self, a: Crossing, b: Crossing) -> bool {
+        self.rank(a) < self.rank(b)
+    }
+
+    /// Whether `y` of crossing `at` replaces `x` of crossing `of` as the larger (`sign` 1) or
+    /// the smaller (`sign` -1): it is beyond it, or equal and `at` comes first.
+    pub(crate) fn beyond(&self, sign: f64, y: f64, x: f64, at: Crossing, of: Crossing) -> bool {
+        sign * y > sign * x || (y == x && self.rank(at) < self.rank(of))
+    }
 }
 
 /// The extremes of a quantity along one crossing, or over several.
@@ -93,31 +150,31 @@ extremes_of!(TowerQuantity);
 
 /// Folds crossing `at`'s quantity `b` into the envelope `a` whose extremes occur at `c`: the
 /// larger maximum and the smaller minimum with their crossing, the statics' extremes (over the
-/// trains: they do not depend on the speed), the larger amplification with its crossing.
-pub(crate) fn merge<Q: Extremes>(a: &mut Q, c: &mut QuantityCritical, b: &Q, at: Crossing) {
+/// trains: they do not depend on the speed), the larger amplification with its crossing; of
+/// equal values the one of the crossing that comes first (`order`).
+pub(crate) fn merge<Q: Extremes>(
+    a: &mut Q,
+    c: &mut QuantityCritical,
+    b: &Q,
+    at: Crossing,
+    order: &Precedence,
+) {
     let (mut x, y) = (a.extremes(), b.extremes());
-    if y.max.value > x.max.value {
-        x.max = y.max;
-        c.max = at;
-    }
-    if y.min.value < x.min.value {
-        x.min = y.min;
-        c.min = at;
-    }
-    if y.static_max.value > x.static_max.value {
-        x.static_max = y.static_max;
-    }
-    if y.static_min.value < x.static_min.value {
-        x.static_min = y.static_min;
-    }
-    if y.static_exact_max.value > x.static_exact_max.value {
-        x.static_exact_max = y.static_exact_max;
-    }
-    if y.static_exact_min.value < x.static_exact_min.value {
-        x.static_exact_min = y.static_exact_min;
-    }
+    let take = |sign: f64, x: &mut Extremum, y: Extremum, of: &mut Crossing| {
+        if order.beyond(sign, y.value, x.value, at, *of) {
+            *x = y;
+            *of = at;
+        }
+    };
+    take(1.0, &mut x.max, y.max, &mut c.max);
+    take(-1.0, &mut x.min, y.min, &mut c.min);
+    let [s0, s1, s2, s3] = &mut c.statics;
+    take(1.0, &mut x.static_max, y.static_max, s0);
+    take(-1.0, &mut x.static_min, y.static_min, s1);
+    take(1.0, &mut x.static_exact_max, y.static_exact_max, s2);
+    take(-1.0, &mut x.static_exact_min, y.static_exact_min, s3);
     match (x.amplification, y.amplification) {
-        (Some(p), Some(q)) if q > p => {
+        (Some(p), Some(q)) if order.beyond(1.0, q, p, at, c.amplification) => {
             x.amplification = Some(q);
             c.amplification = at;
         }
@@ -125,6 +182,8 @@ pub(crate) fn merge<Q: Extremes>(a: &mut Q, c: &mut QuantityCritical, b: &Q, at:
             x.amplification = Some(q);
             c.amplification = at;
         }
+        // None so far: the first crossing (as folding in order names it).
+        (None, None) if order.precedes(at, c.amplification) => c.amplification = at,
         _ => {}
     }
     a.set_extremes(x);
@@ -145,41 +204,39 @@ impl<Q: Extremes + Clone> Enveloped<Q> {
     pub fn new(q: &Q, at: Crossing) -> Self {
         Enveloped {
             value: q.clone(),
-            critical: QuantityCritical {
-                max: at,
-                min: at,
-                amplification: at,
-            },
+            critical: QuantityCritical::all(at),
         }
     }
 
-    /// Folds in crossing `at`'s quantity.
-    pub fn add(&mut self, q: &Q, at: Crossing) {
-        merge(&mut self.value, &mut self.critical, q, at);
+    /// Folds in crossing `at`'s quantity (of equal values, the one of the crossing that comes
+    /// first in `order`).
+    pub(crate) fn add(&mut self, q: &Q, at: Crossing, order: &Precedence) {
+        merge(&mut self.value, &mut self.critical, q, at, order);
     }
 }
 
 /// The envelopes of a list of rows (cable forces, tower tops, supports) over crossings, each
 /// crossing's list in the same order; starts empty.
 pub(crate) trait Envelope<R> {
-    /// Folds in crossing `at`'s rows.
-    fn add_rows(&mut self, rows: &[R], at: Crossing);
+    /// Folds in crossing `at`'s rows (of equal values, the one of the crossing that comes
+    /// first in `order`).
+    fn add_rows(&mut self, rows: &[R], at: Crossing, order: &Precedence);
 }
 
 impl<Q: Extremes + Clone> Envelope<Q> for Vec<Enveloped<Q>> {
-    fn add_rows(&mut self, rows: &[Q], at: Crossing) {
+    fn add_rows(&mut self, rows: &[Q], at: Crossing, order: &Precedence) {
         if self.is_empty() {
             *self = rows.iter().map(|q| Enveloped::new(q, at)).collect();
             return;
         }
         for (a, b) in self.iter_mut().zip(rows) {
-            a.add(b, at);
+            a.add(b, at, order);
         }
     }
 }
 
 impl Envelope<TowerTop> for Vec<TowerTop<Enveloped<TowerQuantity>>> {
-    fn add_rows(&mut self, rows: &[TowerTop], at: Crossing) {
+    fn add_rows(&mut self, rows: &[TowerTop], at: Crossing, order: &Precedence) {
         if self.is_empty() {
             *self = rows
                 .iter()
@@ -196,9 +253,9 @@ impl Envelope<TowerTop> for Vec<TowerTop<Enveloped<TowerQuantity>>> {
             return;
         }
         for (a, b) in self.iter_mut().zip(rows) {
-            a.displacement.add(&b.displacement, at);
-            a.force.add(&b.force, at);
-            a.base_moment.add(&b.base_moment, at);
+            a.displacement.add(&b.displacement, at, order);
+            a.force.add(&b.force, at, order);
+            a.base_moment.add(&b.base_moment, at, order);
         }
     }
 }
@@ -210,13 +267,18 @@ fn side_envelope(s: &SupportSide, at: Crossing) -> SupportSide<Enveloped<TowerQu
     }
 }
 
-fn add_side(a: &mut SupportSide<Enveloped<TowerQuantity>>, b: &SupportSide, at: Crossing) {
-    a.slope.add(&b.slope, at);
-    a.theta.add(&b.theta, at);
+fn add_side(
+    a: &mut SupportSide<Enveloped<TowerQuantity>>,
+    b: &SupportSide,
+    at: Crossing,
+    order: &Precedence,
+) {
+    a.slope.add(&b.slope, at, order);
+    a.theta.add(&b.theta, at, order);
 }
 
 impl Envelope<Support> for Vec<Support<Enveloped<TowerQuantity>>> {
-    fn add_rows(&mut self, rows: &[Support], at: Crossing) {
+    fn add_rows(&mut self, rows: &[Support], at: Crossing, order: &Precedence) {
         if self.is_empty() {
             *self = rows
                 .iter()
@@ -231,12 +293,98 @@ impl Envelope<Support> for Vec<Support<Enveloped<TowerQuantity>>> {
         }
         for (a, b) in self.iter_mut().zip(rows) {
             if let (Some(x), Some(y)) = (&mut a.left, &b.left) {
-                add_side(x, y, at);
+                add_side(x, y, at, order);
             }
             if let (Some(x), Some(y)) = (&mut a.right, &b.right) {
-                add_side(x, y, at);
+                add_side(x, y, at, order);
             }
-            add_side(&mut a.kink, &b.kink, at);
+            add_side(&mut a.kink, &b.kink, at, order);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A crossing's quantity whose every extreme is `level` (its time and position tell the
+    /// crossings apart), its amplification `amplification`.
+    fn quantity(level: f64, tag: f64, amplification: Option<f64>) -> TowerQuantity {
+        let e = |value: f64| Extremum {
+            value,
+            time: tag,
+            position: 10.0 * tag,
+        };
+        TowerQuantity {
+            max: e(level),
+            min: e(-level),
+            static_max: e(0.5 * level),
+            static_min: e(-0.5 * level),
+            static_exact_max: e(0.6 * level),
+            static_exact_min: e(-0.6 * level),
+            amplification,
+            history: None,
+        }
+    }
+
+    /// Folded in any order, crossings give the envelope that folding them in the caller's
+    /// order (train, then speed) gives: of equal extremes the first crossing's, its time and
+    /// position too; a larger one wherever it comes; the static case (speed 0) after all.
+    #[test]
+    fn any_order_folds_into_the_envelope_in_order() {
+        let speeds = [0.0, 30.0, 40.0, 50.0];
+        let order = Precedence::new(&speeds);
+        // (train, speed index, level, amplification): ties between trains and speeds, one
+        // larger maximum, a first crossing without an amplification.
+        let crossings: Vec<(Crossing, TowerQuantity)> = [
+            (0, 1, 2.0, None),
+            (0, 2, 3.0, Some(1.5)),
+            (0, 3, 3.0, Some(1.5)),
+            (1, 1, 3.0, Some(1.5)),
+            (1, 2, 4.0, Some(1.2)),
+            (1, 3, 4.0, Some(1.2)),
+            (0, 0, 4.0, Some(1.5)),
+        ]
+        .iter()
+        .enumerate()
+        .map(|(i, &(train, k, level, a))| {
+            let at = Crossing {
+                speed: speeds[k],
+                train,
+            };
+            (at, quantity(level, i as f64, a))
+        })
+        .collect();
+        // In order: the static case last.
+        let fold = |idx: &[usize]| {
+            let (at, q) = &crossings[idx[0]];
+            let mut e = Enveloped::new(q, *at);
+            for &i in &idx[1..] {
+                e.add(&crossings[i].1, crossings[i].0, &order);
+            }
+            e
+        };
+        let in_order = fold(&[0, 1, 2, 3, 4, 5, 6]);
+        let at = |train, k: usize| Crossing {
+            speed: speeds[k],
+            train,
+        };
+        // The first of the largest (train 1 at 40 m/s, not 50 m/s nor the static case).
+        assert_eq!(in_order.critical.max, at(1, 2));
+        assert_eq!(in_order.value.max.time, 4.0);
+        assert_eq!(in_order.critical.min, at(1, 2));
+        // The first of the largest amplification: train 0 at 40 m/s.
+        assert_eq!(in_order.critical.amplification, at(0, 2));
+        assert_eq!(in_order.value.amplification, Some(1.5));
+        assert_eq!(in_order.critical.statics, [at(1, 2); 4]);
+        assert_eq!(in_order.value.static_exact_max.time, 4.0);
+        // Every other order, the same to the bit.
+        let mut idx: Vec<usize> = (0..crossings.len()).collect();
+        for round in 0..200usize {
+            // A permutation by a fixed pseudo-random walk of swaps.
+            let (a, b) = ((round * 7 + 3) % idx.len(), (round * 13 + 5) % idx.len());
+            idx.swap(a, b);
+            assert_eq!(fold(&idx), in_order, "order {idx:?}");
         }
     }
 }

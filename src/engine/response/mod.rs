@@ -50,6 +50,7 @@ mod towers;
 pub use cost::{CrossingWork, envelope_seconds, response_seconds, statics_seconds, sweep_seconds};
 pub use damping::{BridgeType, Damping, en1991_damping_ratio};
 pub(crate) use extremes::Envelope as RowEnvelope;
+pub(crate) use extremes::Precedence;
 pub use extremes::{Crossing, Enveloped, ExtremeValues, Extremes, QuantityCritical};
 pub(crate) use maxima::brent_min;
 pub use prepared::LEAST_PATCH;
@@ -684,8 +685,8 @@ pub fn moving_load_response(
     Ok(r)
 }
 
-/// The order in which the crossings of a sweep or an envelope are computed (their results
-/// come back in their own order whatever it is: the answers do not depend on it).
+/// The order in which the crossings of a sweep or an envelope are computed (the answers do
+/// not depend on it: see [`fold_by_speed`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum CrossingOrder {
     /// In the order given.
@@ -710,21 +711,53 @@ impl CrossingOrder {
     }
 }
 
-/// `f(i)` for every `i` of `speeds`, in parallel, computed in `order`, returned in index
-/// order.
-pub(crate) fn by_speed<T: Send>(
+/// `f(i)` for every `i` of `speeds`, in parallel, computed in `order`, each folded into `acc`
+/// by `add(acc, i, f(i))` as soon as it is done (under a lock), so that the results are never
+/// all held at once: an envelope's memory does not grow with its crossings. `add` must give
+/// the same `acc` whatever order it is called in (see [`Precedence`]).
+pub(crate) fn fold_by_speed<T: Send, A: Send>(
     speeds: &[f64],
     order: CrossingOrder,
     f: impl Fn(usize) -> T + Sync,
-) -> Vec<T> {
-    if order == CrossingOrder::AsGiven {
-        return (0..speeds.len()).into_par_iter().map(&f).collect();
+    acc: A,
+    add: impl Fn(&mut A, usize, T) + Sync,
+) -> A {
+    let acc = std::sync::Mutex::new(acc);
+    let run = |i: usize| {
+        let r = f(i);
+        add(&mut acc.lock().unwrap_or_else(|e| e.into_inner()), i, r);
+    };
+    match order {
+        CrossingOrder::AsGiven => (0..speeds.len()).into_par_iter().for_each(run),
+        CrossingOrder::FastestFirst => {
+            let mut order: Vec<usize> = (0..speeds.len()).collect();
+            order.sort_by(|&a, &b| speeds[b].total_cmp(&speeds[a]).then(a.cmp(&b)));
+            order.into_par_iter().for_each(run);
+        }
     }
-    let mut order: Vec<usize> = (0..speeds.len()).collect();
-    order.sort_by(|&a, &b| speeds[b].total_cmp(&speeds[a]).then(a.cmp(&b)));
-    let mut computed: Vec<(usize, T)> = order.into_par_iter().map(|i| (i, f(i))).collect();
-    computed.sort_unstable_by_key(|&(i, _)| i);
-    computed.into_iter().map(|(_, r)| r).collect()
+    acc.into_inner().unwrap_or_else(|e| e.into_inner())
+}
+
+/// The first error in index order of some folded crossings ([`fold_by_speed`]), whatever
+/// order they were computed in.
+#[derive(Debug, Default)]
+pub(crate) struct FirstError(Option<(usize, ResponseError)>);
+
+impl FirstError {
+    /// Keeps crossing `i`'s error if it comes first.
+    pub(crate) fn keep(&mut self, i: usize, e: ResponseError) {
+        if self.0.as_ref().is_none_or(|(j, _)| i < *j) {
+            self.0 = Some((i, e));
+        }
+    }
+
+    /// `Err` with the first error kept, if any.
+    pub(crate) fn result(self) -> Result<(), ResponseError> {
+        match self.0 {
+            Some((_, e)) => Err(e),
+            None => Ok(()),
+        }
+    }
 }
 
 /// Maxima only (no histories, no exit state) at one speed, for sweeps and envelopes;

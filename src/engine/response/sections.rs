@@ -16,7 +16,7 @@
 //! In a sweep or an envelope, each value is the extreme over the crossings, with the speed
 //! and the train where it occurs ([`SectionEnvelope`]).
 
-use super::extremes::{Crossing, QuantityCritical, merge};
+use super::extremes::{Crossing, Precedence, QuantityCritical, merge};
 use super::maxima::{ExactEval, Tolerance, Tracker};
 use super::prepared::{Line, PointData, Prepared};
 use super::{AccelerationExtrema, CableForceResponse, Extremum, MeasuringPoint, ResponseError};
@@ -335,7 +335,7 @@ pub struct SectionCritical {
     pub moment: QuantityCritical,
     /// Shear.
     pub shear: QuantityCritical,
-    /// Acceleration (`amplification` unused).
+    /// Acceleration (`amplification` and `statics` unused: the first crossing).
     pub acceleration: QuantityCritical,
 }
 
@@ -351,32 +351,18 @@ pub struct SectionEnvelope {
 }
 
 impl SectionEnvelope {
-    /// Adds one crossing's sections (in the same order as the ones before).
-    pub fn add(&mut self, sections: &[SectionResponse], at: Crossing) {
+    /// Adds one crossing's sections (in the same order as the ones before; of equal values,
+    /// the one of the crossing that comes first in `order`).
+    pub(crate) fn add(&mut self, sections: &[SectionResponse], at: Crossing, order: &Precedence) {
         if self.sections.is_empty() {
             self.sections = sections.to_vec();
+            let all = QuantityCritical::all(at);
             self.critical = vec![
                 SectionCritical {
-                    deflection: QuantityCritical {
-                        max: at,
-                        min: at,
-                        amplification: at
-                    },
-                    moment: QuantityCritical {
-                        max: at,
-                        min: at,
-                        amplification: at
-                    },
-                    shear: QuantityCritical {
-                        max: at,
-                        min: at,
-                        amplification: at
-                    },
-                    acceleration: QuantityCritical {
-                        max: at,
-                        min: at,
-                        amplification: at
-                    },
+                    deflection: all,
+                    moment: all,
+                    shear: all,
+                    acceleration: all,
                 };
                 sections.len()
             ];
@@ -388,23 +374,31 @@ impl SectionEnvelope {
             .zip(&mut self.critical)
             .zip(sections)
         {
-            merge(&mut a.deflection, &mut c.deflection, &b.deflection, at);
-            merge(&mut a.moment, &mut c.moment, &b.moment, at);
-            merge(&mut a.shear, &mut c.shear, &b.shear, at);
-            if b.acceleration.max.value > a.acceleration.max.value {
-                a.acceleration.max = b.acceleration.max;
-                c.acceleration.max = at;
+            merge(
+                &mut a.deflection,
+                &mut c.deflection,
+                &b.deflection,
+                at,
+                order,
+            );
+            merge(&mut a.moment, &mut c.moment, &b.moment, at, order);
+            merge(&mut a.shear, &mut c.shear, &b.shear, at, order);
+            let (x, y, of) = (&mut a.acceleration, &b.acceleration, &mut c.acceleration);
+            if order.beyond(1.0, y.max.value, x.max.value, at, of.max) {
+                x.max = y.max;
+                of.max = at;
             }
-            if b.acceleration.min.value < a.acceleration.min.value {
-                a.acceleration.min = b.acceleration.min;
-                c.acceleration.min = at;
+            if order.beyond(-1.0, y.min.value, x.min.value, at, of.min) {
+                x.min = y.min;
+                of.min = at;
             }
-            a.acceleration.peak = a
-                .acceleration
-                .max
-                .value
-                .abs()
-                .max(a.acceleration.min.value.abs());
+            x.peak = x.max.value.abs().max(x.min.value.abs());
+            // An acceleration has neither statics nor an amplification: the first crossing
+            // (as folding in order names them).
+            if order.precedes(at, of.amplification) {
+                of.amplification = at;
+                of.statics = [at; 4];
+            }
         }
     }
 }
