@@ -638,8 +638,9 @@ impl<C: Clone> Tracker<C> {
     }
 
     /// Whether both sides of a row may pass over a block at times `t` on a bound alone,
-    /// before its samples are computed: `bound` >= `|y|` over the block's intervals (the
-    /// previous sample's included), below each side's floor with the slack that
+    /// before its samples are computed: `bound` the bounds of `y` and of `-y` over the
+    /// block's intervals (the previous sample's included), below each side's floor (in that
+    /// side's sign) with the slack that
     /// [`Tracker::push_pair_block_above`] adds. Such a block is then taken by
     /// [`Tracker::skip_pair_block`].
     /// `steady` is [`steady`]`(t)`, the same for every row of the block.
@@ -648,48 +649,65 @@ impl<C: Clone> Tracker<C> {
         min: &Self,
         t: &[f64],
         steady: bool,
-        bound: f64,
+        bound: [f64; 2],
         floors: [f64; 2],
     ) -> bool {
         in_step(max, min)
             && max.continues_steady(t, steady)
-            && [(max, floors[0]), (min, floors[1])]
+            && [(max, bound[0], floors[0]), (min, bound[1], floors[1])]
                 .iter()
-                .all(|(tr, floor)| {
-                    bound + tr.margin / 24.0 + 1e-14 * tr.top.abs().max(bound) < *floor
+                .all(|(tr, bound, floor)| {
+                    bound + tr.margin / 24.0 + 1e-14 * tr.top.abs().max(bound.abs()) < *floor
                 })
     }
 
-    /// A block without kinks that both sides pass over ([`Tracker::pair_below`]), from its
-    /// last samples only: `tail` the values of the last `min(5, n)` samples and `dy_last`
-    /// the last slope (in the curve's own sign). The state after it is that of a side passed
-    /// over in [`Tracker::push_pair_block_above`] (the ring of smooth values, the last
-    /// sample; the ramps do not move without kinks), except the margin: the block's fourth
-    /// differences are not known, and only the blocks that may hold an extreme bound the
-    /// error of its candidates.
-    pub(super) fn skip_pair_block(
+    /// A block that both sides pass over ([`Tracker::pair_below`]), from its last samples
+    /// only: `tail` the values of the last `min(5, n)` samples, `dy_last` the last slope (in
+    /// the curve's own sign) and `kinks(k)` the kinks before sample `k` (as
+    /// [`Tracker::push_pair_block_above`] takes them). The state after it is that of a side
+    /// passed over in [`Tracker::push_pair_block_above`] (the ring of smooth values, the
+    /// kinks' ramps, the last sample), except the margin: the block's fourth differences are
+    /// not known, and only the blocks that may hold an extreme bound the error of its
+    /// candidates.
+    pub(super) fn skip_pair_block<'k>(
         max: &mut Self,
         min: &mut Self,
         t: &[f64],
         tail: &[f64],
         dy_last: f64,
+        kinks: impl Fn(usize) -> (&'k [f64], &'k [f64]),
     ) {
-        max.skip_block(t, tail, dy_last);
-        min.skip_block(t, tail, dy_last);
+        max.skip_block(t, tail, dy_last, &kinks);
+        min.skip_block(t, tail, dy_last, &kinks);
     }
 
-    fn skip_block(&mut self, t: &[f64], tail: &[f64], dy_last: f64) {
+    fn skip_block<'k>(
+        &mut self,
+        t: &[f64],
+        tail: &[f64],
+        dy_last: f64,
+        kinks: &impl Fn(usize) -> (&'k [f64], &'k [f64]),
+    ) {
         let (n, s) = (t.len(), self.sign);
         debug_assert_eq!(tail.len(), n.min(5));
         // The smooth values in order: the ring's last four, then the block's last (at most
-        // five), as `differences` and `close_block` keep them.
+        // five), less the ramps as they accumulate, as `differences` and `close_block` keep
+        // them.
         let mut seq = [0.0; 9];
         seq[..4].copy_from_slice(&self.ring[1..]);
-        let (rate, offset) = (self.ramp_rate, self.ramp_offset);
+        let (mut rate, mut offset) = (self.ramp_rate, self.ramp_offset);
         let from = n - tail.len();
-        for (i, (&y, &tk)) in tail.iter().zip(&t[from..]).enumerate() {
-            seq[4 + i] = s * y - (rate * tk - offset);
+        for (k, &tk) in t.iter().enumerate() {
+            let (at, jumps) = kinks(k);
+            for (&kt, &j) in at.iter().zip(jumps) {
+                rate += s * j;
+                offset += s * j * kt;
+            }
+            if k >= from {
+                seq[4 + k - from] = s * tail[k - from] - (rate * tk - offset);
+            }
         }
+        (self.ramp_rate, self.ramp_offset) = (rate, offset);
         // Entry `n - 1 + i` of the whole sequence is `seq[n - 1 + i - from]`.
         for i in 0..5 {
             self.ring[i] = seq[n - 1 + i - from];
@@ -1902,9 +1920,40 @@ mod tests {
     /// passes a block whose samples reach a floor.
     #[test]
     fn skipped_blocks_are_blocks_passed_over() {
+        skips_are_passes(&[], &[], [1.2, 0.9]);
+    }
+
+    /// And across kinks (the slope jumps of a section's acceleration where axles cross
+    /// supports): the ramps too, over ramps of alternating signs every 0.97 s.
+    #[test]
+    fn skipped_kinked_blocks_are_blocks_passed_over() {
+        let at: Vec<f64> = (0..40).map(|k| 0.523 + 0.97 * k as f64).collect();
+        let jumps: Vec<f64> = (0..40)
+            .map(|k| if k % 2 == 0 { 0.3 } else { -0.3 })
+            .collect();
+        skips_are_passes(&at, &jumps, [1.5, 1.3]);
+    }
+
+    /// [`skipped_blocks_are_blocks_passed_over`] for `wavy` plus the ramps `jumps (t -
+    /// at)+`, below `floors`.
+    fn skips_are_passes(at: &[f64], jumps: &[f64], floors: [f64; 2]) {
         let times: Vec<f64> = (0..=800).map(|j| 0.05 * j as f64).collect();
+        let curve = |t: f64| -> (f64, f64) {
+            let (mut y, mut d, _) = wavy(t);
+            for (&k, &j) in at.iter().zip(jumps).filter(|(k, _)| t > **k) {
+                y += j * (t - k);
+                d += j;
+            }
+            (y, d)
+        };
         let samples = |r: std::ops::Range<usize>| -> (Vec<f64>, Vec<f64>) {
-            times[r].iter().map(|&t| (wavy(t).0, wavy(t).1)).unzip()
+            times[r].iter().map(|&t| curve(t)).unzip()
+        };
+        // The kinks before sample `i` (from the previous sample on, as the march meets them).
+        let before = |i: usize| -> (&[f64], &[f64]) {
+            let (a, b) = (times[i - 1], times[i]);
+            let r = at.partition_point(|&k| k < a)..at.partition_point(|&k| k < b);
+            (&at[r.clone()], &jumps[r])
         };
         for block in [1, 2, 4, 5, 6, 32, 40] {
             let fresh = || {
@@ -1920,25 +1969,36 @@ mod tests {
             while j < times.len() {
                 let end = (j + block).min(times.len());
                 let (t, (y, d)) = (&times[j..end], samples(j..end));
-                // A bound of |y| over the block's intervals: its samples' and the previous
-                // sample's largest magnitude, with room for the curve between them.
+                // Bounds of y and -y over the block's intervals: its samples' and the
+                // previous sample's largest either way, with room for the curve between them
+                // (the Hermite rise and the kinks' that `push_pair_block_above` allows, so
+                // that a block skipped is one it passes over).
+                let (tp, yp, dp) = passed[0].prev.unwrap();
                 let bound = y
                     .iter()
-                    .chain([&passed[0].prev.unwrap().1])
-                    .fold(0.0f64, |b, v| b.max(v.abs()))
-                    + 0.01;
-                let floors = [1.2, 1.2];
+                    .chain([&yp])
+                    .fold([f64::NEG_INFINITY; 2], |[up, down], v| {
+                        [up.max(*v), down.max(-v)]
+                    });
+                let (dmax, dmin) = d.iter().fold((dp, dp), |(a, b), v| (a.max(*v), b.min(*v)));
+                let h = t.windows(2).fold(t[0] - tp, |h, w| h.max(w[1] - w[0]));
+                let kinked: f64 = (0..t.len())
+                    .map(|k| before(j + k).1.iter().map(|v| v.abs()).sum::<f64>())
+                    .sum();
+                let rise = 4.0 / 27.0 * h * (dmax.max(0.0) - dmin.min(0.0)) + h * kinked;
+                let bound = bound.map(|b| b + rise + 0.01);
                 let [mx, mn] = &mut passed;
                 let below = Tracker::pair_below(mx, mn, t, steady(t), bound, floors);
-                Tracker::push_pair_block_above(mx, mn, t, &y, &d, NO_KINKS, floors, |k| j + k);
+                let kinks = |k: usize| before(j + k);
+                Tracker::push_pair_block_above(mx, mn, t, &y, &d, kinks, floors, |k| j + k);
                 let [sx, sn] = &mut skipped;
                 if below {
-                    assert!(y.iter().all(|v| v.abs() < 1.2));
+                    assert!(y.iter().all(|v| *v < floors[0] && -v < floors[1]));
                     let k = t.len().min(5);
-                    Tracker::skip_pair_block(sx, sn, t, &y[t.len() - k..], d[t.len() - 1]);
+                    Tracker::skip_pair_block(sx, sn, t, &y[t.len() - k..], d[t.len() - 1], kinks);
                     skips += 1;
                 } else {
-                    Tracker::push_pair_block_above(sx, sn, t, &y, &d, NO_KINKS, floors, |k| j + k);
+                    Tracker::push_pair_block_above(sx, sn, t, &y, &d, kinks, floors, |k| j + k);
                     kept += 1;
                 }
                 for (a, b) in passed.iter().zip(&skipped) {

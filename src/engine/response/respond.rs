@@ -542,7 +542,7 @@ pub(super) fn respond(
             let [mx, mn] = ct;
             if let (true, Some(sc)) = (k >= sec0 && screened.rows[k - sec0], screen) {
                 let (tail, dy) = sc.tail(k - sec0, false);
-                Tracker::skip_pair_block(mx, mn, ts, tail, dy);
+                Tracker::skip_pair_block(mx, mn, ts, tail, dy, NO_KINKS);
             } else if k >= sec0 {
                 // A section's row: its extremes count only above the envelope's so far.
                 let floors = screened.floors[k - sec0];
@@ -568,7 +568,7 @@ pub(super) fn respond(
                 let [mx, mn] = at;
                 if let (true, Some(sc)) = (screened.accelerations[s], screen) {
                     let (tail, da) = sc.tail(s, true);
-                    Tracker::skip_pair_block(mx, mn, ts, tail, da);
+                    Tracker::skip_pair_block(mx, mn, ts, tail, da, kinks);
                     continue;
                 }
                 let a = &Outputs::row(&out.yv, row, o)[..cnt];
@@ -772,13 +772,8 @@ pub(super) fn respond(
                         t0 = t;
                         h.max(step)
                     });
-                    // Accelerations are screened only where no axle meets a support.
-                    let kinked = ph == 0
-                        && !section_kinks
-                            .in_step(phase.time(j - 1), at[cnt - 1])
-                            .is_empty();
                     let block = out.modal_block();
-                    sc.bounds(&block, cnt, h, !kinked, &mut bound_rows, &mut bound_acc);
+                    sc.bounds(&block, cnt, h, &mut bound_rows, &mut bound_acc);
                     let steady = super::maxima::steady(at);
                     for (i, verdict) in screened.rows.iter_mut().enumerate() {
                         let [mx, mn] = &cable_tr[sec0 + i];
@@ -788,8 +783,7 @@ pub(super) fn respond(
                     for (s, verdict) in screened.accelerations.iter_mut().enumerate() {
                         let [mx, mn] = &section_acc[s];
                         let (bound, floors) = (bound_acc[s], screened.acc_floors[s]);
-                        *verdict =
-                            !kinked && Tracker::pair_below(mx, mn, at, steady, bound, floors);
+                        *verdict = Tracker::pair_below(mx, mn, at, steady, bound, floors);
                     }
                 }
                 products(&mut out, &screened);

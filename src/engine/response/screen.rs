@@ -11,9 +11,12 @@
 //! between samples exceeds its samples' by under 8 %). Without anchors, `|y(t)| <=
 //! sum_m |V_rm| sup |q_m|` bounds the whole block the same way, and the smaller bound is
 //! taken. A section's acceleration, `sum_m V_rm q_m''`, is bounded alike with `h / 2 sup
-//! |q'''|` between samples, taken as `h` times the samples' largest `|q'''|`; a block whose
-//! intervals hold kinks (an axle over a support, where `q'''` jumps) is not screened for
-//! accelerations. The bounds and the exact values are dense products of a few columns.
+//! |q'''|` between samples, taken as `h` times the samples' largest `|q'''|`. Where an axle
+//! crosses a support, `q'''` jumps (the modal force's rate does) but `q''` stays continuous,
+//! and on either side of the jump `q'''` is as smooth as elsewhere, so the same allowance
+//! holds (a test with such jumps). The bounds are of `y` and of `-y` apart (each side's
+//! largest over the stretches), so that a side far from its own floor is not held to the
+//! other's. The bounds and the exact values are dense products of a few columns.
 
 use super::dense::gemm_transposed_slices;
 
@@ -35,6 +38,10 @@ impl ModalBlock<'_> {
 
 /// Samples per stretch of a block (each with one exact value per row).
 const STRETCH: usize = 4;
+
+/// The rounding of a row's products relative to the sum of its terms' magnitudes (a dozen
+/// modes' sums, with a hundredfold margin).
+const ROUNDING: f64 = 1e-13;
 
 /// Weights of some rows, column-major (rows x marched modes), and their magnitudes.
 struct Weights {
@@ -70,8 +77,10 @@ struct Kind {
 }
 
 impl Kind {
-    /// The products with `w` of `stretches` stretches, and each row's bound in `out`.
-    fn bounds(&mut self, w: &Weights, modes: usize, stretches: usize, out: &mut Vec<f64>) {
+    /// The products with `w` of `stretches` stretches, and each row's bounds in `out`: of
+    /// `y` and of `-y`, each the smaller of the anchored stretches' largest and the whole
+    /// block's magnitude, with room for the rounding of the products.
+    fn bounds(&mut self, w: &Weights, modes: usize, stretches: usize, out: &mut Vec<[f64; 2]>) {
         let (n, s1) = (w.rows, stretches + 1);
         self.exact.resize(stretches * n, 0.0);
         self.spread.resize(s1 * n, 0.0);
@@ -83,8 +92,16 @@ impl Kind {
                 &self.exact[r * stretches..][..stretches],
                 &self.spread[r * s1..][..s1],
             );
-            let anchored = e.iter().zip(d).fold(0.0f64, |b, (e, d)| b.max(e.abs() + d));
-            anchored.min(d[stretches])
+            let whole = d[stretches];
+            let [up, down] = e
+                .iter()
+                .zip(d)
+                .fold([f64::NEG_INFINITY; 2], |[u, l], (e, d)| {
+                    [u.max(e + d), l.max(d - e)]
+                });
+            // The products' rounding, relative to the largest the terms can be.
+            let rounding = ROUNDING * whole;
+            [up.min(whole) + rounding, down.min(whole) + rounding]
         }));
     }
 
@@ -144,16 +161,15 @@ impl Screen {
     }
 
     /// The bounds over the block's `cnt` samples in `x` (their intervals `h` long at most,
-    /// from the previous sample on) of every row's `|y|`, in `rows`, and with `accelerations`
-    /// of every deflection row's `|y''|`, in `acc`.
+    /// from the previous sample on) of every row's `y` and `-y`, in `rows`, and of every
+    /// deflection row's `y''` and `-y''`, in `acc`.
     pub(super) fn bounds(
         &mut self,
         x: &ModalBlock<'_>,
         cnt: usize,
         h: f64,
-        accelerations: bool,
-        rows: &mut Vec<f64>,
-        acc: &mut Vec<f64>,
+        rows: &mut Vec<[f64; 2]>,
+        acc: &mut Vec<[f64; 2]>,
     ) {
         let (na, o2) = (self.last.len(), x.acc);
         let stretches = cnt.div_ceil(STRETCH);
@@ -222,12 +238,7 @@ impl Screen {
             a.spreads[whole + m] += h * t[1];
         }
         v.bounds(&self.rows, na, stretches, rows);
-        if accelerations {
-            a.bounds(&self.deflections, na, stretches, acc);
-        } else {
-            acc.clear();
-            acc.resize(self.deflections.rows, f64::INFINITY);
-        }
+        a.bounds(&self.deflections, na, stretches, acc);
     }
 
     /// Every row's and every acceleration's last samples in the block (for the rows it
@@ -279,11 +290,48 @@ mod tests {
         ]
     }
 
+    /// Mode `m`'s `q, q', q'', q'''` at `t` with jumps of `q'''` (an axle crossing a support:
+    /// the modal force's rate jumps, `q''` does not): [`mode`] plus, after each of six
+    /// times, a bump `a g((t - t_k) w)` of the mode's own amplitude and rate, `g(u) = u^3
+    /// exp(-u)` (0 before `t_k`), whose `q'''` jumps by `6 a w^3`, six times [`mode`]'s.
+    fn kinked_mode(m: usize, t: f64) -> [f64; 4] {
+        let [q, q1, q2, q3] = mode(m, t);
+        let (a, w) = (1.0 / (1.0 + m as f64), 0.3 + 1.1 * m as f64);
+        let mut out = [q, q1, q2, q3];
+        for k in 0..6 {
+            let u = (t - (1.234 + 2.71 * k as f64)) * w;
+            if u <= 0.0 {
+                continue;
+            }
+            let e = (-u).exp();
+            let g = [
+                u * u * u,
+                3.0 * u * u - u * u * u,
+                6.0 * u - 6.0 * u * u + u * u * u,
+                6.0 - 18.0 * u + 9.0 * u * u - u * u * u,
+            ];
+            for (i, gi) in g.iter().enumerate() {
+                out[i] += a * w.powi(i as i32) * gi * e;
+            }
+        }
+        out
+    }
+
     /// The screen's bounds hold over every block's intervals (sampled 50 times between
     /// samples), for values and accelerations, and the tails are the rows' last values: on
     /// eight modes, eight samples per period of the fastest, eleven rows of mixed signs.
     #[test]
     fn bounds_hold_between_samples() {
+        bounds_hold_for(mode);
+    }
+
+    /// And where `q'''` jumps between samples (axles crossing supports).
+    #[test]
+    fn bounds_hold_across_kinks() {
+        bounds_hold_for(kinked_mode);
+    }
+
+    fn bounds_hold_for(mode: fn(usize, f64) -> [f64; 4]) {
         let (na, rows, block) = (8usize, 11usize, 32usize);
         let v = |r: usize, m: usize| (7.3 * r as f64 + 1.1 * m as f64).sin();
         let wmax = 0.3 + 1.1 * (na - 1) as f64;
@@ -312,21 +360,27 @@ mod tests {
                 acc: 2,
             };
             let (mut bound, mut bound_acc) = (Vec::new(), Vec::new());
-            screen.bounds(&b, cnt, h, true, &mut bound, &mut bound_acc);
-            let mut top = vec![0.0f64; rows];
-            let mut top_acc = vec![0.0f64; rows];
+            screen.bounds(&b, cnt, h, &mut bound, &mut bound_acc);
+            // Each row's largest y and -y, y'' and -y'' between the samples.
+            let mut top = vec![[f64::NEG_INFINITY; 2]; rows];
+            let mut top_acc = vec![[f64::NEG_INFINITY; 2]; rows];
             for k in 0..=50 * cnt {
                 let t = t0 + h * k as f64 / 50.0;
                 for (r, (a, b)) in y(t, 0).into_iter().zip(y(t, 2)).enumerate() {
-                    top[r] = top[r].max(a.abs());
-                    top_acc[r] = top_acc[r].max(b.abs());
+                    top[r] = [top[r][0].max(a), top[r][1].max(-a)];
+                    top_acc[r] = [top_acc[r][0].max(b), top_acc[r][1].max(-b)];
                 }
             }
             for r in 0..rows {
-                assert!(bound[r] >= top[r], "row {r}: {} < {}", bound[r], top[r]);
-                tighter += usize::from(bound[r] < 2.0 * top[r]);
-                if r % 3 == 0 {
-                    assert!(bound_acc[r / 3] >= top_acc[r], "acceleration of row {r}");
+                for side in 0..2 {
+                    let (b, t) = (bound[r][side], top[r][side]);
+                    assert!(b >= t, "row {r}, side {side}: {b} < {t}");
+                    let magnitude = top[r][0].max(top[r][1]);
+                    tighter += usize::from(b < t + magnitude);
+                    if r % 3 == 0 {
+                        let (b, t) = (bound_acc[r / 3][side], top_acc[r][side]);
+                        assert!(b >= t, "acceleration of row {r}, side {side}: {b} < {t}");
+                    }
                 }
             }
             screen.tails(&b, cnt);
@@ -343,7 +397,8 @@ mod tests {
             screen.end_block(&b, cnt);
             t0 = last;
         }
-        // And they are not vacuous: most are within twice the largest magnitude.
-        assert!(tighter > 7 * 11 * 3 / 4, "{tighter}");
+        // And they are not vacuous: most exceed their side's largest value by less than the
+        // largest magnitude.
+        assert!(tighter > 2 * 7 * 11 * 3 / 4, "{tighter}");
     }
 }
