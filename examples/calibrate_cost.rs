@@ -37,6 +37,10 @@ fn main() {
     if std::env::args().any(|a| a == "sections") {
         return sections(&b, &th, &all, &nine, &one);
     }
+    // `calibrate_cost polynomial`: modes with polynomial parts only.
+    if std::env::args().any(|a| a == "polynomial") {
+        return polynomial(&one);
+    }
     // `calibrate_cost envelopes`: the envelopes only.
     let singles = !std::env::args().any(|a| a == "envelopes");
     for &n in [12usize, 50, 100, 267].iter().filter(|_| singles) {
@@ -197,6 +201,102 @@ fn sections(
             est / took
         );
     }
+}
+
+/// Modes whose shapes have polynomial parts (near-degenerate bases: a girder almost without
+/// shear stiffness, `G = 1 kPa`, as schemathesis generated it): one 770 m span, 12 modes,
+/// HSLM-A1 at three speeds, then the ten trains at the 31 speeds of its alpha grid.
+fn polynomial(one: &rayon::ThreadPool) {
+    use bridge_dynamics::engine::response::MeasuringPoint;
+    use bridge_dynamics::model::{Bridge, BridgeInput, Span};
+    let b = Bridge::new(BridgeInput {
+        name: None,
+        units: Some("kN, m, s".into()),
+        force_unit: Some("kN".into()),
+        gravity: 9.81,
+        girder: Girder::Hinged,
+        spans: vec![Span {
+            length: 770.0,
+            dead_load: 20.31,
+            youngs_modulus: 2.1e7,
+            shear_modulus: 1.0,
+            moment_of_inertia: 4.904,
+            area: 0.0827121,
+            shear_coefficient: 0.518519,
+        }],
+        suspended: Some(vec![false]),
+        cable: None,
+        towers: None,
+        supports: None,
+        ends: Default::default(),
+    })
+    .unwrap();
+    let th = Theory::default();
+    let limit = ModeLimit {
+        max_modes: Some(12),
+        max_omega: None,
+    };
+    let modes = natural_modes(&b, th, limit).unwrap().modes;
+    // `POINTS=n`: n points along the span (1: the generated request's, 12.5 m in); `ACC=0`:
+    // no accelerations.
+    let n: usize = std::env::var("POINTS")
+        .ok()
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(1);
+    let point: Vec<MeasuringPoint> = (0..n)
+        .map(|k| MeasuringPoint {
+            span: 0,
+            x: if n == 1 {
+                12.5
+            } else {
+                770.0 * (k + 1) as f64 / (n + 1) as f64
+            },
+        })
+        .collect();
+    let opts = ResponseOptions {
+        histories: false,
+        accelerations: std::env::var("ACC").map_or(true, |a| a != "0"),
+        damping: Damping::Ratio(0.02),
+        cost_limit: f64::INFINITY,
+        ..Default::default()
+    };
+    let train = builtin_for(&b, "HSLM-A1").unwrap();
+    for v in [6.0, 10.0, 40.0] {
+        let load = train.at(v);
+        let est = response_seconds(&b, &modes, n, &load, &opts).unwrap();
+        let best = best_of_three(one, || {
+            moving_load_response(&b, &th, &modes, &load, &point, &opts).unwrap();
+        });
+        println!(
+            "12 {n} HSLM-A1 {v} {} | {est:.4} | {best:.4} | {:.2}",
+            opts.accelerations,
+            est / best
+        );
+    }
+    let trains: Vec<_> = builtin_names()
+        .iter()
+        .map(|t| builtin_for(&b, t).unwrap())
+        .collect();
+    let speeds: Vec<f64> = (0..=30).map(|k| 5.757 + 0.2878 * k as f64).collect();
+    let loads: Vec<MovingLoad> = trains.iter().map(|t| t.at(speeds[0])).collect();
+    let est = envelope_seconds(&b, &modes, n, &loads, &speeds, &opts).unwrap();
+    if std::env::var("ESTIMATES").is_ok() {
+        println!(
+            "12 {n} envelope 5.8-14.4 {} | {est:.4} | - | -",
+            opts.accelerations
+        );
+        return;
+    }
+    let took = one.install(|| {
+        let t = ThreadTime::now();
+        envelope(&b, &th, &modes, &trains, &speeds, &point, &opts).unwrap();
+        t.elapsed().as_secs_f64()
+    });
+    println!(
+        "12 {n} envelope 5.8-14.4 {} | {est:.4} | {took:.4} | {:.2}",
+        opts.accelerations,
+        est / took
+    );
 }
 
 /// The least thread CPU time of three runs of `run` on the pool `one` of one thread (a

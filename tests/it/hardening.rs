@@ -603,3 +603,36 @@ async fn static_bodies_are_gzipped_once_and_kept() {
         assert_eq!(hint.exact(), Some(first.body.len() as u64), "{path}");
     }
 }
+
+/// A request that schemathesis generated: a 770 m span of shear modulus 1 kPa (every mode's
+/// shape has a polynomial part, marched term by term per axle), the ten HSLM trains over the
+/// 31 speeds of an alpha grid, accelerations. Its work was estimated at 0.12 core-seconds and
+/// took about 9 (18 before the zero-state series was shortened): accepted under a small work
+/// limit, it ran past the deadline. Now it is estimated with its polynomial modes (7.5
+/// core-seconds; `calibrate_cost polynomial`: 8.5 measured on one core) and refused before it
+/// runs where the limit is below that, accepted where it is above.
+#[tokio::test]
+async fn polynomial_modes_are_in_the_work_estimate() {
+    let body: serde_json::Value =
+        serde_json::from_str(include_str!("data/polynomial-modes-envelope.json")).unwrap();
+    let limited = |work: f64| {
+        bridge_dynamics::http::router(state(bridge_dynamics::http::Config {
+            work_limit: Some(work),
+            ..bridge_dynamics::http::Config::default()
+        }))
+    };
+    let a = post_json(&limited(4.0), "/sweep", &body).await;
+    assert_eq!(a.status, StatusCode::UNPROCESSABLE_ENTITY, "{}", a.text());
+    let p = a.json();
+    let detail = p["detail"].as_str().unwrap();
+    assert!(detail.contains("estimated work"), "{detail}");
+    assert!(detail.contains("limit of 4.000 core-seconds"), "{detail}");
+    // Its estimate is within twice the 8.5 core-seconds measured, either way.
+    let estimate: f64 = detail
+        .split("estimated work of ")
+        .nth(1)
+        .and_then(|s| s.split(' ').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap();
+    assert!((4.25..=17.0).contains(&estimate), "{estimate}");
+}

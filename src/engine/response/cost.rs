@@ -10,7 +10,10 @@
 //! on the project's 2-core machine (`examples/calibrate_cost.rs`; the estimate and the measured
 //! time of every benchmark case agree within a factor of 2, figures in the README).
 
-use super::respond::MAX_SEARCH_SAMPLES;
+use super::respond::{BLOCK, MAX_SEARCH_SAMPLES};
+
+/// Samples per block of the march (a checkpoint each).
+const BLOCK_SAMPLES: f64 = BLOCK as f64;
 use super::{MovingLoad, ResponseError, ResponseOptions};
 use crate::engine::modes::Mode;
 use crate::model::Bridge;
@@ -36,6 +39,18 @@ const FIXED: f64 = 200e-6;
 const EVENT_FIXED: f64 = 2.5e-6;
 /// Seconds per point of a computation's preparation (its influence line and modal values).
 const PREPARE_POINT: f64 = 0.05e-3;
+/// Seconds per polynomial mode ([`super::modal::polynomial_modes`]) and axle event, marched
+/// or marched again from a checkpoint by an evaluation of the closed form: its Taylor shifts
+/// and its zero-state integrals (`calibrate_cost polynomial`).
+const POLY_EVENT: f64 = 0.5e-6;
+/// Evaluations of the closed form per row whose accelerations are refined, each marching
+/// half a block's events again from its checkpoint on average (an acceleration's extremes sit
+/// at kinks, where axles cross supports, and slow modes put a whole crossing in one block),
+/// and per crossing with accelerations whatever its rows (`calibrate_cost polynomial`, HSLM-A1
+/// on a 770 m span of twelve such modes: 33 ms with one point, 110 ms with nine, 1.2 ms
+/// without accelerations).
+const ACCELERATION_EVALUATIONS: f64 = 40.0;
+const ACCELERATION_CROSSING: f64 = 22.0;
 /// A patch load's march against a point load's of as many axles, per step: every mode has
 /// a polynomial part (the running integral of its constant term), marched per mode.
 const PATCH_SPAN_PASS: f64 = 2.0;
@@ -128,6 +143,13 @@ pub struct CrossingWork {
     pub events: usize,
     /// Whether the load is spread over patches (its edges marched, [`MovingLoad::patch`]).
     pub patch: bool,
+    /// Modes with polynomial parts ([`super::modal::polynomial_modes`]), marched term by
+    /// term per axle event.
+    pub polynomial_modes: usize,
+    /// Points whose accelerations are refined (0 without accelerations; the sections'
+    /// accelerations, passed over on their bounds in most blocks of a sweep or an envelope,
+    /// are in [`SECTION_QUANTITIES`]).
+    pub acceleration_rows: usize,
 }
 
 impl CrossingWork {
@@ -180,6 +202,8 @@ impl CrossingWork {
             occupied_spans: (total + lengths.len() as f64 * len) / (total + len),
             events: load.marched().len() * (lengths.len() + 1),
             patch: load.patch.is_some(),
+            polynomial_modes: super::modal::polynomial_modes(modes),
+            acceleration_rows: if options.accelerations { points } else { 0 },
         })
     }
 
@@ -200,6 +224,21 @@ impl CrossingWork {
                 * (m * (MODE_SAMPLE + q * MODE_QUANTITY) + m * p * q * PRODUCT + p * q * TRACKER)
             + self.events as f64 * (m * event + EVENT_FIXED)
             + p * q * m * REFINE
+            + self.polynomial_seconds()
+    }
+
+    /// The polynomial modes' work: every event marched, and again by the refinement of the
+    /// accelerations from their blocks' checkpoints (a block's share of the events each).
+    fn polynomial_seconds(&self) -> f64 {
+        let g = self.polynomial_modes as f64;
+        let events = self.events as f64;
+        let block_share = (BLOCK_SAMPLES / self.forced_samples.max(1) as f64).min(1.0);
+        let evaluations = if self.acceleration_rows > 0 {
+            ACCELERATION_CROSSING + self.acceleration_rows as f64 * ACCELERATION_EVALUATIONS * 0.5
+        } else {
+            0.0
+        };
+        g * events * POLY_EVENT * (1.0 + evaluations * block_share)
     }
 }
 
@@ -380,10 +419,13 @@ pub fn envelope_seconds(
     }
     let criteria = if options.accelerations { 3.0 } else { 2.0 };
     let refinement = (criteria * points as f64 * REFINEMENT_CROSSINGS).min(crossings as f64);
+    // Patch loads keep their full estimate, and so do polynomial modes (their marches, not
+    // cut, dominate), in their share of the modes.
+    let polynomial = super::modal::polynomial_modes(modes) as f64 / modes.len().max(1) as f64;
     let share = if trains.iter().any(|t| t.patch.is_some()) {
         1.0
     } else {
-        ENVELOPE_CROSSING
+        ENVELOPE_CROSSING + (1.0 - ENVELOPE_CROSSING) * polynomial
     };
     let grid = share * total.max(0.0);
     Ok(grid + grid / crossings.max(1) as f64 * refinement)

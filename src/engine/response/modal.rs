@@ -260,6 +260,23 @@ pub(super) struct ModalSystem {
     pub(super) beyond: bool,
 }
 
+/// The modes whose shape has a polynomial part on some span (a near-degenerate basis,
+/// [`KAPPA_POLY`]; more than a constant): the modes the march carries term by term per axle
+/// (the `generic` ones of `march`), each event and each step a Taylor shift and a series of
+/// zero-state integrals.
+pub(super) fn polynomial_modes(modes: &[Mode]) -> usize {
+    modes
+        .iter()
+        .filter(|m| {
+            m.spans.iter().any(|s| {
+                s.deflection_terms().iter().any(|t| {
+                    matches!(*t, ShapeTerm::Entire { kappa, c, s } if kappa.abs() < KAPPA_POLY && (c != 0.0 || s != 0.0))
+                })
+            })
+        })
+        .count()
+}
+
 impl ModalSystem {
     pub(super) fn new(bridge: &Bridge, modes: &[Mode], zeta: &[f64]) -> Self {
         let mut span_start = Vec::new();

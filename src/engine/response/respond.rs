@@ -30,7 +30,7 @@ use nalgebra::DMatrix;
 use std::sync::Arc;
 
 /// Samples per dense product (and per checkpoint of the march).
-const BLOCK: usize = 32;
+pub(super) const BLOCK: usize = 32;
 /// Largest number of samples of one phase of the maximum search.
 pub(super) const MAX_SEARCH_SAMPLES: usize = 200_000;
 /// Cancellation is checked every this many blocks inside a march.
