@@ -203,7 +203,14 @@ impl CrossingWork {
             events: load.marched().len() * (lengths.len() + 1),
             patch: load.patch.is_some(),
             polynomial_modes: super::modal::polynomial_modes(modes),
-            acceleration_rows: if options.accelerations { points } else { 0 },
+            // An envelope's crossings refine only the accelerations that can be its largest:
+            // about one point's (`calibrate_cost polynomial`: nine points' envelope 8.9
+            // core-seconds against one's 7.8).
+            acceleration_rows: match (options.accelerations, options.free_extremes) {
+                (false, _) => 0,
+                (true, true) => points,
+                (true, false) => points.min(1),
+            },
         })
     }
 
