@@ -14,6 +14,10 @@ use bridge_dynamics::model::{
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
+/// The server's allocator (see `src/main.rs`): the engine is timed as the service runs it.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn cases() -> Vec<(String, bridge_dynamics::model::Bridge, Theory)> {
     let mut out = Vec::new();
     for model in [GirderModel::Paper, GirderModel::Exact] {

@@ -13,6 +13,10 @@ use bridge_dynamics::model::{Bridge, BridgeInput, Connection, Girder, Span, Theo
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
+/// The server's allocator (see `src/main.rs`): the engine is timed as the service runs it.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn twelve() -> ModeLimit {
     ModeLimit {
         max_modes: Some(12),

@@ -15,6 +15,10 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::time::Duration;
 
+/// The server's allocator (see `src/main.rs`): the engine is timed as the service runs it.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn bridge() -> Bridge {
     innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE)
 }
