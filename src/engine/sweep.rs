@@ -10,17 +10,15 @@
 use super::modes::Mode;
 use super::response::{
     Crossing, CrossingOrder, FirstError, MeasuringPoint, MovingLoad, Precedence, ResponseError,
-    ResponseOptions, SectionEnvelope, SectionResponse, check_axles, check_patch_on, fold_by_speed,
-    maxima_at_speed, prepare_load, sections_static_case, sweep_seconds,
+    ResponseOptions, SectionEnvelope, check_axles, check_patch_on, fold_by_speed, maxima_at_speed,
+    prepare_load, sections_static_case, sweep_seconds,
 };
 use crate::model::{Bridge, Theory};
 
-/// A sweep's crossings folded: the sections' envelope, the first crossing's sections (for the
-/// static case), each speed's values.
+/// A sweep's crossings folded: the sections' envelope and each speed's values.
 #[derive(Default)]
 struct SweepFold {
     sections: SectionEnvelope,
-    first: Option<(usize, Vec<SectionResponse>)>,
     per_speed: Vec<Option<SpeedValues>>,
     error: FirstError,
 }
@@ -311,9 +309,6 @@ pub fn sweep(
                     train: 0,
                 };
                 f.sections.add(&r.sections, at, &order);
-                if f.first.as_ref().is_none_or(|(j, _)| i < *j) {
-                    f.first = Some((i, r.sections));
-                }
                 f.per_speed[i] = Some(SpeedValues {
                     points: r
                         .points
@@ -365,11 +360,11 @@ pub fn sweep(
             }
         })
         .collect();
-    if let Some((_, first)) = &folded.first
-        && per_speed.iter().any(Option::is_none)
-    {
+    // The static case from the statics every crossing shares (the envelope's).
+    if !sections.sections.is_empty() && per_speed.iter().any(Option::is_none) {
+        let still = sections_static_case(&sections.sections);
         sections.add(
-            &sections_static_case(first),
+            &still,
             Crossing {
                 speed: 0.0,
                 train: 0,

@@ -527,7 +527,9 @@ pub fn envelope(
         |i| {
             let (t, k) = jobs[i];
             let load = loads[t].at_speed(speeds[k]);
-            maxima_at_speed(&prep, &load, options, &statics[t], &section_statics[t])
+            let mut r = maxima_at_speed(&prep, &load, options, &statics[t], &section_statics[t])?;
+            split_tower_tops(bridge, &prep, &mut r);
+            Ok(r)
         },
         GridEnvelope {
             deflection: table.clone(),
@@ -535,13 +537,12 @@ pub fn envelope(
             amplification: table,
             ..Default::default()
         },
-        |g, i, r| {
-            let mut r = match r {
+        |g, i, r: Result<Response, ResponseError>| {
+            let r = match r {
                 Ok(r) => r,
                 Err(e) => return g.error.keep(i, e),
             };
             let (t, k) = jobs[i];
-            split_tower_tops(bridge, &prep, &mut r);
             let at = Crossing {
                 speed: speeds[k],
                 train: t,

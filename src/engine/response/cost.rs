@@ -10,13 +10,14 @@
 //! on the project's 2-core machine (`examples/calibrate_cost.rs`; the estimate and the measured
 //! time of every benchmark case agree within a factor of 2, figures in the README).
 
+use super::modal::polynomial_modes;
 use super::respond::{BLOCK, MAX_SEARCH_SAMPLES};
-
-/// Samples per block of the march (a checkpoint each).
-const BLOCK_SAMPLES: f64 = BLOCK as f64;
 use super::{MovingLoad, ResponseError, ResponseOptions};
 use crate::engine::modes::Mode;
 use crate::model::Bridge;
+
+/// Samples per block of the march (a checkpoint each).
+const BLOCK_SAMPLES: f64 = BLOCK as f64;
 
 /// Seconds per marched mode, occupied span and forced step (the aggregates' pass).
 const SPAN_PASS: f64 = 3.2e-9;
@@ -45,11 +46,12 @@ const PREPARE_POINT: f64 = 0.05e-3;
 const POLY_EVENT: f64 = 0.5e-6;
 /// Evaluations of the closed form per row whose accelerations are refined, each marching
 /// half a block's events again from its checkpoint on average (an acceleration's extremes sit
-/// at kinks, where axles cross supports, and slow modes put a whole crossing in one block),
-/// and per crossing with accelerations whatever its rows (`calibrate_cost polynomial`, HSLM-A1
-/// on a 770 m span of twelve such modes: 33 ms with one point, 110 ms with nine, 1.2 ms
-/// without accelerations).
+/// at kinks, where axles cross supports, and slow modes put a whole crossing in one block)
+/// (`calibrate_cost polynomial`, HSLM-A1 on a 770 m span of twelve such modes: 33 ms with one
+/// point, 110 ms with nine, 1.2 ms without accelerations).
 const ACCELERATION_EVALUATIONS: f64 = 40.0;
+/// Block re-marches per crossing with accelerations, whatever its rows (the same
+/// measurement).
 const ACCELERATION_CROSSING: f64 = 22.0;
 /// A patch load's march against a point load's of as many axles, per step: every mode has
 /// a polynomial part (the running integral of its constant term), marched per mode.
@@ -163,6 +165,21 @@ impl CrossingWork {
         options: &ResponseOptions,
         histories: bool,
     ) -> Result<CrossingWork, ResponseError> {
+        let polynomial = polynomial_modes(modes);
+        Self::with_polynomial(bridge, modes, points, load, options, histories, polynomial)
+    }
+
+    /// [`CrossingWork::new`] where `modes` have `polynomial` polynomial modes (counted once
+    /// for all the speeds of a sweep: each count reads every mode's shape terms).
+    fn with_polynomial(
+        bridge: &Bridge,
+        modes: &[Mode],
+        points: usize,
+        load: &MovingLoad,
+        options: &ResponseOptions,
+        histories: bool,
+        polynomial: usize,
+    ) -> Result<CrossingWork, ResponseError> {
         super::check_crossing(load, options)?;
         let v = load.speed;
         let lengths: Vec<f64> = bridge.spans().iter().map(|s| s.length).collect();
@@ -202,7 +219,7 @@ impl CrossingWork {
             occupied_spans: (total + lengths.len() as f64 * len) / (total + len),
             events: load.marched().len() * (lengths.len() + 1),
             patch: load.patch.is_some(),
-            polynomial_modes: super::modal::polynomial_modes(modes),
+            polynomial_modes: polynomial,
             // An envelope's crossings refine only the accelerations that can be its largest:
             // about one point's (`calibrate_cost polynomial`: nine points' envelope 8.9
             // core-seconds against one's 7.8).
@@ -394,10 +411,27 @@ pub fn sweep_seconds(
     speeds: &[f64],
     options: &ResponseOptions,
 ) -> Result<f64, ResponseError> {
+    let polynomial = polynomial_modes(modes);
+    sweep_seconds_of(bridge, modes, points, load, speeds, options, polynomial)
+}
+
+/// [`sweep_seconds`] where `modes` have `polynomial` polynomial modes.
+fn sweep_seconds_of(
+    bridge: &Bridge,
+    modes: &[Mode],
+    points: usize,
+    load: &MovingLoad,
+    speeds: &[f64],
+    options: &ResponseOptions,
+    polynomial: usize,
+) -> Result<f64, ResponseError> {
     let mut total = load_statics_seconds(bridge, modes, points, load, options);
     for &v in speeds.iter().filter(|&&v| v != 0.0) {
-        total += CrossingWork::new(bridge, modes, points, &load.at_speed(v), options, false)?
-            .core_seconds();
+        let load = load.at_speed(v);
+        total += CrossingWork::with_polynomial(
+            bridge, modes, points, &load, options, false, polynomial,
+        )?
+        .core_seconds();
     }
     Ok(total)
 }
@@ -418,17 +452,18 @@ pub fn envelope_seconds(
         free_extremes: false,
         ..options.clone()
     };
+    let polynomial = polynomial_modes(modes);
     let mut total = 0.0;
     let mut crossings = 0usize;
     for t in trains {
-        total += sweep_seconds(bridge, modes, points, t, speeds, options)?;
+        total += sweep_seconds_of(bridge, modes, points, t, speeds, options, polynomial)?;
         crossings += speeds.len();
     }
     let criteria = if options.accelerations { 3.0 } else { 2.0 };
     let refinement = (criteria * points as f64 * REFINEMENT_CROSSINGS).min(crossings as f64);
     // Patch loads keep their full estimate, and so do polynomial modes (their marches, not
     // cut, dominate), in their share of the modes.
-    let polynomial = super::modal::polynomial_modes(modes) as f64 / modes.len().max(1) as f64;
+    let polynomial = polynomial as f64 / modes.len().max(1) as f64;
     let share = if trains.iter().any(|t| t.patch.is_some()) {
         1.0
     } else {

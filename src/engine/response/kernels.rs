@@ -111,15 +111,17 @@ const INV_INT: [f64; 160] = {
     t
 };
 
-/// `ph[k] = k! h^(k+1) phi_(k+1)(p h)` for `k < ph.len()`: the zero-state integrals
-/// `int_0^h exp(p (h - u)) u^k du`.
-pub(super) fn poly_kernel(p1: C64, h: f64, ph: &mut [C64]) {
-    phis(p1 * h, ph);
+/// `ph[k] = k! h^(k+1) phi_(k+1)(p h)` for `k < n` (`N >= n` entries on the stack, the rest
+/// 0): the zero-state integrals `int_0^h exp(p (h - u)) u^k du`.
+pub(super) fn poly_kernel<const N: usize>(p1: C64, h: f64, n: usize) -> [C64; N] {
+    let mut ph = [C64::new(0.0, 0.0); N];
+    phis(p1 * h, &mut ph[..n]);
     let mut f = h; // k! h^(k+1)
-    for (k, v) in ph.iter_mut().enumerate() {
+    for (k, v) in ph[..n].iter_mut().enumerate() {
         *v *= f;
         f *= (k + 1) as f64 * h;
     }
+    ph
 }
 
 /// The free vibration's transition over `t`, `[a, b, c, d]` with `(q, v) -> (a q + b v,

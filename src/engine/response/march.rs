@@ -721,10 +721,9 @@ impl<'a> Course<'a> {
             k.poly_v = vec![0.0; n * sys.poly_len];
             for &m in &self.plan.generic {
                 let (p1, wd) = (sys.p1[m], sys.wd[m]);
-                let mut ph = [C64::new(0.0, 0.0); POLY_MAX];
-                let ph = &mut ph[..sys.mode_poly_len[m]];
-                poly_kernel(p1, h, ph);
-                for (j, ph) in ph.iter().enumerate() {
+                let len = sys.mode_poly_len[m];
+                let ph = poly_kernel::<POLY_MAX>(p1, h, len);
+                for (j, ph) in ph[..len].iter().enumerate() {
                     k.poly_q[m * sys.poly_len + j] = ph.im / wd;
                     k.poly_v[m * sys.poly_len + j] = (p1 * ph).im / wd;
                 }

@@ -486,11 +486,9 @@ impl ModalSystem {
             // Taylor coefficients at xi0, then in u: b_k = d_k r^k.
             let mut d = [0.0; POLY_MAX];
             taylor_shift(&f.poly, xi0, &mut d);
-            let mut ph = [C64::new(0.0, 0.0); POLY_MAX];
-            let ph = &mut ph[..f.poly.len()];
-            poly_kernel(p1, delta, ph);
+            let ph = poly_kernel::<POLY_MAX>(p1, delta, f.poly.len());
             let mut rk = 1.0;
-            for (k, phk) in ph.iter().enumerate() {
+            for (k, phk) in ph[..f.poly.len()].iter().enumerate() {
                 let b = d[k] * rk;
                 q += b * phk.im / wd;
                 qd += b * (p1 * phk).im / wd;
@@ -659,11 +657,9 @@ impl ModalSystem {
         let (p1, wd) = (self.p1[m], self.wd[m]);
         let mut d = [0.0; POLY_MAX];
         taylor_shift(&f.poly, xi0, &mut d);
-        let mut ph = [C64::new(0.0, 0.0); POLY_MAX];
-        let ph = &mut ph[..f.poly.len()];
-        poly_kernel(p1, delta, ph);
+        let ph = poly_kernel::<POLY_MAX>(p1, delta, f.poly.len());
         let (mut q, mut qd, mut rk) = (0.0, 0.0, 1.0);
-        for (k, phk) in ph.iter().enumerate() {
+        for (k, phk) in ph[..f.poly.len()].iter().enumerate() {
             let b = d[k] * rk;
             q += b * phk.im / wd;
             qd += b * (p1 * phk).im / wd;
