@@ -1,7 +1,8 @@
 //! Times the `innoshima-hslm-envelope` computation through the engine (modes included):
 //! `profile_envelope [max_modes|0 for all to 30 Hz] [speed step] [rail support spacing|0]
 //! [patch length|0]` (the last two: the track's load distribution of EN 1991-2 6.3.6);
-//! `SECTIONS=N` adds N sections per span, `DUMP=file` writes their envelope there.
+//! `SECTIONS=N` adds N sections per span, `DUMP=file` writes their envelope there, `NOPOINTS=1`
+//! leaves out the points.
 use bridge_dynamics::engine::response::{Damping, ResponseOptions};
 use bridge_dynamics::engine::trains::{Distribution, builtin_for, builtin_names, envelope};
 use bridge_dynamics::engine::{ModeLimit, natural_modes};
@@ -42,7 +43,11 @@ fn main() {
     };
     let modes = natural_modes(&b, th, limit).unwrap().modes;
     let tm = t0.elapsed().as_secs_f64();
-    let pts = bridge_dynamics::examples::innoshima_hslm_points();
+    let mut pts = bridge_dynamics::examples::innoshima_hslm_points();
+    // `NOPOINTS=1`: the sections alone (an envelope along the girder without points).
+    if std::env::var("NOPOINTS").is_ok() {
+        pts.clear();
+    }
     let trains: Vec<_> = builtin_names()
         .iter()
         .map(|n| distribution.train(&builtin_for(&b, n).unwrap()).unwrap())

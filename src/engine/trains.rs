@@ -9,9 +9,8 @@ use super::modes::Mode;
 use super::response::{
     Axle, CableForceResponse, Crossing, CrossingOrder, Enveloped, FirstError, MeasuringPoint,
     MovingLoad, Precedence, Prepared, Response, ResponseError, ResponseOptions, RowEnvelope,
-    SectionEnvelope, StaticFloors, Support, TowerQuantity, TowerTop, brent_min, check_axles,
-    check_patch, check_patch_on, envelope_seconds, fold_by_speed, maxima_at_speed, prepare,
-    split_tower_tops,
+    SectionEnvelope, Support, TowerQuantity, TowerTop, brent_min, check_axles, check_patch,
+    check_patch_on, envelope_seconds, fold_by_speed, maxima_at_speed, prepare, split_tower_tops,
 };
 use crate::model::{Bridge, Theory};
 use rayon::prelude::*;
@@ -500,17 +499,9 @@ pub fn envelope(
         .par_iter()
         .map(|l| prep.static_maxima(l, samples, options.moments))
         .collect();
-    // The cable-like rows' (sections, cable forces, towers, supports): one train after the
-    // other, the heaviest first, so that a train's extreme below the others' refined ones
-    // needs no refinement of its own (each train's outputs are refined in parallel).
-    let floors = StaticFloors::new(&prep);
-    let weight = |t: usize| -> f64 { loads[t].axles.iter().map(|a| a.force.abs()).sum() };
-    let mut order: Vec<usize> = (0..loads.len()).collect();
-    order.sort_by(|&a, &b| weight(b).total_cmp(&weight(a)));
-    let mut section_statics = vec![Vec::new(); loads.len()];
-    for t in order {
-        section_statics[t] = prep.cable_statics_above(&loads[t], samples, Some(&floors));
-    }
+    // The cable-like rows' (sections, cable forces, towers, supports): every train's at once,
+    // so that a train's extreme below another's needs no refinement of its own.
+    let section_statics = prep.cable_statics_of_loads(&loads, samples);
     let jobs: Vec<(usize, usize)> = (0..trains.len())
         .flat_map(|t| (0..speeds.len()).map(move |k| (t, k)))
         .collect();

@@ -677,8 +677,10 @@ impl<C: Clone> Tracker<C> {
         dy_last: f64,
         kinks: impl Fn(usize) -> (&'k [f64], &'k [f64]),
     ) {
-        max.skip_block(t, tail, dy_last, &kinks);
-        min.skip_block(t, tail, dy_last, &kinks);
+        // Without kinks in the block the ramps stay, and only the tail is read.
+        let kinked = (0..t.len()).any(|k| !kinks(k).0.is_empty());
+        max.skip_block(t, tail, dy_last, &kinks, kinked);
+        min.skip_block(t, tail, dy_last, &kinks, kinked);
     }
 
     fn skip_block<'k>(
@@ -687,6 +689,7 @@ impl<C: Clone> Tracker<C> {
         tail: &[f64],
         dy_last: f64,
         kinks: &impl Fn(usize) -> (&'k [f64], &'k [f64]),
+        kinked: bool,
     ) {
         let (n, s) = (t.len(), self.sign);
         debug_assert_eq!(tail.len(), n.min(5));
@@ -697,11 +700,13 @@ impl<C: Clone> Tracker<C> {
         seq[..4].copy_from_slice(&self.ring[1..]);
         let (mut rate, mut offset) = (self.ramp_rate, self.ramp_offset);
         let from = n - tail.len();
-        for (k, &tk) in t.iter().enumerate() {
-            let (at, jumps) = kinks(k);
-            for (&kt, &j) in at.iter().zip(jumps) {
-                rate += s * j;
-                offset += s * j * kt;
+        for (k, &tk) in t.iter().enumerate().skip(if kinked { 0 } else { from }) {
+            if kinked {
+                let (at, jumps) = kinks(k);
+                for (&kt, &j) in at.iter().zip(jumps) {
+                    rate += s * j;
+                    offset += s * j * kt;
+                }
             }
             if k >= from {
                 seq[4 + k - from] = s * tail[k - from] - (rate * tk - offset);

@@ -55,7 +55,7 @@ pub use extremes::{Crossing, Enveloped, ExtremeValues, Extremes, QuantityCritica
 pub(crate) use maxima::brent_min;
 pub use prepared::LEAST_PATCH;
 pub(crate) use prepared::{
-    CableStatics, PointStatics, Prepared, StaticFloors, check_axles, check_patch, check_patch_on,
+    CableStatics, PointStatics, Prepared, check_axles, check_patch, check_patch_on,
 };
 pub(crate) use sections::static_case as sections_static_case;
 pub use sections::{

@@ -266,11 +266,11 @@ fn support_position(sys: &ModalSystem, j: usize) -> f64 {
 /// The exact static extremes of an envelope's loads so far, per output of
 /// [`Prepared::cable_statics_above`] (in its sign): a load's extreme below them can never be
 /// the envelope's.
-pub(crate) struct StaticFloors(Vec<AtomicU64>);
+struct StaticFloors(Vec<AtomicU64>);
 
 impl StaticFloors {
     /// Floors for the cable-like rows of `prep` (two outputs per row), minus infinity.
-    pub(crate) fn new(prep: &Prepared) -> StaticFloors {
+    fn new(prep: &Prepared) -> StaticFloors {
         let n = 2 * prep.cables.len();
         StaticFloors(
             (0..n)
@@ -302,7 +302,19 @@ struct SampleBounds {
     opposite_upper: f64,
 }
 
+impl SampleBounds {
+    /// The best sample, when it stands for the maximum: the curve provably stays below
+    /// `floor` (a value another load's curve reaches), the side of the larger magnitude is
+    /// known from the samples alone (Eq. 33 takes it), and the extreme is not zero (a zero
+    /// extreme is refined: `exact != 0` there).
+    fn below(&self, floor: f64) -> Option<(f64, f64)> {
+        let side_known = self.upper < self.opposite || self.best.1 > self.opposite_upper;
+        (self.upper < floor && self.best.1 != 0.0 && side_known).then_some(self.best)
+    }
+}
+
 fn sample_bounds(xs: &[f64], ys: &[f64]) -> SampleBounds {
+    let n = ys.len();
     let mut best = (xs[0], ys[0]);
     let mut low = ys[0];
     for (&x, &y) in xs.iter().zip(ys) {
@@ -312,11 +324,38 @@ fn sample_bounds(xs: &[f64], ys: &[f64]) -> SampleBounds {
         low = low.min(y);
     }
     let margin = largest_second_difference(ys);
+    // Nor does the curve rise above a sampled local maximum by more than twice the largest
+    // second difference about it (the samples `j - 2 ..= j + 2`, which see every kink and
+    // jump of its bracket: the bound the refinement prunes its candidates by, see
+    // `true_max_with_breaks`), which is far tighter than the whole curve's where a train's
+    // axles kink or jump the curve elsewhere.
+    let d2 = |k: usize| {
+        if k >= 1 && k + 1 < n {
+            (ys[k + 1] - 2.0 * ys[k] + ys[k - 1]).abs()
+        } else {
+            0.0
+        }
+    };
+    let (mut up, mut down) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+    for j in 0..n {
+        let (before, after) = (j.checked_sub(1).map(|i| ys[i]), ys.get(j + 1).copied());
+        let top = before.is_none_or(|b| ys[j] >= b) && after.is_none_or(|a| ys[j] >= a);
+        let bottom = before.is_none_or(|b| ys[j] <= b) && after.is_none_or(|a| ys[j] <= a);
+        if top || bottom {
+            let local = 2.0 * d2(j.saturating_sub(1)).max(d2(j)).max(d2(j + 1));
+            if top {
+                up = up.max(ys[j] + local);
+            }
+            if bottom {
+                down = down.max(local - ys[j]);
+            }
+        }
+    }
     SampleBounds {
         best,
-        upper: best.1 + margin,
+        upper: (best.1 + margin).min(up),
         opposite: -low,
-        opposite_upper: -low + margin,
+        opposite_upper: (-low + margin).min(down),
     }
 }
 
@@ -961,7 +1000,7 @@ impl Prepared {
         moments: bool,
     ) -> Vec<PointStatics> {
         let outs: Vec<(&PointData, f64)> = self.points.iter().map(|pd| (pd, 1.0)).collect();
-        let deflection = self.static_extrema(&outs, Carried::Deflection, load, n, None);
+        let deflection = self.static_extrema(&outs, Carried::Deflection, load, n);
         let moment = if moments {
             self.static_moment_extremes(load, n)
         } else {
@@ -1020,32 +1059,93 @@ impl Prepared {
     /// as [`Prepared::static_maxima`] (every mode carried: a mode's `H_p,m` does not vanish
     /// where its deflection does at the points).
     pub(crate) fn cable_statics(&self, load: &MovingLoad, n: usize) -> Vec<CableStatics> {
-        self.cable_statics_above(load, n, None)
-    }
-
-    /// [`Prepared::cable_statics`] of one of an envelope's loads, whose exact extremes count
-    /// only above `floors` (the other loads' so far, [`StaticFloors`]; raised here): an
-    /// extreme that provably stays below its floor, and below the opposite extreme's samples
-    /// (so that the side of the larger magnitude is known without it), keeps its best sample
-    /// unrefined. The envelope never takes it: another load's refined extreme exceeds it.
-    pub(crate) fn cable_statics_above(
-        &self,
-        load: &MovingLoad,
-        n: usize,
-        floors: Option<&StaticFloors>,
-    ) -> Vec<CableStatics> {
         if self.cables.is_empty() {
             return Vec::new();
         }
-        let outs: Vec<(&PointData, f64)> = self
-            .cables
+        let outs = self.cable_outputs();
+        signed_rows(&self.static_extrema(&outs, Carried::All, load, n))
+    }
+
+    /// [`Prepared::cable_statics`] of each of an envelope's loads, whose exact extremes count
+    /// only above the other loads': an extreme that provably stays below another load's
+    /// (its samples' upper bound below that load's best sample or refined extreme), and below
+    /// the opposite extreme's samples (so that the side of the larger magnitude is known
+    /// without it), keeps its best sample unrefined. The envelope never takes it.
+    ///
+    /// The loads are sampled together, a few at a time (as many as [`STATIC_SAMPLES_HELD`]
+    /// bytes of samples hold, the heaviest first), so that every load's samples set the floors
+    /// before any is refined, and the refinements of all of them run in parallel.
+    pub(crate) fn cable_statics_of_loads(
+        &self,
+        loads: &[MovingLoad],
+        n: usize,
+    ) -> Vec<Vec<CableStatics>> {
+        if self.cables.is_empty() {
+            return vec![Vec::new(); loads.len()];
+        }
+        let outs = self.cable_outputs();
+        let weight = |t: usize| -> f64 { loads[t].axles.iter().map(|a| a.force.abs()).sum() };
+        let mut order: Vec<usize> = (0..loads.len()).collect();
+        order.sort_by(|&a, &b| weight(b).total_cmp(&weight(a)));
+        // Each load holds one curve per row (the minima are the maxima's negatives).
+        let held = (self.cables.len() * (n + 2) * std::mem::size_of::<f64>()).max(1);
+        let chunk = (STATIC_SAMPLES_HELD / held).clamp(1, loads.len());
+        let floors = StaticFloors::new(self);
+        let mut found: Vec<Vec<StaticMaxima>> = vec![Vec::new(); loads.len()];
+        for group in order.chunks(chunk) {
+            let samples: Vec<StaticSamples> = group
+                .par_iter()
+                .map(|&t| self.static_samples_of(&outs, Carried::All, &loads[t], n))
+                .collect();
+            // Every output of every load: its samples' bounds, the floors from every sample.
+            let bounds: Vec<Vec<SampleBounds>> = samples
+                .par_iter()
+                .map(|s| (0..outs.len()).map(|p| s.bounds(&outs, p)).collect())
+                .collect();
+            for b in &bounds {
+                for (p, b) in b.iter().enumerate() {
+                    floors.raise(p, b.best.1);
+                }
+            }
+            // The refinements, the likeliest extremes first (so that they raise the floors
+            // the others are held to).
+            let mut tasks: Vec<(usize, usize)> = (0..group.len())
+                .flat_map(|g| (0..outs.len()).map(move |p| (g, p)))
+                .collect();
+            tasks.sort_by(|a, b| bounds[b.0][b.1].upper.total_cmp(&bounds[a.0][a.1].upper));
+            let done: Vec<((usize, usize), (f64, f64))> = tasks
+                .into_par_iter()
+                .map(|(g, p)| {
+                    let (s, b) = (&samples[g], &bounds[g][p]);
+                    let exact = match b.below(floors.get(p)) {
+                        Some(best) => best,
+                        None => {
+                            let e = s.refine(self, &outs, p, &loads[group[g]]);
+                            floors.raise(p, e.1);
+                            e
+                        }
+                    };
+                    ((g, p), exact)
+                })
+                .collect();
+            let mut exact = vec![vec![(0.0, 0.0); outs.len()]; group.len()];
+            for ((g, p), e) in done {
+                exact[g][p] = e;
+            }
+            for ((&t, s), e) in group.iter().zip(samples).zip(exact) {
+                found[t] = s.modal.into_iter().zip(e).collect();
+            }
+        }
+        found.into_iter().map(|e| signed_rows(&e)).collect()
+    }
+
+    /// The cable-like rows' outputs: each row's maximum, then its minimum (the maximum of
+    /// its negative).
+    fn cable_outputs(&self) -> Vec<(&PointData, f64)> {
+        self.cables
             .iter()
             .flat_map(|pd| [(pd, 1.0), (pd, -1.0)])
-            .collect();
-        let e = self.static_extrema(&outs, Carried::All, load, n, floors);
-        // Back to the curve's own sign (`0 - v`: a zero minimum is +0, not -0).
-        let neg = |((xs, vs), (xe, ve)): StaticMaxima| ((xs, 0.0 - vs), (xe, 0.0 - ve));
-        e.chunks(2).map(|c| [c[0], neg(c[1])]).collect()
+            .collect()
     }
 
     /// The maxima of `sign` times the static curves of the outputs `outs`.
@@ -1055,46 +1155,37 @@ impl Prepared {
         carried: Carried,
         load: &MovingLoad,
         n: usize,
-        floors: Option<&StaticFloors>,
     ) -> Vec<StaticMaxima> {
+        let s = self.static_samples_of(outs, carried, load, n);
+        // Each output's refinement is its own: in parallel.
+        let exact: Vec<(f64, f64)> = (0..outs.len())
+            .into_par_iter()
+            .map(|p| s.refine(self, outs, p, load))
+            .collect();
+        s.modal.into_iter().zip(exact).collect()
+    }
+
+    /// The static curves of `outs` under `load` sampled (`n` positions by default): their
+    /// modal maxima beside their exact samples (one worker each).
+    fn static_samples_of(
+        &self,
+        outs: &[(&PointData, f64)],
+        carried: Carried,
+        load: &MovingLoad,
+        n: usize,
+    ) -> StaticSamples {
         let (sys, _) = self.marched(load, carried);
         let at = self.static_positions_of(load, carried, n);
-        // The modal maxima beside the exact curves (one worker each).
-        let (modal, (exact_xs, exact)) = rayon::join(
+        let (modal, (xs, exact)) = rayon::join(
             || self.modal_static_maxima(outs, ModalShape::Deflection, carried, load, &at),
             || self.exact_curve_samples(outs, load, &at, sys.total),
         );
-        // Each output's refinement is its own: in parallel.
-        modal
-            .into_par_iter()
-            .enumerate()
-            .map(|(p, modal)| {
-                let (pd, sign) = outs[p];
-                let negated: Vec<f64>;
-                let curve = match (exact[p].is_empty(), negative_of(outs, p)) {
-                    (true, Some(q)) => {
-                        negated = exact[q].iter().map(|v| -v).collect();
-                        &negated
-                    }
-                    _ => &exact[p],
-                };
-                // Which extreme has the larger magnitude (the side of Eq. 33) must be known
-                // from the samples alone, and a zero extreme is refined (`exact != 0` there).
-                let below = floors.and_then(|f| {
-                    let b = sample_bounds(&exact_xs, curve);
-                    let side_known = b.upper < b.opposite || b.best.1 > b.opposite_upper;
-                    (b.upper < f.get(p) && b.best.1 != 0.0 && side_known).then_some(b.best)
-                });
-                let exact = match below {
-                    Some(best) => best,
-                    None => self.exact_max(pd, sign, load, &exact_xs, curve, at.tol),
-                };
-                if let (Some(f), None) = (floors, below) {
-                    f.raise(p, exact.1);
-                }
-                (modal, exact)
-            })
-            .collect()
+        StaticSamples {
+            modal,
+            xs,
+            exact,
+            tol: at.tol,
+        }
     }
 
     /// The exact static curves of `outs` under `load` and their positions: on a grid aligned
@@ -1200,6 +1291,55 @@ impl ExactPlan {
 fn negative_of(outs: &[(&PointData, f64)], p: usize) -> Option<usize> {
     let q = p.checked_sub(1)?;
     (std::ptr::eq(outs[q].0, outs[p].0) && outs[q].1 == -outs[p].1).then_some(q)
+}
+
+/// The bytes of static samples an envelope's loads hold at once
+/// ([`Prepared::cable_statics_of_loads`]).
+const STATIC_SAMPLES_HELD: usize = 64 << 20;
+
+/// [`Prepared::cable_outputs`]' maxima back to rows: each row's maximum and minimum in the
+/// curve's own sign (`0 - v`: a zero minimum is +0, not -0).
+fn signed_rows(e: &[StaticMaxima]) -> Vec<CableStatics> {
+    let neg = |((xs, vs), (xe, ve)): StaticMaxima| ((xs, 0.0 - vs), (xe, 0.0 - ve));
+    e.chunks(2).map(|c| [c[0], neg(c[1])]).collect()
+}
+
+/// One load's static curves sampled ([`Prepared::static_samples_of`]): each output's modal
+/// maximum, and its exact curve at the positions `xs` (none of its own for an output that is
+/// the negative of the one before it: that one's is read negated).
+struct StaticSamples {
+    modal: Vec<(f64, f64)>,
+    xs: Vec<f64>,
+    exact: Vec<Vec<f64>>,
+    /// The tolerance of the maxima's positions.
+    tol: f64,
+}
+
+impl StaticSamples {
+    /// Output `p`'s exact samples: its own, or the negatives of the output's before it.
+    fn curve<'a>(&'a self, outs: &[(&PointData, f64)], p: usize) -> std::borrow::Cow<'a, [f64]> {
+        match (self.exact[p].is_empty(), negative_of(outs, p)) {
+            (true, Some(q)) => self.exact[q].iter().map(|v| -v).collect(),
+            _ => std::borrow::Cow::Borrowed(&self.exact[p]),
+        }
+    }
+
+    /// What output `p`'s samples bound.
+    fn bounds(&self, outs: &[(&PointData, f64)], p: usize) -> SampleBounds {
+        sample_bounds(&self.xs, &self.curve(outs, p))
+    }
+
+    /// Output `p`'s exact maximum `(x, value)`, refined on its influence line from the samples.
+    fn refine(
+        &self,
+        prep: &Prepared,
+        outs: &[(&PointData, f64)],
+        p: usize,
+        load: &MovingLoad,
+    ) -> (f64, f64) {
+        let (pd, sign) = outs[p];
+        prep.exact_max(pd, sign, load, &self.xs, &self.curve(outs, p), self.tol)
+    }
 }
 
 /// The positions of the leading axle a load's static curves are sampled at

@@ -734,7 +734,12 @@ pub(super) fn respond(
                     options.progress.check()?;
                 }
                 let ck = Arc::new(state.clone());
-                let cnt = BLOCK.min(phase.n + 1 - j);
+                let mut cnt = BLOCK.min(phase.n + 1 - j);
+                // The phase's odd last step in a block of its own, so that the block before
+                // it is steady (only steady blocks are screened or passed below the floors).
+                if phase.last.is_some() && cnt > 1 && j + cnt > phase.n {
+                    cnt -= 1;
+                }
                 screened.times.clear();
                 screened.times.extend((0..cnt).map(|c| phase.time(j + c)));
                 let at = &screened.times;
