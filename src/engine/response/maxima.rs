@@ -185,6 +185,17 @@ struct Candidate<C> {
 /// No kinks in any sample's interval.
 pub(super) const NO_KINKS: fn(usize) -> (&'static [f64], &'static [f64]) = |_| (&[], &[]);
 
+/// A pair of trackers (a row's maximum and minimum) that passed over blocks on bounds alone
+/// ([`Tracker::pair_below`]) and has not taken them yet: its passes are deferred until it
+/// next takes samples ([`Tracker::resume_pair`]), so that a row far below its floors costs
+/// nothing per block. `samples` the samples passed over, `kink` the first of the row's kinks
+/// ([`super::march::Kinks`]) not yet in its ramps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) struct Deferred {
+    pub(super) samples: usize,
+    pub(super) kink: usize,
+}
+
 /// Whether a maximum (sign 1) and a minimum (sign -1) tracker have taken the same samples so
 /// far (their differences and ramps then negated exactly), so that a block's differences
 /// serve both.
@@ -626,7 +637,13 @@ impl<C: Clone> Tracker<C> {
 
     /// [`Tracker::continues`] where `steady` is [`steady`]`(t)`, known for the block.
     fn continues_steady(&self, t: &[f64], steady: bool) -> bool {
-        let Some((tp, _, _)) = self.prev else {
+        self.continues_after(t, steady, None)
+    }
+
+    /// [`Tracker::continues_steady`] after the sample at time `after.0`, the step `after.1`
+    /// before it (a [`Deferred`] pair's last sample passed over), or the tracker's own.
+    fn continues_after(&self, t: &[f64], steady: bool, after: Option<(f64, f64)>) -> bool {
+        let Some((tp, dt)) = after.or(self.prev.map(|p| (p.0, self.dt))) else {
             return false;
         };
         if t.is_empty() || t.len() > BLOCK_MOST {
@@ -634,7 +651,7 @@ impl<C: Clone> Tracker<C> {
         }
         let step = t[0] - tp;
         let next = t.get(1).map_or(step, |t1| t1 - t[0]);
-        steady && !off_step(step, self.dt) && !off_step(next, step)
+        steady && !off_step(step, dt) && !off_step(next, step)
     }
 
     /// Whether both sides of a row may pass over a block at times `t` on a bound alone,
@@ -644,6 +661,9 @@ impl<C: Clone> Tracker<C> {
     /// [`Tracker::push_pair_block_above`] adds. Such a block is then taken by
     /// [`Tracker::skip_pair_block`].
     /// `steady` is [`steady`]`(t)`, the same for every row of the block.
+    /// A pair that may be [`Deferred`] continues `after` the time of the last sample it passed
+    /// over, the step before it (without, from its own last sample and step).
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn pair_below(
         max: &Self,
         min: &Self,
@@ -651,14 +671,77 @@ impl<C: Clone> Tracker<C> {
         steady: bool,
         bound: [f64; 2],
         floors: [f64; 2],
+        after: Option<(f64, f64)>,
     ) -> bool {
         in_step(max, min)
-            && max.continues_steady(t, steady)
+            && max.continues_after(t, steady, after)
             && [(max, bound[0], floors[0]), (min, bound[1], floors[1])]
                 .iter()
                 .all(|(tr, bound, floor)| {
                     bound + tr.margin / 24.0 + 1e-14 * tr.top.abs().max(bound.abs()) < *floor
                 })
+    }
+
+    /// A pair [`Deferred`] over `passed` samples brought up to date, as
+    /// [`Tracker::skip_pair_block`] of each block it passed over would have left it: `t` and
+    /// `y` the times and values of the last `min(5, passed)` of those samples, `dy_last` the
+    /// last one's slope, `dt` the step before it; `before` the kinks of the samples passed over
+    /// before these (times and jumps, from the pair's last own sample on), `kinks(k)` those of
+    /// sample `k`'s interval. The ramps take the same kinks in the same order, and the ring
+    /// the same values, as the blocks' passes one by one (bit for bit).
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn resume_pair<'k>(
+        max: &mut Self,
+        min: &mut Self,
+        passed: usize,
+        t: &[f64],
+        y: &[f64],
+        dy_last: f64,
+        dt: f64,
+        before: (&'k [f64], &'k [f64]),
+        kinks: impl Fn(usize) -> (&'k [f64], &'k [f64]),
+    ) {
+        for tr in [max, min] {
+            tr.resume(passed, t, y, dy_last, dt, before, &kinks);
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn resume<'k>(
+        &mut self,
+        passed: usize,
+        t: &[f64],
+        y: &[f64],
+        dy_last: f64,
+        dt: f64,
+        (at, jumps): (&'k [f64], &'k [f64]),
+        kinks: &impl Fn(usize) -> (&'k [f64], &'k [f64]),
+    ) {
+        let (w, s) = (t.len(), self.sign);
+        debug_assert!(w == passed.min(5) && w > 0 && y.len() == w);
+        let (mut rate, mut offset) = (self.ramp_rate, self.ramp_offset);
+        for (&kt, &j) in at.iter().zip(jumps) {
+            rate += s * j;
+            offset += s * j * kt;
+        }
+        // The ring's last four, then the window's smooth values (as `skip_block`'s).
+        let mut seq = [0.0; 9];
+        seq[..4].copy_from_slice(&self.ring[1..]);
+        for k in 0..w {
+            let (at, jumps) = kinks(k);
+            for (&kt, &j) in at.iter().zip(jumps) {
+                rate += s * j;
+                offset += s * j * kt;
+            }
+            seq[4 + k] = s * y[k] - (rate * t[k] - offset);
+        }
+        (self.ramp_rate, self.ramp_offset) = (rate, offset);
+        for i in 0..5 {
+            self.ring[i] = seq[w - 1 + i];
+        }
+        self.nring += passed;
+        self.dt = dt;
+        self.prev = Some((t[w - 1], s * y[w - 1], s * dy_last));
     }
 
     /// A block that both sides pass over ([`Tracker::pair_below`]), from its last samples
@@ -1922,7 +2005,9 @@ mod tests {
     /// (`push_pair_block_above` below its floors), apart from the margin: the same ring,
     /// count, last interval, last sample, ramps, best and candidates, over blocks of 1-40
     /// samples and a floor that lets most but not all blocks go. And `pair_below` never
-    /// passes a block whose samples reach a floor.
+    /// passes a block whose samples reach a floor. A pair whose passes are [`Deferred`]
+    /// (blocks of five samples or more) takes the same verdicts and, resumed
+    /// ([`Tracker::resume_pair`]) before it next takes samples, is in the same state.
     #[test]
     fn skipped_blocks_are_blocks_passed_over() {
         skips_are_passes(&[], &[], [1.2, 0.9]);
@@ -1969,11 +2054,36 @@ mod tests {
                 }
                 pair
             };
-            let (mut passed, mut skipped) = (fresh(), fresh());
+            let (mut passed, mut skipped, mut later) = (fresh(), fresh(), fresh());
             let (mut j, mut skips, mut kept) = (1, 0, 0);
+            // The third pair defers its passes (over blocks of five samples or more) and
+            // resumes from the last five samples passed over, as `respond` does.
+            let mut deferred: Option<Deferred> = None;
+            let resume = |pair: &mut [Tracker<usize>; 2], d: Deferred, last: usize| {
+                let first = last + 1 - d.samples.min(5);
+                let (y, dy) = samples(first..last + 1);
+                let start = at.partition_point(|&k| k < times[first - 1]);
+                let [mx, mn] = pair;
+                Tracker::resume_pair(
+                    mx,
+                    mn,
+                    d.samples,
+                    &times[first..=last],
+                    &y,
+                    dy[dy.len() - 1],
+                    times[last] - times[last - 1],
+                    (&at[d.kink..start], &jumps[d.kink..start]),
+                    |k| before(first + k),
+                );
+            };
             while j < times.len() {
                 let end = (j + block).min(times.len());
                 let (t, (y, d)) = (&times[j..end], samples(j..end));
+                let defer = t.len() >= 5;
+                if let Some(dd) = deferred.filter(|_| !defer) {
+                    resume(&mut later, dd, j - 1);
+                    deferred = None;
+                }
                 // Bounds of y and -y over the block's intervals: its samples' and the
                 // previous sample's largest either way, with room for the curve between them
                 // (the Hermite rise and the kinks' that `push_pair_block_above` allows, so
@@ -1993,7 +2103,7 @@ mod tests {
                 let rise = 4.0 / 27.0 * h * (dmax.max(0.0) - dmin.min(0.0)) + h * kinked;
                 let bound = bound.map(|b| b + rise + 0.01);
                 let [mx, mn] = &mut passed;
-                let below = Tracker::pair_below(mx, mn, t, steady(t), bound, floors);
+                let below = Tracker::pair_below(mx, mn, t, steady(t), bound, floors, None);
                 let kinks = |k: usize| before(j + k);
                 Tracker::push_pair_block_above(mx, mn, t, &y, &d, kinks, floors, |k| j + k);
                 let [sx, sn] = &mut skipped;
@@ -2006,22 +2116,70 @@ mod tests {
                     Tracker::push_pair_block_above(sx, sn, t, &y, &d, kinks, floors, |k| j + k);
                     kept += 1;
                 }
-                for (a, b) in passed.iter().zip(&skipped) {
-                    assert_eq!((a.ring, a.nring, a.prev), (b.ring, b.nring, b.prev));
-                    assert_eq!((a.ramp_rate, a.ramp_offset), (b.ramp_rate, b.ramp_offset));
-                    assert_eq!((a.best, a.top.to_bits()), (b.best, b.top.to_bits()));
-                    assert_eq!(a.dt.to_bits(), b.dt.to_bits(), "block {block}");
-                    let of = |tr: &Tracker<usize>| -> Vec<usize> {
-                        tr.candidates.iter().map(|c| c.ctx).collect()
-                    };
-                    assert_eq!(of(a), of(b), "block {block}");
+                // The deferred pair's verdict, from its last sample passed over.
+                let [lx, ln] = &mut later;
+                let after = deferred.map(|_| (times[j - 1], times[j - 1] - times[j - 2]));
+                let verdict = Tracker::pair_below(lx, ln, t, steady(t), bound, floors, after);
+                assert_eq!(verdict, below, "block {block} at {j}");
+                match (below && defer, deferred) {
+                    (true, Some(dd)) => {
+                        deferred = Some(Deferred {
+                            samples: dd.samples + t.len(),
+                            ..dd
+                        })
+                    }
+                    (true, None) => {
+                        let kink = at.partition_point(|&k| k < times[j - 1]);
+                        deferred = Some(Deferred {
+                            samples: t.len(),
+                            kink,
+                        })
+                    }
+                    (false, d0) => {
+                        if let Some(dd) = d0 {
+                            resume(&mut later, dd, j - 1);
+                            deferred = None;
+                        }
+                        let [lx, ln] = &mut later;
+                        if below {
+                            let k = t.len().min(5);
+                            let tail = &y[t.len() - k..];
+                            Tracker::skip_pair_block(lx, ln, t, tail, d[t.len() - 1], kinks);
+                        } else {
+                            let c = |k| j + k;
+                            Tracker::push_pair_block_above(lx, ln, t, &y, &d, kinks, floors, c);
+                        }
+                    }
                 }
+                if deferred.is_none() {
+                    same_state(&skipped, &later, block);
+                }
+                same_state(&passed, &skipped, block);
                 j = end;
+            }
+            if let Some(dd) = deferred {
+                resume(&mut later, dd, times.len() - 1);
+                same_state(&skipped, &later, block);
             }
             assert!(
                 skips > 0 && kept > 0,
                 "block {block}: {skips} skipped, {kept} kept"
             );
+        }
+    }
+
+    /// Two pairs of trackers that took the same samples (or passed over them) alike: the
+    /// same ring, count, last interval, last sample, ramps, best and candidates.
+    fn same_state(a: &[Tracker<usize>; 2], b: &[Tracker<usize>; 2], block: usize) {
+        for (a, b) in a.iter().zip(b) {
+            assert_eq!((a.ring, a.nring, a.prev), (b.ring, b.nring, b.prev));
+            assert_eq!((a.ramp_rate, a.ramp_offset), (b.ramp_rate, b.ramp_offset));
+            assert_eq!((a.best, a.top.to_bits()), (b.best, b.top.to_bits()));
+            assert_eq!(a.dt.to_bits(), b.dt.to_bits(), "block {block}");
+            let of = |tr: &Tracker<usize>| -> Vec<usize> {
+                tr.candidates.iter().map(|c| c.ctx).collect()
+            };
+            assert_eq!(of(a), of(b), "block {block}");
         }
     }
 

@@ -15,8 +15,8 @@ use super::cost::{least_samples, phase_samples};
 use super::dense::{gemm_transposed, gemm_transposed_slices};
 use super::free_bound::FreeBound;
 use super::grid::{ForcedGrid, forced_grid};
-use super::march::{Columns, Course, MarchState};
-use super::maxima::{NO_KINKS, Tolerance, Tracker};
+use super::march::{Columns, Course, Kinks, MarchState};
+use super::maxima::{Deferred, NO_KINKS, Tolerance, Tracker};
 use super::prepared::{CableStatics, Carried, PointStatics, Prepared};
 use super::refine::{
     Ctx, Evaluator, Phase, Quantity, RefinedPair, RowRefinement, refine_pair, refine_rows,
@@ -91,7 +91,8 @@ pub(super) enum LoadStatics<'a> {
 
 /// A block's sample times; the envelope's floors of the sections' rows (deflection, moment,
 /// shear per section) and accelerations, read once per block; and which of those the screen
-/// passed over: they take no products and only their last samples
+/// passed over: they take no products, and pass over the block when they next take samples
+/// ([`Deferrals`]), or at once from its last samples in a short block
 /// ([`Tracker::skip_pair_block`]).
 struct Screened {
     times: Vec<f64>,
@@ -99,6 +100,72 @@ struct Screened {
     acc_floors: Vec<[f64; 2]>,
     rows: Vec<bool>,
     accelerations: Vec<bool>,
+}
+
+/// The section rows' and accelerations' pairs whose passes are [`Deferred`], and the times of
+/// the last block taken (the sample before it first), which the passes resume from.
+struct Deferrals {
+    rows: Vec<Option<Deferred>>,
+    accelerations: Vec<Option<Deferred>>,
+    passed: Vec<f64>,
+}
+
+impl Deferrals {
+    /// The time of the last sample taken and the step before it (a deferred pair's own, had
+    /// it taken them).
+    fn after(&self) -> (f64, f64) {
+        let n = self.passed.len();
+        (self.passed[n - 1], self.passed[n - 1] - self.passed[n - 2])
+    }
+
+    fn any(&self) -> bool {
+        self.rows
+            .iter()
+            .chain(&self.accelerations)
+            .any(Option::is_some)
+    }
+
+    /// `d` passed over `cnt` more samples (from the block at sample `j`, whose first kink not in
+    /// the pair's ramps is `kink` when it was not deferred before).
+    fn extended(d: Option<Deferred>, cnt: usize, kink: usize) -> Option<Deferred> {
+        Some(match d {
+            Some(d) => Deferred {
+                samples: d.samples + cnt,
+                ..d
+            },
+            None => Deferred { samples: cnt, kink },
+        })
+    }
+}
+
+/// Blocks shorter than this take their screened rows' passes at once (a pair resumes from
+/// the last five samples it passed over, which a deferring block holds).
+const LEAST_DEFERRING: usize = 5;
+
+/// A deferred pair brought up to date ([`Tracker::resume_pair`]) from the last block's
+/// `tail` (its last values and last slope, [`Screen::tail`]) and times `passed` (the sample
+/// before it first), with the row's `kinks` in the forced phase (`(kinks, row)`).
+fn resume(
+    pair: &mut [Tracker<Ctx>; 2],
+    d: Deferred,
+    (values, dy): (&[f64], f64),
+    passed: &[f64],
+    kinks: Option<(&Kinks, usize)>,
+) {
+    let (w, n) = (d.samples.min(5), passed.len());
+    debug_assert!(values.len() >= w && n > w);
+    let (y, t) = (&values[values.len() - w..], &passed[n - w..]);
+    let dt = passed[n - 1] - passed[n - 2];
+    let [mx, mn] = pair;
+    match kinks {
+        Some((k, s)) => {
+            let start = k.in_step(passed[n - w - 1], passed[n - w - 1]).start;
+            let inside = |c: usize| k.of(s, k.in_step(passed[n - w - 1 + c], t[c]));
+            let before = k.of(s, d.kink..start);
+            Tracker::resume_pair(mx, mn, d.samples, t, y, dy, dt, before, inside);
+        }
+        None => Tracker::resume_pair(mx, mn, d.samples, t, y, dy, dt, (&[], &[]), NO_KINKS),
+    }
 }
 
 /// Largest product buffer a thread keeps for its next crossing (doubles: 8 MB).
@@ -519,10 +586,12 @@ pub(super) fn respond(
     // Feeds the block's `cnt` samples (samples `j..j + cnt` of phase `ph`, from the
     // checkpoint `ck`) to the cable-like rows' trackers (the cable forces, towers, support
     // rotations and sections: many rows, so each row takes its samples at once).
-    // A section row (or acceleration) whose block was screened takes only its last samples.
+    // A section row (or acceleration) whose block was screened passes over it later, when it
+    // next takes samples (or at once in a short block, from the block's last samples).
     let feed_rows = |out: &Outputs,
                      cable_tr: &mut [[Tracker<Ctx>; 2]],
                      section_acc: &mut [[Tracker<Ctx>; 2]],
+                     deferrals: &mut Deferrals,
                      ph: usize,
                      j: usize,
                      cnt: usize,
@@ -536,19 +605,40 @@ pub(super) fn respond(
             j0: (j + c).saturating_sub(1),
             phase: ph,
         };
+        let defers = cnt >= LEAST_DEFERRING;
+        let Deferrals {
+            rows: deferred_rows,
+            accelerations: deferred_acc,
+            passed,
+        } = deferrals;
         for (k, ct) in cable_tr.iter_mut().enumerate() {
             let y = &Outputs::row(&out.yv, np + k, 0)[..cnt];
             let dy = &Outputs::row(&out.yv, np + k, 1)[..cnt];
-            let [mx, mn] = ct;
-            if let (true, Some(sc)) = (k >= sec0 && screened.rows[k - sec0], screen) {
-                let (tail, dy) = sc.tail(k - sec0, false);
-                Tracker::skip_pair_block(mx, mn, ts, tail, dy, NO_KINKS);
-            } else if k >= sec0 {
-                // A section's row: its extremes count only above the envelope's so far.
-                let floors = screened.floors[k - sec0];
-                Tracker::push_pair_block_above(mx, mn, ts, y, dy, NO_KINKS, floors, ctx);
-            } else {
+            if k < sec0 {
+                let [mx, mn] = ct;
                 Tracker::push_pair_block(mx, mn, ts, y, dy, ctx);
+                continue;
+            }
+            let i = k - sec0;
+            let passes = screened.rows[i];
+            if let (Some(d), Some(sc), false) = (deferred_rows[i], screen, passes && defers) {
+                resume(ct, d, sc.tail(i, false), passed, None);
+                deferred_rows[i] = None;
+            }
+            let [mx, mn] = ct;
+            match (passes, screen) {
+                (true, Some(_)) if defers => {
+                    deferred_rows[i] = Deferrals::extended(deferred_rows[i], cnt, 0);
+                }
+                (true, Some(sc)) => {
+                    let (tail, dy) = sc.tail(i, false);
+                    Tracker::skip_pair_block(mx, mn, ts, tail, dy, NO_KINKS);
+                }
+                _ => {
+                    // A section's row: its extremes count only above the envelope's so far.
+                    let floors = screened.floors[i];
+                    Tracker::push_pair_block_above(mx, mn, ts, y, dy, NO_KINKS, floors, ctx);
+                }
             }
         }
         if let (true, Some(o)) = (sections_on, out.layout.acc) {
@@ -562,19 +652,58 @@ pub(super) fn respond(
                     }
                 })
                 .collect();
+            // The first kink of the block (a pair deferred from it has none before in its
+            // ramps).
+            let first = inside.first().map_or(0, |r| r.start);
+            let forced = (ph == 0).then_some(&section_kinks);
             for (s, at) in section_acc.iter_mut().enumerate() {
                 let row = np + sec0 + super::sections::ROWS * s;
                 let kinks = |c: usize| section_kinks.of(s, inside[c].clone());
-                let [mx, mn] = at;
-                if let (true, Some(sc)) = (screened.accelerations[s], screen) {
-                    let (tail, da) = sc.tail(s, true);
-                    Tracker::skip_pair_block(mx, mn, ts, tail, da, kinks);
-                    continue;
+                let passes = screened.accelerations[s];
+                if let (Some(d), Some(sc), false) = (deferred_acc[s], screen, passes && defers) {
+                    resume(at, d, sc.tail(s, true), passed, forced.map(|k| (k, s)));
+                    deferred_acc[s] = None;
                 }
-                let a = &Outputs::row(&out.yv, row, o)[..cnt];
-                let da = &Outputs::row(&out.yv, row, o + 1)[..cnt];
-                let floors = screened.acc_floors[s];
-                Tracker::push_pair_block_above(mx, mn, ts, a, da, kinks, floors, ctx);
+                let [mx, mn] = at;
+                match (passes, screen) {
+                    (true, Some(_)) if defers => {
+                        deferred_acc[s] = Deferrals::extended(deferred_acc[s], cnt, first);
+                    }
+                    (true, Some(sc)) => {
+                        let (tail, da) = sc.tail(s, true);
+                        Tracker::skip_pair_block(mx, mn, ts, tail, da, kinks);
+                    }
+                    _ => {
+                        let a = &Outputs::row(&out.yv, row, o)[..cnt];
+                        let da = &Outputs::row(&out.yv, row, o + 1)[..cnt];
+                        let floors = screened.acc_floors[s];
+                        Tracker::push_pair_block_above(mx, mn, ts, a, da, kinks, floors, ctx);
+                    }
+                }
+            }
+        }
+    };
+    // Every deferred pair brought up to date from the last block's tails (before a short
+    // block, and at the end of the forced phase).
+    let resume_all = |cable_tr: &mut [[Tracker<Ctx>; 2]],
+                      section_acc: &mut [[Tracker<Ctx>; 2]],
+                      deferrals: &mut Deferrals,
+                      screen: Option<&Screen>,
+                      ph: usize| {
+        let Some(sc) = screen else {
+            return;
+        };
+        let forced = (ph == 0).then_some(&section_kinks);
+        let passed = &deferrals.passed;
+        for (i, d) in deferrals.rows.iter_mut().enumerate() {
+            if let Some(dd) = d.take() {
+                resume(&mut cable_tr[sec0 + i], dd, sc.tail(i, false), passed, None);
+            }
+        }
+        for (s, d) in deferrals.accelerations.iter_mut().enumerate() {
+            if let Some(dd) = d.take() {
+                let kinks = forced.map(|k| (k, s));
+                resume(&mut section_acc[s], dd, sc.tail(s, true), passed, kinks);
             }
         }
     };
@@ -591,6 +720,11 @@ pub(super) fn respond(
         acc_floors: vec![[f64::NEG_INFINITY; 2]; ns],
         rows: vec![false; rows * ns],
         accelerations: vec![false; ns],
+    };
+    let mut deferrals = Deferrals {
+        rows: vec![None; rows * ns],
+        accelerations: vec![None; ns],
+        passed: vec![0.0],
     };
     // The floors of a block (in each tracker's sign, see `Bounds::floor`): a section row's
     // raw value and Eq. (33) ratio, an acceleration's raw value.
@@ -679,6 +813,7 @@ pub(super) fn respond(
             &out,
             &mut cable_tr,
             &mut section_acc,
+            &mut deferrals,
             0,
             0,
             1,
@@ -710,6 +845,14 @@ pub(super) fn respond(
                         t[1].new_phase();
                     }
                 }
+                // The pairs deferred over the forced phase's last blocks take them first.
+                resume_all(
+                    &mut cable_tr,
+                    &mut section_acc,
+                    &mut deferrals,
+                    screen.as_ref(),
+                    0,
+                );
                 for t in cable_tr.iter_mut().chain(section_acc.iter_mut()) {
                     t[0].new_phase();
                     t[1].new_phase();
@@ -780,15 +923,18 @@ pub(super) fn respond(
                     let block = out.modal_block();
                     sc.bounds(&block, cnt, h, &mut bound_rows, &mut bound_acc);
                     let steady = super::maxima::steady(at);
+                    // A deferred pair continues from the last block's last sample.
                     for (i, verdict) in screened.rows.iter_mut().enumerate() {
                         let [mx, mn] = &cable_tr[sec0 + i];
                         let (bound, floors) = (bound_rows[i], screened.floors[i]);
-                        *verdict = Tracker::pair_below(mx, mn, at, steady, bound, floors);
+                        let after = deferrals.rows[i].map(|_| deferrals.after());
+                        *verdict = Tracker::pair_below(mx, mn, at, steady, bound, floors, after);
                     }
                     for (s, verdict) in screened.accelerations.iter_mut().enumerate() {
                         let [mx, mn] = &section_acc[s];
                         let (bound, floors) = (bound_acc[s], screened.acc_floors[s]);
-                        *verdict = Tracker::pair_below(mx, mn, at, steady, bound, floors);
+                        let after = deferrals.accelerations[s].map(|_| deferrals.after());
+                        *verdict = Tracker::pair_below(mx, mn, at, steady, bound, floors, after);
                     }
                 }
                 products(&mut out, &screened);
@@ -811,18 +957,32 @@ pub(super) fn respond(
                         times.push(phase.time(j + c));
                     }
                 }
+                // A short block takes its screened rows' passes at once, from its own tails
+                // (the pairs deferred before it first resume, from the last block's); a longer
+                // one defers them, and keeps its tails for the pairs' resumption.
+                let short = cnt < LEAST_DEFERRING;
                 let any = screened
                     .rows
                     .iter()
                     .chain(&screened.accelerations)
                     .any(|&s| s);
-                if let (Some(sc), true) = (&mut screen, any) {
-                    sc.tails(&out.modal_block(), cnt);
+                if short {
+                    resume_all(
+                        &mut cable_tr,
+                        &mut section_acc,
+                        &mut deferrals,
+                        screen.as_ref(),
+                        ph,
+                    );
+                    if let (Some(sc), true) = (&mut screen, any) {
+                        sc.tails(&out.modal_block(), cnt);
+                    }
                 }
                 feed_rows(
                     &out,
                     &mut cable_tr,
                     &mut section_acc,
+                    &mut deferrals,
                     ph,
                     j,
                     cnt,
@@ -830,6 +990,12 @@ pub(super) fn respond(
                     &screened,
                     screen.as_ref(),
                 );
+                if let (Some(sc), false, true) = (&mut screen, short, deferrals.any()) {
+                    sc.tails(&out.modal_block(), cnt);
+                }
+                deferrals.passed.clear();
+                deferrals.passed.push(phase.time(j - 1));
+                deferrals.passed.extend_from_slice(&screened.times[..cnt]);
                 if let Some(sc) = &mut screen {
                     sc.end_block(&out.modal_block(), cnt);
                 }

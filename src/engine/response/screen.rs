@@ -242,7 +242,7 @@ impl Screen {
     }
 
     /// Every row's and every acceleration's last samples in the block (for the rows it
-    /// screened, see [`Screen::tail`]).
+    /// screened, and those that resume after it, see [`Screen::tail`]).
     pub(super) fn tails(&mut self, x: &ModalBlock<'_>, cnt: usize) {
         let na = self.last.len();
         self.values.tails(&self.rows, x, na, cnt, 0);
