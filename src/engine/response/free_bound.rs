@@ -44,7 +44,7 @@ pub(super) struct FreeBound {
 }
 
 /// `c_m` of `q_m(t0 + tau) = Re[c_m e^{p_m tau}]` from the state `[q, q']` at `t0`.
-fn amplitude(p: C64, wd: f64, [q, v]: [f64; 2]) -> C64 {
+pub(super) fn amplitude(p: C64, wd: f64, [q, v]: [f64; 2]) -> C64 {
     C64::new(q, -(v - p.re * q) / wd)
 }
 

@@ -13,7 +13,7 @@
 
 use super::cost::{least_samples, phase_samples};
 use super::dense::{gemm_transposed, gemm_transposed_slices};
-use super::free_bound::FreeBound;
+use super::free_bound::{FreeBound, amplitude as free_amplitude};
 use super::grid::{ForcedGrid, forced_grid};
 use super::march::{Columns, Course, Kinks, MarchState};
 use super::maxima::{Deferred, NO_KINKS, Tolerance, Tracker};
@@ -341,6 +341,59 @@ fn free_window_bounded(
             .is_none_or(|[mx, mn]| acceleration <= mx.best_sample().max(mn.best_sample()))
     })
 }
+
+/// Whether the cable-like rows provably stay below over the rest of the free window: a section's
+/// rows and acceleration below their floors (the envelope's so far, both sides), the other
+/// rows (the first `sec0`: cable forces, towers, support rotations) below their own extremes
+/// so far. Every axle gone, `q_m(t0 + tau) = Re[c_m e^{p_m tau}]` with `|e^{p_m tau}| <= 1`,
+/// so `|y| <= sum_m |V_m| |c_m|` and `|y''| <= sum_m |V_m| |c_m| omega_m^2` from now on (the
+/// triangle inequality, which [`FreeBound`] sharpens for the points: checked for many rows at
+/// once, this one costs a product of the weights with the amplitudes).
+fn free_rows_bounded(
+    prep: &Prepared,
+    active: &[usize],
+    st: &[[f64; 2]],
+    sec0: usize,
+    rows: &[[Tracker<Ctx>; 2]],
+    accelerations: &[[Tracker<Ctx>; 2]],
+    screened: &Screened,
+) -> bool {
+    let sys = &prep.sys;
+    let amplitudes: Vec<(usize, f64)> = active
+        .iter()
+        .map(|&m| (m, free_amplitude(sys.p1[m], sys.wd[m], st[m]).norm()))
+        .collect();
+    let bound = |v: &[f64], acceleration: bool| -> f64 {
+        let sum: f64 = amplitudes
+            .iter()
+            .map(|&(m, a)| {
+                let w2 = if acceleration {
+                    sys.omega[m] * sys.omega[m]
+                } else {
+                    1.0
+                };
+                v[m].abs() * a * w2
+            })
+            .sum();
+        sum * (1.0 + FREE_ROUNDING)
+    };
+    let below = |b: f64, [up, down]: [f64; 2]| b < up && b < down;
+    let values = rows.iter().enumerate().all(|(k, [mx, mn])| {
+        let b = bound(&prep.cables[k].v, false);
+        match k.checked_sub(sec0) {
+            Some(i) => below(b, screened.floors[i]),
+            None => b <= mx.best_sample() && b <= mn.best_sample(),
+        }
+    });
+    values
+        && (0..accelerations.len()).all(|s| {
+            let row = &prep.cables[sec0 + super::sections::ROWS * s];
+            below(bound(&row.v, true), screened.acc_floors[s])
+        })
+}
+
+/// The rounding allowed [`free_rows_bounded`]'s sums (a dozen terms' magnitudes; far above it).
+const FREE_ROUNDING: f64 = 1e-12;
 
 /// A point's refined extremes (before its statics join them).
 struct RefinedPoint {
@@ -770,8 +823,9 @@ pub(super) fn respond(
     let mut exit_state = Vec::new();
     // Where the free window was cut (its first sample not marched), if it was.
     let mut free_cut = None;
-    // (The bound covers the points' deflections and accelerations, not the cable forces.)
-    let may_cut = !options.free_extremes && !options.moments && nc == 0;
+    // (The bound covers the points' deflections and accelerations; the cable-like rows' its
+    // own, in a sweep or an envelope, where the sections' rows have floors.)
+    let may_cut = !options.free_extremes && !options.moments && (nc == 0 || screen.is_some());
     // The march, and beside it the load's statics when they are not given (a single
     // crossing: they are needed only from the refinement on).
     let mut computed = None;
@@ -867,7 +921,10 @@ pub(super) fn respond(
                     let bound = free_bound.get_or_insert_with(|| {
                         FreeBound::new(prep, active, state.t, &state.st, tf + window)
                     });
-                    if free_window_bounded(bound, prep, active, &state, &tr) {
+                    let (rows, acc) = (&cable_tr[..], &section_acc[..]);
+                    if free_rows_bounded(prep, active, &state.st, sec0, rows, acc, &screened)
+                        && free_window_bounded(bound, prep, active, &state, &tr)
+                    {
                         free_cut = Some(j);
                         break;
                     }
@@ -1223,4 +1280,125 @@ pub(super) fn respond(
         maximum_time_tolerance: MAXIMUM_TIME_TOLERANCE,
         points,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::response::{SectionSpacing, prepare, section_points};
+    use crate::engine::{ModeLimit, natural_modes};
+    use crate::examples::{INNOSHIMA_TOWER_FORCE, innoshima_kn};
+    use crate::model::{Connection, Girder, Theory};
+
+    /// [`free_rows_bounded`] lets a section's rows and acceleration pass over the rest of the
+    /// free window only below their floors: against their free vibration in its textbook real
+    /// form (`e^{-zeta omega t}` times `cos`/`sin` of the damped frequency, no complex
+    /// amplitude), sampled 32 times per period of the fastest mode over three periods of the
+    /// slowest, on the paper's bridge with 12 modes, 0.5 % damping, every mode moving and
+    /// 5 sections per span. Floors just above each row's bound pass (so it proves something);
+    /// floors below any row's sampled largest value, or its acceleration's, never do.
+    #[test]
+    fn free_rows_pass_only_below_their_floors() {
+        let b = innoshima_kn(Girder::Hinged, Connection::Hinged, INNOSHIMA_TOWER_FORCE);
+        let th = Theory::default();
+        let limit = ModeLimit {
+            max_modes: Some(12),
+            max_omega: None,
+        };
+        let modes = natural_modes(&b, th, limit).unwrap().modes;
+        let options = ResponseOptions {
+            sections: section_points(&b, SectionSpacing::PerSpan(5)).unwrap(),
+            damping: super::super::Damping::Ratio(0.005),
+            ..Default::default()
+        };
+        let prep = prepare(&b, &th, &modes, &[], &options).unwrap();
+        let (sys, n) = (&prep.sys, prep.sys.n());
+        let (ns, rows) = (prep.sections(), super::super::sections::ROWS);
+        assert_eq!(prep.sections_from(), 0);
+        let active: Vec<usize> = (0..n).collect();
+        let st: Vec<[f64; 2]> = (0..n)
+            .map(|m| {
+                let (w, phase) = (sys.omega[m], 0.7 + 1.3 * m as f64);
+                [phase.sin() / w.powi(2), phase.cos() / w]
+            })
+            .collect();
+        // `[q, q'']` of mode `m` at `tau` after the check.
+        let free = |m: usize, tau: f64| {
+            let [q0, v0] = st[m];
+            let (w, z, wd) = (sys.omega[m], sys.zeta[m], sys.wd[m]);
+            let (e, (s, c)) = ((-z * w * tau).exp(), (wd * tau).sin_cos());
+            let q = e * (q0 * c + (v0 + z * w * q0) / wd * s);
+            let v = e * (v0 * c - (z * w * v0 + w * w * q0) / wd * s);
+            [q, -2.0 * z * w * v - w * w * q]
+        };
+        let window = 3.0 * 2.0 * std::f64::consts::PI / prep.omega1;
+        let wmax = sys.omega.iter().copied().fold(0.0, f64::max);
+        let samples = (window * wmax / (2.0 * std::f64::consts::PI) * 32.0).ceil() as usize;
+        // Each row's (and each acceleration's) largest sampled |value| and triangle bound.
+        let largest = |v: &[f64], o: usize| -> (f64, f64) {
+            let top = (0..=samples)
+                .map(|j| {
+                    let tau = window * j as f64 / samples as f64;
+                    (0..n).map(|m| v[m] * free(m, tau)[o]).sum::<f64>().abs()
+                })
+                .fold(0.0, f64::max);
+            let bound: f64 = (0..n)
+                .map(|m| {
+                    let c = free_amplitude(sys.p1[m], sys.wd[m], st[m]).norm();
+                    v[m].abs() * c * sys.omega[m].powi(2 * o as i32)
+                })
+                .sum();
+            (top, bound)
+        };
+        let values: Vec<(f64, f64)> = (0..rows * ns)
+            .map(|k| largest(&prep.cables[k].v, 0))
+            .collect();
+        let accelerations: Vec<(f64, f64)> = (0..ns)
+            .map(|s| largest(&prep.cables[rows * s].v, 1))
+            .collect();
+        for &(top, bound) in values.iter().chain(&accelerations) {
+            assert!(top > 0.0 && top <= bound, "{top} above its bound {bound}");
+        }
+        let trackers = |count: usize| -> Vec<[Tracker<Ctx>; 2]> {
+            (0..count)
+                .map(|_| [Tracker::new(1.0), Tracker::new(-1.0)])
+                .collect()
+        };
+        let (row_tr, acc_tr) = (trackers(rows * ns), trackers(ns));
+        let screened =
+            |value_floor: &dyn Fn(usize) -> f64, acc_floor: &dyn Fn(usize) -> f64| Screened {
+                times: vec![0.0],
+                floors: (0..rows * ns).map(|k| [value_floor(k); 2]).collect(),
+                acc_floors: (0..ns).map(|s| [acc_floor(s); 2]).collect(),
+                rows: vec![false; rows * ns],
+                accelerations: vec![false; ns],
+            };
+        let passes =
+            |sc: &Screened| free_rows_bounded(&prep, &active, &st, 0, &row_tr, &acc_tr, sc);
+        let above = screened(&|k| 1.001 * values[k].1, &|s| 1.001 * accelerations[s].1);
+        assert!(passes(&above), "floors above every bound pass");
+        for k in [0, 1, 2, rows * ns / 2, rows * ns - 1] {
+            let low = screened(
+                &|i| {
+                    if i == k {
+                        0.99 * values[k].0
+                    } else {
+                        1.001 * values[i].1
+                    }
+                },
+                &|s| 1.001 * accelerations[s].1,
+            );
+            assert!(!passes(&low), "row {k} reaches its floor");
+        }
+        for s in [0, ns / 2, ns - 1] {
+            let low = screened(&|k| 1.001 * values[k].1, &|i| {
+                if i == s {
+                    0.99 * accelerations[s].0
+                } else {
+                    1.001 * accelerations[i].1
+                }
+            });
+            assert!(!passes(&low), "acceleration {s} reaches its floor");
+        }
+    }
 }
