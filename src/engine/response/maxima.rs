@@ -847,14 +847,14 @@ impl<C: Clone> Tracker<C> {
         floors: [f64; 2],
         ctx: impl Fn(usize) -> C,
     ) {
-        let synced = in_step(max, min);
+        // Without floors (a single crossing's) every side takes the block (before any
+        // scratch is set up: its zeros are a thousand bytes).
+        if !(in_step(max, min) && floors.iter().any(|f| *f > f64::NEG_INFINITY)) {
+            return Tracker::push_pair_block_across(max, min, t, y, dy, kinks, ctx);
+        }
         let mut d4 = [0.0; BLOCK_MOST];
         let mut ring = [0.0; BLOCK_MOST + 4];
-        let ramps = if synced && floors.iter().any(|f| *f > f64::NEG_INFINITY) {
-            max.differences(t, y, &kinks, &mut ring, &mut d4)
-        } else {
-            None
-        };
+        let ramps = max.differences(t, y, &kinks, &mut ring, &mut d4);
         let (Some((rate, offset)), Some((tp, yp, dp))) = (ramps, max.prev) else {
             return Tracker::push_pair_block_across(max, min, t, y, dy, kinks, ctx);
         };

@@ -136,8 +136,10 @@ impl<'a> Evaluator<'a> {
         }
     }
 
-    /// The state `ctx.steps` steps after the candidate's checkpoint (the start of its interval).
-    fn start(&mut self, ctx: &Ctx) -> MarchState {
+    /// The state `ctx.steps` steps after the candidate's checkpoint (the start of its interval),
+    /// marched from the nearest state kept before it and kept (lent, not cloned: a state
+    /// holds every span's aggregates).
+    fn start(&mut self, ctx: &Ctx) -> &MarchState {
         if self.cached >= MOST_CACHED_STATES {
             self.states.clear();
             self.series.clear();
@@ -147,20 +149,19 @@ impl<'a> Evaluator<'a> {
             .states
             .entry(Arc::as_ptr(&ctx.ck) as usize)
             .or_insert_with(|| (ctx.ck.clone(), BTreeMap::new()));
-        if let Some(st) = by_steps.get(&ctx.steps) {
-            return st.clone();
+        if !by_steps.contains_key(&ctx.steps) {
+            let (from, mut st) = match by_steps.range(..ctx.steps).next_back() {
+                Some((&k, st)) => (k, st.clone()),
+                None => (0, (*ctx.ck).clone()),
+            };
+            let phase = &self.phases[ctx.phase];
+            let jc = ctx.j0 - ctx.steps;
+            let at: Vec<f64> = (from + 1..=ctx.steps).map(|i| phase.time(jc + i)).collect();
+            self.course.march(&phase.kern, &mut st, &at, None, None, 0);
+            by_steps.insert(ctx.steps, st);
+            self.cached += 1;
         }
-        let (from, mut st) = match by_steps.range(..ctx.steps).next_back() {
-            Some((&k, st)) => (k, st.clone()),
-            None => (0, (*ctx.ck).clone()),
-        };
-        let phase = &self.phases[ctx.phase];
-        let jc = ctx.j0 - ctx.steps;
-        let at: Vec<f64> = (from + 1..=ctx.steps).map(|i| phase.time(jc + i)).collect();
-        self.course.march(&phase.kern, &mut st, &at, None, None, 0);
-        by_steps.insert(ctx.steps, st.clone());
-        self.cached += 1;
-        st
+        &by_steps[&ctx.steps]
     }
 
     /// `(y, y', y'')` of a quantity with weights `w` at time `t` inside the candidate `ctx`:
@@ -178,9 +179,9 @@ impl<'a> Evaluator<'a> {
             let kept = match found {
                 Some(kept) => kept,
                 None => {
-                    let st = self.start(ctx);
-                    let reach = phase.time(ctx.j0 + 1) - phase.time(ctx.j0);
-                    let series = Arc::new(Series::new(self.course, &st, reach, true));
+                    let (course, reach) =
+                        (self.course, phase.time(ctx.j0 + 1) - phase.time(ctx.j0));
+                    let series = Arc::new(Series::new(course, self.start(ctx), reach, true));
                     let kept = (ctx.ck.clone(), series);
                     if let Some(s) = self.shared {
                         let mut all = s.lock().expect("not poisoned");
@@ -200,7 +201,7 @@ impl<'a> Evaluator<'a> {
             let order = if q == Quantity::Acceleration { 2 } else { 0 };
             return series.eval(self.course.active(), w, order, tau);
         }
-        let mut st = self.start(ctx);
+        let mut st = self.start(ctx).clone();
         if tau > 0.0 {
             let k = self.course.kernels(tau, true, Some(&st));
             self.course.step(&k, &mut st, t, None);
