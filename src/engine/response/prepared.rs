@@ -706,8 +706,39 @@ impl Prepared {
         line: &[(f64, bool)],
         x: f64,
         left: bool,
+        supports: Option<&SupportRedundants>,
     ) -> f64 {
         let snap = SAME_BREAK * (self.sys.total + load.length());
+        // A section's line where an axle stands on a support: its own span's closed form per
+        // axle, and the redundants' terms once, from their sums over the axles.
+        if let (Line::Section(sl, i), Some(sr)) = (&pd.il, supports)
+            && Arc::ptr_eq(sl, &sr.lines)
+            && let Some(u) = sr.at(x, left)
+        {
+            let sys = &self.sys;
+            let n = sys.span_length.len();
+            let mut own = 0.0;
+            for a in &load.axles {
+                let at = x - a.offset;
+                if let Some(&(b, _)) = line.iter().find(|b| (b.0 - at).abs() <= snap) {
+                    let support = (0..=n)
+                        .find(|&j| (support_position(sys, j) - b).abs() <= SAME_BREAK * sys.total);
+                    own += a.force
+                        * match support {
+                            Some(0) if left => 0.0,
+                            Some(j) if j == n && !left => 0.0,
+                            Some(j) if left => {
+                                sl.own_limit(*i, j - 1, sys.span_length[j - 1], true)
+                            }
+                            Some(j) => sl.own_limit(*i, j, 0.0, false),
+                            None => sl.own_limit(*i, pd.point.span, pd.point.x, left),
+                        };
+                } else if let Some((sp, xi)) = sys.locate(at) {
+                    own += a.force * sl.own(*i, sp, xi * sys.span_length[sp]);
+                }
+            }
+            return own + sl.of_redundants(*i, u);
+        }
         let mut s = 0.0;
         for a in &load.axles {
             let at = x - a.offset;
@@ -727,6 +758,7 @@ impl Prepared {
     /// their one-sided limits) instead of refining every sampled peak near them; where the
     /// breaks are too dense for that (long trains) and for patch loads (whose curves are the
     /// line's integrals, kinked only where the line jumps), [`true_max`].
+    #[allow(clippy::too_many_arguments)]
     fn exact_max(
         &self,
         pd: &PointData,
@@ -735,6 +767,7 @@ impl Prepared {
         xs: &[f64],
         ys: &[f64],
         tol: f64,
+        supports: Option<&SupportRedundants>,
     ) -> (f64, f64) {
         let mut f = |x: f64| sign * self.static_exact_of(pd, load, x);
         if load.patch.is_none() && !xs.is_empty() {
@@ -767,7 +800,7 @@ impl Prepared {
                 if let Some(v) = known[k][side] {
                     return v;
                 }
-                let v = sign * self.static_limit_of(pd, load, &line, breaks[k].0, left);
+                let v = sign * self.static_limit_of(pd, load, &line, breaks[k].0, left, supports);
                 known[k][side] = Some(v);
                 v
             };
@@ -1185,7 +1218,63 @@ impl Prepared {
             xs,
             exact,
             tol: at.tol,
+            supports: self.support_redundants(outs, load),
         }
+    }
+
+    /// [`SupportRedundants`] of `load` for the section lines among `outs` (none under a patch
+    /// load, or without section lines).
+    fn support_redundants(
+        &self,
+        outs: &[(&PointData, f64)],
+        load: &MovingLoad,
+    ) -> Option<SupportRedundants> {
+        if load.patch.is_some() {
+            return None;
+        }
+        let lines = outs.iter().find_map(|(pd, _)| match &pd.il {
+            Line::Section(sl, _) => Some(sl.clone()),
+            _ => None,
+        })?;
+        let sys = &self.sys;
+        let n = sys.span_length.len();
+        let snap = SAME_BREAK * (sys.total + load.length());
+        let mut at: Vec<f64> = (0..=n)
+            .flat_map(|j| {
+                load.axles
+                    .iter()
+                    .map(move |a| support_position(sys, j) + a.offset)
+            })
+            .collect();
+        at.sort_by(f64::total_cmp);
+        at.dedup();
+        let sums = at
+            .iter()
+            .map(|&x| {
+                [true, false].map(|left| {
+                    let mut u = vec![0.0; lines.redundants_len()];
+                    for a in &load.axles {
+                        let here = x - a.offset;
+                        let support =
+                            (0..=n).find(|&j| (support_position(sys, j) - here).abs() <= snap);
+                        // As `line_limit` at a support: the span on the load's side, at its end.
+                        let (span, xi) = match support {
+                            Some(0) if left => continue,
+                            Some(j) if j == n && !left => continue,
+                            Some(j) if left => (j - 1, sys.span_length[j - 1]),
+                            Some(j) => (j, 0.0),
+                            None => match sys.locate(here) {
+                                Some((sp, xi)) => (sp, xi * sys.span_length[sp]),
+                                None => continue,
+                            },
+                        };
+                        lines.add_redundants(span, xi, a.force, &mut u);
+                    }
+                    u
+                })
+            })
+            .collect();
+        Some(SupportRedundants { lines, at, sums })
     }
 
     /// The exact static curves of `outs` under `load` and their positions: on a grid aligned
@@ -1313,6 +1402,29 @@ struct StaticSamples {
     exact: Vec<Vec<f64>>,
     /// The tolerance of the maxima's positions.
     tol: f64,
+    /// The section lines' redundants where an axle stands on a support.
+    supports: Option<SupportRedundants>,
+}
+
+/// The redundants of a load under point forces, summed over its axles, at each position of
+/// its front where an axle stands on a support (`support + offset`), for each side the load
+/// approaches from: the same for every section line of the [`SectionLines`] `lines` (they
+/// differ only in their own span's closed form), so that a break's limit of every section's
+/// line takes them from here instead of solving them axle by axle
+/// ([`Prepared::static_limit_of`]).
+struct SupportRedundants {
+    lines: Arc<SectionLines>,
+    /// The positions, sorted, and per position the sums `[from the left, from the right]`.
+    at: Vec<f64>,
+    sums: Vec<[Vec<f64>; 2]>,
+}
+
+impl SupportRedundants {
+    /// The sums at `x` from the side `left`, when `x` is one of the positions.
+    fn at(&self, x: f64, left: bool) -> Option<&[f64]> {
+        let k = self.at.partition_point(|&a| a < x);
+        (self.at.get(k) == Some(&x)).then(|| &self.sums[k][usize::from(!left)][..])
+    }
 }
 
 impl StaticSamples {
@@ -1338,7 +1450,16 @@ impl StaticSamples {
         load: &MovingLoad,
     ) -> (f64, f64) {
         let (pd, sign) = outs[p];
-        prep.exact_max(pd, sign, load, &self.xs, &self.curve(outs, p), self.tol)
+        let supports = self.supports.as_ref();
+        prep.exact_max(
+            pd,
+            sign,
+            load,
+            &self.xs,
+            &self.curve(outs, p),
+            self.tol,
+            supports,
+        )
     }
 }
 
@@ -1381,6 +1502,61 @@ mod tests {
     use super::super::maxima::brent_min;
     use super::*;
     use crate::model::Tower;
+
+    /// A section line's limits where an axle stands on a support, from the redundants summed
+    /// over the axles once ([`SupportRedundants`]), are the axle-by-axle sums
+    /// ([`Prepared::static_limit_of`] without them) to 1e-13 of the sums' magnitudes: every
+    /// deflection, moment and shear line at six sections per span, both sides, at every such
+    /// position of HSLM-A1 (49 axles), on the paper's hinged girder with hinged saddles and on
+    /// a continuous girder (whose support moments are redundants too).
+    #[test]
+    fn support_limits_from_summed_redundants_are_the_axles_sums() {
+        use crate::engine::trains::builtin_for;
+        use crate::engine::{ModeLimit, natural_modes};
+        use crate::model::{Connection, Girder};
+        for girder in [Girder::Hinged, Girder::Continuous] {
+            let b = crate::examples::innoshima_kn(girder, Connection::Hinged, 0.0);
+            let th = Theory::default();
+            let limit = ModeLimit {
+                max_modes: Some(4),
+                max_omega: None,
+            };
+            let modes = natural_modes(&b, th, limit).unwrap().modes;
+            let sections =
+                super::super::section_points(&b, super::super::SectionSpacing::PerSpan(6)).unwrap();
+            let prep = Prepared::new(&b, &th, &modes, &[], &Damping::None)
+                .unwrap()
+                .with_sections(&b, &th, &modes, &sections)
+                .unwrap();
+            let load = builtin_for(&b, "HSLM-A1").unwrap().at(50.0);
+            let outs = prep.cable_outputs();
+            let sr = prep
+                .support_redundants(&outs, &load)
+                .expect("section lines");
+            let total: f64 = load.axles.iter().map(|a| a.force.abs()).sum();
+            let mut compared = 0;
+            for pd in &prep.cables {
+                let line = prep.line_breaks(pd);
+                let scale = (0..=40)
+                    .map(|k| prep.static_exact_of(pd, &load, k as f64 * 50.0).abs())
+                    .fold(total * 1e-6, f64::max);
+                for &x in &sr.at {
+                    for left in [true, false] {
+                        assert!(sr.at(x, left).is_some());
+                        let fast = prep.static_limit_of(pd, &load, &line, x, left, Some(&sr));
+                        let slow = prep.static_limit_of(pd, &load, &line, x, left, None);
+                        assert!(
+                            (fast - slow).abs() <= 1e-13 * scale.max(slow.abs()),
+                            "{girder:?} {:?} at {x} ({left}): {fast} against {slow}",
+                            pd.point
+                        );
+                        compared += 1;
+                    }
+                }
+            }
+            assert!(compared > 10_000, "{compared}");
+        }
+    }
 
     /// The exact static extremes of real section lines (deflection, moment and shear at a
     /// few sections, one at a support) of a continuous three-span girder with hinged saddles

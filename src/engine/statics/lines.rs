@@ -209,6 +209,58 @@ impl SectionLines {
     }
 }
 
+impl SectionLines {
+    /// The redundants' count of a unit load (the length of [`SectionLines::add_redundants`]'
+    /// sums).
+    pub fn redundants_len(&self) -> usize {
+        self.redundancy.unknowns()
+    }
+
+    /// Adds `force` times the redundants of a unit load at `x` of span `span` to `u`, as
+    /// [`SectionLines::value`] and [`SectionLines::limit`] take them (continuous in `x`).
+    pub fn add_redundants(&self, span: usize, x: f64, force: f64, u: &mut [f64]) {
+        let x = x.clamp(0.0, self.redundancy.statics[span].l);
+        let mut r = self.redundants(span, x);
+        for (s, v) in u.iter_mut().zip(r.as_mut().iter()) {
+            *s += force * v;
+        }
+    }
+
+    /// Line `i`'s own term of a unit load at `x` of span `span` (the loaded span's closed
+    /// form; none on another span), from the left (`load_left`) or the right where it jumps:
+    /// [`SectionLines::limit`] less its redundants' terms.
+    pub fn own_limit(&self, i: usize, span: usize, x: f64, load_left: bool) -> f64 {
+        let x = x.clamp(0.0, self.redundancy.statics[span].l);
+        let (p, q) = self.lines[i];
+        if p.span == span {
+            self.redundancy.statics[span].point_limit(q, x, p.x, load_left)
+        } else {
+            0.0
+        }
+    }
+
+    /// Line `i`'s own term as [`SectionLines::value`] takes it (the limit from the right).
+    pub fn own(&self, i: usize, span: usize, x: f64) -> f64 {
+        let x = x.clamp(0.0, self.redundancy.statics[span].l);
+        let (p, q) = self.lines[i];
+        if p.span == span {
+            self.redundancy.statics[span].quantity(q, Piece::Point(x), p.x)
+        } else {
+            0.0
+        }
+    }
+
+    /// Line `i`'s redundants' terms for the redundants `u` (summed over loads, see
+    /// [`SectionLines::add_redundants`]).
+    pub fn of_redundants(&self, i: usize, u: &[f64]) -> f64 {
+        self.constants[i]
+            .iter()
+            .zip(u)
+            .map(|(c, u)| c * u)
+            .sum::<f64>()
+    }
+}
+
 /// [`SpanStatic::quantity`] of a unit point load at `a` at the section `x` (deflection, moment
 /// or shear) from the section's hyperbolic values `h` and the load's `(sinh(K a), sinh(K (L -
 /// a)), K sinh(K L), sinh(K L))`, each operation as the closed form's own (`d_point`, `g_k`,
