@@ -150,6 +150,23 @@ impl FreeBound {
     }
 }
 
+/// `[q, q', q'']` of mode `m` of `sys` at `tau` after the state `[q0, v0]`, every axle gone:
+/// the free vibration in its textbook real form (`e^{-zeta omega t}` times `cos`/`sin` of the
+/// damped frequency, no complex amplitude), for the tests of the bounds built on `amplitude`.
+#[cfg(test)]
+pub(super) fn textbook_free(
+    sys: &super::modal::ModalSystem,
+    m: usize,
+    [q0, v0]: [f64; 2],
+    tau: f64,
+) -> [f64; 3] {
+    let (w, z, wd) = (sys.omega[m], sys.zeta[m], sys.wd[m]);
+    let (e, (s, c)) = ((-z * w * tau).exp(), (wd * tau).sin_cos());
+    let q = e * (q0 * c + (v0 + z * w * q0) / wd * s);
+    let v = e * (v0 * c - (z * w * v0 + w * w * q0) / wd * s);
+    [q, v, -2.0 * z * w * v - w * w * q]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -196,15 +213,7 @@ mod tests {
         let bound = FreeBound::new(&prep, &active, t0, &st, t0 + window);
         let wmax = sys.omega.iter().copied().fold(0.0, f64::max);
         let samples = (window * wmax / (2.0 * std::f64::consts::PI) * 32.0).ceil() as usize;
-        // `[q, q', q'']` of mode `m` at `tau` after `t0`.
-        let free = |m: usize, tau: f64| {
-            let [q0, v0] = st[m];
-            let (w, z, wd) = (sys.omega[m], sys.zeta[m], sys.wd[m]);
-            let (e, (s, c)) = ((-z * w * tau).exp(), (wd * tau).sin_cos());
-            let q = e * (q0 * c + (v0 + z * w * q0) / wd * s);
-            let v = e * (v0 * c - (z * w * v0 + w * w * q0) / wd * s);
-            [q, v, -2.0 * z * w * v - w * w * q]
-        };
+        let free = |m: usize, tau: f64| textbook_free(sys, m, st[m], tau);
         let mut tighter = 0;
         for p in 0..points.len() {
             let vr = &prep.points[p].v;

@@ -698,33 +698,41 @@ impl<C: Clone> Tracker<C> {
         y: &[f64],
         dy_last: f64,
         dt: f64,
-        before: (&'k [f64], &'k [f64]),
+        (at, jumps): (&'k [f64], &'k [f64]),
         kinks: impl Fn(usize) -> (&'k [f64], &'k [f64]),
     ) {
         for tr in [max, min] {
-            tr.resume(passed, t, y, dy_last, dt, before, &kinks);
+            let before = at.iter().copied().zip(jumps.iter().copied());
+            tr.pass_over(passed, t, y, dy_last, dt, before, &kinks);
         }
     }
 
+    /// The state of a side that passed over `passed` samples (apart from the margin, the
+    /// best sample and the candidates, which only samples taken change): the ramps after the
+    /// kinks `before` (in order, in the curve's own sign), then the ring's smooth values of the
+    /// last `min(5, passed)` samples, times `t` and values `y` (each after the kinks
+    /// `kinks(k)` of its interval, as `differences` and `close_block` keep them), the count,
+    /// the step `dt` before the last sample and the last sample (slope `dy_last`).
     #[allow(clippy::too_many_arguments)]
-    fn resume<'k>(
+    fn pass_over<'k>(
         &mut self,
         passed: usize,
         t: &[f64],
         y: &[f64],
         dy_last: f64,
         dt: f64,
-        (at, jumps): (&'k [f64], &'k [f64]),
+        before: impl Iterator<Item = (f64, f64)>,
         kinks: &impl Fn(usize) -> (&'k [f64], &'k [f64]),
     ) {
         let (w, s) = (t.len(), self.sign);
         debug_assert!(w == passed.min(5) && w > 0 && y.len() == w);
         let (mut rate, mut offset) = (self.ramp_rate, self.ramp_offset);
-        for (&kt, &j) in at.iter().zip(jumps) {
+        for (kt, j) in before {
             rate += s * j;
             offset += s * j * kt;
         }
-        // The ring's last four, then the window's smooth values (as `skip_block`'s).
+        // The ring's last four, then the window's smooth values: entry `w - 1 + i` of the
+        // whole sequence is the ring's `i`.
         let mut seq = [0.0; 9];
         seq[..4].copy_from_slice(&self.ring[1..]);
         for k in 0..w {
@@ -762,59 +770,36 @@ impl<C: Clone> Tracker<C> {
     ) {
         // Without kinks in the block the ramps stay, and only the tail is read.
         let kinked = (0..t.len()).any(|k| !kinks(k).0.is_empty());
-        max.skip_block(t, tail, dy_last, &kinks, kinked);
-        min.skip_block(t, tail, dy_last, &kinks, kinked);
-    }
-
-    fn skip_block<'k>(
-        &mut self,
-        t: &[f64],
-        tail: &[f64],
-        dy_last: f64,
-        kinks: &impl Fn(usize) -> (&'k [f64], &'k [f64]),
-        kinked: bool,
-    ) {
-        let (n, s) = (t.len(), self.sign);
-        debug_assert_eq!(tail.len(), n.min(5));
-        // The smooth values in order: the ring's last four, then the block's last (at most
-        // five), less the ramps as they accumulate, as `differences` and `close_block` keep
-        // them.
-        let mut seq = [0.0; 9];
-        seq[..4].copy_from_slice(&self.ring[1..]);
-        let (mut rate, mut offset) = (self.ramp_rate, self.ramp_offset);
-        let from = n - tail.len();
-        for (k, &tk) in t.iter().enumerate().skip(if kinked { 0 } else { from }) {
-            if kinked {
+        let (n, w) = (t.len(), tail.len());
+        debug_assert_eq!(w, n.min(5));
+        let from = n - w;
+        let window = |k: usize| if kinked { kinks(from + k) } else { NO_KINKS(k) };
+        for tr in [max, min] {
+            let dt = tr.last_interval(t);
+            let before = (0..if kinked { from } else { 0 }).flat_map(|k| {
                 let (at, jumps) = kinks(k);
-                for (&kt, &j) in at.iter().zip(jumps) {
-                    rate += s * j;
-                    offset += s * j * kt;
-                }
-            }
-            if k >= from {
-                seq[4 + k - from] = s * tail[k - from] - (rate * tk - offset);
-            }
+                at.iter().copied().zip(jumps.iter().copied())
+            });
+            tr.pass_over(n, &t[from..], tail, dy_last, dt, before, &window);
         }
-        (self.ramp_rate, self.ramp_offset) = (rate, offset);
-        // Entry `n - 1 + i` of the whole sequence is `seq[n - 1 + i - from]`.
-        for i in 0..5 {
-            self.ring[i] = seq[n - 1 + i - from];
-        }
-        self.finish_block(t, tail[tail.len() - 1], dy_last);
     }
 
     /// The count, the last interval and the last sample after a block at times `t` whose
     /// last value and slope are `y_last`, `dy_last` (in the curve's own sign).
     fn finish_block(&mut self, t: &[f64], y_last: f64, dy_last: f64) {
         let (n, s) = (t.len(), self.sign);
-        let first = self.prev.expect("a block continues a sample");
         self.nring += n;
-        self.dt = if n > 1 {
-            t[n - 1] - t[n - 2]
-        } else {
-            t[0] - first.0
-        };
+        self.dt = self.last_interval(t);
         self.prev = Some((t[n - 1], s * y_last, s * dy_last));
+    }
+
+    /// The interval before the last of a block's samples at times `t` (from the previous
+    /// sample for a block of one).
+    fn last_interval(&self, t: &[f64]) -> f64 {
+        match t {
+            [.., a, b] => b - a,
+            _ => t[0] - self.prev.expect("a block continues a sample").0,
+        }
     }
 
     /// The state after a block whose [`Tracker::differences`] are `ring` (in the curve's own

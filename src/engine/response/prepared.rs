@@ -297,12 +297,26 @@ struct SampleBounds {
     /// An upper bound of the maximum: the best sample and the largest second difference,
     /// the rise [`true_max`] allows between samples of a curve the grid resolves.
     upper: f64,
-    /// The same two for the curve's negative (the opposite extreme).
+    /// The same two for the curve's negative (the opposite extreme), and where its best
+    /// sample is.
     opposite: f64,
     opposite_upper: f64,
+    opposite_at: f64,
 }
 
 impl SampleBounds {
+    /// The bounds of the curve's negative (each side's is computed for both, negated
+    /// exactly: the negative's samples are the samples negated).
+    fn negated(&self) -> SampleBounds {
+        SampleBounds {
+            best: (self.opposite_at, self.opposite),
+            upper: self.opposite_upper,
+            opposite: self.best.1,
+            opposite_upper: self.upper,
+            opposite_at: self.best.0,
+        }
+    }
+
     /// The best sample, when it stands for the maximum: the curve provably stays below
     /// `floor` (a value another load's curve reaches), the side of the larger magnitude is
     /// known from the samples alone (Eq. 33 takes it), and the extreme is not zero (a zero
@@ -316,12 +330,14 @@ impl SampleBounds {
 fn sample_bounds(xs: &[f64], ys: &[f64]) -> SampleBounds {
     let n = ys.len();
     let mut best = (xs[0], ys[0]);
-    let mut low = ys[0];
+    let mut low = (xs[0], ys[0]);
     for (&x, &y) in xs.iter().zip(ys) {
         if y > best.1 {
             best = (x, y);
         }
-        low = low.min(y);
+        if y < low.1 {
+            low = (x, y);
+        }
     }
     let margin = largest_second_difference(ys);
     // Nor does the curve rise above a sampled local maximum by more than twice the largest
@@ -354,8 +370,9 @@ fn sample_bounds(xs: &[f64], ys: &[f64]) -> SampleBounds {
     SampleBounds {
         best,
         upper: (best.1 + margin).min(up),
-        opposite: -low,
-        opposite_upper: (-low + margin).min(down),
+        opposite: -low.1,
+        opposite_upper: (-low.1 + margin).min(down),
+        opposite_at: low.0,
     }
 }
 
@@ -683,16 +700,40 @@ impl Prepared {
     /// the load approaching it from the left (`left`) or the right: at a support, the span on
     /// that side at its end (0 beyond the bridge's ends), else at the line's own point.
     fn line_limit(&self, pd: &PointData, s: f64, left: bool) -> f64 {
-        let sys = &self.sys;
-        let n = sys.span_length.len();
-        let support =
-            (0..=n).find(|&j| (support_position(sys, j) - s).abs() <= SAME_BREAK * sys.total);
-        match support {
-            Some(0) if left => 0.0,
-            Some(j) if j == n && !left => 0.0,
-            Some(j) if left => pd.il.limit(j - 1, sys.span_length[j - 1], true),
-            Some(j) => pd.il.limit(j, 0.0, false),
-            None => pd.il.limit(pd.point.span, pd.point.x, left),
+        self.break_limit(pd, s, left, |span, x, left| pd.il.limit(span, x, left))
+    }
+
+    /// [`Prepared::line_limit`] with the line's one-sided values `limit(span, x, left)`.
+    fn break_limit(
+        &self,
+        pd: &PointData,
+        s: f64,
+        left: bool,
+        limit: impl Fn(usize, f64, bool) -> f64,
+    ) -> f64 {
+        match self.support_at(s, SAME_BREAK * self.sys.total) {
+            Some(j) => self
+                .support_end(j, left)
+                .map_or(0.0, |(span, x)| limit(span, x, left)),
+            None => limit(pd.point.span, pd.point.x, left),
+        }
+    }
+
+    /// The support within `tol` of `s`, if any.
+    fn support_at(&self, s: f64, tol: f64) -> Option<usize> {
+        (0..=self.sys.span_length.len())
+            .find(|&j| (support_position(&self.sys, j) - s).abs() <= tol)
+    }
+
+    /// Where a load at support `j` approaching from the left (`left`) or the right stands:
+    /// the end of the span on that side, `(span, x)` (none beyond the bridge's ends).
+    fn support_end(&self, j: usize, left: bool) -> Option<(usize, f64)> {
+        let n = self.sys.span_length.len();
+        match j {
+            0 if left => None,
+            j if j == n && !left => None,
+            j if left => Some((j - 1, self.sys.span_length[j - 1])),
+            j => Some((j, 0.0)),
         }
     }
 
@@ -709,46 +750,34 @@ impl Prepared {
         supports: Option<&SupportRedundants>,
     ) -> f64 {
         let snap = SAME_BREAK * (self.sys.total + load.length());
+        // Every axle's term: at a break of the line its one-sided limit, elsewhere the
+        // line's value.
+        let axles = |limit: &dyn Fn(f64) -> f64, value: &dyn Fn(usize, f64) -> f64| {
+            let mut s = 0.0;
+            for a in &load.axles {
+                let at = x - a.offset;
+                if let Some(&(b, _)) = line.iter().find(|b| (b.0 - at).abs() <= snap) {
+                    s += a.force * limit(b);
+                } else if let Some((sp, xi)) = self.sys.locate(at) {
+                    s += a.force * value(sp, xi * self.sys.span_length[sp]);
+                }
+            }
+            s
+        };
         // A section's line where an axle stands on a support: its own span's closed form per
         // axle, and the redundants' terms once, from their sums over the axles.
         if let (Line::Section(sl, i), Some(sr)) = (&pd.il, supports)
             && Arc::ptr_eq(sl, &sr.lines)
             && let Some(u) = sr.at(x, left)
         {
-            let sys = &self.sys;
-            let n = sys.span_length.len();
-            let mut own = 0.0;
-            for a in &load.axles {
-                let at = x - a.offset;
-                if let Some(&(b, _)) = line.iter().find(|b| (b.0 - at).abs() <= snap) {
-                    let support = (0..=n)
-                        .find(|&j| (support_position(sys, j) - b).abs() <= SAME_BREAK * sys.total);
-                    own += a.force
-                        * match support {
-                            Some(0) if left => 0.0,
-                            Some(j) if j == n && !left => 0.0,
-                            Some(j) if left => {
-                                sl.own_limit(*i, j - 1, sys.span_length[j - 1], true)
-                            }
-                            Some(j) => sl.own_limit(*i, j, 0.0, false),
-                            None => sl.own_limit(*i, pd.point.span, pd.point.x, left),
-                        };
-                } else if let Some((sp, xi)) = sys.locate(at) {
-                    own += a.force * sl.own(*i, sp, xi * sys.span_length[sp]);
-                }
-            }
+            let own_limit =
+                |b| self.break_limit(pd, b, left, |sp, x, l| sl.own_limit(*i, sp, x, l));
+            let own = axles(&own_limit, &|sp, x| sl.own(*i, sp, x));
             return own + sl.of_redundants(*i, u);
         }
-        let mut s = 0.0;
-        for a in &load.axles {
-            let at = x - a.offset;
-            if let Some(&(b, _)) = line.iter().find(|b| (b.0 - at).abs() <= snap) {
-                s += a.force * self.line_limit(pd, b, left);
-            } else if let Some((sp, xi)) = self.sys.locate(at) {
-                s += a.force * pd.il.value(sp, xi * self.sys.span_length[sp]);
-            }
-        }
-        s
+        axles(&|b| self.line_limit(pd, b, left), &|sp, x| {
+            pd.il.value(sp, x)
+        })
     }
 
     /// The exact static maximum `(position, value)` of `sign` times an output's curve, sampled
@@ -1131,10 +1160,8 @@ impl Prepared {
                 .map(|&t| self.static_samples_of(&outs, Carried::All, &loads[t], n))
                 .collect();
             // Every output of every load: its samples' bounds, the floors from every sample.
-            let bounds: Vec<Vec<SampleBounds>> = samples
-                .par_iter()
-                .map(|s| (0..outs.len()).map(|p| s.bounds(&outs, p)).collect())
-                .collect();
+            let bounds: Vec<Vec<SampleBounds>> =
+                samples.par_iter().map(|s| s.bounds(&outs)).collect();
             for b in &bounds {
                 for (p, b) in b.iter().enumerate() {
                     floors.raise(p, b.best.1);
@@ -1255,20 +1282,16 @@ impl Prepared {
                     let mut u = vec![0.0; lines.redundants_len()];
                     for a in &load.axles {
                         let here = x - a.offset;
-                        let support =
-                            (0..=n).find(|&j| (support_position(sys, j) - here).abs() <= snap);
                         // As `line_limit` at a support: the span on the load's side, at its end.
-                        let (span, xi) = match support {
-                            Some(0) if left => continue,
-                            Some(j) if j == n && !left => continue,
-                            Some(j) if left => (j - 1, sys.span_length[j - 1]),
-                            Some(j) => (j, 0.0),
-                            None => match sys.locate(here) {
-                                Some((sp, xi)) => (sp, xi * sys.span_length[sp]),
-                                None => continue,
-                            },
+                        let end = match self.support_at(here, snap) {
+                            Some(j) => self.support_end(j, left),
+                            None => sys
+                                .locate(here)
+                                .map(|(sp, xi)| (sp, xi * sys.span_length[sp])),
                         };
-                        lines.add_redundants(span, xi, a.force, &mut u);
+                        if let Some((span, xi)) = end {
+                            lines.add_redundants(span, xi, a.force, &mut u);
+                        }
                     }
                     u
                 })
@@ -1436,9 +1459,18 @@ impl StaticSamples {
         }
     }
 
-    /// What output `p`'s samples bound.
-    fn bounds(&self, outs: &[(&PointData, f64)], p: usize) -> SampleBounds {
-        sample_bounds(&self.xs, &self.curve(outs, p))
+    /// What every output's samples bound (an output that is the negative of the one before
+    /// it from that one's, without its curve negated).
+    fn bounds(&self, outs: &[(&PointData, f64)]) -> Vec<SampleBounds> {
+        let mut out: Vec<SampleBounds> = Vec::with_capacity(outs.len());
+        for p in 0..outs.len() {
+            let b = match (self.exact[p].is_empty(), negative_of(outs, p)) {
+                (true, Some(q)) => out[q].negated(),
+                _ => sample_bounds(&self.xs, &self.exact[p]),
+            };
+            out.push(b);
+        }
+        out
     }
 
     /// Output `p`'s exact maximum `(x, value)`, refined on its influence line from the samples.

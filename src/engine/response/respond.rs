@@ -114,8 +114,7 @@ impl Deferrals {
     /// The time of the last sample taken and the step before it (a deferred pair's own, had
     /// it taken them).
     fn after(&self) -> (f64, f64) {
-        let n = self.passed.len();
-        (self.passed[n - 1], self.passed[n - 1] - self.passed[n - 2])
+        last_step(&self.passed)
     }
 
     fn any(&self) -> bool {
@@ -138,6 +137,12 @@ impl Deferrals {
     }
 }
 
+/// The last of the times `t` and the step before it.
+fn last_step(t: &[f64]) -> (f64, f64) {
+    let n = t.len();
+    (t[n - 1], t[n - 1] - t[n - 2])
+}
+
 /// Blocks shorter than this take their screened rows' passes at once (a pair resumes from
 /// the last five samples it passed over, which a deferring block holds).
 const LEAST_DEFERRING: usize = 5;
@@ -155,7 +160,7 @@ fn resume(
     let (w, n) = (d.samples.min(5), passed.len());
     debug_assert!(values.len() >= w && n > w);
     let (y, t) = (&values[values.len() - w..], &passed[n - w..]);
-    let dt = passed[n - 1] - passed[n - 2];
+    let (_, dt) = last_step(passed);
     let [mx, mn] = pair;
     match kinks {
         Some((k, s)) => {
@@ -917,14 +922,16 @@ pub(super) fn respond(
             let mut j = 1;
             while j <= phase.n {
                 // The rest of the free window, when it provably cannot exceed what was found.
-                if ph == 1 && may_cut {
+                // (The rows' bound first: the points' is set up only once the rows pass.)
+                let (rows, acc) = (&cable_tr[..], &section_acc[..]);
+                if ph == 1
+                    && may_cut
+                    && free_rows_bounded(prep, active, &state.st, sec0, rows, acc, &screened)
+                {
                     let bound = free_bound.get_or_insert_with(|| {
                         FreeBound::new(prep, active, state.t, &state.st, tf + window)
                     });
-                    let (rows, acc) = (&cable_tr[..], &section_acc[..]);
-                    if free_rows_bounded(prep, active, &state.st, sec0, rows, acc, &screened)
-                        && free_window_bounded(bound, prep, active, &state, &tr)
-                    {
+                    if free_window_bounded(bound, prep, active, &state, &tr) {
                         free_cut = Some(j);
                         break;
                     }
@@ -1322,14 +1329,9 @@ mod tests {
                 [phase.sin() / w.powi(2), phase.cos() / w]
             })
             .collect();
-        // `[q, q'']` of mode `m` at `tau` after the check.
-        let free = |m: usize, tau: f64| {
-            let [q0, v0] = st[m];
-            let (w, z, wd) = (sys.omega[m], sys.zeta[m], sys.wd[m]);
-            let (e, (s, c)) = ((-z * w * tau).exp(), (wd * tau).sin_cos());
-            let q = e * (q0 * c + (v0 + z * w * q0) / wd * s);
-            let v = e * (v0 * c - (z * w * v0 + w * w * q0) / wd * s);
-            [q, -2.0 * z * w * v - w * w * q]
+        // `q` (`o` 0) or `q''` (`o` 1) of mode `m` at `tau` after the check.
+        let free = |m: usize, tau: f64, o: usize| {
+            super::super::free_bound::textbook_free(sys, m, st[m], tau)[2 * o]
         };
         let window = 3.0 * 2.0 * std::f64::consts::PI / prep.omega1;
         let wmax = sys.omega.iter().copied().fold(0.0, f64::max);
@@ -1339,7 +1341,7 @@ mod tests {
             let top = (0..=samples)
                 .map(|j| {
                     let tau = window * j as f64 / samples as f64;
-                    (0..n).map(|m| v[m] * free(m, tau)[o]).sum::<f64>().abs()
+                    (0..n).map(|m| v[m] * free(m, tau, o)).sum::<f64>().abs()
                 })
                 .fold(0.0, f64::max);
             let bound: f64 = (0..n)

@@ -141,17 +141,7 @@ impl SectionLines {
     }
 
     fn value_with(&self, i: usize, span: usize, x: f64, u: &[f64]) -> f64 {
-        let (p, q) = self.lines[i];
-        let own = if p.span == span {
-            self.redundancy.statics[span].quantity(q, Piece::Point(x), p.x)
-        } else {
-            0.0
-        };
-        own + self.constants[i]
-            .iter()
-            .zip(u)
-            .map(|(c, u)| c * u)
-            .sum::<f64>()
+        self.own(i, span, x) + self.of_redundants(i, u)
     }
 
     /// Line `i`'s value with the load approaching `x` of span `span` from the left
@@ -162,17 +152,7 @@ impl SectionLines {
     pub fn limit(&self, i: usize, span: usize, x: f64, load_left: bool) -> f64 {
         let x = x.clamp(0.0, self.redundancy.statics[span].l);
         let mut u = self.redundants(span, x);
-        let (p, q) = self.lines[i];
-        let own = if p.span == span {
-            self.redundancy.statics[span].point_limit(q, x, p.x, load_left)
-        } else {
-            0.0
-        };
-        own + self.constants[i]
-            .iter()
-            .zip(u.as_mut().iter())
-            .map(|(c, u)| c * u)
-            .sum::<f64>()
+        self.own_limit(i, span, x, load_left) + self.of_redundants(i, u.as_mut())
     }
 
     /// Every line's value per unit load at `x` of span `span`, into `out` (one per line). Where
@@ -196,20 +176,13 @@ impl SectionLines {
             let (p, q) = self.lines[i];
             *o = match (load, self.hyperbolic[i]) {
                 (Some(f), Some(h)) if p.span == span => {
-                    let own = own_plain(st, q, h, f, x, p.x.clamp(0.0, st.l));
-                    own + self.constants[i]
-                        .iter()
-                        .zip(u.iter())
-                        .map(|(c, u)| c * u)
-                        .sum::<f64>()
+                    own_plain(st, q, h, f, x, p.x.clamp(0.0, st.l)) + self.of_redundants(i, u)
                 }
                 _ => self.value_with(i, span, x, u),
             };
         }
     }
-}
 
-impl SectionLines {
     /// The redundants' count of a unit load (the length of [`SectionLines::add_redundants`]'
     /// sums).
     pub fn redundants_len(&self) -> usize {
